@@ -1,0 +1,1 @@
+"""The rule language: terms, parser, engine, built-ins, Allen relations. Knows nothing of RDF."""

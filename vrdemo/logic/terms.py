@@ -1,0 +1,117 @@
+"""The term model: how the engine represents Prolog terms in Python.
+
+The representation is chosen for speed in CPython; each kind of term is a Python type that
+the engine tells apart with one ``type(t) is …`` test:
+
+=================  ==========================================================================
+term               Python value
+=================  ==========================================================================
+atom               ``str`` (``'[]'`` is the empty list)
+integer, float     ``int``, ``float`` (never ``bool``)
+string ``"abc"``   :class:`String`, a ``str`` subclass
+IRI                :class:`IRI`, a ``str`` subclass holding the full IRI
+compound           ``tuple``: ``(name, arg1, ..., argN)``; lists are ``('[|]', Head, Tail)``
+variable           :class:`Var`; bound when ``ref`` is not ``None``
+=================  ==========================================================================
+
+Compound terms are plain tuples because CPython builds and indexes them in C: a clause body
+``app(T, L, R)`` costs one tuple, not an object with a dict. Variables are the only mutable
+terms; binding one sets ``ref`` and pushes it on the engine's trail, so undoing a binding is
+resetting ``ref`` to ``None``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+Term = Any
+"""Any term: str, int, float, String, IRI, tuple or Var (see the table above)."""
+
+NIL = "[]"
+CONS = "[|]"
+
+
+class String(str):
+    """A Prolog string (double quotes in the source). Distinct from an atom of the same text."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return f"String({str.__repr__(self)})"
+
+
+class IRI(str):
+    """An IRI constant, written ``prefix:'Local'`` or ``prefix:local`` in rules.
+
+    The value is the full IRI; ``str()`` gives it in CURIE form when a prefix for it is known,
+    which is how answers print. Two IRIs are equal when their full texts are equal; an IRI is
+    never equal to an atom in the engine (the engine compares types before values).
+    """
+
+    __slots__ = ()
+
+    prefixes: ClassVar[dict[str, str]] = {}
+    """Namespace → prefix, for display only. Filled by :func:`register_prefix`."""
+
+    @property
+    def full(self) -> str:
+        """The full IRI text."""
+        return str.__str__(self)
+
+    def curie(self) -> str | None:
+        """``prefix:Local`` when a registered namespace covers this IRI, else None."""
+        text = str.__str__(self)
+        cut = max(text.rfind("#"), text.rfind("/")) + 1
+        if cut <= 0:
+            return None
+        prefix = IRI.prefixes.get(text[:cut])
+        return None if prefix is None else f"{prefix}:{text[cut:]}"
+
+    def __str__(self) -> str:
+        curie = self.curie()
+        return curie if curie is not None else str.__str__(self)
+
+    def __repr__(self) -> str:
+        return f"IRI({str.__repr__(str.__str__(self))})"
+
+
+BUILTIN_PREFIXES: dict[str, str] = {
+    "rdf": "http://www.w3.org/1999/02/22-rdf-syntax-ns#",
+    "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
+    "owl": "http://www.w3.org/2002/07/owl#",
+    "xsd": "http://www.w3.org/2001/XMLSchema#",
+    "knowrob": "http://knowrob.org/kb/knowrob.owl#",
+    "knowrob_sim": "http://knowrob.org/kb/knowrob_sim.owl#",
+}
+
+
+def register_prefix(prefix: str, namespace: str) -> None:
+    """Make IRIs under ``namespace`` print as ``prefix:Local`` (first registration wins)."""
+    IRI.prefixes.setdefault(namespace, prefix)
+
+
+for _prefix, _namespace in BUILTIN_PREFIXES.items():
+    register_prefix(_prefix, _namespace)
+
+
+class Var:
+    """A logic variable. ``ref`` is None while unbound, else the term it is bound to."""
+
+    __slots__ = ("name", "ref")
+
+    def __init__(self, name: str = "_") -> None:
+        self.ref: Term = None
+        self.name = name
+
+    def __repr__(self) -> str:
+        return f"Var({self.name})" if self.ref is None else f"Var({self.name}={self.ref!r})"
+
+
+def deref(term: Term) -> Term:
+    """Follow variable bindings to the term a variable stands for (or the unbound variable)."""
+    while type(term) is Var:
+        ref = term.ref
+        if ref is None:
+            return term
+        term = ref
+    return term
