@@ -1,0 +1,94 @@
+"""aggregate_all/3: the specifications count, sum(E), max(E), min(E), max(E, W), min(E, W),
+bag(T) and set(T), as in SWI-Prolog's library(aggregate).
+
+The engine collects a copy of the template for every solution of the goal; the finishing
+function turns the copies into the result (or None, to fail: max and min of no solutions).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from vrdemo.logic.arith import evaluate
+from vrdemo.logic.errors import PrologError
+from vrdemo.logic.order import compare, sort_key
+from vrdemo.logic.terms import CONS, NIL, Term, Var
+
+Finish = Callable[[list[Term]], Term | None]
+
+
+def to_list(items: list[Term]) -> Term:
+    result: Term = NIL
+    for item in reversed(items):
+        result = (CONS, item, result)
+    return result
+
+
+def sorted_unique(items: list[Term]) -> list[Term]:
+    out: list[Term] = []
+    for item in sorted(items, key=sort_key):
+        if not out or compare(out[-1], item) != 0:
+            out.append(item)
+    return out
+
+
+def extreme(pick_larger: bool) -> Finish:
+    def finish(items: list[Term]) -> Term | None:
+        best: Term | None = None
+        best_value = 0.0
+        for item in items:
+            value = evaluate(item)
+            if best is None or (value > best_value if pick_larger else value < best_value):
+                best, best_value = value, value
+        return best
+
+    return finish
+
+
+def extreme_witness(name: str, pick_larger: bool) -> Finish:
+    def finish(items: list[Term]) -> Term | None:
+        best: Term | None = None
+        best_value = 0.0
+        for item in items:
+            value = evaluate(item[1])
+            if best is None or (value > best_value if pick_larger else value < best_value):
+                best, best_value = (name, value, item[2]), value
+        return best
+
+    return finish
+
+
+def aggregate_spec(spec: Term) -> tuple[Term, Finish]:
+    """The template to collect and how to finish, for an aggregate_all/3 specification."""
+    while type(spec) is Var:
+        if spec.ref is None:
+            raise PrologError(
+                "instantiation error", "aggregate_all/3: the specification must be bound"
+            )
+        spec = spec.ref
+    if spec == "count":
+        return "x", len
+    if type(spec) is tuple and len(spec) == 2:
+        name, template = spec
+        if name == "count":
+            return template, len
+        if name == "sum":
+            return template, lambda items: sum_of(items)
+        if name == "max":
+            return template, extreme(True)
+        if name == "min":
+            return template, extreme(False)
+        if name == "bag":
+            return template, to_list
+        if name == "set":
+            return template, lambda items: to_list(sorted_unique(items))
+    if type(spec) is tuple and len(spec) == 3 and spec[0] in ("max", "min"):
+        return spec, extreme_witness(spec[0], spec[0] == "max")
+    raise PrologError("domain error", f"aggregate_all/3: unknown specification {spec!r}")
+
+
+def sum_of(items: list[Term]) -> Term:
+    total: int | float = 0
+    for item in items:
+        total = total + evaluate(item)
+    return total

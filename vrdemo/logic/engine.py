@@ -1,0 +1,627 @@
+"""The prover: a loop over continuation frames and a stack of choice points.
+
+The state of a proof is three things:
+
+* ``cont``: what is left to prove, a linked list of frames ``(predicate, goal, location,
+  next)``; ``None`` means nothing is left (a solution).
+* ``chps``: the choice points, the places to resume on failure, newest last.
+* ``trail``: the variables bound so far, so that failure can unbind them.
+
+One turn of the loop takes the first frame and runs its goal: a user predicate's matching
+clauses (the first that unifies continues; if others remain, a choice point remembers them),
+a built-in, or a control construct. Failure pops the newest choice point and resumes there.
+Nothing recurses in Python, so a proof can be a million calls deep; a last call reuses its
+caller's continuation, so deterministic recursion runs in constant frame space.
+
+Control constructs are choice points too: if-then-else and negation remember the height of
+the choice stack and cut back to it; findall/aggregate_all collect solutions until their
+goal fails back to a marker choice point. Tabled predicates are evaluated here as well (see
+:meth:`Engine.call_tabled`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+from vrdemo.logic.aggregate import aggregate_spec
+from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER, Database
+from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
+from vrdemo.logic.terms import CONS, NIL, Term, Var
+from vrdemo.logic.unify import undo, unify
+
+# Choice point kinds: the first element of each choice point tuple.
+CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_BARRIER = range(7)
+
+# Control opcodes (Predicate.opcode of CONTROL predicates).
+(
+    OP_TRUE,
+    OP_FAIL,
+    OP_AND,
+    OP_OR,
+    OP_IF_THEN,
+    OP_NOT,
+    OP_CALL,
+    OP_FINDALL,
+    OP_AGGREGATE,
+    OP_FORALL,
+    OP_CUT_TO,
+    OP_CUT_FAIL,
+    OP_COLLECT,
+    OP_ADD_ANSWER,
+) = range(14)
+
+CHECK_EVERY = 4096  # steps between budget checks (and trail trimming)
+
+
+class Budget:
+    """Limits for one query: at most ``steps`` inferences, at most ``seconds`` of wall time."""
+
+    def __init__(self, steps: int | None = None, seconds: float | None = None) -> None:
+        self.steps = steps
+        self.seconds = seconds
+
+
+class Table:
+    """The answers of one variant of a tabled call, kept as a set and in order of arrival."""
+
+    __slots__ = ("answers", "complete", "depth", "evaluating", "keys", "leader")
+
+    def __init__(self, depth: int) -> None:
+        self.answers: list[Term] = []
+        self.keys: set[Any] = set()
+        self.complete = False
+        self.evaluating = True
+        self.depth = depth  # position on the stack of tables being evaluated
+        self.leader = depth  # the oldest table this one's answers depend on
+
+
+class Engine:
+    """Runs goals against a :class:`Database`."""
+
+    def __init__(self, database: Database) -> None:
+        self.db = database
+        self.tables: dict[Any, Table] = {}
+        self.table_stack: list[Table] = []
+        self.consumed: list[tuple[Table, int]] = []  # incomplete tables read to their end
+        self.pending: list[Table] = []  # filled, incomplete tables waiting for their leader
+        self.control = {f"{n}/{a}": database.get(n, a) for n, a in CONTROL_PREDICATES}
+        self.call_predicate = self.control["call/1"]
+
+    # -- entry ------------------------------------------------------------------------------
+    def solve(
+        self, goal: Term, loc: Location | None = None, budget: Budget | None = None
+    ) -> Iterator[None]:
+        """Prove ``goal``; yields once per solution, with the goal's variables bound."""
+        start = (self.call_predicate, ("call", goal), loc, None)
+        try:
+            yield from self.run(start, budget or Budget())
+        finally:
+            self.abandon_incomplete_tables()
+
+    def run(self, cont: Any, budget: Budget) -> Iterator[None]:
+        trail: list[Var] = []
+        chps: list[tuple[Any, ...]] = []
+        steps = 0
+        check_at = CHECK_EVERY
+        deadline = None if budget.seconds is None else time.monotonic() + budget.seconds
+        loc: Location | None = None
+        while True:
+            try:
+                # --- forward: run the first frame -------------------------------------------
+                while cont is not None:
+                    predicate, goal, loc, cont = cont
+                    kind = predicate.kind
+                    steps += 1
+                    if steps >= check_at:
+                        check_at = steps + CHECK_EVERY
+                        self.check_budget(budget, steps, deadline, loc)
+                        if not chps:
+                            trail.clear()  # nothing can undo these bindings any more
+                    if kind is USER:
+                        clauses = predicate.select(goal)
+                        n = len(clauses)
+                        if n == 1:
+                            cont = clauses[0](goal, loc, cont, trail)
+                            if cont is False:
+                                break
+                            continue
+                        if n == 0:
+                            break
+                        mark = len(trail)
+                        i = 0
+                        while i < n:
+                            result = clauses[i](goal, loc, cont, trail)
+                            i += 1
+                            if result is not False:
+                                if i < n:
+                                    chps.append((CP_CLAUSES, mark, goal, loc, cont, clauses, i))
+                                cont = result
+                                break
+                            undo(trail, mark)
+                        else:
+                            break
+                        continue
+                    if kind is DET:
+                        if not predicate.function(goal, trail):
+                            break
+                        continue
+                    if kind is CONTROL:
+                        cont = self.run_control(predicate.opcode, goal, loc, cont, trail, chps)
+                        if cont is False:
+                            break
+                        continue
+                    if kind is NONDET:
+                        mark = len(trail)
+                        answers = predicate.function(goal, trail)
+                        if next(answers, False) is False:
+                            undo(trail, mark)
+                            break
+                        chps.append((CP_ITER, mark, answers, cont))
+                        continue
+                    if kind is TABLED:
+                        cont = self.call_tabled(predicate, goal, loc, cont, trail, chps)
+                        if cont is False:
+                            break
+                        continue
+                    raise self.unknown(predicate.name, predicate.arity, loc)
+                else:
+                    yield None
+                # --- backward: resume the newest choice point ------------------------------
+                cont = False
+                while cont is False:
+                    if not chps:
+                        return
+                    steps += 1
+                    if steps >= check_at:
+                        check_at = steps + CHECK_EVERY
+                        self.check_budget(budget, steps, deadline, loc)
+                    cont = self.resume(chps, trail)
+            except PrologError as error:
+                raise RuleError(error.kind, error.message, loc) from None
+            except RecursionError:
+                raise RuleError(
+                    "resource error", "a term is nested too deeply to handle", loc
+                ) from None
+
+    def check_budget(
+        self, budget: Budget, steps: int, deadline: float | None, loc: Location | None
+    ) -> None:
+        if budget.steps is not None and steps > budget.steps:
+            raise BudgetExceeded(
+                "resource error", f"the query ran past its budget of {budget.steps} steps", loc
+            )
+        if deadline is not None and time.monotonic() > deadline:
+            raise BudgetExceeded(
+                "resource error",
+                f"the query ran past its time budget of {budget.seconds:g} s",
+                loc,
+            )
+
+    def unknown(self, name: str, arity: int, loc: Location | None) -> RuleError:
+        return RuleError("existence error", f"unknown predicate {name}/{arity}", loc)
+
+    # -- backtracking -----------------------------------------------------------------------
+    def resume(self, chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
+        """Resume the newest choice point: the next continuation, or False to fail further."""
+        cp = chps[-1]
+        kind = cp[0]
+        undo(trail, cp[1])
+        if kind is CP_CLAUSES:
+            _, mark, goal, loc, cont, clauses, i = cp
+            n = len(clauses)
+            while i < n:
+                result = clauses[i](goal, loc, cont, trail)
+                i += 1
+                if result is not False:
+                    if i < n:
+                        chps[-1] = (CP_CLAUSES, mark, goal, loc, cont, clauses, i)
+                    else:
+                        chps.pop()
+                    return result
+                undo(trail, mark)
+            chps.pop()
+            return False
+        if kind is CP_ITER:
+            if next(cp[2], False) is False:
+                undo(trail, cp[1])
+                chps.pop()
+                return False
+            return cp[3]
+        if kind is CP_RESUME:
+            chps.pop()
+            return cp[2]
+        if kind is CP_ANSWERS:
+            return self.next_answer(chps, trail)
+        if kind is CP_COLLECT:
+            chps.pop()
+            _, _, results, finish, target, cont = cp
+            value = finish(results)
+            if value is None or not unify(target, value, trail):
+                return False
+            return cont
+        if kind is CP_TABLE_PASS:
+            chps.pop()
+            return self.end_pass(cp, trail, chps)
+        chps.pop()  # CP_BARRIER: only there to be cut to
+        return False
+
+    # -- control constructs -----------------------------------------------------------------
+    def run_control(
+        self,
+        op: int,
+        goal: Any,
+        loc: Location | None,
+        cont: Any,
+        trail: list[Var],
+        chps: list[tuple[Any, ...]],
+    ) -> Any:
+        if op == OP_CALL:
+            return self.call_term(goal[1], loc, cont)
+        if op == OP_AND:
+            return self.call_term(goal[1], loc, self.call_later(goal[2], loc, cont))
+        if op == OP_OR:
+            left = deref_term(goal[1])
+            if type(left) is tuple and len(left) == 3 and left[0] == "->":
+                return self.if_then_else(left[1], left[2], goal[2], loc, cont, trail, chps)
+            chps.append((CP_RESUME, len(trail), self.call_later(goal[2], loc, cont)))
+            return self.call_term(left, loc, cont)
+        if op == OP_IF_THEN:
+            return self.if_then_else(goal[1], goal[2], "fail", loc, cont, trail, chps)
+        if op == OP_NOT:
+            height = len(chps)
+            chps.append((CP_RESUME, len(trail), cont))
+            fail_after = (self.control["$cut_fail/1"], ("$cut_fail", height), loc, None)
+            return self.call_term(goal[1], loc, fail_after)
+        if op == OP_CUT_TO:
+            del chps[goal[1] :]
+            return cont
+        if op == OP_CUT_FAIL:
+            del chps[goal[1] :]
+            return False
+        if op == OP_TRUE:
+            return cont
+        if op == OP_FAIL:
+            return False
+        if op == OP_FINDALL:
+            return self.collect(goal[1], goal[2], list_of, goal[3], loc, cont, trail, chps)
+        if op == OP_AGGREGATE:
+            template, finish = aggregate_spec(goal[1])
+            return self.collect(template, goal[2], finish, goal[3], loc, cont, trail, chps)
+        if op == OP_FORALL:
+            # forall(C, A) is \+ (C, \+ A)
+            return self.call_term(("\\+", (",", goal[1], ("\\+", goal[2]))), loc, cont)
+        if op == OP_COLLECT:
+            goal[1].append(copy_term(goal[2]))
+            return False
+        if op == OP_ADD_ANSWER:
+            self.add_answer(goal[1], goal[2])
+            return False
+        raise AssertionError(f"unknown control opcode {op}")
+
+    def if_then_else(
+        self,
+        condition: Term,
+        then: Term,
+        otherwise: Term,
+        loc: Location | None,
+        cont: Any,
+        trail: list[Var],
+        chps: list[tuple[Any, ...]],
+    ) -> Any:
+        height = len(chps)
+        chps.append((CP_RESUME, len(trail), self.call_later(otherwise, loc, cont)))
+        then_cont = self.call_later(then, loc, cont)
+        commit = (self.control["$cut_to/1"], ("$cut_to", height), loc, then_cont)
+        return self.call_term(condition, loc, commit)
+
+    def collect(
+        self,
+        template: Term,
+        goal: Term,
+        finish: Callable[[list[Term]], Term | None],
+        target: Term,
+        loc: Location | None,
+        cont: Any,
+        trail: list[Var],
+        chps: list[tuple[Any, ...]],
+    ) -> Any:
+        """Run ``goal`` to exhaustion, copying ``template`` at each solution; then unify
+        ``finish(copies)`` with ``target`` and go on with ``cont``."""
+        results: list[Term] = []
+        chps.append((CP_COLLECT, len(trail), results, finish, target, cont))
+        gather = (self.control["$collect/2"], ("$collect", results, template), loc, None)
+        return self.call_term(goal, loc, gather)
+
+    def call_later(self, term: Term, loc: Location | None, cont: Any) -> Any:
+        """A frame that calls ``term`` when it is reached (not before: it may be unbound now)."""
+        return (self.call_predicate, ("call", term), loc, cont)
+
+    def call_term(self, term: Term, loc: Location | None, cont: Any) -> Any:
+        """The frame that calls a goal given as a term (the meta-call)."""
+        while type(term) is Var:
+            if term.ref is None:
+                raise PrologError("instantiation error", "a goal to call must be bound")
+            term = term.ref
+        if type(term) is tuple:
+            name, arity = term[0], len(term) - 1
+        elif type(term) is str:
+            name, arity = term, 0
+        else:
+            raise PrologError("type error", f"a goal must be callable, found {term!r}")
+        predicate = self.db.find(name, arity)
+        if predicate is None or predicate.kind == UNDEFINED:
+            raise self.unknown(name, arity, loc)
+        return (predicate, term, loc, cont)
+
+    # -- tabling ----------------------------------------------------------------------------
+    # A call to a tabled predicate looks up the table of its variant (the call up to variable
+    # renaming). A complete table answers from its list. A new table is filled by a "pass":
+    # the clauses run with a continuation that adds each solution to the table and fails,
+    # until a marker choice point ends the pass. Recursive calls to a table being filled read
+    # its answers as they arrive; when such a reader finished before the table stopped
+    # growing, another pass is run, until a pass adds nothing that was not seen (a fixpoint).
+    # Tables that depend on each other complete together, when their oldest one (the
+    # leader) reaches its fixpoint.
+    def call_tabled(
+        self,
+        predicate: Any,
+        goal: Any,
+        loc: Location | None,
+        cont: Any,
+        trail: list[Var],
+        chps: list[tuple[Any, ...]],
+    ) -> Any:
+        key = variant_key(goal)
+        table = self.tables.get(key)
+        if table is not None and (table.complete or table.evaluating):
+            if table.evaluating:  # a recursive call: everything above depends on this table
+                for above in self.table_stack[table.depth + 1 :]:
+                    above.leader = min(above.leader, table.depth)
+            return self.answers_from(table, goal, cont, trail, chps)
+        if table is None:
+            table = self.tables[key] = Table(len(self.table_stack))
+        else:  # incomplete and idle: part of a group still being completed; refill it
+            table.evaluating = True
+            table.depth = table.leader = len(self.table_stack)
+        self.table_stack.append(table)
+        return self.start_pass(predicate, table, goal, loc, cont, trail, chps)
+
+    def start_pass(
+        self,
+        predicate: Any,
+        table: Table,
+        goal: Any,
+        loc: Location | None,
+        cont: Any,
+        trail: list[Var],
+        chps: list[tuple[Any, ...]],
+    ) -> Any:
+        chps.append(
+            (
+                CP_TABLE_PASS,
+                len(trail),
+                predicate,
+                table,
+                goal,
+                loc,
+                cont,
+                len(self.consumed),
+                len(self.pending),
+            )
+        )
+        add = (self.control["$add_answer/2"], ("$add_answer", table, goal), loc, None)
+        return self.try_clauses(predicate.select(goal), goal, loc, add, trail, chps)
+
+    def try_clauses(
+        self,
+        clauses: list[Any],
+        goal: Any,
+        loc: Location | None,
+        cont: Any,
+        trail: list[Var],
+        chps: list[tuple[Any, ...]],
+    ) -> Any:
+        """The first clause whose head unifies; a choice point keeps the rest."""
+        mark = len(trail)
+        n = len(clauses)
+        i = 0
+        while i < n:
+            result = clauses[i](goal, loc, cont, trail)
+            i += 1
+            if result is not False:
+                if i < n:
+                    chps.append((CP_CLAUSES, mark, goal, loc, cont, clauses, i))
+                return result
+            undo(trail, mark)
+        return False
+
+    def end_pass(self, cp: tuple[Any, ...], trail: list[Var], chps: list[tuple[Any, ...]]) -> Any:
+        _, _, predicate, table, goal, loc, cont, consumed_from, pending_from = cp
+        if table.leader == table.depth:
+            readers = self.consumed[consumed_from:]
+            del self.consumed[consumed_from:]
+            if any(len(t.answers) > seen for t, seen in readers):
+                return self.start_pass(predicate, table, goal, loc, cont, trail, chps)
+            for member in self.pending[pending_from:]:
+                member.complete = True
+            del self.pending[pending_from:]
+            table.complete = True
+            table.evaluating = False
+            self.table_stack.pop()
+        else:
+            table.evaluating = False
+            self.table_stack.pop()
+            self.pending.append(table)
+            if self.table_stack:
+                parent = self.table_stack[-1]
+                parent.leader = min(parent.leader, table.leader)
+        return self.answers_from(table, goal, cont, trail, chps)
+
+    def add_answer(self, table: Table, goal: Term) -> None:
+        answer = copy_term(goal)
+        key = variant_key(answer)
+        if key not in table.keys:
+            table.keys.add(key)
+            table.answers.append(answer)
+
+    def answers_from(
+        self, table: Table, goal: Any, cont: Any, trail: list[Var], chps: list[tuple[Any, ...]]
+    ) -> Any:
+        chps.append((CP_ANSWERS, len(trail), table, goal, cont, 0))
+        return self.next_answer(chps, trail)
+
+    def next_answer(self, chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
+        _, mark, table, goal, cont, i = chps[-1]
+        answers = table.answers
+        while i < len(answers):
+            answer = answers[i]
+            i += 1
+            if unify(goal, rename(answer), trail):
+                chps[-1] = (CP_ANSWERS, mark, table, goal, cont, i)
+                return cont
+            undo(trail, mark)
+        chps.pop()
+        if not table.complete:
+            self.consumed.append((table, len(answers)))
+        return False
+
+    def abandon_incomplete_tables(self) -> None:
+        """After an error or an abandoned query, forget tables that were never completed."""
+        if self.table_stack or any(not t.complete for t in self.tables.values()):
+            self.tables = {k: t for k, t in self.tables.items() if t.complete}
+            self.table_stack.clear()
+            self.consumed.clear()
+            self.pending.clear()
+
+    def clear_tables(self) -> None:
+        self.tables.clear()
+        self.table_stack.clear()
+        self.consumed.clear()
+        self.pending.clear()
+
+
+# -- terms helpers used by the engine -------------------------------------------------------
+def deref_term(term: Term) -> Term:
+    while type(term) is Var:
+        ref = term.ref
+        if ref is None:
+            return term
+        term = ref
+    return term
+
+
+def copy_term(term: Term) -> Term:
+    """A copy with bindings resolved; unbound variables become fresh ones (shared alike)."""
+    mapping: dict[Var, Var] = {}
+
+    def copy(t: Term) -> Term:
+        while type(t) is Var:
+            if t.ref is None:
+                fresh = mapping.get(t)
+                if fresh is None:
+                    fresh = mapping[t] = Var(t.name)
+                return fresh
+            t = t.ref
+        if type(t) is not tuple:
+            return t
+        if t[0] != CONS or len(t) != 3:
+            return (t[0], *[copy(a) for a in t[1:]])
+        items: list[Term] = []  # a list: walk its cells in a loop, not by recursion
+        while type(t) is tuple and t[0] == CONS and len(t) == 3:
+            items.append(copy(t[1]))
+            t = deref_term(t[2])
+        tail = copy(t)
+        for item in reversed(items):
+            tail = (CONS, item, tail)
+        return tail
+
+    return copy(term)
+
+
+def rename(answer: Term) -> Term:
+    """A tabled answer with fresh variables in place of its own (ground answers as they are)."""
+    return copy_term(answer)
+
+
+def variant_key(term: Term) -> Any:
+    """A hashable key equal for two terms exactly when they are variants of each other.
+
+    Variables become ``('$VAR', n)`` in order of first appearance; types that Python would
+    confuse (``1`` and ``1.0``, an atom and a string of the same text) are tagged.
+    """
+    numbering: dict[Var, int] = {}
+
+    def key(t: Term) -> Any:
+        while type(t) is Var:
+            if t.ref is None:
+                n = numbering.get(t)
+                if n is None:
+                    n = numbering[t] = len(numbering)
+                return ("$VAR", n)
+            t = t.ref
+        tt = type(t)
+        if tt is tuple:
+            return tuple([t[0], *[key(a) for a in t[1:]]])
+        if tt is str or tt is int:
+            return t
+        return (tt.__name__, t)
+
+    return key(term)
+
+
+def list_of(items: list[Term]) -> Term:
+    result: Term = NIL
+    for item in reversed(items):
+        result = (CONS, item, result)
+    return result
+
+
+CONTROL_PREDICATES = [
+    ("true", 0),
+    ("fail", 0),
+    ("false", 0),
+    (",", 2),
+    (";", 2),
+    ("->", 2),
+    ("\\+", 1),
+    ("not", 1),
+    ("call", 1),
+    ("findall", 3),
+    ("aggregate_all", 3),
+    ("forall", 2),
+    ("$cut_to", 1),
+    ("$cut_fail", 1),
+    ("$collect", 2),
+    ("$add_answer", 2),
+]
+CONTROL_OPCODES = {
+    "true/0": OP_TRUE,
+    "fail/0": OP_FAIL,
+    "false/0": OP_FAIL,
+    ",/2": OP_AND,
+    ";/2": OP_OR,
+    "->/2": OP_IF_THEN,
+    "\\+/1": OP_NOT,
+    "not/1": OP_NOT,
+    "call/1": OP_CALL,
+    "findall/3": OP_FINDALL,
+    "aggregate_all/3": OP_AGGREGATE,
+    "forall/2": OP_FORALL,
+    "$cut_to/1": OP_CUT_TO,
+    "$cut_fail/1": OP_CUT_FAIL,
+    "$collect/2": OP_COLLECT,
+    "$add_answer/2": OP_ADD_ANSWER,
+}
+
+
+def install_control(database: Database) -> None:
+    """Mark the control constructs in a fresh database."""
+    for name, arity in CONTROL_PREDICATES:
+        predicate = database.get(name, arity)
+        predicate.kind = CONTROL
+        predicate.opcode = CONTROL_OPCODES[f"{name}/{arity}"]
+
+
+__all__ = ["TABLED", "USER", "Budget", "Engine", "install_control"]

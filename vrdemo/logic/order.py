@@ -1,0 +1,61 @@
+"""The standard order of terms, as in SWI-Prolog: Var < Number < Atom < String < Compound.
+
+Numbers compare by value (a float before an integer of the same value); atoms and strings
+alphabetically (IRIs sort with the atoms, by their full text); compounds by arity, then name,
+then arguments from left to right.
+"""
+
+from __future__ import annotations
+
+from functools import cmp_to_key
+from typing import Any
+
+from vrdemo.logic.terms import String, Term, Var, deref
+
+
+def rank(t: Term) -> int:
+    tt = type(t)
+    if tt is Var:
+        return 0
+    if tt is int or tt is float:
+        return 1
+    if tt is String:
+        return 3
+    if tt is tuple:
+        return 4
+    return 2  # atoms and IRIs
+
+
+def compare(a: Term, b: Term) -> int:
+    """-1, 0 or 1 as ``a`` comes before, equals or comes after ``b`` in the standard order."""
+    stack = [(a, b)]
+    while stack:
+        a, b = stack.pop()
+        a, b = deref(a), deref(b)
+        if a is b:
+            continue
+        ra, rb = rank(a), rank(b)
+        if ra != rb:
+            return -1 if ra < rb else 1
+        if ra == 0:
+            return -1 if id(a) < id(b) else 1
+        if ra == 1:
+            if a != b:
+                return -1 if a < b else 1
+            if type(a) is not type(b):
+                return -1 if type(a) is float else 1
+            continue
+        if ra == 4:
+            if len(a) != len(b):
+                return -1 if len(a) < len(b) else 1
+            if a[0] != b[0]:
+                return -1 if a[0] < b[0] else 1
+            stack.extend(reversed(list(zip(a[1:], b[1:], strict=True))))
+            continue
+        sa, sb = str.__str__(a), str.__str__(b)
+        if sa != sb:
+            return -1 if sa < sb else 1
+    return 0
+
+
+sort_key: Any = cmp_to_key(compare)

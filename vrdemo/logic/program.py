@@ -1,0 +1,504 @@
+"""A rule program: consult rule files, ask queries, add facts and foreign predicates.
+
+    >>> from vrdemo.logic import Program
+    >>> p = Program.from_text("edge(a, b). edge(b, c). path(X, Y) :- edge(X, Y).")
+    >>> p.ask("path(a, Y)")
+    [{'Y': 'b'}]
+
+Loading turns each clause into a compiled clause function (:mod:`vrdemo.logic.compiler`)
+in the clause database; asking parses the query, checks that every predicate it can reach
+is defined (so a typo is reported at its line and column before anything runs), and runs
+it on the engine.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from vrdemo.logic import builtins, temporal
+from vrdemo.logic.compiler import ClauseCompiler, fact_clause, is_ground
+from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, Database, Predicate
+from vrdemo.logic.engine import Budget, Engine, install_control
+from vrdemo.logic.errors import Location, PrologError, RuleError
+from vrdemo.logic.parser import Node, Parser, Struct, VarNode
+from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, register_prefix
+from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.values import hashable, to_python, to_term
+
+Answer = dict[str, Any]
+ForeignFunction = Callable[..., Iterable[Sequence[Any]]]
+BatchFunction = Callable[[list[tuple[Any, ...]]], list[Iterable[Sequence[Any]]]]
+
+# Goals whose arguments are themselves goals, and which arguments: for the static checks.
+META_ARGUMENTS = {
+    (",", 2): (1, 2),
+    (";", 2): (1, 2),
+    ("->", 2): (1, 2),
+    ("\\+", 1): (1,),
+    ("not", 1): (1,),
+    ("call", 1): (1,),
+    ("findall", 3): (2,),
+    ("aggregate_all", 3): (2,),
+    ("forall", 2): (1, 2),
+}
+
+
+@dataclass(frozen=True)
+class Query:
+    """A ``?- Goal.`` of a rule file: its text and where it stands."""
+
+    text: str
+    goal: Node
+    location: Location
+
+
+@dataclass
+class Foreign:
+    """A foreign predicate: a Python function answering calls, with its modes."""
+
+    predicate: Predicate
+    function: ForeignFunction
+    mode: str  # one of + (must be bound), - (output), ? (either) per argument
+    names: tuple[str, ...]
+    batch: BatchFunction | None
+
+
+class Program:
+    """Clauses, directives and queries of one or more rule sources, ready to be asked."""
+
+    def __init__(self) -> None:
+        self.db = Database()
+        install_control(self.db)
+        self.engine = Engine(self.db)
+        self.prefixes: dict[str, str] = dict(BUILTIN_PREFIXES)
+        self.queries: list[Query] = []
+        self.calls: dict[Predicate, list[tuple[Predicate, Location | None]]] = {}
+        self.foreign: dict[Predicate, Foreign] = {}
+        self.interval_resolver: temporal.Resolver = temporal.no_events
+        self.batch_cache: dict[Predicate, dict[Any, list[Sequence[Any]]]] | None = None
+        self.batch_misses: dict[Predicate, dict[Any, tuple[Any, ...]]] = {}
+        self.builtin_names: set[tuple[str, int]] = set()
+        self.install_builtins()
+
+    # -- construction -----------------------------------------------------------------------
+    @classmethod
+    def from_text(cls, text: str, name: str = "<string>") -> Program:
+        program = cls()
+        program.consult_text(text, name)
+        return program
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Program:
+        program = cls()
+        program.consult(path)
+        return program
+
+    def install_builtins(self) -> None:
+        for (name, arity), det_function in builtins.DETERMINISTIC.items():
+            self.define_builtin(name, arity, DET, det_function)
+        for (name, arity), nondet_function in builtins.NONDETERMINISTIC.items():
+            self.define_builtin(name, arity, NONDET, nondet_function)
+        for short, (long, test) in temporal.RELATIONS.items():
+            for name in (short, long):
+                relation = temporal.relation(name, test, lambda: self.interval_resolver)
+                self.define_builtin(name, 2, DET, relation)
+        self.builtin_names |= {(p.name, p.arity) for p in self.db if p.kind == CONTROL}
+        self.consult_text(builtins.LIBRARY, "<library>", library=True)
+
+    def define_builtin(self, name: str, arity: int, kind: int, function: Any) -> None:
+        predicate = self.db.get(name, arity)
+        predicate.kind = kind
+        predicate.function = function
+        self.builtin_names.add((name, arity))
+
+    # -- consulting -------------------------------------------------------------------------
+    def consult(self, path: str | Path) -> None:
+        """Load a rule file (``.dl``)."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as error:
+            raise RuleError("error", f"cannot read {path}: {error.strerror}") from None
+        self.consult_text(text, str(path))
+
+    def consult_text(
+        self, text: str, name: str = "<string>", library: bool = False, _including: tuple = ()
+    ) -> None:
+        parser = Parser(text, name, self.prefixes)
+        for node in parser.clauses():
+            self.add_node(node, name, library, _including)
+        if not library:
+            self.engine.clear_tables()
+
+    def add_node(self, node: Node, file: str, library: bool, including: tuple) -> None:
+        if isinstance(node, Struct) and node.name == ":-" and len(node.args) == 1:
+            self.directive(node.args[0], node.loc, file, including)
+        elif isinstance(node, Struct) and node.name == "?-" and len(node.args) == 1:
+            loc = node.loc
+            source = loc.source_line()
+            text = source[loc.column - 1 :].strip() if source else ""
+            self.queries.append(Query(text, node.args[0], loc))
+        elif isinstance(node, Struct) and node.name == ":-" and len(node.args) == 2:
+            self.add_clause(node.args[0], node.args[1], library)
+        else:
+            self.add_clause(node, None, library)
+
+    def directive(self, node: Node, loc: Location, file: str, including: tuple) -> None:
+        if not isinstance(node, Struct):
+            raise RuleError("syntax error", "a directive must be a goal", loc)
+        if node.name == "prefix" and len(node.args) == 2:
+            prefix, namespace = node.args
+            if not (isinstance(prefix, Struct) and not prefix.args):
+                raise RuleError("syntax error", "prefix/2: the prefix must be an atom", node.loc)
+            if not (isinstance(namespace, Struct) and not namespace.args):
+                raise RuleError("syntax error", "prefix/2: the IRI must be a quoted atom", node.loc)
+            self.prefixes[prefix.name] = namespace.name
+            register_prefix(prefix.name, namespace.name)
+        elif node.name == "table" and len(node.args) == 1:
+            for spec in conjuncts(node.args[0]):
+                predicate = self.indicator(spec, node.loc)
+                if (predicate.name, predicate.arity) in self.builtin_names:
+                    raise RuleError(
+                        "permission error",
+                        f"cannot table built-in predicate {predicate.indicator}",
+                        node.loc,
+                    )
+                predicate.kind = TABLED
+        elif node.name == "include" and len(node.args) == 1:
+            self.include(node.args[0], node.loc, file, including)
+        else:
+            arity = len(node.args)
+            raise RuleError("syntax error", f"unknown directive {node.name}/{arity}", node.loc)
+
+    def indicator(self, spec: Node, loc: Location) -> Predicate:
+        if (
+            isinstance(spec, Struct)
+            and spec.name == "/"
+            and isinstance(spec.args[0], Struct)
+            and not spec.args[0].args
+            and type(spec.args[1]) is int
+        ):
+            return self.db.get(spec.args[0].name, spec.args[1])
+        raise RuleError("syntax error", "table: expected Name/Arity", loc)
+
+    def include(self, node: Node, loc: Location, file: str, including: tuple) -> None:
+        if not (isinstance(node, Struct) and not node.args):
+            raise RuleError("syntax error", "include/1: expected a file name in quotes", loc)
+        base = Path(file).parent if not file.startswith("<") else Path.cwd()
+        path = (base / node.name).resolve()
+        if path.suffix != ".dl":
+            raise RuleError(
+                "error", f"include/1: only rule files (.dl) can be included: {node.name}", loc
+            )
+        if str(path) in including or str(Path(file).resolve()) == str(path):
+            raise RuleError("error", f"include/1: {node.name} includes itself", loc)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as error:
+            raise RuleError(
+                "error", f"include/1: cannot read {node.name}: {error.strerror}", loc
+            ) from None
+        shown = str(Path(file).parent / node.name) if not file.startswith("<") else node.name
+        self.consult_text(
+            text, shown, _including=(*including, str(Path(file).resolve()), str(path))
+        )
+
+    # -- clauses ----------------------------------------------------------------------------
+    def add_clause(self, head_node: Node, body_node: Node | None, library: bool = False) -> None:
+        variables: dict[str, Var] = {}
+        if not isinstance(head_node, Struct):
+            loc = head_node.loc if isinstance(head_node, VarNode) else None
+            raise RuleError("syntax error", "a clause head must be an atom or a compound", loc)
+        head = self.term(head_node, variables)
+        name, arity = head_node.name, len(head_node.args)
+        if (name, arity) in self.builtin_names and not library:
+            raise RuleError(
+                "permission error",
+                f"cannot redefine built-in predicate {name}/{arity}",
+                head_node.loc,
+            )
+        predicate = self.db.get(name, arity)
+        body: list[tuple[Term, Location | None]] = []
+        calls = self.calls.setdefault(predicate, [])
+        if body_node is not None:
+            for goal_node in conjuncts(body_node):
+                body.append(self.body_goal(goal_node, variables, calls))
+        if library:
+            self.builtin_names.add((name, arity))
+        first = head[1] if arity else None
+        if not body and is_ground(head):
+            clause = fact_clause(head[1:] if arity else ())
+        else:
+            compiler = ClauseCompiler(self.db.get)
+            clause = compiler.compile(head, body, f"{name}/{arity}")
+        predicate.add_clause(clause, first)
+        if predicate.defined_at is None:
+            predicate.defined_at = head_node.loc
+
+    def body_goal(
+        self,
+        node: Node,
+        variables: dict[str, Var],
+        calls: list[tuple[Predicate, Location | None]],
+    ) -> tuple[Term, Location | None]:
+        """A body goal as a term, recording the predicates it calls for the static check."""
+        if isinstance(node, VarNode):
+            return ("call", self.term(node, variables)), node.loc
+        if not isinstance(node, Struct):
+            raise RuleError("type error", f"a goal must be callable, found {node!r}", None)
+        self.record_calls(node, calls)
+        return self.term(node, variables), node.loc
+
+    def record_calls(self, node: Node, calls: list[tuple[Predicate, Location | None]]) -> None:
+        if not isinstance(node, Struct):
+            return
+        key = (node.name, len(node.args))
+        calls.append((self.db.get(*key), node.loc))
+        for i in META_ARGUMENTS.get(key, ()):
+            self.record_calls(node.args[i - 1], calls)
+
+    def term(self, node: Node, variables: dict[str, Var]) -> Term:
+        """The engine term for a syntax tree; variables by name, ``_`` always fresh."""
+        if isinstance(node, VarNode):
+            if node.name == "_":
+                return Var("_")
+            var = variables.get(node.name)
+            if var is None:
+                var = variables[node.name] = Var(node.name)
+            return var
+        if isinstance(node, Struct):
+            if not node.args:
+                return node.name
+            return (node.name, *[self.term(arg, variables) for arg in node.args])
+        return node
+
+    # -- facts and foreign predicates --------------------------------------------------------
+    def add_fact(self, name: str, *args: Any) -> None:
+        """Add the fact ``name(args...)``; Python values become terms (see values.py)."""
+        self.add_facts(name, [args])
+
+    def add_facts(self, name: str, rows: Iterable[Sequence[Any]]) -> None:
+        """Add many facts of one predicate, in order."""
+        for row in rows:
+            terms = tuple(to_term(value) for value in row)
+            predicate = self.db.get(name, len(terms))
+            if (name, len(terms)) in self.builtin_names:
+                raise RuleError(
+                    "permission error", f"cannot add facts to built-in {name}/{len(terms)}"
+                )
+            clause = (
+                fact_clause(terms)
+                if is_ground((name, *terms))
+                else ClauseCompiler(self.db.get).compile((name, *terms), [], name)
+            )
+            predicate.add_clause(clause, terms[0] if terms else None)
+        self.engine.clear_tables()
+
+    def register(
+        self,
+        name: str,
+        function: ForeignFunction,
+        mode: str,
+        *,
+        names: Sequence[str] | None = None,
+        batch: BatchFunction | None = None,
+    ) -> None:
+        """Register a Python function as the predicate ``name/len(mode)``.
+
+        ``mode`` has one character per argument: ``+`` must be bound when called, ``-`` is an
+        output, ``?`` may be either. ``function(*args)`` receives the arguments as Python
+        values (None for unbound ones) and yields one sequence of ``len(mode)`` values per
+        answer, which are unified with the arguments. ``batch``, if given, answers many calls
+        at once: it receives a list of argument tuples and returns one answer iterable for
+        each; :meth:`ask` uses it to answer all the calls of a query in few round trips.
+        """
+        arity = len(mode)
+        if set(mode) - set("+-?"):
+            raise ValueError(f"mode of {name}/{arity}: use only +, - and ?")
+        predicate = self.db.get(name, arity)
+        if predicate.kind not in (UNDEFINED, NONDET) or (
+            (name, arity) in self.builtin_names and predicate not in self.foreign
+        ):
+            raise ValueError(f"{name}/{arity} is already defined")
+        arg_names = tuple(names) if names else tuple(f"argument {i + 1}" for i in range(arity))
+        spec = Foreign(predicate, function, mode, arg_names, batch)
+        self.foreign[predicate] = spec
+        predicate.kind = NONDET
+        predicate.function = lambda goal, trail: self.call_foreign(spec, goal, trail)
+        self.builtin_names.add((name, arity))
+
+    def call_foreign(self, spec: Foreign, goal: Any, trail: list[Var]) -> Iterator[bool]:
+        args = tuple(to_python(goal[i]) for i in range(1, len(spec.mode) + 1))
+        for i, (m, value) in enumerate(zip(spec.mode, args, strict=True)):
+            if m == "+" and value is None:
+                indicator = spec.predicate.indicator
+                raise PrologError(
+                    "instantiation error",
+                    f"{indicator}: {spec.names[i]} (argument {i + 1}) must be bound",
+                )
+        answers = self.foreign_answers(spec, args)
+        for answer in answers:
+            mark = len(trail)
+            if len(answer) != len(args):
+                raise PrologError(
+                    "system error",
+                    f"{spec.predicate.indicator} answered {len(answer)} values, not {len(args)}",
+                )
+            if all(unify(goal[i + 1], to_term(v), trail) for i, v in enumerate(answer)):
+                yield True
+            undo(trail, mark)
+
+    def foreign_answers(self, spec: Foreign, args: tuple[Any, ...]) -> Iterable[Sequence[Any]]:
+        cache = self.batch_cache
+        if cache is None or spec.batch is None:
+            return spec.function(*args)
+        key = tuple(hashable(a) for a in args)
+        known = cache[spec.predicate].get(key)
+        if known is not None:
+            return known
+        self.batch_misses.setdefault(spec.predicate, {})[key] = args
+        return ()
+
+    # -- asking -----------------------------------------------------------------------------
+    def solve(
+        self, query: str, *, steps: int | None = None, seconds: float | None = None
+    ) -> Iterator[Answer]:
+        """The answers of a query, lazily, one dict of variable name to value each."""
+        goal, names, loc = self.prepare(query)
+        return self.answers(goal, names, loc, Budget(steps, seconds))
+
+    def ask(
+        self, query: str, *, steps: int | None = None, seconds: float | None = None
+    ) -> list[Answer]:
+        """All answers of a query (any goal text, as at a Prolog prompt).
+
+        Calls to foreign predicates with a batched form are answered in batches: the query is
+        run, the calls it could not answer yet are collected and answered together, and the
+        query is run again, until a run needs nothing new (the answers are those of that run,
+        so the order and the values are exactly those of running one call at a time).
+        """
+        goal, names, loc = self.prepare(query)
+        return self.ask_goal(goal, names, loc, Budget(steps, seconds))
+
+    def ask_goal(
+        self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
+    ) -> list[Answer]:
+        batched = [p for p in self.reachable(goal) if p in self.foreign and self.foreign[p].batch]
+        if not batched:
+            return list(self.answers(goal, names, loc, budget))
+        self.batch_cache = {p: {} for p in batched}
+        try:
+            while True:
+                self.batch_misses = {}
+                answers = list(self.answers(goal, names, loc, budget))
+                if not self.batch_misses:
+                    return answers
+                self.answer_misses()
+        finally:
+            self.batch_cache = None
+            self.batch_misses = {}
+
+    def answer_misses(self) -> None:
+        assert self.batch_cache is not None
+        for predicate, misses in self.batch_misses.items():
+            spec = self.foreign[predicate]
+            assert spec.batch is not None
+            keys = list(misses)
+            results = spec.batch([misses[k] for k in keys])
+            cache = self.batch_cache[predicate]
+            for key, answers in zip(keys, results, strict=True):
+                cache[key] = list(answers)
+
+    def run_goal(self, goal: Node, loc: Location) -> list[Answer]:
+        """Run a parsed query of a rule file (see :attr:`queries`)."""
+        variables: dict[str, Var] = {}
+        term = self.term(goal, variables)
+        self.check_defined(goal, loc)
+        return self.ask_goal(term, variables, loc, Budget())
+
+    def answers(
+        self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
+    ) -> Iterator[Answer]:
+        shown = {name: var for name, var in names.items() if not name.startswith("_")}
+        for _ in self.engine.solve(goal, loc, budget):
+            yield {name: to_python(var) for name, var in shown.items()}
+
+    def prepare(self, query: str) -> tuple[Term, dict[str, Var], Location]:
+        parser = Parser(query, "<query>", self.prefixes)
+        node = parser.parse_query()
+        variables: dict[str, Var] = {}
+        goal = self.term(node, variables)
+        loc = node.loc if isinstance(node, Struct | VarNode) else Location("<query>", 1, 1, query)
+        self.check_defined(node, loc)
+        return goal, variables, loc
+
+    # -- static checks ------------------------------------------------------------------------
+    def check_defined(self, node: Node, loc: Location) -> None:
+        """Every predicate the goal can reach must be defined: report the first call of an
+        unknown one where it is written."""
+        calls: list[tuple[Predicate, Location | None]] = []
+        if isinstance(node, Struct):
+            self.record_calls(node, calls)
+        seen: set[Predicate] = set()
+        while calls:
+            predicate, where = calls.pop(0)
+            if predicate in seen:
+                continue
+            seen.add(predicate)
+            if predicate.kind == UNDEFINED:
+                raise RuleError(
+                    "existence error", f"unknown predicate {predicate.indicator}", where or loc
+                )
+            calls.extend(self.calls.get(predicate, ()))
+
+    def reachable(self, goal: Term) -> set[Predicate]:
+        found: set[Predicate] = set()
+        todo = [self.predicate_of(goal)]
+        todo += [self.db.get(*k) for k in self.goal_keys(goal)]
+        while todo:
+            predicate = todo.pop()
+            if predicate is None or predicate in found:
+                continue
+            found.add(predicate)
+            todo.extend(p for p, _ in self.calls.get(predicate, ()))
+        return found
+
+    def goal_keys(self, goal: Term) -> list[tuple[str, int]]:
+        keys: list[tuple[str, int]] = []
+        stack = [goal]
+        while stack:
+            g = stack.pop()
+            if type(g) is tuple:
+                key = (g[0], len(g) - 1)
+                keys.append(key)
+                stack.extend(g[i] for i in META_ARGUMENTS.get(key, ()))
+            elif type(g) is str:
+                keys.append((g, 0))
+        return keys
+
+    def predicate_of(self, goal: Term) -> Predicate | None:
+        if type(goal) is tuple:
+            return self.db.find(goal[0], len(goal) - 1)
+        if type(goal) is str:
+            return self.db.find(goal, 0)
+        return None
+
+
+def conjuncts(node: Node) -> list[Node]:
+    """The goals of a conjunction ``a, b, c`` in order."""
+    out: list[Node] = []
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, Struct) and n.name == "," and len(n.args) == 2:
+            stack.append(n.args[1])
+            stack.append(n.args[0])
+        else:
+            out.append(n)
+    return out
+
+
+__all__ = ["IRI", "Answer", "Program", "Query"]

@@ -1,0 +1,60 @@
+"""Unification, apart from proving (as in PAIP): one function, iterative, no occurs check.
+
+Bindings go on the trail so the engine can undo them when it backtracks. Constants unify
+when they have the same type and value: ``1`` and ``1.0`` do not unify, nor an atom and a
+string of the same text, as in SWI-Prolog.
+"""
+
+from __future__ import annotations
+
+from vrdemo.logic.terms import Term, Var
+
+
+def unify(a: Term, b: Term, trail: list[Var]) -> bool:
+    """Make ``a`` and ``b`` equal by binding variables; False (bindings left for undo) if not."""
+    stack = [a, b]
+    pop, push = stack.pop, stack.append
+    while stack:
+        b = pop()
+        a = pop()
+        while type(a) is Var:
+            ref = a.ref
+            if ref is None:
+                break
+            a = ref
+        while type(b) is Var:
+            ref = b.ref
+            if ref is None:
+                break
+            b = ref
+        if a is b:
+            continue
+        ta = type(a)
+        if ta is Var:
+            a.ref = b
+            trail.append(a)
+            continue
+        tb = type(b)
+        if tb is Var:
+            b.ref = a
+            trail.append(b)
+            continue
+        if ta is not tb:
+            return False
+        if ta is tuple:
+            n = len(a)
+            if n != len(b) or a[0] != b[0]:
+                return False
+            for i in range(n - 1, 0, -1):
+                push(a[i])
+                push(b[i])
+        elif a != b:
+            return False
+    return True
+
+
+def undo(trail: list[Var], mark: int) -> None:
+    """Unbind every variable bound since the trail had length ``mark``."""
+    for var in trail[mark:]:
+        var.ref = None
+    del trail[mark:]

@@ -1,0 +1,83 @@
+"""Between terms and plain Python values, for answers and for foreign predicates.
+
+========================  ==========================================
+term                      Python value
+========================  ==========================================
+integer, float            int, float
+atom, string              str
+``[]``                    []
+IRI                       :class:`~vrdemo.logic.terms.IRI` (a str)
+proper list               list
+``@true``, ``@false``     True, False
+unbound variable          None
+other compound            its text, as written by :func:`format_term`
+========================  ==========================================
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
+from vrdemo.logic.writer import format_term
+
+TRUE = ("@", "true")
+FALSE = ("@", "false")
+
+
+def to_python(term: Term) -> Any:
+    """The plain Python value of a term (see the table above)."""
+    term = deref(term)
+    tt = type(term)
+    if tt is int or tt is float or tt is IRI:
+        return term
+    if tt is str:
+        return [] if term == NIL else term
+    if tt is String:
+        return str.__str__(term)
+    if tt is Var:
+        return None
+    if term == TRUE:
+        return True
+    if term == FALSE:
+        return False
+    if term[0] == CONS and len(term) == 3:
+        items: list[Any] = []
+        t = term
+        while type(t) is tuple and t[0] == CONS and len(t) == 3:
+            items.append(to_python(t[1]))
+            t = deref(t[2])
+        if type(t) is str and t == NIL:
+            return items
+    return format_term(term)
+
+
+def to_term(value: Any) -> Term:
+    """The term for a Python value: the inverse of :func:`to_python` where it has one."""
+    if value is True:
+        return TRUE
+    if value is False:
+        return FALSE
+    if value is None:
+        return Var()
+    if isinstance(value, IRI | String) or type(value) in (int, float, str):
+        return value
+    if isinstance(value, str):
+        return str(value)
+    if isinstance(value, int | float):  # numpy scalars and the like
+        return int(value) if isinstance(value, int) else float(value)
+    if hasattr(value, "item") and callable(value.item):
+        return to_term(value.item())
+    if isinstance(value, list | tuple):
+        result: Term = NIL
+        for item in reversed(value):
+            result = (CONS, to_term(item), result)
+        return result
+    raise TypeError(f"no term for a Python value of type {type(value).__name__}")
+
+
+def hashable(value: Any) -> Any:
+    """A hashable form of a Python value from :func:`to_python` (lists become tuples)."""
+    if isinstance(value, list):
+        return tuple(hashable(v) for v in value)
+    return (type(value).__name__, value)
