@@ -2,11 +2,144 @@
 
 from __future__ import annotations
 
+import csv
+import io
+import json
+from enum import Enum
+from pathlib import Path
+from typing import Annotated, Any
+
 import typer
 
-app = typer.Typer(no_args_is_help=True, add_completion=False, help=__doc__)
+from vrdemo.logic import IRI, Program, RuleError
+
+app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
 
 
 @app.callback()
 def main() -> None:
-    """Record manipulation demonstrations and query them with rules."""
+    """Record manipulation demonstrations in physics and query them with rules."""
+
+
+class OutputFormat(str, Enum):
+    table = "table"
+    json = "json"
+    csv = "csv"
+
+
+def fail(message: str, code: int = 2) -> None:
+    typer.echo(message, err=True)
+    raise typer.Exit(code)
+
+
+@app.command()
+def query(
+    file: Annotated[Path, typer.Argument(help="A rule file (.dl).")],
+    goal: Annotated[
+        str | None,
+        typer.Option("--goal", "-g", help="Run this goal instead of the file's ?- queries."),
+    ] = None,
+    output: Annotated[OutputFormat, typer.Option("--format", "-f", help="Output format.")] = (
+        OutputFormat.table
+    ),
+    timeout: Annotated[
+        float | None, typer.Option(help="Stop a query after this many seconds.")
+    ] = None,
+    steps: Annotated[int | None, typer.Option(help="Stop a query after this many steps.")] = None,
+) -> None:
+    """Run a rule file's ?- queries (or --goal) and print the answers."""
+    try:
+        program = Program.from_file(file)
+        if goal is not None:
+            results = [(goal, program.ask(goal, steps=steps, seconds=timeout))]
+        else:
+            results = [
+                (q.text, program.run_goal(q.goal, q.location, steps=steps, seconds=timeout))
+                for q in program.queries
+            ]
+    except RuleError as error:
+        fail(error.render())
+        return
+    typer.echo(render(results, output), nl=False)
+
+
+def render(results: list[tuple[str, list[dict[str, Any]]]], output: OutputFormat) -> str:
+    if output is OutputFormat.json:
+        if len(results) == 1:
+            return json.dumps([plain_row(r) for r in results[0][1]], indent=2) + "\n"
+        return (
+            json.dumps(
+                [{"query": q, "answers": [plain_row(r) for r in rows]} for q, rows in results],
+                indent=2,
+            )
+            + "\n"
+        )
+    if output is OutputFormat.csv:
+        buffer = io.StringIO()
+        for _, rows in results:
+            columns = list(rows[0]) if rows else []
+            writer = csv.writer(buffer, lineterminator="\n")
+            writer.writerow(columns)
+            for row in rows:
+                writer.writerow([csv_cell(row[c]) for c in columns])
+        return buffer.getvalue()
+    return "".join(text_table(q, rows) for q, rows in results)
+
+
+def plain(value: Any) -> Any:
+    """A JSON value: IRIs as their full text, lists element by element."""
+    if isinstance(value, IRI):
+        return value.full
+    if isinstance(value, list):
+        return [plain(v) for v in value]
+    return value
+
+
+def plain_row(row: dict[str, Any]) -> dict[str, Any]:
+    return {name: plain(value) for name, value in row.items()}
+
+
+def csv_cell(value: Any) -> str:
+    value = plain(value)
+    return json.dumps(value) if isinstance(value, list | bool) or value is None else str(value)
+
+
+def shown(value: Any) -> str:
+    """A cell of a text table: IRIs as CURIEs, floats rounded for reading."""
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(shown(v) for v in value) + "]"
+    if value is None:
+        return "_"
+    return str(value)
+
+
+def text_table(title: str, rows: list[dict[str, Any]]) -> str:
+    from rich.console import Console
+    from rich.table import Table
+
+    heading = f"?- {title}  ({len(rows)} answer{'s' if len(rows) != 1 else ''})"
+    columns = list(rows[0]) if rows else []
+    buffer = io.StringIO()
+    console = Console(file=buffer, width=max(100, min(200, _terminal_width())), no_color=True)
+    if not columns:
+        console.print(heading + ("\ntrue" if rows else "\nfalse"), highlight=False)
+        return buffer.getvalue() + "\n"
+    console.print(heading, highlight=False)
+    table = Table(show_edge=False, highlight=False)
+    for column in columns:
+        table.add_column(column, overflow="fold")
+    for row in rows:
+        table.add_row(*[shown(row[c]) for c in columns])
+    console.print(table)
+    return buffer.getvalue() + "\n"
+
+
+def _terminal_width() -> int:
+    try:
+        import shutil
+
+        return shutil.get_terminal_size((120, 24)).columns
+    except OSError:  # pragma: no cover - no terminal at all
+        return 120

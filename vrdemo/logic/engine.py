@@ -52,7 +52,9 @@ CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_BARRIE
     OP_ADD_ANSWER,
 ) = range(14)
 
-CHECK_EVERY = 4096  # steps between budget checks (and trail trimming)
+CHECK_EVERY = 4096
+VARIABLE = object()  # marks a variable in a variant key
+TAGGED = object()  # marks a constant of a type Python would confuse with another  # steps between budget checks (and trail trimming)
 
 
 class Budget:
@@ -66,7 +68,7 @@ class Budget:
 class Table:
     """The answers of one variant of a tabled call, kept as a set and in order of arrival."""
 
-    __slots__ = ("answers", "complete", "depth", "evaluating", "keys", "leader")
+    __slots__ = ("answers", "complete", "depth", "evaluating", "keys", "leader", "open_answers")
 
     def __init__(self, depth: int) -> None:
         self.answers: list[Term] = []
@@ -75,6 +77,7 @@ class Table:
         self.evaluating = True
         self.depth = depth  # position on the stack of tables being evaluated
         self.leader = depth  # the oldest table this one's answers depend on
+        self.open_answers = 0  # answers with variables in them
 
 
 class Engine:
@@ -257,6 +260,13 @@ class Engine:
         trail: list[Var],
         chps: list[tuple[Any, ...]],
     ) -> Any:
+        # The most frequent first: the ends of findall's and tabling's inner loops.
+        if op == OP_ADD_ANSWER:
+            self.add_answer(goal[1], goal[2])
+            return False
+        if op == OP_COLLECT:
+            goal[1].append(copy_term(goal[2]))
+            return False
         if op == OP_CALL:
             return self.call_term(goal[1], loc, cont)
         if op == OP_AND:
@@ -292,12 +302,6 @@ class Engine:
         if op == OP_FORALL:
             # forall(C, A) is \+ (C, \+ A)
             return self.call_term(("\\+", (",", goal[1], ("\\+", goal[2]))), loc, cont)
-        if op == OP_COLLECT:
-            goal[1].append(copy_term(goal[2]))
-            return False
-        if op == OP_ADD_ANSWER:
-            self.add_answer(goal[1], goal[2])
-            return False
         raise AssertionError(f"unknown control opcode {op}")
 
     def if_then_else(
@@ -373,26 +377,27 @@ class Engine:
         trail: list[Var],
         chps: list[tuple[Any, ...]],
     ) -> Any:
-        key = variant_key(goal)
+        key, variables = variant_of(goal)
         table = self.tables.get(key)
         if table is not None and (table.complete or table.evaluating):
             if table.evaluating:  # a recursive call: everything above depends on this table
                 for above in self.table_stack[table.depth + 1 :]:
                     above.leader = min(above.leader, table.depth)
-            return self.answers_from(table, goal, cont, trail, chps)
+            return self.answers_from(table, variables, cont, trail, chps)
         if table is None:
             table = self.tables[key] = Table(len(self.table_stack))
         else:  # incomplete and idle: part of a group still being completed; refill it
             table.evaluating = True
             table.depth = table.leader = len(self.table_stack)
         self.table_stack.append(table)
-        return self.start_pass(predicate, table, goal, loc, cont, trail, chps)
+        return self.start_pass(predicate, table, goal, variables, loc, cont, trail, chps)
 
     def start_pass(
         self,
         predicate: Any,
         table: Table,
         goal: Any,
+        variables: tuple[Var, ...],
         loc: Location | None,
         cont: Any,
         trail: list[Var],
@@ -405,13 +410,14 @@ class Engine:
                 predicate,
                 table,
                 goal,
+                variables,
                 loc,
                 cont,
                 len(self.consumed),
                 len(self.pending),
             )
         )
-        add = (self.control["$add_answer/2"], ("$add_answer", table, goal), loc, None)
+        add = (self.control["$add_answer/2"], ("$add_answer", table, variables), loc, None)
         return self.try_clauses(predicate.select(goal), goal, loc, add, trail, chps)
 
     def try_clauses(
@@ -438,12 +444,12 @@ class Engine:
         return False
 
     def end_pass(self, cp: tuple[Any, ...], trail: list[Var], chps: list[tuple[Any, ...]]) -> Any:
-        _, _, predicate, table, goal, loc, cont, consumed_from, pending_from = cp
+        _, _, predicate, table, goal, variables, loc, cont, consumed_from, pending_from = cp
         if table.leader == table.depth:
             readers = self.consumed[consumed_from:]
             del self.consumed[consumed_from:]
             if any(len(t.answers) > seen for t, seen in readers):
-                return self.start_pass(predicate, table, goal, loc, cont, trail, chps)
+                return self.start_pass(predicate, table, goal, variables, loc, cont, trail, chps)
             for member in self.pending[pending_from:]:
                 member.complete = True
             del self.pending[pending_from:]
@@ -457,31 +463,43 @@ class Engine:
             if self.table_stack:
                 parent = self.table_stack[-1]
                 parent.leader = min(parent.leader, table.leader)
-        return self.answers_from(table, goal, cont, trail, chps)
+        return self.answers_from(table, variables, cont, trail, chps)
 
-    def add_answer(self, table: Table, goal: Term) -> None:
-        answer = copy_term(goal)
-        key = variant_key(answer)
+    # An answer is the tuple of values of the call's variables (its answer substitution).
+    # Ground answers are stored as they are and are their own key; others are stored as a
+    # copy, renamed apart again each time they are read.
+    def add_answer(self, table: Table, variables: tuple[Var, ...]) -> None:
+        values = tuple([resolve(v) for v in variables])
+        key = values if is_plain(values) else variant_key(values)
         if key not in table.keys:
             table.keys.add(key)
-            table.answers.append(answer)
+            table.answers.append(values)
+            if key is not values:
+                table.open_answers += 1
 
     def answers_from(
-        self, table: Table, goal: Any, cont: Any, trail: list[Var], chps: list[tuple[Any, ...]]
+        self,
+        table: Table,
+        variables: tuple[Var, ...],
+        cont: Any,
+        trail: list[Var],
+        chps: list[tuple[Any, ...]],
     ) -> Any:
-        chps.append((CP_ANSWERS, len(trail), table, goal, cont, 0))
+        chps.append((CP_ANSWERS, len(trail), table, variables, cont, 0))
         return self.next_answer(chps, trail)
 
     def next_answer(self, chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
-        _, mark, table, goal, cont, i = chps[-1]
+        _, mark, table, variables, cont, i = chps[-1]
         answers = table.answers
-        while i < len(answers):
-            answer = answers[i]
-            i += 1
-            if unify(goal, rename(answer), trail):
-                chps[-1] = (CP_ANSWERS, mark, table, goal, cont, i)
-                return cont
-            undo(trail, mark)
+        if i < len(answers):
+            values = answers[i]
+            if table.open_answers:
+                values = copy_term(values)
+            for var, value in zip(variables, values, strict=True):
+                var.ref = value  # the call's variables are distinct and unbound here
+                trail.append(var)
+            chps[-1] = (CP_ANSWERS, mark, table, variables, cont, i + 1)
+            return cont
         chps.pop()
         if not table.complete:
             self.consumed.append((table, len(answers)))
@@ -540,16 +558,13 @@ def copy_term(term: Term) -> Term:
     return copy(term)
 
 
-def rename(answer: Term) -> Term:
-    """A tabled answer with fresh variables in place of its own (ground answers as they are)."""
-    return copy_term(answer)
+def variant_of(term: Term) -> tuple[Any, tuple[Var, ...]]:
+    """A hashable key equal for two terms exactly when they are variants of each other, and
+    the term's distinct unbound variables in order of first appearance.
 
-
-def variant_key(term: Term) -> Any:
-    """A hashable key equal for two terms exactly when they are variants of each other.
-
-    Variables become ``('$VAR', n)`` in order of first appearance; types that Python would
-    confuse (``1`` and ``1.0``, an atom and a string of the same text) are tagged.
+    Variables become ``(VARIABLE, n)``; types that Python would confuse (``1`` and ``1.0``,
+    an atom and a string of the same text) are tagged. A key whose tuples all start with a
+    name (no variable, no tag) is the ground term itself.
     """
     numbering: dict[Var, int] = {}
 
@@ -559,16 +574,47 @@ def variant_key(term: Term) -> Any:
                 n = numbering.get(t)
                 if n is None:
                     n = numbering[t] = len(numbering)
-                return ("$VAR", n)
+                return (VARIABLE, n)
             t = t.ref
         tt = type(t)
         if tt is tuple:
             return tuple([t[0], *[key(a) for a in t[1:]]])
         if tt is str or tt is int:
             return t
-        return (tt.__name__, t)
+        return (TAGGED, tt.__name__, t)
 
-    return key(term)
+    return key(term), tuple(numbering)
+
+
+def variant_key(term: Term) -> Any:
+    return variant_of(term)[0]
+
+
+def resolve(term: Term) -> Term:
+    """The term with every bound variable replaced by its value (unbound ones stay)."""
+    while type(term) is Var:
+        if term.ref is None:
+            return term
+        term = term.ref
+    if type(term) is tuple:
+        return (term[0], *[resolve(a) for a in term[1:]])
+    return term
+
+
+def is_plain(key: Any) -> bool:
+    """Whether a variant key is itself the (ground) term it stands for: no variables and no
+    tagged constants, so a tabled answer can be stored as its key."""
+    stack = list(key)
+    while stack:
+        t = stack.pop()
+        c = t.__class__
+        if c is tuple:
+            if t[0].__class__ is not str:
+                return False
+            stack.extend(t[1:])
+        elif c is not str and c is not int:
+            return False
+    return True
 
 
 def list_of(items: list[Term]) -> Term:

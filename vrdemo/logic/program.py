@@ -139,7 +139,7 @@ class Program:
         elif isinstance(node, Struct) and node.name == "?-" and len(node.args) == 1:
             loc = node.loc
             source = loc.source_line()
-            text = source[loc.column - 1 :].strip() if source else ""
+            text = source[loc.column - 1 :].strip().removeprefix("?-").strip().removesuffix(".")
             self.queries.append(Query(text, node.args[0], loc))
         elif isinstance(node, Struct) and node.name == ":-" and len(node.args) == 2:
             self.add_clause(node.args[0], node.args[1], library)
@@ -412,12 +412,19 @@ class Program:
             for key, answers in zip(keys, results, strict=True):
                 cache[key] = list(answers)
 
-    def run_goal(self, goal: Node, loc: Location) -> list[Answer]:
-        """Run a parsed query of a rule file (see :attr:`queries`)."""
+    def run_goal(
+        self,
+        goal: Node,
+        loc: Location,
+        *,
+        steps: int | None = None,
+        seconds: float | None = None,
+    ) -> list[Answer]:
+        """All answers of a parsed query of a rule file (see :attr:`queries`)."""
         variables: dict[str, Var] = {}
         term = self.term(goal, variables)
         self.check_defined(goal, loc)
-        return self.ask_goal(term, variables, loc, Budget())
+        return self.ask_goal(term, variables, loc, Budget(steps, seconds))
 
     def answers(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
