@@ -52,9 +52,9 @@ CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_BARRIE
     OP_ADD_ANSWER,
 ) = range(14)
 
-CHECK_EVERY = 4096
+CHECK_EVERY = 4096  # steps between budget checks (and trail trimming)
 VARIABLE = object()  # marks a variable in a variant key
-TAGGED = object()  # marks a constant of a type Python would confuse with another  # steps between budget checks (and trail trimming)
+TAGGED = object()  # marks a constant of a type Python would confuse with another
 
 
 class Budget:
