@@ -1,0 +1,226 @@
+"""Synthetic pancake datasets: event graphs in exactly the vocabulary the recorder writes.
+
+    python bench/synthetic.py OUT_DIR -n 1000 [--seed 7]
+
+writes ``OUT_DIR/dataset.json``, ``OUT_DIR/ontology.ttl`` (the class axioms the rules need)
+and, per episode, ``scenario=pancake/episode=<id>/events.ttl`` plus a ``meta.json`` holding
+the episode IRI and the outcome the events were drawn to show (``success``, ``failure``).
+There are no Parquet files: this feeds the symbolic side (loading, rdf_has, Allen relations).
+
+Vocabulary (DESIGN.md §5, /work/notes/sim-record-contract.md): the episode
+``vrlog:pancake_<id>`` is a ``knowrob:RobotExperiment`` with ``knowrob:startTime``,
+``knowrob:endTime`` (``xsd:double`` seconds) and ``knowrob:taskContext``; objects are
+``vrlog:pancake_<id>_<model>`` typed with their world class and carrying ``vrdemo:modelName``;
+events ``vrlog:pancake_<id>_<EventClass>_<n>`` hang off the episode by ``knowrob:subAction``.
+Model names (table, pancake_maker, bottle, spatula, hand; particle group batter) are the
+ones this generator assumes the pancake world uses.
+
+An episode shows, on a 30-50 s time line: the bottle (``knowrob:Mondamin``) resting on the table,
+grasped by the hand; a ``knowrob_sim:ParticleTranslation`` of the batter out of the bottle
+during the grasp; the batter touching the pancake maker from then on; the spatula grasped after
+the bottle is put down; the spatula touching the maker and the batter (sliding under, flipping).
+As in the physics, the batter also touches the inside of its bottle until the pouring ends:
+a spill check must not count the container as a spill.
+About 60 % of episodes succeed; the others fail in one way each (``FAILURES``). The same seed
+gives the same files, and episode ``k`` is the same whatever the number of episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import shutil
+from pathlib import Path
+
+FAILURES = (
+    "spill",  # some batter also touches the table
+    "no_pour",  # the bottle is grasped but no batter leaves it
+    "spatula_first",  # the spatula is grasped before the bottle
+    "missed_pancake",  # the spatula touches the maker but never the batter
+    "no_spatula",  # the spatula is never grasped
+)
+SUCCESS_SHARE = 0.6
+
+PREFIXES = """\
+@prefix rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix knowrob_sim: <http://knowrob.org/kb/knowrob_sim.owl#> .
+@prefix vrdemo: <http://vrdemo.org/kb/vrdemo.owl#> .
+@prefix vrlog: <http://vrdemo.org/kb/log#> .
+"""
+
+ONTOLOGY = (
+    PREFIXES
+    + """
+knowrob:Mondamin rdfs:subClassOf knowrob:Container .
+knowrob:PancakeMaker rdfs:subClassOf knowrob:HeatingDevice .
+knowrob:Spatula rdfs:subClassOf knowrob:CookingUtensil .
+knowrob:KitchenTable rdfs:subClassOf knowrob:Table .
+knowrob:LiquidTangibleThing rdfs:subClassOf knowrob:TangibleThing .
+knowrob:GraspingSomething rdfs:subClassOf knowrob_sim:SimulationEvent .
+knowrob_sim:ParticleTranslation rdfs:subClassOf knowrob_sim:SimulationEvent .
+knowrob_sim:TouchingSituation rdfs:subClassOf knowrob_sim:SimulationEvent .
+knowrob_sim:SimulationEvent rdfs:subClassOf knowrob:Event .
+"""
+)
+
+MODELS = {
+    "table": "knowrob:KitchenTable",
+    "pancake_maker": "knowrob:PancakeMaker",
+    "bottle": "knowrob:Mondamin",
+    "spatula": "knowrob:Spatula",
+    "hand": "knowrob:Hand",
+    "batter": "knowrob:LiquidTangibleThing",
+}
+
+
+def episode_plan(seed: int, index: int) -> tuple[str | None, list[tuple[str, float, float, dict]]]:
+    """The failure (None: success) and events ``(class, start, end, links)`` of one episode;
+    ``links`` maps ``grasped``/``particles``/``source``/``contact`` to model names."""
+    rng = random.Random(seed * 1_000_003 + index)
+    failure = None if rng.random() < SUCCESS_SHARE else rng.choice(FAILURES)
+    t = lambda lo, hi: round(rng.uniform(lo, hi), 3)  # noqa: E731 - one-line draw helper
+    grasp_bottle = (t(1.0, 3.0), t(12.0, 16.0))
+    pour = (round(grasp_bottle[0] + t(2.0, 3.5), 3), round(grasp_bottle[1] - t(1.0, 2.5), 3))
+    spatula_start = round(grasp_bottle[1] + t(1.5, 4.0), 3)
+    grasp_spatula = (spatula_start, round(spatula_start + t(9.0, 14.0), 3))
+    end = round(grasp_spatula[1] + t(2.0, 6.0), 3)
+    if failure == "spatula_first":
+        shift = grasp_spatula[1] - grasp_bottle[0] + t(1.0, 2.0)
+        grasp_bottle = (round(grasp_bottle[0] + shift, 3), round(grasp_bottle[1] + shift, 3))
+        pour = (round(pour[0] + shift, 3), round(pour[1] + shift, 3))
+        grasp_spatula = (1.0, round(1.0 + t(6.0, 9.0), 3))
+        end = round(grasp_bottle[1] + t(3.0, 6.0), 3)
+    landing = round(pour[0] + t(0.2, 0.5), 3)
+    slide = (round(grasp_spatula[0] + t(2.0, 4.0), 3), round(grasp_spatula[1] - t(1.0, 2.0), 3))
+
+    events: list[tuple[str, float, float, dict]] = [
+        ("TouchingSituation", 0.0, end, {"contact": ("table", "pancake_maker")}),
+        ("TouchingSituation", 0.0, grasp_bottle[0], {"contact": ("bottle", "table")}),
+        ("GraspingSomething", *grasp_bottle, {"grasped": "bottle"}),
+    ]
+    # The batter touches the inside of its bottle until the pouring ends (or for ever).
+    held = end if failure == "no_pour" else pour[1]
+    events.append(("TouchingSituation", 0.0, held, {"contact": ("batter", "bottle")}))
+    if failure != "no_pour":
+        events.append(("ParticleTranslation", *pour, {"particles": "batter", "source": "bottle"}))
+        events.append(("TouchingSituation", landing, end, {"contact": ("batter", "pancake_maker")}))
+        if failure == "spill":
+            spill = round(rng.uniform(pour[0], pour[1]), 3)
+            events.append(("TouchingSituation", spill, end, {"contact": ("batter", "table")}))
+    events.append(("TouchingSituation", grasp_bottle[1], end, {"contact": ("bottle", "table")}))
+    if failure != "no_spatula":
+        events.append(
+            ("TouchingSituation", 0.0, grasp_spatula[0], {"contact": ("spatula", "table")})
+        )
+        events.append(("GraspingSomething", *grasp_spatula, {"grasped": "spatula"}))
+        events.append(("TouchingSituation", *slide, {"contact": ("spatula", "pancake_maker")}))
+        if failure != "missed_pancake" and failure != "no_pour":
+            under = (round(slide[0] + t(0.3, 0.8), 3), round(slide[1] + t(0.0, 0.5), 3))
+            events.append(("TouchingSituation", *under, {"contact": ("spatula", "batter")}))
+        events.append(
+            ("TouchingSituation", grasp_spatula[1], end, {"contact": ("spatula", "table")})
+        )
+    events.sort(key=lambda event: (event[1], event[2], event[0]))
+    return failure, events
+
+
+def episode_turtle(
+    scenario: str, episode_id: str, events: list[tuple[str, float, float, dict]]
+) -> str:
+    """The events.ttl of one episode."""
+    base = f"vrlog:{scenario}_{episode_id}"
+    end = max(event[2] for event in events)
+    names: list[str] = []
+    counts: dict[str, int] = {}
+    body: list[str] = []
+    for cls, start, stop, links in events:
+        counts[cls] = counts.get(cls, 0) + 1
+        name = f"{base}_{cls}_{counts[cls]}"
+        names.append(name)
+        prefix = "knowrob" if cls == "GraspingSomething" else "knowrob_sim"
+        lines = [
+            f"{name} a {prefix}:{cls} ;",
+            f'    knowrob:startTime "{start!r}"^^xsd:double ;',
+            f'    knowrob:endTime "{stop!r}"^^xsd:double',
+        ]
+        if "grasped" in links:
+            lines[-1] += " ;"
+            lines.append(f"    knowrob:objectActedOn {base}_{links['grasped']} ;")
+            lines.append(f"    knowrob:performedBy {base}_hand")
+        if "particles" in links:
+            lines[-1] += " ;"
+            lines.append(f"    knowrob:particleType {base}_{links['particles']} ;")
+            lines.append(f"    knowrob:objectActedOn {base}_{links['source']}")
+        if "contact" in links:
+            first, second = links["contact"]
+            lines[-1] += " ;"
+            lines.append(f"    knowrob_sim:inContact {base}_{first}, {base}_{second}")
+        body.append("\n".join(lines) + " .\n")
+    objects = [
+        f'{base}_{model} a {cls} ;\n    vrdemo:modelName "{model}" .\n'
+        for model, cls in MODELS.items()
+    ]
+    episode = (
+        f"{base} a knowrob:RobotExperiment ;\n"
+        f'    knowrob:startTime "0.0"^^xsd:double ;\n'
+        f'    knowrob:endTime "{end!r}"^^xsd:double ;\n'
+        f'    knowrob:taskContext "make a pancake" ;\n'
+        f"    knowrob:subAction {', '.join(names)} .\n"
+    )
+    return "\n".join([PREFIXES, episode, *objects, *body])
+
+
+def write_dataset(out: Path, episodes: int, seed: int = 7) -> list[Path]:
+    """Write a synthetic dataset of ``episodes`` pancake episodes to ``out`` (replacing what
+    is there); returns the episode folders."""
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    (out / "dataset.json").write_text(
+        json.dumps(
+            {
+                "name": f"synthetic-pancake-{episodes}",
+                "schema_version": 1,
+                "synthetic": True,
+                "scenarios": ["pancake"],
+                "seed": seed,
+            },
+            indent=2,
+        )
+    )
+    (out / "ontology.ttl").write_text(ONTOLOGY)
+    folders = []
+    for index in range(episodes):
+        episode_id = f"{index:06d}"
+        failure, events = episode_plan(seed, index)
+        folder = out / "scenario=pancake" / f"episode={episode_id}"
+        folder.mkdir(parents=True)
+        (folder / "events.ttl").write_text(episode_turtle("pancake", episode_id, events))
+        meta = {
+            "iri": f"http://vrdemo.org/kb/log#pancake_{episode_id}",
+            "seed": seed * 1_000_003 + index,
+            "instruction": "make a pancake",
+            "synthetic": True,
+            "outcome": {"success": failure is None, "failure": failure},
+        }
+        (folder / "meta.json").write_text(json.dumps(meta, indent=2))
+        folders.append(folder)
+    return folders
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("out", type=Path)
+    parser.add_argument("-n", "--episodes", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=7)
+    args = parser.parse_args()
+    write_dataset(args.out, args.episodes, args.seed)
+    print(f"{args.episodes} episodes in {args.out}")
+
+
+if __name__ == "__main__":
+    main()

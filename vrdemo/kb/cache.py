@@ -1,0 +1,156 @@
+"""The columnar triple cache kept beside a dataset: ``<dataset>/.vrdemo-cache/``.
+
+Parsing Turtle costs far more than reading columns, so the encoded triples of every source file
+are kept in three files of one *generation* plus a manifest:
+
+- ``manifest.json``: format version, generation, the term counts per kind, and per source file
+  (in load order) its path (relative to the dataset, or absolute when outside it), size,
+  ``mtime_ns`` and number of triples; the triples of file *k* are the rows that follow those of
+  files ``0 … k-1``;
+- ``terms-<generation>.arrow``: Arrow IPC, one string column: the IRIs, then the strings, then
+  the atoms (see vrdemo.kb.encoding);
+- ``arrays-<generation>.npz``: ``triples`` (int32, n × 3: s, p, o ids), ``ints`` (int64),
+  ``floats`` (float64).
+
+A source file whose size and ``mtime_ns`` match its manifest entry is not parsed again. Writing
+is atomic: the data files of a new generation are written under temporary names and renamed,
+then the manifest is replaced (``os.replace``), then older generations are deleted; a reader
+sees either the old cache or the new one. Source files are only ever read. A cache that cannot
+be read (absent, from another vrdemo version, damaged, deleted under our feet) is ignored and
+rebuilt from the sources: it holds nothing that the sources do not.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+import pyarrow as pa
+
+from vrdemo.kb.encoding import TermTable
+
+CACHE_DIR: Final = ".vrdemo-cache"
+MANIFEST: Final = "manifest.json"
+FORMAT: Final = "vrdemo-triple-cache"
+# Bump when decoding or file selection changes, so that old caches are rebuilt.
+FORMAT_VERSION: Final = 1
+
+
+@dataclass(frozen=True)
+class SourceStamp:
+    """What identifies a source file's content without reading it."""
+
+    path: str
+    size: int
+    mtime_ns: int
+
+    @staticmethod
+    def of(path: Path, name: str) -> SourceStamp:
+        stat = path.stat()
+        return SourceStamp(name, stat.st_size, stat.st_mtime_ns)
+
+
+@dataclass(frozen=True)
+class CachedTriples:
+    """A cache's content: sources in load order, their triple counts, the encoded triples."""
+
+    sources: list[SourceStamp]
+    counts: list[int]
+    table: TermTable
+    triples: np.ndarray
+
+
+def read_cache(cache_dir: Path) -> CachedTriples | None:
+    """The cache in ``cache_dir``, or None when there is none usable."""
+    try:
+        manifest = json.loads((cache_dir / MANIFEST).read_text())
+        if manifest.get("format") != FORMAT or manifest.get("version") != FORMAT_VERSION:
+            return None
+        generation = manifest["generation"]
+        with pa.memory_map(str(cache_dir / f"terms-{generation}.arrow")) as source:
+            texts: list[str] = pa.ipc.open_file(source).read_all().column(0).to_pylist()
+        with np.load(cache_dir / f"arrays-{generation}.npz") as arrays:
+            triples, ints, floats = arrays["triples"], arrays["ints"], arrays["floats"]
+        n_iri, n_string, n_atom = (manifest["terms"][k] for k in ("iris", "strings", "atoms"))
+        if len(texts) != n_iri + n_string + n_atom:
+            return None
+        table = TermTable(
+            iris=texts[:n_iri],
+            strings=texts[n_iri : n_iri + n_string],
+            atoms=texts[n_iri + n_string :],
+            ints=ints,
+            floats=floats,
+        )
+        sources = [SourceStamp(f["path"], f["size"], f["mtime_ns"]) for f in manifest["files"]]
+        counts = [int(f["triples"]) for f in manifest["files"]]
+        if sum(counts) != len(triples) or (len(triples) and triples.max() >= len(table)):
+            return None
+        return CachedTriples(sources, counts, table, triples)
+    except (OSError, ValueError, KeyError, TypeError, pa.ArrowException):
+        return None
+
+
+def write_cache(cache_dir: Path, content: CachedTriples) -> None:
+    """Write ``content`` as the new generation of the cache (atomically, see module doc).
+    Raises OSError when the directory cannot be written."""
+    cache_dir.mkdir(exist_ok=True)
+    generation = secrets.token_hex(6)
+    terms_path = cache_dir / f"terms-{generation}.arrow"
+    arrays_path = cache_dir / f"arrays-{generation}.npz"
+    table = content.table
+    texts = pa.array(table.iris + table.strings + table.atoms, type=pa.string())
+    _write_atomically(terms_path, lambda tmp: _write_arrow(tmp, texts))
+    _write_atomically(arrays_path, lambda tmp: _write_arrays(tmp, content))
+    manifest: dict[str, Any] = {
+        "format": FORMAT,
+        "version": FORMAT_VERSION,
+        "generation": generation,
+        "terms": {
+            "iris": len(table.iris),
+            "strings": len(table.strings),
+            "atoms": len(table.atoms),
+        },
+        "files": [
+            {"path": s.path, "size": s.size, "mtime_ns": s.mtime_ns, "triples": n}
+            for s, n in zip(content.sources, content.counts, strict=True)
+        ],
+    }
+    _write_atomically(
+        cache_dir / MANIFEST, lambda tmp: tmp.write_text(json.dumps(manifest, indent=0))
+    )
+    _remove_other_generations(cache_dir, generation)
+
+
+def _write_arrow(path: Path, texts: pa.Array) -> None:
+    table = pa.table({"text": texts})
+    with pa.OSFile(str(path), "wb") as sink, pa.ipc.new_file(sink, table.schema) as writer:
+        writer.write_table(table)
+
+
+def _write_arrays(path: Path, content: CachedTriples) -> None:
+    with open(path, "wb") as sink:  # a file object: np.savez would append ".npz" to a name
+        np.savez(
+            sink, triples=content.triples, ints=content.table.ints, floats=content.table.floats
+        )
+
+
+def _write_atomically(path: Path, write: Callable[[Path], object]) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _remove_other_generations(cache_dir: Path, generation: str) -> None:
+    for path in cache_dir.iterdir():
+        stem = path.name.split(".", 1)[0]
+        if stem.startswith(("terms-", "arrays-")) and not stem.endswith(generation):
+            path.unlink(missing_ok=True)

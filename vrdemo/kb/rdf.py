@@ -1,0 +1,394 @@
+"""The event graphs and ontologies of a dataset as one store: loading, aliases, reasoning, time.
+
+:meth:`RdfStore.open` reads every RDF file under a path (see vrdemo.kb.sources for which
+files), through the columnar cache beside it (vrdemo.kb.cache), adds the canonical triples of
+the alias tables (vrdemo.kb.vocabulary), and gives the rule engine's built-ins:
+
+=====================================  ==================================================
+built-in                               store call
+=====================================  ==================================================
+``rdf_has(S, P, O)``                   :meth:`objects`, :meth:`subjects`, :meth:`pairs`,
+                                       :meth:`match` (inherited from TripleStore)
+``rdfs_subclass_of(C, D)``             :meth:`superclasses` (C bound), :meth:`subclasses`
+                                       (D bound), :meth:`subclass_pairs`, :meth:`is_subclass_of`
+``rdfs_individual_of(I, C)``           :meth:`classes_of` (I bound), :meth:`individuals_of`
+                                       (C bound), :meth:`individual_pairs`,
+                                       :meth:`is_individual_of`
+``rdf_equal(A, B)``                    :meth:`same_as`
+Allen relations between events         :meth:`interval_of`, :meth:`time_value`
+=====================================  ==================================================
+
+Subclass reasoning is the reflexive, transitive closure of ``rdfs:subClassOf``, with
+``owl:equivalentClass`` (either direction) counting as subclass both ways. ``rdf_equal`` is
+the reflexive, symmetric, transitive closure of ``owl:sameAs``, which is plain identity when no
+file states ``owl:sameAs`` (the case of every KnowRob and vrdemo file seen so far). ``rdf_has``
+does not follow ``rdfs:subPropertyOf`` (no file uses it).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vrdemo.kb.cache import CACHE_DIR, CachedTriples, SourceStamp, read_cache, write_cache
+from vrdemo.kb.encoding import TermEncoder
+from vrdemo.kb.errors import DatasetError
+from vrdemo.kb.sources import discover, parse_files
+from vrdemo.kb.timepoints import node_seconds
+from vrdemo.kb.triples import TripleStore
+from vrdemo.kb.vocabulary import (
+    CLASS_ALIASES,
+    END_TIME,
+    OWL,
+    OWL_EQUIVALENT_CLASS,
+    OWL_SAME_AS,
+    PROPERTY_ALIASES,
+    RDF_TYPE,
+    RDFS,
+    RDFS_SUBCLASS_OF,
+    START_TIME,
+    TIME_END,
+    TIME_START,
+    TIME_VALUE,
+)
+from vrdemo.logic.terms import IRI, Term
+
+__all__ = ["DatasetError", "LoadReport", "RdfStore"]
+
+_CLASS_TYPES = (IRI(OWL + "Class"), IRI(RDFS + "Class"))
+
+
+@dataclass(frozen=True)
+class LoadReport:
+    """What an open did: files found, parsed and taken from the cache, triples, time."""
+
+    files: int
+    parsed: int
+    reused: int
+    source_triples: int
+    """Triples as the files state them (a triple stated in two files counts twice)."""
+    triples: int
+    """Triples in the store: distinct, plus the canonical triples of the alias tables."""
+    cache: str
+    """``reused``, ``written``, ``off: <reason>`` or ``not written: <reason>``."""
+    seconds: float
+
+
+class RdfStore(TripleStore):
+    """A dataset's event graphs and ontologies (immutable once opened)."""
+
+    def __init__(
+        self,
+        terms: list[Term],
+        triples: np.ndarray,
+        *,
+        aliases: bool = True,
+        iri_count: int | None = None,
+    ) -> None:
+        if aliases:
+            terms, triples = _with_aliases(terms, triples, iri_count)
+        super().__init__(terms, triples)
+        self.report: LoadReport | None = None
+        self._super: dict[IRI, tuple[IRI, ...]] = {}
+        self._sub: dict[IRI, tuple[IRI, ...]] = {}
+        self._same: dict[Term, tuple[Term, ...]] = {}
+        self._times: dict[Term, float | None] = {}
+        self._intervals: dict[Term, tuple[float, float] | None] = {}
+        self._has_same_as = OWL_SAME_AS in self.predicates()
+
+    @classmethod
+    def open(
+        cls,
+        path: str | Path,
+        *,
+        extra: Iterable[str | Path] = (),
+        cache: bool = True,
+        jobs: int | None = None,
+        aliases: bool = True,
+    ) -> RdfStore:
+        """Load every RDF file under ``path`` (a dataset, a folder of KnowRob logs, one file)
+        and under each ``extra`` path (e.g. a shipped ontology).
+
+        With ``cache`` and a dataset ``path`` (a folder with ``dataset.json`` or
+        ``scenario=…`` folders; not read-only), the triples are cached in
+        ``<path>/.vrdemo-cache`` and only new or changed files are parsed (``jobs`` worker
+        processes; default: one per CPU). Other folders (KnowRob logs) are parsed every time.
+        ``aliases=False`` keeps the files' triples only.
+        Raises :class:`DatasetError` naming the file when one is missing or not valid RDF.
+        """
+        started = time.perf_counter()
+        root = Path(path)
+        files = discover(root) + [f for e in extra for f in discover(Path(e))]
+        stamps = [_stamp(file, root) for file in files]
+        cache_dir, status = _cache_dir(root) if cache else (None, "off")
+        loaded, parsed, status = _load(files, stamps, cache_dir, jobs, status)
+        store = cls(
+            loaded.table.decode(), loaded.triples, aliases=aliases, iri_count=len(loaded.table.iris)
+        )
+        store.report = LoadReport(
+            files=len(files),
+            parsed=parsed,
+            reused=len(files) - parsed,
+            source_triples=len(loaded.triples),
+            triples=len(store),
+            cache=status,
+            seconds=time.perf_counter() - started,
+        )
+        return store
+
+    # -- rdfs_subclass_of ------------------------------------------------------------------
+
+    def superclasses(self, c: Term) -> tuple[IRI, ...]:
+        """Every D with rdfs_subclass_of(c, D): c itself first, then nearest first."""
+        if type(c) is not IRI:
+            return ()
+        found = self._super.get(c)
+        if found is None:
+            found = self._super[c] = self._closure(c, upwards=True)
+        return found
+
+    def subclasses(self, d: Term) -> tuple[IRI, ...]:
+        """Every C with rdfs_subclass_of(C, d): d itself first, then nearest first."""
+        if type(d) is not IRI:
+            return ()
+        found = self._sub.get(d)
+        if found is None:
+            found = self._sub[d] = self._closure(d, upwards=False)
+        return found
+
+    def is_subclass_of(self, c: Term, d: Term) -> bool:
+        return type(d) is IRI and d in self.superclasses(c)
+
+    def subclass_pairs(self) -> tuple[tuple[IRI, IRI], ...]:
+        """Every (C, D) with rdfs_subclass_of(C, D), over the classes the store mentions."""
+        return tuple((c, d) for c in self.classes() for d in self.superclasses(c))
+
+    def classes(self) -> tuple[IRI, ...]:
+        """Every class mentioned: declared, used as a type, or in a subclass/equivalence."""
+        found: dict[IRI, None] = {}
+        for c in _CLASS_TYPES:
+            found.update(dict.fromkeys(self.subjects(RDF_TYPE, c)))
+        for predicate in (RDFS_SUBCLASS_OF, OWL_EQUIVALENT_CLASS):
+            for c, d in self.pairs(predicate):
+                found[c] = None
+                if type(d) is IRI:
+                    found[d] = None
+        for _, c in self.pairs(RDF_TYPE):
+            if type(c) is IRI:
+                found[c] = None
+        return tuple(found)
+
+    def _closure(self, start: IRI, *, upwards: bool) -> tuple[IRI, ...]:
+        seen: dict[IRI, None] = {start: None}
+        frontier = [start]
+        while frontier:
+            following = []
+            for c in frontier:
+                step = (
+                    self.objects(c, RDFS_SUBCLASS_OF)
+                    if upwards
+                    else self.subjects(RDFS_SUBCLASS_OF, c)
+                )
+                equivalent = self.objects(c, OWL_EQUIVALENT_CLASS) + self.subjects(
+                    OWL_EQUIVALENT_CLASS, c
+                )
+                for d in (*step, *equivalent):
+                    if type(d) is IRI and d not in seen:
+                        seen[d] = None
+                        following.append(d)
+            frontier = following
+        return tuple(seen)
+
+    # -- rdfs_individual_of ----------------------------------------------------------------
+
+    def classes_of(self, individual: Term) -> tuple[IRI, ...]:
+        """Every C with rdfs_individual_of(individual, C): its types and their superclasses."""
+        found: dict[IRI, None] = {}
+        for t in self.objects(individual, RDF_TYPE):
+            found.update(dict.fromkeys(self.superclasses(t)))
+        return tuple(found)
+
+    def individuals_of(self, c: Term) -> tuple[IRI, ...]:
+        """Every I with rdfs_individual_of(I, c): individuals of c or of a subclass of it."""
+        found: dict[IRI, None] = {}
+        for sub in self.subclasses(c):
+            found.update(dict.fromkeys(self.subjects(RDF_TYPE, sub)))
+        return tuple(found)
+
+    def is_individual_of(self, individual: Term, c: Term) -> bool:
+        return any(self.is_subclass_of(t, c) for t in self.objects(individual, RDF_TYPE))
+
+    def individual_pairs(self) -> tuple[tuple[IRI, IRI], ...]:
+        """Every (I, C) with rdfs_individual_of(I, C)."""
+        found: dict[tuple[IRI, IRI], None] = {}
+        for individual, t in self.pairs(RDF_TYPE):
+            for c in self.superclasses(t):
+                found[(individual, c)] = None
+        return tuple(found)
+
+    # -- rdf_equal -------------------------------------------------------------------------
+
+    def same_as(self, a: Term) -> tuple[Term, ...]:
+        """Every B with rdf_equal(a, B): a first, then what owl:sameAs links it to."""
+        if not self._has_same_as or type(a) is not IRI:
+            return (a,)
+        found = self._same.get(a)
+        if found is None:
+            seen: dict[Term, None] = {a: None}
+            frontier: list[Term] = [a]
+            while frontier:
+                x = frontier.pop()
+                for y in (*self.objects(x, OWL_SAME_AS), *self.subjects(OWL_SAME_AS, x)):
+                    if y not in seen:
+                        seen[y] = None
+                        frontier.append(y)
+            found = self._same[a] = tuple(seen)
+        return found
+
+    # -- time ------------------------------------------------------------------------------
+
+    def time_value(self, node: Term) -> float | None:
+        """Seconds of a time node: a number, a numeric string, or a TimePoint IRI (its
+        ``knowrob:timeValue`` if numeric, else the seconds in ``…#timepoint_<s>``)."""
+        if type(node) is not IRI:
+            return node_seconds(node)
+        if node in self._times:
+            return self._times[node]
+        seconds = self._times[node] = node_seconds(node, self.objects(node, TIME_VALUE))
+        return seconds
+
+    def interval_of(self, event: Term) -> tuple[float, float] | None:
+        """``(start, end)`` seconds of an event or episode, from ``knowrob:startTime`` and
+        ``knowrob:endTime`` (else the CRAM exporter's ``knowrob:timeStart``/``timeEnd``);
+        None when either is missing or is not a time."""
+        if event in self._intervals and type(event) is IRI:
+            return self._intervals[event]
+        interval = None
+        start = self._first_time(event, START_TIME, TIME_START)
+        if start is not None:
+            end = self._first_time(event, END_TIME, TIME_END)
+            if end is not None:
+                interval = (start, end)
+        if type(event) is IRI:
+            self._intervals[event] = interval
+        return interval
+
+    def _first_time(self, event: Term, *predicates: IRI) -> float | None:
+        for predicate in predicates:
+            for node in self.objects(event, predicate):
+                seconds = self.time_value(node)
+                if seconds is not None:
+                    return seconds
+        return None
+
+
+def _cache_dir(root: Path) -> tuple[Path | None, str]:
+    """Where the cache of ``root`` lives, or None and why not. Only datasets get one: a
+    folder of someone else's files is not ours to write in (permission bits are checked too,
+    as root ignores them)."""
+    if not root.is_dir():
+        return None, "off: not a folder"
+    is_dataset = (root / "dataset.json").is_file() or any(root.glob("scenario=*"))
+    if not is_dataset:
+        return None, "off: not a dataset"
+    if not root.stat().st_mode & 0o222:
+        return None, "off: read-only folder"
+    return root / CACHE_DIR, "written"
+
+
+def _stamp(file: Path, root: Path) -> SourceStamp:
+    try:
+        name = str(file.relative_to(root)) if root.is_dir() else str(file.resolve())
+    except ValueError:  # an extra file outside the root
+        name = str(file.resolve())
+    try:
+        return SourceStamp.of(file, name)
+    except OSError as error:
+        raise DatasetError(file, f"cannot read: {error.strerror or error}") from None
+
+
+def _load(
+    files: Sequence[Path],
+    stamps: list[SourceStamp],
+    cache_dir: Path | None,
+    jobs: int | None,
+    no_cache_status: str,
+) -> tuple[CachedTriples, int, str]:
+    """The encoded triples of ``files``: from the cache where it is valid, else parsed.
+    Returns them with the number of files parsed and the cache status."""
+    cached = read_cache(cache_dir) if cache_dir is not None else None
+    if cached is not None and cached.sources == stamps:
+        return cached, 0, "reused"
+    reusable: dict[SourceStamp, np.ndarray] = {}
+    if cached is not None:
+        offsets = np.cumsum([0, *cached.counts]).tolist()
+        for k, stamp in enumerate(cached.sources):
+            reusable[stamp] = cached.triples[offsets[k] : offsets[k + 1]]
+    to_parse = [i for i, stamp in enumerate(stamps) if stamp not in reusable]
+    parsed = dict(zip(to_parse, parse_files([files[i] for i in to_parse], jobs), strict=True))
+    reuse_any = len(to_parse) < len(stamps)
+    encoder = TermEncoder(cached.table.keys() if cached is not None and reuse_any else None)
+    parts = [
+        reusable[stamp] if i not in parsed else encoder.encode(parsed[i].keys, parsed[i].triples)
+        for i, stamp in enumerate(stamps)
+    ]
+    counts = [len(part) for part in parts]
+    stacked = np.concatenate(parts) if parts else np.zeros((0, 3), np.int32)
+    table, triples = encoder.compact(stacked)
+    loaded = CachedTriples(stamps, counts, table, triples.reshape(-1, 3))
+    if cache_dir is None:
+        return loaded, len(to_parse), no_cache_status
+    try:
+        write_cache(cache_dir, loaded)
+    except OSError as error:
+        return loaded, len(to_parse), f"not written: {error.strerror or error}"
+    return loaded, len(to_parse), "written"
+
+
+def _with_aliases(
+    terms: list[Term], triples: np.ndarray, iri_count: int | None
+) -> tuple[list[Term], np.ndarray]:
+    """``triples`` with, right after each triple that uses an alias, its canonical twin."""
+    triples = np.asarray(triples, dtype=np.int32).reshape(-1, 3)
+    wanted = {RDF_TYPE, *CLASS_ALIASES, *CLASS_ALIASES.values()}
+    wanted |= {*PROPERTY_ALIASES, *PROPERTY_ALIASES.values()}
+    searched = terms if iri_count is None else terms[:iri_count]
+    ids = {t: i for i, t in enumerate(searched) if type(t) is IRI and t in wanted}
+    terms = list(terms)
+
+    def id_of(iri: IRI) -> int:
+        if iri not in ids:
+            ids[iri] = len(terms)
+            terms.append(iri)
+        return ids[iri]
+
+    positions: list[np.ndarray] = []
+    twins: list[np.ndarray] = []
+    for alias, canonical in PROPERTY_ALIASES.items():
+        if alias in ids:
+            rows = np.flatnonzero(triples[:, 1] == ids[alias])
+            twin = triples[rows].copy()
+            twin[:, 1] = id_of(canonical)
+            positions.append(rows)
+            twins.append(twin)
+    if RDF_TYPE in ids:
+        for alias, canonical in CLASS_ALIASES.items():
+            if alias in ids:
+                rows = np.flatnonzero(
+                    (triples[:, 1] == ids[RDF_TYPE]) & (triples[:, 2] == ids[alias])
+                )
+                twin = triples[rows].copy()
+                twin[:, 2] = id_of(canonical)
+                positions.append(rows)
+                twins.append(twin)
+    if not twins:
+        return terms, triples
+    order_keys = np.concatenate(
+        [np.arange(len(triples)) * 2, *(rows * 2 + 1 for rows in positions)]
+    )
+    combined = np.concatenate([triples, *twins])
+    return terms, combined[np.argsort(order_keys, kind="stable")]

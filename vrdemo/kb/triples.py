@@ -1,0 +1,213 @@
+"""An immutable triple store: decoded terms, int columns, and lazy per-predicate indexes.
+
+The rule engine asks three kinds of question millions of times in a query over thousands of
+episodes: the objects of a subject under a predicate (S, P bound), the subjects with a given
+object under a predicate (P, O bound), and all pairs of a predicate (P bound). Each is one
+dict lookup on an index built the first time its predicate is asked for: the index maps a
+decoded subject (or object) straight to a tuple of decoded values, so a call costs a dict
+probe and returns a ready tuple, with no decoding and no numpy on the hot path.
+
+Triples are kept in load order (file order, then the parser's order within a file) with
+duplicates removed (the first stays). Answers with P bound list their values in that order, as
+SWI-Prolog's rdf_db does; the rare patterns without P (S or O alone, nothing bound) go
+predicate by predicate, in each in load order. Values are typed exactly as the engine compares
+them: the IRI 'x', the string "x" and the atom x are three different values, as are 1 and 1.0.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+from vrdemo.logic.terms import IRI, Term
+
+Triple = tuple[Term, Term, Term]
+_NO_VALUES: tuple[Term, ...] = ()
+_EMPTY: dict[Any, tuple[Term, ...]] = {}
+
+
+def _object_key(value: Term) -> Any:
+    """How an object is looked up: an IRI as itself, anything else with its type, so that
+    equal-comparing values of different types (IRI and String, 1 and 1.0) stay apart."""
+    return value if type(value) is IRI else (type(value), value)
+
+
+def _same(a: Term, b: Term) -> bool:
+    return type(a) is type(b) and a == b
+
+
+class TripleStore:
+    """Triples over decoded terms; see the module docstring for the ordering guarantees.
+
+    ``terms[i]`` is the decoded value of term id ``i``; ``triples`` is an (n, 3) int array of
+    (s, p, o) ids in load order. Subjects and predicates must be IRIs.
+    """
+
+    def __init__(self, terms: list[Term], triples: np.ndarray) -> None:
+        triples = _unique_rows_in_order(np.asarray(triples, dtype=np.int32).reshape(-1, 3))
+        order = np.argsort(triples[:, 1], kind="stable")
+        triples = triples[order]
+        self._terms = terms
+        self._s = np.ascontiguousarray(triples[:, 0])
+        self._p = np.ascontiguousarray(triples[:, 1])
+        self._o = np.ascontiguousarray(triples[:, 2])
+        predicate_ids, starts = np.unique(self._p, return_index=True)
+        ends = [*starts[1:].tolist(), len(self._p)]
+        self._ranges: dict[IRI, tuple[int, int]] = {
+            terms[pid]: (start, end)
+            for pid, start, end in zip(predicate_ids.tolist(), starts.tolist(), ends, strict=True)
+        }
+        self._by_subject: dict[IRI, dict[IRI, tuple[Term, ...]]] = {}
+        self._by_object: dict[IRI, dict[Any, tuple[IRI, ...]]] = {}
+        self._pairs: dict[IRI, tuple[tuple[IRI, Term], ...]] = {}
+        self._subject_index: dict[IRI, tuple[tuple[IRI, Term], ...]] | None = None
+        self._object_index: dict[Any, tuple[tuple[IRI, IRI], ...]] | None = None
+
+    def __len__(self) -> int:
+        return len(self._p)
+
+    # -- the hot paths --------------------------------------------------------------------
+
+    def objects(self, s: Term, p: Term) -> tuple[Term, ...]:
+        """The objects of ``(s, p, _)``, in load order (S and P bound)."""
+        index = self._by_subject.get(p)
+        if index is None:
+            index = self._subject_map(p)
+        return index.get(s, _NO_VALUES) if type(s) is IRI else _NO_VALUES
+
+    def subjects(self, p: Term, o: Term) -> tuple[IRI, ...]:
+        """The subjects of ``(_, p, o)``, in load order (P and O bound)."""
+        index = self._by_object.get(p)
+        if index is None:
+            index = self._object_map(p)
+        return index.get(o if type(o) is IRI else (type(o), o), _NO_VALUES)
+
+    def pairs(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
+        """The ``(s, o)`` pairs of predicate ``p``, in load order (P bound)."""
+        found = self._pairs.get(p)
+        if found is None:
+            found = self._pair_list(p)
+        return found
+
+    def match(self, s: Term = None, p: Term = None, o: Term = None) -> Iterator[Triple]:
+        """Every triple matching the pattern; ``None`` is unbound, anything else must equal."""
+        if p is not None:
+            if s is not None:
+                values = self.objects(s, p)
+                if o is None:
+                    for value in values:
+                        yield (s, p, value)
+                elif any(_same(value, o) for value in values):
+                    yield (s, p, o)
+            elif o is not None:
+                for subject in self.subjects(p, o):
+                    yield (subject, p, o)
+            else:
+                for subject, value in self.pairs(p):
+                    yield (subject, p, value)
+        elif s is not None:
+            if type(s) is not IRI:
+                return
+            for predicate, value in self._subjects().get(s, _NO_VALUES):
+                if o is None or _same(value, o):
+                    yield (s, predicate, value)
+        elif o is not None:
+            for subject, predicate in self._objects().get(_object_key(o), _NO_VALUES):
+                yield (subject, predicate, o)
+        else:
+            for predicate in self._ranges:
+                for subject, value in self.pairs(predicate):
+                    yield (subject, predicate, value)
+
+    def contains(self, s: Term, p: Term, o: Term) -> bool:
+        """Whether the ground triple is in the store."""
+        return any(_same(value, o) for value in self.objects(s, p))
+
+    def predicates(self) -> tuple[IRI, ...]:
+        """Every predicate in the store."""
+        return tuple(self._ranges)
+
+    # -- lazy index building ---------------------------------------------------------------
+
+    def _subject_map(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
+        span = self._ranges.get(p) if type(p) is IRI else None
+        if span is None:
+            return _EMPTY
+        keys, groups = self._group(self._s, self._o, span)
+        index = dict(zip(keys, groups, strict=True))
+        self._by_subject[p] = index
+        return index
+
+    def _object_map(self, p: Term) -> dict[Any, tuple[IRI, ...]]:
+        span = self._ranges.get(p) if type(p) is IRI else None
+        if span is None:
+            return _EMPTY
+        keys, groups = self._group(self._o, self._s, span)
+        index = {_object_key(key): group for key, group in zip(keys, groups, strict=True)}
+        self._by_object[p] = index
+        return index
+
+    def _pair_list(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
+        span = self._ranges.get(p) if type(p) is IRI else None
+        if span is None:
+            return ()
+        start, end = span
+        terms = self._terms
+        found = tuple(
+            zip(
+                [terms[i] for i in self._s[start:end].tolist()],
+                [terms[i] for i in self._o[start:end].tolist()],
+                strict=True,
+            )
+        )
+        self._pairs[p] = found
+        return found
+
+    def _group(
+        self, key_ids: np.ndarray, value_ids: np.ndarray, span: tuple[int, int]
+    ) -> tuple[list[Term], list[tuple[Term, ...]]]:
+        """Within ``span``, the distinct keys (first-appearance order) and their values."""
+        start, end = span
+        keys_in_span = key_ids[start:end]
+        order = np.argsort(keys_in_span, kind="stable")
+        sorted_keys = keys_in_span[order]
+        values = [self._terms[i] for i in value_ids[start:end][order].tolist()]
+        cuts = (np.flatnonzero(sorted_keys[1:] != sorted_keys[:-1]) + 1).tolist()
+        bounds = [0, *cuts, len(values)]
+        groups = [tuple(values[a:b]) for a, b in itertools.pairwise(bounds)]
+        firsts = order[bounds[:-1]] if len(values) else order[:0]
+        keys = [self._terms[i] for i in sorted_keys[bounds[:-1]].tolist()] if len(values) else []
+        appearance = np.argsort(firsts, kind="stable").tolist()
+        return [keys[i] for i in appearance], [groups[i] for i in appearance]
+
+    def _subjects(self) -> dict[IRI, tuple[tuple[IRI, Term], ...]]:
+        if self._subject_index is None:
+            index: dict[IRI, list[tuple[IRI, Term]]] = {}
+            for predicate in self._ranges:
+                for subject, value in self.pairs(predicate):
+                    index.setdefault(subject, []).append((predicate, value))
+            self._subject_index = {k: tuple(v) for k, v in index.items()}
+        return self._subject_index
+
+    def _objects(self) -> dict[Any, tuple[tuple[IRI, IRI], ...]]:
+        if self._object_index is None:
+            index: dict[Any, list[tuple[IRI, IRI]]] = {}
+            for predicate in self._ranges:
+                for subject, value in self.pairs(predicate):
+                    index.setdefault(_object_key(value), []).append((subject, predicate))
+            self._object_index = {k: tuple(v) for k, v in index.items()}
+        return self._object_index
+
+
+def _unique_rows_in_order(triples: np.ndarray) -> np.ndarray:
+    """The rows without repeats, each at its first position."""
+    if len(triples) == 0:
+        return triples
+    rows = np.ascontiguousarray(triples).view(np.dtype((np.void, triples.dtype.itemsize * 3)))
+    _, first = np.unique(rows.ravel(), return_index=True)
+    if len(first) == len(triples):
+        return triples
+    return triples[np.sort(first)]
