@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +21,8 @@ from typing import Final
 
 import numpy as np
 from rdflib import BNode, Graph
+from rdflib.plugins.stores.memory import Memory
+from rdflib.term import Node
 
 from vrdemo.kb.encoding import Key, node_key
 from vrdemo.kb.errors import DatasetError
@@ -91,8 +93,8 @@ def parse_file(path: Path) -> ParsedFile:
     try:
         if path.stat().st_size == 0:
             raise DatasetError(path, "empty file")
-        graph = Graph()
-        graph.parse(str(path), format=rdf_format)
+        recorder = _RecordingStore()
+        Graph(store=recorder).parse(str(path), format=rdf_format)
     except DatasetError:
         raise
     except OSError as error:
@@ -100,7 +102,8 @@ def parse_file(path: Path) -> ParsedFile:
     except Exception as error:  # rdflib raises many kinds; each means this file is bad
         message = f"not valid {_FORMAT_NAMES[rdf_format]}: {_one_line(error)}"
         raise DatasetError(path, message) from None
-    return _encode_graph(graph, hashlib.sha1(str(path).encode()).hexdigest()[:8])
+    blank_tag = hashlib.sha1(str(path).encode()).hexdigest()[:8]
+    return _encode_triples(dict.fromkeys(recorder.added), blank_tag)
 
 
 _FORMAT_NAMES: Final = {"turtle": "Turtle", "nt": "N-Triples", "xml": "RDF/XML"}
@@ -111,12 +114,24 @@ def _one_line(error: Exception) -> str:
     return (text[:300] + " …") if len(text) > 300 else (text or type(error).__name__)
 
 
-def _encode_graph(graph: Graph, blank_tag: str) -> ParsedFile:
+class _RecordingStore(Memory):
+    """Keeps the parser's triples in document order (an rdflib graph iterates in hash order,
+    which changes with the process's hash seed), without building the graph's indexes."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.added: list[tuple[Node, Node, Node]] = []
+
+    def add(self, triple: tuple[Node, Node, Node], context: object, quoted: bool = False) -> None:
+        self.added.append(triple)
+
+
+def _encode_triples(triples: Iterable[tuple[Node, Node, Node]], blank_tag: str) -> ParsedFile:
     local: dict[object, int] = {}
     keys: list[Key] = []
     blank_names: dict[BNode, str] = {}
     flat: list[int] = []
-    for triple in graph:
+    for triple in triples:
         for node in triple:
             term_id = local.get(node)
             if term_id is None:

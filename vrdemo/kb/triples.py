@@ -74,21 +74,21 @@ class TripleStore:
     def objects(self, s: Term, p: Term) -> tuple[Term, ...]:
         """The objects of ``(s, p, _)``, in load order (S and P bound)."""
         index = self._by_subject.get(p)
-        if index is None:
+        if index is None or type(p) is not IRI:
             index = self._subject_map(p)
         return index.get(s, _NO_VALUES) if type(s) is IRI else _NO_VALUES
 
     def subjects(self, p: Term, o: Term) -> tuple[IRI, ...]:
         """The subjects of ``(_, p, o)``, in load order (P and O bound)."""
         index = self._by_object.get(p)
-        if index is None:
+        if index is None or type(p) is not IRI:
             index = self._object_map(p)
         return index.get(o if type(o) is IRI else (type(o), o), _NO_VALUES)
 
     def pairs(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
         """The ``(s, o)`` pairs of predicate ``p``, in load order (P bound)."""
         found = self._pairs.get(p)
-        if found is None:
+        if found is None or type(p) is not IRI:
             found = self._pair_list(p)
         return found
 

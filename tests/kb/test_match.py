@@ -1,0 +1,139 @@
+"""match/objects/subjects/pairs against a brute-force scan of the rdflib graphs."""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import pytest
+from rdflib import BNode, Graph
+
+from vrdemo.kb.encoding import KIND_ATOM, KIND_FLOAT, KIND_INT, KIND_IRI, KIND_STRING, node_key
+from vrdemo.kb.rdf import RdfStore
+from vrdemo.kb.sources import RDF_FORMATS
+from vrdemo.logic.terms import IRI, String, Term
+
+KNOWROB_FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "knowrob"
+DECODE = {KIND_IRI: IRI, KIND_STRING: String, KIND_ATOM: str, KIND_INT: int, KIND_FLOAT: float}
+
+
+def typed(triple: tuple[Term, ...]) -> tuple[tuple[type, Term], ...]:
+    """A triple with each value's type, so that IRI 'x' and String 'x' stay apart in a set."""
+    return tuple((type(value), value) for value in triple)
+
+
+def brute_force(files: list[Path]) -> list[tuple[Term, Term, Term]]:
+    """Every triple of the files, decoded independently of the store (blank nodes excluded:
+    their names are the store's own)."""
+    triples = []
+    for path in files:
+        graph = Graph()
+        graph.parse(path, format=RDF_FORMATS[path.suffix])
+        for triple in graph:
+            if any(isinstance(node, BNode) for node in triple):
+                continue
+            decoded = []
+            for node in triple:
+                kind, value = node_key(node, {}, "")
+                decoded.append(DECODE[kind](value))
+            triples.append((decoded[0], decoded[1], decoded[2]))
+    return triples
+
+
+@pytest.fixture(scope="module")
+def reference() -> tuple[RdfStore, list[tuple[Term, Term, Term]]]:
+    files = sorted(KNOWROB_FIXTURES.rglob("*.owl"))
+    return RdfStore.open(KNOWROB_FIXTURES, aliases=False), brute_force(files)
+
+
+def scan(triples: list, s: Term, p: Term, o: Term) -> set:
+    def same(a: Term, b: Term) -> bool:
+        return b is None or (type(a) is type(b) and a == b)
+
+    return {typed(t) for t in triples if same(t[0], s) and same(t[1], p) and same(t[2], o)}
+
+
+PATTERNS = [(s, p, o) for s in (0, 1) for p in (0, 1) for o in (0, 1)]
+
+
+@pytest.mark.parametrize(("bind_s", "bind_p", "bind_o"), PATTERNS)
+def test_match_agrees_with_a_scan_for_every_binding_pattern(
+    reference: tuple[RdfStore, list], bind_s: int, bind_p: int, bind_o: int
+) -> None:
+    store, triples = reference
+    rng = random.Random(bind_s * 4 + bind_p * 2 + bind_o)
+    for s, p, o in rng.sample(triples, 40):
+        pattern = (s if bind_s else None, p if bind_p else None, o if bind_o else None)
+        got = [typed(t) for t in store.match(*pattern)]
+        expected = scan(triples, *pattern)
+        assert len(got) == len(set(got)), pattern  # no duplicates
+        named = {t for t in got if not any(str(v).startswith("_:") for _, v in t)}
+        assert named == expected, pattern
+
+
+def test_store_holds_exactly_the_distinct_triples(reference: tuple[RdfStore, list]) -> None:
+    store, triples = reference
+    assert {typed(t) for t in store.match()} == {typed(t) for t in triples}
+    assert len(store) == len({typed(t) for t in triples})
+
+
+def test_fast_paths_agree_with_match(reference: tuple[RdfStore, list]) -> None:
+    store, triples = reference
+    for s, p, o in random.Random(5).sample(triples, 60):
+        assert store.objects(s, p) == tuple(t[2] for t in store.match(s, p, None))
+        assert store.subjects(p, o) == tuple(t[0] for t in store.match(None, p, o))
+        assert store.contains(s, p, o)
+    for p in store.predicates():
+        assert store.pairs(p) == tuple((t[0], t[2]) for t in store.match(None, p, None))
+
+
+def test_values_of_different_types_stay_apart(tmp_path: Path) -> None:
+    path = tmp_path / "types.ttl"
+    path.write_text(
+        """\
+@prefix : <http://x.org/#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+:a :p <http://x.org/#v> . :b :p "http://x.org/#v" .
+:c :p 1 . :d :p 1.0e0 . :e :p "1"^^xsd:int . :f :p true . :g :p "true" . :h :p "x"@en .
+"""
+    )
+    store = RdfStore.open(path)
+    x = "http://x.org/#"
+    p = IRI(x + "p")
+    assert store.subjects(p, IRI(x + "v")) == (IRI(x + "a"),)
+    assert store.subjects(p, String(x + "v")) == (IRI(x + "b"),)
+    assert store.subjects(p, 1) == (IRI(x + "c"), IRI(x + "e"))  # xsd:integer and xsd:int
+    assert store.subjects(p, 1.0) == (IRI(x + "d"),)
+    assert store.subjects(p, "true") == (IRI(x + "f"),)  # xsd:boolean is an atom
+    assert store.subjects(p, String("true")) == (IRI(x + "g"),)
+    assert store.objects(IRI(x + "h"), p) == (String("x"),)
+    assert [type(v) for v in store.objects(IRI(x + "c"), p)] == [int]
+    # a subject given as a string is not the IRI
+    assert store.objects(String(x + "a"), p) == ()
+    assert list(store.match(String(x + "a"), None, None)) == []
+    assert store.objects(IRI(x + "a"), String(x + "p")) == ()
+
+
+def test_answers_come_in_load_order(tmp_path: Path) -> None:
+    path = tmp_path / "order.ttl"
+    path.write_text(
+        """\
+@prefix : <http://x.org/#> .
+:e :c :z . :e :c :a . :e :c :m .
+:q :k :o . :b :k :o . :m :k :o .
+"""
+    )
+    store = RdfStore.open(path)
+    x = "http://x.org/#"
+    assert store.objects(IRI(x + "e"), IRI(x + "c")) == tuple(IRI(x + n) for n in "zam")
+    assert store.subjects(IRI(x + "k"), IRI(x + "o")) == tuple(IRI(x + n) for n in "qbm")
+
+
+def test_blank_nodes_become_stable_names(tmp_path: Path) -> None:
+    path = tmp_path / "blank.ttl"
+    path.write_text("@prefix : <http://x.org/#> .\n:a :p [ :q 1 ] .\n")
+    first = list(RdfStore.open(path).match())
+    again = list(RdfStore.open(path).match())
+    assert first == again
+    (blank,) = {v for t in first for v in t if isinstance(v, str) and v.startswith("_:")}
+    assert type(blank) is IRI
