@@ -92,7 +92,7 @@ def read_cache(cache_dir: Path) -> CachedTriples | None:
         if sum(counts) != len(triples) or (len(triples) and triples.max() >= len(table)):
             return None
         return CachedTriples(sources, counts, table, triples)
-    except (OSError, ValueError, KeyError, TypeError, pa.ArrowException):
+    except Exception:  # any damage (bad zip, truncated Arrow, odd JSON): rebuild from sources
         return None
 
 

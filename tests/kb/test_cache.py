@@ -1,0 +1,201 @@
+"""The columnar cache: reuse, invalidation, atomic rewrite; and errors that name the file."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+from vrdemo.kb.cache import CACHE_DIR, MANIFEST
+from vrdemo.kb.errors import DatasetError
+from vrdemo.kb.rdf import RdfStore
+from vrdemo.kb.vocabulary import KNOWROB
+from vrdemo.logic.terms import IRI
+
+KNOWROB_FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "knowrob"
+SUB_ACTION = IRI(KNOWROB + "subAction")
+
+
+def episode_iri(index: int) -> IRI:
+    return IRI(f"http://vrdemo.org/kb/log#pancake_{index:06d}")
+
+
+def events_file(dataset: Path, index: int) -> Path:
+    return dataset / "scenario=pancake" / f"episode={index:06d}" / "events.ttl"
+
+
+@pytest.fixture
+def dataset(tmp_path: Path, synthetic: ModuleType) -> Path:
+    out = tmp_path / "data"
+    synthetic.write_dataset(out, 4, seed=3)
+    return out
+
+
+def snapshot(store: RdfStore) -> list:
+    return list(store.match())
+
+
+def test_second_open_reuses_the_cache_and_gives_the_same_store(dataset: Path) -> None:
+    first = RdfStore.open(dataset)
+    assert first.report is not None
+    assert (first.report.cache, first.report.parsed, first.report.files) == ("written", 5, 5)
+    again = RdfStore.open(dataset)
+    assert again.report is not None
+    assert (again.report.cache, again.report.parsed, again.report.reused) == ("reused", 0, 5)
+    assert snapshot(again) == snapshot(first)
+    assert again.report.source_triples == first.report.source_triples
+    uncached = RdfStore.open(dataset, cache=False)
+    assert snapshot(uncached) == snapshot(first)
+
+
+def test_an_added_episode_is_the_only_file_parsed(dataset: Path, synthetic: ModuleType) -> None:
+    RdfStore.open(dataset)
+    bigger = dataset.parent / "bigger"
+    synthetic.write_dataset(bigger, 5, seed=3)
+    shutil.copytree(events_file(bigger, 4).parent, events_file(dataset, 4).parent)
+    store = RdfStore.open(dataset)
+    assert store.report is not None
+    assert (store.report.parsed, store.report.reused, store.report.cache) == (1, 5, "written")
+    assert store.objects(episode_iri(4), SUB_ACTION)
+    assert snapshot(store) == snapshot(RdfStore.open(dataset, cache=False))
+    assert RdfStore.open(dataset).report.cache == "reused"  # type: ignore[union-attr]
+
+
+def test_a_changed_file_is_parsed_again(dataset: Path) -> None:
+    RdfStore.open(dataset)
+    path = events_file(dataset, 1)
+    text = path.read_text().replace('"make a pancake"', '"make two pancakes"')
+    path.write_text(text)
+    stat = path.stat()
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1_000_000))
+    store = RdfStore.open(dataset)
+    assert store.report is not None and store.report.parsed == 1
+    task = store.objects(episode_iri(1), IRI(KNOWROB + "taskContext"))
+    assert task == ("make two pancakes",)
+    assert snapshot(store) == snapshot(RdfStore.open(dataset, cache=False))
+
+
+def test_a_touched_file_is_parsed_again(dataset: Path) -> None:
+    RdfStore.open(dataset)
+    path = events_file(dataset, 2)
+    stat = path.stat()
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 5_000_000))
+    store = RdfStore.open(dataset)
+    assert store.report is not None and store.report.parsed == 1
+
+
+def test_a_removed_episode_leaves_the_store(dataset: Path) -> None:
+    RdfStore.open(dataset)
+    shutil.rmtree(events_file(dataset, 0).parent)
+    store = RdfStore.open(dataset)
+    assert store.report is not None and store.report.parsed == 0
+    assert store.objects(episode_iri(0), SUB_ACTION) == ()
+    assert snapshot(store) == snapshot(RdfStore.open(dataset, cache=False))
+
+
+def test_leftover_temporary_folders_are_not_episodes(dataset: Path) -> None:
+    partial = dataset / "scenario=pancake" / "episode=000009.vrdemo-tmp"
+    partial.mkdir()
+    (partial / "events.ttl").write_text("this is half an episode")
+    (dataset / "scenario=pancake" / "notes.ttl").write_text("not an episode either")
+    store = RdfStore.open(dataset)
+    assert store.report is not None and store.report.files == 5
+
+
+def test_the_episode_files_are_never_written(dataset: Path) -> None:
+    before = {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in dataset.rglob("*") if p.is_file()}
+    RdfStore.open(dataset)
+    os.utime(events_file(dataset, 3), ns=(1, 1))
+    before[events_file(dataset, 3)] = (events_file(dataset, 3).read_bytes(), 1)
+    RdfStore.open(dataset)
+    after = {
+        p: (p.read_bytes(), p.stat().st_mtime_ns)
+        for p in dataset.rglob("*")
+        if p.is_file() and CACHE_DIR not in p.parts
+    }
+    assert after == before
+
+
+def test_the_cache_keeps_one_generation(dataset: Path) -> None:
+    RdfStore.open(dataset)
+    os.utime(events_file(dataset, 3), ns=(1, 1))
+    RdfStore.open(dataset)
+    names = sorted(p.name.split("-")[0] for p in (dataset / CACHE_DIR).iterdir())
+    assert names == ["arrays", MANIFEST, "terms"]
+
+
+def test_a_damaged_cache_is_rebuilt(dataset: Path) -> None:
+    expected = snapshot(RdfStore.open(dataset))
+    for path in (dataset / CACHE_DIR).glob("arrays-*"):
+        path.write_bytes(path.read_bytes()[:100])
+    store = RdfStore.open(dataset)
+    assert store.report is not None and store.report.cache == "written"
+    assert snapshot(store) == expected
+    (dataset / CACHE_DIR / MANIFEST).write_text("{not json")
+    assert snapshot(RdfStore.open(dataset)) == expected
+
+
+def test_folders_that_are_not_datasets_get_no_cache(tmp_path: Path) -> None:
+    logs = tmp_path / "logs"
+    shutil.copytree(KNOWROB_FIXTURES, logs)
+    store = RdfStore.open(logs)
+    assert store.report is not None and store.report.cache == "off: not a dataset"
+    assert not (logs / CACHE_DIR).exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("@prefix : <http://x.org/#> .\n:a :b", "not valid Turtle"),
+        ("", "empty file"),
+        ('<http://x> <http://y> "unterminated .', "not valid Turtle"),
+    ],
+)
+def test_a_corrupt_event_graph_is_an_error_naming_the_file(
+    dataset: Path, text: str, expected: str
+) -> None:
+    RdfStore.open(dataset)  # a cache exists: the bad file is new to it
+    bad = events_file(dataset, 2)
+    bad.write_text(text)
+    os.utime(bad, ns=(1, 1))
+    with pytest.raises(DatasetError) as caught:
+        RdfStore.open(dataset)
+    assert caught.value.path == bad
+    assert str(caught.value).startswith(f"{bad}: {expected}")
+
+
+def test_a_missing_event_graph_is_an_error_naming_it(dataset: Path) -> None:
+    events_file(dataset, 1).unlink()
+    with pytest.raises(DatasetError, match="missing") as caught:
+        RdfStore.open(dataset)
+    assert caught.value.path == events_file(dataset, 1)
+
+
+def test_corrupt_rdf_xml_is_an_error_naming_the_file(tmp_path: Path) -> None:
+    bad = tmp_path / "broken.owl"
+    bad.write_text((KNOWROB_FIXTURES / "exp1.owl").read_text()[:900])
+    with pytest.raises(DatasetError, match="not valid RDF/XML") as caught:
+        RdfStore.open(tmp_path)
+    assert caught.value.path == bad
+
+
+def test_errors_in_parallel_parsing_name_the_file(tmp_path: Path, synthetic: ModuleType) -> None:
+    dataset = tmp_path / "many"
+    synthetic.write_dataset(dataset, 40, seed=1)
+    bad = events_file(dataset, 33)
+    bad.write_text("@prefix broken")
+    with pytest.raises(DatasetError) as caught:
+        RdfStore.open(dataset, jobs=2)
+    assert caught.value.path == bad
+    bad.unlink()
+    shutil.rmtree(bad.parent)
+    parallel = RdfStore.open(dataset, jobs=2, cache=False)
+    assert snapshot(parallel) == snapshot(RdfStore.open(dataset, jobs=1, cache=False))
+
+
+def test_a_missing_path_is_an_error(tmp_path: Path) -> None:
+    with pytest.raises(DatasetError, match="no such file"):
+        RdfStore.open(tmp_path / "nowhere")
