@@ -6,8 +6,10 @@ For each size, writes a synthetic pancake dataset (bench/synthetic.py), then mea
 a fresh process: vrdemo's first open (parse every file with rdflib, write the columnar cache),
 vrdemo's cached open, and SWI-Prolog loading the same files in the same order
 (library(semweb/rdf_db) and library(semweb/turtle), rdf_load/2 of every file, its RDF cache
-off). Times are of the load only (process start-up and imports excluded). The triple counts
-must match: vrdemo's count of triples as the files state them against rdf_statistics/1.
+off). Times are of the load only (process start-up and imports excluded); the first open is
+measured once (it writes the cache), the cached open as the best of three, SWI-Prolog as the
+best of two (the machine is shared and noisy). The triple counts must match: vrdemo's count of
+triples as the files state them against rdf_statistics/1.
 """
 
 from __future__ import annotations
@@ -97,8 +99,8 @@ def bench(sizes: list[int], work: Path, seed: int) -> list[dict]:
         files = discover(dataset)
         shutil.rmtree(dataset / CACHE_DIR, ignore_errors=True)
         cold = run_vrdemo(dataset)
-        cached = run_vrdemo(dataset)
-        swi = run_swipl(files, work)
+        cached = min((run_vrdemo(dataset) for _ in range(3)), key=lambda r: r["seconds"])
+        swi = min((run_swipl(files, work) for _ in range(2)), key=lambda r: r["seconds"])
         assert cold["cache"] == "written" and cached["cache"] == "reused", (cold, cached)
         rows.append(
             {"episodes": n, "files": len(files), "cold": cold, "cached": cached, "swi": swi}

@@ -99,8 +99,12 @@ def test_the_simulation_ontology_closes_over_knowrob_classes() -> None:
     store = RdfStore.open(KNOWROB_FIXTURES / "knowrob_sim.owl")
     assert store.is_subclass_of(S("SupportingSituation"), K("Event"))
     assert store.is_subclass_of(S("Mondamin"), K("Container"))
-    # knowrob_sim:Mondamin is also known as knowrob:Mondamin only through individuals' types
     assert S("ParticleTranslation") in store.subclasses(S("SimulationEvent"))
+    # an alias is equivalent to its canonical class: knowrob:Mondamin bottles are containers
+    assert store.is_subclass_of(K("Mondamin"), K("Container"))
+    assert K("Mondamin") in store.subclasses(S("Mondamin"))
+    plain = RdfStore.open(KNOWROB_FIXTURES / "knowrob_sim.owl", aliases=False)
+    assert not plain.is_subclass_of(K("Mondamin"), K("Container"))
 
 
 # -- generations of the vocabulary ----------------------------------------------------------

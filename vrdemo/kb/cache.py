@@ -50,11 +50,6 @@ class SourceStamp:
     size: int
     mtime_ns: int
 
-    @staticmethod
-    def of(path: Path, name: str) -> SourceStamp:
-        stat = path.stat()
-        return SourceStamp(name, stat.st_size, stat.st_mtime_ns)
-
 
 @dataclass(frozen=True)
 class CachedTriples:

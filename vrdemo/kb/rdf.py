@@ -19,7 +19,8 @@ Allen relations between events         :meth:`interval_of`, :meth:`time_value`
 =====================================  ==================================================
 
 Subclass reasoning is the reflexive, transitive closure of ``rdfs:subClassOf``, with
-``owl:equivalentClass`` (either direction) counting as subclass both ways. ``rdf_equal`` is
+``owl:equivalentClass`` (either direction) and the class alias table counting as subclass
+both ways. ``rdf_equal`` is
 the reflexive, symmetric, transitive closure of ``owl:sameAs``, which is plain identity when no
 file states ``owl:sameAs`` (the case of every KnowRob and vrdemo file seen so far). ``rdf_has``
 does not follow ``rdfs:subPropertyOf`` (no file uses it).
@@ -27,6 +28,7 @@ does not follow ``rdfs:subPropertyOf`` (no file uses it).
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -99,6 +101,12 @@ class RdfStore(TripleStore):
         self._times: dict[Term, float | None] = {}
         self._intervals: dict[Term, tuple[float, float] | None] = {}
         self._has_same_as = OWL_SAME_AS in self.predicates()
+        # With aliases on, an alias class and its canonical class are equivalent classes.
+        self._aliased: dict[IRI, tuple[IRI, ...]] = {}
+        if aliases:
+            for alias, canonical in CLASS_ALIASES.items():
+                self._aliased[alias] = (*self._aliased.get(alias, ()), canonical)
+                self._aliased[canonical] = (*self._aliased.get(canonical, ()), alias)
 
     @classmethod
     def open(
@@ -123,7 +131,7 @@ class RdfStore(TripleStore):
         started = time.perf_counter()
         root = Path(path)
         files = discover(root) + [f for e in extra for f in discover(Path(e))]
-        stamps = [_stamp(file, root) for file in files]
+        stamps = _stamps(files, root)
         cache_dir, status = _cache_dir(root) if cache else (None, "off")
         loaded, parsed, status = _load(files, stamps, cache_dir, jobs, status)
         store = cls(
@@ -193,8 +201,10 @@ class RdfStore(TripleStore):
                     if upwards
                     else self.subjects(RDFS_SUBCLASS_OF, c)
                 )
-                equivalent = self.objects(c, OWL_EQUIVALENT_CLASS) + self.subjects(
-                    OWL_EQUIVALENT_CLASS, c
+                equivalent = (
+                    self.objects(c, OWL_EQUIVALENT_CLASS)
+                    + self.subjects(OWL_EQUIVALENT_CLASS, c)
+                    + self._aliased.get(c, ())
                 )
                 for d in (*step, *equivalent):
                     if type(d) is IRI and d not in seen:
@@ -300,15 +310,22 @@ def _cache_dir(root: Path) -> tuple[Path | None, str]:
     return root / CACHE_DIR, "written"
 
 
-def _stamp(file: Path, root: Path) -> SourceStamp:
-    try:
-        name = str(file.relative_to(root)) if root.is_dir() else str(file.resolve())
-    except ValueError:  # an extra file outside the root
-        name = str(file.resolve())
-    try:
-        return SourceStamp.of(file, name)
-    except OSError as error:
-        raise DatasetError(file, f"cannot read: {error.strerror or error}") from None
+def _stamps(files: Sequence[Path], root: Path) -> list[SourceStamp]:
+    """The stamps of ``files``, named relative to ``root`` when inside it, else absolute."""
+    prefix = str(root) + os.sep if root.is_dir() else None
+    stamps = []
+    for file in files:
+        text = str(file)
+        if prefix is not None and text.startswith(prefix):
+            name = text[len(prefix) :]
+        else:
+            name = str(file.resolve())
+        try:
+            stat = os.stat(text)
+        except OSError as error:
+            raise DatasetError(file, f"cannot read: {error.strerror or error}") from None
+        stamps.append(SourceStamp(name, stat.st_size, stat.st_mtime_ns))
+    return stamps
 
 
 def _load(

@@ -63,10 +63,10 @@ def _walk(directory: Path) -> Iterator[Path]:
 def _episodes(scenario: Path) -> Iterator[Path]:
     for entry in _sorted_entries(scenario):
         if entry.is_dir() and _EPISODE_DIR.fullmatch(entry.name):
-            events = Path(entry.path) / EVENTS_FILE
-            if not events.is_file():
+            events = os.path.join(entry.path, EVENTS_FILE)
+            if not os.path.isfile(events):
                 raise DatasetError(events, "missing: every episode has an event graph")
-            yield events
+            yield Path(events)
 
 
 def _sorted_entries(directory: Path) -> list[os.DirEntry[str]]:
