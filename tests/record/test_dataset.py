@@ -1,0 +1,165 @@
+"""The dataset on disk: layout, Parquet schemas, meta.json, the event graph, resuming."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from fake_scenes import FakeScenario
+from rdflib import RDF, XSD, Graph, Literal
+
+from vrdemo import __version__
+from vrdemo.record import DatasetError, RecordSettings, episode_seed, record_dataset
+from vrdemo.record.namespaces import KNOWROB, KNOWROB_SIM, VRDEMO, VRLOG
+
+LABEL = pa.dictionary(pa.int32(), pa.string())
+F32 = pa.float32()
+
+
+def _record(out: Path, count: int, seed: int = 9, jobs: int = 1, kind: str = "pour") -> list:
+    scenario = FakeScenario(name="pour", kind=kind, max_steps=300)
+    return list(record_dataset(scenario, out, count, seed, RecordSettings(), jobs))
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("data")
+    _record(out, 2)
+    return out
+
+
+def test_layout_is_hive_partitioned_with_four_files_per_episode(dataset: Path) -> None:
+    info = json.loads((dataset / "dataset.json").read_text())
+    assert info == {
+        "name": dataset.name,
+        "schema_version": 1,
+        "vrdemo_version": __version__,
+        "scenarios": ["pour"],
+    }
+    episodes = sorted(p.name for p in (dataset / "scenario=pour").iterdir())
+    assert episodes == ["episode=000000", "episode=000001"]
+    for name in episodes:
+        files = sorted(p.name for p in (dataset / "scenario=pour" / name).iterdir())
+        assert files == ["events.ttl", "frames.parquet", "meta.json", "particles.parquet"]
+
+
+def test_frames_schema_and_rows(dataset: Path) -> None:
+    path = dataset / "scenario=pour/episode=000000/frames.parquet"
+    table = pq.read_table(path)
+    expected = [("step", pa.int32()), ("t", pa.float64()), ("model", LABEL), ("link", LABEL)]
+    expected += [(c, F32) for c in ("x", "y", "z", "qx", "qy", "qz", "qw")]
+    expected += [(f"aabb_{e}_{a}", F32) for e in ("min", "max") for a in "xyz"]
+    assert [(f.name, f.type) for f in table.schema] == expected
+    steps = table.column("step").to_numpy()
+    assert (steps[1:] >= steps[:-1]).all()
+    # 300 steps logged every 4th: steps 0, 4, ..., 300; cup, hand (3 links), table.
+    assert len(set(steps)) == 76 and table.num_rows == 76 * 5
+    assert table.column("t").to_numpy()[-1] == pytest.approx(1.25)
+    models = set(table.column("model").to_pylist())
+    assert models == {"cup", "hand", "table"}
+    links = set(
+        zip(table.column("model").to_pylist(), table.column("link").to_pylist(), strict=True)
+    )
+    assert ("hand", "finger_left") in links and ("hand", "base") in links
+    metadata = pq.ParquetFile(path).metadata
+    assert metadata.row_group(0).column(0).compression == "ZSTD"
+
+
+def test_particles_schema_and_rows(dataset: Path) -> None:
+    table = pq.read_table(dataset / "scenario=pour/episode=000000/particles.parquet")
+    expected = [("step", pa.int32()), ("t", pa.float64()), ("group", LABEL)]
+    expected += [("particle", pa.int32())]
+    expected += [(c, F32) for c in ("x", "y", "z", "qx", "qy", "qz", "qw")]
+    assert [(f.name, f.type) for f in table.schema] == expected
+    assert table.num_rows == 76 * 16
+    first = table.filter(pa.compute.equal(table.column("step"), 0))
+    assert first.column("particle").to_pylist() == list(range(16))
+    assert set(first.column("group").to_pylist()) == {"sauce"}
+
+
+def test_meta_json_names_the_episode_and_its_outcome(dataset: Path) -> None:
+    meta = json.loads((dataset / "scenario=pour/episode=000001/meta.json").read_text())
+    assert meta["iri"] == str(VRLOG["pour_000001"])
+    assert meta["scenario"] == "pour" and meta["episode"] == "000001"
+    assert meta["seed"] == episode_seed(9, 1) and meta["base_seed"] == 9
+    assert meta["instruction"] == "pour the sauce"
+    assert set(meta["params"]) == {"tilt_deg"}
+    assert meta["vrdemo_version"] == __version__
+    assert meta["physics"]["dt"] == pytest.approx(1 / 240)
+    assert meta["physics"]["log_every_steps"] == 4
+    assert meta["physics"]["log_rate_hz"] == pytest.approx(60)
+    assert "numSolverIterations" in meta["physics"]["solver"]
+    assert meta["steps"] == 300 and meta["sim_seconds"] == pytest.approx(1.25)
+    assert isinstance(meta["outcome"]["success"], bool)
+
+
+def test_event_graph_uses_the_design_vocabulary(dataset: Path) -> None:
+    meta = json.loads((dataset / "scenario=pour/episode=000000/meta.json").read_text())
+    graph = Graph().parse(dataset / "scenario=pour/episode=000000/events.ttl")
+    episode = VRLOG["pour_000000"]
+    assert str(episode) == meta["iri"]
+    assert (episode, RDF.type, KNOWROB["RobotExperiment"]) in graph
+    assert (episode, KNOWROB["taskContext"], Literal("pour the sauce")) in graph
+    assert (episode, KNOWROB["endTime"], Literal(1.25, datatype=XSD.double)) in graph
+    cup = VRLOG["pour_000000_cup"]
+    assert (cup, RDF.type, KNOWROB["Cup"]) in graph
+    assert (cup, VRDEMO["modelName"], Literal("cup")) in graph
+    assert (VRLOG["pour_000000_sauce"], RDF.type, KNOWROB["Sauce"]) in graph
+    events = list(graph.objects(episode, KNOWROB["subAction"]))
+    assert len(events) == sum(meta["events"].values()) > 0
+    for event in events:
+        for prop in ("startTime", "endTime"):
+            (value,) = graph.objects(event, KNOWROB[prop])
+            assert value.datatype == XSD.double
+        if (event, RDF.type, KNOWROB_SIM["TouchingSituation"]) in graph:
+            assert len(list(graph.objects(event, KNOWROB_SIM["inContact"]))) == 2
+    pour = VRLOG["pour_000000_ParticleTranslation_1"]
+    assert (pour, KNOWROB["particleType"], VRLOG["pour_000000_sauce"]) in graph
+    assert (pour, KNOWROB["objectActedOn"], cup) in graph
+
+
+def test_both_outcomes_are_measured(dataset: Path) -> None:
+    outcomes = [
+        json.loads((dataset / f"scenario=pour/episode={i}/meta.json").read_text())["outcome"]
+        for i in ("000000", "000001")
+    ]
+    assert {o["success"] for o in outcomes} == {True, False}
+
+
+def _stamps(out: Path) -> dict[str, tuple[int, int]]:
+    return {
+        str(f.relative_to(out)): (f.stat().st_ino, f.stat().st_mtime_ns)
+        for f in out.glob("scenario=*/episode=*/*")
+    }
+
+
+def test_more_episodes_keep_the_first_ones_untouched(tmp_path: Path) -> None:
+    _record(tmp_path, 1)
+    before = _stamps(tmp_path)
+    results = _record(tmp_path, 3)
+    assert [r.skipped for r in results] == [True, False, False]
+    after = _stamps(tmp_path)
+    assert {k: after[k] for k in before} == before
+    assert len(after) == 12
+
+
+def test_parallel_jobs_record_the_same_episodes(tmp_path: Path) -> None:
+    results = _record(tmp_path / "par", 2, jobs=2)
+    assert sorted(r.episode_id for r in results) == ["000000", "000001"]
+    assert all(r.error is None for r in results)
+    _record(tmp_path / "seq", 2)
+    for name in ("frames", "particles"):
+        for ep in ("000000", "000001"):
+            rel = f"scenario=pour/episode={ep}/{name}.parquet"
+            assert pq.read_table(tmp_path / "par" / rel).equals(
+                pq.read_table(tmp_path / "seq" / rel)
+            )
+
+
+def test_another_seed_into_the_same_folder_is_refused(tmp_path: Path) -> None:
+    _record(tmp_path, 1, seed=9)
+    with pytest.raises(DatasetError, match="base_seed"):
+        _record(tmp_path, 1, seed=4)

@@ -1,0 +1,186 @@
+"""Recording a dataset: many episodes, resumable, in parallel processes.
+
+Episode i of a run with base seed S is named `f"{i:06d}"` and seeded by `episode_seed(S, i)`,
+so `-n 10` then `-n 20` records the same first ten. An episode folder exists only when it
+is complete (vrdemo.record.episode.write_episode); re-running skips complete episodes and
+removes temporary folders that dead recordings left behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import time
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vrdemo import __version__
+from vrdemo.record.episode import (
+    TEMP_SUFFIX,
+    EpisodeInfo,
+    RecordSettings,
+    episode_dir,
+    episode_meta,
+    run_demonstration,
+    write_episode,
+)
+from vrdemo.record.scenarios import Scenario
+
+SCHEMA_VERSION = 1
+
+
+class DatasetError(ValueError):
+    """A dataset folder that this recording cannot continue (named in the message)."""
+
+
+def episode_seed(base_seed: int, index: int) -> int:
+    """A seed for episode `index`, derived deterministically and independently of the count."""
+    return int(np.random.SeedSequence([base_seed, index]).generate_state(1)[0])
+
+
+def episode_id(index: int) -> str:
+    return f"{index:06d}"
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    scenario: str
+    episode_id: str
+    skipped: bool  # already complete on disk; nothing was recorded
+    success: bool | None
+    sim_seconds: float
+    wall_seconds: float
+    error: str | None = None
+
+
+def prepare_dataset(dataset: Path, scenario: str) -> None:
+    """Create or check dataset.json and remove temporary folders of dead recordings."""
+    dataset.mkdir(parents=True, exist_ok=True)
+    path = dataset / "dataset.json"
+    info: dict[str, Any] = {
+        "name": dataset.resolve().name,
+        "schema_version": SCHEMA_VERSION,
+        "vrdemo_version": __version__,
+        "scenarios": [],
+    }
+    if path.exists():
+        try:
+            info = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as error:
+            raise DatasetError(f"{path}: not valid JSON ({error})") from None
+        if info.get("vrdemo_version") != __version__:
+            raise DatasetError(
+                f"{path}: field vrdemo_version is {info.get('vrdemo_version')!r}, this is "
+                f"vrdemo {__version__}; record into a new folder"
+            )
+    if scenario not in info["scenarios"] or not path.exists():
+        info["scenarios"] = sorted({*info["scenarios"], scenario})
+        temp = path.with_name(f".dataset.json.{os.getpid()}{TEMP_SUFFIX}")
+        temp.write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+        os.replace(temp, path)
+    (dataset / f"scenario={scenario}").mkdir(exist_ok=True)
+    remove_stale_temps(dataset)
+
+
+def remove_stale_temps(dataset: Path) -> list[Path]:
+    """Delete temporary folders whose recording process is gone; return what was removed."""
+    removed = []
+    for temp in sorted(dataset.glob(f"scenario=*/.*{TEMP_SUFFIX}")):
+        pid_text = temp.name.removesuffix(TEMP_SUFFIX).rsplit(".", 1)[-1]
+        if pid_text.isdigit() and not _alive(int(pid_text)):
+            shutil.rmtree(temp, ignore_errors=True)
+            removed.append(temp)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def check_episode(dataset: Path, scenario: str, index: int, base_seed: int) -> bool:
+    """True if the episode is complete on disk; an episode from another seed is an error."""
+    meta_path = episode_dir(dataset, scenario, episode_id(index)) / "meta.json"
+    if not meta_path.exists():
+        return False
+    meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    if meta.get("base_seed") != base_seed:
+        raise DatasetError(
+            f"{meta_path}: field base_seed is {meta.get('base_seed')}, not --seed {base_seed}; "
+            "record other seeds into another folder"
+        )
+    return True
+
+
+def record_one(
+    scenario: Scenario, dataset: Path, index: int, base_seed: int, settings: RecordSettings
+) -> EpisodeResult:
+    """Record episode `index` unless it is complete; errors come back in the result."""
+    ident = episode_id(index)
+    if check_episode(dataset, scenario.name, index, base_seed):
+        return EpisodeResult(scenario.name, ident, True, None, 0.0, 0.0)
+    info = EpisodeInfo(scenario.name, ident, index, episode_seed(base_seed, index), base_seed)
+    began = time.perf_counter()
+    world, demo = scenario.build(info.seed)
+    try:
+        recording = run_demonstration(world, demo, settings)
+        outcome = scenario.outcome(world)
+        meta = episode_meta(info, world, demo, recording, outcome, settings.thresholds)
+        write_episode(dataset, info, world, recording, meta)
+    except Exception as error:  # reported per episode; the others still get recorded
+        return EpisodeResult(
+            scenario.name, ident, False, None, 0.0, time.perf_counter() - began, repr(error)
+        )
+    finally:
+        world.close()
+    return EpisodeResult(
+        scenario.name,
+        ident,
+        False,
+        bool(outcome.get("success")),
+        float(meta["sim_seconds"]),
+        time.perf_counter() - began,
+    )
+
+
+def record_dataset(
+    scenario: Scenario,
+    dataset: Path,
+    count: int,
+    base_seed: int,
+    settings: RecordSettings,
+    jobs: int = 1,
+) -> Iterator[EpisodeResult]:
+    """Record episodes 0..count-1 (skipping complete ones), yielding each result as it ends."""
+    prepare_dataset(dataset, scenario.name)
+    todo = [i for i in range(count) if not check_episode(dataset, scenario.name, i, base_seed)]
+    for i in range(count):
+        if i not in todo:
+            yield EpisodeResult(scenario.name, episode_id(i), True, None, 0.0, 0.0)
+    if jobs <= 1:
+        for i in todo:
+            yield record_one(scenario, dataset, i, base_seed, settings)
+        return
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        pending: set[Future[EpisodeResult]] = {
+            pool.submit(record_one, scenario, dataset, i, base_seed, settings) for i in todo
+        }
+        try:
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in sorted(done, key=lambda f: f.result().episode_id):
+                    yield future.result()
+        finally:
+            for future in pending:
+                future.cancel()

@@ -1,0 +1,200 @@
+"""Event detection from PyBullet contact points and particle positions.
+
+The world is sampled every `period` steps (thresholds.detect_rate_hz). Each sample records
+which relations hold at that instant:
+
+- touching: a contact point (distance <= contact_max_distance_m) between two objects,
+  where an object is a model or a whole particle group;
+- supporting: a touching contact whose normal is near vertical, naming the upper and the
+  lower object;
+- grasping: both finger links of the hand touch the same model;
+- particle translation: particles that were held by a container (inside its bounding
+  box) or carried by a tool (resting on it) and are now clearly outside it.
+
+At the end the sampled truth values become debounced intervals (vrdemo.record.intervals),
+and the intervals become events (vrdemo.record.events). Contacts are queried per model
+(`getContactPoints(bodyA=...)`, cheap) and never per particle, so contacts between two
+particle groups are not seen; model-particle contacts are.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable
+
+import numpy as np
+import pybullet as p
+
+from vrdemo.record import events as ev
+from vrdemo.record.intervals import Interval, debounce, runs
+from vrdemo.record.readout import Readout
+from vrdemo.record.thresholds import Thresholds
+from vrdemo.record.world_api import WorldLike
+
+FREE = -1  # holder code of a particle held by nothing
+
+
+class EventDetector:
+    def __init__(
+        self, world: WorldLike, readout: Readout, thresholds: Thresholds, tools: Iterable[str]
+    ) -> None:
+        self._world = world
+        self._readout = readout
+        self._th = thresholds
+        self.period = max(1, round(1.0 / (thresholds.detect_rate_hz * world.dt)))
+        self._models = sorted(world.models)
+        self._groups = sorted(world.particle_groups)
+        self._owner: dict[int, str] = {m.body_id: name for name, m in world.models.items()}
+        self._particle: dict[int, tuple[str, int]] = {}
+        for name, group in world.particle_groups.items():
+            for index, body in enumerate(group.body_ids):
+                self._owner[body] = name
+                self._particle[body] = (name, index)
+        self._tools = sorted(t for t in tools if t in world.models)
+        self._holders = {name: self._holders_of(name) for name in self._groups}
+        self._held = {
+            name: np.full(len(g.body_ids), FREE, dtype=np.int32)
+            for name, g in world.particle_groups.items()
+        }
+        self._touching: dict[tuple[str, str], list[int]] = defaultdict(list)
+        self._supporting: dict[tuple[str, str], list[int]] = defaultdict(list)
+        self._grasping: dict[str, list[int]] = defaultdict(list)
+        self._leaving: dict[tuple[str, str], list[tuple[int, int]]] = defaultdict(list)
+
+    def _holders_of(self, group: str) -> list[str]:
+        container = self._world.particle_groups[group].container
+        first = [container] if container in self._world.models else []
+        return first + [t for t in self._tools if t != container]
+
+    def due(self) -> bool:
+        return self._world.step_index % self.period == 0
+
+    def sample(self) -> None:
+        """Record the relations that hold at the current step."""
+        step = self._world.step_index
+        touching: set[tuple[str, str]] = set()
+        supporting: set[tuple[str, str]] = set()
+        fingers: dict[str, set[int]] = defaultdict(set)
+        carried: dict[str, set[tuple[str, int]]] = defaultdict(set)
+        hand = self._world.hand
+        for name in self._models:
+            self._sample_contacts(name, hand, touching, supporting, fingers, carried)
+        for pair in touching:
+            self._touching[pair].append(step)
+        for pair in supporting:
+            self._supporting[pair].append(step)
+        for model, links in fingers.items():
+            if len(links) == 2:
+                self._grasping[model].append(step)
+        for group in self._groups:
+            self._sample_particles(group, step, carried)
+
+    def _sample_contacts(
+        self,
+        name: str,
+        hand: object,
+        touching: set[tuple[str, str]],
+        supporting: set[tuple[str, str]],
+        fingers: dict[str, set[int]],
+        carried: dict[str, set[tuple[str, int]]],
+    ) -> None:
+        body = self._world.models[name].body_id
+        is_hand = name == getattr(hand, "model", None)
+        finger_links = set(getattr(hand, "finger_links", ())) if is_hand else set()
+        is_tool = name in self._tools
+        up = self._th.support_normal_min_z
+        for point in p.getContactPoints(bodyA=body, physicsClientId=self._world.client):
+            if point[8] > self._th.contact_max_distance_m:
+                continue
+            other = self._owner.get(point[2])
+            if other is None:
+                other = self._world.owner_of(point[2])
+            if other == name:
+                continue
+            touching.add((name, other) if name < other else (other, name))
+            normal_z = point[7][2]  # normal on B, pointing from B towards A (this model)
+            if normal_z >= up:
+                supporting.add((name, other))
+            elif normal_z <= -up:
+                supporting.add((other, name))
+                if is_tool and point[2] in self._particle:
+                    carried[name].add(self._particle[point[2]])
+            if point[3] in finger_links and other in self._world.models:
+                fingers[other].add(point[3])
+
+    def _sample_particles(
+        self, group: str, step: int, carried: dict[str, set[tuple[str, int]]]
+    ) -> None:
+        holders = self._holders[group]
+        if not holders:
+            return
+        positions = self._readout.particle_poses(group)[:, :3]
+        held = self._held[group]
+        margin = self._th.leave_margin_radii * self._world.particle_groups[group].radius
+        container = self._world.particle_groups[group].container
+        for code, holder in enumerate(holders):
+            low, high = self._readout.model_aabb(holder)
+            outside = np.any((positions < low - margin) | (positions > high + margin), axis=1)
+            leaving = (held == code) & outside
+            if leaving.any():
+                self._leaving[(group, holder)].append((step, int(leaving.sum())))
+                held[leaving] = FREE
+            if holder == container:
+                inside = np.all((positions >= low) & (positions <= high), axis=1)
+                held[(held == FREE) & inside] = code
+            else:
+                riding = [index for g, index in carried.get(holder, ()) if g == group]
+                if riding:
+                    ids = np.array(sorted(riding), dtype=np.int64)
+                    held[ids[held[ids] == FREE]] = code
+
+    def events(self, last_step: int) -> list[ev.Event]:
+        """All debounced events of the episode, in a fixed order."""
+        found: list[ev.Event] = []
+        for (a, b), steps in self._touching.items():
+            for i in self._intervals(steps, last_step):
+                found.append(ev.Event(i.start, i.end, ev.TOUCHING, _in_contact(a, b)))
+        for (upper, lower), steps in self._supporting.items():
+            roles = (
+                *_in_contact(upper, lower),
+                (ev.IS_SUPPORTED, upper),
+                (ev.IS_SUPPORTING, lower),
+            )
+            for i in self._intervals(steps, last_step):
+                found.append(ev.Event(i.start, i.end, ev.SUPPORTING, roles))
+        hand = self._world.hand.model
+        for model, steps in self._grasping.items():
+            roles = ((ev.OBJECT_ACTED_ON, model), (ev.PERFORMED_BY, hand))
+            for i in self._intervals(steps, last_step):
+                found.append(ev.Event(i.start, i.end, ev.GRASPING, roles))
+        for (group, holder), samples in self._leaving.items():
+            found.extend(self._translations(group, holder, samples))
+        return sorted(found)
+
+    def _intervals(self, steps: list[int], last_step: int) -> list[Interval]:
+        gap = round(self._th.merge_gap_s / self._world.dt)
+        shortest = round(self._th.min_duration_s / self._world.dt)
+        return debounce(runs(steps, self.period, last_step), gap, shortest)
+
+    def _translations(
+        self, group: str, holder: str, samples: list[tuple[int, int]]
+    ) -> list[ev.Event]:
+        # A sample at step s saw the particles that left during the period before it.
+        starts = [max(0, s - self.period) for s, _ in samples]
+        gap = round(self._th.translation_merge_gap_s / self._world.dt)
+        intervals = debounce(runs(starts, self.period, starts[-1] + self.period), gap, 0)
+        roles = ((ev.PARTICLE_TYPE, group), (ev.OBJECT_ACTED_ON, holder))
+        found = []
+        for i in intervals:
+            count = sum(n for s, n in samples if i.start < s <= i.end)
+            found.append(
+                ev.Event(
+                    i.start, i.end, ev.PARTICLE_TRANSLATION, roles, ((ev.PARTICLE_COUNT, count),)
+                )
+            )
+        return found
+
+
+def _in_contact(a: str, b: str) -> tuple[tuple[str, str], ...]:
+    first, second = sorted((a, b))
+    return ((ev.IN_CONTACT, first), (ev.IN_CONTACT, second))

@@ -1,0 +1,157 @@
+"""Frame logging: poses and bounding boxes of every link and particle, to Parquet.
+
+Each logged step appends one float32 block per table (rows in a fixed order: models by
+name, links by index; groups by name, particles by id), so memory holds numpy blocks and
+no per-row Python objects. The tables are assembled and written once, at the end.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pybullet as p
+
+from vrdemo.record.readout import Readout
+from vrdemo.record.world_api import WorldLike
+
+POSE_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw")
+AABB_COLUMNS = ("aabb_min_x", "aabb_min_y", "aabb_min_z", "aabb_max_x", "aabb_max_y", "aabb_max_z")
+FRAME_VALUE_COLUMNS = POSE_COLUMNS + AABB_COLUMNS
+
+# Row groups hold whole steps and about this many rows: a scan for one instant reads one
+# group (a few hundred kB) and Parquet statistics on `step` let readers skip the rest.
+ROW_GROUP_TARGET_ROWS = 32_768
+
+
+def frames_schema() -> pa.Schema:
+    labels = pa.dictionary(pa.int32(), pa.string())
+    return pa.schema(
+        [("step", pa.int32()), ("t", pa.float64()), ("model", labels), ("link", labels)]
+        + [(c, pa.float32()) for c in FRAME_VALUE_COLUMNS]
+    )
+
+
+def particles_schema() -> pa.Schema:
+    labels = pa.dictionary(pa.int32(), pa.string())
+    return pa.schema(
+        [("step", pa.int32()), ("t", pa.float64()), ("group", labels), ("particle", pa.int32())]
+        + [(c, pa.float32()) for c in POSE_COLUMNS]
+    )
+
+
+class FrameLogger:
+    def __init__(self, world: WorldLike, readout: Readout) -> None:
+        self._world = world
+        self._readout = readout
+        self._models = sorted(world.models)
+        self._links = {
+            name: sorted(world.models[name].links.items(), key=lambda item: item[1])
+            for name in self._models
+        }
+        self._groups = sorted(world.particle_groups)
+        self._steps: list[int] = []
+        self._frame_blocks: list[np.ndarray] = []
+        self._particle_blocks: list[np.ndarray] = []
+
+    def log(self) -> None:
+        """Append the current step's state."""
+        self._steps.append(self._world.step_index)
+        self._frame_blocks.append(self._frame_block())
+        if self._groups:
+            block = np.concatenate([self._readout.particle_poses(g) for g in self._groups])
+            self._particle_blocks.append(block.astype(np.float32))
+
+    def _frame_block(self) -> np.ndarray:
+        client = self._world.client
+        rows: list[tuple[float, ...]] = []
+        for name in self._models:
+            body = self._world.models[name].body_id
+            indices = [index for _, index in self._links[name] if index >= 0]
+            states = dict(
+                zip(
+                    indices,
+                    p.getLinkStates(body, indices, physicsClientId=client) if indices else [],
+                    strict=True,
+                )
+            )
+            for _, index in self._links[name]:
+                if index < 0:
+                    pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+                else:
+                    pos, orn = states[index][4], states[index][5]
+                low, high = p.getAABB(body, index, physicsClientId=client)
+                rows.append(pos + orn + low + high)
+        return np.array(rows, dtype=np.float32).reshape(len(rows), len(FRAME_VALUE_COLUMNS))
+
+    def frames_table(self) -> pa.Table:
+        names = [(model, link) for model in self._models for link, _ in self._links[model]]
+        values = _stack(self._frame_blocks, len(FRAME_VALUE_COLUMNS))
+        return _table(
+            frames_schema(),
+            self._step_columns(len(names)),
+            {
+                "model": _labels([m for m, _ in names], len(self._steps)),
+                "link": _labels([link for _, link in names], len(self._steps)),
+            },
+            dict(zip(FRAME_VALUE_COLUMNS, values.T, strict=True)),
+        )
+
+    def particles_table(self) -> pa.Table:
+        counts = [len(self._world.particle_groups[g].body_ids) for g in self._groups]
+        per_step = sum(counts)
+        groups = [g for g, n in zip(self._groups, counts, strict=True) for _ in range(n)]
+        ids = np.concatenate(
+            [np.arange(n, dtype=np.int32) for n in counts] or [np.empty(0, np.int32)]
+        )
+        values = _stack(self._particle_blocks, len(POSE_COLUMNS))
+        return _table(
+            particles_schema(),
+            self._step_columns(per_step),
+            {
+                "group": _labels(groups, len(self._steps)),
+                "particle": pa.array(np.tile(ids.astype(np.int32), len(self._steps))),
+            },
+            dict(zip(POSE_COLUMNS, values.T, strict=True)),
+        )
+
+    def _step_columns(self, rows_per_step: int) -> dict[str, pa.Array]:
+        steps = np.repeat(np.array(self._steps, dtype=np.int32), rows_per_step)
+        return {"step": pa.array(steps), "t": pa.array(steps.astype(np.float64) * self._world.dt)}
+
+    def write(self, directory: Path) -> None:
+        for table, name in ((self.frames_table(), "frames"), (self.particles_table(), "particles")):
+            rows_per_step = max(1, table.num_rows // max(1, len(self._steps)))
+            steps_per_group = max(1, ROW_GROUP_TARGET_ROWS // rows_per_step)
+            pq.write_table(
+                table,
+                directory / f"{name}.parquet",
+                compression="zstd",
+                row_group_size=steps_per_group * rows_per_step,
+            )
+
+
+def _stack(blocks: list[np.ndarray], width: int) -> np.ndarray:
+    if not blocks:
+        return np.empty((0, width), dtype=np.float32)
+    return np.concatenate(blocks)
+
+
+def _labels(per_step: list[str], steps: int) -> pa.DictionaryArray:
+    """The same labels every step, as a dictionary column (dictionary sorted)."""
+    dictionary = sorted(set(per_step))
+    code = {label: i for i, label in enumerate(dictionary)}
+    codes = np.tile(np.array([code[label] for label in per_step], dtype=np.int32), steps)
+    return pa.DictionaryArray.from_arrays(pa.array(codes), pa.array(dictionary, pa.string()))
+
+
+def _table(
+    schema: pa.Schema,
+    steps: dict[str, pa.Array],
+    labels: dict[str, pa.Array],
+    values: dict[str, np.ndarray],
+) -> pa.Table:
+    columns = {**steps, **labels, **{k: pa.array(v, pa.float32()) for k, v in values.items()}}
+    return pa.table([columns[field.name] for field in schema], schema=schema)

@@ -1,0 +1,59 @@
+"""Reading the world's state from PyBullet, at most once per step for all who need it.
+
+Frame logging and event detection both want particle poses and model bounding boxes at
+some steps; PyBullet has no batched pose read across bodies, so each read costs one call
+per particle. A `Readout` caches what was read for the current step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+
+from vrdemo.record.world_api import WorldLike
+
+
+class Readout:
+    def __init__(self, world: WorldLike) -> None:
+        self._world = world
+        self._step = -1
+        self._particle_poses: dict[str, np.ndarray] = {}
+        self._aabbs: dict[str, np.ndarray] = {}
+
+    def _fresh(self) -> None:
+        if self._world.step_index != self._step:
+            self._step = self._world.step_index
+            self._particle_poses.clear()
+            self._aabbs.clear()
+
+    def particle_poses(self, group: str) -> np.ndarray:
+        """(N, 7) float64: x y z qx qy qz qw of each particle, in particle id order."""
+        self._fresh()
+        poses = self._particle_poses.get(group)
+        if poses is None:
+            client = self._world.client
+            body_ids = self._world.particle_groups[group].body_ids
+            read = p.getBasePositionAndOrientation
+            poses = np.array(
+                [pos + orn for pos, orn in (read(b, physicsClientId=client) for b in body_ids)],
+                dtype=np.float64,
+            ).reshape(len(body_ids), 7)
+            self._particle_poses[group] = poses
+        return poses
+
+    def model_aabb(self, model: str) -> np.ndarray:
+        """(2, 3): the world-axis bounding box over all links of a model."""
+        self._fresh()
+        box = self._aabbs.get(model)
+        if box is None:
+            m = self._world.models[model]
+            boxes = np.array(
+                [
+                    p.getAABB(m.body_id, link, physicsClientId=self._world.client)
+                    for link in m.links.values()
+                ],
+                dtype=np.float64,
+            )
+            box = np.stack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+            self._aabbs[model] = box
+        return box
