@@ -1,0 +1,213 @@
+"""`World`: one PyBullet scene built from a world spec and a seed, stepped with its assists.
+
+The same spec and seed give the same world and, stepped with the same commands, the same
+states: every episode is built from scratch in a fresh physics client (never restored from a
+saved state, which can break determinism in PyBullet).
+"""
+
+from __future__ import annotations
+
+import math
+from types import TracebackType
+
+import numpy as np
+import pybullet as pb
+
+from vrdemo.sim.assists import GraspAssist, PancakeAssist, SpoonAssist
+from vrdemo.sim.hand import Hand
+from vrdemo.sim.particles import ParticleGroup, cavity_points, spawn_group, transform_points
+from vrdemo.sim.scene import Model, Pose, build_floor, build_object, build_table
+from vrdemo.sim.spec import Box, Cylinder, WorldSpec, shape_bottom, shape_parts
+
+
+class World:
+    """A built world. Build it with `World.build(spec, seed)`; close it when done."""
+
+    def __init__(self, spec: WorldSpec, seed: int, client: int) -> None:
+        self.spec = spec
+        self.seed = seed
+        self.client = client
+        self.dt = spec.physics.dt
+        self.step_index = 0
+        self.table_top = spec.table.size[2]
+        self.models: dict[str, Model] = {}
+        self.particle_groups: dict[str, ParticleGroup] = {}
+        self._owners: dict[int, str] = {}
+        self._closed = False
+        rng = np.random.default_rng(seed)
+        self._configure_physics()
+        for model in (build_floor(client), build_table(client, spec.table)):
+            self._add_model(model)
+        for name, obj in spec.objects.items():
+            self._add_model(build_object(client, name, obj, self._draw_pose(name, rng)))
+        start = spec.hand.start
+        hand_pose: Pose = ((start[0], start[1], self.table_top + start[2]), (0.0, 0.0, 0.0, 1.0))
+        self.hand = Hand(client, spec.hand, hand_pose)
+        self._add_model(self.hand.model_entry())
+        for name, group in spec.particles.items():
+            points = self._start_points(name)
+            self.particle_groups[name] = spawn_group(client, name, group, points)
+            for body in self.particle_groups[name].body_ids:
+                self._owners[body] = name
+        self.grasp = GraspAssist(self, spec.assists.grasp)
+        self.pancake = PancakeAssist(self, spec.assists.pancake) if spec.assists.pancake else None
+        self.spoon = SpoonAssist(self, spec.assists.spoon) if spec.assists.spoon else None
+
+    @classmethod
+    def build(cls, spec: WorldSpec, seed: int, gui: bool = False) -> World:
+        client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        try:
+            return cls(spec, seed, client)
+        except BaseException:
+            pb.disconnect(physicsClientId=client)
+            raise
+
+    # -- building --------------------------------------------------------------------------
+
+    def _configure_physics(self) -> None:
+        physics = self.spec.physics
+        pb.setGravity(0, 0, physics.gravity, physicsClientId=self.client)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=physics.dt,
+            numSolverIterations=physics.solver_iterations,
+            contactBreakingThreshold=physics.particle_contact_threshold,
+            deterministicOverlappingPairs=1,
+            physicsClientId=self.client,
+        )
+
+    def _draw_pose(self, name: str, rng: np.random.Generator) -> Pose:
+        obj = self.spec.objects[name]
+        place = obj.placement
+        x = float(rng.uniform(*place.x))
+        y = float(rng.uniform(*place.y))
+        yaw = float(rng.uniform(*place.yaw))
+        z = self.table_top - shape_bottom(obj.shape)
+        return (x, y, z), pb.getQuaternionFromEuler((0.0, 0.0, yaw))
+
+    def _start_points(self, group_name: str) -> np.ndarray:
+        group = self.spec.particles[group_name]
+        if group.container is None:
+            raise ValueError(f"particles.{group_name}.container: a container is required")
+        cavity = self.spec.objects[group.container].cavity
+        assert cavity is not None  # checked by the spec
+        local = cavity_points(cavity, group.count, group.radius)
+        return transform_points(local, self.model_pose(group.container))
+
+    def _add_model(self, model: Model) -> None:
+        self.models[model.name] = model
+        self._owners[model.body_id] = model.name
+
+    def register_body(self, body_id: int, owner: str) -> None:
+        """A body made during the episode (the set pancake) and the name it belongs to."""
+        self._owners[body_id] = owner
+
+    # -- stepping --------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return self.step_index * self.dt
+
+    def step(self) -> None:
+        """One physics step, then the assists (grasp, pancake setting and carrying, spoon)."""
+        self.hand.apply()
+        pb.stepSimulation(physicsClientId=self.client)
+        self.step_index += 1
+        self.grasp.update(self.step_index)
+        if self.pancake is not None:
+            self.pancake.update(self.step_index)
+        if self.spoon is not None:
+            self.spoon.update(self.step_index)
+
+    # -- reading ---------------------------------------------------------------------------
+
+    def owner_of(self, body_id: int) -> str:
+        """The model or particle group a body belongs to."""
+        return self._owners[body_id]
+
+    def is_graspable(self, body_id: int) -> bool:
+        name = self._owners.get(body_id)
+        model = self.models.get(name) if name is not None else None
+        return model is not None and not model.fixed and name != "hand"
+
+    def model_pose(self, name: str) -> Pose:
+        pos, orn = pb.getBasePositionAndOrientation(
+            self.models[name].body_id, physicsClientId=self.client
+        )
+        return tuple(pos), tuple(orn)
+
+    def part_pose(self, name: str, part: str) -> Pose:
+        """World pose of one part of a compound object (its box's centre and axes)."""
+        spec = shape_parts(self.spec.objects[name].shape)[part]
+        pos, orn = self.model_pose(name)
+        world_pos, world_orn = pb.multiplyTransforms(
+            pos, orn, spec.offset, pb.getQuaternionFromEuler(spec.rpy)
+        )
+        return tuple(world_pos), tuple(world_orn)
+
+    def particle_positions(self, group: str) -> np.ndarray:
+        """(N, 3) float64 positions in particle id order."""
+        return self.particle_groups[group].poses()[0]
+
+    def particle_orientations(self, group: str) -> np.ndarray:
+        """(N, 4) xyzw orientations in particle id order."""
+        return self.particle_groups[group].poses()[1]
+
+    def _to_local(self, name: str, positions: np.ndarray) -> np.ndarray:
+        pos, orn = self.model_pose(name)
+        rotation = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return (positions - np.asarray(pos)) @ rotation
+
+    def inside_container(self, group: str, positions: np.ndarray) -> np.ndarray:
+        """Which positions lie in the cavity of the group's start container (a margin of one
+        radius around it)."""
+        spec = self.spec.particles[group]
+        if spec.container is None:
+            return np.zeros(len(positions), dtype=bool)
+        cavity = self.spec.objects[spec.container].cavity
+        assert cavity is not None
+        local = self._to_local(spec.container, positions) - np.asarray(cavity.offset)
+        half = np.asarray(cavity.size) / 2 + spec.radius
+        return np.all(np.abs(local) <= half, axis=1)
+
+    def on_top_of(self, name: str, positions: np.ndarray, height: float) -> np.ndarray:
+        """Which positions lie over the top face of the model's base part, at most `height`
+        above it (a cylinder's disc or a box's rectangle)."""
+        part = next(iter(shape_parts(self.spec.objects[name].shape).values()))
+        local = self._to_local(name, positions) - np.asarray(part.offset)
+        if isinstance(part, Cylinder):
+            inside = np.hypot(local[:, 0], local[:, 1]) <= part.radius
+            top = part.length / 2
+        elif isinstance(part, Box):
+            inside = np.all(np.abs(local[:, :2]) <= np.asarray(part.size[:2]) / 2, axis=1)
+            top = part.size[2] / 2
+        else:
+            inside = np.hypot(local[:, 0], local[:, 1]) <= part.radius
+            top = part.radius
+        return inside & (local[:, 2] >= top - 1e-3) & (local[:, 2] <= top + height)
+
+    def up_axis(self, name: str) -> np.ndarray:
+        """The model's z axis in world coordinates."""
+        _, orn = self.model_pose(name)
+        return np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+
+    def tilt(self, name: str) -> float:
+        """Angle (radians) between the model's z axis and world up."""
+        return math.acos(float(np.clip(self.up_axis(name)[2], -1.0, 1.0)))
+
+    # -- lifetime --------------------------------------------------------------------------
+
+    def close(self) -> None:
+        if not self._closed:
+            pb.disconnect(physicsClientId=self.client)
+            self._closed = True
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        value: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
