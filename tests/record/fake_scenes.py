@@ -38,6 +38,11 @@ class FakeGroup:
     body_ids: list[int]
     radius: float
     container: str | None
+    client: int = 0
+
+    def poses(self) -> tuple[np.ndarray, np.ndarray]:
+        read = [p.getBasePositionAndOrientation(b, self.client) for b in self.body_ids]
+        return np.array([r[0] for r in read]), np.array([r[1] for r in read])
 
 
 @dataclass
@@ -79,12 +84,10 @@ class FakeWorld:
         raise KeyError(body_id)
 
     def particle_positions(self, group: str) -> np.ndarray:
-        ids = self.particle_groups[group].body_ids
-        return np.array([p.getBasePositionAndOrientation(b, self.client)[0] for b in ids])
+        return self.particle_groups[group].poses()[0]
 
     def particle_orientations(self, group: str) -> np.ndarray:
-        ids = self.particle_groups[group].body_ids
-        return np.array([p.getBasePositionAndOrientation(b, self.client)[1] for b in ids])
+        return self.particle_groups[group].poses()[1]
 
     def close(self) -> None:
         p.disconnect(self.client)
@@ -171,12 +174,16 @@ def build_scene(kind: str, seed: int = 0, tilt_deg: float = 150.0) -> FakeWorld:
         cup = _open_box(client, (0, 0, 0.25), half=0.04, wall=0.004)
         world.models["cup"] = FakeModel("cup", cup, "knowrob:Cup", {"base": -1})
         ids = _particles(client, (0, 0, 0.22), 16, 0.008, rng)
-        world.particle_groups["sauce"] = FakeGroup("sauce", "knowrob:Sauce", ids, 0.008, "cup")
+        world.particle_groups["sauce"] = FakeGroup(
+            "sauce", "knowrob:Sauce", ids, 0.008, "cup", client
+        )
     elif kind == "spoon":
         spoon = _box(client, (0.06, 0.06, 0.004), (0, 0, 0.2))
         world.models["spoon"] = FakeModel("spoon", spoon, "knowrob:Spoon", {"base": -1})
         ids = _particles(client, (0, 0, 0.213), 9, 0.008, rng)
-        world.particle_groups["cheese"] = FakeGroup("cheese", "knowrob:Cheese", ids, 0.008, None)
+        world.particle_groups["cheese"] = FakeGroup(
+            "cheese", "knowrob:Cheese", ids, 0.008, None, client
+        )
     elif kind in ("grasp", "flicker"):
         shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=(BLOCK_HALF,) * 3)
         block = p.createMultiBody(0.2, shape, basePosition=(0, 0, BLOCK_HALF + 1e-4))

@@ -32,6 +32,7 @@ from vrdemo.record.thresholds import Thresholds
 from vrdemo.record.world_api import WorldLike
 
 FREE = -1  # holder code of a particle held by nothing
+ON_TOOL = -1  # particle index standing for "every particle of the group within the tool's box"
 
 
 class EventDetector:
@@ -117,8 +118,10 @@ class EventDetector:
                 supporting.add((name, other))
             elif normal_z <= -up:
                 supporting.add((other, name))
-                if is_tool and point[2] in self._particle:
-                    carried[name].add(self._particle[point[2]])
+                if is_tool and other in self._world.particle_groups:
+                    # A particle body names itself; a fused body (the set pancake) stands for
+                    # all of its group's particles that lie on the tool.
+                    carried[name].add(self._particle.get(point[2], (other, ON_TOOL)))
             if point[3] in finger_links and other in self._world.models:
                 fingers[other].add(point[3])
 
@@ -143,10 +146,14 @@ class EventDetector:
                 inside = np.all((positions >= low) & (positions <= high), axis=1)
                 held[(held == FREE) & inside] = code
             else:
-                riding = [index for g, index in carried.get(holder, ()) if g == group]
+                riding = {index for g, index in carried.get(holder, ()) if g == group}
+                on_tool = np.zeros(len(held), dtype=bool)
+                if ON_TOOL in riding:
+                    riding.discard(ON_TOOL)
+                    on_tool = ~outside
                 if riding:
-                    ids = np.array(sorted(riding), dtype=np.int64)
-                    held[ids[held[ids] == FREE]] = code
+                    on_tool[np.array(sorted(riding), dtype=np.int64)] = True
+                held[on_tool & (held == FREE)] = code
 
     def events(self, last_step: int) -> list[ev.Event]:
         """All debounced events of the episode, in a fixed order."""

@@ -31,13 +31,10 @@ class Readout:
         self._fresh()
         poses = self._particle_poses.get(group)
         if poses is None:
-            client = self._world.client
-            body_ids = self._world.particle_groups[group].body_ids
-            read = p.getBasePositionAndOrientation
-            poses = np.array(
-                [pos + orn for pos, orn in (read(b, physicsClientId=client) for b in body_ids)],
-                dtype=np.float64,
-            ).reshape(len(body_ids), 7)
+            # The group's own read: fused particles (the set pancake) follow their fused body,
+            # so their bodies' PyBullet poses are stale (contract-changes.md, sim 13:26).
+            positions, orientations = self._world.particle_groups[group].poses()
+            poses = np.hstack([positions, orientations])
             self._particle_poses[group] = poses
         return poses
 

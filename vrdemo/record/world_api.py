@@ -26,6 +26,8 @@ class ParticleGroupLike(Protocol):
     radius: float
     container: str | None
 
+    def poses(self) -> tuple[np.ndarray, np.ndarray]: ...
+
 
 class HandLike(Protocol):
     model: str
@@ -34,12 +36,24 @@ class HandLike(Protocol):
 
 
 class WorldLike(Protocol):
-    client: int
-    dt: float
-    step_index: int
-    models: Mapping[str, Any]
-    particle_groups: Mapping[str, Any]
-    hand: Any
+    # Read-only members, so that a world's own (invariant) dict types satisfy them.
+    @property
+    def client(self) -> int: ...
+
+    @property
+    def dt(self) -> float: ...
+
+    @property
+    def step_index(self) -> int: ...
+
+    @property
+    def models(self) -> Mapping[str, Any]: ...
+
+    @property
+    def particle_groups(self) -> Mapping[str, Any]: ...
+
+    @property
+    def hand(self) -> Any: ...
 
     @property
     def time(self) -> float: ...

@@ -1,0 +1,57 @@
+"""`vrdemo record` with bad options: a clear message and exit code 2, never a traceback."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from vrdemo.cli import app
+from vrdemo.record.scenarios import task_names
+
+
+def _run(*args: str) -> tuple[int, str]:
+    result = CliRunner().invoke(app, ["record", *args])
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+    return result.exit_code, result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["omelette", "-n", "1", "--out", "{out}"], "unknown task 'omelette'"),
+        (["pancake", "-n", "0", "--out", "{out}"], "--count"),
+        (["pancake", "-n", "2", "--out", "{out}", "--rate", "0"], "--rate"),
+        (["pancake", "-n", "2", "--out", "{out}", "--jobs", "0"], "--jobs"),
+        (["pancake", "-n", "2", "--out", "{out}", "--seed", "-3"], "--seed"),
+        (["pancake", "-n", "two", "--out", "{out}"], "--count"),
+        (["pancake", "-n", "2"], "--out"),
+    ],
+)
+def test_bad_options_exit_2_with_a_message(tmp_path: Path, args: list[str], message: str) -> None:
+    code, output = _run(*[a.format(out=tmp_path / "data") for a in args])
+    assert code == 2
+    assert message in output
+    assert "Traceback" not in output
+    assert not (tmp_path / "data").exists()
+
+
+needs_tasks = pytest.mark.skipif(not task_names(), reason="vrdemo.demonstrators not merged yet")
+
+
+@needs_tasks
+def test_out_that_is_a_file_is_refused(tmp_path: Path) -> None:
+    target = tmp_path / "file"
+    target.write_text("not a folder")
+    code, output = _run(task_names()[0], "-n", "1", "--out", str(target))
+    assert code == 2 and "is not a folder" in output
+
+
+@needs_tasks
+def test_dataset_of_another_version_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "dataset.json").write_text(json.dumps({"vrdemo_version": "0.0.0"}))
+    code, output = _run(task_names()[0], "-n", "1", "--out", str(tmp_path))
+    assert code == 2
+    assert "dataset.json" in output and "vrdemo_version" in output
