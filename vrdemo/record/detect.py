@@ -100,30 +100,45 @@ class EventDetector:
         carried: dict[str, set[tuple[str, int]]],
     ) -> None:
         body = self._world.models[name].body_id
-        is_hand = name == getattr(hand, "model", None)
-        finger_links = set(getattr(hand, "finger_links", ())) if is_hand else set()
-        is_tool = name in self._tools
         up = self._th.support_normal_min_z
-        for point in p.getContactPoints(bodyA=body, physicsClientId=self._world.client):
-            if point[8] > self._th.contact_max_distance_m:
-                continue
-            other = self._owner.get(point[2])
-            if other is None:
-                other = self._world.owner_of(point[2])
-            if other == name:
-                continue
-            touching.add((name, other) if name < other else (other, name))
-            normal_z = point[7][2]  # normal on B, pointing from B towards A (this model)
-            if normal_z >= up:
-                supporting.add((name, other))
-            elif normal_z <= -up:
-                supporting.add((other, name))
-                if is_tool and other in self._world.particle_groups:
+        near = self._th.contact_max_distance_m
+        points = [
+            (b, link_a, normal[2])  # the normal on B points from B towards A (this model)
+            for _, _, b, link_a, _, _, _, normal, distance, *_ in p.getContactPoints(
+                bodyA=body, physicsClientId=self._world.client
+            )
+            if distance <= near and b != body
+        ]
+        if not points:
+            return
+        # Many points share a body (a pile of particles): name each body once.
+        names = {b: self._name(b) for b in {b for b, _, _ in points}}
+        touching.update(self._pair(name, other) for other in set(names.values()))
+        above = {b for b, _, z in points if z <= -up}  # bodies resting on this model
+        below = {b for b, _, z in points if z >= up}  # bodies this model rests on
+        supporting.update((other, name) for other in {names[b] for b in above})
+        supporting.update((name, other) for other in {names[b] for b in below})
+        if name in self._tools:
+            for b in above:
+                group = names[b]
+                if group in self._world.particle_groups:
                     # A particle body names itself; a fused body (the set pancake) stands for
                     # all of its group's particles that lie on the tool.
-                    carried[name].add(self._particle.get(point[2], (other, ON_TOOL)))
-            if point[3] in finger_links and other in self._world.models:
-                fingers[other].add(point[3])
+                    carried[name].add(self._particle.get(b, (group, ON_TOOL)))
+        if name == getattr(hand, "model", None):
+            finger_links = set(hand.finger_links)  # type: ignore[attr-defined]
+            for b, link, _ in points:
+                other = names[b]
+                if link in finger_links and other in self._world.models:
+                    fingers[other].add(link)
+
+    def _name(self, body: int) -> str:
+        name = self._owner.get(body)
+        return self._world.owner_of(body) if name is None else name
+
+    @staticmethod
+    def _pair(a: str, b: str) -> tuple[str, str]:
+        return (a, b) if a < b else (b, a)
 
     def _sample_particles(
         self, group: str, step: int, carried: dict[str, set[tuple[str, int]]]
