@@ -56,6 +56,9 @@ def record(
     except DatasetError as error:
         console.print(f"[red]error:[/red] {error}")
         raise typer.Exit(2) from None
+    except KeyboardInterrupt:
+        console.print("interrupted: complete episodes are kept; run the same command to go on")
+        raise typer.Exit(130) from None
     print_summary(summary, task, console)
     if summary.errors:
         raise typer.Exit(1)
