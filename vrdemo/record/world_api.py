@@ -1,0 +1,75 @@
+"""What the recorder needs of a world and a demonstrator (/work/notes/sim-record-contract.md).
+
+The recorder is written against these protocols rather than the concrete classes of
+`vrdemo.sim`, so that tests can drive it with small scenes whose physics they control.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Protocol
+
+import numpy as np
+
+
+class ModelLike(Protocol):
+    name: str
+    body_id: int
+    cls: str
+    links: Mapping[str, int]
+
+
+class ParticleGroupLike(Protocol):
+    name: str
+    cls: str
+    body_ids: list[int]
+    radius: float
+    container: str | None
+
+    def poses(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+class HandLike(Protocol):
+    model: str
+    finger_links: tuple[int, int]
+    holding: str | None
+
+
+class WorldLike(Protocol):
+    # Read-only members, so that a world's own (invariant) dict types satisfy them.
+    @property
+    def client(self) -> int: ...
+
+    @property
+    def dt(self) -> float: ...
+
+    @property
+    def step_index(self) -> int: ...
+
+    @property
+    def models(self) -> Mapping[str, Any]: ...
+
+    @property
+    def particle_groups(self) -> Mapping[str, Any]: ...
+
+    @property
+    def hand(self) -> Any: ...
+
+    @property
+    def time(self) -> float: ...
+
+    def step(self) -> None: ...
+
+    def owner_of(self, body_id: int) -> str: ...
+
+    def particle_positions(self, group: str) -> np.ndarray: ...
+
+    def close(self) -> None: ...
+
+
+class DemonstratorLike(Protocol):
+    instruction: str
+    params: Mapping[str, float]
+    max_steps: int
+
+    def act(self) -> bool: ...
