@@ -55,7 +55,7 @@ class TripleStore:
         self._p = np.ascontiguousarray(triples[:, 1])
         self._o = np.ascontiguousarray(triples[:, 2])
         predicate_ids, starts = np.unique(self._p, return_index=True)
-        ends = [*starts[1:].tolist(), len(self._p)]
+        ends = [*starts[1:].tolist(), len(self._p)] if len(starts) else []
         self._ranges: dict[IRI, tuple[int, int]] = {
             terms[pid]: (start, end)
             for pid, start, end in zip(predicate_ids.tolist(), starts.tolist(), ends, strict=True)

@@ -30,7 +30,7 @@ from vrdemo.logic.values import hashable, to_python, to_term
 
 Answer = dict[str, Any]
 ForeignFunction = Callable[..., Iterable[Sequence[Any]]]
-BatchFunction = Callable[[list[tuple[Any, ...]]], list[Iterable[Sequence[Any]]]]
+BatchFunction = Callable[[list[tuple[Any, ...]]], Sequence[Iterable[Sequence[Any]]]]
 
 # Goals whose arguments are themselves goals, and which arguments: for the static checks.
 META_ARGUMENTS = {
@@ -393,11 +393,14 @@ class Program:
         try:
             while True:
                 self.batch_misses = {}
+                self.engine.clear_tables()  # a run with misses must not leave tables behind
                 answers = list(self.answers(goal, names, loc, budget))
                 if not self.batch_misses:
                     return answers
                 self.answer_misses()
         finally:
+            if self.batch_misses:
+                self.engine.clear_tables()
             self.batch_cache = None
             self.batch_misses = {}
 

@@ -1,0 +1,271 @@
+"""Computed predicates: the "virtual knowledge base" of the paper.
+
+They look like any predicate to a rule, but their answers are computed at query time from an
+episode's raw data (vrdemo.kb.raw), never stored as symbols:
+
+================================================  ==========================================
+predicate                                         answer
+================================================  ==========================================
+``check_model_flip(Ep, Model, Start, End, Flip)``  ``@true`` if Model was turned over between
+                                                  the two instants, else ``@false``
+``pancake_roundness(Ep, Model, T, Roundness)``    PCA of the particles at T: middle over
+                                                  largest eigenvalue, in [0, 1] (1: a circle)
+``get_pancake_roundness/4``                       the same, under the paper's name
+``pose_at(Ep, Model, T, Pose)``                   ``[X, Y, Z, QX, QY, QZ, QW]`` of the model
+``trajectory(Ep, Model, Start, End, Points)``     ``[[T, X, Y, Z, QX, QY, QZ, QW], ...]``
+``link_trajectory(Ep, Model, Link, S, E, Pts)``   the same for one link of a model
+``particles_at(Ep, Group, T, Points)``            ``[[Id, X, Y, Z], ...]`` by particle id
+================================================  ==========================================
+
+``Model`` is a name in the raw data (``batter``, ``spatula``: the frames' ``model`` or the
+particles' ``group``), an individual of the episode's event graph, or a class (its one
+individual in that episode). Every input must be bound; an unbound one is an instantiation
+error. Each predicate has a batched form: a query that asks for many episodes reads them all
+in one DuckDB query (see Program.ask).
+
+Flip is sign-safe: for a particle group it fits the rotation that carries the same particles
+(by identity) from their positions at Start to those at End (Kabsch), and asks whether that
+rotation turns the pancake's plane normal over; for a rigid model it compares the direction
+of the model's own up axis at the two instants. Neither depends on the arbitrary sign of an
+eigenvector.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from vrdemo.kb.raw import Episode, RawStore
+from vrdemo.logic.errors import PrologError
+
+Answers = list[Sequence[Any]]
+
+
+# -- geometry (numpy only; tested against synthetic particle sets) -----------------------
+def roundness(points: np.ndarray) -> float | None:
+    """Middle over largest eigenvalue of the covariance of (N, 3) points; None below 3."""
+    if len(points) < 3:
+        return None
+    eigenvalues = np.linalg.eigvalsh(np.cov(points, rowvar=False))  # ascending
+    largest = eigenvalues[2]
+    return float(eigenvalues[1] / largest) if largest > 0 else None
+
+
+def plane_normal(points: np.ndarray) -> np.ndarray:
+    """The unit normal of the best-fit plane of centred points (sign arbitrary)."""
+    _, _, vt = np.linalg.svd(points - points.mean(axis=0))
+    return vt[2]
+
+
+def best_rotation(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """The proper rotation R that best maps centred ``before`` onto centred ``after``
+    (Kabsch): the same particles, row by row."""
+    p = before - before.mean(axis=0)
+    q = after - after.mean(axis=0)
+    u, _, vt = np.linalg.svd(p.T @ q)
+    d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
+    return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+
+
+def particles_flipped(before: np.ndarray, after: np.ndarray) -> bool:
+    """Whether the rotation from ``before`` to ``after`` turns their plane's normal over."""
+    normal = plane_normal(before)
+    return float(normal @ (best_rotation(before, after) @ normal)) < 0.0
+
+
+def up_axis(quaternion: np.ndarray) -> np.ndarray:
+    """The world direction of a body's local z axis, for an xyzw quaternion."""
+    x, y, z, w = quaternion / np.linalg.norm(quaternion)
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
+def orientation_flipped(before: np.ndarray, after: np.ndarray) -> bool:
+    return float(up_axis(before) @ up_axis(after)) < 0.0
+
+
+# -- resolving a rule's arguments ----------------------------------------------------------
+@dataclass(frozen=True)
+class Target:
+    """What a computed predicate reads: a particle group or a model's link, in an episode."""
+
+    episode: Episode
+    name: str
+    is_group: bool
+
+
+class Computed:
+    """The computed predicates of one knowledge base, bound to its raw store and to a function
+    naming the models of an episode (from its event graph)."""
+
+    def __init__(
+        self,
+        raw: Callable[[], RawStore],
+        names: Callable[[Episode, Any], list[tuple[str, bool]]],
+    ) -> None:
+        self.raw = raw
+        self.names = names  # (episode, model argument) -> [(raw name, is a particle group)]
+
+    def episode(self, where: str, value: Any) -> Episode:
+        episode = self.raw().episode(value) if isinstance(value, str) else None
+        if episode is None:
+            raise PrologError("existence error", f"{where}: no episode {value!r} in the dataset")
+        return episode
+
+    def target(self, where: str, ep: Any, model: Any) -> Target:
+        episode = self.episode(where, ep)
+        found = self.names(episode, model)
+        if not found:
+            raise PrologError(
+                "existence error", f"{where}: episode {episode.id} has no model {model!r}"
+            )
+        if len({name for name, _ in found}) > 1:
+            names = ", ".join(sorted({name for name, _ in found}))
+            raise PrologError(
+                "domain error", f"{where}: {model!r} is more than one model here ({names})"
+            )
+        name, is_group = found[0]
+        return Target(episode, name, is_group)
+
+    # -- the predicates, each in its batched form -----------------------------------------
+    def flip(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
+        targets = [self.target("check_model_flip/5", ep, m) for ep, m, *_ in calls]
+        times = [(number(s, "Start"), number(e, "End")) for _, _, s, e, _ in calls]
+        groups = [i for i, t in enumerate(targets) if t.is_group]
+        models = [i for i, t in enumerate(targets) if not t.is_group]
+        flipped: dict[int, bool | None] = {}
+        raw = self.raw()
+        reads = raw.particles_at(
+            [(targets[i].episode, targets[i].name, times[i][k]) for i in groups for k in (0, 1)]
+        )
+        for n, i in enumerate(groups):
+            before, after = reads[2 * n], reads[2 * n + 1]
+            common, a, b = np.intersect1d(before[:, 0], after[:, 0], return_indices=True)
+            flipped[i] = (
+                particles_flipped(before[a, 1:], after[b, 1:]) if len(common) >= 3 else None
+            )
+        poses = raw.poses_at(
+            [
+                (targets[i].episode, targets[i].name, "base", times[i][k])
+                for i in models
+                for k in (0, 1)
+            ]
+        )
+        for n, i in enumerate(models):
+            before_pose, after_pose = poses[2 * n], poses[2 * n + 1]
+            flipped[i] = (
+                None
+                if before_pose is None or after_pose is None
+                else orientation_flipped(before_pose[3:], after_pose[3:])
+            )
+        return [
+            [] if flipped[i] is None else [(*call[:4], flipped[i])] for i, call in enumerate(calls)
+        ]
+
+    def roundness(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
+        targets = [self.group("pancake_roundness/4", ep, m) for ep, m, _, _ in calls]
+        reads = self.raw().particles_at(
+            [(t.episode, t.name, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+        )
+        answers: list[Answers] = []
+        for call, points in zip(calls, reads, strict=True):
+            value = roundness(points[:, 1:])
+            answers.append([] if value is None else [(*call[:3], value)])
+        return answers
+
+    def particles(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
+        targets = [self.group("particles_at/4", ep, g) for ep, g, _, _ in calls]
+        reads = self.raw().particles_at(
+            [(t.episode, t.name, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+        )
+        return [
+            [(*call[:3], [[int(r[0]), *map(float, r[1:])] for r in points])] if len(points) else []
+            for call, points in zip(calls, reads, strict=True)
+        ]
+
+    def pose(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
+        targets = [self.model("pose_at/4", ep, m) for ep, m, _, _ in calls]
+        poses = self.raw().poses_at(
+            [
+                (t.episode, t.name, "base", number(c[2], "T"))
+                for t, c in zip(targets, calls, strict=True)
+            ]
+        )
+        return [
+            [] if pose is None else [(*call[:3], [float(v) for v in pose])]
+            for call, pose in zip(calls, poses, strict=True)
+        ]
+
+    def trajectory(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
+        return self.link_trajectory([(ep, m, "base", s, e, p) for ep, m, s, e, p in calls], 4)
+
+    def link_trajectory(self, calls: list[tuple[Any, ...]], keep: int = 5) -> list[Answers]:
+        where = "trajectory/5" if keep == 4 else "link_trajectory/6"
+        targets = [self.model(where, ep, m) for ep, m, *_ in calls]
+        reads = self.raw().trajectories(
+            [
+                (t.episode, t.name, text(c[2], "Link"), number(c[3], "Start"), number(c[4], "End"))
+                for t, c in zip(targets, calls, strict=True)
+            ]
+        )
+        answers: list[Answers] = []
+        for call, points in zip(calls, reads, strict=True):
+            inputs = call[:2] + call[3:5] if keep == 4 else call[:5]
+            answers.append([(*inputs, points.tolist())])
+        return answers
+
+    def group(self, where: str, ep: Any, model: Any) -> Target:
+        target = self.target(where, ep, model)
+        if not target.is_group:
+            raise PrologError("domain error", f"{where}: {target.name} is not a particle group")
+        return target
+
+    def model(self, where: str, ep: Any, model: Any) -> Target:
+        target = self.target(where, ep, model)
+        if target.is_group:
+            raise PrologError(
+                "domain error", f"{where}: {target.name} is a particle group: use particles_at/4"
+            )
+        return target
+
+    def predicates(self) -> list[tuple[str, str, tuple[str, ...], Callable[..., list[Answers]]]]:
+        """(name, mode, argument names, batched function) of every computed predicate."""
+        return [
+            ("check_model_flip", "++++-", ("Ep", "Model", "Start", "End", "Flip"), self.flip),
+            ("pancake_roundness", "+++-", ("Ep", "Model", "T", "Roundness"), self.roundness),
+            ("get_pancake_roundness", "+++-", ("Ep", "Model", "T", "Roundness"), self.roundness),
+            ("pose_at", "+++-", ("Ep", "Model", "T", "Pose"), self.pose),
+            ("trajectory", "++++-", ("Ep", "Model", "Start", "End", "Points"), self.trajectory),
+            (
+                "link_trajectory",
+                "+++++-",
+                ("Ep", "Model", "Link", "Start", "End", "Points"),
+                self.link_trajectory,
+            ),
+            ("particles_at", "+++-", ("Ep", "Group", "T", "Points"), self.particles),
+        ]
+
+
+def one_at_a_time(
+    batched: Callable[[list[tuple[Any, ...]]], list[Answers]],
+) -> Callable[..., Iterable[Sequence[Any]]]:
+    """The single-call form of a batched predicate."""
+
+    def call(*args: Any) -> Iterable[Sequence[Any]]:
+        return batched([args])[0]
+
+    return call
+
+
+def number(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise PrologError("type error", f"{name} must be a number of seconds, found {value!r}")
+    return float(value)
+
+
+def text(value: Any, name: str) -> str:
+    if not isinstance(value, str):
+        raise PrologError("type error", f"{name} must be a name, found {value!r}")
+    return str.__str__(value)

@@ -1,0 +1,227 @@
+"""The knowledge base: a rule program bound to event graphs and to a dataset's raw data.
+
+    kb = KnowledgeBase.open("data/sample")
+    kb.consult("rules/pancake.dl")
+    kb.ask("pancake_success(Ep)")
+
+It adds to the rule language:
+
+- ``rdf_has(S, P, O)``, ``rdf_equal(A, B)``, ``rdfs_individual_of(I, C)``,
+  ``rdfs_subclass_of(C, D)`` over the loaded graphs (vrdemo.kb.rdf);
+- Allen relations between events, through ``knowrob:startTime``/``knowrob:endTime``;
+- the computed predicates of vrdemo.kb.computed over the raw store (vrdemo.kb.raw);
+- ``load_experiments(Path)`` and ``connect_to_db(Path)``, the paper's two set-up goals, also
+  as the methods :meth:`KnowledgeBase.load_experiments` and :meth:`KnowledgeBase.connect_to_db`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vrdemo.kb.computed import Computed, one_at_a_time
+from vrdemo.kb.errors import DatasetError
+from vrdemo.kb.raw import Episode, RawStore
+from vrdemo.kb.rdf import RdfStore
+from vrdemo.logic import Answer, Program
+from vrdemo.logic.database import NONDET
+from vrdemo.logic.errors import PrologError
+from vrdemo.logic.terms import IRI, String, Term, Var, deref, register_prefix
+from vrdemo.logic.unify import undo, unify
+from vrdemo.ontology import ONTOLOGY_PATH
+
+VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
+VRLOG = "http://vrdemo.org/kb/log#"
+MODEL_NAME = IRI(VRDEMO + "modelName")
+
+
+class KnowledgeBase:
+    """Event graphs, raw data and rules, asked as one program."""
+
+    def __init__(self) -> None:
+        self.program = Program()
+        self.rdf_paths: list[Path] = []
+        self.store = RdfStore([], np.empty((0, 3), np.int32), aliases=False)
+        self.raw_store: RawStore | None = None
+        self.program.interval_resolver = lambda event: self.store.interval_of(event)
+        register_prefix("vrdemo", VRDEMO)
+        register_prefix("vrlog", VRLOG)
+        self.program.prefixes.update(vrdemo=VRDEMO, vrlog=VRLOG)
+        self.install_rdf()
+        self.install_computed()
+
+    @classmethod
+    def open(cls, dataset: str | Path) -> KnowledgeBase:
+        """A knowledge base over a recorded dataset: its event graphs, the shipped ontology,
+        and its raw data."""
+        kb = cls()
+        kb.connect_to_db(dataset)
+        kb.load_experiments(dataset)
+        return kb
+
+    # -- set-up ---------------------------------------------------------------------------
+    def load_experiments(self, path: str | Path) -> None:
+        """Load every .ttl, .owl and .nt file under ``path`` (with the shipped ontology)."""
+        path = Path(path)
+        if not path.exists():
+            raise DatasetError(path, "no such file or folder")
+        self.rdf_paths.append(path)
+        first, *rest = self.rdf_paths
+        self.store = RdfStore.open(first, extra=[*rest, ONTOLOGY_PATH])
+
+    def connect_to_db(self, path: str | Path) -> None:
+        """Use the raw data (Parquet frames and particles) of the dataset at ``path``."""
+        self.raw_store = RawStore.open(path)
+
+    def raw(self) -> RawStore:
+        if self.raw_store is None:
+            raise PrologError("existence error", "no raw data: connect_to_db/1 first")
+        return self.raw_store
+
+    # -- rules ----------------------------------------------------------------------------
+    def consult(self, path: str | Path) -> None:
+        self.program.consult(path)
+
+    def ask(self, query: str, **budget: Any) -> list[Answer]:
+        return self.program.ask(query, **budget)
+
+    def solve(self, query: str, **budget: Any) -> Iterator[Answer]:
+        return self.program.solve(query, **budget)
+
+    @property
+    def episodes(self) -> dict[str, Episode]:
+        return self.raw().episodes
+
+    # -- RDF built-ins --------------------------------------------------------------------
+    def install_rdf(self) -> None:
+        for name, arity, function in (
+            ("rdf_has", 3, self.rdf_has),
+            ("rdf_equal", 2, self.rdf_equal),
+            ("rdfs_individual_of", 2, self.rdfs_individual_of),
+            ("rdfs_subclass_of", 2, self.rdfs_subclass_of),
+            ("load_experiments", 1, self.load_experiments_goal),
+            ("connect_to_db", 1, self.connect_to_db_goal),
+        ):
+            self.program.define_builtin(name, arity, NONDET, function)
+
+    def rdf_has(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
+        s, p, o = deref(goal[1]), deref(goal[2]), deref(goal[3])
+        store = self.store
+        if type(p) is not Var:
+            if type(s) is not Var:
+                yield from bind_each(o, store.objects(s, p), trail)
+            elif type(o) is not Var:
+                yield from bind_each(s, store.subjects(p, o), trail)
+            else:
+                yield from bind_pairs(s, o, store.pairs(p), trail)
+            return
+        for triple in store.match(
+            None if type(s) is Var else s, None, None if type(o) is Var else o
+        ):
+            mark = len(trail)
+            if (
+                unify(goal[1], triple[0], trail)
+                and unify(p, triple[1], trail)
+                and unify(goal[3], triple[2], trail)
+            ):
+                yield True
+            undo(trail, mark)
+
+    def rdf_equal(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
+        a, b = deref(goal[1]), deref(goal[2])
+        if type(a) is Var and type(b) is Var:
+            raise PrologError("instantiation error", "rdf_equal/2: one side must be bound")
+        if type(a) is Var:
+            a, b = b, a
+        yield from bind_each(b, self.store.same_as(a), trail)
+
+    def rdfs_individual_of(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
+        i, c = deref(goal[1]), deref(goal[2])
+        store = self.store
+        if type(i) is not Var:
+            yield from bind_each(c, store.classes_of(i), trail)
+        elif type(c) is not Var:
+            yield from bind_each(i, store.individuals_of(c), trail)
+        else:
+            yield from bind_pairs(i, c, store.individual_pairs(), trail)
+
+    def rdfs_subclass_of(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
+        c, d = deref(goal[1]), deref(goal[2])
+        store = self.store
+        if type(c) is not Var:
+            yield from bind_each(d, store.superclasses(c), trail)
+        elif type(d) is not Var:
+            yield from bind_each(c, store.subclasses(d), trail)
+        else:
+            yield from bind_pairs(c, d, store.subclass_pairs(), trail)
+
+    def load_experiments_goal(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
+        self.load_experiments(path_argument(goal[1], "load_experiments/1"))
+        yield True
+
+    def connect_to_db_goal(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
+        self.connect_to_db(path_argument(goal[1], "connect_to_db/1"))
+        yield True
+
+    # -- computed predicates --------------------------------------------------------------
+    def install_computed(self) -> None:
+        computed = Computed(self.raw, self.model_names)
+        for name, mode, names, batched in computed.predicates():
+            self.program.register(name, one_at_a_time(batched), mode, names=names, batch=batched)
+
+    def model_names(self, episode: Episode, model: Any) -> list[tuple[str, bool]]:
+        """The raw-data names (and whether each is a particle group) that ``model`` denotes in
+        an episode: a name, an individual of its event graph, or a class."""
+        groups = episode.meta.get("particle_groups", {})
+        models = episode.meta.get("models", {})
+        if not isinstance(model, IRI):
+            name = str.__str__(model)
+            return [(name, name in groups)] if name in groups or name in models else []
+        prefix = episode.iri + "_"
+        individuals = [model] if self.store.objects(model, MODEL_NAME) else []
+        if not individuals:
+            individuals = list(self.store.individuals_of(model))
+        found = []
+        for individual in individuals:
+            if not individual.full.startswith(prefix):
+                continue
+            for name in self.store.objects(individual, MODEL_NAME):
+                text = str.__str__(name)
+                found.append((text, text in groups))
+        return found
+
+
+def bind_each(var: Term, values: tuple[Term, ...], trail: list[Var]) -> Iterator[bool]:
+    """Unify ``var`` with each value in turn (a bound ``var`` is a membership test)."""
+    if type(var) is not Var:
+        for value in values:
+            if type(value) is type(var) and value == var:
+                yield True
+                return
+        return
+    for value in values:
+        var.ref = value
+        trail.append(var)
+        yield True
+
+
+def bind_pairs(
+    a: Term, b: Term, pairs: tuple[tuple[Term, Term], ...], trail: list[Var]
+) -> Iterator[bool]:
+    for x, y in pairs:
+        mark = len(trail)
+        if unify(a, x, trail) and unify(b, y, trail):
+            yield True
+        undo(trail, mark)
+
+
+def path_argument(term: Term, where: str) -> str:
+    term = deref(term)
+    if type(term) is Var:
+        raise PrologError("instantiation error", f"{where}: the path must be bound")
+    if type(term) not in (str, String):
+        raise PrologError("type error", f"{where}: expected a path in quotes, found {term!r}")
+    return str.__str__(term)

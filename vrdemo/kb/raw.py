@@ -1,0 +1,207 @@
+"""The raw store: a dataset's Parquet frame and particle tables, read in place with DuckDB.
+
+Nothing is loaded whole. Each read names the episode files it needs and selects one instant
+or one interval; since rows are sorted by step, DuckDB's filter pushdown skips the row groups
+that cannot hold them. Every value that comes from a rule (times, model and group names)
+reaches DuckDB as a bound parameter or as a column of a registered Arrow table of requests,
+never as SQL text; file paths come from the dataset's own episode list.
+
+Reads are batched: each method takes a list of requests and answers them with one query, so
+that a rule asking for the roundness of 500 pancakes costs one DuckDB round trip, not 500.
+
+"The state at instant T" is the last logged step with ``t <= T``, in the episode's own
+simulation seconds.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import duckdb
+import numpy as np
+import pyarrow as pa
+
+from vrdemo.kb.errors import DatasetError
+
+EPISODE_FILES = ("meta.json", "frames.parquet", "particles.parquet", "events.ttl")
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One recorded episode: its IRI, where its files are, and its meta.json."""
+
+    iri: str
+    scenario: str
+    id: str
+    folder: Path
+    meta: dict[str, Any]
+
+    @property
+    def frames(self) -> Path:
+        return self.folder / "frames.parquet"
+
+    @property
+    def particles(self) -> Path:
+        return self.folder / "particles.parquet"
+
+
+def discover_episodes(root: Path) -> dict[str, Episode]:
+    """Every complete episode of a dataset, by IRI (temporary folders are not episodes)."""
+    episodes: dict[str, Episode] = {}
+    for folder in sorted(root.glob("scenario=*/episode=*")):
+        if not folder.is_dir():
+            continue
+        for name in EPISODE_FILES:
+            if not (folder / name).is_file():
+                raise DatasetError(folder / name, "missing (the episode is incomplete)")
+        meta_path = folder / "meta.json"
+        try:
+            meta = json.loads(meta_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:
+            raise DatasetError(meta_path, f"not readable JSON: {error}") from None
+        iri = meta.get("iri") if isinstance(meta, dict) else None
+        if not isinstance(iri, str):
+            raise DatasetError(meta_path, 'field "iri": missing or not a string')
+        scenario = folder.parent.name.removeprefix("scenario=")
+        episode_id = folder.name.removeprefix("episode=")
+        episodes[iri] = Episode(iri, scenario, episode_id, folder, meta)
+    return episodes
+
+
+class RawStore:
+    """DuckDB over the Parquet files of a dataset's episodes."""
+
+    def __init__(self, root: Path, episodes: dict[str, Episode]) -> None:
+        self.root = root
+        self.episodes = episodes
+        self.connection = duckdb.connect()
+        self.round_trips = 0  # DuckDB queries run, for tests and benchmarks
+
+    @classmethod
+    def open(cls, root: str | Path) -> RawStore:
+        path = Path(root)
+        if not path.is_dir():
+            raise DatasetError(path, "not a folder")
+        return cls(path, discover_episodes(path))
+
+    def episode(self, iri: str) -> Episode | None:
+        return self.episodes.get(str.__str__(iri))
+
+    # -- particles ------------------------------------------------------------------------
+    def particles_at(self, requests: list[tuple[Episode, str, float]]) -> list[np.ndarray]:
+        """For each (episode, group, T): an (N, 4) array of particle id, x, y, z at T,
+        sorted by particle id (empty when the group has no particles logged by then)."""
+        if not requests:
+            return []
+        rows = self.query(
+            """
+            WITH at AS (
+                SELECT q.i, max(p.step) AS step
+                FROM requests q JOIN read_parquet($files, filename = true) p
+                  ON p.filename = q.file AND p.t <= q.t
+                GROUP BY q.i
+            )
+            SELECT at.i, p.particle, p.x, p.y, p.z
+            FROM at JOIN requests q USING (i)
+                 JOIN read_parquet($files, filename = true) p
+                   ON p.filename = q.file AND p.step = at.step AND p."group" = q.name
+            ORDER BY at.i, p.particle
+            """,
+            [(str(e.particles), name, float(t)) for e, name, t in requests],
+            ("file", "name", "t"),
+        )
+        return split_by_request(rows, len(requests), 4)
+
+    # -- frames ---------------------------------------------------------------------------
+    def poses_at(self, requests: list[tuple[Episode, str, str, float]]) -> list[np.ndarray | None]:
+        """For each (episode, model, link, T): x, y, z, qx, qy, qz, qw at T, or None."""
+        if not requests:
+            return []
+        rows = self.query(
+            """
+            WITH at AS (
+                SELECT q.i, max(p.step) AS step
+                FROM requests q JOIN read_parquet($files, filename = true) p
+                  ON p.filename = q.file AND p.t <= q.t
+                GROUP BY q.i
+            )
+            SELECT at.i, p.x, p.y, p.z, p.qx, p.qy, p.qz, p.qw
+            FROM at JOIN requests q USING (i)
+                 JOIN read_parquet($files, filename = true) p
+                   ON p.filename = q.file AND p.step = at.step
+                  AND p.model = q.name AND p.link = q.link
+            ORDER BY at.i
+            """,
+            [(str(e.frames), model, link, float(t)) for e, model, link, t in requests],
+            ("file", "name", "link", "t"),
+        )
+        poses = split_by_request(rows, len(requests), 8)
+        return [p[0] if len(p) else None for p in poses]
+
+    def trajectories(
+        self, requests: list[tuple[Episode, str, str, float, float]]
+    ) -> list[np.ndarray]:
+        """For each (episode, model, link, start, end): a (K, 8) array of t, x, y, z, qx, qy,
+        qz, qw over the logged steps with start <= t <= end, in time order."""
+        if not requests:
+            return []
+        rows = self.query(
+            """
+            SELECT q.i, p.t, p.x, p.y, p.z, p.qx, p.qy, p.qz, p.qw
+            FROM requests q JOIN read_parquet($files, filename = true) p
+              ON p.filename = q.file AND p.model = q.name AND p.link = q.link
+             AND p.t >= q.t0 AND p.t <= q.t1
+            ORDER BY q.i, p.step
+            """,
+            [(str(e.frames), m, link, float(t0), float(t1)) for e, m, link, t0, t1 in requests],
+            ("file", "name", "link", "t0", "t1"),
+        )
+        return split_by_request(rows, len(requests), 9)
+
+    # -- the one way to run a batched query -----------------------------------------------
+    def query(self, sql: str, requests: list[tuple[Any, ...]], columns: tuple[str, ...]) -> Any:
+        """Run ``sql`` with the requests as the Arrow table ``requests`` (column ``i`` is the
+        request's index) and ``$files`` as the list of files they name."""
+        table = pa.table(
+            {"i": pa.array(range(len(requests)), pa.int32())}
+            | {c: [r[k] for r in requests] for k, c in enumerate(columns)}
+        )
+        files = sorted({r[0] for r in requests})
+        self.round_trips += 1
+        cursor = self.connection.cursor()
+        try:
+            cursor.register("requests", table)
+            return cursor.execute(sql, {"files": files}).fetchnumpy()
+        except duckdb.Error as error:
+            raise DatasetError(
+                culprit(files, error), f"cannot be read: {first_line(error)}"
+            ) from None
+        finally:
+            cursor.close()
+
+
+def split_by_request(rows: dict[str, np.ndarray], count: int, width: int) -> list[np.ndarray]:
+    """Cut a result whose first column is the request index into one array per request."""
+    names = list(rows)
+    index = rows[names[0]]
+    values = (
+        np.column_stack([rows[n].astype(np.float64) for n in names[1:]])
+        if len(index)
+        else (np.empty((0, width - 1)))
+    )
+    bounds = np.searchsorted(index, np.arange(count + 1))
+    return [values[a:b] for a, b in itertools.pairwise(bounds)]
+
+
+def culprit(files: list[str], error: Exception) -> str:
+    """The file a DuckDB error is about (its message names it), else the first file."""
+    text = str(error)
+    return next((f for f in files if f in text), files[0] if files else "<dataset>")
+
+
+def first_line(error: Exception) -> str:
+    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
