@@ -99,17 +99,17 @@ class RawStore:
             return []
         rows = self.query(
             """
-            WITH at AS (
+            WITH instant AS (
                 SELECT q.i, max(p.step) AS step
                 FROM requests q JOIN read_parquet($files, filename = true) p
                   ON p.filename = q.file AND p.t <= q.t
                 GROUP BY q.i
             )
-            SELECT at.i, p.particle, p.x, p.y, p.z
-            FROM at JOIN requests q USING (i)
+            SELECT instant.i, p.particle, p.x, p.y, p.z
+            FROM instant JOIN requests q USING (i)
                  JOIN read_parquet($files, filename = true) p
-                   ON p.filename = q.file AND p.step = at.step AND p."group" = q.name
-            ORDER BY at.i, p.particle
+                   ON p.filename = q.file AND p.step = instant.step AND p."group" = q.name
+            ORDER BY instant.i, p.particle
             """,
             [(str(e.particles), name, float(t)) for e, name, t in requests],
             ("file", "name", "t"),
@@ -123,18 +123,18 @@ class RawStore:
             return []
         rows = self.query(
             """
-            WITH at AS (
+            WITH instant AS (
                 SELECT q.i, max(p.step) AS step
                 FROM requests q JOIN read_parquet($files, filename = true) p
                   ON p.filename = q.file AND p.t <= q.t
                 GROUP BY q.i
             )
-            SELECT at.i, p.x, p.y, p.z, p.qx, p.qy, p.qz, p.qw
-            FROM at JOIN requests q USING (i)
+            SELECT instant.i, p.x, p.y, p.z, p.qx, p.qy, p.qz, p.qw
+            FROM instant JOIN requests q USING (i)
                  JOIN read_parquet($files, filename = true) p
-                   ON p.filename = q.file AND p.step = at.step
+                   ON p.filename = q.file AND p.step = instant.step
                   AND p.model = q.name AND p.link = q.link
-            ORDER BY at.i
+            ORDER BY instant.i
             """,
             [(str(e.frames), model, link, float(t)) for e, model, link, t in requests],
             ("file", "name", "link", "t"),
@@ -176,7 +176,7 @@ class RawStore:
         try:
             cursor.register("requests", table)
             return cursor.execute(sql, {"files": files}).fetchnumpy()
-        except duckdb.Error as error:
+        except (duckdb.IOException, duckdb.InvalidInputException) as error:
             raise DatasetError(
                 culprit(files, error), f"cannot be read: {first_line(error)}"
             ) from None

@@ -397,7 +397,10 @@ class Program:
                 answers = list(self.answers(goal, names, loc, budget))
                 if not self.batch_misses:
                     return answers
-                self.answer_misses()
+                try:
+                    self.answer_misses()
+                except PrologError as error:  # raised outside the engine: name the query
+                    raise RuleError(error.kind, error.message, loc) from None
         finally:
             if self.batch_misses:
                 self.engine.clear_tables()

@@ -1,0 +1,209 @@
+"""Computed predicates against numpy, on synthetic episodes whose raw data we know exactly."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from vrdemo.kb import DatasetError, KnowledgeBase
+from vrdemo.kb.computed import particles_flipped, roundness
+from vrdemo.logic import RuleError
+
+VRLOG = "http://vrdemo.org/kb/log#"
+
+
+def disc(n: int = 200, radius: float = 0.05, seed: int = 0) -> np.ndarray:
+    """A flat pancake: n points spread over a disc in the table plane, a little thick."""
+    rng = np.random.default_rng(seed)
+    r = radius * np.sqrt(rng.random(n))
+    a = 2 * math.pi * rng.random(n)
+    z = 0.002 * rng.random(n)
+    return np.column_stack([r * np.cos(a), r * np.sin(a), z])
+
+
+def ellipse(a: float, b: float, n: int = 4000, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    r = np.sqrt(rng.random(n))
+    t = 2 * math.pi * rng.random(n)
+    return np.column_stack([a * r * np.cos(t), b * r * np.sin(t), np.zeros(n)])
+
+
+def rotation_x(degrees: float) -> np.ndarray:
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def quaternion_x(degrees: float) -> list[float]:
+    h = math.radians(degrees) / 2
+    return [math.sin(h), 0.0, 0.0, math.cos(h)]
+
+
+def write_episode(
+    root: Path, index: int, states: list[np.ndarray], spatula_turns: list[float]
+) -> str:
+    """An episode whose batter takes the given positions at t = 0, 1, 2, ... and whose spatula
+    is turned about x by the given angles at the same instants."""
+    episode_id = f"{index:06d}"
+    iri = f"{VRLOG}pancake_{episode_id}"
+    folder = root / "scenario=pancake" / f"episode={episode_id}"
+    folder.mkdir(parents=True)
+    steps = np.arange(len(states), dtype=np.int32)
+    n = len(states[0])
+    particles = pa.table(
+        {
+            "step": np.repeat(steps, n),
+            "t": np.repeat(steps.astype(np.float64), n),
+            "group": pa.array(["batter"] * (n * len(states))).dictionary_encode(),
+            "particle": np.tile(np.arange(n, dtype=np.int32), len(states)),
+            **{
+                axis: np.concatenate([s[:, k] for s in states]).astype(np.float32)
+                for k, axis in enumerate("xyz")
+            },
+            **{q: np.zeros(n * len(states), np.float32) for q in ("qx", "qy", "qz")},
+            "qw": np.ones(n * len(states), np.float32),
+        }
+    )
+    pq.write_table(particles, folder / "particles.parquet")
+    quats = np.array([quaternion_x(a) for a in spatula_turns], dtype=np.float32)
+    frames = pa.table(
+        {
+            "step": steps,
+            "t": steps.astype(np.float64),
+            "model": pa.array(["spatula"] * len(steps)).dictionary_encode(),
+            "link": pa.array(["base"] * len(steps)).dictionary_encode(),
+            "x": np.linspace(0, 1, len(steps)).astype(np.float32),
+            "y": np.zeros(len(steps), np.float32),
+            "z": np.zeros(len(steps), np.float32),
+            "qx": quats[:, 0],
+            "qy": quats[:, 1],
+            "qz": quats[:, 2],
+            "qw": quats[:, 3],
+        }
+    )
+    pq.write_table(frames, folder / "frames.parquet")
+    meta = {
+        "iri": iri,
+        "models": {"spatula": "knowrob:Spatula"},
+        "particle_groups": {"batter": {"class": "knowrob:LiquidTangibleThing", "count": n}},
+        "outcome": {"success": True},
+    }
+    (folder / "meta.json").write_text(json.dumps(meta))
+    (folder / "events.ttl").write_text(
+        f"""@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix vrdemo: <http://vrdemo.org/kb/vrdemo.owl#> .
+<{iri}> a knowrob:RobotExperiment ; knowrob:startTime 0.0 ; knowrob:endTime {len(states) - 1}.0 .
+<{iri}_batter> a knowrob:LiquidTangibleThing ; vrdemo:modelName "batter" .
+<{iri}_spatula> a knowrob:Spatula ; vrdemo:modelName "spatula" .
+"""
+    )
+    return iri
+
+
+@pytest.fixture
+def dataset(tmp_path: Path) -> tuple[Path, list[str]]:
+    root = tmp_path / "data"
+    root.mkdir()
+    (root / "dataset.json").write_text('{"name": "t", "schema_version": 1}')
+    pancake = disc()
+    shift = np.array([0.3, -0.1, 0.05])
+    iris = [
+        # 0: turned over (180 degrees about x) and moved
+        write_episode(root, 0, [pancake, pancake @ rotation_x(180).T + shift], [0, 180]),
+        # 1: only moved
+        write_episode(root, 1, [pancake, pancake + shift], [0, 0]),
+        # 2: tilted 30 degrees, not turned over
+        write_episode(root, 2, [pancake, pancake @ rotation_x(30).T], [0, 30]),
+        # 3: an ellipse with axes 0.08 and 0.04: roundness (b/a)^2 = 0.25
+        write_episode(root, 3, [ellipse(0.08, 0.04), ellipse(0.08, 0.04)], [0, 150]),
+    ]
+    return root, iris
+
+
+def test_geometry_against_numpy() -> None:
+    points = ellipse(0.08, 0.04)
+    expected = np.sort(np.linalg.eigvalsh(np.cov(points.T)))
+    assert roundness(points) == pytest.approx(expected[1] / expected[2])
+    assert roundness(points) == pytest.approx(0.25, abs=0.02)
+    assert roundness(disc(4000)) == pytest.approx(1.0, abs=0.05)
+    assert particles_flipped(disc(), disc() @ rotation_x(180).T)
+    assert not particles_flipped(disc(), disc() @ rotation_x(30).T)
+    assert roundness(disc()[:2]) is None
+
+
+def test_flip_by_particles_and_by_orientation(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    kb = KnowledgeBase.open(root)
+    flips = [kb.ask(f"check_model_flip('{iri}', batter, 0, 1, F)")[0]["F"] for iri in iris[:3]]
+    assert flips == [True, False, False]
+    by_class = kb.ask(f"check_model_flip('{iris[0]}', knowrob:'LiquidTangibleThing', 0, 1, F)")
+    assert by_class == [{"F": True}]
+    spatula = [kb.ask(f"check_model_flip('{iri}', spatula, 0, 1, F)")[0]["F"] for iri in iris]
+    assert spatula == [True, False, False, True]
+    assert kb.ask(f"check_model_flip('{iris[0]}', batter, 0, 1, F), F == @true") != []
+
+
+def test_roundness_pose_trajectory_particles(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    kb = KnowledgeBase.open(root)
+    [answer] = kb.ask(f"pancake_roundness('{iris[3]}', batter, 0.5, R)")
+    assert answer["R"] == pytest.approx(0.25, abs=0.02)
+    assert kb.ask(f"get_pancake_roundness('{iris[3]}', batter, 0.5, R)") == [answer]
+    [pose] = kb.ask(f"pose_at('{iris[2]}', spatula, 1.5, P)")
+    assert pose["P"][:3] == pytest.approx([1.0, 0.0, 0.0])
+    assert pose["P"][3:] == pytest.approx(quaternion_x(30), abs=1e-6)
+    [path] = kb.ask(f"trajectory('{iris[1]}', spatula, 0, 1, Points)")
+    assert [p[0] for p in path["Points"]] == [0.0, 1.0]
+    [points] = kb.ask(f"particles_at('{iris[1]}', batter, 1, Points)")
+    assert len(points["Points"]) == 200
+    assert points["Points"][0][0] == 0
+
+
+def test_many_calls_are_one_round_trip_per_batch(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    kb = KnowledgeBase.open(root)
+    kb.program.consult_text("ep(E) :- rdf_has(E, rdf:type, knowrob:'RobotExperiment').", "<test>")
+    before = kb.raw().round_trips
+    rows = kb.ask("ep(E), pancake_roundness(E, batter, 0, R)")
+    assert len(rows) == 4
+    assert kb.raw().round_trips - before == 1
+    one_by_one = [
+        kb.ask(f"pancake_roundness('{row['E'].full}', batter, 0, R)")[0]["R"] for row in rows
+    ]
+    assert [row["R"] for row in rows] == one_by_one
+
+
+def test_unbound_input_unknown_episode_and_model(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    kb = KnowledgeBase.open(root)
+    with pytest.raises(RuleError, match=r"pancake_roundness/4: T \(argument 3\) must be bound"):
+        kb.ask(f"pancake_roundness('{iris[0]}', batter, T, R)")
+    with pytest.raises(RuleError, match="no episode 'nowhere' in the dataset"):
+        kb.ask("pancake_roundness(nowhere, batter, 0, R)")
+    with pytest.raises(RuleError, match="episode 000000 has no model 'flour'"):
+        kb.ask(f"pancake_roundness('{iris[0]}', flour, 0, R)")
+    with pytest.raises(RuleError, match="spatula is not a particle group"):
+        kb.ask(f"pancake_roundness('{iris[0]}', spatula, 0, R)")
+
+
+def test_corrupt_parquet_names_the_file(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    kb = KnowledgeBase.open(root)
+    damaged = root / "scenario=pancake" / "episode=000001" / "particles.parquet"
+    damaged.write_bytes(b"not parquet at all")
+    with pytest.raises(DatasetError) as error:
+        kb.ask(f"pancake_roundness('{iris[1]}', batter, 0, R)")
+    assert str(damaged) in str(error.value)
+
+
+def test_missing_file_names_the_file(dataset: tuple[Path, list[str]]) -> None:
+    root, _ = dataset
+    missing = root / "scenario=pancake" / "episode=000002" / "frames.parquet"
+    missing.unlink()
+    with pytest.raises(DatasetError, match="frames.parquet: missing"):
+        KnowledgeBase.open(root)
