@@ -205,5 +205,5 @@ def test_missing_file_names_the_file(dataset: tuple[Path, list[str]]) -> None:
     root, _ = dataset
     missing = root / "scenario=pancake" / "episode=000002" / "frames.parquet"
     missing.unlink()
-    with pytest.raises(DatasetError, match="frames.parquet: missing"):
+    with pytest.raises(DatasetError, match=r"frames\.parquet: missing"):
         KnowledgeBase.open(root)

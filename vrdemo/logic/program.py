@@ -81,6 +81,7 @@ class Program:
         self.batch_cache: dict[Predicate, dict[Any, list[Sequence[Any]]]] | None = None
         self.batch_misses: dict[Predicate, dict[Any, tuple[Any, ...]]] = {}
         self.builtin_names: set[tuple[str, int]] = set()
+        self.included: set[Path] = set()
         self.install_builtins()
 
     # -- construction -----------------------------------------------------------------------
@@ -195,6 +196,9 @@ class Program:
             )
         if str(path) in including or str(Path(file).resolve()) == str(path):
             raise RuleError("error", f"include/1: {node.name} includes itself", loc)
+        if path in self.included:  # e.g. common.dl, from two rule files of one program
+            return
+        self.included.add(path)
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as error:
