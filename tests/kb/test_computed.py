@@ -165,7 +165,7 @@ def test_roundness_pose_trajectory_particles(dataset: tuple[Path, list[str]]) ->
 
 
 def test_many_calls_are_one_round_trip_per_batch(dataset: tuple[Path, list[str]]) -> None:
-    root, iris = dataset
+    root, _ = dataset
     kb = KnowledgeBase.open(root)
     kb.program.consult_text("ep(E) :- rdf_has(E, rdf:type, knowrob:'RobotExperiment').", "<test>")
     before = kb.raw().round_trips
@@ -207,3 +207,18 @@ def test_missing_file_names_the_file(dataset: tuple[Path, list[str]]) -> None:
     missing.unlink()
     with pytest.raises(DatasetError, match=r"frames\.parquet: missing"):
         KnowledgeBase.open(root)
+
+
+def test_knowrob_time_points_compare_in_time() -> None:
+    """exp1.owl gives times as TimePoint IRIs: the fluid flow happens during the holding."""
+    fixture = Path(__file__).parent.parent / "fixtures" / "knowrob" / "exp1.owl"
+    kb = KnowledgeBase()
+    kb.load_experiments(fixture)
+    kb.program.consult_text(
+        ":- prefix(sim, 'http://knowrob.org/kb/knowrob_sim.owl#').\n"
+        "ev(E) :- rdf_has(E, knowrob:startTime, _).",
+        "<test>",
+    )
+    assert kb.ask("comp_duringI(sim:'FluidFlow_Rsdjj4sj', sim:'HoldingAnObject_Rsdjj4sj')") == [{}]
+    assert kb.ask("comp_beforeI(sim:'FluidFlow_Rsdjj4sj', sim:'HoldingAnObject_Rsdjj4sj')") == []
+    assert kb.ask("aggregate_all(count, ev(_), N)") == [{"N": 2}]
