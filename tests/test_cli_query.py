@@ -64,10 +64,8 @@ def test_rule_errors_exit_2_with_location_and_caret(rules: Path, tmp_path: Path)
     bad.write_text("p(X) :- q(X.\n")
     code, out, err = run("query", str(bad))
     assert code == 2 and out == ""
-    assert (
-        err
-        == f"{bad}:1:12: syntax error: expected ')', found end of clause\np(X) :- q(X.\n           ^\n"
-    )
+    headline = f"{bad}:1:12: syntax error: expected ')', found end of clause"
+    assert err == headline + "\np(X) :- q(X.\n           ^\n"
     code, _, err = run("query", str(rules), "-g", "ancestr(X, Y)")
     assert code == 2
     assert err.startswith("<query>:1:1: existence error: unknown predicate ancestr/2")
