@@ -8,10 +8,10 @@ decoded subject (or object) straight to a tuple of decoded values, so a call cos
 probe and returns a ready tuple, with no decoding and no numpy on the hot path.
 
 Triples are kept in load order (file order, then the parser's order within a file) with
-duplicates removed (the first stays). Answers with P bound list their values in that order, as
-SWI-Prolog's rdf_db does; the rare patterns without P (S or O alone, nothing bound) go
-predicate by predicate, in each in load order. Values are typed exactly as the engine compares
-them: the IRI 'x', the string "x" and the atom x are three different values, as are 1 and 1.0.
+duplicates removed (the first stays), and every answer lists its values in that order, as
+SWI-Prolog's rdf_db does (tests/kb/test_swipl.py checks it). Values are typed exactly as the
+engine compares them: the IRI 'x', the string "x" and the atom x are three different values,
+as are 1 and 1.0.
 """
 
 from __future__ import annotations
@@ -48,8 +48,8 @@ class TripleStore:
 
     def __init__(self, terms: list[Term], triples: np.ndarray) -> None:
         triples = _unique_rows_in_order(np.asarray(triples, dtype=np.int32).reshape(-1, 3))
-        order = np.argsort(triples[:, 1], kind="stable")
-        triples = triples[order]
+        self._in_load_order = triples  # for the rare patterns without P
+        triples = triples[np.argsort(triples[:, 1], kind="stable")]
         self._terms = terms
         self._s = np.ascontiguousarray(triples[:, 0])
         self._p = np.ascontiguousarray(triples[:, 1])
@@ -118,9 +118,7 @@ class TripleStore:
             for subject, predicate in self._objects().get(_object_key(o), _NO_VALUES):
                 yield (subject, predicate, o)
         else:
-            for predicate in self._ranges:
-                for subject, value in self.pairs(predicate):
-                    yield (subject, predicate, value)
+            yield from self._decoded_in_load_order()
 
     def contains(self, s: Term, p: Term, o: Term) -> bool:
         """Whether the ground triple is in the store."""
@@ -183,21 +181,27 @@ class TripleStore:
         appearance = np.argsort(firsts, kind="stable").tolist()
         return [keys[i] for i in appearance], [groups[i] for i in appearance]
 
+    def _decoded_in_load_order(self) -> Iterator[Triple]:
+        terms = self._terms
+        rows = self._in_load_order
+        for s, p, o in zip(
+            rows[:, 0].tolist(), rows[:, 1].tolist(), rows[:, 2].tolist(), strict=True
+        ):
+            yield (terms[s], terms[p], terms[o])
+
     def _subjects(self) -> dict[IRI, tuple[tuple[IRI, Term], ...]]:
         if self._subject_index is None:
             index: dict[IRI, list[tuple[IRI, Term]]] = {}
-            for predicate in self._ranges:
-                for subject, value in self.pairs(predicate):
-                    index.setdefault(subject, []).append((predicate, value))
+            for subject, predicate, value in self._decoded_in_load_order():
+                index.setdefault(subject, []).append((predicate, value))
             self._subject_index = {k: tuple(v) for k, v in index.items()}
         return self._subject_index
 
     def _objects(self) -> dict[Any, tuple[tuple[IRI, IRI], ...]]:
         if self._object_index is None:
             index: dict[Any, list[tuple[IRI, IRI]]] = {}
-            for predicate in self._ranges:
-                for subject, value in self.pairs(predicate):
-                    index.setdefault(_object_key(value), []).append((subject, predicate))
+            for subject, predicate, value in self._decoded_in_load_order():
+                index.setdefault(_object_key(value), []).append((subject, predicate))
             self._object_index = {k: tuple(v) for k, v in index.items()}
         return self._object_index
 
