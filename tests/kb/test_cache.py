@@ -199,3 +199,11 @@ def test_errors_in_parallel_parsing_name_the_file(tmp_path: Path, synthetic: Mod
 def test_a_missing_path_is_an_error(tmp_path: Path) -> None:
     with pytest.raises(DatasetError, match="no such file"):
         RdfStore.open(tmp_path / "nowhere")
+
+
+def test_an_event_graph_that_is_not_text_is_an_error_naming_it(dataset: Path) -> None:
+    bad = events_file(dataset, 0)
+    bad.write_bytes(b"\xff\xfe\x00garbage\x00" * 10)
+    with pytest.raises(DatasetError, match="not valid Turtle") as caught:
+        RdfStore.open(dataset)
+    assert caught.value.path == bad

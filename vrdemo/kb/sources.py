@@ -94,7 +94,7 @@ def parse_file(path: Path) -> ParsedFile:
         if path.stat().st_size == 0:
             raise DatasetError(path, "empty file")
         recorder = _RecordingStore()
-        Graph(store=recorder).parse(str(path), format=rdf_format)
+        _Sink(store=recorder, bind_namespaces="none").parse(str(path), format=rdf_format)
     except DatasetError:
         raise
     except OSError as error:
@@ -124,6 +124,14 @@ class _RecordingStore(Memory):
 
     def add(self, triple: tuple[Node, Node, Node], context: object, quoted: bool = False) -> None:
         self.added.append(triple)
+
+
+class _Sink(Graph):
+    """A graph that ignores the file's prefix bindings (a tenth of rdflib's parse time for a
+    small file): the store keeps full IRIs, and prefixes for display are the engine's."""
+
+    def bind(self, *args: object, **kwargs: object) -> None:
+        pass
 
 
 def _encode_triples(triples: Iterable[tuple[Node, Node, Node]], blank_tag: str) -> ParsedFile:
