@@ -36,7 +36,7 @@ from pathlib import Path
 FAILURES = (
     "spill",  # some batter also touches the table
     "no_pour",  # the bottle is grasped but no batter leaves it
-    "spatula_first",  # the spatula is grasped before the bottle
+    "spatula_first",  # the spatula is grasped (and put back) before the bottle
     "missed_pancake",  # the spatula touches the maker but never the batter
     "no_spatula",  # the spatula is never grasped
 )
@@ -118,7 +118,7 @@ def episode_plan(seed: int, index: int) -> tuple[str | None, list[tuple[str, flo
         )
         events.append(("GraspingSomething", *grasp_spatula, {"grasped": "spatula"}))
         events.append(("TouchingSituation", *slide, {"contact": ("spatula", "pancake_maker")}))
-        if failure != "missed_pancake" and failure != "no_pour":
+        if failure not in ("missed_pancake", "no_pour", "spatula_first"):  # no pancake yet
             under = (round(slide[0] + t(0.3, 0.8), 3), round(slide[1] + t(0.0, 0.5), 3))
             events.append(("TouchingSituation", *under, {"contact": ("spatula", "batter")}))
         events.append(
