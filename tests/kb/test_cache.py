@@ -123,7 +123,9 @@ def test_the_cache_keeps_one_generation(dataset: Path) -> None:
     RdfStore.open(dataset)
     os.utime(events_file(dataset, 3), ns=(1, 1))
     RdfStore.open(dataset)
-    names = sorted(p.name.split("-")[0] for p in (dataset / CACHE_DIR).iterdir())
+    names = sorted(
+        p.name.split("-")[0] for p in (dataset / CACHE_DIR).iterdir() if p.name != ".lock"
+    )
     assert names == ["arrays", MANIFEST, "terms"]
 
 

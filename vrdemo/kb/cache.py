@@ -15,13 +15,16 @@ are kept in three files of one *generation* plus a manifest:
 A source file whose size and ``mtime_ns`` match its manifest entry is not parsed again. Writing
 is atomic: the data files of a new generation are written under temporary names and renamed,
 then the manifest is replaced (``os.replace``), then older generations are deleted; a reader
-sees either the old cache or the new one. Source files are only ever read. A cache that cannot
-be read (absent, from another vrdemo version, damaged, deleted under our feet) is ignored and
-rebuilt from the sources: it holds nothing that the sources do not.
+sees either the old cache or the new one (or, if an older generation is deleted while it reads,
+a damaged one, which it ignores). Writers take an exclusive ``flock`` in turn. Source files are
+only ever read. A cache that cannot be read (absent, from another vrdemo version, damaged,
+deleted under our feet) is ignored and rebuilt from the sources: it holds nothing that the
+sources do not.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import secrets
@@ -95,6 +98,14 @@ def write_cache(cache_dir: Path, content: CachedTriples) -> None:
     """Write ``content`` as the new generation of the cache (atomically, see module doc).
     Raises OSError when the directory cannot be written."""
     cache_dir.mkdir(exist_ok=True)
+    # Two processes opening the same dataset take turns, so that neither deletes the other's
+    # new generation before its manifest names it.
+    with open(cache_dir / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        _write_generation(cache_dir, content)
+
+
+def _write_generation(cache_dir: Path, content: CachedTriples) -> None:
     generation = secrets.token_hex(6)
     terms_path = cache_dir / f"terms-{generation}.arrow"
     arrays_path = cache_dir / f"arrays-{generation}.npz"
