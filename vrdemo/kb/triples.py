@@ -17,6 +17,7 @@ as are 1 and 1.0.
 from __future__ import annotations
 
 import itertools
+import operator
 from collections.abc import Iterator
 from typing import Any
 
@@ -155,31 +156,24 @@ class TripleStore:
         start, end = span
         terms = self._terms
         found = tuple(
-            zip(
-                [terms[i] for i in self._s[start:end].tolist()],
-                [terms[i] for i in self._o[start:end].tolist()],
-                strict=True,
-            )
+            zip(_decode(terms, self._s[start:end]), _decode(terms, self._o[start:end]), strict=True)
         )
         self._pairs[p] = found
         return found
 
     def _group(
         self, key_ids: np.ndarray, value_ids: np.ndarray, span: tuple[int, int]
-    ) -> tuple[list[Term], list[tuple[Term, ...]]]:
-        """Within ``span``, the distinct keys (first-appearance order) and their values."""
+    ) -> tuple[tuple[Term, ...], list[tuple[Term, ...]]]:
+        """Within ``span``, the distinct keys and, for each, its values in load order."""
         start, end = span
         keys_in_span = key_ids[start:end]
         order = np.argsort(keys_in_span, kind="stable")
         sorted_keys = keys_in_span[order]
-        values = [self._terms[i] for i in value_ids[start:end][order].tolist()]
         cuts = (np.flatnonzero(sorted_keys[1:] != sorted_keys[:-1]) + 1).tolist()
-        bounds = [0, *cuts, len(values)]
-        groups = [tuple(values[a:b]) for a, b in itertools.pairwise(bounds)]
-        firsts = order[bounds[:-1]] if len(values) else order[:0]
-        keys = [self._terms[i] for i in sorted_keys[bounds[:-1]].tolist()] if len(values) else []
-        appearance = np.argsort(firsts, kind="stable").tolist()
-        return [keys[i] for i in appearance], [groups[i] for i in appearance]
+        bounds = [0, *cuts, len(sorted_keys)]
+        values = _decode(self._terms, value_ids[start:end][order])
+        keys = _decode(self._terms, sorted_keys[bounds[:-1]])
+        return keys, [values[a:b] for a, b in itertools.pairwise(bounds)]
 
     def _decoded_in_load_order(self) -> Iterator[Triple]:
         terms = self._terms
@@ -204,6 +198,13 @@ class TripleStore:
                 index.setdefault(_object_key(value), []).append((subject, predicate))
             self._object_index = {k: tuple(v) for k, v in index.items()}
         return self._object_index
+
+
+def _decode(terms: list[Term], ids: np.ndarray) -> tuple[Term, ...]:
+    """The terms of ``ids``, looked up in C by one itemgetter call."""
+    if len(ids) < 2:
+        return tuple(terms[i] for i in ids.tolist())
+    return operator.itemgetter(*ids.tolist())(terms)
 
 
 def _unique_rows_in_order(triples: np.ndarray) -> np.ndarray:
