@@ -45,7 +45,8 @@ def test_superclasses_are_reflexive_and_transitive(store: RdfStore) -> None:
     assert store.superclasses(X("Unknown")) == (X("Unknown"),)
     assert set(store.superclasses(X("Jug"))) == {X("Jug"), X("Pitcher"), X("Container"), X("Thing")}
     assert set(store.superclasses(X("Loop1"))) == {X("Loop1"), X("Loop2")}  # a cycle ends
-    assert store.superclasses("atom") == ()
+    assert store.superclasses("atom") == ("atom",)  # a name is an IRI: reflexive
+    assert store.superclasses(1) == ()
 
 
 def test_subclasses_go_down_through_equivalence(store: RdfStore) -> None:

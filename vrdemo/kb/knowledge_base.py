@@ -29,7 +29,7 @@ from vrdemo.kb.rdf import RdfStore
 from vrdemo.logic import Answer, Program
 from vrdemo.logic.database import NONDET
 from vrdemo.logic.errors import PrologError
-from vrdemo.logic.terms import IRI, String, Term, Var, deref, register_prefix
+from vrdemo.logic.terms import IRI, NAME_TYPES, String, Term, Var, deref, register_prefix
 from vrdemo.logic.unify import undo, unify
 from vrdemo.ontology import ONTOLOGY_PATH
 
@@ -197,15 +197,20 @@ class KnowledgeBase:
 def bind_each(var: Term, values: tuple[Term, ...], trail: list[Var]) -> Iterator[bool]:
     """Unify ``var`` with each value in turn (a bound ``var`` is a membership test)."""
     if type(var) is not Var:
-        for value in values:
-            if type(value) is type(var) and value == var:
-                yield True
-                return
+        if any(same_constant(value, var) for value in values):
+            yield True
         return
     for value in values:
         var.ref = value
         trail.append(var)
         yield True
+
+
+def same_constant(a: Term, b: Term) -> bool:
+    """Equal as the engine's unification sees constants (an IRI equals its atom)."""
+    if a != b:
+        return False
+    return type(a) is type(b) or (type(a) in NAME_TYPES and type(b) in NAME_TYPES)
 
 
 def bind_pairs(

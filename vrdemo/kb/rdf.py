@@ -57,7 +57,7 @@ from vrdemo.kb.vocabulary import (
     TIME_START,
     TIME_VALUE,
 )
-from vrdemo.logic.terms import IRI, Term
+from vrdemo.logic.terms import IRI, NAME_TYPES, Term
 
 __all__ = ["DatasetError", "LoadReport", "RdfStore"]
 
@@ -152,7 +152,7 @@ class RdfStore(TripleStore):
 
     def superclasses(self, c: Term) -> tuple[IRI, ...]:
         """Every D with rdfs_subclass_of(c, D): c itself first, then nearest first."""
-        if type(c) is not IRI:
+        if type(c) not in NAME_TYPES:
             return ()
         found = self._super.get(c)
         if found is None:
@@ -161,7 +161,7 @@ class RdfStore(TripleStore):
 
     def subclasses(self, d: Term) -> tuple[IRI, ...]:
         """Every C with rdfs_subclass_of(C, d): d itself first, then nearest first."""
-        if type(d) is not IRI:
+        if type(d) not in NAME_TYPES:
             return ()
         found = self._sub.get(d)
         if found is None:
@@ -169,7 +169,7 @@ class RdfStore(TripleStore):
         return found
 
     def is_subclass_of(self, c: Term, d: Term) -> bool:
-        return type(d) is IRI and d in self.superclasses(c)
+        return type(d) in NAME_TYPES and d in self.superclasses(c)
 
     def subclass_pairs(self) -> tuple[tuple[IRI, IRI], ...]:
         """Every (C, D) with rdfs_subclass_of(C, D), over the classes the store mentions."""
@@ -244,7 +244,7 @@ class RdfStore(TripleStore):
 
     def same_as(self, a: Term) -> tuple[Term, ...]:
         """Every B with rdf_equal(a, B): a first, then what owl:sameAs links it to."""
-        if not self._has_same_as or type(a) is not IRI:
+        if not self._has_same_as or type(a) not in NAME_TYPES:
             return (a,)
         found = self._same.get(a)
         if found is None:
@@ -264,7 +264,7 @@ class RdfStore(TripleStore):
     def time_value(self, node: Term) -> float | None:
         """Seconds of a time node: a number, a numeric string, or a TimePoint IRI (its
         ``knowrob:timeValue`` if numeric, else the seconds in ``…#timepoint_<s>``)."""
-        if type(node) is not IRI:
+        if type(node) not in NAME_TYPES:
             return node_seconds(node)
         if node in self._times:
             return self._times[node]
@@ -275,7 +275,7 @@ class RdfStore(TripleStore):
         """``(start, end)`` seconds of an event or episode, from ``knowrob:startTime`` and
         ``knowrob:endTime`` (else the CRAM exporter's ``knowrob:timeStart``/``timeEnd``);
         None when either is missing or is not a time."""
-        if event in self._intervals and type(event) is IRI:
+        if event in self._intervals and type(event) in NAME_TYPES:
             return self._intervals[event]
         interval = None
         start = self._first_time(event, START_TIME, TIME_START)
@@ -283,7 +283,7 @@ class RdfStore(TripleStore):
             end = self._first_time(event, END_TIME, TIME_END)
             if end is not None:
                 interval = (start, end)
-        if type(event) is IRI:
+        if type(event) in NAME_TYPES:
             self._intervals[event] = interval
         return interval
 

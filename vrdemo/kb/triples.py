@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from vrdemo.logic.terms import IRI, Term
+from vrdemo.logic.terms import IRI, NAME_TYPES, Term
 
 Triple = tuple[Term, Term, Term]
 _NO_VALUES: tuple[Term, ...] = ()
@@ -33,7 +33,7 @@ _EMPTY: dict[Any, tuple[Term, ...]] = {}
 def _object_key(value: Term) -> Any:
     """How an object is looked up: an IRI as itself, anything else with its type, so that
     equal-comparing values of different types (IRI and String, 1 and 1.0) stay apart."""
-    return value if type(value) is IRI else (type(value), value)
+    return value if type(value) in NAME_TYPES else (type(value), value)
 
 
 def _same(a: Term, b: Term) -> bool:
@@ -75,21 +75,21 @@ class TripleStore:
     def objects(self, s: Term, p: Term) -> tuple[Term, ...]:
         """The objects of ``(s, p, _)``, in load order (S and P bound)."""
         index = self._by_subject.get(p)
-        if index is None or type(p) is not IRI:
+        if index is None or type(p) not in NAME_TYPES:
             index = self._subject_map(p)
-        return index.get(s, _NO_VALUES) if type(s) is IRI else _NO_VALUES
+        return index.get(s, _NO_VALUES) if type(s) in NAME_TYPES else _NO_VALUES
 
     def subjects(self, p: Term, o: Term) -> tuple[IRI, ...]:
         """The subjects of ``(_, p, o)``, in load order (P and O bound)."""
         index = self._by_object.get(p)
-        if index is None or type(p) is not IRI:
+        if index is None or type(p) not in NAME_TYPES:
             index = self._object_map(p)
-        return index.get(o if type(o) is IRI else (type(o), o), _NO_VALUES)
+        return index.get(o if type(o) in NAME_TYPES else (type(o), o), _NO_VALUES)
 
     def pairs(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
         """The ``(s, o)`` pairs of predicate ``p``, in load order (P bound)."""
         found = self._pairs.get(p)
-        if found is None or type(p) is not IRI:
+        if found is None or type(p) not in NAME_TYPES:
             found = self._pair_list(p)
         return found
 
@@ -110,7 +110,7 @@ class TripleStore:
                 for subject, value in self.pairs(p):
                     yield (subject, p, value)
         elif s is not None:
-            if type(s) is not IRI:
+            if type(s) not in NAME_TYPES:
                 return
             for predicate, value in self._subjects().get(s, _NO_VALUES):
                 if o is None or _same(value, o):
@@ -132,7 +132,7 @@ class TripleStore:
     # -- lazy index building ---------------------------------------------------------------
 
     def _subject_map(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
-        span = self._ranges.get(p) if type(p) is IRI else None
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         if span is None:
             return _EMPTY
         keys, groups = self._group(self._s, self._o, span)
@@ -141,7 +141,7 @@ class TripleStore:
         return index
 
     def _object_map(self, p: Term) -> dict[Any, tuple[IRI, ...]]:
-        span = self._ranges.get(p) if type(p) is IRI else None
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         if span is None:
             return _EMPTY
         keys, groups = self._group(self._o, self._s, span)
@@ -150,7 +150,7 @@ class TripleStore:
         return index
 
     def _pair_list(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
-        span = self._ranges.get(p) if type(p) is IRI else None
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         if span is None:
             return ()
         start, end = span

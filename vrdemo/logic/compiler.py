@@ -29,7 +29,7 @@ from collections.abc import Callable
 from typing import Any
 
 from vrdemo.logic.errors import Location
-from vrdemo.logic.terms import Term, Var, deref
+from vrdemo.logic.terms import String, Term, Var, deref
 from vrdemo.logic.unify import unify
 
 FAIL = False
@@ -66,6 +66,7 @@ class ClauseCompiler:
         self.emit(1, f"return {self.body(body, seen)}")
         namespace: dict[str, object] = {
             "Var": Var,
+            "String": String,
             "deref": deref,
             "unify": unify,
             "FAIL": FAIL,
@@ -122,11 +123,14 @@ class ClauseCompiler:
             return
         if type(pattern) is not tuple:
             const = self.const(pattern)
-            kind = type(pattern).__name__
-            if kind not in ("str", "int", "float"):
-                kind = self.const(type(pattern))
             self.emit(indent, f"if type({x}) is Var: {x}.ref = {const}; trail.append({x})")
-            self.emit(indent, f"elif type({x}) is not {kind} or {x} != {const}: return FAIL")
+            if isinstance(pattern, String):
+                self.emit(indent, f"elif type({x}) is not String or {x} != {const}: return FAIL")
+            elif isinstance(pattern, str):  # an atom or an IRI: equal to either, not to a string
+                self.emit(indent, f"elif {x} != {const} or type({x}) is String: return FAIL")
+            else:
+                kind = type(pattern).__name__
+                self.emit(indent, f"elif type({x}) is not {kind} or {x} != {const}: return FAIL")
             return
         arity = len(pattern) - 1
         self.emit(indent, f"if type({x}) is tuple:")
@@ -197,7 +201,7 @@ def fact_clause(args: tuple[Term, ...]) -> ClauseFn:
                     break
                 x = ref
             else:
-                if type(x) is not type(value) or (x != value and not unify(x, value, trail)):
+                if (x != value or type(x) is not type(value)) and not unify(x, value, trail):
                     return FAIL
         return cont
 

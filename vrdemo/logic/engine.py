@@ -28,7 +28,7 @@ from typing import Any
 from vrdemo.logic.aggregate import aggregate_spec
 from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER, Database
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
-from vrdemo.logic.terms import CONS, NIL, Term, Var
+from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var
 from vrdemo.logic.unify import undo, unify
 
 # Choice point kinds: the first element of each choice point tuple.
@@ -579,7 +579,7 @@ def variant_of(term: Term) -> tuple[Any, tuple[Var, ...]]:
         tt = type(t)
         if tt is tuple:
             return tuple([t[0], *[key(a) for a in t[1:]]])
-        if tt is str or tt is int:
+        if tt is str or tt is int or tt is IRI:  # an IRI is an atom
             return t
         return (TAGGED, tt.__name__, t)
 
@@ -612,7 +612,7 @@ def is_plain(key: Any) -> bool:
             if t[0].__class__ is not str:
                 return False
             stack.extend(t[1:])
-        elif c is not str and c is not int:
+        elif c is not str and c is not int and c is not IRI:
             return False
     return True
 

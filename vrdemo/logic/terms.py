@@ -75,6 +75,10 @@ class IRI(str):
         return f"IRI({str.__repr__(str.__str__(self))})"
 
 
+NAME_TYPES = (IRI, str)
+"""The types of a name: an IRI is an atom whose text is the full IRI, so a rule may write it
+``knowrob:'Spatula'`` or ``'http://knowrob.org/kb/knowrob.owl#Spatula'``."""
+
 BUILTIN_PREFIXES: dict[str, str] = {
     "rdf": "http://www.w3.org/1999/02/22-rdf-syntax-ns#",
     "rdfs": "http://www.w3.org/2000/01/rdf-schema#",

@@ -2,12 +2,14 @@
 
 Bindings go on the trail so the engine can undo them when it backtracks. Constants unify
 when they have the same type and value: ``1`` and ``1.0`` do not unify, nor an atom and a
-string of the same text, as in SWI-Prolog.
+string of the same text, as in SWI-Prolog. An IRI is an atom whose text is the full IRI (as in
+SWI-Prolog's semweb libraries): ``knowrob:'Spatula'`` unifies with the quoted atom
+``'http://knowrob.org/kb/knowrob.owl#Spatula'``.
 """
 
 from __future__ import annotations
 
-from vrdemo.logic.terms import Term, Var
+from vrdemo.logic.terms import IRI, Term, Var
 
 
 def unify(a: Term, b: Term, trail: list[Var]) -> bool:
@@ -40,6 +42,8 @@ def unify(a: Term, b: Term, trail: list[Var]) -> bool:
             trail.append(b)
             continue
         if ta is not tb:
+            if (ta is str or ta is IRI) and (tb is str or tb is IRI) and a == b:
+                continue  # an IRI is an atom whose text is the full IRI
             return False
         if ta is tuple:
             n = len(a)
