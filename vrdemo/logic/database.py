@@ -8,9 +8,10 @@ engine runs itself (``CONTROL``). ``UNDEFINED`` marks a predicate that was refer
 has no definition; calling it is an existence error.
 
 Indexing: a call whose first argument is bound to a constant or a compound looks up only the
-clauses whose first argument could match (same constant, same functor, or a variable), so a
-call with a bound argument does not scan all clauses. The index is built on the first call
-after a change, per predicate.
+clauses whose first argument could match (same constant, same functor, or a variable); a call
+whose first argument is unbound uses its first bound argument instead, for predicates with
+many clauses. So a call with a bound argument does not scan all clauses. Each index is built
+on the first call that needs it after a change.
 """
 
 from __future__ import annotations
@@ -25,18 +26,23 @@ from vrdemo.logic.terms import Term, Var
 UNDEFINED, USER, TABLED, DET, NONDET, CONTROL = range(6)
 
 
+MIN_CLAUSES_FOR_DEEP_INDEX = 8
+"""A call with an unbound first argument looks for another bound argument to index on only
+when the predicate has at least this many clauses (below, a scan is as fast)."""
+
+
 class Predicate:
     __slots__ = (
         "arity",
         "clauses",
         "defined_at",
-        "first_args",
+        "first_index",
         "function",
-        "index",
+        "heads",
+        "indexes",
         "kind",
         "name",
         "opcode",
-        "var_clauses",
     )
 
     def __init__(self, name: str, arity: int) -> None:
@@ -44,9 +50,9 @@ class Predicate:
         self.arity = arity
         self.kind = UNDEFINED
         self.clauses: list[ClauseFn] = []
-        self.first_args: list[Term] = []  # each clause's first head argument (for indexing)
-        self.index: dict[Any, list[ClauseFn]] | None = None
-        self.var_clauses: list[ClauseFn] = []
+        self.heads: list[tuple[Term, ...]] = []  # each clause's head arguments (for indexing)
+        self.first_index: ArgumentIndex | None = None  # the index on argument 1, once built
+        self.indexes: dict[int, ArgumentIndex] = {}  # indexes on other arguments, once built
         self.function: Callable[..., Any] | None = None
         self.opcode = 0
         self.defined_at: Location | None = None
@@ -58,43 +64,80 @@ class Predicate:
     def __repr__(self) -> str:
         return f"<Predicate {self.indicator}>"
 
-    def add_clause(self, clause: ClauseFn, first_arg: Term) -> None:
+    def add_clause(self, clause: ClauseFn, head_args: tuple[Term, ...]) -> None:
         if self.kind == UNDEFINED:
             self.kind = USER
         self.clauses.append(clause)
-        self.first_args.append(first_arg)
-        self.index = None
+        self.heads.append(head_args)
+        self.first_index = None
+        self.indexes = {}
 
     def select(self, goal: Any) -> list[ClauseFn]:
-        """The clauses that may match ``goal``, in order (all of them for an unbound first arg)."""
+        """The clauses that may match ``goal``, in order.
+
+        The first argument, when bound, picks its clauses from the first-argument index. When
+        it is unbound and the predicate has many clauses, the first other bound argument is
+        indexed instead (built just in time, on the first call that needs it).
+        """
         if self.arity == 0:
             return self.clauses
         x = goal[1]
         while type(x) is Var:
             ref = x.ref
             if ref is None:
-                return self.clauses
+                return self.deep_select(goal)
             x = ref
-        index = self.index
+        index = self.first_index
         if index is None:
-            index = self.build_index()
-        return index.get(x[0] if type(x) is tuple else x, self.var_clauses)
+            index = self.first_index = ArgumentIndex(self.clauses, self.heads, 0)
+        return index.table.get(x[0] if type(x) is tuple else x, index.unindexed)
 
-    def build_index(self) -> dict[Any, list[ClauseFn]]:
-        index: dict[Any, list[ClauseFn]] = {}
-        var_clauses: list[ClauseFn] = []
-        for clause, first in zip(self.clauses, self.first_args, strict=True):
-            if type(first) is Var:
-                for bucket in index.values():
+    def deep_select(self, goal: Any) -> list[ClauseFn]:
+        if len(self.clauses) < MIN_CLAUSES_FOR_DEEP_INDEX:
+            return self.clauses
+        for position in range(2, self.arity + 1):
+            x = goal[position]
+            while type(x) is Var:
+                x = x.ref
+                if x is None:
+                    break
+            if x is None:
+                continue
+            index = self.indexes.get(position)
+            if index is None:
+                index = self.indexes[position] = ArgumentIndex(
+                    self.clauses, self.heads, position - 1
+                )
+            return index.table.get(x[0] if type(x) is tuple else x, index.unindexed)
+        return self.clauses
+
+
+class ArgumentIndex:
+    """The clauses of a predicate by the constant or functor name of one head argument.
+
+    ``table[key]`` lists, in clause order, the clauses whose argument has that key or is a
+    variable; ``unindexed`` lists the clauses with a variable there (they match any key).
+    Keys are conservative: ``1`` and ``1.0``, an atom and a functor of the same name share a
+    bucket, and head unification tells them apart.
+    """
+
+    __slots__ = ("table", "unindexed")
+
+    def __init__(self, clauses: list[ClauseFn], heads: list[tuple[Term, ...]], i: int) -> None:
+        table: dict[Any, list[ClauseFn]] = {}
+        unindexed: list[ClauseFn] = []
+        for clause, args in zip(clauses, heads, strict=True):
+            arg = args[i]
+            if type(arg) is Var:
+                for bucket in table.values():
                     bucket.append(clause)
-                var_clauses.append(clause)
+                unindexed.append(clause)
             else:
-                key = first[0] if type(first) is tuple else first
+                key = arg[0] if type(arg) is tuple else arg
                 # A new key starts with every earlier variable-headed clause, to keep order.
-                index.setdefault(key, list(var_clauses)).append(clause)
-        self.index = index
-        self.var_clauses = var_clauses
-        return index
+                table.setdefault(key, list(unindexed)).append(clause)
+        self.table = table
+        self.unindexed = unindexed
 
 
 class Database:

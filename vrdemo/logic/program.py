@@ -232,13 +232,12 @@ class Program:
                 body.append(self.body_goal(goal_node, variables, calls))
         if library:
             self.builtin_names.add((name, arity))
-        first = head[1] if arity else None
         if not body and is_ground(head):
             clause = fact_clause(head[1:] if arity else ())
         else:
             compiler = ClauseCompiler(self.db.get)
             clause = compiler.compile(head, body, f"{name}/{arity}")
-        predicate.add_clause(clause, first)
+        predicate.add_clause(clause, head[1:] if arity else ())
         if predicate.defined_at is None:
             predicate.defined_at = head_node.loc
 
@@ -298,7 +297,7 @@ class Program:
                 if is_ground((name, *terms))
                 else ClauseCompiler(self.db.get).compile((name, *terms), [], name)
             )
-            predicate.add_clause(clause, terms[0] if terms else None)
+            predicate.add_clause(clause, terms)
         self.engine.clear_tables()
 
     def register(
