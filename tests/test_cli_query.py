@@ -84,3 +84,12 @@ def test_budget_stops_a_runaway_query(tmp_path: Path) -> None:
 def test_info_on_a_missing_dataset(tmp_path: Path) -> None:
     code, _, err = run("info", str(tmp_path / "nothing"))
     assert code == 2 and "not a folder" in err
+
+
+def test_singleton_variables_are_warned_about(tmp_path: Path) -> None:
+    path = tmp_path / "typo.dl"
+    path.write_text("p(Ep) :- q(EP).\nq(1).\n")
+    code, _, err = run("query", str(path), "-g", "p(X)")
+    assert code == 0
+    assert f"{path}:1:3: warning: singleton variable Ep in p/1" in err
+    assert f"{path}:1:12: warning: singleton variable EP in p/1" in err

@@ -59,6 +59,8 @@ def query(
         dataset = data if data is not None else default_dataset()
         kb = KnowledgeBase.open(dataset) if dataset is not None else KnowledgeBase()
         kb.consult(file)
+        for warning in kb.program.warnings:
+            typer.echo(warning.render(), err=True)
         if goal is not None:
             results = [(goal, kb.ask(goal, steps=steps, seconds=timeout))]
         else:

@@ -82,6 +82,7 @@ class Program:
         self.batch_misses: dict[Predicate, dict[Any, tuple[Any, ...]]] = {}
         self.builtin_names: set[tuple[str, int]] = set()
         self.included: set[Path] = set()
+        self.warnings: list[RuleError] = []  # things worth a look that are not errors
         self.install_builtins()
 
     # -- construction -----------------------------------------------------------------------
@@ -240,6 +241,25 @@ class Program:
         predicate.add_clause(clause, head[1:] if arity else ())
         if predicate.defined_at is None:
             predicate.defined_at = head_node.loc
+        if not library:
+            self.warn_singletons(head_node, body_node, f"{name}/{arity}")
+
+    def warn_singletons(self, head: Node, body: Node | None, indicator: str) -> None:
+        """A named variable that occurs once in a clause is most often a typo (``Ep`` for
+        ``EP``): say where, as SWI-Prolog does. Names starting with ``_`` are meant."""
+        seen: dict[str, list[VarNode]] = {}
+        stack: list[Node] = [head] if body is None else [head, body]
+        while stack:
+            node = stack.pop()
+            if isinstance(node, VarNode):
+                seen.setdefault(node.name, []).append(node)
+            elif isinstance(node, Struct):
+                stack.extend(node.args)
+        for name, nodes in sorted(seen.items(), key=lambda item: item[1][0].loc.line):
+            if len(nodes) == 1 and not name.startswith("_"):
+                self.warnings.append(
+                    RuleError("warning", f"singleton variable {name} in {indicator}", nodes[0].loc)
+                )
 
     def body_goal(
         self,
