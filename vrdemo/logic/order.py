@@ -1,6 +1,8 @@
-"""The standard order of terms, as in SWI-Prolog: Var < Number < Atom < String < Compound.
+"""The standard order of terms, as SWI-Prolog 9 orders them: Var < Number < String < Atom <
+Compound (SWI's manual lists atoms before strings, but ``msort([a, "a"], L)`` gives
+``["a", a]``: the engine follows what SWI does, since answers must come out in the same order).
 
-Numbers compare by value (a float before an integer of the same value); atoms and strings
+Numbers compare by value (a float before an integer of the same value); strings and atoms
 alphabetically (IRIs sort with the atoms, by their full text); compounds by arity, then name,
 then arguments from left to right.
 """
@@ -20,10 +22,10 @@ def rank(t: Term) -> int:
     if tt is int or tt is float:
         return 1
     if tt is String:
-        return 3
+        return 2
     if tt is tuple:
         return 4
-    return 2  # atoms and IRIs
+    return 3  # atoms and IRIs
 
 
 def compare(a: Term, b: Term) -> int:
