@@ -23,18 +23,35 @@ def quote_atom(name: str) -> str:
 
 
 def format_float(x: float) -> str:
+    """The shortest text that reads back as ``x``, laid out as SWI-Prolog writes floats:
+    positional from 1.0e-4 up to 1.0e15, otherwise ``1.5e-7`` or ``1.0e+15``."""
     if math.isinf(x):
         return "inf" if x > 0 else "-inf"
     if math.isnan(x):
         return "nan"
-    text = repr(x)
-    if "e" in text:
-        mantissa, exponent = text.split("e")
-        if "." not in mantissa:
-            mantissa += ".0"
-        sign = "-" if exponent.startswith("-") else "+"
-        text = f"{mantissa}e{sign}{exponent.lstrip('+-').rjust(2, '0')}"
-    return text
+    sign = "-" if math.copysign(1.0, x) < 0 else ""
+    digits, point = shortest_digits(abs(x))
+    if point <= -4 or (point > 15 and len(digits) <= point):
+        mantissa = digits[0] + "." + (digits[1:] or "0")
+        exponent = point - 1
+        return f"{sign}{mantissa}e{'+' if exponent > 0 else ''}{exponent}"
+    if point <= 0:
+        return f"{sign}0.{'0' * -point}{digits}"
+    if len(digits) > point:
+        return f"{sign}{digits[:point]}.{digits[point:]}"
+    return f"{sign}{digits}{'0' * (point - len(digits))}.0"
+
+
+def shortest_digits(x: float) -> tuple[str, int]:
+    """The shortest round-tripping digits of ``x >= 0`` and the decimal point's position
+    (``x == 0.d1d2… * 10**point``), as C's dtoa gives them."""
+    if x == 0:
+        return "0", 1
+    mantissa, _, exponent = repr(x).partition("e")
+    whole, _, fraction = mantissa.partition(".")
+    digits = (whole + fraction).lstrip("0")
+    point = len(whole) + int(exponent or 0) - (len(whole + fraction) - len(digits))
+    return digits.rstrip("0") or "0", point
 
 
 def format_term(term: Term, names: dict[Var, str] | None = None) -> str:
@@ -91,7 +108,10 @@ class Writer:
             priority, kind = PREFIX[name]
             arg_max = priority if kind == "fy" else priority - 1
             arg = self.write(args[0], arg_max)
-            sep = " " if name.isalpha() or (arg and (arg[0] in "+-" or arg[0].isdigit())) else ""
+            # A space where the two would read back as one token or as name(args).
+            first = arg[:1]
+            glued = first != "" and (first in SYMBOL_CHARS or first == "(" or first.isdigit())
+            sep = " " if glued or name.isalpha() else ""
             if name == "-" and isinstance(deref(args[0]), (int, float)):
                 sep = " "
             text = f"{quote_atom(name)}{sep}{arg}"
