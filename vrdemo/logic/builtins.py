@@ -99,7 +99,8 @@ def type_test(name: str, test: Callable[[Term], bool]) -> None:
 
 
 def is_atom(t: Term) -> bool:
-    return type(t) is str or type(t) is IRI
+    # The empty list is the atom '[]' here, but SWI-Prolog 7+ says atom([]) is false.
+    return (type(t) is str and t != NIL) or type(t) is IRI
 
 
 type_test("var", lambda t: type(t) is Var)
