@@ -1,0 +1,253 @@
+"""Benchmark of the rule engine against SWI-Prolog, measured side by side in the same run.
+
+    python bench/engine.py            # the full table (about a minute)
+    python bench/engine.py --quick    # fewer repetitions, no 2M-answer closure
+
+Each row runs the same program text and goal in both systems. Times are CPU seconds of the
+goal alone (``statistics(cputime)`` inside swipl, ``time.process_time`` around the engine's
+``solve`` in vrdemo), after loading; loading is measured separately and has its own rows.
+The ratio is vrdemo's time over SWI-Prolog's (for LIPS, SWI's LIPS over vrdemo's), so it
+reads "vrdemo is N times slower". Both systems must give the same answer on every row.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from vrdemo.logic import Program
+from vrdemo.logic.writer import format_term
+
+NREV_INFERENCES = 496  # logical inferences of one nrev of a 30-element list
+
+NREV = """
+app([], L, L).
+app([H|T], L, [H|R]) :- app(T, L, R).
+nrev([], []).
+nrev([H|T], R) :- nrev(T, RT), app(RT, [H], R).
+data([1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,
+      21,22,23,24,25,26,27,28,29,30]).
+bench(N) :- between(1, N, _), data(L), nrev(L, _), fail.
+bench(_).
+empty(N) :- between(1, N, _), data(_), fail.
+empty(_).
+"""
+
+CLOSURE_RULES = """
+:- table path/2.
+path(X, Y) :- edge(X, Y).
+path(X, Y) :- path(X, Z), edge(Z, Y).
+"""
+
+
+def chain(nodes: int) -> str:
+    return "".join(f"edge({i}, {i + 1}).\n" for i in range(nodes - 1))
+
+
+def join_facts(n: int) -> str:
+    return "".join(f"f({i}, {i * 7919 % 1000}).\n" for i in range(n))
+
+
+@dataclass
+class Case:
+    """One row: a program, a goal binding ``N`` to the answer, and how often to run it."""
+
+    name: str
+    program: str
+    goal: str  # may contain {n}: the number of iterations inside the goal
+    swi_n: int = 1
+    vrdemo_n: int = 1
+    repeats: int = 1  # separate runs (tables cleared before each); the time is per run
+    tabled: bool = False
+
+
+@dataclass
+class Measure:
+    load: float
+    run: float  # seconds per run
+    answer: str
+
+
+def cases(quick: bool) -> list[Case]:
+    scale = 10 if quick else 1
+    found = [
+        Case("nrev30", NREV, "bench({n}), N = done", 200_000 // scale, 20_000 // scale),
+        Case(
+            "nrev30 loop overhead", NREV, "empty({n}), N = done", 200_000 // scale, 20_000 // scale
+        ),
+        Case(
+            "tabled path(0, Y), 2,000-node chain: count",
+            CLOSURE_RULES + chain(2000),
+            "aggregate_all(count, path(0, _), N)",
+            repeats=50 // scale,
+            tabled=True,
+        ),
+        Case(
+            "join: 10k bound lookups in f/2 (100k facts): sum",
+            join_facts(100_000),
+            "aggregate_all(sum(V), (between(1, 10000, K), I is K * 7 mod 100000, f(I, V)), N)",
+            repeats=20 // scale,
+        ),
+    ]
+    if not quick:
+        found.insert(
+            3,
+            Case(
+                "tabled path(X, Y), 2,000-node chain: count (2M answers)",
+                CLOSURE_RULES + chain(2000),
+                "aggregate_all(count, path(_, _), N)",
+                tabled=True,
+            ),
+        )
+    return found
+
+
+# -- SWI-Prolog ------------------------------------------------------------------------------
+def swi_measure(cases_: list[Case], swipl: str, workdir: Path) -> list[Measure]:
+    """Run every case in one swipl process; the goal's N is its answer."""
+    lines = [":- use_module(library(aggregate)).", ""]
+    for i, case in enumerate(cases_):
+        path = workdir / f"case{i}.pl"
+        path.write_text(case.program)
+        goal = case.goal.format(n=case.swi_n)
+        tabled = "true" if case.tabled else "false"
+        lines.append(
+            f"case{i} :- load_and_time(m{i}, '{path}', ({goal}), N, {case.repeats}, {tabled}),"
+            " print_measure(N)."
+        )
+    lines.append(
+        r"""
+load_and_time(Module, File, Goal, N, Repeats, Tabled) :-
+    statistics(cputime, L0),
+    load_files(Module:File, [silent(true)]),
+    statistics(cputime, L1),
+    Load is L1 - L0,
+    statistics(cputime, T0),
+    forall(between(1, Repeats, _),
+           ( ( Tabled == true -> abolish_all_tables ; true ), \+ \+ Module:Goal )),
+    statistics(cputime, T1),
+    Run is (T1 - T0) / Repeats,
+    ( Tabled == true -> abolish_all_tables ; true ),
+    once(Module:Goal),
+    nb_setval(measure, Load-Run).
+print_measure(N) :- nb_getval(measure, Load-Run), format("~w ~w ~q~n", [Load, Run, N]).
+"""
+    )
+    script = workdir / "bench.pl"
+    script.write_text("\n".join(lines))
+    goals = ", ".join(f"case{i}" for i in range(len(cases_)))
+    out = subprocess.run(
+        [swipl, "-q", "-g", f"({goals})", "-t", "halt", str(script)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.splitlines()
+    measures = []
+    for line in out:
+        load, run, answer = line.split(" ", 2)
+        measures.append(Measure(float(load), float(run), answer))
+    return measures
+
+
+# -- vrdemo ------------------------------------------------------------------------------------
+def vrdemo_measure(case: Case) -> Measure:
+    t0 = time.process_time()
+    program = Program.from_text(case.program, case.name)
+    load = time.process_time() - t0
+    goal, variables, loc = program.prepare(case.goal.format(n=case.vrdemo_n))
+    t0 = time.process_time()
+    for _ in range(case.repeats):
+        program.engine.clear_tables()
+        for _ in program.engine.solve(goal, loc):
+            break
+    run = (time.process_time() - t0) / case.repeats
+    program.engine.clear_tables()
+    answer = ""
+    for _ in program.engine.solve(goal, loc):
+        answer = format_term(variables["N"])
+        break
+    return Measure(load, run, answer)
+
+
+# -- the table ---------------------------------------------------------------------------------
+def seconds(x: float) -> str:
+    return f"{x * 1000:.1f} ms" if x < 1 else f"{x:.2f} s"
+
+
+def table(cases_: list[Case], swi: list[Measure], ours: list[Measure]) -> list[str]:
+    rows = ["| benchmark | vrdemo | SWI-Prolog | ratio (vrdemo / SWI) |", "|---|---|---|---|"]
+    by_name = dict(zip([c.name for c in cases_], zip(swi, ours, strict=True), strict=True))
+    s_loop, o_loop = by_name["nrev30 loop overhead"]
+    for case, s, o in zip(cases_, swi, ours, strict=True):
+        if s.answer != o.answer:
+            raise SystemExit(f"{case.name}: SWI-Prolog says {s.answer}, vrdemo says {o.answer}")
+        if case.name == "nrev30":
+            s_lips = NREV_INFERENCES * case.swi_n / max(s.run - s_loop.run, 1e-9)
+            o_lips = NREV_INFERENCES * case.vrdemo_n / max(o.run - o_loop.run, 1e-9)
+            rows.append(
+                f"| naive reverse, 30 elements (LIPS; {case.vrdemo_n:,} vs {case.swi_n:,} runs,"
+                f" loop subtracted) | {o_lips / 1e6:.2f} M | {s_lips / 1e6:.2f} M |"
+                f" {s_lips / o_lips:.1f} |"
+            )
+        elif case.name != "nrev30 loop overhead":
+            rows.append(
+                f"| {case.name} = {o.answer} | {seconds(o.run)} | {seconds(s.run)} |"
+                f" {o.run / s.run:.1f} |"
+            )
+    loads = {}
+    for case, s, o in zip(cases_, swi, ours, strict=True):
+        label = load_label(case)
+        if label and label not in loads:
+            loads[label] = (s.load, o.load)
+    for label, (s_load, o_load) in loads.items():
+        rows.append(
+            f"| load {label} | {seconds(o_load)} | {seconds(s_load)} | {o_load / s_load:.1f} |"
+        )
+    return rows
+
+
+def load_label(case: Case) -> str | None:
+    if case.name.startswith("join"):
+        return "100k facts f/2 (text)"
+    if case.name.startswith("tabled path(0"):
+        return "2,000-edge chain and tabled rules (text)"
+    if case.name == "nrev30":
+        return "nrev program (text)"
+    return None
+
+
+def machine(swipl: str) -> str:
+    version = subprocess.run([swipl, "--version"], capture_output=True, text=True).stdout.strip()
+    return (
+        f"{os.cpu_count()} CPUs (nproc), {platform.processor() or platform.machine()},"
+        f" Python {platform.python_version()}, {version}"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer runs, no 2M-answer row")
+    args = parser.parse_args()
+    swipl = shutil.which("swipl")
+    if swipl is None:
+        sys.exit("bench/engine.py needs SWI-Prolog (swipl) on PATH")
+    chosen = cases(args.quick)
+    with tempfile.TemporaryDirectory() as workdir:
+        swi = swi_measure(chosen, swipl, Path(workdir))
+    ours = [vrdemo_measure(case) for case in chosen]
+    print(f"Machine: {machine(swipl)}")
+    print("Command: python bench/engine.py" + (" --quick" if args.quick else ""))
+    print()
+    print("\n".join(table(chosen, swi, ours)))
+
+
+if __name__ == "__main__":
+    main()
