@@ -89,8 +89,6 @@ def write_episode(
     pq.write_table(frames, folder / "frames.parquet")
     meta = {
         "iri": iri,
-        "models": {"spatula": "knowrob:Spatula"},
-        "particle_groups": {"batter": {"class": "knowrob:LiquidTangibleThing", "count": n}},
         "outcome": {"success": True},
     }
     (folder / "meta.json").write_text(json.dumps(meta))
@@ -98,7 +96,8 @@ def write_episode(
         f"""@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
 @prefix vrdemo: <http://vrdemo.org/kb/vrdemo.owl#> .
 <{iri}> a knowrob:RobotExperiment ; knowrob:startTime 0.0 ; knowrob:endTime {len(states) - 1}.0 .
-<{iri}_batter> a knowrob:LiquidTangibleThing ; vrdemo:modelName "batter" .
+<{iri}_batter> a knowrob:LiquidTangibleThing ; vrdemo:modelName "batter" ;
+    vrdemo:particleCount {n} .
 <{iri}_spatula> a knowrob:Spatula ; vrdemo:modelName "spatula" .
 """
     )

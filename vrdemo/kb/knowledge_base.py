@@ -36,6 +36,7 @@ from vrdemo.ontology import ONTOLOGY_PATH
 VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
 VRLOG = "http://vrdemo.org/kb/log#"
 MODEL_NAME = IRI(VRDEMO + "modelName")
+PARTICLE_COUNT = IRI(VRDEMO + "particleCount")
 
 
 class KnowledgeBase:
@@ -174,23 +175,25 @@ class KnowledgeBase:
 
     def model_names(self, episode: Episode, model: Any) -> list[tuple[str, bool]]:
         """The raw-data names (and whether each is a particle group) that ``model`` denotes in
-        an episode: a name, an individual of its event graph, or a class."""
-        groups = episode.meta.get("particle_groups", {})
-        models = episode.meta.get("models", {})
-        if not isinstance(model, IRI):
-            name = str.__str__(model)
-            return [(name, name in groups)] if name in groups or name in models else []
+        an episode: a name, an individual of its event graph, or a class. The event graph
+        names every model and group (``vrdemo:modelName``); groups carry their size
+        (``vrdemo:particleCount``)."""
+        store = self.store
         prefix = episode.iri + "_"
-        individuals = [model] if self.store.objects(model, MODEL_NAME) else []
-        if not individuals:
-            individuals = list(self.store.individuals_of(model))
+        named = IRI(prefix + str.__str__(model))
+        if store.objects(named, MODEL_NAME):  # a name in the raw data
+            individuals: tuple[Term, ...] = (named,)
+        elif store.objects(model, MODEL_NAME):  # an individual
+            individuals = (model,)
+        else:  # a class
+            individuals = store.individuals_of(model)
         found = []
         for individual in individuals:
-            if not individual.full.startswith(prefix):
+            if not str.__str__(individual).startswith(prefix):
                 continue
-            for name in self.store.objects(individual, MODEL_NAME):
-                text = str.__str__(name)
-                found.append((text, text in groups))
+            is_group = bool(store.objects(individual, PARTICLE_COUNT))
+            for name in store.objects(individual, MODEL_NAME):
+                found.append((str.__str__(name), is_group))
         return found
 
 
