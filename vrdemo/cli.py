@@ -12,7 +12,7 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
-from vrdemo.logic import IRI, RuleError
+from vrdemo.logic import IRI, Compound, RuleError
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
 
@@ -139,6 +139,8 @@ def plain(value: Any) -> Any:
     """A JSON value: IRIs as their full text, lists element by element."""
     if isinstance(value, IRI):
         return value.full
+    if isinstance(value, Compound):
+        return str(value)
     if isinstance(value, list):
         return [plain(v) for v in value]
     return value

@@ -71,19 +71,28 @@ def write_episode(
     )
     pq.write_table(particles, folder / "particles.parquet")
     quats = np.array([quaternion_x(a) for a in spatula_turns], dtype=np.float32)
+    k = len(steps)
+    # The spatula moves and turns; the pancake maker stands still: a 0.3 m box around the
+    # origin whose top is at z = 0 (the pancake lies on it).
+    maker_box = {"aabb_min_x": -0.15, "aabb_min_y": -0.15, "aabb_min_z": -0.04}
+    maker_box |= {"aabb_max_x": 0.15, "aabb_max_y": 0.15, "aabb_max_z": 0.0}
     frames = pa.table(
         {
-            "step": steps,
-            "t": steps.astype(np.float64),
-            "model": pa.array(["spatula"] * len(steps)).dictionary_encode(),
-            "link": pa.array(["base"] * len(steps)).dictionary_encode(),
-            "x": np.linspace(0, 1, len(steps)).astype(np.float32),
-            "y": np.zeros(len(steps), np.float32),
-            "z": np.zeros(len(steps), np.float32),
-            "qx": quats[:, 0],
-            "qy": quats[:, 1],
-            "qz": quats[:, 2],
-            "qw": quats[:, 3],
+            "step": np.concatenate([steps, steps]),
+            "t": np.concatenate([steps, steps]).astype(np.float64),
+            "model": pa.array(["spatula"] * k + ["pancake_maker"] * k).dictionary_encode(),
+            "link": pa.array(["base"] * (2 * k)).dictionary_encode(),
+            "x": np.concatenate([np.linspace(0, 1, k), np.zeros(k)]).astype(np.float32),
+            "y": np.zeros(2 * k, np.float32),
+            "z": np.zeros(2 * k, np.float32),
+            "qx": np.concatenate([quats[:, 0], np.zeros(k)]).astype(np.float32),
+            "qy": np.concatenate([quats[:, 1], np.zeros(k)]).astype(np.float32),
+            "qz": np.concatenate([quats[:, 2], np.zeros(k)]).astype(np.float32),
+            "qw": np.concatenate([quats[:, 3], np.ones(k)]).astype(np.float32),
+        }
+        | {
+            column: np.array([-1.0] * k + [value] * k, np.float32)
+            for column, value in maker_box.items()
         }
     )
     pq.write_table(frames, folder / "frames.parquet")
@@ -99,9 +108,12 @@ def write_episode(
 <{iri}_batter> a knowrob:LiquidTangibleThing ; vrdemo:modelName "batter" ;
     vrdemo:particleCount {n} .
 <{iri}_spatula> a knowrob:Spatula ; vrdemo:modelName "spatula" .
-"""
+<{iri}_pancake_maker> a knowrob:PancakeMaker ; vrdemo:modelName "pancake_maker" ."""
     )
     return iri
+
+
+BOTTLE = np.random.default_rng(5).random((300, 3)) * 0.05 + np.array([0.5, 0.5, 0.1])
 
 
 @pytest.fixture
@@ -120,6 +132,13 @@ def dataset(tmp_path: Path) -> tuple[Path, list[str]]:
         write_episode(root, 2, [pancake, pancake @ rotation_x(30).T], [0, 30]),
         # 3: an ellipse with axes 0.08 and 0.04: roundness (b/a)^2 = 0.25
         write_episode(root, 3, [ellipse(0.08, 0.04), ellipse(0.08, 0.04)], [0, 150]),
+        # 4: a pancake on the maker turned over, and batter left in a bottle far away
+        write_episode(
+            root,
+            4,
+            [np.vstack([pancake, BOTTLE]), np.vstack([pancake @ rotation_x(180).T, BOTTLE])],
+            [0, 0],
+        ),
     ]
     return root, iris
 
@@ -143,7 +162,7 @@ def test_flip_by_particles_and_by_orientation(dataset: tuple[Path, list[str]]) -
     by_class = kb.ask(f"check_model_flip('{iris[0]}', knowrob:'LiquidTangibleThing', 0, 1, F)")
     assert by_class == [{"F": True}]
     spatula = [kb.ask(f"check_model_flip('{iri}', spatula, 0, 1, F)")[0]["F"] for iri in iris]
-    assert spatula == [True, False, False, True]
+    assert spatula == [True, False, False, True, False]
     assert kb.ask(f"check_model_flip('{iris[0]}', batter, 0, 1, F), F == @true") != []
 
 
@@ -169,7 +188,7 @@ def test_many_calls_are_one_round_trip_per_batch(dataset: tuple[Path, list[str]]
     kb.program.consult_text("ep(E) :- rdf_has(E, rdf:type, knowrob:'RobotExperiment').", "<test>")
     before = kb.raw().round_trips
     rows = kb.ask("ep(E), pancake_roundness(E, batter, 0, R)")
-    assert len(rows) == 4
+    assert len(rows) == 5
     assert kb.raw().round_trips - before == 1
     one_by_one = [
         kb.ask(f"pancake_roundness('{row['E'].full}', batter, 0, R)")[0]["R"] for row in rows
@@ -221,3 +240,19 @@ def test_knowrob_time_points_compare_in_time() -> None:
     assert kb.ask("comp_duringI(sim:'FluidFlow_Rsdjj4sj', sim:'HoldingAnObject_Rsdjj4sj')") == [{}]
     assert kb.ask("comp_beforeI(sim:'FluidFlow_Rsdjj4sj', sim:'HoldingAnObject_Rsdjj4sj')") == []
     assert kb.ask("aggregate_all(count, ev(_), N)") == [{"N": 2}]
+
+
+def test_on_a_support_takes_only_the_particles_lying_on_it(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    kb = KnowledgeBase.open(root)
+    on_maker = "on(batter, knowrob:'PancakeMaker')"
+    assert kb.ask(f"check_model_flip('{iris[4]}', {on_maker}, 0, 1, F)") == [{"F": True}]
+    # all the batter, bottle included, mostly stood still: not turned over as a whole
+    assert kb.ask(f"check_model_flip('{iris[4]}', batter, 0, 1, F)") == [{"F": False}]
+    [points] = kb.ask(f"particles_at('{iris[4]}', {on_maker}, 0, P)")
+    assert len(points["P"]) == 200
+    [whole] = kb.ask(f"pancake_roundness('{iris[4]}', batter, 0, R)")
+    [pancake] = kb.ask(f"pancake_roundness('{iris[4]}', {on_maker}, 0, R)")
+    assert pancake["R"] == pytest.approx(1.0, abs=0.15) and whole["R"] < 0.5
+    with pytest.raises(RuleError, match="takes a particle group and a model"):
+        kb.ask(f"pancake_roundness('{iris[4]}', on(spatula, batter), 0, R)")

@@ -19,7 +19,10 @@ predicate                                         answer
 
 ``Model`` is a name in the raw data (``batter``, ``spatula``: the frames' ``model`` or the
 particles' ``group``), an individual of the episode's event graph, or a class (its one
-individual in that episode). Every input must be bound; an unbound one is an instantiation
+individual in that episode). For particles, ``on(Group, Support)`` takes only the group's
+particles that lie on the support (over its bounding box, near its top: the pancake on the
+maker, not the batter left in the bottle); check_model_flip chooses them at Start and follows
+them by identity. Every input must be bound; an unbound one is an instantiation
 error. Each predicate has a batched form: a query that asks for many episodes reads them all
 in one DuckDB query (see Program.ask).
 
@@ -40,6 +43,7 @@ import numpy as np
 
 from vrdemo.kb.raw import Episode, RawStore
 from vrdemo.logic.errors import PrologError
+from vrdemo.logic.values import Compound
 
 Answers = list[Sequence[Any]]
 
@@ -89,11 +93,29 @@ def orientation_flipped(before: np.ndarray, after: np.ndarray) -> bool:
 # -- resolving a rule's arguments ----------------------------------------------------------
 @dataclass(frozen=True)
 class Target:
-    """What a computed predicate reads: a particle group or a model's link, in an episode."""
+    """What a computed predicate reads: a particle group or a model, in an episode; for
+    ``on(Group, Support)``, only the group's particles that lie on the support."""
 
     episode: Episode
     name: str
     is_group: bool
+    support: str | None = None
+
+
+ON_BELOW = 0.02
+ON_ABOVE = 0.06
+"""A particle lies *on* a support when it is over the support's bounding box in the table plane
+and its height is within ON_BELOW under to ON_ABOVE over the box's top (metres)."""
+
+
+def on_support(points: np.ndarray, box: np.ndarray | None) -> np.ndarray:
+    """The rows of (N, 4) id-x-y-z points that lie on a support's box (min xyz, max xyz)."""
+    if box is None:
+        return points[:0]
+    low, high = box[:3], box[3:]
+    x, y, z = points[:, 1], points[:, 2], points[:, 3]
+    inside = (x >= low[0]) & (x <= high[0]) & (y >= low[1]) & (y <= high[1])
+    return points[inside & (z >= high[2] - ON_BELOW) & (z <= high[2] + ON_ABOVE)]
 
 
 class Computed:
@@ -115,6 +137,15 @@ class Computed:
         return episode
 
     def target(self, where: str, ep: Any, model: Any) -> Target:
+        if isinstance(model, Compound) and model.name == "on" and len(model.args) == 2:
+            group = self.target(where, ep, model.args[0])
+            support = self.target(where, ep, model.args[1])
+            if not group.is_group or support.is_group:
+                raise PrologError(
+                    "domain error",
+                    f"{where}: on(Group, Support) takes a particle group and a model",
+                )
+            return Target(group.episode, group.name, True, support.name)
         episode = self.episode(where, ep)
         found = self.names(episode, model)
         if not found:
@@ -129,6 +160,17 @@ class Computed:
         name, is_group = found[0]
         return Target(episode, name, is_group)
 
+    def read_particles(self, reads: list[tuple[Target, float]]) -> list[np.ndarray]:
+        """Particles of each target at each instant (id, x, y, z), on its support if it has
+        one: two batched DuckDB queries at most, however many reads."""
+        raw = self.raw()
+        points = raw.particles_at([(t.episode, t.name, at) for t, at in reads])
+        supported = [(i, t.support, at) for i, (t, at) in enumerate(reads) if t.support]
+        boxes = raw.boxes_at([(reads[i][0].episode, support, at) for i, support, at in supported])
+        for (i, _, _), box in zip(supported, boxes, strict=True):
+            points[i] = on_support(points[i], box)
+        return points
+
     # -- the predicates, each in its batched form -----------------------------------------
     def flip(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
         targets = [self.target("check_model_flip/5", ep, m) for ep, m, *_ in calls]
@@ -137,11 +179,14 @@ class Computed:
         models = [i for i, t in enumerate(targets) if not t.is_group]
         flipped: dict[int, bool | None] = {}
         raw = self.raw()
-        reads = raw.particles_at(
-            [(targets[i].episode, targets[i].name, times[i][k]) for i in groups for k in (0, 1)]
+        # The particles are chosen at Start (those on the support, if any) and followed by
+        # identity to End, wherever they are then.
+        starts = self.read_particles([(targets[i], times[i][0]) for i in groups])
+        ends = raw.particles_at(
+            [(targets[i].episode, targets[i].name, times[i][1]) for i in groups]
         )
         for n, i in enumerate(groups):
-            before, after = reads[2 * n], reads[2 * n + 1]
+            before, after = starts[n], ends[n]
             common, a, b = np.intersect1d(before[:, 0], after[:, 0], return_indices=True)
             flipped[i] = (
                 particles_flipped(before[a, 1:], after[b, 1:]) if len(common) >= 3 else None
@@ -166,8 +211,8 @@ class Computed:
 
     def roundness(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
         targets = [self.group("pancake_roundness/4", ep, m) for ep, m, _, _ in calls]
-        reads = self.raw().particles_at(
-            [(t.episode, t.name, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+        reads = self.read_particles(
+            [(t, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
         )
         answers: list[Answers] = []
         for call, points in zip(calls, reads, strict=True):
@@ -177,8 +222,8 @@ class Computed:
 
     def particles(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
         targets = [self.group("particles_at/4", ep, g) for ep, g, _, _ in calls]
-        reads = self.raw().particles_at(
-            [(t.episode, t.name, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+        reads = self.read_particles(
+            [(t, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
         )
         return [
             [(*call[:3], [[int(r[0]), *map(float, r[1:])] for r in points])] if len(points) else []

@@ -142,6 +142,33 @@ class RawStore:
         poses = split_by_request(rows, len(requests), 8)
         return [p[0] if len(p) else None for p in poses]
 
+    def boxes_at(self, requests: list[tuple[Episode, str, float]]) -> list[np.ndarray | None]:
+        """For each (episode, model, T): the model's bounding box at T, the union of its
+        links' boxes, as min x, y, z then max x, y, z; None when the model is not logged."""
+        if not requests:
+            return []
+        rows = self.query(
+            """
+            WITH instant AS (
+                SELECT q.i, max(p.step) AS step
+                FROM requests q JOIN read_parquet($files, filename = true) p
+                  ON p.filename = q.file AND p.t <= q.t
+                GROUP BY q.i
+            )
+            SELECT instant.i, min(p.aabb_min_x), min(p.aabb_min_y), min(p.aabb_min_z),
+                   max(p.aabb_max_x), max(p.aabb_max_y), max(p.aabb_max_z)
+            FROM instant JOIN requests q USING (i)
+                 JOIN read_parquet($files, filename = true) p
+                   ON p.filename = q.file AND p.step = instant.step AND p.model = q.name
+            GROUP BY instant.i
+            ORDER BY instant.i
+            """,
+            [(str(e.frames), model, float(t)) for e, model, t in requests],
+            ("file", "name", "t"),
+        )
+        boxes = split_by_request(rows, len(requests), 7)
+        return [b[0] if len(b) else None for b in boxes]
+
     def trajectories(
         self, requests: list[tuple[Episode, str, str, float, float]]
     ) -> list[np.ndarray]:

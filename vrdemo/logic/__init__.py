@@ -8,5 +8,16 @@ program.ask("path(a, Y)")          # [{'Y': 'b'}, ...]
 from vrdemo.logic.errors import BudgetExceeded, Location, RuleError
 from vrdemo.logic.program import Answer, Program, Query
 from vrdemo.logic.terms import IRI, String
+from vrdemo.logic.values import Compound
 
-__all__ = ["IRI", "Answer", "BudgetExceeded", "Location", "Program", "Query", "RuleError", "String"]
+__all__ = [
+    "IRI",
+    "Answer",
+    "BudgetExceeded",
+    "Compound",
+    "Location",
+    "Program",
+    "Query",
+    "RuleError",
+    "String",
+]

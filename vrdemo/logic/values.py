@@ -10,7 +10,7 @@ IRI                       :class:`~vrdemo.logic.terms.IRI` (a str)
 proper list               list
 ``@true``, ``@false``     True, False
 unbound variable          None
-other compound            its text, as written by :func:`format_term`
+other compound            :class:`Compound` (prints as the term's text)
 ========================  ==========================================
 """
 
@@ -23,6 +23,30 @@ from vrdemo.logic.writer import format_term
 
 TRUE = ("@", "true")
 FALSE = ("@", "false")
+
+
+class Compound(tuple):
+    """A compound term as a Python value: ``name`` and ``args`` (plain values); ``str()`` is
+    the term's text, e.g. ``on(batter,pancake_maker)``."""
+
+    __slots__ = ()
+
+    def __new__(cls, name: str, args: tuple[Any, ...]) -> Compound:
+        return super().__new__(cls, (name, *args))
+
+    @property
+    def name(self) -> str:
+        return str(self[0])
+
+    @property
+    def args(self) -> tuple[Any, ...]:
+        return tuple(self[1:])
+
+    def __str__(self) -> str:
+        return format_term(to_term(self))
+
+    def __repr__(self) -> str:
+        return f"Compound({self.name!r}, {self.args!r})"
 
 
 def to_python(term: Term) -> Any:
@@ -49,7 +73,7 @@ def to_python(term: Term) -> Any:
             t = deref(t[2])
         if type(t) is str and t == NIL:
             return items
-    return format_term(term)
+    return Compound(term[0], tuple(to_python(a) for a in term[1:]))
 
 
 def to_term(value: Any) -> Term:
@@ -62,6 +86,8 @@ def to_term(value: Any) -> Term:
         return Var()
     if isinstance(value, IRI | String) or type(value) in (int, float, str):
         return value
+    if isinstance(value, Compound):
+        return (value.name, *[to_term(a) for a in value.args])
     if isinstance(value, str):
         return str(value)
     if isinstance(value, int | float):  # numpy scalars and the like
