@@ -256,3 +256,11 @@ def test_on_a_support_takes_only_the_particles_lying_on_it(dataset: tuple[Path, 
     assert pancake["R"] == pytest.approx(1.0, abs=0.15) and whole["R"] < 0.5
     with pytest.raises(RuleError, match="takes a particle group and a model"):
         kb.ask(f"pancake_roundness('{iris[4]}', on(spatula, batter), 0, R)")
+
+
+def test_two_episodes_with_one_iri_are_an_error(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    meta = root / "scenario=pancake" / "episode=000001" / "meta.json"
+    meta.write_text(json.dumps(json.loads(meta.read_text()) | {"iri": iris[0]}))
+    with pytest.raises(DatasetError, match="is also the IRI of"):
+        KnowledgeBase.open(root)

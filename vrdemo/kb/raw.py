@@ -68,6 +68,9 @@ def discover_episodes(root: Path) -> dict[str, Episode]:
             raise DatasetError(meta_path, 'field "iri": missing or not a string')
         scenario = folder.parent.name.removeprefix("scenario=")
         episode_id = folder.name.removeprefix("episode=")
+        if iri in episodes:
+            other = episodes[iri].folder / "meta.json"
+            raise DatasetError(meta_path, f'field "iri": {iri} is also the IRI of {other}')
         episodes[iri] = Episode(iri, scenario, episode_id, folder, meta)
     return episodes
 
