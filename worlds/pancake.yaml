@@ -20,7 +20,7 @@ objects:
     class: knowrob:PancakeMaker
     fixed: true
     mass: 3.0
-    friction: 0.6
+    friction: 1.5
     color: [0.25, 0.25, 0.25, 1]
     shape: {type: cylinder, radius: 0.13, length: 0.04, offset: [0, 0, 0.02]}
     placement: {x: [-0.06, 0.02], y: [-0.05, 0.05]}
@@ -28,9 +28,9 @@ objects:
   batter_bottle:
     class: knowrob:Mondamin
     mass: 0.15
-    friction: 0.8
+    friction: 0.3
     color: [0.95, 0.9, 0.75, 0.6]
-    # A hollow box: bottom, four walls, and a top with a square opening of 3 cm.
+    # A hollow box: bottom, four walls, and a top with a square opening of 4 cm.
     shape:
       type: compound
       parts:
@@ -39,10 +39,10 @@ objects:
         wall_back: {type: box, size: [0.006, 0.07, 0.17], offset: [-0.032, 0, 0.091]}
         wall_left: {type: box, size: [0.058, 0.006, 0.17], offset: [0, 0.032, 0.091]}
         wall_right: {type: box, size: [0.058, 0.006, 0.17], offset: [0, -0.032, 0.091]}
-        top_front: {type: box, size: [0.02, 0.07, 0.006], offset: [0.025, 0, 0.179]}
-        top_back: {type: box, size: [0.02, 0.07, 0.006], offset: [-0.025, 0, 0.179]}
-        top_left: {type: box, size: [0.03, 0.02, 0.006], offset: [0, 0.025, 0.179]}
-        top_right: {type: box, size: [0.03, 0.02, 0.006], offset: [0, -0.025, 0.179]}
+        top_front: {type: box, size: [0.015, 0.07, 0.006], offset: [0.0275, 0, 0.179]}
+        top_back: {type: box, size: [0.015, 0.07, 0.006], offset: [-0.0275, 0, 0.179]}
+        top_left: {type: box, size: [0.04, 0.015, 0.006], offset: [0, 0.0275, 0.179]}
+        top_right: {type: box, size: [0.04, 0.015, 0.006], offset: [0, -0.0275, 0.179]}
     cavity: {size: [0.058, 0.058, 0.17], offset: [0, 0, 0.091]}
     opening: [0, 0, 0.182]
     grasp: [0, 0, 0.09]
@@ -51,7 +51,7 @@ objects:
   spatula:
     class: knowrob:Spatula
     mass: 0.12
-    friction: 0.4
+    friction: 0.15
     color: [0.6, 0.6, 0.65, 1]
     # Frame origin where the blade meets the handle; the blade points along +x.
     shape:
@@ -82,6 +82,6 @@ assists:
     tool_part: blade
     check_every_steps: 12
     settle_speed: 0.05
-    settle_time: 0.4
-    min_particles: 10
+    settle_time: 0.8
+    min_particles: 30
     carry_max_tilt_deg: 60

@@ -5,13 +5,16 @@ step (some check every few steps) and reads contacts and poses only.
 - GraspAssist: the hand holds an object (a fixed constraint palm→object) while the grip is
   closing (grip >= min_grip) and *both* finger links touch that object. It lets go when the
   grip opens below min_grip, or when either finger has not touched it for
-  release_after_steps consecutive steps.
+  release_after_steps consecutive steps. While it holds, the fingers stay where they closed
+  (squeezing a rigidly attached object would push them through it).
 - PancakeAssist, setting: batter particles that have settled on the surface (the pancake maker)
   set into one rigid pancake once the batter has come to rest: at least min_particles lie on
-  the surface, slower than settle_speed, and no batter particle outside its container has moved
-  faster than settle_speed for settle_time. The pancake body's collision shape is the convex
-  hull of the settled particles' spheres; each particle keeps its identity and its pose in the
-  pancake. It happens once; batter that lands later stays loose.
+  the surface slower than settle_speed, and at most QUIET_FRACTION (2%) of the batter outside
+  its container has moved faster than settle_speed, for settle_time. Landed batter (touching
+  the surface) collides with other batter, so that it spreads like a liquid instead of piling
+  up inside itself; batter in flight or in the bottle does not. The pancake body's collision
+  shape is the convex hull of the settled particles' spheres; each particle keeps its identity
+  and its pose in the pancake. It happens once; batter that lands later stays loose.
 - PancakeAssist, carrying: the pancake rides on the tool part (the spatula's blade) while the
   blade is under it: the blade touches the pancake from below (contact normal within
   carry_max_tilt_deg of straight up), the pancake's centre of mass lies over the blade's
@@ -39,6 +42,9 @@ from vrdemo.sim.spec import (
     SpoonAssistSpec,
     shape_parts,
 )
+
+#: Fraction of the batter outside its container that may still move when it counts as at rest.
+QUIET_FRACTION = 0.02
 
 if TYPE_CHECKING:
     from vrdemo.sim.world import World
@@ -131,6 +137,7 @@ class GraspAssist:
         self._held_body = body
         self._missed = 0
         world.hand.holding = world.owner_of(body)
+        world.hand.clamp_fingers(True)
 
     def _release(self) -> None:
         assert self._constraint is not None
@@ -138,6 +145,7 @@ class GraspAssist:
         self._constraint = None
         self._held_body = -1
         self._world.hand.holding = None
+        self._world.hand.clamp_fingers(False)
 
 
 class PancakeAssist:
@@ -153,16 +161,34 @@ class PancakeAssist:
         if not isinstance(blade, Box):
             raise ValueError(f"assists.pancake.tool_part: {spec.tool_part!r} must be a box")
         self._blade_half = np.asarray(blade.size) / 2
+        self._index = {body: i for i, body in enumerate(self._group.body_ids)}
+        self._landed: set[int] = set()
         self._quiet_since: float | None = None
         self._carry: int | None = None
         self.pancake_body: int | None = None
 
     def update(self, step: int) -> None:
         if self.pancake_body is None:
+            if step % 2 == 0:
+                self._land()
             if step % self._spec.check_every_steps == 0:
                 self._try_to_set()
             return
         self._update_carry()
+
+    # -- landing ---------------------------------------------------------------------------
+
+    def _land(self) -> None:
+        """Batter touching the surface starts to collide with other batter, so that what lands
+        spreads instead of piling up inside itself."""
+        contacts = pb.getContactPoints(
+            bodyA=self._surface.body_id, physicsClientId=self._world.client
+        )
+        for contact in contacts:
+            index = self._index.get(contact[2])
+            if index is not None and index not in self._landed:
+                self._landed.add(index)
+                self._group.land(index)
 
     # -- setting ---------------------------------------------------------------------------
 
@@ -172,9 +198,11 @@ class PancakeAssist:
         speeds = np.linalg.norm(self._group.velocities(), axis=1)
         outside = ~world.inside_container(self._group.name, positions)
         on_surface = world.on_top_of(self._spec.surface, positions, self._group.radius * 4)
-        settled = on_surface & (speeds < self._spec.settle_speed)
-        moving = outside & (speeds >= self._spec.settle_speed)
-        if np.any(moving) or settled.sum() < self._spec.min_particles:
+        slow = speeds < self._spec.settle_speed
+        # A pile of spheres always jitters a little: "at rest" allows 2% of stragglers.
+        restless = np.count_nonzero(outside & ~slow) > QUIET_FRACTION * np.count_nonzero(outside)
+        settled = on_surface & outside & (speeds < 4 * self._spec.settle_speed)
+        if restless or np.count_nonzero(on_surface & outside & slow) < self._spec.min_particles:
             self._quiet_since = None
             return
         if self._quiet_since is None:
@@ -208,6 +236,7 @@ class PancakeAssist:
             -1,
             lateralFriction=spec.friction,
             rollingFriction=spec.rolling_friction,
+            activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
             physicsClientId=world.client,
         )
         group.fuse(Fusion(body, members, local, orientations[members]))

@@ -43,6 +43,7 @@ class Hand:
             physicsClientId=client,
         )
         self._dirty = True
+        self._clamped: list[float] | None = None
 
     def _build(self, start: Pose) -> int:
         spec, client = self._spec, self._client
@@ -129,16 +130,27 @@ class Hand:
             maxForce=self._spec.drive_force,
             physicsClientId=self._client,
         )
+        fingers = self._clamped or [self._finger_position(grip)] * 2
         pb.setJointMotorControlArray(
             self.body_id,
             [0, 1],
             pb.POSITION_CONTROL,
-            targetPositions=[self._finger_position(grip)] * 2,
+            targetPositions=fingers,
             forces=[self._spec.finger_force] * 2,
             positionGains=[0.2, 0.2],
             physicsClientId=self._client,
         )
         self._dirty = False
+
+    def clamp_fingers(self, clamped: bool) -> None:
+        """Hold the fingers where they are (while an object is held: squeezing a rigidly
+        attached object would only push the fingers through it), or follow the grip again."""
+        if clamped:
+            states = pb.getJointStates(self.body_id, [0, 1], physicsClientId=self._client)
+            self._clamped = [s[0] for s in states]
+        else:
+            self._clamped = None
+        self._dirty = True
 
     def pose(self) -> Pose:
         position, orientation = pb.getBasePositionAndOrientation(

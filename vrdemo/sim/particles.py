@@ -3,7 +3,9 @@
 Particles do not collide with each other (DESIGN.md §3: contacts among hundreds of spheres are
 what makes PyBullet slow): every particle sits in the collision group `PARTICLE_GROUP`, a
 custom bit (not Bullet's static bit 2), and its mask leaves that bit out. They collide with
-everything else. A group may be *fused* (the pancake): then its particles' bodies are frozen and
+everything else. Particles (and objects, but not the hand) may sleep when at rest, as Bullet
+lets bodies do: batter resting in a bottle on the table then costs nothing; a touch wakes it.
+A group may be *fused* (the pancake): then its particles' bodies are frozen and
 stop colliding, and their poses follow the fused body through their fixed offsets in it.
 """
 
@@ -19,6 +21,9 @@ from vrdemo.sim.spec import Cavity, ParticleGroupSpec
 
 PARTICLE_GROUP = 1 << 6
 PARTICLE_MASK = -1 ^ PARTICLE_GROUP
+#: Batter that has landed on the maker flows: it collides with other batter (see assists).
+LANDED_GROUP = 1 << 7
+LANDED_MASK = -1
 
 
 @dataclass
@@ -51,6 +56,12 @@ class ParticleGroup:
     @property
     def count(self) -> int:
         return len(self.body_ids)
+
+    def land(self, particle: int) -> None:
+        """Let a particle collide with the other particles from now on (landed batter)."""
+        pb.setCollisionFilterGroupMask(
+            self.body_ids[particle], -1, LANDED_GROUP, LANDED_MASK, physicsClientId=self.client
+        )
 
     def fuse(self, fusion: Fusion) -> None:
         """Freeze the members' bodies (static, colliding with nothing) and follow `fusion`."""
@@ -151,6 +162,7 @@ def spawn_group(
             -1,
             lateralFriction=spec.friction,
             rollingFriction=spec.rolling_friction,
+            activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
             spinningFriction=spec.rolling_friction,
             physicsClientId=client,
         )

@@ -86,6 +86,7 @@ def build_object(client: int, name: str, spec: ObjectSpec, pose: Pose) -> Model:
         -1,
         lateralFriction=spec.friction,
         rollingFriction=spec.rolling_friction,
+        activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
         restitution=spec.restitution,
         physicsClientId=client,
     )

@@ -178,7 +178,7 @@ class HandSpec(_Strict):
     palm_size: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (0.04, 0.11, 0.03)
     finger_size: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (0.025, 0.012, 0.08)
     finger_open: PositiveFloat = 0.05
-    finger_force: PositiveFloat = 40.0
+    finger_force: PositiveFloat = 15.0
     palm_mass: PositiveFloat = 0.4
     finger_mass: PositiveFloat = 0.05
     drive_force: PositiveFloat = 400.0

@@ -1,0 +1,123 @@
+"""Demonstration outcomes and speed: N episodes per task with the default parameter ranges.
+
+No recording: world + demonstrator + measured outcome. Prints, per task, successes and
+failures by the measured outcome, the failure reasons, and the speed of one episode on one
+core: steps/s, real-time factor (simulated over wall seconds), and the share of the wall time
+spent inside PyBullet's stepSimulation (the peer: the bare physics of the same episodes).
+
+    .venv/bin/python bench/outcomes.py -n 50 --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections import Counter
+from multiprocessing import Pool
+from typing import Any
+
+import pybullet as pb
+
+from vrdemo.demonstrators import TASKS, make_demonstrator
+from vrdemo.sim import World, load_world_spec
+from vrdemo.sim.outcome import SPILL_LIMIT, measure_outcome
+
+_physics_seconds = 0.0
+_bare_step = pb.stepSimulation
+
+
+def _timed_step(*args: Any, **kwargs: Any) -> Any:
+    global _physics_seconds
+    start = time.perf_counter()
+    result = _bare_step(*args, **kwargs)
+    _physics_seconds += time.perf_counter() - start
+    return result
+
+
+pb.stepSimulation = _timed_step
+
+
+def failure_reasons(task: str, outcome: dict[str, Any]) -> list[str]:
+    if outcome["success"]:
+        return []
+    reasons = []
+    if task == "pancake":
+        if outcome["pancake_particles"] == 0:
+            reasons.append("no pancake set")
+        if outcome["particles_spilled"] > SPILL_LIMIT * outcome["particles_total"]:
+            reasons.append("batter spilled")
+        if outcome["pancake_particles"] and not outcome["turned_over"]:
+            reasons.append("not turned over")
+        if outcome["pancake_particles"] and not outcome["on_maker"]:
+            reasons.append("off the maker")
+    else:
+        if outcome["sauce_off_dough"] > 0.1 * max(
+            1, outcome["sauce_total"] - outcome["sauce_in_cup"]
+        ):
+            reasons.append("sauce off the dough")
+        if outcome["coverage"] < 0.35:
+            reasons.append("low sauce coverage")
+        for name, n in outcome["toppings"].items():
+            if n == 0:
+                reasons.append(f"no {name} on the pizza")
+    return reasons
+
+
+def episode(job: tuple[str, int]) -> dict[str, Any]:
+    global _physics_seconds
+    task, seed = job
+    spec = load_world_spec(TASKS[task].world_file)
+    _physics_seconds = 0.0
+    start = time.perf_counter()
+    with World.build(spec, seed=seed) as world:
+        demo = make_demonstrator(task, world, seed)
+        demo.run()
+        wall = time.perf_counter() - start
+        outcome = measure_outcome(task, world)
+        return {
+            "task": task,
+            "seed": seed,
+            "steps": world.step_index,
+            "sim_seconds": world.time,
+            "wall": wall,
+            "physics": _physics_seconds,
+            "outcome": outcome,
+            "reasons": failure_reasons(task, outcome),
+        }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
+    parser.add_argument("-n", type=int, default=50, help="episodes per task")
+    parser.add_argument("--seed", type=int, default=0, help="first seed")
+    parser.add_argument("--jobs", type=int, default=1)
+    parser.add_argument("--tasks", nargs="*", default=sorted(TASKS))
+    parser.add_argument("-v", "--verbose", action="store_true", help="one line per episode")
+    args = parser.parse_args()
+    jobs = [(task, args.seed + i) for task in args.tasks for i in range(args.n)]
+    with Pool(args.jobs) as pool:
+        results = pool.map(episode, jobs, chunksize=1)
+    header = ("task", "episodes", "success", "failure", "steps/s", "x real time", "physics share")
+    print("{:8} {:>8} {:>7} {:>7} {:>8} {:>11} {:>13}".format(*header))
+    for task in args.tasks:
+        rows = [r for r in results if r["task"] == task]
+        wins = sum(r["outcome"]["success"] for r in rows)
+        steps = sum(r["steps"] for r in rows)
+        wall = sum(r["wall"] for r in rows)
+        sim = sum(r["sim_seconds"] for r in rows)
+        physics = sum(r["physics"] for r in rows)
+        cells = (task, len(rows), wins, len(rows) - wins, steps / wall, sim / wall, physics / wall)
+        print("{:8} {:8d} {:7d} {:7d} {:8.0f} {:11.2f} {:13.2f}".format(*cells))
+        reasons = Counter(reason for r in rows for reason in r["reasons"])
+        for reason, count in reasons.most_common():
+            print(f"    {reason}: {count}")
+        if args.verbose:
+            for r in rows:
+                timing = f"{r['sim_seconds']:5.1f}s sim {r['wall']:5.2f}s wall"
+                print(f"    seed {r['seed']:3d} {timing} {r['outcome']}")
+
+
+if __name__ == "__main__":
+    main()
