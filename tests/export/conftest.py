@@ -1,0 +1,42 @@
+"""The dataset the export tests read: data/sample when the checkout has it, else a few short
+pancake episodes recorded once per test session (real physics, cut short)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from vrdemo.record import RecordSettings, record_dataset, task_scenario
+from vrdemo.record.world_api import DemonstratorLike, WorldLike
+
+SAMPLE = Path(__file__).resolve().parents[2] / "data" / "sample"
+SHORT_STEPS = 150  # 1.25 simulated seconds at dt = 1/120 s
+
+
+@dataclass(frozen=True)
+class ShortScenario:
+    """A task's scenario whose demonstrations stop after SHORT_STEPS physics steps."""
+
+    name: str
+
+    def build(self, seed: int) -> tuple[WorldLike, DemonstratorLike]:
+        world, demo = task_scenario(self.name).build(seed)
+        demo.max_steps = SHORT_STEPS  # type: ignore[misc]
+        return world, demo
+
+    def outcome(self, world: WorldLike) -> dict[str, Any]:
+        return task_scenario(self.name).outcome(world)
+
+
+@pytest.fixture(scope="session")
+def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    if (SAMPLE / "dataset.json").is_file():
+        return SAMPLE
+    root = tmp_path_factory.mktemp("export-source") / "short"
+    results = list(record_dataset(ShortScenario("pancake"), root, 3, 11, RecordSettings(), jobs=2))
+    errors = [r.error for r in results if r.error]
+    assert not errors, errors
+    return root

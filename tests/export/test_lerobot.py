@@ -1,0 +1,189 @@
+"""The LeRobot v3.0 export read back with pyarrow and compared with the source, episode by
+episode."""
+
+from __future__ import annotations
+
+import itertools
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from vrdemo.export import export_lerobot
+from vrdemo.export.frames import POSE
+from vrdemo.kb.raw import Episode, discover_episodes
+
+pytestmark = pytest.mark.filterwarnings("error")
+
+
+@pytest.fixture(scope="module")
+def exported(dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("lerobot") / "export"
+    export_lerobot(dataset, out, scenario=first_scenario(dataset))
+    return out
+
+
+def first_scenario(dataset: Path) -> str:
+    return min(e.scenario for e in discover_episodes(dataset).values())
+
+
+def info_of(out: Path) -> dict[str, Any]:
+    return json.loads((out / "meta/info.json").read_text())
+
+
+def sources(dataset: Path, out: Path) -> list[tuple[int, Episode]]:
+    """(export episode index, source episode) from the sidecars."""
+    by_iri = discover_episodes(dataset)
+    pairs = []
+    for path in sorted((out / "meta/vrdemo").glob("episode_*.json")):
+        sidecar = json.loads(path.read_text())
+        pairs.append((sidecar["episode_index"], by_iri[sidecar["source"]["iri"]]))
+    return pairs
+
+
+def data_table(out: Path) -> dict[str, np.ndarray]:
+    table = pq.read_table(out / "data/chunk-000/file-000.parquet")
+    return {name: np.array(table.column(name).to_pylist()) for name in table.column_names}
+
+
+def test_layout_and_info(exported: Path) -> None:
+    info = info_of(exported)
+    assert info["codebase_version"] == "v3.0"
+    assert info["data_path"] == "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
+    assert info["splits"] == {"train": f"0:{info['total_episodes']}"}
+    for name in ("timestamp", "frame_index", "episode_index", "index", "task_index"):
+        assert info["features"][name]["shape"] == [1]
+    for name, feature in info["features"].items():
+        if feature["shape"] != [1]:
+            assert len(feature["names"]) == feature["shape"][0], name
+    table = pq.read_table(exported / "data/chunk-000/file-000.parquet")
+    assert table.num_rows == info["total_frames"]
+    assert table.column_names == list(info["features"])
+    for name, feature in info["features"].items():
+        column_type = table.schema.field(name).type
+        if feature["shape"] != [1]:
+            assert column_type.list_size == feature["shape"][0]
+
+
+def test_frames_match_the_source_episode_by_episode(dataset: Path, exported: Path) -> None:
+    columns = data_table(exported)
+    pairs = sources(dataset, exported)
+    assert len(pairs) == info_of(exported)["total_episodes"]
+    start = 0
+    for index, episode in pairs:
+        every = episode.meta["physics"]["log_every_steps"]
+        frames = pq.read_table(episode.frames).to_pylist()
+        hand = [r for r in frames if r["model"] == "hand" and r["link"] == "base"]
+        on_grid = [r for r in hand if r["step"] % every == 0]
+        rows = slice(start, start + len(on_grid))
+        assert (columns["episode_index"][rows] == index).all()
+        assert list(columns["frame_index"][rows]) == list(range(len(on_grid)))
+        assert list(columns["index"][rows]) == list(range(rows.start, rows.stop))
+        state = columns["observation.state"][rows]
+        for k in (0, len(on_grid) // 2, len(on_grid) - 1):
+            assert state[k][:7] == pytest.approx([on_grid[k][c] for c in POSE])
+            assert columns["timestamp"][rows][k] == pytest.approx(on_grid[k]["t"], abs=1e-5)
+        np.testing.assert_array_equal(columns["action"][rows][:-1], state[1:])
+        np.testing.assert_array_equal(columns["action"][rows][-1], state[-1])
+        done = columns["next.done"][rows]
+        assert done[-1] and not done[:-1].any()
+        success = columns["next.success"][rows]
+        assert success[-1] == episode.meta["outcome"]["success"] and not success[:-1].any()
+        start = rows.stop
+    assert start == len(columns["index"])
+
+
+def test_objects_and_particles_match_the_source(dataset: Path, exported: Path) -> None:
+    info = info_of(exported)
+    columns = data_table(exported)
+    env_names = info["features"]["observation.environment_state"]["names"]
+    slot_names = info["features"]["observation.particles_mask"]["names"]
+    index, episode = sources(dataset, exported)[-1]
+    every = episode.meta["physics"]["log_every_steps"]
+    rows = np.flatnonzero(columns["episode_index"] == index)
+    k = len(rows) // 2
+    step = k * every
+    frames = [r for r in pq.read_table(episode.frames).to_pylist() if r["step"] == step]
+    env = columns["observation.environment_state"][rows[k]]
+    for r in frames:
+        if r["model"] != "hand" and r["link"] == "base":
+            at = env_names.index(f"{r['model']}.x")
+            assert env[at : at + 7] == pytest.approx([r[c] for c in POSE])
+    particles = pq.read_table(
+        episode.particles,
+        filters=[("step", "=", step)],
+        columns=["group", "particle", "x", "y", "z"],
+    ).to_pylist()
+    positions = columns["observation.particles"][rows[k]].reshape(-1, 3)
+    mask = columns["observation.particles_mask"][rows[k]]
+    assert mask.sum() == len(particles)
+    for p in particles[:: max(1, len(particles) // 20)]:
+        slot = slot_names.index(f"{p['group']}.{p['particle']}")
+        assert mask[slot]
+        assert positions[slot] == pytest.approx([p["x"], p["y"], p["z"]])
+
+
+def test_episodes_tasks_and_sidecars(dataset: Path, exported: Path) -> None:
+    info = info_of(exported)
+    episodes = pq.read_table(exported / "meta/episodes/chunk-000/file-000.parquet").to_pylist()
+    assert [e["episode_index"] for e in episodes] == list(range(info["total_episodes"]))
+    assert episodes[0]["dataset_from_index"] == 0
+    for before, after in itertools.pairwise(episodes):
+        assert after["dataset_from_index"] == before["dataset_to_index"]
+    assert episodes[-1]["dataset_to_index"] == info["total_frames"]
+    for e in episodes:
+        assert e["length"] == e["dataset_to_index"] - e["dataset_from_index"]
+        assert (e["data/chunk_index"], e["data/file_index"]) == (0, 0)
+        assert e["stats/index/min"] == [e["dataset_from_index"]]
+        assert e["stats/index/max"] == [e["dataset_to_index"] - 1]
+        assert e["stats/frame_index/count"] == [e["length"]]
+    tasks_table = pq.read_table(exported / "meta/tasks.parquet")
+    assert tasks_table.schema.pandas_metadata["index_columns"] == ["task"]
+    tasks = {r["task"]: r["task_index"] for r in tasks_table.to_pylist()}
+    assert len(tasks) == info["total_tasks"]
+    for index, episode in sources(dataset, exported):
+        sidecar = json.loads((exported / f"meta/vrdemo/episode_{index:06d}.json").read_text())
+        for key in ("seed", "params", "outcome"):
+            assert sidecar[key] == episode.meta[key]
+        assert sidecar["success"] == episode.meta["outcome"]["success"]
+        assert episodes[index]["tasks"] == [episode.meta["instruction"]]
+        assert sidecar["frames"] == episodes[index]["length"]
+        assert episode.meta["instruction"] in tasks
+
+
+def test_stats_agree_with_the_data(exported: Path) -> None:
+    info = info_of(exported)
+    stats = json.loads((exported / "meta/stats.json").read_text())
+    columns = data_table(exported)
+    assert set(stats) == set(info["features"])
+    for name, values in columns.items():
+        x = values.astype(np.float64).reshape(len(values), -1)
+        s = stats[name]
+        assert s["count"] == [info["total_frames"]]
+        assert s["min"] == pytest.approx(x.min(axis=0))
+        assert s["max"] == pytest.approx(x.max(axis=0))
+        assert s["mean"] == pytest.approx(x.mean(axis=0), rel=1e-6, abs=1e-6)
+        assert s["std"] == pytest.approx(x.std(axis=0), rel=1e-4, abs=1e-5)
+        for q in ("q01", "q10", "q50", "q90", "q99"):
+            assert (np.array(s[q]) >= x.min(axis=0) - 1e-9).all()
+            assert (np.array(s[q]) <= x.max(axis=0) + 1e-9).all()
+
+
+def test_card_names_counts_and_outcomes(exported: Path) -> None:
+    info = info_of(exported)
+    card = (exported / "README.md").read_text()
+    assert card.startswith("---\n")
+    assert f"| episodes | {info['total_episodes']} |" in card
+    assert f"| frames | {info['total_frames']} |" in card
+    for name in info["features"]:
+        assert f"`{name}`" in card
+
+
+def test_same_dataset_same_export(dataset: Path, exported: Path, tmp_path: Path) -> None:
+    again = tmp_path / "again"
+    export_lerobot(dataset, again, scenario=first_scenario(dataset))
+    for path in sorted(p for p in exported.rglob("*") if p.is_file()):
+        assert (again / path.relative_to(exported)).read_bytes() == path.read_bytes(), path

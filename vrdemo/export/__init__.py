@@ -1,0 +1,13 @@
+"""Offline dataset export: LeRobot v3.0, the event graphs as one RDF file, an events table.
+
+Each export reads a recorded dataset through vrdemo.kb (its episode list) with pyarrow,
+DuckDB and rdflib, one episode at a time, and writes atomically (vrdemo.export.atomic).
+"""
+
+from vrdemo.export.events import export_events
+from vrdemo.export.lerobot import export_lerobot
+from vrdemo.export.source import ExportError
+from vrdemo.export.summary import ExportSummary
+from vrdemo.export.triples import export_triples
+
+__all__ = ["ExportError", "ExportSummary", "export_events", "export_lerobot", "export_triples"]

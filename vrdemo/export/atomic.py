@@ -1,0 +1,83 @@
+"""Atomic output: everything is written beside OUT under a hidden temporary name and renamed
+into place when complete, so an interrupted export leaves nothing that looks like an export.
+
+The rule for an existing OUT: it is refused, unless ``force``; then the new export replaces
+it (a file in one ``os.replace``; a folder is first renamed aside, then the new one renamed
+in, then the old one deleted). Temporary names end in ``.vrdemo-tmp`` and carry the writing
+process's id; one left by a process that is gone (killed mid-export) is removed by the next
+export to the same OUT.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from vrdemo.export.source import ExportError
+
+TEMP_SUFFIX = ".vrdemo-tmp"
+
+
+def temp_path(out: Path, role: str = "new") -> Path:
+    return out.parent / f".{out.name}.{role}.{os.getpid()}{TEMP_SUFFIX}"
+
+
+def remove_stale_temps(out: Path) -> None:
+    """Delete temporaries of exports to ``out`` whose process is gone."""
+    for temp in out.parent.glob(f".{out.name}.*{TEMP_SUFFIX}"):
+        pid = temp.name.removesuffix(TEMP_SUFFIX).rsplit(".", 1)[-1]
+        if pid.isdigit() and not _alive(int(pid)):
+            _remove(temp)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        path.unlink(missing_ok=True)
+
+
+@contextmanager
+def atomic_output(out: Path, *, folder: bool, force: bool) -> Iterator[Path]:
+    """Yield a temporary path to write the export into; on success it becomes ``out``."""
+    if out.exists() and not force:
+        raise ExportError(f"{out}: exists; choose another --out or pass --force to replace it")
+    if out.exists() and out.is_dir() != folder:
+        kind = "a folder" if out.is_dir() else "a file"
+        raise ExportError(f"{out}: exists and is {kind}; this export writes the other kind")
+    if not out.parent.is_dir():
+        raise ExportError(f"{out.parent}: no such folder to write {out.name} into")
+    remove_stale_temps(out)
+    temp = temp_path(out)
+    _remove(temp)
+    if folder:
+        temp.mkdir()
+    try:
+        yield temp
+        _commit(temp, out, folder)
+    except BaseException:
+        _remove(temp)
+        raise
+
+
+def _commit(temp: Path, out: Path, folder: bool) -> None:
+    if not folder or not out.exists():
+        os.replace(temp, out)
+        return
+    old = temp_path(out, "old")
+    os.rename(out, old)
+    os.rename(temp, out)
+    _remove(old)

@@ -1,0 +1,192 @@
+"""One episode's raw tables as LeRobot frames: fixed-layout state, environment, particles.
+
+The layout is fixed for the whole export (a LeRobot feature has one shape), from the models,
+links and particle groups of the exported episodes:
+
+- ``observation.state`` (8): the hand's base pose ``x y z qx qy qz qw`` and its grip opening,
+  the distance (m) between its two finger links' frames;
+- ``observation.environment_state`` (7 per object): the pose of every other model's base, by
+  model name;
+- ``observation.particles`` (3 per slot): the positions of the particles, one slot per
+  (group, particle id), groups by name, ids in order; a group has as many slots as the most
+  particles it has in any exported episode, and slots an episode lacks are zero, with
+  ``observation.particles_mask`` false;
+- ``action`` (8): the hand's pose and grip opening at the next frame (the recorder does not
+  log the commanded target; the next pose is what the command achieved); the last frame
+  repeats its own state.
+
+Frames are the logged steps on the log grid (every ``log_every_steps``-th step from 0): the
+recorder also logs an episode's final step when it falls between two grid steps, and that
+frame is left out, so that frames are exactly 1/fps apart as LeRobot requires.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import duckdb
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vrdemo.kb.errors import DatasetError
+from vrdemo.kb.raw import Episode
+
+HAND = "hand"
+FINGERS = ("finger_left", "finger_right")
+POSE = ("x", "y", "z", "qx", "qy", "qz", "qw")
+STATE_NAMES = (*(f"{HAND}.{c}" for c in POSE), f"{HAND}.grip_opening")
+
+
+@dataclass(frozen=True)
+class Layout:
+    objects: tuple[str, ...]
+    groups: tuple[tuple[str, int], ...]  # (group, slots)
+
+    @property
+    def environment_names(self) -> list[str]:
+        return [f"{name}.{c}" for name in self.objects for c in POSE]
+
+    @property
+    def slot_names(self) -> list[str]:
+        return [f"{group}.{i}" for group, count in self.groups for i in range(count)]
+
+    @property
+    def particle_names(self) -> list[str]:
+        return [f"{slot}.{c}" for slot in self.slot_names for c in "xyz"]
+
+    @property
+    def slots(self) -> int:
+        return sum(count for _, count in self.groups)
+
+    def group_offsets(self) -> dict[str, int]:
+        offsets, start = {}, 0
+        for group, count in self.groups:
+            offsets[group] = start
+            start += count
+        return offsets
+
+
+def read_layout(episodes: list[Episode]) -> Layout:
+    """The models and particle slots of the exported episodes (two columns of each file)."""
+    frames = [str(e.frames) for e in episodes]
+    particles = [str(e.particles) for e in episodes]
+    connection = duckdb.connect()
+    try:
+        links = connection.execute(
+            "SELECT DISTINCT model, link FROM read_parquet($files)", {"files": frames}
+        ).fetchall()
+        groups = connection.execute(
+            'SELECT "group", max(particle) + 1 FROM read_parquet($files) GROUP BY 1 ORDER BY 1',
+            {"files": particles},
+        ).fetchall()
+    except duckdb.Error as error:
+        text = str(error)
+        culprit = next((f for f in frames + particles if f in text), frames[0])
+        raise DatasetError(culprit, f"cannot be read: {text.strip().splitlines()[0]}") from None
+    finally:
+        connection.close()
+    hand_links = {link for model, link in links if model == HAND}
+    if not {"base", *FINGERS} <= hand_links:
+        raise DatasetError(
+            episodes[0].frames, f"no {HAND} with links base, {', '.join(FINGERS)} in the frames"
+        )
+    objects = tuple(sorted({m for m, link in links if m != HAND and link == "base"}))
+    return Layout(objects, tuple((str(g), int(n)) for g, n in groups))
+
+
+def read_table(path: Path, columns: list[str]) -> pa.Table:
+    try:
+        return pq.read_table(path, columns=columns)
+    except (OSError, pa.ArrowException) as error:
+        raise DatasetError(path, f"cannot be read: {error}") from None
+
+
+@dataclass
+class EpisodeFrames:
+    timestamp: np.ndarray  # (n,) seconds
+    state: np.ndarray  # (n, 8)
+    environment: np.ndarray  # (n, 7 * objects)
+    particles: np.ndarray  # (n, 3 * slots)
+    mask: np.ndarray  # (n, slots) bool
+
+    def __len__(self) -> int:
+        return len(self.timestamp)
+
+    @property
+    def action(self) -> np.ndarray:
+        return np.concatenate([self.state[1:], self.state[-1:]])
+
+
+def episode_frames(episode: Episode, layout: Layout, log_every: int) -> EpisodeFrames:
+    table = read_table(episode.frames, ["step", "t", "model", "link", *POSE])
+    steps_all = table.column("step").to_numpy()
+    on_grid = steps_all % log_every == 0
+    steps = np.unique(steps_all[on_grid])
+    if len(steps) < 2:
+        raise DatasetError(episode.frames, f"fewer than two frames on the log grid ({log_every})")
+    model = _labels(table.column("model"))[on_grid]
+    link = _labels(table.column("link"))[on_grid]
+    poses = np.column_stack([table.column(c).to_numpy() for c in POSE])[on_grid]
+    t = table.column("t").to_numpy()[on_grid]
+
+    def pose_of(name: str, link_name: str) -> np.ndarray:
+        rows = (model == name) & (link == link_name)
+        if rows.sum() != len(steps):
+            raise DatasetError(
+                episode.frames, f"{name}/{link_name}: {rows.sum()} rows for {len(steps)} steps"
+            )
+        return poses[rows]
+
+    hand = pose_of(HAND, "base")
+    opening = np.linalg.norm(
+        pose_of(HAND, FINGERS[0])[:, :3] - pose_of(HAND, FINGERS[1])[:, :3], axis=1
+    )
+    state = np.column_stack([hand, opening]).astype(np.float32)
+    environment = (
+        np.column_stack([pose_of(name, "base") for name in layout.objects])
+        if layout.objects
+        else np.empty((len(steps), 0))
+    ).astype(np.float32)
+    timestamp = t[(model == HAND) & (link == "base")]
+    particles, mask = _particles(episode, layout, steps)
+    return EpisodeFrames(timestamp, state, environment, particles, mask)
+
+
+def _particles(
+    episode: Episode, layout: Layout, steps: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    positions = np.zeros((len(steps), layout.slots, 3), dtype=np.float32)
+    mask = np.zeros((len(steps), layout.slots), dtype=bool)
+    if layout.slots:
+        table = read_table(episode.particles, ["step", "group", "particle", "x", "y", "z"])
+        step = table.column("step").to_numpy()
+        row_index = np.searchsorted(steps, step)
+        keep = (row_index < len(steps)) & (steps[np.minimum(row_index, len(steps) - 1)] == step)
+        offsets = layout.group_offsets()
+        slot = _mapped(table.column("group"), offsets) + table.column("particle").to_numpy()
+        xyz = np.column_stack([table.column(c).to_numpy() for c in "xyz"])
+        positions[row_index[keep], slot[keep]] = xyz[keep]
+        mask[row_index[keep], slot[keep]] = True
+    return positions.reshape(len(steps), -1), mask
+
+
+def _mapped(column: pa.ChunkedArray, values: dict[str, int]) -> np.ndarray:
+    """A string column's values mapped through ``values`` (one lookup per distinct label)."""
+    array = column.combine_chunks()
+    if not pa.types.is_dictionary(array.type):
+        array = array.dictionary_encode()
+    table = np.array([values[label] for label in array.dictionary.to_pylist()], dtype=np.int64)
+    return (
+        table[array.indices.to_numpy(zero_copy_only=False)] if len(table) else np.zeros(0, np.int64)
+    )
+
+
+def _labels(column: pa.ChunkedArray) -> np.ndarray:
+    """A dictionary (or plain) string column as a numpy array of str."""
+    array = column.combine_chunks()
+    if pa.types.is_dictionary(array.type):
+        dictionary = np.array(array.dictionary.to_pylist(), dtype=object)
+        return dictionary[array.indices.to_numpy(zero_copy_only=False)]
+    return np.array(array.to_pylist(), dtype=object)

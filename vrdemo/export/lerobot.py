@@ -1,0 +1,370 @@
+"""Export to the LeRobot dataset format v3.0 (what ``lerobot.datasets.LeRobotDataset`` loads).
+
+    OUT/meta/info.json                                  format, fps, features, totals, templates
+    OUT/meta/stats.json                                 per feature: min max mean std count q01…q99
+    OUT/meta/tasks.parquet                              task text (pandas index) -> task_index
+    OUT/meta/episodes/chunk-000/file-000.parquet        one row per episode, with its stats
+    OUT/meta/vrdemo/episode_000000.json                 sidecar: seed, skill parameters, outcome
+    OUT/data/chunk-000/file-000.parquet                 one row per frame
+    OUT/README.md                                       the dataset card
+
+Episodes are read and written one at a time (vrdemo.export.frames), so memory holds one
+episode whatever the dataset's size; the whole export is atomic (vrdemo.export.atomic).
+Failed episodes are exported like the others; ``next.success`` says how each ended.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vrdemo import __version__
+from vrdemo.export.atomic import atomic_output
+from vrdemo.export.card import write_card
+from vrdemo.export.files import CHUNK_FILE, COMPRESSION, RollingParquet
+from vrdemo.export.frames import STATE_NAMES, EpisodeFrames, Layout, episode_frames, read_layout
+from vrdemo.export.source import ExportError, dataset_name, meta_field, select_episodes
+from vrdemo.export.stats import STAT_NAMES, Stats, StatsAggregate, as_json, feature_stats
+from vrdemo.export.summary import ExportSummary, Progress
+from vrdemo.kb.errors import DatasetError
+from vrdemo.kb.raw import Episode
+
+CODEBASE_VERSION = "v3.0"
+ROBOT_TYPE = "vrdemo_hand"
+CHUNKS_SIZE = 1000  # files per chunk folder (LeRobot's DEFAULT_CHUNK_SIZE)
+DATA_FILES_SIZE_IN_MB = 100  # LeRobot's DEFAULT_DATA_FILE_SIZE_IN_MB
+VIDEO_FILES_SIZE_IN_MB = 200  # LeRobot v3.0's default; no videos are written
+DATA_PATH = "data/" + CHUNK_FILE
+EPISODES_PATH = "meta/episodes/" + CHUNK_FILE
+SIDECAR_PATH = "meta/vrdemo/episode_{episode_index:06d}.json"
+EPISODES_PER_ROW_GROUP = 64
+
+
+def features(layout: Layout) -> dict[str, dict[str, Any]]:
+    """info.json's features, in the data files' column order."""
+
+    def vector(dtype: str, names: list[str]) -> dict[str, Any]:
+        return {"dtype": dtype, "shape": [len(names)], "names": names}
+
+    def scalar(dtype: str) -> dict[str, Any]:
+        return {"dtype": dtype, "shape": [1], "names": None}
+
+    return {
+        "observation.state": vector("float32", list(STATE_NAMES)),
+        "observation.environment_state": vector("float32", layout.environment_names),
+        "observation.particles": vector("float32", layout.particle_names),
+        "observation.particles_mask": vector("bool", layout.slot_names),
+        "action": vector("float32", list(STATE_NAMES)),
+        "next.success": scalar("bool"),
+        "next.done": scalar("bool"),
+        "timestamp": scalar("float32"),
+        "frame_index": scalar("int64"),
+        "episode_index": scalar("int64"),
+        "index": scalar("int64"),
+        "task_index": scalar("int64"),
+    }
+
+
+def arrow_type(feature: dict[str, Any]) -> pa.DataType:
+    value = {"float32": pa.float32(), "int64": pa.int64(), "bool": pa.bool_()}[feature["dtype"]]
+    if feature["shape"] == [1]:
+        return value
+    return pa.list_(value, feature["shape"][0])
+
+
+def data_schema(feats: dict[str, dict[str, Any]]) -> pa.Schema:
+    return pa.schema([(name, arrow_type(f)) for name, f in feats.items()])
+
+
+def frame_columns(
+    frames: EpisodeFrames, episode_index: int, first_index: int, task_index: int, success: bool
+) -> dict[str, np.ndarray]:
+    """One episode's values per feature (first axis: frames)."""
+    n = len(frames)
+    done = np.zeros(n, dtype=bool)
+    done[-1] = True
+    return {
+        "observation.state": frames.state,
+        "observation.environment_state": frames.environment,
+        "observation.particles": frames.particles,
+        "observation.particles_mask": frames.mask,
+        "action": frames.action,
+        "next.success": done & success,
+        "next.done": done,
+        "timestamp": frames.timestamp.astype(np.float32),
+        "frame_index": np.arange(n, dtype=np.int64),
+        "episode_index": np.full(n, episode_index, dtype=np.int64),
+        "index": np.arange(first_index, first_index + n, dtype=np.int64),
+        "task_index": np.full(n, task_index, dtype=np.int64),
+    }
+
+
+def to_table(columns: dict[str, np.ndarray], schema: pa.Schema) -> pa.Table:
+    arrays = []
+    for f in schema:
+        values = columns[f.name]
+        if pa.types.is_fixed_size_list(f.type):
+            flat = pa.array(values.reshape(-1), f.type.value_type)
+            arrays.append(pa.FixedSizeListArray.from_arrays(flat, f.type.list_size))
+        else:
+            arrays.append(pa.array(values, f.type))
+    return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def episode_success(episode: Episode) -> bool:
+    value = meta_field(episode, "outcome", "success")
+    if not isinstance(value, bool):
+        raise DatasetError(episode.folder / "meta.json", 'field "outcome.success": not a boolean')
+    return value
+
+
+def log_every(episodes: list[Episode]) -> tuple[int, float]:
+    """The log grid (steps between frames) and rate (Hz) that all episodes share."""
+    grids: dict[tuple[int, float], Episode] = {}
+    for episode in episodes:
+        every = meta_field(episode, "physics", "log_every_steps")
+        rate = meta_field(episode, "physics", "log_rate_hz")
+        if not isinstance(every, int) or not isinstance(rate, int | float) or every < 1:
+            raise DatasetError(episode.folder / "meta.json", 'field "physics": bad log rate')
+        grids.setdefault((every, float(rate)), episode)
+    if len(grids) > 1:
+        rates = ", ".join(f"{r:g} Hz ({e.folder})" for (_, r), e in grids.items())
+        raise ExportError(f"the episodes were logged at different rates: {rates}; export each")
+    return next(iter(grids))
+
+
+def export_lerobot(
+    data: Path,
+    out: Path,
+    *,
+    scenario: str | None = None,
+    episodes: list[str] | None = None,
+    force: bool = False,
+    progress: Progress | None = None,
+) -> ExportSummary:
+    """Export a dataset's episodes (of one scenario: a LeRobot dataset has one layout)."""
+    selected = select_episodes(data, scenario, episodes or ())
+    scenarios = sorted({e.scenario for e in selected})
+    if len(scenarios) > 1:
+        raise ExportError(
+            f"{data}: holds the scenarios {', '.join(scenarios)}, whose states differ; "
+            "choose one with --scenario"
+        )
+    every, rate = log_every(selected)
+    layout = read_layout(selected)
+    feats = features(layout)
+    with atomic_output(out, folder=True, force=force) as root:
+        summary = _write(root, data, selected, layout, feats, every, rate, progress)
+    summary.out = out
+    return summary
+
+
+def _write(
+    root: Path,
+    data: Path,
+    selected: list[Episode],
+    layout: Layout,
+    feats: dict[str, dict[str, Any]],
+    every: int,
+    rate: float,
+    progress: Progress | None,
+) -> ExportSummary:
+    schema = data_schema(feats)
+    data_files = RollingParquet(root / "data", schema, DATA_FILES_SIZE_IN_MB, CHUNKS_SIZE)
+    episode_rows = EpisodeRows(root)
+    aggregates = {name: StatsAggregate() for name in feats}
+    tasks: dict[str, int] = {}
+    summary = ExportSummary(root)
+    for episode_index, episode in enumerate(selected):
+        success = episode_success(episode)
+        instruction = str(meta_field(episode, "instruction"))
+        task_index = tasks.setdefault(instruction, len(tasks))
+        frames = episode_frames(episode, layout, every)
+        columns = frame_columns(frames, episode_index, summary.frames, task_index, success)
+        chunk, file = data_files.write(to_table(columns, schema))
+        stats = {name: feature_stats(values) for name, values in columns.items()}
+        for name, values in stats.items():
+            aggregates[name].add(values)
+        episode_rows.add(
+            {
+                "episode_index": episode_index,
+                "tasks": [instruction],
+                "length": len(frames),
+                "data/chunk_index": chunk,
+                "data/file_index": file,
+                "dataset_from_index": summary.frames,
+                "dataset_to_index": summary.frames + len(frames),
+            },
+            stats,
+        )
+        write_sidecar(root, episode_index, episode, len(frames))
+        summary.count(episode)
+        summary.frames += len(frames)
+        summary.succeeded += success
+        summary.failed += not success
+        if progress is not None:
+            progress(episode)
+    data_files.close()
+    episode_rows.close()
+    write_tasks(root / "meta/tasks.parquet", tasks)
+    write_json(root / "meta/stats.json", as_json({n: a.result() for n, a in aggregates.items()}))
+    fps: int | float = int(rate) if float(rate).is_integer() else rate
+    info = {
+        "codebase_version": CODEBASE_VERSION,
+        "robot_type": ROBOT_TYPE,
+        "total_episodes": summary.episodes,
+        "total_frames": summary.frames,
+        "total_tasks": len(tasks),
+        "chunks_size": CHUNKS_SIZE,
+        "data_files_size_in_mb": DATA_FILES_SIZE_IN_MB,
+        "video_files_size_in_mb": VIDEO_FILES_SIZE_IN_MB,
+        "fps": fps,
+        "splits": {"train": f"0:{summary.episodes}"},
+        "data_path": DATA_PATH,
+        "video_path": None,  # LeRobot writes null when no feature is a video
+        "features": feats,
+    }
+    write_json(root / "meta/info.json", info)
+    write_card(root / "README.md", info, dataset_name(data), selected, summary.succeeded, every)
+    summary.bytes_written = sum(f.stat().st_size for f in root.rglob("*") if f.is_file())
+    return summary
+
+
+class EpisodeRows:
+    """meta/episodes/…parquet, written every EPISODES_PER_ROW_GROUP episodes."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        self.rows: list[dict[str, Any]] = []
+        self.files: RollingParquet | None = None
+
+    def add(self, row: dict[str, Any], stats: dict[str, Stats]) -> None:
+        for feature, per_stat in stats.items():
+            for name in STAT_NAMES:
+                row[f"stats/{feature}/{name}"] = per_stat[name].tolist()
+        self.rows.append(row)
+        if len(self.rows) >= EPISODES_PER_ROW_GROUP:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.rows:
+            return
+        files = self.files
+        if files is None:
+            schema = self.schema(self.rows[0])
+            files = self.files = RollingParquet(
+                self.root / "meta/episodes", schema, DATA_FILES_SIZE_IN_MB, CHUNKS_SIZE
+            )
+        chunk, file = files.place(len(self.rows))
+        files.append(self.table(chunk, file, files.schema))
+        self.rows.clear()
+
+    def schema(self, row: dict[str, Any]) -> pa.Schema:
+        fields = [
+            ("episode_index", pa.int64()),
+            ("tasks", pa.list_(pa.string())),
+            ("length", pa.int64()),
+            ("data/chunk_index", pa.int64()),
+            ("data/file_index", pa.int64()),
+            ("dataset_from_index", pa.int64()),
+            ("dataset_to_index", pa.int64()),
+        ]
+        stats = [
+            (key, pa.list_(pa.int64() if key.endswith("/count") else pa.float64()))
+            for key in row
+            if key.startswith("stats/")
+        ]
+        tail = [("meta/episodes/chunk_index", pa.int64()), ("meta/episodes/file_index", pa.int64())]
+        return pa.schema(fields + stats + tail)
+
+    def table(self, chunk: int, file: int, schema: pa.Schema) -> pa.Table:
+        rows = [
+            {**r, "meta/episodes/chunk_index": chunk, "meta/episodes/file_index": file}
+            for r in self.rows
+        ]
+        return pa.Table.from_pylist(rows, schema=schema)
+
+    def close(self) -> None:
+        self.flush()
+        if self.files is not None:
+            self.files.close()
+
+
+def write_tasks(path: Path, tasks: dict[str, int]) -> None:
+    """tasks.parquet as pandas writes ``DataFrame({"task_index": …}, index=tasks)`` (LeRobot
+    reads it with ``pandas.read_parquet`` and looks tasks up in the index), the index named
+    ``task`` so that readers without pandas see a ``task`` column."""
+    table = pa.table(
+        {"task_index": pa.array(list(tasks.values()), pa.int64()), "task": list(tasks)}
+    )
+    pandas_metadata = {
+        "index_columns": ["task"],
+        "column_indexes": [
+            {
+                "name": None,
+                "field_name": None,
+                "pandas_type": "unicode",
+                "numpy_type": "object",
+                "metadata": {"encoding": "UTF-8"},
+            }
+        ],
+        "columns": [
+            {
+                "name": "task_index",
+                "field_name": "task_index",
+                "pandas_type": "int64",
+                "numpy_type": "int64",
+                "metadata": None,
+            },
+            {
+                "name": "task",
+                "field_name": "task",
+                "pandas_type": "unicode",
+                "numpy_type": "object",
+                "metadata": None,
+            },
+        ],
+        "creator": {"library": "pyarrow", "version": pa.__version__},
+        "pandas_version": "2.2.0",
+    }
+    table = table.replace_schema_metadata({"pandas": json.dumps(pandas_metadata)})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    pq.write_table(table, path, compression=COMPRESSION)
+
+
+def write_sidecar(root: Path, episode_index: int, episode: Episode, frames: int) -> None:
+    """What LeRobot has no field for: where the episode came from, its seed, its skill
+    parameters and the outcome measured on its final physics state."""
+    meta = episode.meta
+    sidecar = {
+        "episode_index": episode_index,
+        "source": {
+            "scenario": episode.scenario,
+            "episode": episode.id,
+            "iri": episode.iri,
+            "vrdemo_version": meta.get("vrdemo_version"),
+        },
+        "seed": meta_field(episode, "seed"),
+        "base_seed": meta.get("base_seed"),
+        "instruction": meta.get("instruction"),
+        "params": meta_field(episode, "params"),
+        "outcome": meta_field(episode, "outcome"),
+        "success": episode_success(episode),
+        "frames": frames,
+        "steps": meta.get("steps"),
+        "sim_seconds": meta.get("sim_seconds"),
+        "physics": meta.get("physics"),
+        "events": meta.get("events"),
+        "exported_by": f"vrdemo {__version__}",
+    }
+    write_json(root / SIDECAR_PATH.format(episode_index=episode_index), sidecar)
+
+
+def write_json(path: Path, value: Any) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(value, indent=4) + "\n", encoding="utf-8")
