@@ -1,0 +1,153 @@
+"""Atomic output, the rule for an existing OUT, bad selections and bad files, and the command."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+import vrdemo.export.lerobot as lerobot_module
+from vrdemo.cli import app
+from vrdemo.export import ExportError, export_events, export_lerobot
+from vrdemo.export.atomic import TEMP_SUFFIX
+from vrdemo.kb import DatasetError
+from vrdemo.kb.raw import discover_episodes
+
+runner = CliRunner()
+
+
+def copy_dataset(dataset: Path, to: Path) -> Path:
+    """A copy to break (the source dataset is never changed)."""
+    return Path(shutil.copytree(dataset, to / "copy", ignore=shutil.ignore_patterns(".*")))
+
+
+def first(dataset: Path) -> tuple[str, str]:
+    episode = min(discover_episodes(dataset).values(), key=lambda e: (e.scenario, e.id))
+    return episode.scenario, episode.id
+
+
+def test_a_failure_midway_leaves_nothing_that_looks_complete(
+    dataset: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    written = []
+
+    def failing_sidecar(root: Path, index: int, *args: object) -> None:
+        written.append(index)
+        if len(written) == 2:
+            raise OSError("disk full (simulated)")
+        original(root, index, *args)  # type: ignore[arg-type]
+
+    original = lerobot_module.write_sidecar
+    monkeypatch.setattr(lerobot_module, "write_sidecar", failing_sidecar)
+    out = tmp_path / "export"
+    with pytest.raises(OSError, match="simulated"):
+        export_lerobot(dataset, out, scenario=first(dataset)[0])
+    assert written == [0, 1]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_forced_export_keeps_the_old_one(
+    dataset: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "events.parquet"
+    export_events(dataset, out)
+    before = out.read_bytes()
+
+    def broken(*args: object) -> list[object]:
+        raise OSError("interrupted (simulated)")
+
+    monkeypatch.setattr("vrdemo.export.events.episode_events", broken)
+    with pytest.raises(OSError, match="simulated"):
+        export_events(dataset, out, force=True)
+    assert out.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["events.parquet"]
+
+
+def test_an_existing_out_is_refused_unless_forced(dataset: Path, tmp_path: Path) -> None:
+    out = tmp_path / "export"
+    scenario = first(dataset)[0]
+    export_lerobot(dataset, out, scenario=scenario)
+    with pytest.raises(ExportError, match="--force"):
+        export_lerobot(dataset, out, scenario=scenario)
+    (out / "stale.txt").write_text("from before")
+    export_lerobot(dataset, out, scenario=scenario, force=True)
+    assert not (out / "stale.txt").exists()
+    assert (out / "meta/info.json").is_file()
+    assert [p.name for p in tmp_path.iterdir()] == ["export"]
+
+
+def test_leftovers_of_a_killed_export_are_removed(dataset: Path, tmp_path: Path) -> None:
+    dead = os.getpid() + 1_000_000  # above any pid the kernel hands out here
+    leftover = tmp_path / f".export.new.{dead}{TEMP_SUFFIX}"
+    (leftover / "meta").mkdir(parents=True)
+    export_lerobot(dataset, tmp_path / "export", scenario=first(dataset)[0])
+    assert [p.name for p in tmp_path.iterdir()] == ["export"]
+
+
+def test_bad_selections_are_clear(dataset: Path, tmp_path: Path) -> None:
+    scenario, _ = first(dataset)
+    with pytest.raises(ExportError, match="no episode 999999"):
+        export_lerobot(dataset, tmp_path / "a", scenario=scenario, episodes=["999999"])
+    with pytest.raises(ExportError, match="no scenario 'nosuch'"):
+        export_lerobot(dataset, tmp_path / "a", scenario="nosuch")
+    with pytest.raises(DatasetError, match="no such dataset folder"):
+        export_lerobot(tmp_path / "missing", tmp_path / "a")
+    empty = tmp_path / "empty"
+    (empty / "scenario=pancake").mkdir(parents=True)
+    with pytest.raises(ExportError, match="no complete episode"):
+        export_events(empty, tmp_path / "a.parquet")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty"]
+
+
+def test_two_scenarios_need_a_choice(dataset: Path, tmp_path: Path) -> None:
+    copy = copy_dataset(dataset, tmp_path)
+    scenario, episode_id = first(copy)
+    other = copy / "scenario=other" / "episode=000000"
+    shutil.copytree(copy / f"scenario={scenario}" / f"episode={episode_id}", other)
+    meta = json.loads((other / "meta.json").read_text())
+    meta.update(iri=meta["iri"] + "_other", scenario="other")
+    (other / "meta.json").write_text(json.dumps(meta))
+    with pytest.raises(ExportError, match="--scenario"):
+        export_lerobot(copy, tmp_path / "out")
+    export_lerobot(copy, tmp_path / "out", scenario="other")
+
+
+def test_a_corrupt_file_is_named(dataset: Path, tmp_path: Path) -> None:
+    copy = copy_dataset(dataset, tmp_path)
+    scenario, episode_id = first(copy)
+    frames = copy / f"scenario={scenario}" / f"episode={episode_id}" / "frames.parquet"
+    frames.write_bytes(b"PAR1 this is not parquet")
+    with pytest.raises(DatasetError) as caught:
+        export_lerobot(copy, tmp_path / "out", scenario=scenario)
+    assert caught.value.path == frames
+    assert not (tmp_path / "out").exists()
+
+
+def test_command_exports_and_reports(dataset: Path, tmp_path: Path) -> None:
+    out = tmp_path / "events.nt"
+    result = runner.invoke(app, ["export", "triples", "--data", str(dataset), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert f"{out}: {len(discover_episodes(dataset))} episodes" in result.output
+    assert "triples" in result.output and out.is_file()
+
+
+def test_command_errors_exit_2_without_traceback(dataset: Path, tmp_path: Path) -> None:
+    copy = copy_dataset(dataset, tmp_path)
+    scenario, episode_id = first(copy)
+    events = copy / f"scenario={scenario}" / f"episode={episode_id}" / "events.ttl"
+    events.write_text("@prefix : <x> . this is not turtle")
+    cases = [
+        (["events", "--data", str(tmp_path / "missing")], "no such dataset folder"),
+        (["events", "--data", str(copy)], f"{events}: not valid RDF"),
+        (["lerobot", "--data", str(dataset), "--episode", "999999"], "no episode 999999"),
+    ]
+    for args, message in cases:
+        result = runner.invoke(app, ["export", *args, "--out", str(tmp_path / "o.parquet")])
+        assert result.exit_code == 2, result.output
+        assert message in result.output
+        assert "Traceback" not in result.output
+    assert not (tmp_path / "o.parquet").exists()
