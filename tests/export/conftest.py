@@ -36,7 +36,7 @@ def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if (SAMPLE / "dataset.json").is_file():
         return SAMPLE
     root = tmp_path_factory.mktemp("export-source") / "short"
-    results = list(record_dataset(ShortScenario("pancake"), root, 3, 11, RecordSettings(), jobs=2))
+    results = list(record_dataset(ShortScenario("pancake"), root, 3, 11, RecordSettings(), jobs=1))
     errors = [r.error for r in results if r.error]
     assert not errors, errors
     return root
