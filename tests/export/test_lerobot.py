@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -187,3 +188,16 @@ def test_same_dataset_same_export(dataset: Path, exported: Path, tmp_path: Path)
     export_lerobot(dataset, again, scenario=first_scenario(dataset))
     for path in sorted(p for p in exported.rglob("*") if p.is_file()):
         assert (again / path.relative_to(exported)).read_bytes() == path.read_bytes(), path
+
+
+def test_memory_holds_one_episode_at_a_time(dataset: Path, tmp_path: Path) -> None:
+    """After each episode, what pyarrow holds is back to what it held after the first."""
+    allocated: list[int] = []
+    export_lerobot(
+        dataset,
+        tmp_path / "out",
+        scenario=first_scenario(dataset),
+        progress=lambda _: allocated.append(pa.total_allocated_bytes()),
+    )
+    assert len(allocated) >= 2
+    assert max(allocated) <= allocated[0] + 1_000_000

@@ -53,7 +53,11 @@ class RollingParquet:
                     self.file_index += 1
         if self.writer is None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self.writer = pq.ParquetWriter(self.path, self.schema, compression=COMPRESSION)
+            # Dictionary encoding of float vectors finds no repeats and costs three quarters
+            # of the write time (measured: 0.67 s against 0.15 s for 4 episodes).
+            self.writer = pq.ParquetWriter(
+                self.path, self.schema, compression=COMPRESSION, use_dictionary=False
+            )
             self.rows_in_file = 0
         return self.chunk_index, self.file_index
 
