@@ -30,11 +30,12 @@ objects:
     mass: 0.15
     friction: 0.3
     color: [0.95, 0.9, 0.75, 0.6]
-    # A hollow box: bottom, four walls, and a top with a square opening of 4 cm.
+    # A hollow box: a thick bottom (thin ones let piled particles through), four walls, and a
+    # top with a square opening of 4 cm.
     shape:
       type: compound
       parts:
-        bottom: {type: box, size: [0.07, 0.07, 0.006], offset: [0, 0, 0.003]}
+        bottom: {type: box, size: [0.07, 0.07, 0.014], offset: [0, 0, 0.007]}
         wall_front: {type: box, size: [0.006, 0.07, 0.17], offset: [0.032, 0, 0.091]}
         wall_back: {type: box, size: [0.006, 0.07, 0.17], offset: [-0.032, 0, 0.091]}
         wall_left: {type: box, size: [0.058, 0.006, 0.17], offset: [0, 0.032, 0.091]}
@@ -43,7 +44,7 @@ objects:
         top_back: {type: box, size: [0.015, 0.07, 0.006], offset: [-0.0275, 0, 0.179]}
         top_left: {type: box, size: [0.04, 0.015, 0.006], offset: [0, 0.0275, 0.179]}
         top_right: {type: box, size: [0.04, 0.015, 0.006], offset: [0, -0.0275, 0.179]}
-    cavity: {size: [0.058, 0.058, 0.17], offset: [0, 0, 0.091]}
+    cavity: {size: [0.058, 0.058, 0.162], offset: [0, 0, 0.095]}
     opening: [0, 0, 0.182]
     grasp: [0, 0, 0.09]
     placement: {x: [0.24, 0.34], y: [-0.26, -0.16]}
@@ -75,6 +76,8 @@ particles:
 
 assists:
   grasp: {min_grip: 0.5, release_after_steps: 6}
+  flow:
+    - {group: batter, surface: pancake_maker, check_every_steps: 2}
   pancake:
     group: batter
     surface: pancake_maker

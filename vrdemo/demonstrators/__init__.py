@@ -11,12 +11,15 @@ from collections.abc import Callable
 from vrdemo.demonstrators.base import Demonstrator, Task
 from vrdemo.demonstrators.pancake import TASK as PANCAKE
 from vrdemo.demonstrators.pancake import PancakeDemonstrator
+from vrdemo.demonstrators.pizza import TASK as PIZZA
+from vrdemo.demonstrators.pizza import PizzaDemonstrator
 from vrdemo.sim import World
 
-TASKS: dict[str, Task] = {PANCAKE.name: PANCAKE}
+TASKS: dict[str, Task] = {PANCAKE.name: PANCAKE, PIZZA.name: PIZZA}
 
 _MAKERS: dict[str, Callable[[World, int, dict[str, float] | None], Demonstrator]] = {
     "pancake": PancakeDemonstrator,
+    "pizza": PizzaDemonstrator,
 }
 
 

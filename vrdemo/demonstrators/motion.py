@@ -21,6 +21,11 @@ Quat = tuple[float, float, float, float]
 Pose = tuple[Vec, Quat]
 Motion = Iterator[None]
 
+#: Side grasp: the palm this far from the grasp point, fingers along world +x.
+SIDE_PALM_OFFSET = 0.055
+#: Top grasp: the palm this far above the grasp point (fingertips just clear the table).
+TOP_PALM_HEIGHT = 0.088
+
 
 def vec(values: Sequence[float] | np.ndarray) -> Vec:
     return (float(values[0]), float(values[1]), float(values[2]))
@@ -105,6 +110,33 @@ class Mover:
     def open(self, seconds: float = 0.3) -> Motion:
         yield from self.move_palm(self.palm(), seconds, grip=0.0)
         self._tool_in_palm = None
+
+    def _grasp_point(self, tool: str) -> np.ndarray:
+        pos, orn = self.tool_pose(tool)
+        return np.asarray(pos) + rotate(orn, self.world.spec.objects[tool].grasp or (0, 0, 0))
+
+    def grasp_from_side(self, tool: str) -> Motion:
+        """Approach from -x with the fingers horizontal, close on the tool, measure it."""
+        side = euler(0.0, -math.pi / 2, 0.0)  # fingers along world +x, closing along y
+        palm_at = self._grasp_point(tool) - np.array((SIDE_PALM_OFFSET, 0.0, 0.0))
+        yield from self.move_palm((vec(palm_at + np.array((-0.1, 0.0, 0.12))), side), 0.7)
+        yield from self.move_palm((vec(palm_at - np.array((0.1, 0.0, 0.0))), side), 0.35)
+        yield from self.move_palm((vec(palm_at), side), 0.35)
+        yield from self.close(0.3)
+        yield from self.wait(0.1)
+        self.measure_tool(tool)
+
+    def grasp_from_above(self, tool: str) -> Motion:
+        """Come down on the tool's grasp point with the fingers across its x axis."""
+        _, orn = self.tool_pose(tool)
+        x_axis = rotate(orn, (1.0, 0.0, 0.0))
+        down = euler(0.0, 0.0, math.atan2(x_axis[1], x_axis[0]))
+        palm_at = self._grasp_point(tool) + np.array((0.0, 0.0, TOP_PALM_HEIGHT))
+        yield from self.move_palm((vec(palm_at + np.array((0.0, 0.0, 0.1))), down), 0.7)
+        yield from self.move_palm((vec(palm_at), down), 0.35)
+        yield from self.close(0.3)
+        yield from self.wait(0.1)
+        self.measure_tool(tool)
 
     def measure_tool(self, tool: str) -> None:
         """Remember where the held tool sits in the palm frame (after the grasp)."""

@@ -35,25 +35,23 @@ TASK = Task(
         "aim_direction": (-math.pi, math.pi),
         "drift_speed": (0.0, 0.04),
         "drift_direction": (-math.pi, math.pi),
-        "tilt_speed": (0.8, 2.4),
-        "tilt_max": (2.2, 2.9),
+        "tilt_speed": (1.1, 2.4),
+        "tilt_max": (2.2, 2.7),
         "pour_hold": (1.0, 1.8),
-        "set_wait": (0.1, 0.6),
+        "set_wait": (0.2, 0.7),
         "approach_yaw": (-0.5, 0.5),
         "approach_pitch": (0.05, 0.25),
         "approach_depth": (0.0, 0.09),
-        "flip_height": (0.08, 0.18),
-        "flip_offset": (0.0, 0.06),
+        "flip_height": (0.1, 0.2),
+        "flip_offset": (0.0, 0.05),
         "flip_offset_direction": (-math.pi, math.pi),
-        "flip_speed": (5.0, 14.0),
+        "flip_speed": (5.5, 11.0),
     },
 )
 
-#: Where the hand holds the bottle: palm this far from the bottle axis, fingers along +x.
-BOTTLE_PALM_OFFSET = 0.055
-#: The palm above the spatula's grasp point (fingertips just clear the table).
-SPATULA_PALM_HEIGHT = 0.088
 BLADE_TIP = (0.11, 0.0, 0.0)
+#: How far the demonstrator holds the pancake off the maker's centre, against the throw.
+FLIP_LEAD = 0.04
 #: The longest the demonstrator waits for the batter to set before it flips anyway.
 MAX_SET_WAIT = 3.0
 #: Wrist turn (rad) reached before the pour proper starts: the batter is about to run out.
@@ -85,16 +83,7 @@ class PancakeDemonstrator(Demonstrator):
         world, move, p = self.world, self.move, self.params
         bottle_spec = world.spec.objects["batter_bottle"]
         start = move.tool_pose("batter_bottle")
-        grasp = np.asarray(start[0]) + rotate(start[1], bottle_spec.grasp or (0, 0, 0))
-        side = euler(0.0, -math.pi / 2, 0.0)  # fingers along world +x, closing along y
-        palm_at = vec(grasp - np.array((BOTTLE_PALM_OFFSET, 0.0, 0.0)))
-        above = vec(np.asarray(palm_at) + np.array((-0.1, 0.0, 0.12)))
-        yield from move.move_palm((above, side), 0.7)
-        yield from move.move_palm((vec(np.asarray(palm_at) - np.array((0.1, 0, 0))), side), 0.35)
-        yield from move.move_palm((palm_at, side), 0.35)
-        yield from move.close(0.3)
-        yield from move.wait(0.1)
-        move.measure_tool("batter_bottle")
+        yield from move.grasp_from_side("batter_bottle")
 
         opening = np.asarray(bottle_spec.opening or (0, 0, 0))
         maker = np.asarray(world.model_pose("pancake_maker")[0])
@@ -160,18 +149,7 @@ class PancakeDemonstrator(Demonstrator):
 
     def _flip(self) -> Iterator[None]:
         world, move, p = self.world, self.move, self.params
-        spatula = move.tool_pose("spatula")
-        grasp = np.asarray(spatula[0]) + rotate(
-            spatula[1], world.spec.objects["spatula"].grasp or (0, 0, 0)
-        )
-        yaw = math.atan2(*reversed(rotate(spatula[1], (1, 0, 0))[:2].tolist()))
-        down = euler(0.0, 0.0, yaw)
-        palm_at = vec(grasp + np.array((0, 0, SPATULA_PALM_HEIGHT)))
-        yield from move.move_palm((vec(np.asarray(palm_at) + np.array((0, 0, 0.1))), down), 0.7)
-        yield from move.move_palm((palm_at, down), 0.35)
-        yield from move.close(0.3)
-        yield from move.wait(0.1)
-        move.measure_tool("spatula")
+        yield from move.grasp_from_above("spatula")
 
         centre = self._pancake_centre()
         surface = np.asarray(world.model_pose("pancake_maker")[0])[2] + 0.04
@@ -197,7 +175,9 @@ class PancakeDemonstrator(Demonstrator):
         miss = p["flip_offset"] * np.array(
             [math.cos(p["flip_offset_direction"]), math.sin(p["flip_offset_direction"]), 0.0]
         )
-        shift = maker + miss - self._lifted_batter_centre(surface, end_tip)
+        # Turning the blade over throws the pancake towards the blade's -y side: lead it.
+        lead = rotate(level, (0.0, FLIP_LEAD, 0.0))
+        shift = maker + miss + lead - self._lifted_batter_centre(surface, end_tip)
         over = end_tip + shift
         over[2] = surface + p["flip_height"]
         yield from move.move_tool(blade_at(over, level), 0.7)

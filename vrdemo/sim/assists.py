@@ -7,12 +7,14 @@ step (some check every few steps) and reads contacts and poses only.
   grip opens below min_grip, or when either finger has not touched it for
   release_after_steps consecutive steps. While it holds, the fingers stay where they closed
   (squeezing a rigidly attached object would push them through it).
+- FlowAssist: particles of a liquid (batter, sauce) that touch the surface they were poured on
+  (the maker, the dough) collide with the other landed particles of their group from then on,
+  so that what lands spreads like a liquid instead of piling up inside itself; particles in
+  flight or still in their container do not (that is what keeps pouring cheap).
 - PancakeAssist, setting: batter particles that have settled on the surface (the pancake maker)
   set into one rigid pancake once the batter has come to rest: at least min_particles lie on
   the surface slower than settle_speed, and at most QUIET_FRACTION (2%) of the batter outside
-  its container has moved faster than settle_speed, for settle_time. Landed batter (touching
-  the surface) collides with other batter, so that it spreads like a liquid instead of piling
-  up inside itself; batter in flight or in the bottle does not. The pancake body's collision
+  its container has moved faster than settle_speed, for settle_time. The pancake body's collision
   shape is the convex hull of the settled particles' spheres; each particle keeps its identity
   and its pose in the pancake. It happens once; batter that lands later stays loose.
 - PancakeAssist, carrying: the pancake rides on the tool part (the spatula's blade) while the
@@ -37,6 +39,7 @@ import pybullet as pb
 from vrdemo.sim.particles import Fusion, ParticleGroup
 from vrdemo.sim.spec import (
     Box,
+    FlowAssistSpec,
     GraspAssistSpec,
     PancakeAssistSpec,
     SpoonAssistSpec,
@@ -148,6 +151,28 @@ class GraspAssist:
         self._world.hand.clamp_fingers(False)
 
 
+class FlowAssist:
+    """Particles touching the surface collide with each other from then on (see module doc)."""
+
+    def __init__(self, world: World, spec: FlowAssistSpec) -> None:
+        self._world = world
+        self._spec = spec
+        self._group = world.particle_groups[spec.group]
+        self._surface = world.models[spec.surface].body_id
+        self._index = {body: i for i, body in enumerate(self._group.body_ids)}
+        self._landed: set[int] = set()
+
+    def update(self, step: int) -> None:
+        if step % self._spec.check_every_steps:
+            return
+        contacts = pb.getContactPoints(bodyA=self._surface, physicsClientId=self._world.client)
+        for contact in contacts:
+            index = self._index.get(contact[2])
+            if index is not None and index not in self._landed:
+                self._landed.add(index)
+                self._group.land(index)
+
+
 class PancakeAssist:
     """Sets settled batter into one pancake and lets it ride on the blade (see module doc)."""
 
@@ -161,34 +186,16 @@ class PancakeAssist:
         if not isinstance(blade, Box):
             raise ValueError(f"assists.pancake.tool_part: {spec.tool_part!r} must be a box")
         self._blade_half = np.asarray(blade.size) / 2
-        self._index = {body: i for i, body in enumerate(self._group.body_ids)}
-        self._landed: set[int] = set()
         self._quiet_since: float | None = None
         self._carry: int | None = None
         self.pancake_body: int | None = None
 
     def update(self, step: int) -> None:
         if self.pancake_body is None:
-            if step % 2 == 0:
-                self._land()
             if step % self._spec.check_every_steps == 0:
                 self._try_to_set()
             return
         self._update_carry()
-
-    # -- landing ---------------------------------------------------------------------------
-
-    def _land(self) -> None:
-        """Batter touching the surface starts to collide with other batter, so that what lands
-        spreads instead of piling up inside itself."""
-        contacts = pb.getContactPoints(
-            bodyA=self._surface.body_id, physicsClientId=self._world.client
-        )
-        for contact in contacts:
-            index = self._index.get(contact[2])
-            if index is not None and index not in self._landed:
-                self._landed.add(index)
-                self._group.land(index)
 
     # -- setting ---------------------------------------------------------------------------
 
@@ -197,7 +204,7 @@ class PancakeAssist:
         positions, _ = self._group.poses()
         speeds = np.linalg.norm(self._group.velocities(), axis=1)
         outside = ~world.inside_container(self._group.name, positions)
-        on_surface = world.on_top_of(self._spec.surface, positions, self._group.radius * 4)
+        on_surface = world.on_top_of(self._spec.surface, positions, self._group.radius * 8)
         slow = speeds < self._spec.settle_speed
         # A pile of spheres always jitters a little: "at rest" allows 2% of stragglers.
         restless = np.count_nonzero(outside & ~slow) > QUIET_FRACTION * np.count_nonzero(outside)

@@ -30,6 +30,10 @@ class WorldFileError(Exception):
         where = f"{file}: {field}: " if field else f"{file}: "
         super().__init__(where + message)
 
+    def __reduce__(self) -> tuple[type[WorldFileError], tuple[str, str, str]]:
+        # Picklable, so that an error in a worker process reaches the parent intact.
+        return (WorldFileError, (self.file, self.field, self.message))
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -202,6 +206,14 @@ class GraspAssistSpec(_Strict):
     release_after_steps: int = Field(default=6, gt=0)
 
 
+class FlowAssistSpec(_Strict):
+    """Particles of `group` that touch `surface` start colliding with each other (they spread)."""
+
+    group: str
+    surface: str
+    check_every_steps: int = Field(default=2, gt=0)
+
+
 class PancakeAssistSpec(_Strict):
     """Batter that has settled on `surface` sets into one pancake; the pancake rides on the
     `tool`'s `tool_part` while that blade is under it."""
@@ -231,6 +243,7 @@ class SpoonAssistSpec(_Strict):
 
 class AssistsSpec(_Strict):
     grasp: GraspAssistSpec = GraspAssistSpec()
+    flow: tuple[FlowAssistSpec, ...] = ()
     pancake: PancakeAssistSpec | None = None
     spoon: SpoonAssistSpec | None = None
 
@@ -266,6 +279,11 @@ class WorldSpec(_Strict):
         return self
 
     def _check_assist_references(self) -> None:
+        for i, flow in enumerate(self.assists.flow):
+            if flow.group not in self.particles:
+                raise ValueError(f"assists.flow.{i}.group: no particle group {flow.group!r}")
+            if flow.surface not in self.objects:
+                raise ValueError(f"assists.flow.{i}.surface: no object {flow.surface!r}")
         pancake, spoon = self.assists.pancake, self.assists.spoon
         if pancake is not None:
             if pancake.group not in self.particles:

@@ -13,7 +13,7 @@ from types import TracebackType
 import numpy as np
 import pybullet as pb
 
-from vrdemo.sim.assists import GraspAssist, PancakeAssist, SpoonAssist
+from vrdemo.sim.assists import FlowAssist, GraspAssist, PancakeAssist, SpoonAssist
 from vrdemo.sim.hand import Hand
 from vrdemo.sim.particles import ParticleGroup, cavity_points, spawn_group, transform_points
 from vrdemo.sim.scene import Model, Pose, build_floor, build_object, build_table
@@ -50,6 +50,7 @@ class World:
             for body in self.particle_groups[name].body_ids:
                 self._owners[body] = name
         self.grasp = GraspAssist(self, spec.assists.grasp)
+        self.flows = [FlowAssist(self, flow) for flow in spec.assists.flow]
         self.pancake = PancakeAssist(self, spec.assists.pancake) if spec.assists.pancake else None
         self.spoon = SpoonAssist(self, spec.assists.spoon) if spec.assists.spoon else None
 
@@ -108,11 +109,13 @@ class World:
         return self.step_index * self.dt
 
     def step(self) -> None:
-        """One physics step, then the assists (grasp, pancake setting and carrying, spoon)."""
+        """One physics step, then the assists (grasp, flow, pancake setting and carrying, spoon)."""
         self.hand.apply()
         pb.stepSimulation(physicsClientId=self.client)
         self.step_index += 1
         self.grasp.update(self.step_index)
+        for flow in self.flows:
+            flow.update(self.step_index)
         if self.pancake is not None:
             self.pancake.update(self.step_index)
         if self.spoon is not None:
