@@ -52,7 +52,7 @@ TASK = Task(
 #: Wrist turn (rad) reached before the pour proper starts: the sauce is about to run out.
 PRE_TILT = 1.0
 HEAD_CENTRE = (0.035, 0.0, 0.0)
-TOPPINGS = (("cheese", "cheese_bowl"), ("champignon", "champignon_bowl"))
+TOPPING_BOWLS = ("cheese_bowl", "champignon_bowl")
 
 
 class PizzaDemonstrator(Demonstrator):
@@ -69,7 +69,7 @@ class PizzaDemonstrator(Demonstrator):
         yield from self.move.grasp_from_above("spoon")
         self.phase = self.task.instructions[2]
         yield from self._spread()
-        for (group, bowl), instruction in zip(TOPPINGS, self.task.instructions[3:], strict=True):
+        for bowl, instruction in zip(TOPPING_BOWLS, self.task.instructions[3:], strict=True):
             self.phase = instruction
             yield from self._scoop(bowl)
             yield from self._scatter()
@@ -168,7 +168,7 @@ class PizzaDemonstrator(Demonstrator):
         yield from move.move_tool(self._head_at(end + np.array((0, 0, 0.12)), level), 0.5)
 
     def _scatter(self) -> Iterator[None]:
-        move, p = self.move, self.params
+        p = self.params
         spot = self.dough_top + p["scatter_error"] * np.array(
             [math.cos(p["scatter_direction"]), math.sin(p["scatter_direction"]), 0.0]
         )
