@@ -157,82 +157,82 @@ def export_lerobot(
         )
     every, rate = log_every(selected)
     layout = read_layout(selected)
-    feats = features(layout)
     with atomic_output(out, folder=True, force=force) as root:
-        summary = _write(root, data, selected, layout, feats, every, rate, progress)
-    summary.out = out
-    return summary
+        writer = LeRobotWriter(root, features(layout), ExportSummary(out))
+        for episode in selected:
+            writer.add(episode, episode_frames(episode, layout, every))
+            if progress is not None:
+                progress(episode)
+        writer.finish(rate, dataset_name(data), selected, every)
+    return writer.summary
 
 
-def _write(
-    root: Path,
-    data: Path,
-    selected: list[Episode],
-    layout: Layout,
-    feats: dict[str, dict[str, Any]],
-    every: int,
-    rate: float,
-    progress: Progress | None,
-) -> ExportSummary:
-    schema = data_schema(feats)
-    data_files = RollingParquet(root / "data", schema, DATA_FILES_SIZE_IN_MB, CHUNKS_SIZE)
-    episode_rows = EpisodeRows(root)
-    aggregates = {name: StatsAggregate() for name in feats}
-    tasks: dict[str, int] = {}
-    summary = ExportSummary(root)
-    for episode_index, episode in enumerate(selected):
+class LeRobotWriter:
+    """Writes episodes as they come, then the files that sum them up."""
+
+    def __init__(self, root: Path, feats: dict[str, dict[str, Any]], summary: ExportSummary):
+        self.root = root
+        self.features = feats
+        self.schema = data_schema(feats)
+        self.data_files = RollingParquet(
+            root / "data", self.schema, DATA_FILES_SIZE_IN_MB, CHUNKS_SIZE
+        )
+        self.episode_rows = EpisodeRows(root)
+        self.aggregates = {name: StatsAggregate() for name in feats}
+        self.tasks: dict[str, int] = {}
+        self.summary = summary
+
+    def add(self, episode: Episode, frames: EpisodeFrames) -> None:
+        episode_index, first = self.summary.episodes, self.summary.frames
         success = episode_success(episode)
         instruction = str(meta_field(episode, "instruction"))
-        task_index = tasks.setdefault(instruction, len(tasks))
-        frames = episode_frames(episode, layout, every)
-        columns = frame_columns(frames, episode_index, summary.frames, task_index, success)
-        chunk, file = data_files.write(to_table(columns, schema))
+        task_index = self.tasks.setdefault(instruction, len(self.tasks))
+        columns = frame_columns(frames, episode_index, first, task_index, success)
+        chunk, file = self.data_files.write(to_table(columns, self.schema))
         stats = {name: feature_stats(values) for name, values in columns.items()}
         for name, values in stats.items():
-            aggregates[name].add(values)
-        episode_rows.add(
-            {
-                "episode_index": episode_index,
-                "tasks": [instruction],
-                "length": len(frames),
-                "data/chunk_index": chunk,
-                "data/file_index": file,
-                "dataset_from_index": summary.frames,
-                "dataset_to_index": summary.frames + len(frames),
-            },
-            stats,
-        )
-        write_sidecar(root, episode_index, episode, len(frames))
-        summary.count(episode)
-        summary.frames += len(frames)
-        summary.succeeded += success
-        summary.failed += not success
-        if progress is not None:
-            progress(episode)
-    data_files.close()
-    episode_rows.close()
-    write_tasks(root / "meta/tasks.parquet", tasks)
-    write_json(root / "meta/stats.json", as_json({n: a.result() for n, a in aggregates.items()}))
-    fps: int | float = int(rate) if float(rate).is_integer() else rate
-    info = {
-        "codebase_version": CODEBASE_VERSION,
-        "robot_type": ROBOT_TYPE,
-        "total_episodes": summary.episodes,
-        "total_frames": summary.frames,
-        "total_tasks": len(tasks),
-        "chunks_size": CHUNKS_SIZE,
-        "data_files_size_in_mb": DATA_FILES_SIZE_IN_MB,
-        "video_files_size_in_mb": VIDEO_FILES_SIZE_IN_MB,
-        "fps": fps,
-        "splits": {"train": f"0:{summary.episodes}"},
-        "data_path": DATA_PATH,
-        "video_path": None,  # LeRobot writes null when no feature is a video
-        "features": feats,
-    }
-    write_json(root / "meta/info.json", info)
-    write_card(root / "README.md", info, dataset_name(data), selected, summary.succeeded, every)
-    summary.bytes_written = sum(f.stat().st_size for f in root.rglob("*") if f.is_file())
-    return summary
+            self.aggregates[name].add(values)
+        row = {
+            "episode_index": episode_index,
+            "tasks": [instruction],
+            "length": len(frames),
+            "data/chunk_index": chunk,
+            "data/file_index": file,
+            "dataset_from_index": first,
+            "dataset_to_index": first + len(frames),
+        }
+        self.episode_rows.add(row, stats)
+        write_sidecar(self.root, episode_index, episode, len(frames))
+        self.summary.count(episode)
+        self.summary.frames += len(frames)
+        self.summary.succeeded += success
+        self.summary.failed += not success
+
+    def finish(self, rate: float, source: str, episodes: list[Episode], every: int) -> None:
+        self.data_files.close()
+        self.episode_rows.close()
+        root, summary = self.root, self.summary
+        write_tasks(root / "meta/tasks.parquet", self.tasks)
+        stats = {name: a.result() for name, a in self.aggregates.items()}
+        write_json(root / "meta/stats.json", as_json(stats))
+        info = {
+            "codebase_version": CODEBASE_VERSION,
+            "robot_type": ROBOT_TYPE,
+            "total_episodes": summary.episodes,
+            "total_frames": summary.frames,
+            "total_tasks": len(self.tasks),
+            "chunks_size": CHUNKS_SIZE,
+            "data_files_size_in_mb": DATA_FILES_SIZE_IN_MB,
+            "video_files_size_in_mb": VIDEO_FILES_SIZE_IN_MB,
+            "fps": int(rate) if float(rate).is_integer() else rate,
+            "splits": {"train": f"0:{summary.episodes}"},
+            "data_path": DATA_PATH,
+            "video_path": None,  # LeRobot writes null when no feature is a video
+            "features": self.features,
+        }
+        write_json(root / "meta/info.json", info)
+        write_card(root / "README.md", info, source, episodes, summary.succeeded, every)
+        summary.bytes_written = sum(f.stat().st_size for f in root.rglob("*") if f.is_file())
 
 
 class EpisodeRows:
