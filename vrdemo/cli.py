@@ -282,10 +282,10 @@ def export(
         fail(f"interrupted: nothing was written to {out}", 130)
         return
     what = {
-        ExportKind.lerobot: f"({summary.succeeded} succeeded, {summary.failed} failed), "
+        ExportKind.lerobot: f" ({summary.succeeded} succeeded, {summary.failed} failed), "
         f"{summary.frames} frames",
-        ExportKind.triples: f"{summary.rows} triples",
-        ExportKind.events: f"{summary.rows} events",
+        ExportKind.triples: f", {summary.rows} triples",
+        ExportKind.events: f", {summary.rows} events",
     }[kind]
     size = summary.bytes_written / 1e6
-    typer.echo(f"{out}: {summary.episodes} episodes {what}, {size:.1f} MB")
+    typer.echo(f"{out}: {summary.episodes} episodes{what}, {size:.1f} MB")
