@@ -5,6 +5,9 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -151,3 +154,36 @@ def test_command_errors_exit_2_without_traceback(dataset: Path, tmp_path: Path) 
         assert message in result.output
         assert "Traceback" not in result.output
     assert not (tmp_path / "o.parquet").exists()
+
+
+KILLED_EXPORT = """
+import sys, time
+from pathlib import Path
+from vrdemo.export import export_lerobot
+
+def stall(episode):
+    Path(sys.argv[3]).write_text(episode.id)  # one episode is written: now kill me
+    time.sleep(60)
+
+export_lerobot(Path(sys.argv[1]), Path(sys.argv[2]), scenario=sys.argv[4], progress=stall)
+"""
+
+
+def test_a_killed_export_leaves_no_output(dataset: Path, tmp_path: Path) -> None:
+    out, signal = tmp_path / "export", tmp_path / "one-episode-done"
+    scenario = first(dataset)[0]
+    command = [sys.executable, "-c", KILLED_EXPORT, str(dataset), str(out), str(signal)]
+    child = subprocess.Popen([*command, scenario])
+    try:
+        deadline = time.monotonic() + 60
+        while not signal.exists() and child.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert signal.exists(), "the export did not get through its first episode"
+    finally:
+        child.kill()
+        child.wait()
+    left = sorted(p.name for p in tmp_path.iterdir() if p != signal)
+    assert not out.exists()
+    assert len(left) == 1 and left[0].startswith(".export.") and left[0].endswith(TEMP_SUFFIX)
+    export_lerobot(dataset, out, scenario=scenario)
+    assert sorted(p.name for p in tmp_path.iterdir() if p != signal) == ["export"]
