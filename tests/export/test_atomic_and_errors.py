@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
 
@@ -117,6 +118,9 @@ def test_two_scenarios_need_a_choice(dataset: Path, tmp_path: Path) -> None:
     with pytest.raises(ExportError, match="--scenario"):
         export_lerobot(copy, tmp_path / "out")
     export_lerobot(copy, tmp_path / "out", scenario="other")
+    both = tmp_path / "both.parquet"
+    export_events(copy, both, episodes=["000000"])
+    assert {r["scenario"] for r in pq.read_table(both).to_pylist()} == {scenario, "other"}
 
 
 def test_a_corrupt_file_is_named(dataset: Path, tmp_path: Path) -> None:

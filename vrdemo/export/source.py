@@ -22,7 +22,8 @@ def select_episodes(
     data: Path, scenario: str | None = None, episodes: Sequence[str] = ()
 ) -> list[Episode]:
     """The complete episodes of ``data`` (of one ``scenario`` and with the given ids, when
-    asked), in scenario then id order. An empty or unknown selection is an ExportError."""
+    asked: an id names that episode in every scenario that has it), in scenario then id
+    order. An empty or unknown selection is an ExportError."""
     if not data.is_dir():
         raise DatasetError(data, "no such dataset folder")
     if not (data / "dataset.json").is_file() and not any(data.glob("scenario=*")):
@@ -38,15 +39,15 @@ def select_episodes(
             )
         found = [e for e in found if e.scenario == scenario]
     if episodes:
-        by_id = {e.id: e for e in found}
-        unknown = [i for i in episodes if i not in by_id]
+        ids = sorted({e.id for e in found})
+        unknown = [i for i in dict.fromkeys(episodes) if i not in ids]
         if unknown:
             raise ExportError(
                 f"{data}: no episode {', '.join(unknown)}"
                 + (f" in scenario {scenario!r}" if scenario else "")
-                + f" (there are {len(by_id)}, {min(by_id)} … {max(by_id)})"
+                + f" (there are {len(ids)}, {ids[0]} … {ids[-1]})"
             )
-        found = [by_id[i] for i in dict.fromkeys(episodes)]
+        found = [e for e in found if e.id in set(episodes)]
     return found
 
 
