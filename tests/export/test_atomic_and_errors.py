@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import subprocess
@@ -10,7 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
 
@@ -110,17 +108,17 @@ def test_bad_selections_are_clear(dataset: Path, tmp_path: Path) -> None:
 def test_two_scenarios_need_a_choice(dataset: Path, tmp_path: Path) -> None:
     copy = copy_dataset(dataset, tmp_path)
     scenario, episode_id = first(copy)
-    other = copy / "scenario=other" / "episode=000000"
+    other = copy / "scenario=other" / f"episode={episode_id}"
     shutil.copytree(copy / f"scenario={scenario}" / f"episode={episode_id}", other)
-    meta = json.loads((other / "meta.json").read_text())
-    meta.update(iri=meta["iri"] + "_other", scenario="other")
-    (other / "meta.json").write_text(json.dumps(meta))
+    # The same episode under another scenario: its IRIs renamed in meta.json and events.ttl.
+    for name in ("meta.json", "events.ttl"):
+        text = (other / name).read_text()
+        (other / name).write_text(text.replace(f"{scenario}_{episode_id}", f"other_{episode_id}"))
     with pytest.raises(ExportError, match="--scenario"):
         export_lerobot(copy, tmp_path / "out")
     export_lerobot(copy, tmp_path / "out", scenario="other")
-    both = tmp_path / "both.parquet"
-    export_events(copy, both, episodes=["000000"])
-    assert {r["scenario"] for r in pq.read_table(both).to_pylist()} == {scenario, "other"}
+    summary = export_events(copy, tmp_path / "both.parquet", episodes=[episode_id])
+    assert summary.by_scenario == {scenario: 1, "other": 1}
 
 
 def test_a_corrupt_file_is_named(dataset: Path, tmp_path: Path) -> None:

@@ -26,6 +26,7 @@ from vrdemo.kb.sources import EVENTS_FILE
 from vrdemo.kb.vocabulary import KNOWROB, KNOWROB_SIM
 
 VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
+EXPERIMENT = URIRef(KNOWROB + "RobotExperiment")
 SUB_ACTION = URIRef(KNOWROB + "subAction")
 START = URIRef(KNOWROB + "startTime")
 END = URIRef(KNOWROB + "endTime")
@@ -96,6 +97,8 @@ def episode_events(episode: Episode) -> list[dict[str, Any]]:
     path = episode.folder / EVENTS_FILE
     graph = read_graph(path)
     subject = URIRef(episode.iri)
+    if (subject, RDF.type, EXPERIMENT) not in graph:
+        raise DatasetError(path, f"no knowrob:RobotExperiment {episode.iri} (meta.json's iri)")
     rows = [event_row(graph, path, episode, event) for event in graph.objects(subject, SUB_ACTION)]
     return sorted(rows, key=lambda r: (r["start"], r["end"], r["type"], r["event"]))
 
