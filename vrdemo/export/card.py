@@ -10,7 +10,7 @@ from vrdemo import __version__
 from vrdemo.kb.raw import Episode
 
 FRONT_MATTER = """---
-license: apache-2.0
+license: mit
 task_categories:
 - robotics
 tags:
@@ -116,12 +116,20 @@ def card_text(
         "1/fps apart.",
         "- The action is derived (the next frame's hand pose and grip), not the commanded "
         "target, which the recorder does not log.",
-        "- Particles keep their ids: slot `batter.17` is the same particle in every frame.",
+        particle_identity(info),
         "- Statistics (`meta/stats.json`, and per episode in `meta/episodes`) are computed as "
         "LeRobot v3.0 does, with exact per-episode quantiles.",
         "",
     ]
     return "\n".join(lines)
+
+
+def particle_identity(info: dict[str, Any]) -> str:
+    slots = info["features"]["observation.particles_mask"]["names"]
+    if not slots:
+        return "- The episodes have no particles."
+    example = slots[min(17, len(slots) - 1)]
+    return f"- Particles keep their ids: slot `{example}` is the same particle in every frame."
 
 
 def outcome_table(episodes: list[Episode]) -> list[str]:
