@@ -20,7 +20,7 @@ import pybullet as pb
 
 from vrdemo.demonstrators import TASKS, make_demonstrator
 from vrdemo.sim import World, load_world_spec
-from vrdemo.sim.outcome import SPILL_LIMIT, measure_outcome
+from vrdemo.sim.outcome import COVERAGE_MIN, SAUCE_OFF_LIMIT, SPILL_LIMIT, measure_outcome
 
 _physics_seconds = 0.0
 _bare_step = pb.stepSimulation
@@ -51,11 +51,10 @@ def failure_reasons(task: str, outcome: dict[str, Any]) -> list[str]:
         if outcome["pancake_particles"] and not outcome["on_maker"]:
             reasons.append("off the maker")
     else:
-        if outcome["sauce_off_dough"] > 0.1 * max(
-            1, outcome["sauce_total"] - outcome["sauce_in_cup"]
-        ):
+        poured = outcome["sauce_total"] - outcome["sauce_in_cup"]
+        if outcome["sauce_off_dough"] > SAUCE_OFF_LIMIT * poured:
             reasons.append("sauce off the dough")
-        if outcome["coverage"] < 0.35:
+        if outcome["coverage"] < COVERAGE_MIN:
             reasons.append("low sauce coverage")
         for name, n in outcome["toppings"].items():
             if n == 0:

@@ -31,7 +31,8 @@ objects:
     friction: 0.3
     color: [0.95, 0.9, 0.75, 0.6]
     # A hollow box: a thick bottom (thin ones let piled particles through), four walls, and a
-    # top with a square opening of 4 cm.
+    # top with a spout: a 2 cm slot along its -y edge, where the batter runs when the wrist
+    # turns the bottle about x.
     shape:
       type: compound
       parts:
@@ -40,12 +41,9 @@ objects:
         wall_back: {type: box, size: [0.006, 0.07, 0.17], offset: [-0.032, 0, 0.091]}
         wall_left: {type: box, size: [0.058, 0.006, 0.17], offset: [0, 0.032, 0.091]}
         wall_right: {type: box, size: [0.058, 0.006, 0.17], offset: [0, -0.032, 0.091]}
-        top_front: {type: box, size: [0.015, 0.07, 0.006], offset: [0.0275, 0, 0.179]}
-        top_back: {type: box, size: [0.015, 0.07, 0.006], offset: [-0.0275, 0, 0.179]}
-        top_left: {type: box, size: [0.04, 0.015, 0.006], offset: [0, 0.0275, 0.179]}
-        top_right: {type: box, size: [0.04, 0.015, 0.006], offset: [0, -0.0275, 0.179]}
+        top: {type: box, size: [0.07, 0.05, 0.006], offset: [0, 0.01, 0.179]}
     cavity: {size: [0.058, 0.058, 0.162], offset: [0, 0, 0.095]}
-    opening: [0, 0, 0.182]
+    opening: [0, -0.025, 0.182]
     grasp: [0, 0, 0.09]
     placement: {x: [0.24, 0.34], y: [-0.26, -0.16]}
 

@@ -23,7 +23,24 @@ objects:
     mass: 0.4
     friction: 1.2
     color: [0.93, 0.82, 0.6, 1]
-    shape: {type: cylinder, radius: 0.14, length: 0.012, offset: [0, 0, 0.006]}
+    # A disc with a raised crust (twelve boxes round its edge) that keeps sauce in unless it is
+    # pushed or poured over it. The first part (the disc) is what "on the dough" is measured on.
+    shape:
+      type: compound
+      parts:
+        disc: {type: cylinder, radius: 0.15, length: 0.012, offset: [0, 0, 0.006]}
+        crust_00: {type: box, size: [0.022, 0.082, 0.012], offset: [0.1400, 0.0000, 0.018], rpy: [0, 0, 0.0000]}
+        crust_01: {type: box, size: [0.022, 0.082, 0.012], offset: [0.1212, 0.0700, 0.018], rpy: [0, 0, 0.5236]}
+        crust_02: {type: box, size: [0.022, 0.082, 0.012], offset: [0.0700, 0.1212, 0.018], rpy: [0, 0, 1.0472]}
+        crust_03: {type: box, size: [0.022, 0.082, 0.012], offset: [0.0000, 0.1400, 0.018], rpy: [0, 0, 1.5708]}
+        crust_04: {type: box, size: [0.022, 0.082, 0.012], offset: [-0.0700, 0.1212, 0.018], rpy: [0, 0, 2.0944]}
+        crust_05: {type: box, size: [0.022, 0.082, 0.012], offset: [-0.1212, 0.0700, 0.018], rpy: [0, 0, 2.6180]}
+        crust_06: {type: box, size: [0.022, 0.082, 0.012], offset: [-0.1400, 0.0000, 0.018], rpy: [0, 0, 3.1416]}
+        crust_07: {type: box, size: [0.022, 0.082, 0.012], offset: [-0.1212, -0.0700, 0.018], rpy: [0, 0, 3.6652]}
+        crust_08: {type: box, size: [0.022, 0.082, 0.012], offset: [-0.0700, -0.1212, 0.018], rpy: [0, 0, 4.1888]}
+        crust_09: {type: box, size: [0.022, 0.082, 0.012], offset: [-0.0000, -0.1400, 0.018], rpy: [0, 0, 4.7124]}
+        crust_10: {type: box, size: [0.022, 0.082, 0.012], offset: [0.0700, -0.1212, 0.018], rpy: [0, 0, 5.2360]}
+        crust_11: {type: box, size: [0.022, 0.082, 0.012], offset: [0.1212, -0.0700, 0.018], rpy: [0, 0, 5.7596]}
     placement: {x: [-0.08, 0.0], y: [-0.06, 0.04]}
 
   sauce_cup:
@@ -102,7 +119,7 @@ particles:
     radius: 0.006
     mass: 0.0006
     friction: 0.9
-    rolling_friction: 0.1
+    rolling_friction: 0.2
     color: [0.8, 0.1, 0.05, 1]
     container: sauce_cup
   cheese:

@@ -33,14 +33,14 @@ TASK = Task(
     ),
     parameter_ranges={
         "pour_height": (0.06, 0.14),
-        "aim_error": (0.0, 0.07),
+        "aim_error": (0.0, 0.09),
         "aim_direction": (-math.pi, math.pi),
         "pour_radius": (0.0, 0.08),
         "tilt_speed": (1.0, 2.2),
         "tilt_max": (2.0, 2.6),
         "pour_time": (1.5, 2.5),
         "spread_passes": (1.0, 4.0),
-        "spread_reach": (0.5, 1.1),
+        "spread_reach": (0.5, 1.3),
         "spread_direction": (-math.pi, math.pi),
         "scoop_depth": (0.0, 0.012),
         "scatter_error": (0.0, 0.14),
@@ -52,6 +52,7 @@ TASK = Task(
 #: Wrist turn (rad) reached before the pour proper starts: the sauce is about to run out.
 PRE_TILT = 1.0
 HEAD_CENTRE = (0.035, 0.0, 0.0)
+CRUST_INNER_RADIUS = 0.129
 TOPPING_BOWLS = ("cheese_bowl", "champignon_bowl")
 
 
@@ -143,8 +144,8 @@ class PizzaDemonstrator(Demonstrator):
         yield from self._tip_over(self.dough_top + np.array((0, 0, 0.05)), 1.3)
 
     def _dough_radius(self) -> float:
-        shape = self.world.spec.objects["pizza_dough"].shape
-        return float(getattr(shape, "radius", 0.14))
+        """Radius of the dough inside its crust (what a cook spreads the sauce over)."""
+        return CRUST_INNER_RADIUS
 
     # -- toppings --------------------------------------------------------------------------
 

@@ -28,7 +28,7 @@ from vrdemo.sim.world import World
 SURFACE_BAND = 0.06
 SPILL_LIMIT = 0.05
 SAUCE_OFF_LIMIT = 0.10
-COVERAGE_MIN = 0.35
+COVERAGE_MIN = 0.45
 COVERAGE_CELL = 0.03
 
 
