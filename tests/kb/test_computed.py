@@ -251,6 +251,8 @@ def test_on_a_support_takes_only_the_particles_lying_on_it(dataset: tuple[Path, 
     assert kb.ask(f"check_model_flip('{iris[4]}', batter, 0, 1, F)") == [{"F": False}]
     [points] = kb.ask(f"particles_at('{iris[4]}', {on_maker}, 0, P)")
     assert len(points["P"]) == 200
+    assert kb.ask(f"particle_count('{iris[4]}', {on_maker}, 1, N)") == [{"N": 200}]
+    assert kb.ask(f"particle_count('{iris[4]}', batter, 1, N)") == [{"N": 500}]
     [whole] = kb.ask(f"pancake_roundness('{iris[4]}', batter, 0, R)")
     [pancake] = kb.ask(f"pancake_roundness('{iris[4]}', {on_maker}, 0, R)")
     assert pancake["R"] == pytest.approx(1.0, abs=0.15) and whole["R"] < 0.5

@@ -15,6 +15,7 @@ predicate                                         answer
 ``trajectory(Ep, Model, Start, End, Points)``     ``[[T, X, Y, Z, QX, QY, QZ, QW], ...]``
 ``link_trajectory(Ep, Model, Link, S, E, Pts)``   the same for one link of a model
 ``particles_at(Ep, Group, T, Points)``            ``[[Id, X, Y, Z], ...]`` by particle id
+``particle_count(Ep, Group, T, Count)``           how many particles (e.g. cheese on the pizza)
 ================================================  ==========================================
 
 ``Model`` is a name in the raw data (``batter``, ``spatula``: the frames' ``model`` or the
@@ -230,6 +231,13 @@ class Computed:
             for call, points in zip(calls, reads, strict=True)
         ]
 
+    def count(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
+        targets = [self.group("particle_count/4", ep, g) for ep, g, _, _ in calls]
+        reads = self.read_particles(
+            [(t, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+        )
+        return [[(*call[:3], len(points))] for call, points in zip(calls, reads, strict=True)]
+
     def pose(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
         targets = [self.model("pose_at/4", ep, m) for ep, m, _, _ in calls]
         poses = self.raw().poses_at(
@@ -290,6 +298,7 @@ class Computed:
                 self.link_trajectory,
             ),
             ("particles_at", "+++-", ("Ep", "Group", "T", "Points"), self.particles),
+            ("particle_count", "+++-", ("Ep", "Group", "T", "Count"), self.count),
         ]
 
 

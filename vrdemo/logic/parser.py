@@ -163,6 +163,10 @@ class Lexer:
                 hi = mid - 1
         return Location(self.file, lo + 1, offset - self.line_starts[lo] + 1, self.text)
 
+    def offset(self, loc: Location) -> int:
+        """The character offset of a location in the text."""
+        return self.line_starts[loc.line - 1] + loc.column - 1
+
     def error(self, offset: int, message: str) -> RuleError:
         return RuleError("syntax error", message, self.location(offset))
 
@@ -277,14 +281,15 @@ class Parser:
         return self.advance()
 
     # -- clauses ----------------------------------------------------------------------------
-    def clauses(self) -> Iterator[Node]:
-        """Each clause term of the source, in order, until the end of the text."""
+    def clauses(self) -> Iterator[tuple[Node, str]]:
+        """Each clause term of the source with its text, in order, until the end."""
         while self.peek.kind != "eof":
+            first = self.peek.loc
             term = self.parse(1200)
             if self.peek.kind != "end":
                 raise self.error(self.peek, f"operator expected, found {describe(self.peek)}")
-            self.advance()
-            yield term
+            end = self.advance().loc
+            yield term, self.lexer.text[self.lexer.offset(first) : self.lexer.offset(end)]
 
     def parse_query(self) -> Node:
         """A single goal, as typed at a prompt (a final '.' is optional)."""

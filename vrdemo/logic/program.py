@@ -130,19 +130,17 @@ class Program:
         self, text: str, name: str = "<string>", library: bool = False, _including: tuple = ()
     ) -> None:
         parser = Parser(text, name, self.prefixes)
-        for node in parser.clauses():
-            self.add_node(node, name, library, _including)
+        for node, text in parser.clauses():
+            self.add_node(node, text, name, library, _including)
         if not library:
             self.engine.clear_tables()
 
-    def add_node(self, node: Node, file: str, library: bool, including: tuple) -> None:
+    def add_node(self, node: Node, text: str, file: str, library: bool, including: tuple) -> None:
         if isinstance(node, Struct) and node.name == ":-" and len(node.args) == 1:
             self.directive(node.args[0], node.loc, file, including)
         elif isinstance(node, Struct) and node.name == "?-" and len(node.args) == 1:
-            loc = node.loc
-            source = loc.source_line()
-            text = source[loc.column - 1 :].strip().removeprefix("?-").strip().removesuffix(".")
-            self.queries.append(Query(text, node.args[0], loc))
+            goal_text = " ".join(text.removeprefix("?-").split())  # one line, as typed
+            self.queries.append(Query(goal_text, node.args[0], node.loc))
         elif isinstance(node, Struct) and node.name == ":-" and len(node.args) == 2:
             self.add_clause(node.args[0], node.args[1], library)
         else:
