@@ -13,6 +13,7 @@ from vrdemo.logic.arith import evaluate
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.order import compare, sort_key
 from vrdemo.logic.terms import CONS, NIL, Term, Var
+from vrdemo.logic.writer import format_term
 
 Finish = Callable[[list[Term]], Term | None]
 
@@ -84,7 +85,7 @@ def aggregate_spec(spec: Term) -> tuple[Term, Finish]:
             return template, lambda items: to_list(sorted_unique(items))
     if type(spec) is tuple and len(spec) == 3 and spec[0] in ("max", "min"):
         return spec, extreme_witness(spec[0], spec[0] == "max")
-    raise PrologError("domain error", f"aggregate_all/3: unknown specification {spec!r}")
+    raise PrologError("domain error", f"aggregate_all/3: unknown specification {format_term(spec)}")
 
 
 def sum_of(items: list[Term]) -> Term:

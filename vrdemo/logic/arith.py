@@ -15,6 +15,7 @@ from typing import Any
 
 from vrdemo.logic.errors import PrologError, evaluation_error, instantiation_error
 from vrdemo.logic.terms import Term, Var
+from vrdemo.logic.writer import format_term
 
 Number = int | float
 
@@ -74,7 +75,7 @@ def power(a: Number, b: Number) -> Number:
 def check_ints(op: str, *values: Number) -> None:
     for v in values:
         if type(v) is not int:
-            raise PrologError("type error", f"{op}: expected integer, found {v!r}")
+            raise PrologError("type error", f"{op}: expected integer, found {format_term(v)}")
 
 
 def checked(name: str, f: Callable[[float], float]) -> Callable[[Number], float]:
@@ -82,7 +83,7 @@ def checked(name: str, f: Callable[[float], float]) -> Callable[[Number], float]
         try:
             return f(x)
         except (ValueError, OverflowError):
-            raise evaluation_error(f"{name}({x!r}) is undefined") from None
+            raise evaluation_error(f"{name}({format_term(x)}) is undefined") from None
 
     return g
 
@@ -92,7 +93,7 @@ def to_int(name: str, f: Callable[[float], Any]) -> Callable[[Number], int]:
         if type(x) is int:
             return x
         if math.isinf(x) or math.isnan(x):
-            raise evaluation_error(f"{name}({x!r}) is undefined")
+            raise evaluation_error(f"{name}({format_term(x)}) is undefined")
         return int(f(x))
 
     return g
@@ -199,7 +200,7 @@ def evaluate(term: Term) -> Number:
         if term == "[]":
             raise PrologError("type error", "[] is not an arithmetic function")
         raise PrologError("type error", f"{term}/0 is not an arithmetic function")
-    raise PrologError("type error", f"expected a number, found {term!r}")
+    raise PrologError("type error", f"expected a number, found {format_term(term)}")
 
 
 def guard(name: str, f: Callable[[Any, Any], Number], a: Number, b: Number) -> Number:
@@ -215,7 +216,7 @@ def guard(name: str, f: Callable[[Any, Any], Number], a: Number, b: Number) -> N
 
 def guard1(name: str, f: Callable[[Any], Number], a: Number) -> Number:
     if name in ("\\", "msb") and type(a) is not int:
-        raise PrologError("type error", f"{name}: expected integer, found {a!r}")
+        raise PrologError("type error", f"{name}: expected integer, found {format_term(a)}")
     try:
         return f(a)
     except OverflowError:

@@ -19,6 +19,7 @@ from vrdemo.logic.errors import PrologError, instantiation_error
 from vrdemo.logic.order import compare, sort_key
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
 from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.writer import format_term
 
 Det = Callable[[Any, list[Var]], bool]
 Nondet = Callable[[Any, list[Var]], Iterator[bool]]
@@ -152,7 +153,7 @@ def proper_list(t: Term, where: str) -> list[Term]:
         t = deref(t)
         if type(t) is Var or partial_list(t):
             raise instantiation_error(f"{where}: the list")
-        raise PrologError("type error", f"{where}: expected a list, found {t!r}")
+        raise PrologError("type error", f"{where}: expected a list, found {format_term(t)}")
     return items
 
 
@@ -202,7 +203,7 @@ list_extreme("min_list", False)
 def length(goal: Any, trail: list[Var]) -> Iterator[bool]:
     n = deref(goal[2])
     if type(n) is not Var and type(n) is not int:
-        raise PrologError("type error", f"length/2: expected an integer, found {n!r}")
+        raise PrologError("type error", f"length/2: expected an integer, found {format_term(n)}")
     if type(n) is int and n < 0:
         raise PrologError("domain error", "length/2: the length must not be negative")
     count, t = 0, deref(goal[1])
@@ -235,17 +236,19 @@ def between(goal: Any, trail: list[Var]) -> Iterator[bool]:
         if type(value) is Var:
             raise instantiation_error(f"between/3: {what}")
     if type(low) is not int:
-        raise PrologError("type error", f"between/3: expected an integer, found {low!r}")
+        raise PrologError("type error", f"between/3: expected an integer, found {format_term(low)}")
     if high in ("inf", "infinite"):
         high = float("inf")
     elif type(high) is not int:
-        raise PrologError("type error", f"between/3: expected an integer, found {high!r}")
+        raise PrologError(
+            "type error", f"between/3: expected an integer, found {format_term(high)}"
+        )
     if type(x) is int:
         if low <= x <= high:
             yield True
         return
     if type(x) is not Var:
-        raise PrologError("type error", f"between/3: expected an integer, found {x!r}")
+        raise PrologError("type error", f"between/3: expected an integer, found {format_term(x)}")
     value = low
     while value <= high:
         mark = len(trail)
@@ -259,12 +262,12 @@ def between(goal: Any, trail: list[Var]) -> Iterator[bool]:
 def text_of(t: Term, where: str) -> str:
     t = deref(t)
     if type(t) is Var:
-        raise instantiation_error(where)
+        raise instantiation_error(f"{where}: the text")
     if type(t) in (str, String, IRI):
         return str.__str__(t)
     if type(t) in (int, float):
         return str(t)
-    raise PrologError("type error", f"{where}: expected text, found {t!r}")
+    raise PrologError("type error", f"{where}: expected text, found {format_term(t)}")
 
 
 @det("atom_string", 2)
@@ -317,4 +320,6 @@ nth1(I, L, E) :- '$nth'(I, L, E, 1).
 
 @det("$type_error", 2)
 def raise_type_error(goal: Any, trail: list[Var]) -> bool:
-    raise PrologError("type error", f"expected {deref(goal[1])}, found {deref(goal[2])!r}")
+    raise PrologError(
+        "type error", f"expected {deref(goal[1])}, found {format_term(deref(goal[2]))}"
+    )

@@ -30,6 +30,7 @@ from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER,
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
 from vrdemo.logic.terms import CONS, NIL, Term, Var
 from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.writer import format_term
 
 # Choice point kinds: the first element of each choice point tuple.
 CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_BARRIER = range(7)
@@ -349,7 +350,7 @@ class Engine:
         elif type(term) is str:
             name, arity = term, 0
         else:
-            raise PrologError("type error", f"a goal must be callable, found {term!r}")
+            raise PrologError("type error", f"a goal must be callable, found {format_term(term)}")
         predicate = self.db.find(name, arity)
         if predicate is None or predicate.kind == UNDEFINED:
             raise self.unknown(name, arity, loc)

@@ -40,6 +40,7 @@ from typing import Any
 
 from vrdemo.logic.errors import PrologError, instantiation_error
 from vrdemo.logic.terms import CONS, NIL, Term, Var, deref
+from vrdemo.logic.writer import format_term
 
 Interval = tuple[float, float]
 Resolver = Callable[[Term], Interval | None]
@@ -77,7 +78,8 @@ def interval_of(term: Term, resolve: Resolver, where: str) -> Interval | None:
                 if type(value) is not int and type(value) is not float:
                     raise PrologError(
                         "type error",
-                        f"{where}: an interval's bounds must be numbers, found {value!r}",
+                        f"{where}: an interval's bounds must be numbers,"
+                        f" found {format_term(value)}",
                     )
             return start, end
         raise PrologError("type error", f"{where}: expected [Start, End], found a longer list")
