@@ -163,7 +163,9 @@ class ClauseCompiler:
         for goal, loc in goals:
             name, arity = (goal[0], len(goal) - 1) if type(goal) is tuple else (goal, 0)
             predicate = self.const(self.resolve(name, arity))
-            location = self.const(loc)
+            # No location (library clauses): the frame takes the caller's, so that an error
+            # inside a library predicate points at the user's call.
+            location = "loc" if loc is None else self.const(loc)
             frames.append((predicate, self.build(goal, seen, 1), location))
         expr = "cont"
         for predicate, built, location in reversed(frames):

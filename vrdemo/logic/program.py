@@ -225,7 +225,8 @@ class Program:
         calls = self.calls.setdefault(predicate, [])
         if body_node is not None:
             for goal_node in conjuncts(body_node):
-                body.append(self.body_goal(goal_node, variables, calls))
+                goal, where = self.body_goal(goal_node, variables, calls)
+                body.append((goal, None if library else where))
         if library:
             self.builtin_names.add((name, arity))
         first = head[1] if arity else None
