@@ -237,8 +237,11 @@ class Engine:
             return self.next_answer(chps, trail)
         if kind is CP_COLLECT:
             chps.pop()
-            _, _, results, finish, target, cont = cp
-            value = finish(results)
+            _, _, results, finish, target, cont, loc = cp
+            try:
+                value = finish(results)
+            except PrologError as error:  # at the aggregate's call, not the goal's last frame
+                raise RuleError(error.kind, error.message, loc) from None
             if value is None or not unify(target, value, trail):
                 return False
             return cont
@@ -331,7 +334,7 @@ class Engine:
         """Run ``goal`` to exhaustion, copying ``template`` at each solution; then unify
         ``finish(copies)`` with ``target`` and go on with ``cont``."""
         results: list[Term] = []
-        chps.append((CP_COLLECT, len(trail), results, finish, target, cont))
+        chps.append((CP_COLLECT, len(trail), results, finish, target, cont, loc))
         gather = (self.control["$collect/2"], ("$collect", results, template), loc, None)
         return self.call_term(goal, loc, gather)
 
