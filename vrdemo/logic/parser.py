@@ -177,6 +177,8 @@ class Lexer:
                     raise self.error(pos, "unterminated quoted text")
                 raise self.error(pos, f"unexpected character {text[pos]!r}")
             kind = m.lastgroup or ""
+            if kind == "symbol" and text.startswith("/*", pos):  # a comment without its */
+                raise self.error(pos, "unterminated block comment")
             start, pos = pos, m.end()
             if kind in ("ws", "comment", "block"):
                 layout = True
