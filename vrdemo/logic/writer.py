@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import re
 
+from vrdemo.logic.errors import RuleError
 from vrdemo.logic.parser import INFIX, PREFIX
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
 
@@ -56,7 +57,10 @@ def shortest_digits(x: float) -> tuple[str, int]:
 
 def format_term(term: Term, names: dict[Var, str] | None = None) -> str:
     """The term as text, with operators in operator notation and atoms quoted as needed."""
-    return Writer(names or {}).write(term, 1200)
+    try:
+        return Writer(names or {}).write(term, 1200)
+    except RecursionError:  # the writer recurses on arguments (lists are written in a loop)
+        raise RuleError("resource error", "a term is nested too deeply to write") from None
 
 
 class Writer:
