@@ -1,0 +1,298 @@
+"""Each error message, with its exact text: where (file:line:col), what, the source line and
+a caret under the column. No user mistake ends in a Python traceback: everything is a
+RuleError."""
+
+from __future__ import annotations
+
+import pytest
+
+from vrdemo.logic import Program, RuleError
+
+
+def load_error(text: str, name: str = "rules/x.dl") -> RuleError:
+    with pytest.raises(RuleError) as info:
+        Program.from_text(text, name)
+    return info.value
+
+
+def query_error(query: str, text: str = "", name: str = "rules/x.dl") -> RuleError:
+    program = Program.from_text(text, name)
+    with pytest.raises(RuleError) as info:
+        program.ask(query)
+    return info.value
+
+
+# -- syntax errors: FILE:LINE:COL, the line and a caret ------------------------------------
+@pytest.mark.parametrize(
+    ("text", "rendered"),
+    [
+        (
+            "p(a).\np(X) :- q(X.\n",
+            "rules/x.dl:2:12: syntax error: expected ')', found end of clause\n"
+            "p(X) :- q(X.\n"
+            "           ^",
+        ),
+        (
+            "p(a).\np(b) :- .\n",
+            "rules/x.dl:2:9: syntax error: unexpected end of clause\np(b) :- .\n        ^",
+        ),
+        (
+            "p(a). 'unterminated.\n",
+            "rules/x.dl:1:7: syntax error: unterminated quoted text\np(a). 'unterminated.\n      ^",
+        ),
+        (
+            'p("abc).\n',
+            'rules/x.dl:1:3: syntax error: unterminated quoted text\np("abc).\n  ^',
+        ),
+        (
+            "p(a).\n/* no end\np(b).\n",
+            "rules/x.dl:2:1: syntax error: unterminated block comment\n/* no end\n^",
+        ),
+        (
+            "p(X) :- X = foo:bar.\n",
+            "rules/x.dl:1:13: syntax error: unknown prefix 'foo'\n"
+            "p(X) :- X = foo:bar.\n"
+            "            ^",
+        ),
+        (
+            "p :- a + .\n",
+            "rules/x.dl:1:10: syntax error: unexpected end of clause\np :- a + .\n         ^",
+        ),
+        (
+            "p(X) :- X = 'a\\qb'.\n",
+            "rules/x.dl:1:15: syntax error: unknown escape \\q\n"
+            "p(X) :- X = 'a\\qb'.\n"
+            "              ^",
+        ),
+        (
+            "p(a) q(b).\n",
+            "rules/x.dl:1:6: syntax error: operator expected, found 'q'\np(a) q(b).\n     ^",
+        ),
+        (
+            "X :- true.\n",
+            "rules/x.dl:1:1: syntax error: a clause head must be an atom or a compound\n"
+            "X :- true.\n"
+            "^",
+        ),
+        (
+            ":- foo(bar).\n",
+            "rules/x.dl:1:4: syntax error: unknown directive foo/1\n:- foo(bar).\n   ^",
+        ),
+        (
+            ":- table p.\n",
+            "rules/x.dl:1:4: syntax error: table: expected Name/Arity\n:- table p.\n   ^",
+        ),
+        (
+            "p(a) :- X = a+.\n",
+            "rules/x.dl:1:15: syntax error: put a space between an operator and the end '.'\n"
+            "p(a) :- X = a+.\n"
+            "              ^",
+        ),
+    ],
+)
+def test_syntax_errors(text: str, rendered: str) -> None:
+    error = load_error(text)
+    assert str(error) == rendered
+    assert error.kind == "syntax error"
+    assert (error.file, error.line) == ("rules/x.dl", int(rendered.split(":")[1]))
+
+
+def test_syntax_error_carries_file_line_and_column() -> None:
+    error = load_error("ok(1).\nok(2).\n  bad(( .\n")
+    assert (error.file, error.line, error.column) == ("rules/x.dl", 3, 9)
+    assert error.message == "unexpected end of clause"
+
+
+def test_missing_final_period_is_reported_at_the_end() -> None:
+    error = load_error("p(a)\n")
+    assert error.headline() == "rules/x.dl:2:1: syntax error: operator expected, found end of file"
+
+
+def test_syntax_error_in_a_query() -> None:
+    error = query_error("p(X", "p(1).")
+    assert str(error) == "<query>:1:4: syntax error: expected ')', found end of file\np(X\n   ^"
+
+
+# -- unknown predicates: named, at the caller's place, before anything runs -----------------
+@pytest.mark.parametrize(
+    ("text", "rendered"),
+    [
+        (
+            "p(a) :- q(a).\n",
+            "rules/x.dl:1:9: existence error: unknown predicate q/1\np(a) :- q(a).\n        ^",
+        ),
+        (
+            "p(a) :-\n    true,\n    \\+ r(a).\n",
+            "rules/x.dl:3:8: existence error: unknown predicate r/1\n    \\+ r(a).\n       ^",
+        ),
+        (
+            "p(a) :- findall(X, s(X, _), L), length(L, _).\n",
+            "rules/x.dl:1:20: existence error: unknown predicate s/2\n"
+            "p(a) :- findall(X, s(X, _), L), length(L, _).\n"
+            "                   ^",
+        ),
+        (
+            "p(a) :- ( t -> true ; true ).\n",
+            "rules/x.dl:1:11: existence error: unknown predicate t/0\n"
+            "p(a) :- ( t -> true ; true ).\n"
+            "          ^",
+        ),
+    ],
+)
+def test_unknown_predicate_names_itself_and_its_caller(text: str, rendered: str) -> None:
+    assert str(query_error("p(X)", text)) == rendered
+
+
+def test_unknown_predicate_is_reported_even_if_the_call_would_not_be_reached() -> None:
+    # Deliberate difference from SWI-Prolog, which only fails at run time on the call.
+    text = "p(1).\np(2) :- typo(2).\n"
+    error = query_error("p(1)", text)
+    assert error.headline() == "rules/x.dl:2:9: existence error: unknown predicate typo/1"
+
+
+def test_unknown_predicate_in_the_query() -> None:
+    error = query_error("p(X), zz(X)", "p(1).")
+    assert str(error) == (
+        "<query>:1:7: existence error: unknown predicate zz/1\np(X), zz(X)\n      ^"
+    )
+
+
+def test_wrong_arity_is_an_unknown_predicate() -> None:
+    error = query_error("p(X, Y)", "p(1).")
+    assert error.headline() == "<query>:1:1: existence error: unknown predicate p/2"
+
+
+def test_unknown_predicate_called_at_run_time() -> None:
+    error = query_error("p(nope)", "p(G) :- call(G).\n")
+    assert error.headline() == "rules/x.dl:1:9: existence error: unknown predicate nope/0"
+
+
+# -- instantiation, type, evaluation and domain errors, at the goal that raised them ----------
+@pytest.mark.parametrize(
+    ("text", "query", "headline"),
+    [
+        (
+            "p(X) :- Y is X + 1, Y > 0.\n",
+            "p(_)",
+            "rules/x.dl:1:11: instantiation error: an arithmetic operand must be bound",
+        ),
+        (
+            "p(X) :- Y is X + 1, Y > 0.\n",
+            "p(a)",
+            "rules/x.dl:1:11: type error: a/0 is not an arithmetic function",
+        ),
+        (
+            "p(X) :- X < 1.\n",
+            "p(foo)",
+            "rules/x.dl:1:11: type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p(X) :- Y is X / 0, Y > 0.\n",
+            "p(1)",
+            "rules/x.dl:1:11: evaluation error: division by zero",
+        ),
+        (
+            "p(G) :- call(G).\n",
+            "p(_)",
+            "rules/x.dl:1:9: instantiation error: a goal to call must be bound",
+        ),
+        (
+            "p(G) :- call(G).\n",
+            "p(1)",
+            "rules/x.dl:1:9: type error: a goal must be callable, found 1",
+        ),
+        (
+            "p(I) :- nth0(I, [a], _).\n",
+            "p(a)",
+            "rules/x.dl:1:9: type error: expected integer, found a",
+        ),
+        (
+            "v(a).\np(S) :-\n    aggregate_all(sum(X), v(X), S).\n",
+            "p(_)",
+            "rules/x.dl:3:5: type error: a/0 is not an arithmetic function",
+        ),
+    ],
+)
+def test_run_time_errors_in_rules(text: str, query: str, headline: str) -> None:
+    assert query_error(query, text).headline() == headline
+
+
+@pytest.mark.parametrize(
+    ("query", "headline"),
+    [
+        ("X is Y + 1", "instantiation error: an arithmetic operand must be bound"),
+        ("X is foo + 1", "type error: foo/0 is not an arithmetic function"),
+        ("X is f(1)", "type error: f/1 is not an arithmetic function"),
+        ('X is "abc" + 1', 'type error: expected a number, found "abc"'),
+        ("X is 2.5 mod 2", "type error: mod: expected integer, found 2.5"),
+        ("X is 1 / 0", "evaluation error: division by zero"),
+        ("X is 5 mod 0", "evaluation error: division by zero"),
+        ("X = rdf:type, Y is X + 1", "type error: expected a number, found rdf:type"),
+        ("length(L, -1)", "domain error: length/2: the length must not be negative"),
+        ("length(L, a)", "type error: length/2: expected an integer, found a"),
+        ("length(L, f(x))", "type error: length/2: expected an integer, found f(x)"),
+        ("between(X, 3, Y)", "instantiation error: between/3: the lower bound must be bound"),
+        ("between(1, X, Y)", "instantiation error: between/3: the upper bound must be bound"),
+        ("between(a, 3, Y)", "type error: between/3: expected an integer, found a"),
+        ("msort(X, Y)", "instantiation error: msort/2: the list must be bound"),
+        ("msort([a|T], Y)", "instantiation error: msort/2: the list must be bound"),
+        ("msort(f(x), Y)", "type error: msort/2: expected a list, found f(x)"),
+        ("aggregate_all(foo, true, Y)", "domain error: aggregate_all/3: unknown specification foo"),
+        (
+            "aggregate_all(X, true, Y)",
+            "instantiation error: aggregate_all/3: the specification must be bound",
+        ),
+        ("atom_length(X, Y)", "instantiation error: atom_length/2: the text must be bound"),
+        ("X = 1, call((true, X))", "type error: a goal must be callable, found 1"),
+    ],
+)
+def test_run_time_errors_in_queries(query: str, headline: str) -> None:
+    error = query_error(query)
+    column = error.column
+    assert error.headline() == f"<query>:1:{column}: {headline}"
+    assert str(error).splitlines()[1:] == [query, " " * (column - 1) + "^"]  # type: ignore[operator]
+
+
+def test_error_columns_point_at_the_goal_of_a_rule_body() -> None:
+    text = "p(Y) :- true,\n    Y > 0, X is foo + 1,\n    X > 0.\n"
+    error = query_error("p(1)", text)
+    assert (error.line, error.column) == (2, 14)
+    assert query_error("length(L, a)").column == 1
+
+
+# -- permission errors -----------------------------------------------------------------------
+def test_redefining_a_built_in_is_an_error() -> None:
+    assert str(load_error("append(a, b, c).\n")) == (
+        "rules/x.dl:1:1: permission error: cannot redefine built-in predicate append/3\n"
+        "append(a, b, c).\n"
+        "^"
+    )
+    assert load_error("p(a).\nX is Y :- true.\n").headline() == (
+        "rules/x.dl:2:3: permission error: cannot redefine built-in predicate is/2"
+    )
+
+
+def test_tabling_a_built_in_is_an_error() -> None:
+    assert load_error(":- table member/2.\n").headline() == (
+        "rules/x.dl:1:4: permission error: cannot table built-in predicate member/2"
+    )
+
+
+def test_adding_facts_to_a_built_in_is_an_error() -> None:
+    program = Program.from_text("")
+    with pytest.raises(RuleError) as info:
+        program.add_fact("member", 1, 2)
+    assert str(info.value) == "permission error: cannot add facts to built-in member/2"
+
+
+def test_reading_a_missing_file() -> None:
+    with pytest.raises(RuleError) as info:
+        Program.from_file("/nonexistent/rules.dl")
+    assert str(info.value) == "error: cannot read /nonexistent/rules.dl: No such file or directory"
+
+
+def test_errors_are_rule_errors_not_python_exceptions() -> None:
+    program = Program.from_text("deep(X) :- deep(f(X)).\n")
+    for query in ["X is 1 +", "X = f(", "'unclosed", "p(X) :- q", "X is 10.0 ** 400"]:
+        with pytest.raises(RuleError):
+            program.ask(query)

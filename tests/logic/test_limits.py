@@ -1,0 +1,119 @@
+"""Budgets (a clear BudgetExceeded, never a hang) and depth: recursion and lists a million deep
+answer without Python's stack, and no RecursionError reaches the user."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from vrdemo.logic import BudgetExceeded, Program, RuleError
+
+LOOPS = """
+loop :- loop.
+grow(X) :- grow(f(X)).
+nat(0).
+nat(N) :- nat(M), N is M + 1.
+left(X) :- left(X), fail.
+"""
+
+
+@pytest.mark.parametrize("query", ["loop", "grow(a)", "nat(X), X < 0", "left(a)"])
+def test_step_budget_stops_a_runaway_query(query: str) -> None:
+    program = Program.from_text(LOOPS, "loops.dl")
+    with pytest.raises(BudgetExceeded) as info:
+        program.ask(query, steps=50_000)
+    assert info.value.kind == "resource error"
+    assert info.value.message == "the query ran past its budget of 50000 steps"
+    assert info.value.file == "loops.dl"  # where the query was when it ran out
+
+
+def test_time_budget_stops_a_runaway_query() -> None:
+    program = Program.from_text(LOOPS, "loops.dl")
+    started = time.monotonic()
+    with pytest.raises(BudgetExceeded) as info:
+        program.ask("nat(X), X < 0", seconds=0.3)
+    assert info.value.message == "the query ran past its time budget of 0.3 s"
+    assert time.monotonic() - started < 30  # it stopped (not a timing assertion: no hang)
+
+
+def test_budget_exceeded_is_a_rule_error() -> None:
+    program = Program.from_text(LOOPS)
+    with pytest.raises(RuleError):
+        program.ask("loop", steps=1000)
+
+
+def test_budget_on_a_lazy_solve() -> None:
+    program = Program.from_text(LOOPS)
+    answers = program.solve("nat(X), X < 0", steps=10_000)
+    with pytest.raises(BudgetExceeded):
+        next(answers)
+
+
+def test_a_query_within_its_budget_answers() -> None:
+    program = Program.from_text(LOOPS)
+    assert program.ask("nat(X), X >= 3, X =< 4 -> true ; true", steps=10_000) == [{"X": 3}]
+
+
+def test_the_program_is_usable_after_a_budget_error() -> None:
+    program = Program.from_text(LOOPS + ":- table t/1.\nt(X) :- nat(X), X < 0.\nt(1).\n")
+    with pytest.raises(BudgetExceeded):
+        program.ask("t(X)", steps=5_000)
+    assert program.ask("nat(X), X > 2 -> true ; true") == [{"X": 3}]
+    with pytest.raises(BudgetExceeded):  # the half-filled table was not kept as complete
+        program.ask("t(X)", steps=5_000)
+
+
+# -- depth --------------------------------------------------------------------------------
+DEEP = """
+down(0).
+down(N) :- N > 0, M is N - 1, down(M).
+len([], 0).
+len([_|T], N) :- len(T, M), N is M + 1.
+deep(0, z).
+deep(N, f(X)) :- N > 0, M is N - 1, deep(M, X).
+"""
+
+
+def test_down_a_million() -> None:
+    assert Program.from_text(DEEP).ask("down(1000000)") == [{}]
+
+
+def test_non_tail_recursion_deeper_than_any_python_stack() -> None:
+    query = "findall(X, between(1, 300000, X), _L), len(_L, N)"
+    assert Program.from_text(DEEP).ask(query) == [{"X": None, "N": 300000}]
+
+
+def test_million_element_lists_through_length_and_append() -> None:
+    query = "length(_Open, 1000000), append(_Open, [x], _M), length(_M, N), last(_M, Last)"
+    assert Program.from_text(DEEP).ask(query) == [{"N": 1000001, "Last": "x"}]
+
+
+def test_million_element_list_through_msort() -> None:
+    query = "findall(I, between(1, 1000000, I), _L), msort([0|_L], _S), last(_S, Last), _S = [F|_]"
+    assert Program.from_text(DEEP).ask(query) == [{"I": None, "Last": 1000000, "F": 0}]
+
+
+def test_a_long_list_as_an_answer() -> None:
+    (answer,) = Program.from_text(DEEP).ask("findall(X, between(1, 200000, X), L)")
+    assert answer["L"] == list(range(1, 200001))
+
+
+def test_deeply_nested_terms_unify_and_compare() -> None:
+    query = "deep(100000, _X), deep(100000, _Y), _X = _Y, _X == _Y, \\+ _X = f(f(a))"
+    assert Program.from_text(DEEP).ask(query) == [{}]
+
+
+def test_copying_a_deeply_nested_term_is_a_rule_error() -> None:
+    # findall copies its template recursively: a clear error, not a RecursionError.
+    with pytest.raises(RuleError) as info:
+        Program.from_text(DEEP).ask("deep(100000, _X), findall(_X, true, _)")
+    assert info.value.headline() == (
+        "<query>:1:17: resource error: a term is nested too deeply to handle"
+    )
+
+
+def test_writing_a_deeply_nested_answer_is_a_rule_error() -> None:
+    with pytest.raises(RuleError) as info:
+        Program.from_text(DEEP).ask("deep(100000, X)")
+    assert str(info.value) == "resource error: a term is nested too deeply to write"
