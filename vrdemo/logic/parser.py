@@ -15,6 +15,7 @@ operator table for the language's constructs, ``%`` and ``/* */`` comments, and 
 from __future__ import annotations
 
 import re
+from bisect import bisect_right
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -154,14 +155,8 @@ class Lexer:
         self.line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
 
     def location(self, offset: int) -> Location:
-        lo, hi = 0, len(self.line_starts) - 1
-        while lo < hi:  # the last line start <= offset
-            mid = (lo + hi + 1) // 2
-            if self.line_starts[mid] <= offset:
-                lo = mid
-            else:
-                hi = mid - 1
-        return Location(self.file, lo + 1, offset - self.line_starts[lo] + 1, self.text)
+        line = bisect_right(self.line_starts, offset) - 1  # the last line start <= offset
+        return Location(self.file, line + 1, offset - self.line_starts[line] + 1, self.text)
 
     def error(self, offset: int, message: str) -> RuleError:
         return RuleError("syntax error", message, self.location(offset))
