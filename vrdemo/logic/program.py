@@ -30,7 +30,7 @@ from vrdemo.logic.values import hashable, to_python, to_term
 
 Answer = dict[str, Any]
 ForeignFunction = Callable[..., Iterable[Sequence[Any]]]
-BatchFunction = Callable[[list[tuple[Any, ...]]], list[Iterable[Sequence[Any]]]]
+BatchFunction = Callable[[list[tuple[Any, ...]]], Sequence[Iterable[Sequence[Any]]]]
 
 # Goals whose arguments are themselves goals, and which arguments: for the static checks.
 META_ARGUMENTS = {
@@ -81,6 +81,8 @@ class Program:
         self.batch_cache: dict[Predicate, dict[Any, list[Sequence[Any]]]] | None = None
         self.batch_misses: dict[Predicate, dict[Any, tuple[Any, ...]]] = {}
         self.builtin_names: set[tuple[str, int]] = set()
+        self.included: set[Path] = set()
+        self.warnings: list[RuleError] = []  # things worth a look that are not errors
         self.install_builtins()
 
     # -- construction -----------------------------------------------------------------------
@@ -139,7 +141,7 @@ class Program:
         elif isinstance(node, Struct) and node.name == "?-" and len(node.args) == 1:
             loc = node.loc
             source = loc.source_line()
-            text = source[loc.column - 1 :].strip() if source else ""
+            text = source[loc.column - 1 :].strip().removeprefix("?-").strip().removesuffix(".")
             self.queries.append(Query(text, node.args[0], loc))
         elif isinstance(node, Struct) and node.name == ":-" and len(node.args) == 2:
             self.add_clause(node.args[0], node.args[1], library)
@@ -195,6 +197,9 @@ class Program:
             )
         if str(path) in including or str(Path(file).resolve()) == str(path):
             raise RuleError("error", f"include/1: {node.name} includes itself", loc)
+        if path in self.included:  # e.g. common.dl, from two rule files of one program
+            return
+        self.included.add(path)
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as error:
@@ -229,15 +234,33 @@ class Program:
                 body.append((goal, None if library else where))
         if library:
             self.builtin_names.add((name, arity))
-        first = head[1] if arity else None
         if not body and is_ground(head):
             clause = fact_clause(head[1:] if arity else ())
         else:
             compiler = ClauseCompiler(self.db.get)
             clause = compiler.compile(head, body, f"{name}/{arity}")
-        predicate.add_clause(clause, first)
+        predicate.add_clause(clause, head[1:] if arity else ())
         if predicate.defined_at is None:
             predicate.defined_at = head_node.loc
+        if not library:
+            self.warn_singletons(head_node, body_node, f"{name}/{arity}")
+
+    def warn_singletons(self, head: Node, body: Node | None, indicator: str) -> None:
+        """A named variable that occurs once in a clause is most often a typo (``Ep`` for
+        ``EP``): say where, as SWI-Prolog does. Names starting with ``_`` are meant."""
+        seen: dict[str, list[VarNode]] = {}
+        stack: list[Node] = [head] if body is None else [head, body]
+        while stack:
+            node = stack.pop()
+            if isinstance(node, VarNode):
+                seen.setdefault(node.name, []).append(node)
+            elif isinstance(node, Struct):
+                stack.extend(node.args)
+        for name, nodes in sorted(seen.items(), key=lambda item: item[1][0].loc.line):
+            if len(nodes) == 1 and not name.startswith("_"):
+                self.warnings.append(
+                    RuleError("warning", f"singleton variable {name} in {indicator}", nodes[0].loc)
+                )
 
     def body_goal(
         self,
@@ -295,7 +318,7 @@ class Program:
                 if is_ground((name, *terms))
                 else ClauseCompiler(self.db.get).compile((name, *terms), [], name)
             )
-            predicate.add_clause(clause, terms[0] if terms else None)
+            predicate.add_clause(clause, terms)
         self.engine.clear_tables()
 
     def register(
@@ -394,11 +417,17 @@ class Program:
         try:
             while True:
                 self.batch_misses = {}
+                self.engine.clear_tables()  # a run with misses must not leave tables behind
                 answers = list(self.answers(goal, names, loc, budget))
                 if not self.batch_misses:
                     return answers
-                self.answer_misses()
+                try:
+                    self.answer_misses()
+                except PrologError as error:  # raised outside the engine: name the query
+                    raise RuleError(error.kind, error.message, loc) from None
         finally:
+            if self.batch_misses:
+                self.engine.clear_tables()
             self.batch_cache = None
             self.batch_misses = {}
 
@@ -413,12 +442,19 @@ class Program:
             for key, answers in zip(keys, results, strict=True):
                 cache[key] = list(answers)
 
-    def run_goal(self, goal: Node, loc: Location) -> list[Answer]:
-        """Run a parsed query of a rule file (see :attr:`queries`)."""
+    def run_goal(
+        self,
+        goal: Node,
+        loc: Location,
+        *,
+        steps: int | None = None,
+        seconds: float | None = None,
+    ) -> list[Answer]:
+        """All answers of a parsed query of a rule file (see :attr:`queries`)."""
         variables: dict[str, Var] = {}
         term = self.term(goal, variables)
         self.check_defined(goal, loc)
-        return self.ask_goal(term, variables, loc, Budget())
+        return self.ask_goal(term, variables, loc, Budget(steps, seconds))
 
     def answers(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
