@@ -474,7 +474,9 @@ class Engine:
     # copy, renamed apart again each time they are read.
     def add_answer(self, table: Table, variables: tuple[Var, ...]) -> None:
         values = tuple([resolve(v) for v in variables])
-        key = values if is_plain(values) else variant_key(values)
+        # Keyed as one compound: variant_key takes a tuple's first item for a functor name and
+        # would leave the first value untagged (1.0 and 1, "s" and s would be one answer).
+        key = values if is_plain(values) else variant_key(("answer", *values))
         if key not in table.keys:
             table.keys.add(key)
             table.answers.append(values)
