@@ -289,6 +289,10 @@ node(p). node(q).
 dup(X) :- member(X, [b, a, b, c, a]).
 
 sorted_path(X, S) :- findall(Y, path(X, Y), L), msort(L, S).
+
+:- table mixed/1, mixed2/2.
+mixed(X) :- member(X, [1, 1.0, "s", s, f(1), f(1.0), 1, s, [a], "s", f(_)]).
+mixed2(X, Y) :- mixed(X), member(Y, [2.0, 2]).
 """
 TABLING_QUERIES = [
     "path(a, Y)",
@@ -304,6 +308,9 @@ TABLING_QUERIES = [
     "sorted_path(a, S)",
     "aggregate_all(count, path(_, _), N)",
     "aggregate_all(set(Y), path(d, Y), S)",
+    "mixed(X)",
+    "mixed2(X, Y)",
+    "mixed2(1.0, Y)",
 ]
 
 TEXT = """
