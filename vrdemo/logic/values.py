@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from vrdemo.logic.errors import RuleError
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
 from vrdemo.logic.writer import format_term
 
@@ -51,6 +52,13 @@ class Compound(tuple):
 
 def to_python(term: Term) -> Any:
     """The plain Python value of a term (see the table above)."""
+    try:
+        return python_value(term)
+    except RecursionError:  # compounds convert argument by argument (lists in a loop)
+        raise RuleError("resource error", "a term is nested too deeply to convert") from None
+
+
+def python_value(term: Term) -> Any:
     term = deref(term)
     tt = type(term)
     if tt is int or tt is float or tt is IRI:
@@ -69,11 +77,11 @@ def to_python(term: Term) -> Any:
         items: list[Any] = []
         t = term
         while type(t) is tuple and t[0] == CONS and len(t) == 3:
-            items.append(to_python(t[1]))
+            items.append(python_value(t[1]))
             t = deref(t[2])
         if type(t) is str and t == NIL:
             return items
-    return Compound(term[0], tuple(to_python(a) for a in term[1:]))
+    return Compound(term[0], tuple(python_value(a) for a in term[1:]))
 
 
 def to_term(value: Any) -> Term:
