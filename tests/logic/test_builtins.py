@@ -5,12 +5,14 @@ from __future__ import annotations
 import math
 
 import pytest
+from answers import shown
 
 from vrdemo.logic import Program
 
 
 def ask(query: str, text: str = "") -> list[dict[str, object]]:
-    return Program.from_text(text).ask(query)
+    """The answers, compound values as their text."""
+    return [shown(answer) for answer in Program.from_text(text).ask(query)]
 
 
 def values(query: str, var: str = "X", text: str = "") -> list[object]:

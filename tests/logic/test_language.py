@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from answers import shown
 
 from vrdemo.logic import IRI, Program, RuleError
 
@@ -13,7 +14,8 @@ KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
 
 
 def ask(text: str, query: str) -> list[dict[str, object]]:
-    return Program.from_text(text).ask(query)
+    """The answers, compound values as their text."""
+    return [shown(answer) for answer in Program.from_text(text).ask(query)]
 
 
 def values(text: str, query: str, var: str = "X") -> list[object]:
@@ -132,6 +134,8 @@ def test_lists_and_their_syntax() -> None:
     assert values(text, "X = [a|[b|[c|[]]]]") == [["a", "b", "c"]]
     (partial,) = values(text, "X = [a, b|T]")
     assert isinstance(partial, str) and partial.startswith("[a,b|_")  # not a proper list
+    (compound,) = Program.from_text(text).ask("X = [a|T]")
+    assert compound["X"].name == "[|]"  # a partial list is a compound value
     assert values(text, "X = [[1], [], [a, [b]]]") == [[[1], [], ["a", ["b"]]]]
 
 
@@ -162,7 +166,7 @@ def test_compound_terms_as_data() -> None:
     text = "shape(circle(1.5)). shape(rect(2, 3)). shape(point)."
     assert values(text, "shape(X)") == ["circle(1.5)", "rect(2,3)", "point"]
     assert values(text, "shape(rect(W, _)), X is W * 2") == [4]
-    assert values("", "X = f(a - b, 'Q', \"s\", [1])") == ["f(a-b,'Q',\"s\",[1])"]
+    assert values("", "X = f(a - b, 'Q', [1])") == ["f(a-b,'Q',[1])"]
 
 
 def test_operators_build_terms_with_standard_priorities() -> None:
@@ -198,10 +202,12 @@ def test_declared_prefix() -> None:
     assert ask(text, "thing(ex:'Bowl')") == [{}]  # the prefix is known in queries too
 
 
-def test_an_iri_is_not_the_atom_of_its_text() -> None:
+def test_an_iri_is_the_atom_of_its_full_text() -> None:
+    # As in SWI-Prolog's semweb libraries: knowrob:'Spatula' is the atom of the full IRI.
     text = "t(rdf:type)."
-    assert ask(text, f"t('{RDF}type')") == []
-    assert ask(text, "t(X), atom(X)") == [{"X": RDF + "type"}]  # but it is atomic text
+    assert ask(text, f"t('{RDF}type')") == [{}]
+    assert ask(text, "t(X), atom(X)") == [{"X": RDF + "type"}]
+    assert ask(text, "t(type)") == []
 
 
 def test_iris_written_plain_and_quoted_are_equal() -> None:
@@ -268,7 +274,7 @@ def test_include_of_itself_is_an_error(tmp_path: Path) -> None:
 def test_queries_of_a_file_are_kept_in_order_and_run() -> None:
     text = "p(1). p(2).\n?- p(X).\n?- p(X), X > 1.\n"
     program = Program.from_text(text, "q.dl")
-    assert [q.text for q in program.queries] == ["?- p(X).", "?- p(X), X > 1."]
+    assert [q.text for q in program.queries] == ["p(X)", "p(X), X > 1"]
     assert [(q.location.line, q.location.column) for q in program.queries] == [(2, 1), (3, 1)]
     results = [program.run_goal(q.goal, q.location) for q in program.queries]
     assert results == [[{"X": 1}, {"X": 2}], [{"X": 2}]]

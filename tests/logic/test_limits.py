@@ -116,4 +116,4 @@ def test_copying_a_deeply_nested_term_is_a_rule_error() -> None:
 def test_writing_a_deeply_nested_answer_is_a_rule_error() -> None:
     with pytest.raises(RuleError) as info:
         Program.from_text(DEEP).ask("deep(100000, X)")
-    assert str(info.value) == "resource error: a term is nested too deeply to write"
+    assert str(info.value) == "resource error: a term is nested too deeply to convert"
