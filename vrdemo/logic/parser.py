@@ -253,6 +253,7 @@ class Parser:
         self.tokens = list(self.lexer.tokens())
         self.pos = 0
         self.prefixes = prefixes
+        self.in_argument = False  # parsing an argument or list element: ',' and '|' end it
 
     # -- token access -----------------------------------------------------------------------
     @property
@@ -297,11 +298,31 @@ class Parser:
         left, left_priority = self.parse_primary(max_priority)
         return self.parse_infix(left, left_priority, max_priority)
 
+    def parse_argument(self) -> Node:
+        """An argument or a list element. ISO reads these at priority 999; SWI-Prolog also
+        takes a term of a higher priority, such as ``f(a ; b)`` or ``[a :- b]``, with ','
+        and '|' ending it, and so does this parser (``f(a ; b, c)`` has two arguments)."""
+        outer, self.in_argument = self.in_argument, True
+        try:
+            return self.parse(1200)
+        finally:
+            self.in_argument = outer
+
+    def parse_nested(self) -> Node:
+        """A term in parentheses or braces: ',' is an operator again."""
+        outer, self.in_argument = self.in_argument, False
+        try:
+            return self.parse(1200)
+        finally:
+            self.in_argument = outer
+
     def parse_infix(self, left: Node, left_priority: int, max_priority: int) -> Node:
         while True:
             token = self.peek
             name = token.text if token.kind in ("name", "punct") else None
             if name is None or name not in INFIX:
+                return left
+            if self.in_argument and name in (",", "|"):
                 return left
             if token.kind == "punct" and name not in (",", "|"):
                 return left
@@ -354,7 +375,7 @@ class Parser:
     def parse_punct(self, token: Token) -> Node:
         text = token.text
         if text == "(":
-            inner = self.parse(1200)
+            inner = self.parse_nested()
             self.expect(")")
             return inner
         if text == "[":
@@ -366,20 +387,20 @@ class Parser:
             if self.peek.text == "}" and self.peek.kind == "punct":
                 self.advance()
                 return Struct("{}", (), token.loc)
-            inner = self.parse(1200)
+            inner = self.parse_nested()
             self.expect("}")
             return Struct("{}", (inner,), token.loc)
         raise self.error(token, f"unexpected {describe(token)}")
 
     def parse_list(self, start: Token) -> Node:
-        items = [self.parse(999)]
+        items = [self.parse_argument()]
         while self.peek.kind == "punct" and self.peek.text == ",":
             self.advance()
-            items.append(self.parse(999))
+            items.append(self.parse_argument())
         tail: Node = Struct("[]", (), start.loc)
         if self.peek.kind == "punct" and self.peek.text == "|":
             self.advance()
-            tail = self.parse(999)
+            tail = self.parse_argument()
         self.expect("]")
         for item in reversed(items):
             tail = Struct("[|]", (item, tail), start.loc)
@@ -390,10 +411,10 @@ class Parser:
         quoted = token.kind == "qatom"
         if token.functional:
             self.advance()  # "("
-            args = [self.parse(999)]
+            args = [self.parse_argument()]
             while self.peek.kind == "punct" and self.peek.text == ",":
                 self.advance()
-                args.append(self.parse(999))
+                args.append(self.parse_argument())
             self.expect(")")
             return Struct(name, tuple(args), token.loc, quoted), 0
         nxt = self.peek
