@@ -201,6 +201,13 @@ EQUALITY_QUERIES = [
     'X = "a string", string(X)',
     "X = f(A, B, A), A = 1",
     "X = [1, 2.5, \"s\", a, 'B', f(x), [y]]",
+    "X = f(a ; b)",
+    "X = f(a ; b, c)",
+    "X = [a ; b, c | T]",
+    "X = f((a :- b, c)), Y = f(a :- b)",
+    "X = f(\\+ a, - 1, -(1), - a, 1 - -1, a = (\\+ b))",
+    "findall(Y, member(Y, [1]) ; Y = 2, L)",
+    "X is 1.0e15, Y is 1.5e-7, Z is -0.0, W is 10.0 ** 20",
 ]
 
 TYPE_QUERIES = [
