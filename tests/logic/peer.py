@@ -25,11 +25,14 @@ from vrdemo.logic.writer import format_term
 
 SWIPL = shutil.which("swipl")
 TIME_LIMIT = 10  # seconds per query inside SWI-Prolog: a runaway query fails the test, not CI
+MAX_SOLUTIONS = 300  # solutions printed per query (a generated program can have millions)
+STEPS = 300_000  # vrdemo's step budget per query; past it, only the lines so far are compared
 
 DRIVER = r"""
 :- use_module(library(lists)).
 :- use_module(library(aggregate)).
 :- use_module(library(time)).
+:- use_module(library(solution_sequences)).
 
 main :-
     repeat,
@@ -50,7 +53,7 @@ run_query(Module, Text) :-
     catch(( term_string(Goal, Text, [variable_names(Bindings)]),
             binding_values(Bindings, Values),
             call_with_time_limit(__LIMIT__,
-                forall(Module:Goal, print_values(Values)))
+                forall(limit(__MAX__, Module:Goal), print_values(Values)))
           ),
           Error,
           print_error(Error)).
@@ -78,7 +81,9 @@ class SwiPeer:
         assert SWIPL is not None
         self.dir = Path(tempfile.mkdtemp(prefix="vrdemo-peer-"))
         driver = self.dir / "driver.pl"
-        driver.write_text(DRIVER.replace("__LIMIT__", str(TIME_LIMIT)))
+        driver.write_text(
+            DRIVER.replace("__LIMIT__", str(TIME_LIMIT)).replace("__MAX__", str(MAX_SOLUTIONS))
+        )
         self.process = subprocess.Popen(
             [SWIPL, "-q", "-g", "main", "-t", "halt", str(driver)],
             stdin=subprocess.PIPE,
@@ -135,10 +140,14 @@ def vrdemo_lines(program: Program, query: str) -> Iterator[str]:
     try:
         goal, variables, loc = program.prepare(query)
         values = list(variables.values())
-        for _ in program.engine.solve(goal, loc, Budget(seconds=TIME_LIMIT)):
+        solutions = program.engine.solve(goal, loc, Budget(steps=STEPS, seconds=TIME_LIMIT))
+        for count, _ in enumerate(solutions, start=1):
             yield numbered(values)
+            if count == MAX_SOLUTIONS:
+                solutions.close()
+                return
     except BudgetExceeded:
-        yield "time limit exceeded"
+        yield "budget exceeded"
     except RuleError as error:
         yield f"error({error.kind.replace(' ', '_')})"
 

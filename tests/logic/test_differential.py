@@ -19,7 +19,14 @@ def assert_same(swi: SwiPeer, program: str, queries: list[str], as_sets: bool = 
     actual = vrdemo_run(program, queries)
     for query in queries:
         want, got = expected.get(query), actual.get(query)
-        if as_sets and want is not None and got is not None:
+        assert want is not None and got is not None
+        if got[-1:] == ["budget exceeded"]:  # vrdemo ran out of steps: compare what it gave
+            got = got[:-1]
+            want = want[: len(got)]
+        if want[-1:] == ["time limit exceeded"]:
+            want = want[:-1]
+            got = got[: len(want)]
+        if as_sets:
             want, got = sorted(want), sorted(got)
         assert got == want, f"query {query!r} of\n{program}"
 
