@@ -15,6 +15,7 @@ operator table for the language's constructs, ``%`` and ``/* */`` comments, and 
 from __future__ import annotations
 
 import re
+from bisect import bisect_right
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -154,14 +155,8 @@ class Lexer:
         self.line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
 
     def location(self, offset: int) -> Location:
-        lo, hi = 0, len(self.line_starts) - 1
-        while lo < hi:  # the last line start <= offset
-            mid = (lo + hi + 1) // 2
-            if self.line_starts[mid] <= offset:
-                lo = mid
-            else:
-                hi = mid - 1
-        return Location(self.file, lo + 1, offset - self.line_starts[lo] + 1, self.text)
+        line = bisect_right(self.line_starts, offset) - 1  # the last line start <= offset
+        return Location(self.file, line + 1, offset - self.line_starts[line] + 1, self.text)
 
     def offset(self, loc: Location) -> int:
         """The character offset of a location in the text."""
@@ -181,6 +176,8 @@ class Lexer:
                     raise self.error(pos, "unterminated quoted text")
                 raise self.error(pos, f"unexpected character {text[pos]!r}")
             kind = m.lastgroup or ""
+            if kind == "symbol" and text.startswith("/*", pos):  # a comment without its */
+                raise self.error(pos, "unterminated block comment")
             start, pos = pos, m.end()
             if kind in ("ws", "comment", "block"):
                 layout = True
@@ -260,6 +257,7 @@ class Parser:
         self.tokens = list(self.lexer.tokens())
         self.pos = 0
         self.prefixes = prefixes
+        self.in_argument = False  # parsing an argument or list element: ',' and '|' end it
 
     # -- token access -----------------------------------------------------------------------
     @property
@@ -305,11 +303,31 @@ class Parser:
         left, left_priority = self.parse_primary(max_priority)
         return self.parse_infix(left, left_priority, max_priority)
 
+    def parse_argument(self) -> Node:
+        """An argument or a list element. ISO reads these at priority 999; SWI-Prolog also
+        takes a term of a higher priority, such as ``f(a ; b)`` or ``[a :- b]``, with ','
+        and '|' ending it, and so does this parser (``f(a ; b, c)`` has two arguments)."""
+        outer, self.in_argument = self.in_argument, True
+        try:
+            return self.parse(1200)
+        finally:
+            self.in_argument = outer
+
+    def parse_nested(self) -> Node:
+        """A term in parentheses or braces: ',' is an operator again."""
+        outer, self.in_argument = self.in_argument, False
+        try:
+            return self.parse(1200)
+        finally:
+            self.in_argument = outer
+
     def parse_infix(self, left: Node, left_priority: int, max_priority: int) -> Node:
         while True:
             token = self.peek
             name = token.text if token.kind in ("name", "punct") else None
             if name is None or name not in INFIX:
+                return left
+            if self.in_argument and name in (",", "|"):
                 return left
             if token.kind == "punct" and name not in (",", "|"):
                 return left
@@ -362,7 +380,7 @@ class Parser:
     def parse_punct(self, token: Token) -> Node:
         text = token.text
         if text == "(":
-            inner = self.parse(1200)
+            inner = self.parse_nested()
             self.expect(")")
             return inner
         if text == "[":
@@ -374,20 +392,20 @@ class Parser:
             if self.peek.text == "}" and self.peek.kind == "punct":
                 self.advance()
                 return Struct("{}", (), token.loc)
-            inner = self.parse(1200)
+            inner = self.parse_nested()
             self.expect("}")
             return Struct("{}", (inner,), token.loc)
         raise self.error(token, f"unexpected {describe(token)}")
 
     def parse_list(self, start: Token) -> Node:
-        items = [self.parse(999)]
+        items = [self.parse_argument()]
         while self.peek.kind == "punct" and self.peek.text == ",":
             self.advance()
-            items.append(self.parse(999))
+            items.append(self.parse_argument())
         tail: Node = Struct("[]", (), start.loc)
         if self.peek.kind == "punct" and self.peek.text == "|":
             self.advance()
-            tail = self.parse(999)
+            tail = self.parse_argument()
         self.expect("]")
         for item in reversed(items):
             tail = Struct("[|]", (item, tail), start.loc)
@@ -398,10 +416,10 @@ class Parser:
         quoted = token.kind == "qatom"
         if token.functional:
             self.advance()  # "("
-            args = [self.parse(999)]
+            args = [self.parse_argument()]
             while self.peek.kind == "punct" and self.peek.text == ",":
                 self.advance()
-                args.append(self.parse(999))
+                args.append(self.parse_argument())
             self.expect(")")
             return Struct(name, tuple(args), token.loc, quoted), 0
         nxt = self.peek
