@@ -473,10 +473,26 @@ class Engine:
     # Ground answers are stored as they are and are their own key; others are stored as a
     # copy, renamed apart again each time they are read.
     def add_answer(self, table: Table, variables: tuple[Var, ...]) -> None:
-        values = tuple([resolve(v) for v in variables])
+        items = []
+        plain = True  # only integers, atoms and ground compounds of them: the key is the tuple
+        for value in variables:
+            while type(value) is Var:
+                ref = value.ref
+                if ref is None:
+                    plain = False
+                    break
+                value = ref
+            kind = type(value)
+            if kind is tuple:
+                value = resolve(value)
+                plain = plain and is_plain(value)
+            elif kind is not int and kind is not str and kind is not IRI:
+                plain = False
+            items.append(value)
+        values = tuple(items)
         # Keyed as one compound: variant_key takes a tuple's first item for a functor name and
         # would leave the first value untagged (1.0 and 1, "s" and s would be one answer).
-        key = values if is_plain(values) else variant_key(("answer", *values))
+        key = values if plain else variant_key(("answer", *values))
         if key not in table.keys:
             table.keys.add(key)
             table.answers.append(values)
@@ -491,21 +507,25 @@ class Engine:
         trail: list[Var],
         chps: list[tuple[Any, ...]],
     ) -> Any:
-        chps.append((CP_ANSWERS, len(trail), table, variables, cont, 0))
+        # A list, not a tuple: the reader's position is its last item, moved in place.
+        chps.append([CP_ANSWERS, len(trail), table, variables, cont, 0])  # type: ignore[arg-type]
         return self.next_answer(chps, trail)
 
     def next_answer(self, chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
-        _, mark, table, variables, cont, i = chps[-1]
+        cp = chps[-1]
+        table = cp[2]
         answers = table.answers
+        i = cp[5]
         if i < len(answers):
             values = answers[i]
             if table.open_answers:
                 values = copy_term(values)
-            for var, value in zip(variables, values, strict=True):
+            variables = cp[3]
+            for var, value in zip(variables, values):
                 var.ref = value  # the call's variables are distinct and unbound here
-                trail.append(var)
-            chps[-1] = (CP_ANSWERS, mark, table, variables, cont, i + 1)
-            return cont
+            trail.extend(variables)
+            cp[5] = i + 1  # type: ignore[index]
+            return cp[4]
         chps.pop()
         if not table.complete:
             self.consumed.append((table, len(answers)))
@@ -610,7 +630,7 @@ def resolve(term: Term) -> Term:
 def is_plain(key: Any) -> bool:
     """Whether a variant key is itself the (ground) term it stands for: no variables and no
     tagged constants, so a tabled answer can be stored as its key."""
-    stack = list(key)
+    stack = [key]
     while stack:
         t = stack.pop()
         c = t.__class__
