@@ -521,7 +521,7 @@ class Engine:
             if table.open_answers:
                 values = copy_term(values)
             variables = cp[3]
-            for var, value in zip(variables, values):
+            for var, value in zip(variables, values, strict=True):
                 var.ref = value  # the call's variables are distinct and unbound here
             trail.extend(variables)
             cp[5] = i + 1  # type: ignore[index]
