@@ -56,7 +56,9 @@ def roundness(points: np.ndarray) -> float | None:
 
 def plane_normal(points: np.ndarray) -> np.ndarray:
     """The unit normal of the best-fit plane of centred points (sign arbitrary)."""
-    _, _, vt = np.linalg.svd(points - points.mean(axis=0))
+    # Only the 3 x 3 right singular vectors are used: the full N x N left ones would cost
+    # O(N^2) memory and most of the time of a flip check.
+    _, _, vt = np.linalg.svd(points - points.mean(axis=0), full_matrices=False)
     return vt[2]
 
 
