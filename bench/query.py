@@ -71,17 +71,18 @@ main :-
     split_string(Text, "\n", "", Lines0),
     exclude(==(""), Lines0, Lines),
     rdf_set_cache_options([enabled(false)]),
-    get_time(T0),
+    get_time(T0), statistics(cputime, C0),
     forall(member(F, Lines), rdf_load(F, [silent(true)])),
     get_time(T1),
     findall(Ep, recognised(Ep), Eps),
-    get_time(T2),
+    get_time(T2), statistics(cputime, C2),
     rdf_statistics(triples(N)),
     setup_call_cleanup(open(AnswerFile, write, Out),
                        forall(member(E, Eps), format(Out, "~w~n", [E])),
                        close(Out)),
-    Load is T1 - T0, Query is T2 - T1,
-    format("{\"load\": ~w, \"query\": ~w, \"triples\": ~w}~n", [Load, Query, N]).
+    Load is T1 - T0, Query is T2 - T1, Cpu is C2 - C0,
+    format("{\"load\": ~w, \"query\": ~w, \"cpu\": ~w, \"triples\": ~w}~n",
+           [Load, Query, Cpu, N]).
 """
 
 
@@ -91,18 +92,19 @@ def measure_vrdemo(dataset: Path) -> dict[str, object]:
     from vrdemo.kb import KnowledgeBase
 
     kb = KnowledgeBase()
-    started = time.perf_counter()
+    started, started_cpu = time.perf_counter(), time.process_time()
     kb.load_experiments(dataset)
-    loaded = time.perf_counter()
+    loaded, loaded_cpu = time.perf_counter(), time.process_time()
     kb.consult(RULES)
-    consulted = time.perf_counter()
+    consulted, consulted_cpu = time.perf_counter(), time.process_time()
     [answer] = kb.ask(GOAL)
-    asked = time.perf_counter()
+    asked, asked_cpu = time.perf_counter(), time.process_time()
     report = kb.store.report
     assert report is not None
     return {
         "load": loaded - started,
         "query": asked - consulted,
+        "cpu": loaded_cpu - started_cpu + asked_cpu - consulted_cpu,
         "cache": report.cache,
         "triples": report.source_triples,
         "answers": [iri.full for iri in answer["Eps"]],
@@ -173,8 +175,11 @@ def symbolic(sizes: list[int], work: Path, seed: int) -> None:
         files = [*discover(dataset), ONTOLOGY_PATH]  # what load_experiments reads, in order
         shutil.rmtree(dataset / CACHE_DIR, ignore_errors=True)
         first = run_vrdemo(dataset)
-        cached = [run_vrdemo(dataset) for _ in range(3)]
-        swi = [run_swipl(files, work) for _ in range(2)]
+        cached, swi = [], []
+        for _ in range(2):  # interleaved, so that a busy spell of the machine hits both
+            cached.append(run_vrdemo(dataset))
+            swi.append(run_swipl(files, work))
+        cached.append(run_vrdemo(dataset))
         assert first["cache"] == "written", first["cache"]
         assert all(run["cache"] == "reused" for run in cached), [r["cache"] for r in cached]
         compare(n, [first, *cached], swi)
@@ -187,8 +192,8 @@ def symbolic(sizes: list[int], work: Path, seed: int) -> None:
 SYMBOLIC_HEADER = (
     "| episodes | triples | recognised (= drawn to succeed) "
     "| vrdemo first open | vrdemo cached open | vrdemo query | vrdemo load + query "
-    "| SWI rdf_load | SWI query | SWI load + query | vrdemo / SWI |\n"
-    "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    "| SWI rdf_load | SWI query | SWI load + query | vrdemo / SWI | vrdemo / SWI, CPU time |\n"
+    "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 
 
@@ -202,7 +207,7 @@ def print_symbolic_row(n: int, first: dict, cached: dict, swi: dict, expected: s
         f"| {n:,} | {triples} | {len(answers):,} {agree} "
         f"| {first['load']:.3f} s | {cached['load']:.3f} s | {cached['query']:.3f} s "
         f"| **{ours:.3f} s** | {swi['load']:.3f} s | {swi['query']:.3f} s | **{theirs:.3f} s** "
-        f"| {ours / theirs:.2f} |",
+        f"| {ours / theirs:.2f} | {cached['cpu'] / swi['cpu']:.2f} |",
         flush=True,
     )
 
@@ -292,6 +297,7 @@ def main() -> None:
         return
     swipl = subprocess.run(["swipl", "--version"], capture_output=True, text=True).stdout.strip()
     print(f"machine: {os.cpu_count()} CPUs (nproc), Python {platform.python_version()}, {swipl}")
+    print("load average at the start: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
     work = args.work or Path(tempfile.mkdtemp(prefix="vrdemo-bench-query-"))
     work.mkdir(parents=True, exist_ok=True)
     try:
@@ -313,6 +319,7 @@ def main() -> None:
                 source = f"the dataset {data}" + describe(data)
             print(f"\nFlip and roundness of every episode of {source}\n")
             computed(data)
+        print("\nload average at the end: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
     finally:
         if args.work is None:
             shutil.rmtree(work, ignore_errors=True)
