@@ -8,21 +8,22 @@ decoded subject (or object) straight to a tuple of decoded values, so a call cos
 probe and returns a ready tuple, with no decoding and no numpy on the hot path.
 
 Triples are kept in load order (file order, then the parser's order within a file) with
-duplicates removed (the first stays). Answers with P bound list their values in that order, as
-SWI-Prolog's rdf_db does; the rare patterns without P (S or O alone, nothing bound) go
-predicate by predicate, in each in load order. Values are typed exactly as the engine compares
-them: the IRI 'x', the string "x" and the atom x are three different values, as are 1 and 1.0.
+duplicates removed (the first stays), and every answer lists its values in that order, as
+SWI-Prolog's rdf_db does (tests/kb/test_swipl.py checks it). Values are typed exactly as the
+engine compares them: the IRI 'x', the string "x" and the atom x are three different values,
+as are 1 and 1.0.
 """
 
 from __future__ import annotations
 
 import itertools
+import operator
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
-from vrdemo.logic.terms import IRI, Term
+from vrdemo.logic.terms import IRI, NAME_TYPES, Term
 
 Triple = tuple[Term, Term, Term]
 _NO_VALUES: tuple[Term, ...] = ()
@@ -32,7 +33,7 @@ _EMPTY: dict[Any, tuple[Term, ...]] = {}
 def _object_key(value: Term) -> Any:
     """How an object is looked up: an IRI as itself, anything else with its type, so that
     equal-comparing values of different types (IRI and String, 1 and 1.0) stay apart."""
-    return value if type(value) is IRI else (type(value), value)
+    return value if type(value) in NAME_TYPES else (type(value), value)
 
 
 def _same(a: Term, b: Term) -> bool:
@@ -48,8 +49,8 @@ class TripleStore:
 
     def __init__(self, terms: list[Term], triples: np.ndarray) -> None:
         triples = _unique_rows_in_order(np.asarray(triples, dtype=np.int32).reshape(-1, 3))
-        order = np.argsort(triples[:, 1], kind="stable")
-        triples = triples[order]
+        self._in_load_order = triples  # for the rare patterns without P
+        triples = triples[np.argsort(triples[:, 1], kind="stable")]
         self._terms = terms
         self._s = np.ascontiguousarray(triples[:, 0])
         self._p = np.ascontiguousarray(triples[:, 1])
@@ -74,21 +75,21 @@ class TripleStore:
     def objects(self, s: Term, p: Term) -> tuple[Term, ...]:
         """The objects of ``(s, p, _)``, in load order (S and P bound)."""
         index = self._by_subject.get(p)
-        if index is None or type(p) is not IRI:
+        if index is None or type(p) not in NAME_TYPES:
             index = self._subject_map(p)
-        return index.get(s, _NO_VALUES) if type(s) is IRI else _NO_VALUES
+        return index.get(s, _NO_VALUES) if type(s) in NAME_TYPES else _NO_VALUES
 
     def subjects(self, p: Term, o: Term) -> tuple[IRI, ...]:
         """The subjects of ``(_, p, o)``, in load order (P and O bound)."""
         index = self._by_object.get(p)
-        if index is None or type(p) is not IRI:
+        if index is None or type(p) not in NAME_TYPES:
             index = self._object_map(p)
-        return index.get(o if type(o) is IRI else (type(o), o), _NO_VALUES)
+        return index.get(o if type(o) in NAME_TYPES else (type(o), o), _NO_VALUES)
 
     def pairs(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
         """The ``(s, o)`` pairs of predicate ``p``, in load order (P bound)."""
         found = self._pairs.get(p)
-        if found is None or type(p) is not IRI:
+        if found is None or type(p) not in NAME_TYPES:
             found = self._pair_list(p)
         return found
 
@@ -109,7 +110,7 @@ class TripleStore:
                 for subject, value in self.pairs(p):
                     yield (subject, p, value)
         elif s is not None:
-            if type(s) is not IRI:
+            if type(s) not in NAME_TYPES:
                 return
             for predicate, value in self._subjects().get(s, _NO_VALUES):
                 if o is None or _same(value, o):
@@ -118,9 +119,7 @@ class TripleStore:
             for subject, predicate in self._objects().get(_object_key(o), _NO_VALUES):
                 yield (subject, predicate, o)
         else:
-            for predicate in self._ranges:
-                for subject, value in self.pairs(predicate):
-                    yield (subject, predicate, value)
+            yield from self._decoded_in_load_order()
 
     def contains(self, s: Term, p: Term, o: Term) -> bool:
         """Whether the ground triple is in the store."""
@@ -133,7 +132,7 @@ class TripleStore:
     # -- lazy index building ---------------------------------------------------------------
 
     def _subject_map(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
-        span = self._ranges.get(p) if type(p) is IRI else None
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         if span is None:
             return _EMPTY
         keys, groups = self._group(self._s, self._o, span)
@@ -142,7 +141,7 @@ class TripleStore:
         return index
 
     def _object_map(self, p: Term) -> dict[Any, tuple[IRI, ...]]:
-        span = self._ranges.get(p) if type(p) is IRI else None
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         if span is None:
             return _EMPTY
         keys, groups = self._group(self._o, self._s, span)
@@ -151,55 +150,61 @@ class TripleStore:
         return index
 
     def _pair_list(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
-        span = self._ranges.get(p) if type(p) is IRI else None
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         if span is None:
             return ()
         start, end = span
         terms = self._terms
         found = tuple(
-            zip(
-                [terms[i] for i in self._s[start:end].tolist()],
-                [terms[i] for i in self._o[start:end].tolist()],
-                strict=True,
-            )
+            zip(_decode(terms, self._s[start:end]), _decode(terms, self._o[start:end]), strict=True)
         )
         self._pairs[p] = found
         return found
 
     def _group(
         self, key_ids: np.ndarray, value_ids: np.ndarray, span: tuple[int, int]
-    ) -> tuple[list[Term], list[tuple[Term, ...]]]:
-        """Within ``span``, the distinct keys (first-appearance order) and their values."""
+    ) -> tuple[tuple[Term, ...], list[tuple[Term, ...]]]:
+        """Within ``span``, the distinct keys and, for each, its values in load order."""
         start, end = span
         keys_in_span = key_ids[start:end]
         order = np.argsort(keys_in_span, kind="stable")
         sorted_keys = keys_in_span[order]
-        values = [self._terms[i] for i in value_ids[start:end][order].tolist()]
         cuts = (np.flatnonzero(sorted_keys[1:] != sorted_keys[:-1]) + 1).tolist()
-        bounds = [0, *cuts, len(values)]
-        groups = [tuple(values[a:b]) for a, b in itertools.pairwise(bounds)]
-        firsts = order[bounds[:-1]] if len(values) else order[:0]
-        keys = [self._terms[i] for i in sorted_keys[bounds[:-1]].tolist()] if len(values) else []
-        appearance = np.argsort(firsts, kind="stable").tolist()
-        return [keys[i] for i in appearance], [groups[i] for i in appearance]
+        bounds = [0, *cuts, len(sorted_keys)]
+        values = _decode(self._terms, value_ids[start:end][order])
+        keys = _decode(self._terms, sorted_keys[bounds[:-1]])
+        return keys, [values[a:b] for a, b in itertools.pairwise(bounds)]
+
+    def _decoded_in_load_order(self) -> Iterator[Triple]:
+        terms = self._terms
+        rows = self._in_load_order
+        for s, p, o in zip(
+            rows[:, 0].tolist(), rows[:, 1].tolist(), rows[:, 2].tolist(), strict=True
+        ):
+            yield (terms[s], terms[p], terms[o])
 
     def _subjects(self) -> dict[IRI, tuple[tuple[IRI, Term], ...]]:
         if self._subject_index is None:
             index: dict[IRI, list[tuple[IRI, Term]]] = {}
-            for predicate in self._ranges:
-                for subject, value in self.pairs(predicate):
-                    index.setdefault(subject, []).append((predicate, value))
+            for subject, predicate, value in self._decoded_in_load_order():
+                index.setdefault(subject, []).append((predicate, value))
             self._subject_index = {k: tuple(v) for k, v in index.items()}
         return self._subject_index
 
     def _objects(self) -> dict[Any, tuple[tuple[IRI, IRI], ...]]:
         if self._object_index is None:
             index: dict[Any, list[tuple[IRI, IRI]]] = {}
-            for predicate in self._ranges:
-                for subject, value in self.pairs(predicate):
-                    index.setdefault(_object_key(value), []).append((subject, predicate))
+            for subject, predicate, value in self._decoded_in_load_order():
+                index.setdefault(_object_key(value), []).append((subject, predicate))
             self._object_index = {k: tuple(v) for k, v in index.items()}
         return self._object_index
+
+
+def _decode(terms: list[Term], ids: np.ndarray) -> tuple[Term, ...]:
+    """The terms of ``ids``, looked up in C by one itemgetter call."""
+    if len(ids) < 2:
+        return tuple(terms[i] for i in ids.tolist())
+    return operator.itemgetter(*ids.tolist())(terms)
 
 
 def _unique_rows_in_order(triples: np.ndarray) -> np.ndarray:
