@@ -129,9 +129,9 @@ def frames_table(steps: np.ndarray, times: np.ndarray, angles: np.ndarray) -> pa
     flat = pose.reshape(-1, 7).astype(np.float32)
     half = np.float32(0.05)
     columns = {c: flat[:, i] for i, c in enumerate(("x", "y", "z", "qx", "qy", "qz", "qw"))}
-    for axis in "xyz":
-        columns[f"aabb_min_{axis}"] = columns[axis] - half
-        columns[f"aabb_max_{axis}"] = columns[axis] + half
+    for bound, sign in (("min", -1), ("max", 1)):  # the recorder's order: min x y z, max x y z
+        for axis in "xyz":
+            columns[f"aabb_{bound}_{axis}"] = columns[axis] + sign * half
     return pa.table(
         {
             "step": np.repeat(steps, per_step),
