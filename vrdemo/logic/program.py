@@ -413,8 +413,13 @@ class Program:
         if not batched:
             return list(self.answers(goal, names, loc, budget))
         self.batch_cache = {p: {} for p in batched}
+        query_vars = variables_of(goal)
         try:
             while True:
+                # A finished run can leave the query's variables bound (the engine forgets
+                # bindings that no choice point can undo): unbind them so each run is the query.
+                for var in query_vars:
+                    var.ref = None
                 self.batch_misses = {}
                 self.engine.clear_tables()  # a run with misses must not leave tables behind
                 answers = list(self.answers(goal, names, loc, budget))
@@ -521,6 +526,19 @@ class Program:
         if type(goal) is str:
             return self.db.find(goal, 0)
         return None
+
+
+def variables_of(term: Term) -> list[Var]:
+    """The variables written in a term (not following bindings), each once."""
+    found: dict[int, Var] = {}
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        if type(t) is Var:
+            found.setdefault(id(t), t)
+        elif type(t) is tuple:
+            stack.extend(t[1:])
+    return list(found.values())
 
 
 def conjuncts(node: Node) -> list[Node]:
