@@ -54,8 +54,8 @@ RULES = BENCH / "rules" / "recognised.dl"
 SWI_PRELUDE = BENCH / "rules" / "swi_prelude.pl"
 GOAL = "findall(Ep, recognised(Ep), Eps)"
 MODEL = "knowrob:'LiquidTangibleThing'"
-COMPUTED_GOAL = (
-    f"episode(Ep), episode_end(Ep, End), check_model_flip(Ep, {MODEL}, 0.0, End, Flip), "
+COMPUTED_GOAL = (  # bench_pancake/1: the pancake episodes with raw data, added as facts
+    f"bench_pancake(Ep), episode_end(Ep, End), check_model_flip(Ep, {MODEL}, 0.0, End, Flip), "
     f"pancake_roundness(Ep, {MODEL}, End, Roundness)"
 )
 
@@ -222,11 +222,14 @@ def has_raw_pancakes(data: Path) -> bool:
 
 def computed(data: Path, repeats: int = 3) -> None:
     from vrdemo.kb import KnowledgeBase
+    from vrdemo.logic import IRI
 
     kb = KnowledgeBase.open(data)
     kb.consult(BENCH.parent / "rules" / "pancake.dl")
     raw = kb.raw()
-    episodes = len(kb.ask("findall(Ep, episode(Ep), Eps)")[0]["Eps"])
+    pancakes = [IRI(e.iri) for e in raw.episodes.values() if e.scenario == "pancake"]
+    kb.program.add_facts("bench_pancake", [(iri,) for iri in pancakes])
+    episodes = len(pancakes)
 
     def timed(run: Callable[[], list[dict]]) -> tuple[float, int, list[dict]]:
         trips = raw.round_trips
@@ -306,8 +309,9 @@ def main() -> None:
             symbolic(args.episodes, work, args.seed)
         if args.only != "symbolic":
             data = args.data
-            if data is None and has_raw_pancakes(Path("data/sample")):
-                data = Path("data/sample")
+            sample = BENCH.parent / "data" / "sample"
+            if data is None and has_raw_pancakes(sample):
+                data = sample
             if data is None:
                 data = work / f"raw-{args.raw_episodes}"
                 write_raw_dataset(data, args.raw_episodes, args.particles, args.steps, args.seed)
