@@ -1,7 +1,8 @@
 """Querying the knowledge base: vrdemo against SWI-Prolog, and batched computed predicates.
 
     python bench/query.py [--episodes 100 1000 5000] [--work DIR] [--seed 7]
-                          [--data DIR] [--raw-episodes 50] [--only symbolic|computed]
+                          [--data DIR] [--raw-episodes 50] [--particles 300] [--steps 300]
+                          [--only symbolic|computed]
 
 Table 1, the symbolic pancake recognition (bench/rules/recognised.dl: rules/pancake.dl's
 pancake_made_and_flipped/1 without its two goals on raw data) over synthetic event graphs
@@ -18,10 +19,11 @@ Turtle files (every events.ttl, the dataset's ontology.ttl and vrdemo's shipped 
 Times are taken inside each process around the load and around the query (process start,
 imports and rule compilation excluded); the best run by load plus query is shown. The two
 engines' sets of recognised episodes must be equal (the script fails otherwise); they are also
-compared with the outcome each synthetic episode was drawn to show.
+compared with the outcome each synthetic episode was drawn to show. The CPU-time ratio is that
+of the two runs shown.
 
-Table 2, ``check_model_flip/5`` and ``pancake_roundness/4`` for every episode of a dataset
-with raw data (``--data``; by default data/sample if it holds pancake episodes with Parquet
+Table 2, ``check_model_flip/5`` and ``pancake_roundness/4`` for every pancake episode of a
+dataset with raw data (``--data``; by default data/sample if it holds pancake episodes with Parquet
 files, else a synthetic one from bench/synthetic_raw.py): one ``kb.ask`` (Program.ask batches
 the calls: few DuckDB round trips) against ``kb.solve`` (lazy, one call at a time), answers
 compared.
