@@ -16,8 +16,9 @@ about the x axis during that contact, and the spatula with it; elsewhere it stay
 roundness (middle over largest eigenvalue of the positions' covariance) is about the square
 of the axis ratio; meta.json records both (``expected``).
 
-meta.json also gets ``models`` (name to class) and ``particle_groups`` (name to class and
-count), which vrdemo.kb reads to tell a particle group from a rigid model.
+The batter's individual in events.ttl gets its ``vrdemo:particleCount``, by which vrdemo.kb
+tells a particle group from a rigid model, and meta.json the recorder's ``models`` (name to
+class) and ``particle_groups`` (name to class and count).
 """
 
 from __future__ import annotations
@@ -165,6 +166,8 @@ def write_raw_dataset(
         write_parquet(frames, folder / "frames.parquet", frames.num_rows // steps)
         meta_path = folder / "meta.json"
         meta = json.loads(meta_path.read_text())
+        with (folder / "events.ttl").open("a") as events_ttl:  # the group's size, as recorded
+            events_ttl.write(f"\n<{meta['iri']}_batter> vrdemo:particleCount {particles} .\n")
         meta |= {
             "steps": int(step_ids[-1]),
             "sim_seconds": end,

@@ -5,13 +5,18 @@ step (some check every few steps) and reads contacts and poses only.
 - GraspAssist: the hand holds an object (a fixed constraint palm→object) while the grip is
   closing (grip >= min_grip) and *both* finger links touch that object. It lets go when the
   grip opens below min_grip, or when either finger has not touched it for
-  release_after_steps consecutive steps.
+  release_after_steps consecutive steps. While it holds, the fingers stay where they closed
+  (squeezing a rigidly attached object would push them through it).
+- FlowAssist: particles of a liquid (batter, sauce) that touch the surface they were poured on
+  (the maker, the dough) collide with the other landed particles of their group from then on,
+  so that what lands spreads like a liquid instead of piling up inside itself; particles in
+  flight or still in their container do not (that is what keeps pouring cheap).
 - PancakeAssist, setting: batter particles that have settled on the surface (the pancake maker)
   set into one rigid pancake once the batter has come to rest: at least min_particles lie on
-  the surface, slower than settle_speed, and no batter particle outside its container has moved
-  faster than settle_speed for settle_time. The pancake body's collision shape is the convex
-  hull of the settled particles' spheres; each particle keeps its identity and its pose in the
-  pancake. It happens once; batter that lands later stays loose.
+  the surface slower than settle_speed, and at most QUIET_FRACTION (2%) of the batter outside
+  its container has moved faster than settle_speed, for settle_time. The pancake body's collision
+  shape is the convex hull of the settled particles' spheres; each particle keeps its identity
+  and its pose in the pancake. It happens once; batter that lands later stays loose.
 - PancakeAssist, carrying: the pancake rides on the tool part (the spatula's blade) while the
   blade is under it: the blade touches the pancake from below (contact normal within
   carry_max_tilt_deg of straight up), the pancake's centre of mass lies over the blade's
@@ -34,11 +39,15 @@ import pybullet as pb
 from vrdemo.sim.particles import Fusion, ParticleGroup
 from vrdemo.sim.spec import (
     Box,
+    FlowAssistSpec,
     GraspAssistSpec,
     PancakeAssistSpec,
     SpoonAssistSpec,
     shape_parts,
 )
+
+#: Fraction of the batter outside its container that may still move when it counts as at rest.
+QUIET_FRACTION = 0.02
 
 if TYPE_CHECKING:
     from vrdemo.sim.world import World
@@ -131,6 +140,7 @@ class GraspAssist:
         self._held_body = body
         self._missed = 0
         world.hand.holding = world.owner_of(body)
+        world.hand.clamp_fingers(True)
 
     def _release(self) -> None:
         assert self._constraint is not None
@@ -138,6 +148,29 @@ class GraspAssist:
         self._constraint = None
         self._held_body = -1
         self._world.hand.holding = None
+        self._world.hand.clamp_fingers(False)
+
+
+class FlowAssist:
+    """Particles touching the surface collide with each other from then on (see module doc)."""
+
+    def __init__(self, world: World, spec: FlowAssistSpec) -> None:
+        self._world = world
+        self._spec = spec
+        self._group = world.particle_groups[spec.group]
+        self._surface = world.models[spec.surface].body_id
+        self._index = {body: i for i, body in enumerate(self._group.body_ids)}
+        self._landed: set[int] = set()
+
+    def update(self, step: int) -> None:
+        if step % self._spec.check_every_steps:
+            return
+        contacts = pb.getContactPoints(bodyA=self._surface, physicsClientId=self._world.client)
+        for contact in contacts:
+            index = self._index.get(contact[2])
+            if index is not None and index not in self._landed:
+                self._landed.add(index)
+                self._group.land(index)
 
 
 class PancakeAssist:
@@ -171,10 +204,12 @@ class PancakeAssist:
         positions, _ = self._group.poses()
         speeds = np.linalg.norm(self._group.velocities(), axis=1)
         outside = ~world.inside_container(self._group.name, positions)
-        on_surface = world.on_top_of(self._spec.surface, positions, self._group.radius * 4)
-        settled = on_surface & (speeds < self._spec.settle_speed)
-        moving = outside & (speeds >= self._spec.settle_speed)
-        if np.any(moving) or settled.sum() < self._spec.min_particles:
+        on_surface = world.on_top_of(self._spec.surface, positions, self._group.radius * 8)
+        slow = speeds < self._spec.settle_speed
+        # A pile of spheres always jitters a little: "at rest" allows 2% of stragglers.
+        restless = np.count_nonzero(outside & ~slow) > QUIET_FRACTION * np.count_nonzero(outside)
+        settled = on_surface & outside & (speeds < 4 * self._spec.settle_speed)
+        if restless or np.count_nonzero(on_surface & outside & slow) < self._spec.min_particles:
             self._quiet_since = None
             return
         if self._quiet_since is None:
@@ -208,6 +243,7 @@ class PancakeAssist:
             -1,
             lateralFriction=spec.friction,
             rollingFriction=spec.rolling_friction,
+            activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
             physicsClientId=world.client,
         )
         group.fuse(Fusion(body, members, local, orientations[members]))

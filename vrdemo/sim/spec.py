@@ -30,6 +30,10 @@ class WorldFileError(Exception):
         where = f"{file}: {field}: " if field else f"{file}: "
         super().__init__(where + message)
 
+    def __reduce__(self) -> tuple[type[WorldFileError], tuple[str, str, str]]:
+        # Picklable, so that an error in a worker process reaches the parent intact.
+        return (WorldFileError, (self.file, self.field, self.message))
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -178,7 +182,7 @@ class HandSpec(_Strict):
     palm_size: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (0.04, 0.11, 0.03)
     finger_size: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (0.025, 0.012, 0.08)
     finger_open: PositiveFloat = 0.05
-    finger_force: PositiveFloat = 40.0
+    finger_force: PositiveFloat = 15.0
     palm_mass: PositiveFloat = 0.4
     finger_mass: PositiveFloat = 0.05
     drive_force: PositiveFloat = 400.0
@@ -200,6 +204,14 @@ class GraspAssistSpec(_Strict):
 
     min_grip: float = Field(default=0.5, ge=0, le=1)
     release_after_steps: int = Field(default=6, gt=0)
+
+
+class FlowAssistSpec(_Strict):
+    """Particles of `group` that touch `surface` start colliding with each other (they spread)."""
+
+    group: str
+    surface: str
+    check_every_steps: int = Field(default=2, gt=0)
 
 
 class PancakeAssistSpec(_Strict):
@@ -231,6 +243,7 @@ class SpoonAssistSpec(_Strict):
 
 class AssistsSpec(_Strict):
     grasp: GraspAssistSpec = GraspAssistSpec()
+    flow: tuple[FlowAssistSpec, ...] = ()
     pancake: PancakeAssistSpec | None = None
     spoon: SpoonAssistSpec | None = None
 
@@ -266,6 +279,11 @@ class WorldSpec(_Strict):
         return self
 
     def _check_assist_references(self) -> None:
+        for i, flow in enumerate(self.assists.flow):
+            if flow.group not in self.particles:
+                raise ValueError(f"assists.flow.{i}.group: no particle group {flow.group!r}")
+            if flow.surface not in self.objects:
+                raise ValueError(f"assists.flow.{i}.surface: no object {flow.surface!r}")
         pancake, spoon = self.assists.pancake, self.assists.spoon
         if pancake is not None:
             if pancake.group not in self.particles:
