@@ -10,7 +10,8 @@ There are no Parquet files: this feeds the symbolic side (loading, rdf_has, Alle
 Vocabulary (DESIGN.md §5, /work/notes/sim-record-contract.md): the episode
 ``vrlog:pancake_<id>`` is a ``knowrob:RobotExperiment`` with ``knowrob:startTime``,
 ``knowrob:endTime`` (``xsd:double`` seconds) and ``knowrob:taskContext``; objects are
-``vrlog:pancake_<id>_<model>`` typed with their world class and carrying ``vrdemo:modelName``;
+``vrlog:pancake_<id>_<model>`` typed with their world class and carrying ``vrdemo:modelName``
+(the batter also its ``vrdemo:particleCount``, BATTER_PARTICLES);
 events ``vrlog:pancake_<id>_<EventClass>_<n>`` hang off the episode by ``knowrob:subAction``.
 Model names (table, pancake_maker, bottle, spatula, hand; particle group batter) are the
 ones this generator assumes the pancake world uses.
@@ -20,7 +21,9 @@ grasped by the hand; a ``knowrob_sim:ParticleTranslation`` of the batter out of 
 during the grasp; the batter touching the pancake maker from then on; the spatula grasped after
 the bottle is put down; the spatula touching the maker and the batter (sliding under, flipping).
 As in the physics, the batter also touches the inside of its bottle until the pouring ends:
-a spill check must not count the container as a spill.
+a spill check must not count the container as a spill. The pour and each touching situation
+of the batter carry ``vrdemo:particleCount`` (how many particles took part): a spill is
+SPILLED_PARTICLES of them on the table, over the rules' 5% tolerance.
 About 60 % of episodes succeed; the others fail in one way each (``FAILURES``). The same seed
 gives the same files, and episode ``k`` is the same whatever the number of episodes.
 """
@@ -41,6 +44,8 @@ FAILURES = (
     "no_spatula",  # the spatula is never grasped
 )
 SUCCESS_SHARE = 0.6
+BATTER_PARTICLES = 300  # the group's size (vrdemo:particleCount of the batter)
+SPILLED_PARTICLES = 30  # a spill: a tenth of the batter, over the rules' 5% tolerance
 
 PREFIXES = """\
 @prefix rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .
@@ -104,13 +109,20 @@ def episode_plan(seed: int, index: int) -> tuple[str | None, list[tuple[str, flo
     ]
     # The batter touches the inside of its bottle until the pouring ends (or for ever).
     held = end if failure == "no_pour" else pour[1]
-    events.append(("TouchingSituation", 0.0, held, {"contact": ("batter", "bottle")}))
+    every = BATTER_PARTICLES
+    events.append(
+        ("TouchingSituation", 0.0, held, {"contact": ("batter", "bottle"), "count": every})
+    )
     if failure != "no_pour":
-        events.append(("ParticleTranslation", *pour, {"particles": "batter", "source": "bottle"}))
-        events.append(("TouchingSituation", landing, end, {"contact": ("batter", "pancake_maker")}))
+        poured = {"particles": "batter", "source": "bottle", "count": every}
+        events.append(("ParticleTranslation", *pour, poured))
+        on_maker = every - SPILLED_PARTICLES if failure == "spill" else every
+        contact = {"contact": ("batter", "pancake_maker"), "count": on_maker}
+        events.append(("TouchingSituation", landing, end, contact))
         if failure == "spill":
             spill = round(rng.uniform(pour[0], pour[1]), 3)
-            events.append(("TouchingSituation", spill, end, {"contact": ("batter", "table")}))
+            spilled = {"contact": ("batter", "table"), "count": SPILLED_PARTICLES}
+            events.append(("TouchingSituation", spill, end, spilled))
     events.append(("TouchingSituation", grasp_bottle[1], end, {"contact": ("bottle", "table")}))
     if failure != "no_spatula":
         events.append(
@@ -120,7 +132,8 @@ def episode_plan(seed: int, index: int) -> tuple[str | None, list[tuple[str, flo
         events.append(("TouchingSituation", *slide, {"contact": ("spatula", "pancake_maker")}))
         if failure not in ("missed_pancake", "no_pour", "spatula_first"):  # no pancake yet
             under = (round(slide[0] + t(0.3, 0.8), 3), round(slide[1] + t(0.0, 0.5), 3))
-            events.append(("TouchingSituation", *under, {"contact": ("spatula", "batter")}))
+            under_batter = {"contact": ("spatula", "batter"), "count": every}
+            events.append(("TouchingSituation", *under, under_batter))
         events.append(
             ("TouchingSituation", grasp_spatula[1], end, {"contact": ("spatula", "table")})
         )
@@ -159,9 +172,14 @@ def episode_turtle(
             first, second = links["contact"]
             lines[-1] += " ;"
             lines.append(f"    knowrob_sim:inContact {base}_{first}, {base}_{second}")
+        if "count" in links:
+            lines[-1] += " ;"
+            lines.append(f"    vrdemo:particleCount {links['count']}")
         body.append("\n".join(lines) + " .\n")
     objects = [
-        f'{base}_{model} a {cls} ;\n    vrdemo:modelName "{model}" .\n'
+        f'{base}_{model} a {cls} ;\n    vrdemo:modelName "{model}"'
+        + (f" ;\n    vrdemo:particleCount {BATTER_PARTICLES}" if model == "batter" else "")
+        + " .\n"
         for model, cls in MODELS.items()
     ]
     episode = (

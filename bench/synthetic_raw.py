@@ -16,9 +16,9 @@ about the x axis during that contact, and the spatula with it; elsewhere it stay
 roundness (middle over largest eigenvalue of the positions' covariance) is about the square
 of the axis ratio; meta.json records both (``expected``).
 
-The batter's individual in events.ttl gets its ``vrdemo:particleCount``, by which vrdemo.kb
-tells a particle group from a rigid model, and meta.json the recorder's ``models`` (name to
-class) and ``particle_groups`` (name to class and count).
+The batter's ``vrdemo:particleCount`` in events.ttl (by which vrdemo.kb tells a particle group
+from a rigid model) is set to ``--particles``, and meta.json gets the recorder's ``models``
+(name to class) and ``particle_groups`` (name to class and count).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
-from synthetic import MODELS, episode_plan, write_dataset
+from synthetic import BATTER_PARTICLES, MODELS, episode_plan, write_dataset
 
 ROW_GROUP_TARGET_ROWS = 32_768
 RIGID = {m: c for m, c in MODELS.items() if m != "batter"}
@@ -166,8 +166,12 @@ def write_raw_dataset(
         write_parquet(frames, folder / "frames.parquet", frames.num_rows // steps)
         meta_path = folder / "meta.json"
         meta = json.loads(meta_path.read_text())
-        with (folder / "events.ttl").open("a") as events_ttl:  # the group's size, as recorded
-            events_ttl.write(f"\n<{meta['iri']}_batter> vrdemo:particleCount {particles} .\n")
+        events_ttl = folder / "events.ttl"  # the group's size: that of its raw data
+        events_ttl.write_text(
+            events_ttl.read_text().replace(
+                f"vrdemo:particleCount {BATTER_PARTICLES} .", f"vrdemo:particleCount {particles} ."
+            )
+        )
         meta |= {
             "steps": int(step_ids[-1]),
             "sim_seconds": end,
