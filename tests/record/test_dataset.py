@@ -87,6 +87,12 @@ def test_meta_json_names_the_episode_and_its_outcome(dataset: Path) -> None:
     assert meta["seed"] == episode_seed(9, 1) and meta["base_seed"] == 9
     assert meta["instruction"] == "pour the sauce"
     assert set(meta["params"]) == {"tilt_deg"}
+    assert meta["models"] == {
+        "cup": "knowrob:Cup",
+        "hand": "knowrob:Hand",
+        "table": "knowrob:KitchenTable",
+    }
+    assert meta["particle_groups"] == {"sauce": {"class": "knowrob:Sauce", "count": 16}}
     assert meta["vrdemo_version"] == __version__
     assert meta["physics"]["dt"] == pytest.approx(1 / 240)
     assert meta["physics"]["log_every_steps"] == 4

@@ -131,6 +131,11 @@ def episode_meta(
         "base_seed": info.base_seed,
         "instruction": demo.instruction,
         "params": dict(demo.params),
+        "models": {name: m.cls for name, m in sorted(world.models.items())},
+        "particle_groups": {
+            name: {"class": g.cls, "count": len(g.body_ids)}
+            for name, g in sorted(world.particle_groups.items())
+        },
         "vrdemo_version": __version__,
         "physics": physics_settings(world, recording),
         "detection": asdict(thresholds),
