@@ -97,3 +97,9 @@ def test_without_debouncing_the_same_flicker_splits_the_grasp(record_scene) -> N
     raw = RecordSettings(thresholds=Thresholds(merge_gap_s=0.0, min_duration_s=0.0))
     _, rec = record_scene("flicker", settings=raw)
     assert len(_of(rec, ev.GRASPING)) >= 3
+
+
+def test_the_hand_is_never_part_of_a_support(record_scene) -> None:
+    _, rec = record_scene("grasp")
+    for event in _of(rec, ev.SUPPORTING):
+        assert "hand" not in event.objects(ev.IN_CONTACT)

@@ -6,7 +6,7 @@ which relations hold at that instant:
 - touching: a contact point (distance <= contact_max_distance_m) between two objects,
   where an object is a model or a whole particle group;
 - supporting: a touching contact whose normal is near vertical, naming the upper and the
-  lower object;
+  lower object (never the hand: what it holds is a grasp, not a support);
 - grasping: both finger links of the hand touch the same model;
 - particle translation: particles that were held by a container (inside its bounding
   box) or carried by a tool (resting on it) and are now clearly outside it.
@@ -100,6 +100,7 @@ class EventDetector:
         carried: dict[str, set[tuple[str, int]]],
     ) -> None:
         body = self._world.models[name].body_id
+        hand_name = getattr(hand, "model", None)
         up = self._th.support_normal_min_z
         near = self._th.contact_max_distance_m
         points = [
@@ -116,8 +117,11 @@ class EventDetector:
         touching.update(self._pair(name, other) for other in set(names.values()))
         above = {b for b, _, z in points if z <= -up}  # bodies resting on this model
         below = {b for b, _, z in points if z >= up}  # bodies this model rests on
-        supporting.update((other, name) for other in {names[b] for b in above})
-        supporting.update((name, other) for other in {names[b] for b in below})
+        # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies on a
+        # finger without resting on the hand.
+        if name != hand_name:
+            supporting.update((o, name) for o in {names[b] for b in above} if o != hand_name)
+            supporting.update((name, o) for o in {names[b] for b in below} if o != hand_name)
         if name in self._tools:
             for b in above:
                 group = names[b]
@@ -125,7 +129,7 @@ class EventDetector:
                     # A particle body names itself; a fused body (the set pancake) stands for
                     # all of its group's particles that lie on the tool.
                     carried[name].add(self._particle.get(b, (group, ON_TOOL)))
-        if name == getattr(hand, "model", None):
+        if name == hand_name:
             finger_links = set(hand.finger_links)  # type: ignore[attr-defined]
             for b, link, _ in points:
                 other = names[b]

@@ -125,11 +125,17 @@ class FrameLogger:
         for table, name in ((self.frames_table(), "frames"), (self.particles_table(), "particles")):
             rows_per_step = max(1, table.num_rows // max(1, len(self._steps)))
             steps_per_group = max(1, ROW_GROUP_TARGET_ROWS // rows_per_step)
+            floats = [f.name for f in table.schema if f.type == pa.float32()]
+            labels = [f.name for f in table.schema if pa.types.is_dictionary(f.type)]
             pq.write_table(
                 table,
                 directory / f"{name}.parquet",
                 compression="zstd",
                 row_group_size=steps_per_group * rows_per_step,
+                # Byte stream split puts the like bytes of float32 values together, which
+                # halves the particle file under zstd; dictionaries only for the labels.
+                use_dictionary=labels,
+                use_byte_stream_split=floats,
             )
 
 

@@ -48,8 +48,11 @@ class TaskScenario:
         return world, make_demonstrator(self.name, world, seed=seed)
 
     def outcome(self, world: WorldLike) -> dict[str, Any]:
+        from vrdemo.sim import World
         from vrdemo.sim.outcome import measure_outcome
 
+        if not isinstance(world, World):
+            raise TypeError(f"{self.name}: the outcome is measured on a vrdemo.sim World")
         return dict(measure_outcome(self.name, world))
 
 

@@ -68,8 +68,13 @@ class WorldLike(Protocol):
 
 
 class DemonstratorLike(Protocol):
-    instruction: str
-    params: Mapping[str, float]
-    max_steps: int
+    @property
+    def instruction(self) -> str: ...
+
+    @property
+    def params(self) -> Mapping[str, float]: ...
+
+    @property
+    def max_steps(self) -> int: ...
 
     def act(self) -> bool: ...
