@@ -82,6 +82,7 @@ class Program:
         self.batch_misses: dict[Predicate, dict[Any, tuple[Any, ...]]] = {}
         self.builtin_names: set[tuple[str, int]] = set()
         self.included: set[Path] = set()
+        self.warnings: list[RuleError] = []  # things worth a look that are not errors
         self.install_builtins()
 
     # -- construction -----------------------------------------------------------------------
@@ -232,15 +233,33 @@ class Program:
                 body.append(self.body_goal(goal_node, variables, calls))
         if library:
             self.builtin_names.add((name, arity))
-        first = head[1] if arity else None
         if not body and is_ground(head):
             clause = fact_clause(head[1:] if arity else ())
         else:
             compiler = ClauseCompiler(self.db.get)
             clause = compiler.compile(head, body, f"{name}/{arity}")
-        predicate.add_clause(clause, first)
+        predicate.add_clause(clause, head[1:] if arity else ())
         if predicate.defined_at is None:
             predicate.defined_at = head_node.loc
+        if not library:
+            self.warn_singletons(head_node, body_node, f"{name}/{arity}")
+
+    def warn_singletons(self, head: Node, body: Node | None, indicator: str) -> None:
+        """A named variable that occurs once in a clause is most often a typo (``Ep`` for
+        ``EP``): say where, as SWI-Prolog does. Names starting with ``_`` are meant."""
+        seen: dict[str, list[VarNode]] = {}
+        stack: list[Node] = [head] if body is None else [head, body]
+        while stack:
+            node = stack.pop()
+            if isinstance(node, VarNode):
+                seen.setdefault(node.name, []).append(node)
+            elif isinstance(node, Struct):
+                stack.extend(node.args)
+        for name, nodes in sorted(seen.items(), key=lambda item: item[1][0].loc.line):
+            if len(nodes) == 1 and not name.startswith("_"):
+                self.warnings.append(
+                    RuleError("warning", f"singleton variable {name} in {indicator}", nodes[0].loc)
+                )
 
     def body_goal(
         self,
@@ -298,7 +317,7 @@ class Program:
                 if is_ground((name, *terms))
                 else ClauseCompiler(self.db.get).compile((name, *terms), [], name)
             )
-            predicate.add_clause(clause, terms[0] if terms else None)
+            predicate.add_clause(clause, terms)
         self.engine.clear_tables()
 
     def register(
