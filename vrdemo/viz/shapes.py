@@ -1,0 +1,90 @@
+"""Pancake shapes seen from above, one row per roundness class (the paper's Fig. 5), with the
+path of the bottle's opening while pouring and the bottle's axis as arrows.
+
+The particles drawn are those ``pancake_roundness`` measured: the batter group at the instant
+``T`` of the selection (by default when the spatula is taken up).
+"""
+
+from __future__ import annotations
+
+from vrdemo.kb import KnowledgeBase
+from vrdemo.viz.figures import ROUNDNESS_CLASSES, Plot, class_label, new_figure
+from vrdemo.viz.pouring import PourCase
+
+ARROW_EVERY = 6
+
+
+def plot_shapes(kb: KnowledgeBase, cases: list[PourCase], group: str, per_class: int = 4) -> Plot:
+    rows: list[list[PourCase]] = [[] for _ in ROUNDNESS_CLASSES]
+    for case in cases:
+        if len(rows[case.roundness_class]) < per_class:
+            rows[case.roundness_class].append(case)
+    columns = max(1, max(len(r) for r in rows))
+    drawn = [c for row in rows for c in row]
+    clouds = dict(
+        zip(
+            (id(c) for c in drawn),
+            kb.raw().particles_at([(c.selected.episode, group, c.shape_time) for c in drawn]),
+            strict=True,
+        )
+    )
+    figure = new_figure(2.6 * columns + 1.0, 2.6 * len(rows) + 0.6)
+    grid = figure.subplots(len(rows), columns, squeeze=False)
+    for r, row in enumerate(rows):
+        colour = ROUNDNESS_CLASSES[r][2]
+        grid[r][0].set_ylabel(f"{class_label(r)}\ny (m)")
+        for c in range(columns):
+            axes = grid[r][c]
+            axes.set_aspect("equal", adjustable="datalim")
+            axes.set_xlabel("x (m)", fontsize=8)
+            axes.tick_params(labelsize=7)
+            if c >= len(row):
+                axes.text(
+                    0.5,
+                    0.5,
+                    "no episode",
+                    ha="center",
+                    va="center",
+                    transform=axes.transAxes,
+                    color="0.5",
+                )
+                axes.set_xticks([])
+                axes.set_yticks([])
+                continue
+            case = row[c]
+            cloud = clouds[id(case)]
+            axes.scatter(cloud[:, 1], cloud[:, 2], s=5, color=colour, label=f"{group} particles")
+            path = case.opening
+            if len(path):
+                axes.plot(
+                    path.points[:, 0],
+                    path.points[:, 1],
+                    color="k",
+                    linewidth=1,
+                    label="bottle opening while pouring",
+                )
+                tips, arrows = path.points[::ARROW_EVERY], path.axes[::ARROW_EVERY]
+                axes.quiver(
+                    tips[:, 0],
+                    tips[:, 1],
+                    arrows[:, 0],
+                    arrows[:, 1],
+                    color="tab:cyan",
+                    scale=12,
+                    width=0.006,
+                    label="bottle axis (out of the opening)",
+                )
+            axes.set_title(
+                f"{case.selected.episode.id}: roundness {case.roundness:.2f}", fontsize=8
+            )
+    handles, labels = next(
+        (a.get_legend_handles_labels() for row in grid for a in row if a.collections), ([], [])
+    )
+    if handles:
+        figure.legend(handles, labels, loc="outside lower center", ncols=3, fontsize=8)
+    figure.suptitle(f"Pancakes from above by roundness ({len(drawn)} of {len(cases)} episodes)")
+    counts = ", ".join(
+        f"{class_label(i)}: {sum(1 for c in cases if c.roundness_class == i)}"
+        for i in range(len(ROUNDNESS_CLASSES))
+    )
+    return Plot(figure, vector=False, notes=[f"episodes per class: {counts}"])
