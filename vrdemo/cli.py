@@ -302,6 +302,7 @@ def render_command(
     fps: Annotated[float, typer.Option(callback=_positive, help="Frames per second.")] = 10.0,
     width: Annotated[int, typer.Option(min=16, help="Frame width (pixels).")] = 320,
     height: Annotated[int, typer.Option(min=16, help="Frame height (pixels).")] = 240,
+    start: Annotated[float, typer.Option(min=0, help="Start at this simulated second.")] = 0.0,
     end: Annotated[
         float | None, typer.Option(help="Stop at this simulated second [default: the end].")
     ] = None,
@@ -316,7 +317,7 @@ def render_command(
     from vrdemo.viz.render import Camera, render_episode
 
     try:
-        files = render_episode(data, episode, out, fps, Camera(width, height), world, end)
+        files = render_episode(data, episode, out, fps, Camera(width, height), world, start, end)
     except (DatasetError, VizError, WorldFileError) as error:
         fail(f"error: {error}")
         return

@@ -51,11 +51,13 @@ class Timed:
         return self.poses[k] if k >= 0 else None
 
 
-def frame_times(episode: Episode, fps: float, end: float | None = None) -> list[float]:
-    """Instants of the frames: 0, 1/fps, ... up to the episode's end (or ``end``)."""
+def frame_times(
+    episode: Episode, fps: float, start: float = 0.0, end: float | None = None
+) -> list[float]:
+    """Instants of the frames: start, start + 1/fps, ... up to the episode's end (or ``end``)."""
     length = float(episode.meta.get("sim_seconds") or 0.0) if end is None else end
-    count = max(1, math.floor(length * fps + 1e-9) + 1)
-    return [k / fps for k in range(count)]
+    count = max(1, math.floor((length - start) * fps + 1e-9) + 1)
+    return [start + k / fps for k in range(count)]
 
 
 class Scene:
@@ -197,13 +199,16 @@ def render_episode(
     fps: float = 10.0,
     camera: Camera = Camera(),
     world: Path | None = None,
+    start: float = 0.0,
     end: float | None = None,
 ) -> list[Path]:
     """Render episode ``episode_id`` of the dataset at ``data`` to ``out`` (.gif, .mp4 or a
-    folder of PNG frames) at ``fps`` frames per simulated second, up to ``end`` seconds."""
+    folder of PNG frames) at ``fps`` frames per simulated second, from ``start`` to ``end``
+    seconds (default: the whole episode). A GIF keeps identical consecutive frames as one
+    frame shown longer (Pillow merges them); MP4 and PNG frames keep every frame."""
     check_movie_path(out)
     raw = RawStore.open(data)
     episode = episode_by_id(list(raw.episodes.values()), episode_id, None)
     spec = world_spec(episode.scenario, world)
-    frames = render_frames(raw, episode, spec, frame_times(episode, fps, end), camera)
+    frames = render_frames(raw, episode, spec, frame_times(episode, fps, start, end), camera)
     return write_movie(frames, out, fps)
