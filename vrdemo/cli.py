@@ -272,6 +272,9 @@ def plot(
         str | None, typer.Option(help="trajectory: this model instead of the scenario's tool.")
     ] = None,
     link: Annotated[str, typer.Option(help="trajectory: the model's link.")] = "base",
+    scenario: Annotated[
+        str | None, typer.Option(help="The scenario of --episode, when ids repeat across them.")
+    ] = None,
 ) -> None:
     """Draw a figure of a dataset: timeline, trajectory, shapes, pour or sauce."""
     from vrdemo.kb import DatasetError
@@ -279,7 +282,7 @@ def plot(
     from vrdemo.viz import PlotRequest, VizError, make_plot
 
     request = PlotRequest(
-        kind.value, data, out, episode, goal, list(rules or []), world, model, link
+        kind.value, data, out, episode, goal, list(rules or []), world, model, link, scenario
     )
     try:
         figure, files = make_plot(request)
@@ -309,6 +312,9 @@ def render_command(
     world: Annotated[
         Path | None, typer.Option(help="World file [default: worlds/<scenario>.yaml].")
     ] = None,
+    scenario: Annotated[
+        str | None, typer.Option(help="The scenario of --episode, when ids repeat across them.")
+    ] = None,
 ) -> None:
     """Render an episode from its logged poses (PyBullet TinyRenderer, no display)."""
     from vrdemo.kb import DatasetError
@@ -317,7 +323,9 @@ def render_command(
     from vrdemo.viz.render import Camera, render_episode
 
     try:
-        files = render_episode(data, episode, out, fps, Camera(width, height), world, start, end)
+        files = render_episode(
+            data, episode, out, fps, Camera(width, height), world, start, end, scenario
+        )
     except (DatasetError, VizError, WorldFileError) as error:
         fail(f"error: {error}")
         return

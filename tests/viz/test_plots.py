@@ -75,6 +75,7 @@ def test_trajectory_of_another_model_over_a_goal_interval(synthetic, tmp_path):
         data,
         tmp_path / "t.png",
         episode="0",
+        scenario="pancake",
         model="batter_bottle",
         goal="pour_batter(Ep, _, Start, End)",
     )
@@ -126,7 +127,7 @@ def test_pour_of_the_episodes_a_goal_selects(synthetic, tmp_path):
 
 def test_sauce_before_and_after_with_the_spoon_path(synthetic, tmp_path):
     data, world = synthetic
-    figure, _ = plot("sauce", data, tmp_path / "s.png", episode="10", world=world)
+    figure, _ = plot("sauce", data, tmp_path / "s.png", episode="0", world=world)
     (axes,) = figure.figure.axes
     assert len(axes.collections) == 3  # sauce before, after, the spoon's arrows
     assert len(axes.lines) == 1 and len(axes.patches) == 1  # the path, the dough
@@ -138,8 +139,13 @@ def test_sauce_before_and_after_with_the_spoon_path(synthetic, tmp_path):
 @pytest.mark.parametrize(
     ("kind", "options", "message"),
     [
-        ("timeline", {"episode": "000042"}, "no episode 000042 in the dataset (there are 5"),
+        (
+            "timeline",
+            {"episode": "000042"},
+            "no episode 000042 in the dataset (there are 5: 000000 … 000003)",
+        ),
         ("shapes", {"episode": "10"}, "no pancake episode 10 in the dataset"),
+        ("timeline", {"episode": "0"}, "exists in several scenarios (pancake, pizza): give --sc"),
         ("timeline", {"goal": "episode(Ep), fail"}, "the goal has no answers: episode(Ep), fail"),
         ("pour", {"goal": "X = 1"}, "the goal does not bind Ep to an episode: X = 1"),
         ("pour", {"goal": "Ep = 3"}, "the goal binds Ep to 3, not an episode"),
@@ -153,6 +159,12 @@ def test_a_bad_selection_is_a_clear_error(synthetic, tmp_path, kind, options, me
         make_plot(PlotRequest(kind, data, tmp_path / "x.png", **options))
     assert message in str(error.value)
     assert not (tmp_path / "x.png").exists()
+
+
+def test_a_scenario_names_which_episode_an_id_means(synthetic, tmp_path):
+    data, _ = synthetic
+    figure, _ = plot("timeline", data, tmp_path / "t.png", episode="0", scenario="pizza")
+    assert "pizza episode 000000" in figure.figure.axes[0].get_title()
 
 
 # -- on data/sample, when the repository has it -------------------------------------------

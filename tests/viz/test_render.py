@@ -36,7 +36,9 @@ def test_an_mp4_is_written_when_imageio_ffmpeg_is_installed(synthetic, tmp_path)
     pytest.importorskip("imageio_ffmpeg")
     data, _ = synthetic
     out = tmp_path / "e.mp4"
-    render_episode(data, "10", out, fps=2, camera=SMALL, world=synthetic[1], end=1.0)
+    render_episode(
+        data, "0", out, fps=2, camera=SMALL, world=synthetic[1], end=1.0, scenario="pizza"
+    )
     assert out.stat().st_size > 0
     assert not list(tmp_path.glob(".*tmp*"))
 

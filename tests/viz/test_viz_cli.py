@@ -83,3 +83,12 @@ def test_render_of_an_unknown_episode_exits_2(synthetic, tmp_path):
         "render", "--data", str(data), "--episode", "5", "--out", str(tmp_path / "e.gif")
     )
     assert code == 2 and "error: no episode 5" in err
+
+
+def test_scenario_tells_which_episode_an_id_means(synthetic, tmp_path):
+    data, _ = synthetic
+    args = ("plot", "timeline", "--data", str(data), "--out", str(tmp_path / "t.png"))
+    code, _, err = run(*args, "--episode", "0")
+    assert code == 2 and "exists in several scenarios (pancake, pizza): give --scenario" in err
+    code, out, _ = run(*args, "--episode", "0", "--scenario", "pizza")
+    assert code == 0 and "6 events in 6 rows" in out

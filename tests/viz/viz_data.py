@@ -373,7 +373,7 @@ def write_dataset(root: Path) -> Path:
     )
     for case in PANCAKES:
         pancake_episode(root, case)
-    pizza_episode(root, 10)
+    pizza_episode(root, 0)  # the same id as a pancake episode: ids are per scenario
     world = root.parent / "pizza.yaml"
     world.write_text(PIZZA_WORLD)
     return world

@@ -38,6 +38,7 @@ class PlotRequest:
     world: Path | None = None  # the world file (default: worlds/<scenario>.yaml)
     model: str | None = None  # trajectory: follow this model instead of the scenario's tool
     link: str = "base"
+    scenario: str | None = None  # which scenario's episode --episode names, when ids repeat
 
 
 def open_knowledge_base(data: Path, extra_rules: list[Path]) -> KnowledgeBase:
@@ -60,7 +61,7 @@ def make_plot(request: PlotRequest) -> tuple[Plot, list[Path]]:
 
 
 def draw(kb: KnowledgeBase, request: PlotRequest) -> Plot:
-    scenario = SCENARIO_OF.get(request.kind)
+    scenario = SCENARIO_OF.get(request.kind, request.scenario)
     if request.kind in ("shapes", "pour"):
         spec = world_spec("pancake", request.world)
         selection = select(kb, scenario, request.episode, request.goal)

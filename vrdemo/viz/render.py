@@ -201,6 +201,7 @@ def render_episode(
     world: Path | None = None,
     start: float = 0.0,
     end: float | None = None,
+    scenario: str | None = None,
 ) -> list[Path]:
     """Render episode ``episode_id`` of the dataset at ``data`` to ``out`` (.gif, .mp4 or a
     folder of PNG frames) at ``fps`` frames per simulated second, from ``start`` to ``end``
@@ -208,7 +209,7 @@ def render_episode(
     frame shown longer (Pillow merges them); MP4 and PNG frames keep every frame."""
     check_movie_path(out)
     raw = RawStore.open(data)
-    episode = episode_by_id(list(raw.episodes.values()), episode_id, None)
+    episode = episode_by_id(list(raw.episodes.values()), episode_id, scenario)
     spec = world_spec(episode.scenario, world)
     frames = render_frames(raw, episode, spec, frame_times(episode, fps, start, end), camera)
     return write_movie(frames, out, fps)

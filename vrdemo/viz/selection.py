@@ -83,7 +83,9 @@ def episode_by_id(episodes: list[Episode], episode_id: str, scenario: str | None
         raise SelectionError(f"no {where} {episode_id} in the dataset{listed}")
     if len(found) > 1:
         scenarios = ", ".join(e.scenario for e in found)
-        raise SelectionError(f"episode {episode_id} exists in several scenarios ({scenarios})")
+        raise SelectionError(
+            f"episode {episode_id} exists in several scenarios ({scenarios}): give --scenario"
+        )
     return found[0]
 
 
