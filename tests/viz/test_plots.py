@@ -9,9 +9,13 @@ import pytest
 from viz_data import PANCAKES
 
 from vrdemo.kb import KnowledgeBase
+from vrdemo.kb.raw import Episode
 from vrdemo.viz import PlotRequest, SelectionError, make_plot
-from vrdemo.viz.figures import roundness_class
+from vrdemo.viz.bodies import world_spec
 from vrdemo.viz.plots import open_knowledge_base
+from vrdemo.viz.pouring import pour_cases
+from vrdemo.viz.render import Camera, render_episode
+from vrdemo.viz.selection import select
 from vrdemo.viz.timeline import episode_events
 
 
@@ -171,7 +175,9 @@ def test_a_scenario_names_which_episode_an_id_means(synthetic, tmp_path):
 def test_sample_timeline_has_a_row_per_event_class_and_objects(sample, tmp_path):
     kb = KnowledgeBase.open(sample)
     episode = next(iter(kb.episodes.values()))
-    figure, _ = plot("timeline", sample, tmp_path / "t.png", episode=episode.id)
+    figure, _ = plot(
+        "timeline", sample, tmp_path / "t.png", episode=episode.id, scenario=episode.scenario
+    )
     rows = {e.row for e in episode_events(kb, episode.iri)}
     assert len(figure.figure.axes[0].collections) == len(rows) > 0
 
@@ -185,4 +191,51 @@ def test_sample_pour_draws_an_episode_per_measured_pancake(sample, tmp_path):
     drawn = sum(1 for line in figure.notes if "episodes, drift" in line)
     assert 0 < len(height.lines) <= 30 and drawn > 0
     assert {line.get_color() for line in height.lines} <= {"tab:red", "tab:blue", "tab:green"}
-    assert all(0 <= roundness_class(r) <= 2 for r in (0.0, 0.25, 0.6, 1.0))
+
+
+def first_episode(data: Path, scenario: str) -> Episode:
+    episodes = [e for e in KnowledgeBase.open(data).episodes.values() if e.scenario == scenario]
+    if not episodes:
+        pytest.skip(f"data/sample has no {scenario} episodes")
+    return episodes[0]
+
+
+def test_sample_trajectory_of_the_spatula(sample, tmp_path):
+    episode = first_episode(sample, "pancake")
+    figure, _ = plot(
+        "trajectory", sample, tmp_path / "t.png", episode=episode.id, scenario="pancake"
+    )
+    (axes,) = figure.figure.axes
+    assert len(axes.lines) == 1 and len(axes.lines[0].get_data_3d()[0]) > 1
+    assert 2 <= len(axes.collections) <= 7  # the arrows and up to six particle clouds
+
+
+def test_sample_shapes_draw_each_class_up_to_four(sample, tmp_path):
+    first_episode(sample, "pancake")
+    kb = open_knowledge_base(sample, [])
+    cases, _ = pour_cases(kb, select(kb, "pancake"), world_spec("pancake"))
+    figure, _ = plot("shapes", sample, tmp_path / "s.png")
+    per_class = [sum(1 for c in cases if c.roundness_class == k) for k in range(3)]
+    drawn = sum(1 for a in figure.figure.axes if a.collections)
+    assert drawn == sum(min(4, n) for n in per_class) > 0
+
+
+def test_sample_sauce(sample, tmp_path):
+    episode = first_episode(sample, "pizza")
+    figure, _ = plot("sauce", sample, tmp_path / "s.png", episode=episode.id)
+    (axes,) = figure.figure.axes
+    assert len(axes.collections) == 3 and len(axes.lines) == 1
+
+
+def test_sample_render_frames(sample, tmp_path):
+    episode = first_episode(sample, "pancake")
+    files = render_episode(
+        sample,
+        episode.id,
+        tmp_path / "f",
+        fps=2,
+        camera=Camera(32, 24),
+        end=1.0,
+        scenario="pancake",
+    )
+    assert len(files) == 3
