@@ -126,32 +126,33 @@ def complete(
     kb: KnowledgeBase, selection: Selection, variables: tuple[str, ...], goal: str, why: str
 ) -> Selection:
     """Bind ``variables`` where the selection left them unbound, by asking ``goal`` with the
-    values already bound (``Ep`` at least); episodes for which it has no answer are skipped
-    with ``why``."""
-    done = [s for s in selection.chosen if all(s.values.get(v) is not None for v in variables)]
-    todo = [s for s in selection.chosen if s not in done]
+    values already bound (``Ep`` at least) for all such episodes in one query per set of
+    bound names; episodes for which it has no answer are skipped with ``why``."""
+    chosen = selection.chosen
     mentioned = set(re.findall(r"\b[A-Z]\w*", goal))
-    by_names: dict[tuple[str, ...], list[Selected]] = {}
-    for s in todo:
-        names = tuple(sorted(n for n, v in s.values.items() if n in mentioned and plain(v)))
-        by_names.setdefault(names, []).append(s)
-    completed: dict[int, Selected] = {}
-    for names, group in by_names.items():
+    by_names: dict[tuple[str, ...], list[int]] = {}
+    for i, s in enumerate(chosen):
+        if any(s.values.get(v) is None for v in variables):
+            names = tuple(sorted(n for n, v in s.values.items() if n in mentioned and plain(v)))
+            by_names.setdefault(names, []).append(i)
+    found: dict[int, dict[str, Any]] = {}
+    for names, indices in by_names.items():
         rows = ", ".join(
-            "[" + ", ".join([str(i), *(constant(s.values[n]) for n in names)]) + "]"
-            for i, s in enumerate(group)
+            "[" + ", ".join([str(i), *(constant(chosen[i].values[n]) for n in names)]) + "]"
+            for i in indices
         )
         pattern = "[" + ", ".join([INDEX, *names]) + "]"
         for answer in kb.ask(f"member({pattern}, [{rows}]), ({goal})"):
-            s = group[int(answer.pop(INDEX))]
-            if id(s) not in completed:
-                completed[id(s)] = Selected(s.episode, s.values | without_none(answer))
+            bound = {v: answer.get(v) for v in variables}
+            if all(value is not None for value in bound.values()):
+                found.setdefault(int(answer[INDEX]), bound)
+    waiting = {i for indices in by_names.values() for i in indices}
     kept = [
-        s if s in done else completed[id(s)]
-        for s in selection.chosen
-        if s in done or id(s) in completed
+        Selected(s.episode, s.values | found.get(i, {}))
+        for i, s in enumerate(chosen)
+        if i not in waiting or i in found
     ]
-    skipped = [(s.episode, why) for s in todo if id(s) not in completed]
+    skipped = [(chosen[i].episode, why) for i in sorted(waiting) if i not in found]
     if not kept:
         raise SelectionError(
             f"nothing to draw: {why} in every selected episode "
@@ -162,7 +163,3 @@ def complete(
 
 def plain(value: Any) -> bool:
     return isinstance(value, str | int | float) and not isinstance(value, bool)
-
-
-def without_none(answer: dict[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in answer.items() if v is not None}
