@@ -266,7 +266,7 @@ def plot(
         list[Path] | None, typer.Option("--rules", help="More rule files for --goal.")
     ] = None,
     world: Annotated[
-        Path | None, typer.Option(help="World file [default: worlds/<scenario>.yaml].")
+        Path | None, typer.Option(help="World file (default: worlds/<scenario>.yaml).")
     ] = None,
     model: Annotated[
         str | None, typer.Option(help="trajectory: this model instead of the scenario's tool.")
@@ -307,10 +307,10 @@ def render_command(
     height: Annotated[int, typer.Option(min=16, help="Frame height (pixels).")] = 240,
     start: Annotated[float, typer.Option(min=0, help="Start at this simulated second.")] = 0.0,
     end: Annotated[
-        float | None, typer.Option(help="Stop at this simulated second [default: the end].")
+        float | None, typer.Option(help="Stop at this simulated second (default: the end).")
     ] = None,
     world: Annotated[
-        Path | None, typer.Option(help="World file [default: worlds/<scenario>.yaml].")
+        Path | None, typer.Option(help="World file (default: worlds/<scenario>.yaml).")
     ] = None,
     scenario: Annotated[
         str | None, typer.Option(help="The scenario of --episode, when ids repeat across them.")
