@@ -199,48 +199,6 @@ def _positive(value: float) -> float:
     return value
 
 
-@app.command()
-def record(
-    task: Annotated[str, typer.Argument(help="the task to demonstrate: pancake or pizza")],
-    count: Annotated[int, typer.Option("-n", "--count", min=1, help="episodes 0..N-1")],
-    out: Annotated[Path, typer.Option("--out", help="dataset folder (created if missing)")],
-    seed: Annotated[int, typer.Option("--seed", min=0, help="base seed of the episodes")] = 0,
-    jobs: Annotated[int, typer.Option("--jobs", min=1, help="parallel processes")] = 1,
-    rate: Annotated[
-        float, typer.Option("--rate", callback=_positive, help="frames per simulated second")
-    ] = 60.0,
-) -> None:
-    """Record demonstrations into a dataset; complete episodes are kept, the rest recorded."""
-    from vrdemo.record import (
-        DatasetError,
-        RecordSettings,
-        UnknownScenario,
-        record_dataset,
-        task_scenario,
-    )
-    from vrdemo.record.report import follow, print_summary
-
-    console = Console(stderr=True)
-    try:
-        scenario = task_scenario(task)
-    except UnknownScenario as error:
-        raise typer.BadParameter(str(error), param_hint="TASK") from None
-    if out.exists() and not out.is_dir():
-        raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
-    results = record_dataset(scenario, out, count, seed, RecordSettings(log_rate_hz=rate), jobs)
-    try:
-        summary = follow(results, count, console)
-    except DatasetError as error:
-        console.print(f"[red]error:[/red] {error}")
-        raise typer.Exit(2) from None
-    except KeyboardInterrupt:
-        console.print("interrupted: complete episodes are kept; run the same command to go on")
-        raise typer.Exit(130) from None
-    print_summary(summary, task, console)
-    if summary.errors:
-        raise typer.Exit(1)
-
-
 # -- plots and renders (vrdemo.viz) ---------------------------------------------------------
 class PlotKind(StrEnum):
     timeline = "timeline"
@@ -334,3 +292,45 @@ def render_command(
         if out.suffix == ""
         else f"wrote {files[0]}"
     )
+
+
+@app.command()
+def record(
+    task: Annotated[str, typer.Argument(help="the task to demonstrate: pancake or pizza")],
+    count: Annotated[int, typer.Option("-n", "--count", min=1, help="episodes 0..N-1")],
+    out: Annotated[Path, typer.Option("--out", help="dataset folder (created if missing)")],
+    seed: Annotated[int, typer.Option("--seed", min=0, help="base seed of the episodes")] = 0,
+    jobs: Annotated[int, typer.Option("--jobs", min=1, help="parallel processes")] = 1,
+    rate: Annotated[
+        float, typer.Option("--rate", callback=_positive, help="frames per simulated second")
+    ] = 60.0,
+) -> None:
+    """Record demonstrations into a dataset; complete episodes are kept, the rest recorded."""
+    from vrdemo.record import (
+        DatasetError,
+        RecordSettings,
+        UnknownScenario,
+        record_dataset,
+        task_scenario,
+    )
+    from vrdemo.record.report import follow, print_summary
+
+    console = Console(stderr=True)
+    try:
+        scenario = task_scenario(task)
+    except UnknownScenario as error:
+        raise typer.BadParameter(str(error), param_hint="TASK") from None
+    if out.exists() and not out.is_dir():
+        raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
+    results = record_dataset(scenario, out, count, seed, RecordSettings(log_rate_hz=rate), jobs)
+    try:
+        summary = follow(results, count, console)
+    except DatasetError as error:
+        console.print(f"[red]error:[/red] {error}")
+        raise typer.Exit(2) from None
+    except KeyboardInterrupt:
+        console.print("interrupted: complete episodes are kept; run the same command to go on")
+        raise typer.Exit(130) from None
+    print_summary(summary, task, console)
+    if summary.errors:
+        raise typer.Exit(1)
