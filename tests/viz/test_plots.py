@@ -72,6 +72,16 @@ def test_trajectory_draws_the_path_arrows_and_particles(synthetic, tmp_path):
     assert axes.get_zlabel() == "z (m)"
 
 
+def test_trajectory_of_the_spoon_head_with_the_sauce(synthetic, tmp_path):
+    data, world = synthetic
+    figure, _ = plot(
+        "trajectory", data, tmp_path / "t.png", episode="0", scenario="pizza", world=world
+    )
+    (axes,) = figure.figure.axes
+    assert len(axes.lines) == 1 and len(axes.collections) == 7
+    assert figure.notes == ["61 poses of spoon head between 5.00 s and 11.00 s"]
+
+
 def test_trajectory_of_another_model_over_a_goal_interval(synthetic, tmp_path):
     data, _ = synthetic
     figure, _ = plot(

@@ -12,7 +12,7 @@ import numpy as np
 
 from vrdemo.kb import KnowledgeBase
 from vrdemo.sim.spec import WorldSpec
-from vrdemo.viz.bodies import BodyPoint, group_of_class, paths, tool_part
+from vrdemo.viz.bodies import BodyPoint, paths, tool_part
 from vrdemo.viz.errors import WorldMismatch
 from vrdemo.viz.figures import Plot, new_figure
 from vrdemo.viz.selection import Selected
@@ -36,9 +36,7 @@ def tool_and_group(spec: WorldSpec) -> tuple[BodyPoint, str | None]:
     if spec.assists.spoon is not None:
         s = spec.assists.spoon
         sauce = [n for n, g in spec.particles.items() if g.cls == "knowrob:Sauce"]
-        return tool_part(spec, s.tool, s.tool_part), (
-            group_of_class(spec, "knowrob:Sauce") if sauce else None
-        )
+        return tool_part(spec, s.tool, s.tool_part), sauce[0] if len(sauce) == 1 else None
     raise WorldMismatch(f"world {spec.name}: no tool assist names a tool to draw")
 
 
