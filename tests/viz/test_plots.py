@@ -95,7 +95,8 @@ def test_trajectory_of_another_model_over_a_goal_interval(synthetic, tmp_path):
     )
     (axes,) = figure.figure.axes
     x, _, _ = axes.lines[0].get_data_3d()
-    assert np.isclose(x[-1] - x[0], PANCAKES[0].drift, atol=1e-5)
+    # the interval the goal binds, as it is: the pour event, half a second of the 3 s drift
+    assert np.isclose(x[-1] - x[0], PANCAKES[0].drift * 0.5 / 3.0, atol=1e-5)
 
 
 def test_shapes_put_each_pancake_in_its_roundness_row(synthetic, tmp_path):
@@ -126,6 +127,14 @@ def test_pour_colours_each_episode_by_class_and_measures_the_drift(synthetic, tm
         "roundness 0.6–1: 2 episodes, drift mean 0.7 cm, median 0.7 cm, max 1.0 cm",
     ]
     assert "drift mean 10.0 cm" in height.texts[0].get_text()
+
+
+def test_pour_is_drawn_while_the_bottle_is_held_tilted(synthetic, tmp_path):
+    data, _ = synthetic
+    figure, _ = plot("pour", data, tmp_path / "p.png", episode="1", scenario="pancake")
+    _, height = figure.figure.axes
+    t, _ = height.lines[0].get_data()
+    assert np.isclose(t[0], 0.0) and np.isclose(t[-1], 3.0)  # 2 s to 5 s, not the 0.5 s event
 
 
 def test_pour_of_the_episodes_a_goal_selects(synthetic, tmp_path):

@@ -3,10 +3,11 @@
 Each episode has the four files of docs/dataset.md, in the recorder's vocabulary
 (docs/events.md), logged at 10 Hz for 12 s:
 
-- pancake: the bottle is grasped from 1 s to 6 s and pours batter from 2 s to 5 s while
-  drifting ``drift`` metres along x; at 7 s (the spatula's grasp) the batter lies as an ellipse
-  with axes 5 cm and ``5 cm * ratio`` (roundness ``ratio**2``); the spatula slides under it
-  from 8 s and is released at 10 s, turning about its x axis.
+- pancake: the bottle is grasped from 1 s to 6 s, held tilted by 120 degrees from 2 s to
+  5 s while drifting ``drift`` metres along x; the batter leaves it from 3 s to 3.5 s (a pour
+  event shorter than the tilt, as the recorder sees it); at 7 s (the spatula's grasp) the
+  batter lies as an ellipse with axes 5 cm and ``5 cm * ratio`` (roundness ``ratio**2``);
+  the spatula slides under it from 8 s and is released at 10 s, turning about its x axis.
 - pizza: sauce is poured from the cup (2 s to 3 s), the spoon is grasped from 5 s to 11 s,
   touches the dough from 6 s to 8 s (the spreading) while moving 10 cm along y, and drops
   cheese at 9 s. The sauce is a small cluster before spreading and a line after it.
@@ -219,6 +220,9 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
         2.0,
         5.0,
     )
+    for k, t in enumerate(TIMES):
+        if 2.0 <= t <= 5.0:
+            bottle[k, 3:] = quaternion_x(math.radians(120))
     spatula = moving(
         np.array([-0.25, 0.2, TABLE_TOP]), np.array([0.0, 0.0, TABLE_TOP + 0.05]), 7.0, 10.0
     )
@@ -260,8 +264,8 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
             ),
             (
                 "knowrob_sim:ParticleTranslation",
-                2.0,
-                5.0,
+                3.0,
+                3.5,
                 {"knowrob:particleType": ["batter"], "knowrob:objectActedOn": ["batter_bottle"]},
             ),
             (

@@ -4,6 +4,14 @@ interval, and the path of the bottle's opening over it.
 
 Each is bound by the user's goal when it binds ``T``, ``Roundness``, ``Start`` or ``End``, and
 otherwise by the goals below (rules/pancake.dl), asked for all episodes at once.
+
+By default the pour is the time the bottle is tilted around the batter's leaving it: the
+paper's Fig. 6 shows the bottle top while tilting, and the ParticleTranslation events that
+``pour_batter/4`` finds can be far shorter than the tilt (the recorder sees a particle leave
+once it is outside the bottle's box). The tilted stretch is read from the raw data: the
+samples of the bottle's grasp, nearest the pour event, while the bottle is held within
+HOLD_DEG of its largest tilt (and past MIN_TILT_DEG). A goal that binds ``Start`` and ``End``
+is taken as it is.
 """
 
 from __future__ import annotations
@@ -27,6 +35,13 @@ POUR_INTERVAL = (
     "aggregate_all(min(S), pour_batter(Ep, _, S, _), Start),"
     " aggregate_all(max(E), pour_batter(Ep, _, _, E), End)"
 )
+#: The grasp of the bottle that holds the pour (else the pour itself).
+HELD = (
+    "( grasp_mondamin(Ep, _, GraspStart, GraspEnd), GraspStart =< Start, End =< GraspEnd"
+    " -> true ; GraspStart = Start, GraspEnd = End )"
+)
+HOLD_DEG = 15.0  # how far below its largest tilt the bottle still counts as held tilted
+MIN_TILT_DEG = 45.0  # a bottle tilted less than this is not pouring
 
 
 @dataclass(frozen=True)
@@ -70,15 +85,52 @@ def pour_cases(
     group, bottle_opening = batter(spec)
     group_class = spec.particles[group].cls
     roundness = f"pancake_roundness(Ep, {curie(group_class)}, T, Roundness)"
+    asked = {s.episode.iri for s in selection.chosen if given(s, ("Start", "End"))}
     selection = complete(kb, selection, ("T",), SHAPE_INSTANT, "no instant to measure")
     selection = complete(kb, selection, ("Roundness",), roundness, f"too few {group} particles")
     selection = complete(kb, selection, ("Start", "End"), POUR_INTERVAL, "no pour of batter")
+    selection = complete(kb, selection, ("GraspStart", "GraspEnd"), HELD, "no grasp")
     chosen = selection.chosen
-    openings = paths(
-        kb, [(s.episode, bottle_opening, s.number("Start"), s.number("End")) for s in chosen]
-    )
-    cases = [
-        PourCase(s, s.number("Roundness"), s.number("T"), s.number("Start"), s.number("End"), o)
-        for s, o in zip(chosen, openings, strict=True)
+    windows = [
+        ("Start", "End") if s.episode.iri in asked else ("GraspStart", "GraspEnd") for s in chosen
     ]
+    reads = paths(
+        kb,
+        [
+            (s.episode, bottle_opening, s.number(a), s.number(b))
+            for s, (a, b) in zip(chosen, windows, strict=True)
+        ],
+    )
+    cases = []
+    for s, path in zip(chosen, reads, strict=True):
+        start, end = s.number("Start"), s.number("End")
+        if s.episode.iri not in asked:
+            path = tilted_stretch(path, start, end)
+            start, end = (float(path.t[0]), float(path.t[-1])) if len(path) else (start, end)
+        cases.append(PourCase(s, s.number("Roundness"), s.number("T"), start, end, path))
     return cases, selection
+
+
+def given(selected: Selected, names: tuple[str, ...]) -> bool:
+    return all(selected.values.get(n) is not None for n in names)
+
+
+def tilted_stretch(path: Path3, start: float, end: float) -> Path3:
+    """The samples around [start, end] while the bottle is held tilted: its axis within
+    HOLD_DEG of the largest tilt of the grasp. The run of such samples that meets
+    [start, end] (or comes nearest to it), else [start, end] itself."""
+    if not len(path):
+        return path
+    tilt = np.degrees(np.arccos(np.clip(path.axes[:, 2], -1.0, 1.0)))
+    inside = (path.t >= start) & (path.t <= end)
+    if not inside.any():
+        inside[np.argmin(np.abs(path.t - (start + end) / 2))] = True
+    held = (tilt >= tilt.max() - HOLD_DEG) & (tilt >= MIN_TILT_DEG)
+    runs = np.split(np.arange(len(path)), np.flatnonzero(np.diff(held.astype(int))) + 1)
+    candidates = [r for r in runs if held[r[0]]]
+    if not candidates:
+        keep = np.flatnonzero(inside)
+    else:
+        centre = float(np.mean(path.t[inside]))
+        keep = min(candidates, key=lambda r: float(np.min(np.abs(path.t[r] - centre))))
+    return Path3(path.t[keep], path.points[keep], path.axes[keep])
