@@ -126,7 +126,7 @@ def test_pour_colours_each_episode_by_class_and_measures_the_drift(synthetic, tm
         "roundness 0.25–0.6: 1 episodes, drift mean 4.0 cm, median 4.0 cm, max 4.0 cm",
         "roundness 0.6–1: 2 episodes, drift mean 0.7 cm, median 0.7 cm, max 1.0 cm",
     ]
-    assert "drift mean 10.0 cm" in height.texts[0].get_text()
+    assert "drift mean 10.0 cm" in figure.figure.get_supxlabel()
 
 
 def test_pour_is_drawn_while_the_bottle_is_held_tilted(synthetic, tmp_path):

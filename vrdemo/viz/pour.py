@@ -63,7 +63,7 @@ def pick(cases: list[PourCase], per_class: int = PER_CLASS) -> list[PourCase]:
 
 
 def plot_pour(cases: list[PourCase], per_class: int = PER_CLASS) -> Plot:
-    drawn = pick(cases, per_class)
+    drawn = sorted(pick(cases, per_class), key=lambda c: c.roundness_class)  # legend order
     drifts = drift_by_class(drawn)
     figure = new_figure(12, 5.2)
     plane, height = figure.subplots(1, 2, width_ratios=(1, 1.3))
@@ -95,18 +95,8 @@ def plot_pour(cases: list[PourCase], per_class: int = PER_CLASS) -> Plot:
     height.set_ylabel("height of the bottle opening z (m)")
     height.set_title("bottle opening height")
     height.grid(alpha=0.3)
-    summary = "drift in the table plane (largest distance from the start):\n" + "\n".join(
-        d.line() for d in drifts
-    )
-    height.text(
-        0.01,
-        0.01,
-        summary,
-        transform=height.transAxes,
-        fontsize=7,
-        va="bottom",
-        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
-    )
+    summary = "drift of the bottle opening in the table plane (largest distance from the start):"
+    figure.supxlabel("\n".join([summary, *(d.line() for d in drifts)]), fontsize=9)
     figure.suptitle(f"Pour trajectories of {len(drawn)} episodes by pancake roundness")
     notes = [d.line() for d in drifts]
     if len(drawn) < len(cases):
