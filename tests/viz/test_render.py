@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -49,3 +51,13 @@ def test_bad_renders_are_clear_errors(synthetic, tmp_path):
         render_episode(data, "000077", tmp_path / "e.gif", camera=SMALL)
     with pytest.raises(OutputError, match=r"not '\.avi'"):
         render_episode(data, "1", tmp_path / "e.avi", camera=SMALL)
+
+
+def test_mp4_without_imageio_ffmpeg_says_how_to_get_it(synthetic, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails as if missing
+    data, _ = synthetic
+    with pytest.raises(
+        OutputError, match=r"needs imageio-ffmpeg \(pip install 'vrdemo\[video\]'\)"
+    ):
+        render_episode(data, "1", tmp_path / "e.mp4", camera=SMALL, scenario="pancake")
+    assert not list(tmp_path.iterdir())

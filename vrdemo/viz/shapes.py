@@ -11,7 +11,7 @@ from vrdemo.kb import KnowledgeBase
 from vrdemo.viz.figures import ROUNDNESS_CLASSES, Plot, class_label, new_figure
 from vrdemo.viz.pouring import PourCase
 
-ARROW_EVERY = 6
+ARROWS = 8  # per pour path
 
 
 def plot_shapes(kb: KnowledgeBase, cases: list[PourCase], group: str, per_class: int = 4) -> Plot:
@@ -63,7 +63,8 @@ def plot_shapes(kb: KnowledgeBase, cases: list[PourCase], group: str, per_class:
                     linewidth=1,
                     label="bottle opening while pouring",
                 )
-                tips, arrows = path.points[::ARROW_EVERY], path.axes[::ARROW_EVERY]
+                every = max(1, len(path) // ARROWS)
+                tips, arrows = path.points[::every], path.axes[::every]
                 axes.quiver(
                     tips[:, 0],
                     tips[:, 1],
