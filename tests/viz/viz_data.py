@@ -96,11 +96,22 @@ def ellipse(a: float, b: float, n: int) -> np.ndarray:
     return np.column_stack([a * r * np.cos(angle), b * r * np.sin(angle)])
 
 
+#: Half extents of the bodies' bounding boxes (the pancake maker and the dough carry what
+#: lies on them); a box is centred on the body's position.
+HALF_EXTENTS = {"pancake_maker": (0.13, 0.13, 0.02), "pizza_dough": (0.14, 0.14, 0.006)}
+SMALL_BOX = (0.03, 0.03, 0.03)
+
+
 def frames_table(poses: dict[tuple[str, str], np.ndarray]) -> pa.Table:
     """Frames from per-(model, link) (len(TIMES), 7) pose arrays, sorted by step."""
     keys = sorted(poses)
     steps = np.repeat(np.arange(len(TIMES), dtype=np.int32), len(keys))
     stacked = np.stack([poses[k] for k in keys], axis=1).reshape(-1, 7).astype(np.float32)
+    half = np.array([HALF_EXTENTS.get(k[0], SMALL_BOX) for k in keys] * len(TIMES), np.float32)
+    boxes = {
+        **{f"aabb_min_{a}": stacked[:, i] - half[:, i] for i, a in enumerate("xyz")},
+        **{f"aabb_max_{a}": stacked[:, i] + half[:, i] for i, a in enumerate("xyz")},
+    }
     return pa.table(
         {
             "step": steps,
@@ -108,6 +119,7 @@ def frames_table(poses: dict[tuple[str, str], np.ndarray]) -> pa.Table:
             "model": pa.array([k[0] for k in keys] * len(TIMES)).dictionary_encode(),
             "link": pa.array([k[1] for k in keys] * len(TIMES)).dictionary_encode(),
             **{c: stacked[:, i] for i, c in enumerate(("x", "y", "z", "qx", "qy", "qz", "qw"))},
+            **boxes,
         }
     )
 
@@ -152,7 +164,9 @@ def moving(start: np.ndarray, end: np.ndarray, t0: float, t1: float) -> np.ndarr
     return poses
 
 
-def events_ttl(iri: str, objects: dict[str, str], events: list[tuple]) -> str:
+def events_ttl(
+    iri: str, objects: dict[str, str], groups: dict[str, tuple[str, int]], events: list[tuple]
+) -> str:
     """Turtle of an episode: ``events`` are (class, start, end, {property: [object names]})."""
     lines = [
         "@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .",
@@ -164,13 +178,17 @@ def events_ttl(iri: str, objects: dict[str, str], events: list[tuple]) -> str:
     ]
     for name, cls in objects.items():
         lines.append(f'<{iri}_{name}> a {cls} ; vrdemo:modelName "{name}" .')
+    for name, (cls, count) in groups.items():
+        lines.append(
+            f'<{iri}_{name}> a {cls} ; vrdemo:modelName "{name}" ; vrdemo:particleCount {count} .'
+        )
     for n, (cls, start, end, links) in enumerate(events, 1):
         event = f"<{iri}_{cls.split(':')[1]}_{n}>"
         lines.append(f"<{iri}> knowrob:subAction {event} .")
         lines.append(f"{event} a {cls} ; knowrob:startTime {start!r} ; knowrob:endTime {end!r} .")
         for prop, names in links.items():
             for name in names:
-                value = f"<{iri}_{name}>" if name in objects else name
+                value = f"<{iri}_{name}>" if name in objects or name in groups else name
                 lines.append(f"{event} {prop} {value} .")
     return "\n".join(lines) + "\n"
 
@@ -180,7 +198,7 @@ def write_episode(
     scenario: str,
     index: int,
     objects: dict[str, str],
-    groups: dict[str, str],
+    groups: dict[str, tuple[str, int]],
     frames: pa.Table,
     particles: pa.Table,
     events: list[tuple],
@@ -197,13 +215,13 @@ def write_episode(
         "episode": episode_id,
         "index": index,
         "models": objects,
-        "particle_groups": {g: {"class": c, "count": 0} for g, c in groups.items()},
+        "particle_groups": {g: {"class": c, "count": n} for g, (c, n) in groups.items()},
         "steps": len(TIMES),
         "sim_seconds": float(TIMES[-1]),
         "outcome": {"success": True},
     }
     (folder / "meta.json").write_text(json.dumps(meta))
-    (folder / "events.ttl").write_text(events_ttl(iri, objects | groups, events))
+    (folder / "events.ttl").write_text(events_ttl(iri, objects, groups, events))
 
 
 def pancake_episode(root: Path, case: PancakeCase) -> None:
@@ -215,8 +233,8 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
         "hand": "knowrob:Hand",
     }
     bottle = moving(
-        np.array([0.1, -0.1, TABLE_TOP + 0.1]),
-        np.array([0.1 + case.drift, -0.1, TABLE_TOP + 0.1]),
+        np.array([0.3, -0.1, TABLE_TOP + 0.1]),
+        np.array([0.3 + case.drift, -0.1, TABLE_TOP + 0.1]),
         2.0,
         5.0,
     )
@@ -240,7 +258,7 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
     pancake = ellipse(0.05, 0.05 * case.ratio, PARTICLES)
     in_bottle = np.column_stack(
         [
-            np.zeros(PARTICLES) + 0.1,
+            np.zeros(PARTICLES) + 0.3,
             np.zeros(PARTICLES) - 0.1,
             TABLE_TOP + 0.05 + 0.001 * np.arange(PARTICLES),
         ]
@@ -252,7 +270,7 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
         "pancake",
         case.index,
         objects,
-        {"batter": "knowrob:LiquidTangibleThing"},
+        {"batter": ("knowrob:LiquidTangibleThing", PARTICLES)},
         frames_table(poses),
         particles_table({"batter": batter}),
         [
@@ -321,7 +339,7 @@ def pizza_episode(root: Path, index: int) -> None:
         "pizza",
         index,
         objects,
-        {"sauce": "knowrob:Sauce", "cheese": "knowrob:Cheese"},
+        {"sauce": ("knowrob:Sauce", SAUCE), "cheese": ("knowrob:Cheese", 5)},
         frames_table(poses),
         particles_table({"sauce": sauce, "cheese": cheese}),
         [

@@ -1,5 +1,6 @@
 """What Fig. 5 and Fig. 6 share: for each selected pancake episode, the pancake's roundness
-(the computed predicate ``pancake_roundness``), the instant it was measured at, the pour
+(the computed predicate ``pancake_roundness`` of the pancake that rules/pancake.dl names with
+``pancake_model/1``: the batter lying on the maker), the instant it was measured at, the pour
 interval, and the path of the bottle's opening over it.
 
 Each is bound by the user's goal when it binds ``T``, ``Roundness``, ``Start`` or ``End``, and
@@ -25,8 +26,11 @@ from vrdemo.sim.spec import WorldSpec
 from vrdemo.viz.bodies import BodyPoint, Path3, opening, paths
 from vrdemo.viz.errors import WorldMismatch
 from vrdemo.viz.figures import roundness_class
-from vrdemo.viz.selection import Selected, Selection, complete, curie
+from vrdemo.viz.selection import Selected, Selection, complete
 
+#: The pancake: the batter lying on the pancake maker (pancake_model/1 of rules/pancake.dl).
+ROUNDNESS = "pancake_model(Pancake), pancake_roundness(Ep, Pancake, T, Roundness)"
+PARTICLES = "pancake_model(Pancake), particles_at(Ep, Pancake, T, Points)"
 #: The pancake is measured when the spatula is taken up (as pancake_quality/2 does), or at the
 #: end of an episode in which the spatula never is.
 SHAPE_INSTANT = "( grasp_spatula(Ep, _, T0, _) -> T = T0 ; episode_end(Ep, T) )"
@@ -83,11 +87,9 @@ def pour_cases(
     kb: KnowledgeBase, selection: Selection, spec: WorldSpec
 ) -> tuple[list[PourCase], Selection]:
     group, bottle_opening = batter(spec)
-    group_class = spec.particles[group].cls
-    roundness = f"pancake_roundness(Ep, {curie(group_class)}, T, Roundness)"
     asked = {s.episode.iri for s in selection.chosen if given(s, ("Start", "End"))}
     selection = complete(kb, selection, ("T",), SHAPE_INSTANT, "no instant to measure")
-    selection = complete(kb, selection, ("Roundness",), roundness, f"too few {group} particles")
+    selection = complete(kb, selection, ("Roundness",), ROUNDNESS, f"too few {group} particles")
     selection = complete(kb, selection, ("Start", "End"), POUR_INTERVAL, "no pour of batter")
     selection = complete(kb, selection, ("GraspStart", "GraspEnd"), HELD, "no grasp")
     chosen = selection.chosen

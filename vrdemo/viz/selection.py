@@ -57,12 +57,6 @@ def constant(value: Any) -> str:
     return "'" + text.replace("\\", "\\\\").replace("'", "\\'") + "'"
 
 
-def curie(name: str) -> str:
-    """A world file's class ``knowrob:Spatula`` as a term of the rule language."""
-    prefix, local = name.split(":", 1)
-    return f"{prefix}:{constant(local)}"
-
-
 def scenario_episodes(kb: KnowledgeBase, scenario: str | None) -> list[Episode]:
     return [e for e in kb.episodes.values() if scenario is None or e.scenario == scenario]
 

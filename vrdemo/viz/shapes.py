@@ -1,17 +1,31 @@
 """Pancake shapes seen from above, one row per roundness class (the paper's Fig. 5), with the
 path of the bottle's opening while pouring and the bottle's axis as arrows.
 
-The particles drawn are those ``pancake_roundness`` measured: the batter group at the instant
-``T`` of the selection (by default when the spatula is taken up).
+The particles drawn are those ``pancake_roundness`` measured: the pancake of rules/pancake.dl
+(``pancake_model/1``: the batter on the maker) at the instant ``T`` of the selection (by
+default when the spatula is taken up).
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from vrdemo.kb import KnowledgeBase
 from vrdemo.viz.figures import ROUNDNESS_CLASSES, Plot, class_label, new_figure
-from vrdemo.viz.pouring import PourCase
+from vrdemo.viz.pouring import PARTICLES, PourCase
+from vrdemo.viz.selection import Selection, complete
 
 ARROWS = 8  # per pour path
+
+
+def pancake_particles(kb: KnowledgeBase, cases: list[PourCase]) -> dict[str, np.ndarray]:
+    """The particles ``pancake_roundness`` measured for each case (id, x, y, z), by episode."""
+    if not cases:
+        return {}
+    measured = complete(
+        kb, Selection([c.selected for c in cases]), ("Points",), PARTICLES, "no pancake"
+    )
+    return {s.episode.iri: np.array(s.values["Points"], dtype=np.float64) for s in measured.chosen}
 
 
 def plot_shapes(kb: KnowledgeBase, cases: list[PourCase], group: str, per_class: int = 4) -> Plot:
@@ -21,13 +35,7 @@ def plot_shapes(kb: KnowledgeBase, cases: list[PourCase], group: str, per_class:
             rows[case.roundness_class].append(case)
     columns = max(1, max(len(r) for r in rows))
     drawn = [c for row in rows for c in row]
-    clouds = dict(
-        zip(
-            (id(c) for c in drawn),
-            kb.raw().particles_at([(c.selected.episode, group, c.shape_time) for c in drawn]),
-            strict=True,
-        )
-    )
+    clouds = pancake_particles(kb, drawn)
     figure = new_figure(2.6 * columns + 1.0, 2.6 * len(rows) + 0.6)
     grid = figure.subplots(len(rows), columns, squeeze=False)
     for r, row in enumerate(rows):
@@ -52,7 +60,7 @@ def plot_shapes(kb: KnowledgeBase, cases: list[PourCase], group: str, per_class:
                 axes.set_yticks([])
                 continue
             case = row[c]
-            cloud = clouds[id(case)]
+            cloud = clouds.get(case.selected.episode.iri, np.empty((0, 4)))
             axes.scatter(cloud[:, 1], cloud[:, 2], s=5, color=colour, label=f"{group} particles")
             path = case.opening
             if len(path):
