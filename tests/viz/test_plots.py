@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viz_data import PANCAKES
+from viz_data import LEFT_IN_BOTTLE, PANCAKES, PARTICLES
 
 from vrdemo.kb import KnowledgeBase
 from vrdemo.kb.raw import Episode
@@ -111,6 +111,8 @@ def test_shapes_put_each_pancake_in_its_roundness_row(synthetic, tmp_path):
     for (_, shown), case in zip(titles, PANCAKES, strict=True):
         assert abs(float(shown) - case.roundness) < 0.08  # 60 particles: nearly exact
     assert len(grid[0][0].lines) == 1  # the bottle opening's path
+    # the pancake's particles only, as pancake_roundness measured them: not those in the bottle
+    assert len(grid[0][0].collections[0].get_offsets()) == PARTICLES - LEFT_IN_BOTTLE
 
 
 def test_pour_colours_each_episode_by_class_and_measures_the_drift(synthetic, tmp_path):
@@ -141,7 +143,7 @@ def test_pour_of_the_episodes_a_goal_selects(synthetic, tmp_path):
     data, _ = synthetic
     goal = (
         "episode(Ep), grasp_spatula(Ep, _, T, _),"
-        " pancake_roundness(Ep, knowrob:'LiquidTangibleThing', T, Roundness), Roundness > 0.5"
+        " pancake_model(P), pancake_roundness(Ep, P, T, Roundness), Roundness > 0.5"
     )
     figure, _ = plot("pour", data, tmp_path / "p.png", goal=goal)
     _, height = figure.figure.axes

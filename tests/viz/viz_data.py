@@ -28,6 +28,7 @@ VRLOG = "http://vrdemo.org/kb/log#"
 TIMES = np.round(np.arange(0, 121) * 0.1, 6)
 TABLE_TOP = 0.75
 PARTICLES = 60
+LEFT_IN_BOTTLE = 10  # batter particles that never leave the bottle: not part of the pancake
 SAUCE = 20
 
 PIZZA_WORLD = """
@@ -255,7 +256,7 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
         ("hand", "finger_left"): still(0.0, 0.33, TABLE_TOP + 0.25),
         ("hand", "finger_right"): still(0.0, 0.27, TABLE_TOP + 0.25),
     }
-    pancake = ellipse(0.05, 0.05 * case.ratio, PARTICLES)
+    pancake = ellipse(0.05, 0.05 * case.ratio, PARTICLES - LEFT_IN_BOTTLE)
     in_bottle = np.column_stack(
         [
             np.zeros(PARTICLES) + 0.3,
@@ -263,7 +264,12 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
             TABLE_TOP + 0.05 + 0.001 * np.arange(PARTICLES),
         ]
     )
-    on_maker = np.column_stack([pancake, np.full(PARTICLES, TABLE_TOP + 0.045)])
+    on_maker = np.vstack(
+        [
+            np.column_stack([pancake, np.full(len(pancake), TABLE_TOP + 0.045)]),
+            in_bottle[len(pancake) :],
+        ]
+    )
     batter = np.stack([in_bottle if t < 5.0 else on_maker for t in TIMES])
     write_episode(
         root,
