@@ -19,7 +19,14 @@ def assert_same(swi: SwiPeer, program: str, queries: list[str], as_sets: bool = 
     actual = vrdemo_run(program, queries)
     for query in queries:
         want, got = expected.get(query), actual.get(query)
-        if as_sets and want is not None and got is not None:
+        assert want is not None and got is not None
+        if got[-1:] == ["budget exceeded"]:  # vrdemo ran out of steps: compare what it gave
+            got = got[:-1]
+            want = want[: len(got)]
+        if want[-1:] == ["time limit exceeded"]:
+            want = want[:-1]
+            got = got[: len(want)]
+        if as_sets:
             want, got = sorted(want), sorted(got)
         assert got == want, f"query {query!r} of\n{program}"
 
@@ -201,6 +208,13 @@ EQUALITY_QUERIES = [
     'X = "a string", string(X)',
     "X = f(A, B, A), A = 1",
     "X = [1, 2.5, \"s\", a, 'B', f(x), [y]]",
+    "X = f(a ; b)",
+    "X = f(a ; b, c)",
+    "X = [a ; b, c | T]",
+    "X = f((a :- b, c)), Y = f(a :- b)",
+    "X = f(\\+ a, - 1, -(1), - a, 1 - -1, a = (\\+ b))",
+    "findall(Y, member(Y, [1]) ; Y = 2, L)",
+    "X is 1.0e15, Y is 1.5e-7, Z is -0.0, W is 10.0 ** 20",
 ]
 
 TYPE_QUERIES = [
@@ -289,6 +303,10 @@ node(p). node(q).
 dup(X) :- member(X, [b, a, b, c, a]).
 
 sorted_path(X, S) :- findall(Y, path(X, Y), L), msort(L, S).
+
+:- table mixed/1, mixed2/2.
+mixed(X) :- member(X, [1, 1.0, "s", s, f(1), f(1.0), 1, s, [a], "s", f(_)]).
+mixed2(X, Y) :- mixed(X), member(Y, [2.0, 2]).
 """
 TABLING_QUERIES = [
     "path(a, Y)",
@@ -304,6 +322,9 @@ TABLING_QUERIES = [
     "sorted_path(a, S)",
     "aggregate_all(count, path(_, _), N)",
     "aggregate_all(set(Y), path(d, Y), S)",
+    "mixed(X)",
+    "mixed2(X, Y)",
+    "mixed2(1.0, Y)",
 ]
 
 TEXT = """

@@ -30,6 +30,7 @@ from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER,
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
 from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var
 from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.writer import format_term
 
 # Choice point kinds: the first element of each choice point tuple.
 CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_BARRIER = range(7)
@@ -239,8 +240,11 @@ class Engine:
             return self.next_answer(chps, trail)
         if kind is CP_COLLECT:
             chps.pop()
-            _, _, results, finish, target, cont = cp
-            value = finish(results)
+            _, _, results, finish, target, cont, loc = cp
+            try:
+                value = finish(results)
+            except PrologError as error:  # at the aggregate's call, not the goal's last frame
+                raise RuleError(error.kind, error.message, loc) from None
             if value is None or not unify(target, value, trail):
                 return False
             return cont
@@ -334,7 +338,7 @@ class Engine:
         """Run ``goal`` to exhaustion, copying ``template`` at each solution; then unify
         ``finish(copies)`` with ``target`` and go on with ``cont``."""
         results: list[Term] = []
-        chps.append((CP_COLLECT, len(trail), results, finish, target, cont))
+        chps.append((CP_COLLECT, len(trail), results, finish, target, cont, loc))
         gather = (self.control["$collect/2"], ("$collect", results, template), loc, None)
         return self.call_term(goal, loc, gather)
 
@@ -353,7 +357,7 @@ class Engine:
         elif type(term) is str:
             name, arity = term, 0
         else:
-            raise PrologError("type error", f"a goal must be callable, found {term!r}")
+            raise PrologError("type error", f"a goal must be callable, found {format_term(term)}")
         predicate = self.db.find(name, arity)
         if predicate is None or predicate.kind == UNDEFINED:
             raise self.unknown(name, arity, loc)
@@ -470,7 +474,9 @@ class Engine:
     # copy, renamed apart again each time they are read.
     def add_answer(self, table: Table, variables: tuple[Var, ...]) -> None:
         values = tuple([resolve(v) for v in variables])
-        key = values if is_plain(values) else variant_key(values)
+        # Keyed as one compound: variant_key takes a tuple's first item for a functor name and
+        # would leave the first value untagged (1.0 and 1, "s" and s would be one answer).
+        key = values if is_plain(values) else variant_key(("answer", *values))
         if key not in table.keys:
             table.keys.add(key)
             table.answers.append(values)
