@@ -1,110 +1,149 @@
 """What recording costs: bare stepping against stepping with the recorder, same run, same scenes.
 
-For each world at its default particle count, episodes with the same seeds are run twice,
-interleaved (bare, recorded, bare, recorded, ...): once with the demonstrator alone stepping
-the world (no logging, no detection), once through the recorder, including writing the
-episode's files. Printed: the overhead as a ratio of wall times, the real-time factor of the
-recorded runs (simulated seconds per wall second, one core) and the bytes written per
-simulated second.
+For each world at its default particle count, episodes with the same seeds are run both
+ways, interleaved and repeated (bare, recorded, bare, recorded, ...; the fastest of each
+counts): with the demonstrator alone stepping the world (no logging, no detection), and
+through the recorder, including writing the episode's files. Times are CPU seconds of this
+process (PyBullet DIRECT runs in it), which other load on a shared machine disturbs far less
+than wall time. Printed per world:
 
-    .venv/bin/python bench/record.py [--episodes 3] [--seed 0] [--rate 60]
+- overhead: recorded time over bare time (all of it: physics, logging, detection, writing);
+- in-loop share: 1 + (logging and detection time) / (the rest of the same run's loop), a ratio
+  measured within one run; writing excluded;
+- writing s: the time to write the files at the end;
+- RTF: simulated seconds per CPU second of the recorded runs (one core);
+- bytes/sim s: bytes written per simulated second.
+
+    .venv/bin/python bench/record.py [--episodes 3] [--repeat 2] [--seed 0] [--rate 60]
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import tempfile
 import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from vrdemo.record import RecordSettings, TaskScenario, episode_seed, run_bare
-from vrdemo.record.dataset import record_one
+from vrdemo.record import DEFAULT_THRESHOLDS, RecordSettings, TaskScenario, episode_seed, run_bare
+from vrdemo.record.dataset import episode_id
+from vrdemo.record.episode import (
+    DEFAULT_LOG_RATE_HZ,
+    EpisodeInfo,
+    episode_meta,
+    run_demonstration,
+    write_episode,
+)
 from vrdemo.record.scenarios import task_names
 
 
 def bare_run(scenario: TaskScenario, seed: int) -> tuple[float, float, int]:
-    """(wall seconds, simulated seconds, particles) of the demonstration without recording."""
+    """(CPU seconds, simulated seconds, particles) of the demonstration without recording."""
     world, demo = scenario.build(seed)
     try:
-        began = time.perf_counter()
+        began = time.process_time()
         steps = run_bare(world, demo)
-        wall = time.perf_counter() - began
+        wall = time.process_time() - began
         particles = sum(len(g.body_ids) for g in world.particle_groups.values())
         return wall, steps * world.dt, particles
     finally:
         world.close()
 
 
+@dataclass
+class Recorded:
+    cpu: float  # the whole recorded run: physics, logging, detection, writing
+    inside: float  # of which logging and detection inside the loop
+    writing: float  # of which writing the episode's files
+    sim: float
+    written: int  # bytes
+
+
 def recorded_run(
     scenario: TaskScenario, base_seed: int, index: int, settings: RecordSettings, out: Path
-) -> tuple[float, float, int]:
-    """(wall seconds, simulated seconds, bytes written) of the same demonstration, recorded.
-
-    The world is built outside the timed part, as in bare_run."""
-    world, demo = scenario.build(episode_seed(base_seed, index))
-
-    class Prebuilt:
-        name = scenario.name
-
-        def build(self, seed: int) -> tuple[object, object]:
-            return world, demo
-
-        def outcome(self, w: object) -> dict[str, object]:
-            return scenario.outcome(world)
-
-    began = time.perf_counter()
-    result = record_one(Prebuilt(), out, index, base_seed, settings)  # type: ignore[arg-type]
-    wall = time.perf_counter() - began
-    if result.error:
-        raise RuntimeError(f"{scenario.name} episode {index}: {result.error}")
-    folder = out / f"scenario={scenario.name}" / f"episode={result.episode_id}"
-    written = sum(f.stat().st_size for f in folder.iterdir())
-    return wall, result.sim_seconds, written
+) -> Recorded:
+    """The same demonstration through the recorder, files written (world built untimed)."""
+    info = EpisodeInfo(scenario.name, episode_id(index), index, episode_seed(base_seed, index), 0)
+    world, demo = scenario.build(info.seed)
+    try:
+        began = time.process_time()
+        recording = run_demonstration(world, demo, settings)
+        written_from = time.process_time()
+        outcome = scenario.outcome(world)
+        meta = episode_meta(info, world, demo, recording, outcome, settings.thresholds)
+        folder = write_episode(out, info, world, recording, meta)
+        ended = time.process_time()
+    finally:
+        world.close()
+    size = sum(f.stat().st_size for f in folder.iterdir())
+    shutil.rmtree(folder)
+    return Recorded(
+        ended - began,
+        recording.recorder_seconds,
+        ended - written_from,
+        recording.steps * world.dt,
+        size,
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--rate", type=float, default=60.0, help="frame log rate (Hz)")
+    parser.add_argument("--repeat", type=int, default=2, help="interleaved runs per episode")
+    parser.add_argument("--rate", type=float, default=DEFAULT_LOG_RATE_HZ, help="log rate (Hz)")
+    parser.add_argument(
+        "--detect-rate", type=float, default=DEFAULT_THRESHOLDS.detect_rate_hz, help="(Hz)"
+    )
     args = parser.parse_args()
-    settings = RecordSettings(log_rate_hz=args.rate)
+    thresholds = replace(DEFAULT_THRESHOLDS, detect_rate_hz=args.detect_rate)
+    settings = RecordSettings(log_rate_hz=args.rate, thresholds=thresholds)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for task in task_names():
             scenario = TaskScenario(task)
-            bare_wall = rec_wall = sim = written = 0.0
+            (Path(tmp) / f"scenario={task}").mkdir()
+            bare_cpu = sim = 0.0
+            runs: list[Recorded] = []
             particles = 0
             for index in range(args.episodes):
                 seed = episode_seed(args.seed, index)
-                wall, bare_sim, particles = bare_run(scenario, seed)
-                bare_wall += wall
-                out = Path(tmp) / task
-                out.mkdir(exist_ok=True)
-                wall, rec_sim, size = recorded_run(scenario, args.seed, index, settings, out)
-                if abs(rec_sim - bare_sim) > 1e-9:
+                # Interleaved repeats; the fastest of each is the least disturbed by other load.
+                bare, recorded = [], []
+                for _ in range(args.repeat):
+                    wall, bare_sim, particles = bare_run(scenario, seed)
+                    bare.append(wall)
+                    recorded.append(recorded_run(scenario, args.seed, index, settings, Path(tmp)))
+                best = min(recorded, key=lambda r: r.cpu)
+                if abs(best.sim - bare_sim) > 1e-9:
                     raise RuntimeError(f"{task} {index}: bare and recorded runs differ in length")
-                rec_wall += wall
-                sim += rec_sim
-                written += size
-            rows.append((task, particles, sim, bare_wall, rec_wall, written))
-    print(f"recording cost, {args.episodes} episodes per world, log rate {args.rate:g} Hz")
-    header = (
-        "world",
-        "particles",
-        "sim s",
-        "bare s",
-        "recorded s",
-        "overhead",
-        "RTF",
-        "bytes/sim s",
+                bare_cpu += min(bare)
+                sim += best.sim
+                runs.append(best)
+            rows.append((task, particles, sim, bare_cpu, runs))
+    print(
+        f"recording cost, {args.episodes} episodes per world, log rate {args.rate:g} Hz, "
+        f"detection {args.detect_rate:g} Hz"
     )
+    header = (
+        "world", "particles", "sim s", "bare CPU s", "recorded CPU s", "overhead",
+        "in-loop share", "writing s", "RTF", "bytes/sim s",
+    )  # fmt: skip
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
-    for task, particles, sim, bare_wall, rec_wall, written in rows:
+    for task, particles, sim, bare_cpu, runs in rows:
+        wall = sum(r.cpu for r in runs)
+        inside = sum(r.inside for r in runs)
+        writing = sum(r.writing for r in runs)
+        written = sum(r.written for r in runs)
+        # In-loop share: logging+detection time over the rest of the same run's loop time,
+        # a ratio measured within one run (robust to load that changes between runs).
+        loop = wall - writing
         print(
-            f"| {task} | {particles} | {sim:.1f} | {bare_wall:.2f} | {rec_wall:.2f} | "
-            f"{rec_wall / bare_wall:.3f} | {sim / rec_wall:.2f}x | {written / sim:,.0f} |"
+            f"| {task} | {particles} | {sim:.1f} | {bare_cpu:.2f} | {wall:.2f} | "
+            f"{wall / bare_cpu:.3f} | {1 + inside / (loop - inside):.3f} | {writing:.2f} | "
+            f"{sim / wall:.2f}x | {written / sim:,.0f} |"
         )
 
 

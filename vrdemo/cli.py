@@ -16,8 +16,8 @@ def main() -> None:
     """Record manipulation demonstrations and query them with rules."""
 
 
-def _positive(value: float) -> float:
-    if value <= 0:
+def _positive(value: float | None) -> float | None:
+    if value is not None and value <= 0:
         raise typer.BadParameter(f"must be positive, not {value}")
     return value
 
@@ -30,8 +30,9 @@ def record(
     seed: Annotated[int, typer.Option("--seed", min=0, help="base seed of the episodes")] = 0,
     jobs: Annotated[int, typer.Option("--jobs", min=1, help="parallel processes")] = 1,
     rate: Annotated[
-        float, typer.Option("--rate", callback=_positive, help="frames per simulated second")
-    ] = 60.0,
+        float | None,
+        typer.Option("--rate", callback=_positive, help="frames per simulated second [30]"),
+    ] = None,
 ) -> None:
     """Record demonstrations into a dataset; complete episodes are kept, the rest recorded."""
     from vrdemo.record import (
@@ -50,7 +51,14 @@ def record(
         raise typer.BadParameter(str(error), param_hint="TASK") from None
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
-    results = record_dataset(scenario, out, count, seed, RecordSettings(log_rate_hz=rate), jobs)
+    results = record_dataset(
+        scenario,
+        out,
+        count,
+        seed,
+        RecordSettings() if rate is None else RecordSettings(log_rate_hz=rate),
+        jobs,
+    )
     try:
         summary = follow(results, count, console)
     except DatasetError as error:

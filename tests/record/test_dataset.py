@@ -21,7 +21,7 @@ F32 = pa.float32()
 
 def _record(out: Path, count: int, seed: int = 9, jobs: int = 1, kind: str = "pour") -> list:
     scenario = FakeScenario(name="pour", kind=kind, max_steps=300)
-    return list(record_dataset(scenario, out, count, seed, RecordSettings(), jobs))
+    return list(record_dataset(scenario, out, count, seed, RecordSettings(log_rate_hz=60), jobs))
 
 
 @pytest.fixture(scope="module")

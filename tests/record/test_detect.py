@@ -46,12 +46,12 @@ def test_particles_falling_off_a_tool_are_a_translation_from_the_tool(record_sce
 
 
 def test_particles_rest_in_the_cup_then_on_the_table(record_scene) -> None:
-    world, rec = record_scene("pour")
+    _, rec = record_scene("pour")
     (in_cup,) = _of(rec, ev.SUPPORTING, **{ev.IS_SUPPORTED: ["sauce"], ev.IS_SUPPORTING: ["cup"]})
     (on_table,) = _of(
         rec, ev.SUPPORTING, **{ev.IS_SUPPORTED: ["sauce"], ev.IS_SUPPORTING: ["table"]}
     )
-    assert _seconds(world, in_cup)[0] < 0.2
+    assert in_cup.start == rec.detect_every
     assert in_cup.end <= on_table.start
     assert on_table.end == rec.steps
     # A support is also a touching of the same two objects (SupportingSituation ⊑ Touching).
@@ -79,10 +79,10 @@ def test_touching_has_exactly_two_objects_and_a_particle_group_is_one(record_sce
 
 
 def test_block_resting_on_the_table_is_supported_all_episode(record_scene) -> None:
-    world, rec = record_scene("grasp")
+    _, rec = record_scene("grasp")
     (rest,) = _of(rec, ev.SUPPORTING, **{ev.IS_SUPPORTED: ["block"]})
     assert rest.objects(ev.IS_SUPPORTING) == ["table"]
-    assert _seconds(world, rest)[0] < 0.1 and rest.end == rec.steps
+    assert rest.start == rec.detect_every and rest.end == rec.steps  # from the first sample on
 
 
 def test_flickering_fingers_still_make_one_grasp(record_scene) -> None:

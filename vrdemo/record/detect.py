@@ -104,11 +104,9 @@ class EventDetector:
         up = self._th.support_normal_min_z
         near = self._th.contact_max_distance_m
         points = [
-            (b, link_a, normal[2])  # the normal on B points from B towards A (this model)
-            for _, _, b, link_a, _, _, _, normal, distance, *_ in p.getContactPoints(
-                bodyA=body, physicsClientId=self._world.client
-            )
-            if distance <= near and b != body
+            (c[2], c[3], c[7][2])  # the normal on B (c[7]) points from B towards A (this model)
+            for c in p.getContactPoints(bodyA=body, physicsClientId=self._world.client)
+            if c[8] <= near and c[2] != body
         ]
         if not points:
             return

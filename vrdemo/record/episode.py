@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import time
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
@@ -23,7 +24,7 @@ from vrdemo.record.taxonomy import tool_models
 from vrdemo.record.thresholds import DEFAULT_THRESHOLDS, Thresholds
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
-DEFAULT_LOG_RATE_HZ = 60.0
+DEFAULT_LOG_RATE_HZ = 30.0
 TEMP_SUFFIX = ".vrdemo-tmp"
 EPISODE_FILES = ("frames.parquet", "particles.parquet", "events.ttl", "meta.json")
 
@@ -49,6 +50,8 @@ class Recording:
     steps: int
     log_every: int
     detect_every: int
+    # CPU seconds spent logging and detecting inside the physics loop (for bench/record.py).
+    recorder_seconds: float
 
 
 def run_demonstration(
@@ -59,19 +62,27 @@ def run_demonstration(
     logger = FrameLogger(world, readout)
     detector = EventDetector(world, readout, settings.thresholds, tool_models(world))
     log_every = settings.log_every(world.dt)
+    clock = time.process_time
+    began = clock()
     logger.log()
     detector.sample()
+    spent = clock() - began
     while world.step_index < demo.max_steps and demo.act():
         world.step()
-        if world.step_index % log_every == 0:
-            logger.log()
-        if detector.due():
-            detector.sample()
+        logging, detecting = world.step_index % log_every == 0, detector.due()
+        if logging or detecting:
+            began = clock()
+            if logging:
+                logger.log()
+            if detecting:
+                detector.sample()
+            spent += clock() - began
+    began = clock()
     if world.step_index % log_every != 0:
         logger.log()  # the final state, which the outcome is measured on
-    return Recording(
-        logger, detector.events(world.step_index), world.step_index, log_every, detector.period
-    )
+    events = detector.events(world.step_index)
+    spent += clock() - began
+    return Recording(logger, events, world.step_index, log_every, detector.period, spent)
 
 
 def run_bare(world: WorldLike, demo: DemonstratorLike) -> int:

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class Thresholds:
     # Contacts and particle positions are sampled this often (Hz of simulation time).
-    detect_rate_hz: float = 20.0
+    detect_rate_hz: float = 10.0
     # Two intervals of the same relation closer than this are one interval (seconds).
     merge_gap_s: float = 0.25
     # Intervals shorter than this are flicker and dropped (seconds). A single sample
-    # lasts one detection period (0.05 s at 20 Hz), so this drops one- and two-sample blips.
+    # lasts one detection period (0.1 s at 10 Hz), so this drops one-sample blips.
     min_duration_s: float = 0.15
     # A contact is a support when its normal (pointing from the lower object to the upper)
     # is within acos(0.8) ~ 37 degrees of straight up.
