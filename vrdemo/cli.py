@@ -61,7 +61,7 @@ def record(
     )
     try:
         summary = follow(results, count, console)
-    except DatasetError as error:
+    except (DatasetError, OSError) as error:  # a dataset folder we cannot continue or write
         console.print(f"[red]error:[/red] {error}")
         raise typer.Exit(2) from None
     except KeyboardInterrupt:

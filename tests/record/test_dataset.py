@@ -169,3 +169,10 @@ def test_another_seed_into_the_same_folder_is_refused(tmp_path: Path) -> None:
     _record(tmp_path, 1, seed=9)
     with pytest.raises(DatasetError, match="base_seed"):
         _record(tmp_path, 1, seed=4)
+
+
+def test_an_episode_that_fails_is_reported_and_leaves_nothing(tmp_path: Path) -> None:
+    broken = FakeScenario(name="pour", kind="no such scene")
+    results = list(record_dataset(broken, tmp_path, 2, 9, RecordSettings()))
+    assert all(r.error is not None and "no such scene" in r.error for r in results)
+    assert list((tmp_path / "scenario=pour").iterdir()) == []

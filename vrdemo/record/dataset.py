@@ -132,26 +132,35 @@ def record_one(
         return EpisodeResult(scenario.name, ident, True, None, 0.0, 0.0)
     info = EpisodeInfo(scenario.name, ident, index, episode_seed(base_seed, index), base_seed)
     began = time.perf_counter()
+    try:
+        meta = _record(scenario, dataset, info, settings)
+    except Exception as error:  # reported per episode; the others still get recorded
+        return EpisodeResult(
+            scenario.name, ident, False, None, 0.0, time.perf_counter() - began, repr(error)
+        )
+    return EpisodeResult(
+        scenario.name,
+        ident,
+        False,
+        bool(meta["outcome"].get("success")),
+        float(meta["sim_seconds"]),
+        time.perf_counter() - began,
+    )
+
+
+def _record(
+    scenario: Scenario, dataset: Path, info: EpisodeInfo, settings: RecordSettings
+) -> dict[str, Any]:
+    """Build, run, measure and write one episode; returns its meta.json content."""
     world, demo = scenario.build(info.seed)
     try:
         recording = run_demonstration(world, demo, settings)
         outcome = scenario.outcome(world)
         meta = episode_meta(info, world, demo, recording, outcome, settings.thresholds)
         write_episode(dataset, info, world, recording, meta)
-    except Exception as error:  # reported per episode; the others still get recorded
-        return EpisodeResult(
-            scenario.name, ident, False, None, 0.0, time.perf_counter() - began, repr(error)
-        )
     finally:
         world.close()
-    return EpisodeResult(
-        scenario.name,
-        ident,
-        False,
-        bool(outcome.get("success")),
-        float(meta["sim_seconds"]),
-        time.perf_counter() - began,
-    )
+    return meta
 
 
 def record_dataset(
