@@ -118,8 +118,12 @@ def _open_box(client: int, pos: tuple[float, ...], half: float, wall: float) -> 
 
 def _hand(client: int, pos: tuple[float, ...], gap: float) -> int:
     """A static palm with two finger links `gap` apart (inner faces), hanging below it."""
-    palm = p.createCollisionShape(p.GEOM_BOX, halfExtents=(0.01, 0.05, 0.01))
-    finger = p.createCollisionShape(p.GEOM_BOX, halfExtents=(0.01, 0.01, 0.04))
+    palm = p.createCollisionShape(
+        p.GEOM_BOX, halfExtents=(0.01, 0.05, 0.01), physicsClientId=client
+    )
+    finger = p.createCollisionShape(
+        p.GEOM_BOX, halfExtents=(0.01, 0.01, 0.04), physicsClientId=client
+    )
     return p.createMultiBody(
         0,
         palm,
@@ -185,8 +189,12 @@ def build_scene(kind: str, seed: int = 0, tilt_deg: float = 150.0) -> FakeWorld:
             "cheese", "knowrob:Cheese", ids, 0.008, None, client
         )
     elif kind in ("grasp", "flicker"):
-        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=(BLOCK_HALF,) * 3)
-        block = p.createMultiBody(0.2, shape, basePosition=(0, 0, BLOCK_HALF + 1e-4))
+        shape = p.createCollisionShape(
+            p.GEOM_BOX, halfExtents=(BLOCK_HALF,) * 3, physicsClientId=client
+        )
+        block = p.createMultiBody(
+            0.2, shape, basePosition=(0, 0, BLOCK_HALF + 1e-4), physicsClientId=client
+        )
         world.models["block"] = FakeModel("block", block, "knowrob:Cup", {"base": -1})
     else:
         raise ValueError(kind)
