@@ -113,7 +113,10 @@ def test_event_graph_uses_the_design_vocabulary(dataset: Path) -> None:
     cup = VRLOG["pour_000000_cup"]
     assert (cup, RDF.type, KNOWROB["Cup"]) in graph
     assert (cup, VRDEMO["modelName"], Literal("cup")) in graph
-    assert (VRLOG["pour_000000_sauce"], RDF.type, KNOWROB["Sauce"]) in graph
+    sauce = VRLOG["pour_000000_sauce"]
+    assert (sauce, RDF.type, KNOWROB["Sauce"]) in graph
+    assert (sauce, VRDEMO["particleCount"], Literal(16, datatype=XSD.integer)) in graph
+    assert (cup, VRDEMO["particleCount"], None) not in graph
     events = list(graph.objects(episode, KNOWROB["subAction"]))
     assert len(events) == sum(meta["events"].values()) > 0
     for event in events:

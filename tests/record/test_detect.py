@@ -74,8 +74,24 @@ def test_touching_has_exactly_two_objects_and_a_particle_group_is_one(record_sce
     assert touching
     for event in touching:
         assert len(event.objects(ev.IN_CONTACT)) == 2
-    pairs = {tuple(e.objects(ev.IN_CONTACT)) for e in touching}
+    pairs = {tuple(e.objects(ev.IN_CONTACT)): e for e in touching}
     assert ("cup", "sauce") in pairs and ("sauce", "table") in pairs
+    # Every one of the 16 particles touched the cup and, poured out, the table.
+    assert dict(pairs["sauce", "table"].counts) == {ev.PARTICLE_COUNT: 16}
+    assert dict(pairs["cup", "sauce"].counts) == {ev.PARTICLE_COUNT: 16}
+
+
+def test_touching_counts_only_the_particles_that_touched(record_scene) -> None:
+    _, rec = record_scene("pour", tilt_deg=20.0)  # nothing pours; nothing reaches the table
+    (in_cup,) = _of(rec, ev.TOUCHING, **{ev.IN_CONTACT: ["cup", "sauce"]})
+    assert dict(in_cup.counts) == {ev.PARTICLE_COUNT: 16}
+    assert _of(rec, ev.TOUCHING, **{ev.IN_CONTACT: ["sauce", "table"]}) == []
+
+
+def test_touching_between_two_models_has_no_particle_count(record_scene) -> None:
+    _, rec = record_scene("grasp")
+    (touch,) = _of(rec, ev.TOUCHING, **{ev.IN_CONTACT: ["block", "table"]})
+    assert touch.counts == ()
 
 
 def test_block_resting_on_the_table_is_supported_all_episode(record_scene) -> None:

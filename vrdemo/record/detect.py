@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
@@ -30,6 +31,18 @@ from vrdemo.record.intervals import Interval, debounce, runs
 from vrdemo.record.readout import Readout
 from vrdemo.record.thresholds import Thresholds
 from vrdemo.record.world_api import WorldLike
+
+
+@dataclass
+class _Sample:
+    """What one sample found, before it is appended to the episode's sample lists."""
+
+    touching: set[tuple[str, str]] = field(default_factory=set)
+    supporting: set[tuple[str, str]] = field(default_factory=set)
+    fingers: dict[str, set[int]] = field(default_factory=lambda: defaultdict(set))
+    carried: dict[str, set[tuple[str, int]]] = field(default_factory=lambda: defaultdict(set))
+    touched_particles: dict[tuple[str, str], set[int]] = field(default_factory=dict)
+
 
 FREE = -1  # holder code of a particle held by nothing
 ON_TOOL = -1  # particle index standing for "every particle of the group within the tool's box"
@@ -58,6 +71,10 @@ class EventDetector:
             for name, g in world.particle_groups.items()
         }
         self._touching: dict[tuple[str, str], list[int]] = defaultdict(list)
+        # (model, group) -> [(step, indices of the group's particles touching the model)]
+        self._touched_particles: dict[tuple[str, str], list[tuple[int, set[int]]]] = defaultdict(
+            list
+        )
         self._supporting: dict[tuple[str, str], list[int]] = defaultdict(list)
         self._grasping: dict[str, list[int]] = defaultdict(list)
         self._leaving: dict[tuple[str, str], list[tuple[int, int]]] = defaultdict(list)
@@ -73,34 +90,24 @@ class EventDetector:
     def sample(self) -> None:
         """Record the relations that hold at the current step."""
         step = self._world.step_index
-        touching: set[tuple[str, str]] = set()
-        supporting: set[tuple[str, str]] = set()
-        fingers: dict[str, set[int]] = defaultdict(set)
-        carried: dict[str, set[tuple[str, int]]] = defaultdict(set)
-        hand = self._world.hand
+        now = _Sample()
         for name in self._models:
-            self._sample_contacts(name, hand, touching, supporting, fingers, carried)
-        for pair in touching:
+            self._sample_contacts(name, now)
+        for pair in now.touching:
             self._touching[pair].append(step)
-        for pair in supporting:
+        for pair, particles in now.touched_particles.items():
+            self._touched_particles[pair].append((step, particles))
+        for pair in now.supporting:
             self._supporting[pair].append(step)
-        for model, links in fingers.items():
+        for model, links in now.fingers.items():
             if len(links) == 2:
                 self._grasping[model].append(step)
         for group in self._groups:
-            self._sample_particles(group, step, carried)
+            self._sample_particles(group, step, now.carried)
 
-    def _sample_contacts(
-        self,
-        name: str,
-        hand: object,
-        touching: set[tuple[str, str]],
-        supporting: set[tuple[str, str]],
-        fingers: dict[str, set[int]],
-        carried: dict[str, set[tuple[str, int]]],
-    ) -> None:
+    def _sample_contacts(self, name: str, now: _Sample) -> None:
         body = self._world.models[name].body_id
-        hand_name = getattr(hand, "model", None)
+        hand_name = self._world.hand.model
         up = self._th.support_normal_min_z
         near = self._th.contact_max_distance_m
         points = [
@@ -112,27 +119,52 @@ class EventDetector:
             return
         # Many points share a body (a pile of particles): name each body once.
         names = {b: self._name(b) for b in {b for b, _, _ in points}}
-        touching.update(self._pair(name, other) for other in set(names.values()))
+        now.touching.update(self._pair(name, other) for other in set(names.values()))
+        self._note_touched_particles(name, body, names, now)
         above = {b for b, _, z in points if z <= -up}  # bodies resting on this model
         below = {b for b, _, z in points if z >= up}  # bodies this model rests on
         # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies on a
         # finger without resting on the hand.
         if name != hand_name:
-            supporting.update((o, name) for o in {names[b] for b in above} if o != hand_name)
-            supporting.update((name, o) for o in {names[b] for b in below} if o != hand_name)
+            now.supporting.update((o, name) for o in {names[b] for b in above} if o != hand_name)
+            now.supporting.update((name, o) for o in {names[b] for b in below} if o != hand_name)
         if name in self._tools:
             for b in above:
                 group = names[b]
                 if group in self._world.particle_groups:
                     # A particle body names itself; a fused body (the set pancake) stands for
                     # all of its group's particles that lie on the tool.
-                    carried[name].add(self._particle.get(b, (group, ON_TOOL)))
+                    now.carried[name].add(self._particle.get(b, (group, ON_TOOL)))
         if name == hand_name:
-            finger_links = set(hand.finger_links)  # type: ignore[attr-defined]
+            finger_links = set(self._world.hand.finger_links)
             for b, link, _ in points:
                 other = names[b]
                 if link in finger_links and other in self._world.models:
-                    fingers[other].add(link)
+                    now.fingers[other].add(link)
+
+    def _note_touched_particles(
+        self, name: str, body: int, names: dict[int, str], now: _Sample
+    ) -> None:
+        """Which particles of each group touch this model (for vrdemo:particleCount)."""
+        for b, group in names.items():
+            if group not in self._world.particle_groups:
+                continue
+            touched = now.touched_particles.setdefault((name, group), set())
+            particle = self._particle.get(b)
+            if particle is not None:
+                touched.add(particle[1])
+            else:  # a fused body: its particles near the contact points touched
+                touched.update(self._fused_particles_at(body, b, group))
+
+    def _fused_particles_at(self, body: int, fused: int, group: str) -> list[int]:
+        contacts = p.getContactPoints(bodyA=body, bodyB=fused, physicsClientId=self._world.client)
+        if not contacts:
+            return []
+        points = np.array([c[6] for c in contacts])  # positions on the fused body
+        positions = self._readout.particle_poses(group)[:, :3]
+        reach = self._th.leave_margin_radii * self._world.particle_groups[group].radius
+        gaps = np.linalg.norm(positions[:, None, :] - points[None, :, :], axis=2)
+        return [int(i) for i in np.flatnonzero(gaps.min(axis=1) <= reach)]
 
     def _name(self, body: int) -> str:
         name = self._owner.get(body)
@@ -177,7 +209,8 @@ class EventDetector:
         found: list[ev.Event] = []
         for (a, b), steps in self._touching.items():
             for i in self._intervals(steps, last_step):
-                found.append(ev.Event(i.start, i.end, ev.TOUCHING, _in_contact(a, b)))
+                counts = self._touching_counts(a, b, i)
+                found.append(ev.Event(i.start, i.end, ev.TOUCHING, _in_contact(a, b), counts))
         for (upper, lower), steps in self._supporting.items():
             roles = (
                 *_in_contact(upper, lower),
@@ -194,6 +227,17 @@ class EventDetector:
         for (group, holder), samples in self._leaving.items():
             found.extend(self._translations(group, holder, samples))
         return sorted(found)
+
+    def _touching_counts(self, a: str, b: str, interval: Interval) -> tuple[tuple[str, int], ...]:
+        """Distinct particles of the group side that touched the other side in the interval."""
+        key = (a, b) if a in self._world.models else (b, a)
+        if key[1] not in self._world.particle_groups:
+            return ()
+        touched: set[int] = set()
+        for step, particles in self._touched_particles.get(key, []):
+            if interval.start <= step < interval.end:
+                touched |= particles
+        return ((ev.PARTICLE_COUNT, len(touched)),)
 
     def _intervals(self, steps: list[int], last_step: int) -> list[Interval]:
         gap = round(self._th.merge_gap_s / self._world.dt)

@@ -178,6 +178,7 @@ def write_episode(
             str(meta["instruction"]),
             recording.steps * world.dt,
             objects,
+            {name: len(g.body_ids) for name, g in world.particle_groups.items()},
             recording.events,
             world.dt,
         )

@@ -24,16 +24,22 @@ def _seconds(value: float) -> Literal:
     return Literal(value, datatype=XSD.double)
 
 
+def _integer(value: int) -> Literal:
+    return Literal(value, datatype=XSD.integer)
+
+
 def event_graph(
     scenario: str,
     episode_id: str,
     instruction: str,
     duration_s: float,
     objects: Mapping[str, str],
+    group_sizes: Mapping[str, int],
     events: list[Event],
     dt: float,
 ) -> Graph:
-    """objects: model or particle group name -> class CURIE; events in the order to number them."""
+    """objects: model or particle group name -> class CURIE; group_sizes: particles per group;
+    events in the order to number them."""
     graph = Graph()
     for prefix, namespace in PREFIXES.items():
         graph.bind(prefix, namespace)
@@ -46,6 +52,8 @@ def event_graph(
         individual = object_iri(scenario, episode_id, name)
         graph.add((individual, RDF.type, expand(cls)))
         graph.add((individual, VRDEMO["modelName"], Literal(name)))
+        if name in group_sizes:
+            graph.add((individual, VRDEMO["particleCount"], _integer(group_sizes[name])))
     numbers: Counter[str] = Counter()
     for event in events:
         local = event.cls.partition(":")[2]
@@ -57,8 +65,8 @@ def event_graph(
         graph.add((node, KNOWROB["endTime"], _seconds(event.end * dt)))
         for prop, name in event.roles:
             graph.add((node, expand(prop), object_iri(scenario, episode_id, name)))
-        for prop, count in event.counts:
-            graph.add((node, expand(prop), Literal(count, datatype=XSD.integer)))
+        for prop, value in event.counts:
+            graph.add((node, expand(prop), _integer(value)))
     return graph
 
 
