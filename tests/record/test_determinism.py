@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -47,3 +50,27 @@ def test_different_seeds_give_different_particles(tmp_path: Path) -> None:
     a = pq.read_table(_record(tmp_path / "a", 4) / "particles.parquet").column("x")
     b = pq.read_table(_record(tmp_path / "b", 6) / "particles.parquet").column("x")
     assert a != b
+
+
+RECORD_ONE = """
+import sys
+sys.path.insert(0, {here!r})
+from pathlib import Path
+from fake_scenes import FakeScenario
+from vrdemo.record import RecordSettings, record_dataset
+list(record_dataset(FakeScenario(max_steps=300), Path(sys.argv[1]), 1, 9, RecordSettings()))
+"""
+
+
+def test_same_files_from_processes_with_different_hash_seeds(tmp_path: Path) -> None:
+    # Sets and dicts iterate in hash order, which differs between processes: none of it
+    # may leak into the files.
+    script = RECORD_ONE.format(here=str(Path(__file__).parent))
+    for name, hash_seed in (("a", "1"), ("b", "2")):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        subprocess.run([sys.executable, "-c", script, str(tmp_path / name)], env=env, check=True)
+    episode = Path("scenario=pour/episode=000000")
+    for name in ("frames.parquet", "particles.parquet", "events.ttl"):
+        assert (tmp_path / "a" / episode / name).read_bytes() == (
+            tmp_path / "b" / episode / name
+        ).read_bytes()
