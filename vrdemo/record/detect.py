@@ -64,6 +64,8 @@ class EventDetector:
             for index, body in enumerate(group.body_ids):
                 self._owner[body] = name
                 self._particle[body] = (name, index)
+        self._particle_index = {body: index for body, (_, index) in self._particle.items()}
+        self._group_names = set(self._groups)
         self._tools = sorted(t for t in tools if t in world.models)
         self._holders = {name: self._holders_of(name) for name in self._groups}
         self._held = {
@@ -118,7 +120,11 @@ class EventDetector:
         if not points:
             return
         # Many points share a body (a pile of particles): name each body once.
-        names = {b: self._name(b) for b in {b for b, _, _ in points}}
+        owner = self._owner
+        names = {
+            b: owner[b] if b in owner else self._world.owner_of(b)
+            for b in {b for b, _, _ in points}
+        }
         now.touching.update(self._pair(name, other) for other in set(names.values()))
         self._note_touched_particles(name, body, names, now)
         above = {b for b, _, z in points if z <= -up}  # bodies resting on this model
@@ -146,15 +152,14 @@ class EventDetector:
         self, name: str, body: int, names: dict[int, str], now: _Sample
     ) -> None:
         """Which particles of each group touch this model (for vrdemo:particleCount)."""
-        for b, group in names.items():
-            if group not in self._world.particle_groups:
-                continue
-            touched = now.touched_particles.setdefault((name, group), set())
-            particle = self._particle.get(b)
-            if particle is not None:
-                touched.add(particle[1])
-            else:  # a fused body: its particles near the contact points touched
-                touched.update(self._fused_particles_at(body, b, group))
+        index = self._particle_index
+        for group in set(names.values()) & self._group_names:
+            bodies = [b for b, owner in names.items() if owner == group]
+            touched = {index[b] for b in bodies if b in index}
+            for fused in (b for b in bodies if b not in index):
+                # A fused body (the set pancake): its particles near the contact points.
+                touched.update(self._fused_particles_at(body, fused, group))
+            now.touched_particles.setdefault((name, group), set()).update(touched)
 
     def _fused_particles_at(self, body: int, fused: int, group: str) -> list[int]:
         contacts = p.getContactPoints(bodyA=body, bodyB=fused, physicsClientId=self._world.client)
@@ -165,10 +170,6 @@ class EventDetector:
         reach = self._th.leave_margin_radii * self._world.particle_groups[group].radius
         gaps = np.linalg.norm(positions[:, None, :] - points[None, :, :], axis=2)
         return [int(i) for i in np.flatnonzero(gaps.min(axis=1) <= reach)]
-
-    def _name(self, body: int) -> str:
-        name = self._owner.get(body)
-        return self._world.owner_of(body) if name is None else name
 
     @staticmethod
     def _pair(a: str, b: str) -> tuple[str, str]:
