@@ -1,9 +1,11 @@
 """Demonstration outcomes and speed: N episodes per task with the default parameter ranges.
 
 No recording: world + demonstrator + measured outcome. Prints, per task, successes and
-failures by the measured outcome, the failure reasons, and the speed of one episode on one
-core: steps/s, real-time factor (simulated over wall seconds), and the share of the wall time
-spent inside PyBullet's stepSimulation (the peer: the bare physics of the same episodes).
+failures by the measured outcome, the failure reasons, and the speed of an episode on one
+core: steps/s and real-time factor (simulated seconds per second), both per CPU second of the
+episode's process (what one core does, whatever else shares the machine) and per wall second,
+and the share of the wall time spent inside PyBullet's stepSimulation (the peer: the bare
+physics of the same episodes; the rest is assists, demonstrator and Python).
 
     .venv/bin/python bench/outcomes.py -n 50 --jobs 2
 """
@@ -68,10 +70,12 @@ def episode(job: tuple[str, int]) -> dict[str, Any]:
     spec = load_world_spec(TASKS[task].world_file)
     _physics_seconds = 0.0
     start = time.perf_counter()
+    cpu_start = time.process_time()
     with World.build(spec, seed=seed) as world:
         demo = make_demonstrator(task, world, seed)
         demo.run()
         wall = time.perf_counter() - start
+        cpu = time.process_time() - cpu_start
         outcome = measure_outcome(task, world)
         return {
             "task": task,
@@ -79,6 +83,7 @@ def episode(job: tuple[str, int]) -> dict[str, Any]:
             "steps": world.step_index,
             "sim_seconds": world.time,
             "wall": wall,
+            "cpu": cpu,
             "physics": _physics_seconds,
             "outcome": outcome,
             "reasons": failure_reasons(task, outcome),
@@ -98,17 +103,24 @@ def main() -> None:
     jobs = [(task, args.seed + i) for task in args.tasks for i in range(args.n)]
     with Pool(args.jobs) as pool:
         results = pool.map(episode, jobs, chunksize=1)
-    header = ("task", "episodes", "success", "failure", "steps/s", "x real time", "physics share")
-    print("{:8} {:>8} {:>7} {:>7} {:>8} {:>11} {:>13}".format(*header))
+    header = ("task", "episodes", "success", "failure", "steps/s", "x real time", "physics")
+    print("{:8} {:>8} {:>7} {:>7} {:>17} {:>17} {:>7}".format(*header))
+    print(
+        "{:8} {:>8} {:>7} {:>7} {:>8} {:>8} {:>8} {:>8} {:>7}".format(
+            *[""] * 4, *["cpu", "wall"] * 2, "share"
+        )
+    )
     for task in args.tasks:
         rows = [r for r in results if r["task"] == task]
         wins = sum(r["outcome"]["success"] for r in rows)
         steps = sum(r["steps"] for r in rows)
         wall = sum(r["wall"] for r in rows)
         sim = sum(r["sim_seconds"] for r in rows)
+        cpu = sum(r["cpu"] for r in rows)
         physics = sum(r["physics"] for r in rows)
-        cells = (task, len(rows), wins, len(rows) - wins, steps / wall, sim / wall, physics / wall)
-        print("{:8} {:8d} {:7d} {:7d} {:8.0f} {:11.2f} {:13.2f}".format(*cells))
+        rates = (steps / cpu, steps / wall, sim / cpu, sim / wall, physics / wall)
+        cells = (task, len(rows), wins, len(rows) - wins, *rates)
+        print("{:8} {:8d} {:7d} {:7d} {:8.0f} {:8.0f} {:8.2f} {:8.2f} {:7.2f}".format(*cells))
         reasons = Counter(reason for r in rows for reason in r["reasons"])
         for reason, count in reasons.most_common():
             print(f"    {reason}: {count}")

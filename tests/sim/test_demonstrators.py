@@ -54,3 +54,17 @@ def test_a_few_steps_and_a_json_outcome() -> None:
         json.dumps(outcome)
         assert outcome["success"] is False  # nothing poured yet
         assert demo.max_steps > world.step_index
+
+
+def _pour_positions(seed: int) -> list[float]:
+    spec = load_world_spec(TASKS["pancake"].world_file).with_particle_counts(batter=30)
+    with World.build(spec, seed=seed) as world:
+        demo = make_demonstrator("pancake", world, seed=seed)
+        for _ in range(500):  # into the pour
+            demo.act()
+            world.step()
+        return world.particle_positions("batter").ravel().tolist() + list(world.hand.target[0])
+
+
+def test_same_seed_same_demonstration() -> None:
+    assert _pour_positions(8) == _pour_positions(8)
