@@ -13,6 +13,8 @@ step) so that the tests know when contacts begin and end:
 from __future__ import annotations
 
 import math
+import os
+import signal
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -211,11 +213,14 @@ class FakeDemo:
     max_steps: int = 480
     instruction: str = "pour the sauce"
     params: dict[str, float] = field(default_factory=dict)
+    crash_at_step: int | None = None  # die as PyBullet would on a fault (SIGSEGV)
 
     def __post_init__(self) -> None:
         self.params = {"tilt_deg": self.tilt_deg}
 
     def act(self) -> bool:
+        if self.world.step_index == self.crash_at_step:
+            os.kill(os.getpid(), signal.SIGSEGV)
         t = self.world.time
         if self.kind in ("pour", "spoon"):
             name = "cup" if self.kind == "pour" else "spoon"
@@ -243,6 +248,7 @@ class FakeScenario:
     name: str = "pour"
     kind: str = "pour"
     max_steps: int = 480
+    crash_odd_seeds: bool = False  # episodes with an odd seed die mid-episode
 
     def _tilt(self, seed: int) -> float:
         return 150.0 if seed % 2 == 0 else 20.0
@@ -250,7 +256,8 @@ class FakeScenario:
     def build(self, seed: int) -> tuple[FakeWorld, FakeDemo]:
         tilt = self._tilt(seed)
         world = build_scene(self.kind, seed, tilt)
-        return world, FakeDemo(world, self.kind, tilt, self.max_steps)
+        crash = self.max_steps // 2 if self.crash_odd_seeds and seed % 2 else None
+        return world, FakeDemo(world, self.kind, tilt, self.max_steps, crash_at_step=crash)
 
     def outcome(self, world: Any) -> dict[str, Any]:
         if self.kind != "pour":

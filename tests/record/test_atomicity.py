@@ -12,7 +12,7 @@ from pathlib import Path
 import duckdb
 from fake_scenes import FakeScenario
 
-from vrdemo.record import RecordSettings, record_dataset
+from vrdemo.record import RecordSettings, episode_seed, record_dataset
 
 HERE = Path(__file__).parent
 LONG = 12_000  # steps per episode: long enough to kill the second one in flight
@@ -21,7 +21,7 @@ SCRIPT = f"""
 import sys
 sys.path.insert(0, {str(HERE)!r})
 from fake_scenes import FakeScenario
-from vrdemo.record import RecordSettings, record_dataset
+from vrdemo.record import RecordSettings, episode_seed, record_dataset
 for _ in record_dataset(FakeScenario(max_steps={LONG}), __import__("pathlib").Path(sys.argv[1]),
                         3, 9, RecordSettings()):
     pass
@@ -83,3 +83,15 @@ def test_leftover_temporary_folder_is_invisible_and_cleaned(tmp_path: Path) -> N
     list(record_dataset(FakeScenario(max_steps=240), tmp_path, 2, 9, RecordSettings()))
     assert not leftover.exists()
     assert (tmp_path / "scenario=pour" / "episode=000001" / "meta.json").exists()
+
+
+def test_an_episode_whose_process_dies_is_an_error_result(tmp_path: Path) -> None:
+    # Base seed 9: episode 1 has an odd seed and dies of SIGSEGV; 0 and 2 are recorded.
+    scenario = FakeScenario(max_steps=240, crash_odd_seeds=True)
+    results = {r.episode_id: r for r in record_dataset(scenario, tmp_path, 3, 9, RecordSettings())}
+    crashed = results["000001"]
+    assert crashed.error is not None and "signal 11" in crashed.error
+    assert str(episode_seed(9, 1)) in crashed.error
+    assert results["000000"].error is None and results["000002"].error is None
+    episodes = sorted(p.name for p in tmp_path.glob("scenario=pour/episode=*"))
+    assert episodes == ["episode=000000", "episode=000002"]

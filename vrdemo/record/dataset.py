@@ -3,7 +3,8 @@
 Episode i of a run with base seed S is named `f"{i:06d}"` and seeded by `episode_seed(S, i)`,
 so `-n 10` then `-n 20` records the same first ten. An episode folder exists only when it
 is complete (vrdemo.record.episode.write_episode); re-running skips complete episodes and
-removes temporary folders that dead recordings left behind.
+removes temporary folders that dead recordings left behind. Every episode runs in its own
+child process (vrdemo.record.isolation): a crash in PyBullet costs that episode only.
 """
 
 from __future__ import annotations
@@ -12,9 +13,9 @@ import json
 import os
 import shutil
 import time
-from collections.abc import Iterator
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +31,7 @@ from vrdemo.record.episode import (
     run_demonstration,
     write_episode,
 )
+from vrdemo.record.isolation import run_isolated
 from vrdemo.record.scenarios import Scenario
 
 SCHEMA_VERSION = 1
@@ -177,19 +179,31 @@ def record_dataset(
     for i in range(count):
         if i not in todo:
             yield EpisodeResult(scenario.name, episode_id(i), True, None, 0.0, 0.0)
-    if jobs <= 1:
-        for i in todo:
-            yield record_one(scenario, dataset, i, base_seed, settings)
-        return
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        pending: set[Future[EpisodeResult]] = {
-            pool.submit(record_one, scenario, dataset, i, base_seed, settings) for i in todo
-        }
-        try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for future in sorted(done, key=lambda f: f.result().episode_id):
-                    yield future.result()
-        finally:
-            for future in pending:
-                future.cancel()
+    yield from run_isolated(
+        (
+            (
+                partial(record_one, scenario, dataset, i, base_seed, settings),
+                _crashed(scenario, i, base_seed),
+            )
+            for i in todo
+        ),
+        jobs,
+    )
+
+
+def _crashed(
+    scenario: Scenario, index: int, base_seed: int
+) -> Callable[[int | None], EpisodeResult]:
+    """The result of an episode whose process died (a fault in PyBullet, or killed)."""
+
+    def result(exit_code: int | None) -> EpisodeResult:
+        how = (
+            f"signal {-exit_code}"
+            if exit_code is not None and exit_code < 0
+            else f"exit code {exit_code}"
+        )
+        seed = episode_seed(base_seed, index)
+        message = f"the episode's process died ({how}) recording seed {seed} (index {index})"
+        return EpisodeResult(scenario.name, episode_id(index), False, None, 0.0, 0.0, message)
+
+    return result
