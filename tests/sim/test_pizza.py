@@ -1,5 +1,5 @@
-"""Pizza physics: a careful demonstration covers the dough and tops it; overlong strokes push
-sauce over the crust."""
+"""Pizza physics: a careful demonstration covers the dough and tops it; a pour aimed at the
+crust puts sauce off the dough."""
 
 import pytest
 
@@ -31,10 +31,10 @@ def _episode(overrides: dict[str, float], seed: int) -> dict:  # type: ignore[ty
 
 
 @pytest.mark.slow
-def test_careful_pizza_succeeds_and_overlong_strokes_spill() -> None:
+def test_careful_pizza_succeeds_and_a_pour_at_the_crust_spills() -> None:
     careful = _episode(CAREFUL, seed=3)
     assert careful["success"], careful
     assert all(n > 0 for n in careful["toppings"].values())
-    pushed = _episode(CAREFUL | {"spread_reach": 1.5, "spread_passes": 4.0}, seed=3)
-    assert pushed["sauce_off_dough"] > careful["sauce_off_dough"] + 10, pushed
-    assert not pushed["success"]
+    off_centre = _episode(CAREFUL | {"aim_error": 0.15, "aim_direction": 0.0}, seed=3)
+    assert off_centre["sauce_off_dough"] > careful["sauce_off_dough"] + 10, off_centre
+    assert not off_centre["success"]

@@ -7,7 +7,6 @@ saved state, which can break determinism in PyBullet).
 
 from __future__ import annotations
 
-import math
 from types import TracebackType
 
 import numpy as np
@@ -187,15 +186,6 @@ class World:
             inside = np.hypot(local[:, 0], local[:, 1]) <= part.radius
             top = part.radius
         return inside & (local[:, 2] >= top - 1e-3) & (local[:, 2] <= top + height)
-
-    def up_axis(self, name: str) -> np.ndarray:
-        """The model's z axis in world coordinates."""
-        _, orn = self.model_pose(name)
-        return np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
-
-    def tilt(self, name: str) -> float:
-        """Angle (radians) between the model's z axis and world up."""
-        return math.acos(float(np.clip(self.up_axis(name)[2], -1.0, 1.0)))
 
     # -- lifetime --------------------------------------------------------------------------
 
