@@ -22,8 +22,9 @@ from vrdemo.sim.spec import Box, Cylinder, WorldSpec, shape_bottom, shape_parts
 class World:
     """A built world. Build it with `World.build(spec, seed)`; close it when done."""
 
-    def __init__(self, spec: WorldSpec, seed: int, client: int) -> None:
+    def __init__(self, spec: WorldSpec, seed: int, client: int, gui: bool = False) -> None:
         self.spec = spec
+        self.gui = gui
         self.seed = seed
         self.client = client
         self.dt = spec.physics.dt
@@ -57,7 +58,7 @@ class World:
     def build(cls, spec: WorldSpec, seed: int, gui: bool = False) -> World:
         client = pb.connect(pb.GUI if gui else pb.DIRECT)
         try:
-            return cls(spec, seed, client)
+            return cls(spec, seed, client, gui)
         except BaseException:
             pb.disconnect(physicsClientId=client)
             raise
@@ -119,6 +120,23 @@ class World:
             self.pancake.update(self.step_index)
         if self.spoon is not None:
             self.spoon.update(self.step_index)
+        if self.gui:
+            self._show_fused_particles()
+
+    def _show_fused_particles(self) -> None:
+        """In the GUI, move the frozen bodies of fused particles to where they are (headless
+        runs skip this: nothing reads those bodies' poses)."""
+        for group in self.particle_groups.values():
+            if group.fusion is None:
+                continue
+            positions, orientations = group.poses()
+            for i in group.fusion.members:
+                pb.resetBasePositionAndOrientation(
+                    group.body_ids[int(i)],
+                    positions[i].tolist(),
+                    orientations[i].tolist(),
+                    physicsClientId=self.client,
+                )
 
     # -- reading ---------------------------------------------------------------------------
 
