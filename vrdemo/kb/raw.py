@@ -29,6 +29,14 @@ from vrdemo.kb.errors import DatasetError
 
 EPISODE_FILES = ("meta.json", "frames.parquet", "particles.parquet", "events.ttl")
 
+INSTANT = """WITH instant AS (
+                SELECT q.i, max(p.step) AS step
+                FROM requests q JOIN read_parquet($files, filename = true) p
+                  ON p.filename = q.file AND p.t <= q.t
+                GROUP BY q.i
+            )"""
+"""The last logged step with t <= T of each request: "the state at instant T"."""
+
 
 @dataclass(frozen=True)
 class Episode:
@@ -101,13 +109,8 @@ class RawStore:
         if not requests:
             return []
         rows = self.query(
-            """
-            WITH instant AS (
-                SELECT q.i, max(p.step) AS step
-                FROM requests q JOIN read_parquet($files, filename = true) p
-                  ON p.filename = q.file AND p.t <= q.t
-                GROUP BY q.i
-            )
+            f"""
+            {INSTANT}
             SELECT instant.i, p.particle, p.x, p.y, p.z
             FROM instant JOIN requests q USING (i)
                  JOIN read_parquet($files, filename = true) p
@@ -125,13 +128,8 @@ class RawStore:
         if not requests:
             return []
         rows = self.query(
-            """
-            WITH instant AS (
-                SELECT q.i, max(p.step) AS step
-                FROM requests q JOIN read_parquet($files, filename = true) p
-                  ON p.filename = q.file AND p.t <= q.t
-                GROUP BY q.i
-            )
+            f"""
+            {INSTANT}
             SELECT instant.i, p.x, p.y, p.z, p.qx, p.qy, p.qz, p.qw
             FROM instant JOIN requests q USING (i)
                  JOIN read_parquet($files, filename = true) p
@@ -151,13 +149,8 @@ class RawStore:
         if not requests:
             return []
         rows = self.query(
-            """
-            WITH instant AS (
-                SELECT q.i, max(p.step) AS step
-                FROM requests q JOIN read_parquet($files, filename = true) p
-                  ON p.filename = q.file AND p.t <= q.t
-                GROUP BY q.i
-            )
+            f"""
+            {INSTANT}
             SELECT instant.i, min(p.aabb_min_x), min(p.aabb_min_y), min(p.aabb_min_z),
                    max(p.aabb_max_x), max(p.aabb_max_y), max(p.aabb_max_z)
             FROM instant JOIN requests q USING (i)

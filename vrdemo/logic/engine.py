@@ -133,18 +133,8 @@ class Engine:
                             continue
                         if n == 0:
                             break
-                        mark = len(trail)
-                        i = 0
-                        while i < n:
-                            result = clauses[i](goal, loc, cont, trail)
-                            i += 1
-                            if result is not False:
-                                if i < n:
-                                    chps.append((CP_CLAUSES, mark, goal, loc, cont, clauses, i))
-                                cont = result
-                                break
-                            undo(trail, mark)
-                        else:
+                        cont = self.try_clauses(clauses, goal, loc, cont, trail, chps)
+                        if cont is False:
                             break
                         continue
                     if kind is DET:
