@@ -27,6 +27,7 @@ from vrdemo.logic.parser import Node, Parser, Struct, VarNode
 from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, register_prefix
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.values import hashable, to_python, to_term
+from vrdemo.logic.writer import format_term
 
 Answer = dict[str, Any]
 ForeignFunction = Callable[..., Iterable[Sequence[Any]]]
@@ -228,7 +229,7 @@ class Program:
         calls = self.calls.setdefault(predicate, [])
         if body_node is not None:
             for goal_node in conjuncts(body_node):
-                goal, where = self.body_goal(goal_node, variables, calls)
+                goal, where = self.body_goal(goal_node, variables, calls, head_node.loc)
                 body.append((goal, None if library else where))
         if library:
             self.builtin_names.add((name, arity))
@@ -265,12 +266,14 @@ class Program:
         node: Node,
         variables: dict[str, Var],
         calls: list[tuple[Predicate, Location | None]],
+        clause_at: Location,
     ) -> tuple[Term, Location | None]:
         """A body goal as a term, recording the predicates it calls for the static check."""
         if isinstance(node, VarNode):
             return ("call", self.term(node, variables)), node.loc
-        if not isinstance(node, Struct):
-            raise RuleError("type error", f"a goal must be callable, found {node!r}", None)
+        if not isinstance(node, Struct):  # a number, a string or an IRI: no place of its own
+            what = format_term(node)
+            raise RuleError("type error", f"a goal must be callable, found {what}", clause_at)
         self.record_calls(node, calls)
         return self.term(node, variables), node.loc
 
