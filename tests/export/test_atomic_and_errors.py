@@ -118,7 +118,10 @@ def test_two_scenarios_need_a_choice(dataset: Path, tmp_path: Path) -> None:
         export_lerobot(copy, tmp_path / "out")
     export_lerobot(copy, tmp_path / "out", scenario="other")
     summary = export_events(copy, tmp_path / "both.parquet", episodes=[episode_id])
-    assert summary.by_scenario == {scenario: 1, "other": 1}
+    holding = copy.glob(f"scenario=*/episode={episode_id}")  # data/sample has two scenarios
+    expected = {folder.parent.name.removeprefix("scenario="): 1 for folder in holding}
+    assert summary.by_scenario == expected
+    assert expected[scenario] == expected["other"] == 1
 
 
 def test_a_corrupt_file_is_named(dataset: Path, tmp_path: Path) -> None:
