@@ -29,7 +29,7 @@ in one DuckDB query (see Program.ask).
 
 Flip is sign-safe: for a particle group it fits the rotation that carries the same particles
 (by identity) from their positions at Start to those at End (Kabsch), and asks whether that
-rotation turns the pancake's plane normal over; for a rigid model it compares the direction
+rotation turns the pancake's plane normal over (by more than 120 degrees); for a rigid model it compares the direction
 of the model's own up axis at the two instants. Neither depends on the arbitrary sign of an
 eigenvector.
 """
@@ -77,10 +77,15 @@ def best_rotation(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
 
 
+TURNED_OVER = -0.5
+"""Turned over: the normal (or up axis) turned by more than 120 degrees, its new direction's
+cosine with the old one below -0.5 (a pancake left standing on its edge is not flipped)."""
+
+
 def particles_flipped(before: np.ndarray, after: np.ndarray) -> bool:
     """Whether the rotation from ``before`` to ``after`` turns their plane's normal over."""
     normal = plane_normal(before)
-    return float(normal @ (best_rotation(before, after) @ normal)) < 0.0
+    return float(normal @ (best_rotation(before, after) @ normal)) < TURNED_OVER
 
 
 def up_axis(quaternion: np.ndarray) -> np.ndarray:
@@ -90,7 +95,7 @@ def up_axis(quaternion: np.ndarray) -> np.ndarray:
 
 
 def orientation_flipped(before: np.ndarray, after: np.ndarray) -> bool:
-    return float(up_axis(before) @ up_axis(after)) < 0.0
+    return float(up_axis(before) @ up_axis(after)) < TURNED_OVER
 
 
 # -- resolving a rule's arguments ----------------------------------------------------------
