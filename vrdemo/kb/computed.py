@@ -29,9 +29,9 @@ in one DuckDB query (see Program.ask).
 
 Flip is sign-safe: for a particle group it fits the rotation that carries the same particles
 (by identity) from their positions at Start to those at End (Kabsch), and asks whether that
-rotation turns the pancake's plane normal over (by more than 120 degrees); for a rigid model it compares the direction
-of the model's own up axis at the two instants. Neither depends on the arbitrary sign of an
-eigenvector.
+rotation turns the pancake's plane normal over (by more than 120 degrees); for a rigid model
+it compares the direction of the model's own up axis at the two instants. Neither depends on
+the arbitrary sign of an eigenvector.
 """
 
 from __future__ import annotations
