@@ -33,7 +33,7 @@ from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.writer import format_term
 
 # Choice point kinds: the first element of each choice point tuple.
-CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_BARRIER = range(7)
+CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS = range(6)
 
 # Control opcodes (Predicate.opcode of CONTROL predicates).
 (
@@ -241,8 +241,7 @@ class Engine:
         if kind is CP_TABLE_PASS:
             chps.pop()
             return self.end_pass(cp, trail, chps)
-        chps.pop()  # CP_BARRIER: only there to be cut to
-        return False
+        raise AssertionError(f"unknown choice point kind {kind}")
 
     # -- control constructs -----------------------------------------------------------------
     def run_control(

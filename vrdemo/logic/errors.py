@@ -12,7 +12,6 @@ and turns it into a :class:`RuleError` before it leaves the engine.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,11 +100,3 @@ def type_error(expected: str, culprit: str, where: str) -> PrologError:
 
 def evaluation_error(message: str) -> PrologError:
     return PrologError("evaluation error", message)
-
-
-def domain_error(message: str) -> PrologError:
-    return PrologError("domain error", message)
-
-
-def source_location(path: Path | str, line: int, column: int, source: str) -> Location:
-    return Location(str(path), line, column, source)
