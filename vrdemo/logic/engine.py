@@ -30,6 +30,7 @@ from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER,
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
 from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var
 from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.writer import format_term
 
 # Choice point kinds: the first element of each choice point tuple.
 CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_BARRIER = range(7)
@@ -239,8 +240,11 @@ class Engine:
             return self.next_answer(chps, trail)
         if kind is CP_COLLECT:
             chps.pop()
-            _, _, results, finish, target, cont = cp
-            value = finish(results)
+            _, _, results, finish, target, cont, loc = cp
+            try:
+                value = finish(results)
+            except PrologError as error:  # at the aggregate's call, not the goal's last frame
+                raise RuleError(error.kind, error.message, loc) from None
             if value is None or not unify(target, value, trail):
                 return False
             return cont
@@ -334,7 +338,7 @@ class Engine:
         """Run ``goal`` to exhaustion, copying ``template`` at each solution; then unify
         ``finish(copies)`` with ``target`` and go on with ``cont``."""
         results: list[Term] = []
-        chps.append((CP_COLLECT, len(trail), results, finish, target, cont))
+        chps.append((CP_COLLECT, len(trail), results, finish, target, cont, loc))
         gather = (self.control["$collect/2"], ("$collect", results, template), loc, None)
         return self.call_term(goal, loc, gather)
 
@@ -353,7 +357,7 @@ class Engine:
         elif type(term) is str:
             name, arity = term, 0
         else:
-            raise PrologError("type error", f"a goal must be callable, found {term!r}")
+            raise PrologError("type error", f"a goal must be callable, found {format_term(term)}")
         predicate = self.db.find(name, arity)
         if predicate is None or predicate.kind == UNDEFINED:
             raise self.unknown(name, arity, loc)
@@ -469,8 +473,26 @@ class Engine:
     # Ground answers are stored as they are and are their own key; others are stored as a
     # copy, renamed apart again each time they are read.
     def add_answer(self, table: Table, variables: tuple[Var, ...]) -> None:
-        values = tuple([resolve(v) for v in variables])
-        key = values if is_plain(values) else variant_key(values)
+        items = []
+        plain = True  # only integers, atoms and ground compounds of them: the key is the tuple
+        for value in variables:
+            while type(value) is Var:
+                ref = value.ref
+                if ref is None:
+                    plain = False
+                    break
+                value = ref
+            kind = type(value)
+            if kind is tuple:
+                value = resolve(value)
+                plain = plain and is_plain(value)
+            elif kind is not int and kind is not str and kind is not IRI:
+                plain = False
+            items.append(value)
+        values = tuple(items)
+        # Keyed as one compound: variant_key takes a tuple's first item for a functor name and
+        # would leave the first value untagged (1.0 and 1, "s" and s would be one answer).
+        key = values if plain else variant_key(("answer", *values))
         if key not in table.keys:
             table.keys.add(key)
             table.answers.append(values)
@@ -485,21 +507,25 @@ class Engine:
         trail: list[Var],
         chps: list[tuple[Any, ...]],
     ) -> Any:
-        chps.append((CP_ANSWERS, len(trail), table, variables, cont, 0))
+        # A list, not a tuple: the reader's position is its last item, moved in place.
+        chps.append([CP_ANSWERS, len(trail), table, variables, cont, 0])  # type: ignore[arg-type]
         return self.next_answer(chps, trail)
 
     def next_answer(self, chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
-        _, mark, table, variables, cont, i = chps[-1]
+        cp = chps[-1]
+        table = cp[2]
         answers = table.answers
+        i = cp[5]
         if i < len(answers):
             values = answers[i]
             if table.open_answers:
                 values = copy_term(values)
+            variables = cp[3]
             for var, value in zip(variables, values, strict=True):
                 var.ref = value  # the call's variables are distinct and unbound here
-                trail.append(var)
-            chps[-1] = (CP_ANSWERS, mark, table, variables, cont, i + 1)
-            return cont
+            trail.extend(variables)
+            cp[5] = i + 1  # type: ignore[index]
+            return cp[4]
         chps.pop()
         if not table.complete:
             self.consumed.append((table, len(answers)))
@@ -604,7 +630,7 @@ def resolve(term: Term) -> Term:
 def is_plain(key: Any) -> bool:
     """Whether a variant key is itself the (ground) term it stands for: no variables and no
     tagged constants, so a tabled answer can be stored as its key."""
-    stack = list(key)
+    stack = [key]
     while stack:
         t = stack.pop()
         c = t.__class__
