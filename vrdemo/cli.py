@@ -195,10 +195,105 @@ def _terminal_width() -> int:
         return 120
 
 
-def _positive(value: float) -> float:
-    if value <= 0:
+def _positive(value: float | None) -> float | None:
+    if value is not None and value <= 0:
         raise typer.BadParameter(f"must be positive, not {value}")
     return value
+
+
+# -- plots and renders (vrdemo.viz) ---------------------------------------------------------
+class PlotKind(StrEnum):
+    timeline = "timeline"
+    trajectory = "trajectory"
+    shapes = "shapes"
+    pour = "pour"
+    sauce = "sauce"
+
+
+@app.command()
+def plot(
+    kind: Annotated[PlotKind, typer.Argument(help="The figure to draw.")],
+    data: Annotated[Path, typer.Option("--data", "-d", help="Dataset folder.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="FILE.png (an SVG is written beside)")],
+    episode: Annotated[
+        str | None, typer.Option("--episode", "-e", help="Episode folder id, e.g. 000003.")
+    ] = None,
+    goal: Annotated[
+        str | None,
+        typer.Option("--goal", "-g", help="Draw what this goal selects (binds Ep; T, Start, End)."),
+    ] = None,
+    rules: Annotated[
+        list[Path] | None, typer.Option("--rules", help="More rule files for --goal.")
+    ] = None,
+    world: Annotated[
+        Path | None, typer.Option(help="World file (default: worlds/<scenario>.yaml).")
+    ] = None,
+    model: Annotated[
+        str | None, typer.Option(help="trajectory: this model instead of the scenario's tool.")
+    ] = None,
+    link: Annotated[str, typer.Option(help="trajectory: the model's link.")] = "base",
+    scenario: Annotated[
+        str | None, typer.Option(help="The scenario of --episode, when ids repeat across them.")
+    ] = None,
+) -> None:
+    """Draw a figure of a dataset: timeline, trajectory, shapes, pour or sauce."""
+    from vrdemo.kb import DatasetError
+    from vrdemo.sim.spec import WorldFileError
+    from vrdemo.viz import PlotRequest, VizError, make_plot
+
+    request = PlotRequest(
+        kind.value, data, out, episode, goal, list(rules or []), world, model, link, scenario
+    )
+    try:
+        figure, files = make_plot(request)
+    except RuleError as error:
+        fail(error.render())
+        return
+    except (DatasetError, VizError, WorldFileError) as error:
+        fail(f"error: {error}")
+        return
+    for note in figure.notes:
+        typer.echo(note)
+    typer.echo("wrote " + ", ".join(map(str, files)))
+
+
+@app.command(name="render")
+def render_command(
+    data: Annotated[Path, typer.Option("--data", "-d", help="Dataset folder.")],
+    episode: Annotated[str, typer.Option("--episode", "-e", help="Episode folder id.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="FILE.gif, FILE.mp4 or a folder.")],
+    fps: Annotated[float, typer.Option(callback=_positive, help="Frames per second.")] = 10.0,
+    width: Annotated[int, typer.Option(min=16, help="Frame width (pixels).")] = 320,
+    height: Annotated[int, typer.Option(min=16, help="Frame height (pixels).")] = 240,
+    start: Annotated[float, typer.Option(min=0, help="Start at this simulated second.")] = 0.0,
+    end: Annotated[
+        float | None, typer.Option(help="Stop at this simulated second (default: the end).")
+    ] = None,
+    world: Annotated[
+        Path | None, typer.Option(help="World file (default: worlds/<scenario>.yaml).")
+    ] = None,
+    scenario: Annotated[
+        str | None, typer.Option(help="The scenario of --episode, when ids repeat across them.")
+    ] = None,
+) -> None:
+    """Render an episode from its logged poses (PyBullet TinyRenderer, no display)."""
+    from vrdemo.kb import DatasetError
+    from vrdemo.sim.spec import WorldFileError
+    from vrdemo.viz import VizError
+    from vrdemo.viz.render import Camera, render_episode
+
+    try:
+        files = render_episode(
+            data, episode, out, fps, Camera(width, height), world, start, end, scenario
+        )
+    except (DatasetError, VizError, WorldFileError) as error:
+        fail(f"error: {error}")
+        return
+    typer.echo(
+        f"wrote {len(files)} frame{'s' if len(files) != 1 else ''}"
+        if out.suffix == ""
+        else f"wrote {files[0]}"
+    )
 
 
 @app.command()
@@ -209,8 +304,9 @@ def record(
     seed: Annotated[int, typer.Option("--seed", min=0, help="base seed of the episodes")] = 0,
     jobs: Annotated[int, typer.Option("--jobs", min=1, help="parallel processes")] = 1,
     rate: Annotated[
-        float, typer.Option("--rate", callback=_positive, help="frames per simulated second")
-    ] = 60.0,
+        float | None,
+        typer.Option("--rate", callback=_positive, help="frames per simulated second [30]"),
+    ] = None,
 ) -> None:
     """Record demonstrations into a dataset; complete episodes are kept, the rest recorded."""
     from vrdemo.record import (
@@ -229,10 +325,17 @@ def record(
         raise typer.BadParameter(str(error), param_hint="TASK") from None
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
-    results = record_dataset(scenario, out, count, seed, RecordSettings(log_rate_hz=rate), jobs)
+    results = record_dataset(
+        scenario,
+        out,
+        count,
+        seed,
+        RecordSettings() if rate is None else RecordSettings(log_rate_hz=rate),
+        jobs,
+    )
     try:
         summary = follow(results, count, console)
-    except DatasetError as error:
+    except (DatasetError, OSError) as error:  # a dataset folder we cannot continue or write
         console.print(f"[red]error:[/red] {error}")
         raise typer.Exit(2) from None
     except KeyboardInterrupt:

@@ -21,7 +21,7 @@ F32 = pa.float32()
 
 def _record(out: Path, count: int, seed: int = 9, jobs: int = 1, kind: str = "pour") -> list:
     scenario = FakeScenario(name="pour", kind=kind, max_steps=300)
-    return list(record_dataset(scenario, out, count, seed, RecordSettings(), jobs))
+    return list(record_dataset(scenario, out, count, seed, RecordSettings(log_rate_hz=60), jobs))
 
 
 @pytest.fixture(scope="module")
@@ -87,6 +87,12 @@ def test_meta_json_names_the_episode_and_its_outcome(dataset: Path) -> None:
     assert meta["seed"] == episode_seed(9, 1) and meta["base_seed"] == 9
     assert meta["instruction"] == "pour the sauce"
     assert set(meta["params"]) == {"tilt_deg"}
+    assert meta["models"] == {
+        "cup": "knowrob:Cup",
+        "hand": "knowrob:Hand",
+        "table": "knowrob:KitchenTable",
+    }
+    assert meta["particle_groups"] == {"sauce": {"class": "knowrob:Sauce", "count": 16}}
     assert meta["vrdemo_version"] == __version__
     assert meta["physics"]["dt"] == pytest.approx(1 / 240)
     assert meta["physics"]["log_every_steps"] == 4
@@ -107,7 +113,10 @@ def test_event_graph_uses_the_design_vocabulary(dataset: Path) -> None:
     cup = VRLOG["pour_000000_cup"]
     assert (cup, RDF.type, KNOWROB["Cup"]) in graph
     assert (cup, VRDEMO["modelName"], Literal("cup")) in graph
-    assert (VRLOG["pour_000000_sauce"], RDF.type, KNOWROB["Sauce"]) in graph
+    sauce = VRLOG["pour_000000_sauce"]
+    assert (sauce, RDF.type, KNOWROB["Sauce"]) in graph
+    assert (sauce, VRDEMO["particleCount"], Literal(16, datatype=XSD.integer)) in graph
+    assert (cup, VRDEMO["particleCount"], None) not in graph
     events = list(graph.objects(episode, KNOWROB["subAction"]))
     assert len(events) == sum(meta["events"].values()) > 0
     for event in events:
@@ -163,3 +172,10 @@ def test_another_seed_into_the_same_folder_is_refused(tmp_path: Path) -> None:
     _record(tmp_path, 1, seed=9)
     with pytest.raises(DatasetError, match="base_seed"):
         _record(tmp_path, 1, seed=4)
+
+
+def test_an_episode_that_fails_is_reported_and_leaves_nothing(tmp_path: Path) -> None:
+    broken = FakeScenario(name="pour", kind="no such scene")
+    results = list(record_dataset(broken, tmp_path, 2, 9, RecordSettings()))
+    assert all(r.error is not None and "no such scene" in r.error for r in results)
+    assert list((tmp_path / "scenario=pour").iterdir()) == []
