@@ -1,7 +1,8 @@
 """Querying the knowledge base: vrdemo against SWI-Prolog, and batched computed predicates.
 
     python bench/query.py [--episodes 100 1000 5000] [--work DIR] [--seed 7]
-                          [--data DIR] [--raw-episodes 50] [--particles 300] [--steps 300]
+                          [--data DIR | --synthetic] [--raw-episodes 50] [--particles 300]
+                          [--steps 300]
                           [--only symbolic|computed]
 
 Table 1, the symbolic pancake recognition (bench/rules/recognised.dl: rules/pancake.dl's
@@ -23,10 +24,10 @@ compared with the outcome each synthetic episode was drawn to show. The CPU-time
 of the two runs shown.
 
 Table 2, ``check_model_flip/5`` and ``pancake_roundness/4`` for every pancake episode of a
-dataset with raw data (``--data``; by default data/sample if it holds pancake episodes with Parquet
-files, else a synthetic one from bench/synthetic_raw.py): one ``kb.ask`` (Program.ask batches
-the calls: few DuckDB round trips) against ``kb.solve`` (lazy, one call at a time), answers
-compared.
+dataset with raw data (``--data``; by default data/sample if it holds pancake episodes with
+Parquet files, else, or with ``--synthetic``, a synthetic one from bench/synthetic_raw.py):
+one ``kb.ask`` (Program.ask batches the calls: few DuckDB round trips) against ``kb.solve``
+(lazy, one call at a time), answers compared.
 """
 
 from __future__ import annotations
@@ -291,6 +292,9 @@ def main() -> None:
     parser.add_argument("--work", type=Path, default=None, help="where datasets are written")
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--data", type=Path, default=None, help="a dataset with raw data")
+    parser.add_argument(
+        "--synthetic", action="store_true", help="table 2 over synthetic raw data, not data/sample"
+    )
     parser.add_argument("--raw-episodes", type=int, default=50)
     parser.add_argument("--particles", type=int, default=300)
     parser.add_argument("--steps", type=int, default=300)
@@ -312,7 +316,7 @@ def main() -> None:
         if args.only != "symbolic":
             data = args.data
             sample = BENCH.parent / "data" / "sample"
-            if data is None and has_raw_pancakes(sample):
+            if data is None and not args.synthetic and has_raw_pancakes(sample):
                 data = sample
             if data is None:
                 data = work / f"raw-{args.raw_episodes}"
