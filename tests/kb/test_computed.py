@@ -12,7 +12,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from vrdemo.kb import DatasetError, KnowledgeBase
-from vrdemo.kb.computed import particles_flipped, roundness
+from vrdemo.kb.computed import disc_coverage, particles_flipped, roundness
 from vrdemo.logic import RuleError
 
 VRLOG = "http://vrdemo.org/kb/log#"
@@ -266,3 +266,26 @@ def test_two_episodes_with_one_iri_are_an_error(dataset: tuple[Path, list[str]])
     meta.write_text(json.dumps(json.loads(meta.read_text()) | {"iri": iris[0]}))
     with pytest.raises(DatasetError, match="is also the IRI of"):
         KnowledgeBase.open(root)
+
+
+def test_coverage_of_a_round_support() -> None:
+    box = np.array([-0.15, -0.15, -0.04, 0.15, 0.15, 0.0])
+    grid = np.stack(np.meshgrid(*[np.linspace(-0.149, 0.149, 200)] * 2), -1).reshape(-1, 2)
+    everywhere = np.column_stack([grid, np.zeros(len(grid))])
+    assert disc_coverage(everywhere, box, 0.03) == pytest.approx(1.0)
+    half = everywhere[everywhere[:, 0] > 0]
+    assert disc_coverage(half, box, 0.03) == pytest.approx(0.5)
+    assert disc_coverage(everywhere[:0], box, 0.03) == 0.0
+
+
+def test_coverage_predicate(dataset: tuple[Path, list[str]]) -> None:
+    root, iris = dataset
+    kb = KnowledgeBase.open(root)
+    on_maker = "on(batter, knowrob:'PancakeMaker')"
+    [answer] = kb.ask(f"coverage('{iris[4]}', {on_maker}, 0, 0.03, C)")
+    points = disc()  # the pancake of episode 4 lies on the maker at t = 0
+    box = np.array([-0.15, -0.15, -0.04, 0.15, 0.15, 0.0])
+    assert answer["C"] == pytest.approx(disc_coverage(points, box, 0.03), abs=1e-6)
+    assert 0 < answer["C"] < 0.5  # a 5 cm pancake on a 15 cm maker
+    with pytest.raises(RuleError, match="coverage/5 takes on"):
+        kb.ask(f"coverage('{iris[4]}', batter, 0, 0.03, C)")

@@ -16,6 +16,7 @@ predicate                                         answer
 ``link_trajectory(Ep, Model, Link, S, E, Pts)``   the same for one link of a model
 ``particles_at(Ep, Group, T, Points)``            ``[[Id, X, Y, Z], ...]`` by particle id
 ``particle_count(Ep, Group, T, Count)``           how many particles (e.g. cheese on the pizza)
+``coverage(Ep, on(G, S), T, Cell, Fraction)``      share of a round support's top covered by G
 ================================================  ==========================================
 
 ``Model`` is a name in the raw data (``batter``, ``spatula``: the frames' ``model`` or the
@@ -80,6 +81,24 @@ def best_rotation(before: np.ndarray, after: np.ndarray) -> np.ndarray:
 TURNED_OVER = -0.5
 """Turned over: the normal (or up axis) turned by more than 120 degrees, its new direction's
 cosine with the old one below -0.5 (a pancake left standing on its edge is not flipped)."""
+
+
+def disc_coverage(points: np.ndarray, box: np.ndarray, cell: float) -> float:
+    """The share of a round support's top covered by points: the disc inscribed in the box's
+    footprint is cut into square cells of side ``cell`` (those wholly inside the disc), and a
+    cell is covered when at least one point lies over it."""
+    centre = (box[:2] + box[3:5]) / 2
+    radius = float(min(box[3] - box[0], box[4] - box[1])) / 2
+    n = int(2 * radius // cell)
+    if n < 1:
+        return 0.0
+    edges = (np.arange(n + 1) - n / 2) * cell
+    middles = (edges[:-1] + edges[1:]) / 2
+    cx, cy = np.meshgrid(middles, middles, indexing="ij")
+    inside = np.hypot(np.abs(cx) + cell / 2, np.abs(cy) + cell / 2) <= radius
+    local = points[:, :2] - centre
+    hits, _, _ = np.histogram2d(local[:, 0], local[:, 1], bins=[edges, edges])
+    return float(np.count_nonzero((hits > 0) & inside)) / max(1, int(np.count_nonzero(inside)))
 
 
 def particles_flipped(before: np.ndarray, after: np.ndarray) -> bool:
@@ -245,6 +264,27 @@ class Computed:
         )
         return [[(*call[:3], len(points))] for call, points in zip(calls, reads, strict=True)]
 
+    def coverage(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
+        targets = [self.group("coverage/5", ep, m) for ep, m, *_ in calls]
+        for target in targets:
+            if target.support is None:
+                raise PrologError("domain error", "coverage/5 takes on(Group, Support)")
+        times = [number(c[2], "T") for c in calls]
+        cells = [number(c[3], "Cell") for c in calls]
+        if any(cell <= 0 for cell in cells):
+            raise PrologError("domain error", "coverage/5: Cell must be a positive length")
+        reads = self.read_particles(list(zip(targets, times, strict=True)))
+        boxes = self.raw().boxes_at(
+            [(t.episode, t.support, at) for t, at in zip(targets, times, strict=True)]  # type: ignore[misc]
+        )
+        answers: list[Answers] = []
+        for call, points, box, cell in zip(calls, reads, boxes, cells, strict=True):
+            if box is None:
+                answers.append([])
+                continue
+            answers.append([(*call[:4], disc_coverage(points[:, 1:], box, cell))])
+        return answers
+
     def pose(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
         targets = [self.model("pose_at/4", ep, m) for ep, m, _, _ in calls]
         poses = self.raw().poses_at(
@@ -306,6 +346,7 @@ class Computed:
             ),
             ("particles_at", "+++-", ("Ep", "Group", "T", "Points"), self.particles),
             ("particle_count", "+++-", ("Ep", "Group", "T", "Count"), self.count),
+            ("coverage", "++++-", ("Ep", "Model", "T", "Cell", "Fraction"), self.coverage),
         ]
 
 
