@@ -49,9 +49,16 @@ class ParticleGroup:
     client: int = -1
     fusion: Fusion | None = None
     _free: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    _free_bodies: list[int] = field(default_factory=list)  # the free particles' bodies
 
     def __post_init__(self) -> None:
-        self._free = np.arange(len(self.body_ids))
+        self.set_free(np.arange(len(self.body_ids)))
+
+    def set_free(self, particles: np.ndarray) -> None:
+        """The particles that are their own bodies (not fused): ids, and their body ids as
+        plain ints, so that reading their poses is one tight loop of PyBullet calls."""
+        self._free = particles
+        self._free_bodies = [int(self.body_ids[int(i)]) for i in particles]
 
     @property
     def count(self) -> int:
@@ -70,18 +77,22 @@ class ParticleGroup:
             pb.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=self.client)
             pb.changeDynamics(body, -1, mass=0.0, physicsClientId=self.client)
         self.fusion = fusion
-        self._free = np.setdiff1d(np.arange(self.count), fusion.members)
+        self.set_free(np.setdiff1d(np.arange(self.count), fusion.members))
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions (N, 3) and orientations (N, 4, xyzw) in particle id order."""
         positions = np.empty((self.count, 3))
         orientations = np.empty((self.count, 4))
-        for i in self._free:
-            pos, orn = pb.getBasePositionAndOrientation(
-                self.body_ids[i], physicsClientId=self.client
+        if self._free_bodies:
+            read, client = pb.getBasePositionAndOrientation, self.client
+            rows = np.array(
+                [
+                    pos + orn
+                    for pos, orn in (read(b, physicsClientId=client) for b in self._free_bodies)
+                ]
             )
-            positions[i] = pos
-            orientations[i] = orn
+            positions[self._free] = rows[:, :3]
+            orientations[self._free] = rows[:, 3:]
         if self.fusion is not None:
             pos, orn = pb.getBasePositionAndOrientation(
                 self.fusion.body_id, physicsClientId=self.client
