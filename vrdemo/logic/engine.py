@@ -28,7 +28,7 @@ from typing import Any
 from vrdemo.logic.aggregate import aggregate_spec
 from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER, Database
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
-from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var
+from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var, deref
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.writer import format_term
 
@@ -265,7 +265,7 @@ class Engine:
         if op == OP_AND:
             return self.call_term(goal[1], loc, self.call_later(goal[2], loc, cont))
         if op == OP_OR:
-            left = deref_term(goal[1])
+            left = deref(goal[1])
             if type(left) is tuple and len(left) == 3 and left[0] == "->":
                 return self.if_then_else(left[1], left[2], goal[2], loc, cont, trail, chps)
             chps.append((CP_RESUME, len(trail), self.call_later(goal[2], loc, cont)))
@@ -536,15 +536,6 @@ class Engine:
 
 
 # -- terms helpers used by the engine -------------------------------------------------------
-def deref_term(term: Term) -> Term:
-    while type(term) is Var:
-        ref = term.ref
-        if ref is None:
-            return term
-        term = ref
-    return term
-
-
 def copy_term(term: Term) -> Term:
     """A copy with bindings resolved; unbound variables become fresh ones (shared alike)."""
     mapping: dict[Var, Var] = {}
@@ -564,7 +555,7 @@ def copy_term(term: Term) -> Term:
         items: list[Term] = []  # a list: walk its cells in a loop, not by recursion
         while type(t) is tuple and t[0] == CONS and len(t) == 3:
             items.append(copy(t[1]))
-            t = deref_term(t[2])
+            t = deref(t[2])
         tail = copy(t)
         for item in reversed(items):
             tail = (CONS, item, tail)
