@@ -17,30 +17,18 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from vrdemo.export.source import ExportError
-
-TEMP_SUFFIX = ".vrdemo-tmp"
+from vrdemo.tempfiles import TEMP_SUFFIX, abandoned, temp_name
 
 
 def temp_path(out: Path, role: str = "new") -> Path:
-    return out.parent / f".{out.name}.{role}.{os.getpid()}{TEMP_SUFFIX}"
+    return out.parent / temp_name(f"{out.name}.{role}")
 
 
 def remove_stale_temps(out: Path) -> None:
     """Delete temporaries of exports to ``out`` whose process is gone."""
     for temp in out.parent.glob(f".{out.name}.*{TEMP_SUFFIX}"):
-        pid = temp.name.removesuffix(TEMP_SUFFIX).rsplit(".", 1)[-1]
-        if pid.isdigit() and not _alive(int(pid)):
+        if abandoned(temp):
             _remove(temp)
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _remove(path: Path) -> None:

@@ -23,7 +23,6 @@ import numpy as np
 
 from vrdemo import __version__
 from vrdemo.record.episode import (
-    TEMP_SUFFIX,
     EpisodeInfo,
     RecordSettings,
     episode_dir,
@@ -33,6 +32,7 @@ from vrdemo.record.episode import (
 )
 from vrdemo.record.isolation import run_isolated
 from vrdemo.record.scenarios import Scenario
+from vrdemo.tempfiles import TEMP_SUFFIX, abandoned, temp_name
 
 SCHEMA_VERSION = 1
 
@@ -83,7 +83,7 @@ def prepare_dataset(dataset: Path, scenario: str) -> None:
             )
     if scenario not in info["scenarios"] or not path.exists():
         info["scenarios"] = sorted({*info["scenarios"], scenario})
-        temp = path.with_name(f".dataset.json.{os.getpid()}{TEMP_SUFFIX}")
+        temp = path.with_name(temp_name("dataset.json"))
         temp.write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
         os.replace(temp, path)
     (dataset / f"scenario={scenario}").mkdir(exist_ok=True)
@@ -94,21 +94,10 @@ def remove_stale_temps(dataset: Path) -> list[Path]:
     """Delete temporary folders whose recording process is gone; return what was removed."""
     removed = []
     for temp in sorted(dataset.glob(f"scenario=*/.*{TEMP_SUFFIX}")):
-        pid_text = temp.name.removesuffix(TEMP_SUFFIX).rsplit(".", 1)[-1]
-        if pid_text.isdigit() and not _alive(int(pid_text)):
+        if abandoned(temp):
             shutil.rmtree(temp, ignore_errors=True)
             removed.append(temp)
     return removed
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def check_episode(dataset: Path, scenario: str, index: int, base_seed: int) -> bool:

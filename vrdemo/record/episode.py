@@ -23,9 +23,9 @@ from vrdemo.record.readout import Readout
 from vrdemo.record.taxonomy import tool_models
 from vrdemo.record.thresholds import DEFAULT_THRESHOLDS, Thresholds
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
+from vrdemo.tempfiles import temp_name
 
 DEFAULT_LOG_RATE_HZ = 30.0
-TEMP_SUFFIX = ".vrdemo-tmp"
 EPISODE_FILES = ("frames.parquet", "particles.parquet", "events.ttl", "meta.json")
 
 
@@ -109,7 +109,7 @@ def episode_dir(dataset: Path, scenario: str, episode_id: str) -> Path:
 
 def temp_dir(dataset: Path, scenario: str, episode_id: str) -> Path:
     # Hidden, so that neither the `episode=*` glob nor pyarrow's discovery sees it.
-    name = f".episode={episode_id}.{os.getpid()}{TEMP_SUFFIX}"
+    name = temp_name(f"episode={episode_id}")
     return dataset / f"scenario={scenario}" / name
 
 
