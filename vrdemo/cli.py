@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import shutil
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
@@ -172,7 +173,11 @@ def text_table(title: str, rows: list[dict[str, Any]]) -> str:
     heading = f"?- {title}  ({len(rows)} answer{'s' if len(rows) != 1 else ''})"
     columns = list(rows[0]) if rows else []
     buffer = io.StringIO()
-    console = Console(file=buffer, width=max(100, min(200, _terminal_width())), no_color=True)
+    console = Console(
+        file=buffer,
+        width=max(100, min(200, shutil.get_terminal_size((120, 24)).columns)),
+        no_color=True,
+    )
     if not columns:
         console.print(heading + ("\ntrue" if rows else "\nfalse"), highlight=False)
         return buffer.getvalue() + "\n"
@@ -184,15 +189,6 @@ def text_table(title: str, rows: list[dict[str, Any]]) -> str:
         table.add_row(*[shown(row[c]) for c in columns])
     console.print(table)
     return buffer.getvalue() + "\n"
-
-
-def _terminal_width() -> int:
-    try:
-        import shutil
-
-        return shutil.get_terminal_size((120, 24)).columns
-    except OSError:  # pragma: no cover - no terminal at all
-        return 120
 
 
 def _positive(value: float | None) -> float | None:
