@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from processes import measure_in_child, write_listing  # bench scripts are not a package
 from synthetic import write_dataset  # bench scripts are not a package
 
 SWI_LOADER = r"""
@@ -67,21 +68,10 @@ def measure_vrdemo(dataset: Path) -> dict[str, object]:
     }
 
 
-def run_vrdemo(dataset: Path) -> dict:
-    out = subprocess.run(
-        [sys.executable, __file__, "--measure", str(dataset)],
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    return json.loads(out.stdout)
-
-
 def run_swipl(files: list[Path], work: Path) -> dict:
     script = work / "swi_load.pl"
     script.write_text(SWI_LOADER)
-    listing = work / "files.txt"
-    listing.write_text("".join(f"{f}\n" for f in files))
+    listing = write_listing(files, work)
     out = subprocess.run(
         ["swipl", str(script), str(listing)], check=True, capture_output=True, text=True
     )
@@ -98,8 +88,10 @@ def bench(sizes: list[int], work: Path, seed: int) -> list[dict]:
         write_dataset(dataset, n, seed)
         files = discover(dataset)
         shutil.rmtree(dataset / CACHE_DIR, ignore_errors=True)
-        cold = run_vrdemo(dataset)
-        cached = min((run_vrdemo(dataset) for _ in range(3)), key=lambda r: r["seconds"])
+        cold = measure_in_child(__file__, dataset)
+        cached = min(
+            (measure_in_child(__file__, dataset) for _ in range(3)), key=lambda r: r["seconds"]
+        )
         swi = min((run_swipl(files, work) for _ in range(2)), key=lambda r: r["seconds"])
         assert cold["cache"] == "written" and cached["cache"] == "reused", (cold, cached)
         rows.append(

@@ -47,6 +47,7 @@ from typing import TYPE_CHECKING
 
 BENCH = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH))
+from processes import measure_in_child, write_listing  # noqa: E402
 from synthetic import write_dataset  # bench scripts are not a package  # noqa: E402
 from synthetic_raw import write_raw_dataset  # noqa: E402
 
@@ -114,21 +115,10 @@ def measure_vrdemo(dataset: Path) -> dict[str, object]:
     }
 
 
-def run_vrdemo(dataset: Path) -> dict:
-    out = subprocess.run(
-        [sys.executable, __file__, "--measure", str(dataset)],
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    return json.loads(out.stdout)
-
-
 def run_swipl(files: list[Path], work: Path) -> dict:
     runner = work / "swi_query.pl"
     runner.write_text(SWI_RUNNER)
-    listing = work / "files.txt"
-    listing.write_text("".join(f"{f}\n" for f in files))
+    listing = write_listing(files, work)
     answers = work / "swi_answers.txt"
     out = subprocess.run(
         ["swipl", str(runner), "--", str(SWI_PRELUDE), str(RULES), str(listing), str(answers)],
@@ -177,12 +167,12 @@ def symbolic(sizes: list[int], work: Path, seed: int) -> None:
         write_dataset(dataset, n, seed)
         files = [*discover(dataset), ONTOLOGY_PATH]  # what load_experiments reads, in order
         shutil.rmtree(dataset / CACHE_DIR, ignore_errors=True)
-        first = run_vrdemo(dataset)
+        first = measure_in_child(__file__, dataset)
         cached, swi = [], []
         for _ in range(2):  # interleaved, so that a busy spell of the machine hits both
-            cached.append(run_vrdemo(dataset))
+            cached.append(measure_in_child(__file__, dataset))
             swi.append(run_swipl(files, work))
-        cached.append(run_vrdemo(dataset))
+        cached.append(measure_in_child(__file__, dataset))
         assert first["cache"] == "written", first["cache"]
         assert all(run["cache"] == "reused" for run in cached), [r["cache"] for r in cached]
         compare(n, [first, *cached], swi)
