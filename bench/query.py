@@ -240,6 +240,7 @@ def computed(data: Path, repeats: int = 3) -> None:
     print(COMPUTED_HEADER)
     print(
         f"| {episodes:,} | {len(reference):,} ({expected_flips(kb, reference)}) "
+        f"| {batched[0][0]:.3f} s | {batched[0][1]} "
         f"| {best_batched[0]:.3f} s | {best_batched[1]} "
         f"| {best_single[0]:.3f} s | {best_single[1]} "
         f"| {best_single[0] / best_batched[0]:.1f}× "
@@ -260,10 +261,11 @@ def expected_flips(kb: KnowledgeBase, answers: list[dict]) -> str:
 
 
 COMPUTED_HEADER = (
-    "| episodes | answers | batched `kb.ask` | DuckDB round trips "
+    "| episodes | answers | first batched `kb.ask` (reads the timelines) | DuckDB round trips "
+    "| batched `kb.ask` | DuckDB round trips "
     "| one at a time `kb.solve` | DuckDB round trips | time: one at a time / batched "
     "| round trips: one at a time / batched |\n"
-    "|---:|---:|---:|---:|---:|---:|---:|---:|"
+    "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 
 

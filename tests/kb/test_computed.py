@@ -189,7 +189,10 @@ def test_many_calls_are_one_round_trip_per_batch(dataset: tuple[Path, list[str]]
     before = kb.raw().round_trips
     rows = kb.ask("ep(E), pancake_roundness(E, batter, 0, R)")
     assert len(rows) == 5
-    assert kb.raw().round_trips - before == 1
+    assert kb.raw().round_trips - before == 2  # the files' timelines, then the particles
+    before = kb.raw().round_trips
+    assert kb.ask("ep(E), pancake_roundness(E, batter, 0.5, R)") != []
+    assert kb.raw().round_trips - before == 1  # timelines are read once per file
     one_by_one = [
         kb.ask(f"pancake_roundness('{row['E'].full}', batter, 0, R)")[0]["R"] for row in rows
     ]

@@ -10,7 +10,9 @@ Reads are batched: each method takes a list of requests and answers them with on
 that a rule asking for the roundness of 500 pancakes costs one DuckDB round trip, not 500.
 
 "The state at instant T" is the last logged step with ``t <= T``, in the episode's own
-simulation seconds.
+simulation seconds. Reads find those steps first, from each file's timeline (its logged steps
+and their times, read once per file and kept: recorded files never change), so that the
+read itself joins on constant steps and DuckDB skips the row groups that cannot hold them.
 """
 
 from __future__ import annotations
@@ -29,13 +31,8 @@ from vrdemo.kb.errors import DatasetError
 
 EPISODE_FILES = ("meta.json", "frames.parquet", "particles.parquet", "events.ttl")
 
-INSTANT = """WITH instant AS (
-                SELECT q.i, max(p.step) AS step
-                FROM requests q JOIN read_parquet($files, filename = true) p
-                  ON p.filename = q.file AND p.t <= q.t
-                GROUP BY q.i
-            )"""
-"""The last logged step with t <= T of each request: "the state at instant T"."""
+NO_STEP = -1
+"""The step of a request for an instant before the file's first logged step."""
 
 
 @dataclass(frozen=True)
@@ -91,6 +88,7 @@ class RawStore:
         self.episodes = episodes
         self.connection = duckdb.connect()
         self.round_trips = 0  # DuckDB queries run, for tests and benchmarks
+        self.timelines: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # file: steps, times
 
     @classmethod
     def open(cls, root: str | Path) -> RawStore:
@@ -108,17 +106,17 @@ class RawStore:
         sorted by particle id (empty when the group has no particles logged by then)."""
         if not requests:
             return []
+        files = [str(e.particles) for e, _, _ in requests]
+        steps = self.steps_at(files, [t for _, _, t in requests])
         rows = self.query(
-            f"""
-            {INSTANT}
-            SELECT instant.i, p.particle, p.x, p.y, p.z
-            FROM instant JOIN requests q USING (i)
-                 JOIN read_parquet($files, filename = true) p
-                   ON p.filename = q.file AND p.step = instant.step AND p."group" = q.name
-            ORDER BY instant.i, p.particle
+            """
+            SELECT q.i, p.particle, p.x, p.y, p.z
+            FROM requests q JOIN read_parquet($files, filename = true) p
+              ON p.filename = q.file AND p.step = q.step AND p."group" = q.name
+            ORDER BY q.i, p.particle
             """,
-            [(str(e.particles), name, float(t)) for e, name, t in requests],
-            ("file", "name", "t"),
+            [(f, name, s) for f, (_, name, _), s in zip(files, requests, steps, strict=True)],
+            ("file", "name", "step"),
         )
         return split_by_request(rows, len(requests), 4)
 
@@ -127,18 +125,20 @@ class RawStore:
         """For each (episode, model, link, T): x, y, z, qx, qy, qz, qw at T, or None."""
         if not requests:
             return []
+        files = [str(e.frames) for e, _, _, _ in requests]
+        steps = self.steps_at(files, [t for _, _, _, t in requests])
         rows = self.query(
-            f"""
-            {INSTANT}
-            SELECT instant.i, p.x, p.y, p.z, p.qx, p.qy, p.qz, p.qw
-            FROM instant JOIN requests q USING (i)
-                 JOIN read_parquet($files, filename = true) p
-                   ON p.filename = q.file AND p.step = instant.step
-                  AND p.model = q.name AND p.link = q.link
-            ORDER BY instant.i
+            """
+            SELECT q.i, p.x, p.y, p.z, p.qx, p.qy, p.qz, p.qw
+            FROM requests q JOIN read_parquet($files, filename = true) p
+              ON p.filename = q.file AND p.step = q.step AND p.model = q.name AND p.link = q.link
+            ORDER BY q.i
             """,
-            [(str(e.frames), model, link, float(t)) for e, model, link, t in requests],
-            ("file", "name", "link", "t"),
+            [
+                (f, model, link, s)
+                for f, (_, model, link, _), s in zip(files, requests, steps, strict=True)
+            ],
+            ("file", "name", "link", "step"),
         )
         poses = split_by_request(rows, len(requests), 8)
         return [p[0] if len(p) else None for p in poses]
@@ -148,19 +148,19 @@ class RawStore:
         links' boxes, as min x, y, z then max x, y, z; None when the model is not logged."""
         if not requests:
             return []
+        files = [str(e.frames) for e, _, _ in requests]
+        steps = self.steps_at(files, [t for _, _, t in requests])
         rows = self.query(
-            f"""
-            {INSTANT}
-            SELECT instant.i, min(p.aabb_min_x), min(p.aabb_min_y), min(p.aabb_min_z),
+            """
+            SELECT q.i, min(p.aabb_min_x), min(p.aabb_min_y), min(p.aabb_min_z),
                    max(p.aabb_max_x), max(p.aabb_max_y), max(p.aabb_max_z)
-            FROM instant JOIN requests q USING (i)
-                 JOIN read_parquet($files, filename = true) p
-                   ON p.filename = q.file AND p.step = instant.step AND p.model = q.name
-            GROUP BY instant.i
-            ORDER BY instant.i
+            FROM requests q JOIN read_parquet($files, filename = true) p
+              ON p.filename = q.file AND p.step = q.step AND p.model = q.name
+            GROUP BY q.i
+            ORDER BY q.i
             """,
-            [(str(e.frames), model, float(t)) for e, model, t in requests],
-            ("file", "name", "t"),
+            [(f, model, s) for f, (_, model, _), s in zip(files, requests, steps, strict=True)],
+            ("file", "name", "step"),
         )
         boxes = split_by_request(rows, len(requests), 7)
         return [b[0] if len(b) else None for b in boxes]
@@ -184,6 +184,39 @@ class RawStore:
             ("file", "name", "link", "t0", "t1"),
         )
         return split_by_request(rows, len(requests), 9)
+
+    # -- instants --------------------------------------------------------------------------
+    def steps_at(self, files: list[str], times: list[float]) -> list[int]:
+        """For each (file, T): the last logged step with t <= T, or NO_STEP."""
+        self.read_timelines(sorted(set(files) - self.timelines.keys()))
+        found = []
+        for file, t in zip(files, times, strict=True):
+            steps, step_times = self.timelines[file]
+            k = int(np.searchsorted(step_times, t, side="right")) - 1  # times grow with steps
+            found.append(int(steps[k]) if k >= 0 else NO_STEP)
+        return found
+
+    def read_timelines(self, files: list[str]) -> None:
+        """The logged steps and their times of each file, in one query (two columns only)."""
+        if not files:
+            return
+        rows = self.query(
+            """
+            SELECT p.filename, p.step, min(p.t) AS t
+            FROM read_parquet($files, filename = true) p
+            GROUP BY p.filename, p.step
+            ORDER BY p.filename, p.step
+            """,
+            [(f,) for f in files],
+            ("file",),
+        )
+        names, steps, times = rows["filename"], rows["step"], rows["t"]
+        empty = (np.empty(0, np.int32), np.empty(0, np.float64))
+        self.timelines |= dict.fromkeys(files, empty)  # a file with no rows has no steps
+        starts = [0, *(np.flatnonzero(names[1:] != names[:-1]) + 1), len(names)]
+        for a, b in itertools.pairwise(starts):
+            if b > a:
+                self.timelines[str(names[a])] = (steps[a:b], times[a:b])
 
     # -- the one way to run a batched query -----------------------------------------------
     def query(self, sql: str, requests: list[tuple[Any, ...]], columns: tuple[str, ...]) -> Any:
