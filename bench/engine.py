@@ -56,6 +56,19 @@ def join_facts(n: int) -> str:
     return "".join(f"f({i}, {i * 7919 % 1000}).\n" for i in range(n))
 
 
+def mixed_facts(n: int) -> str:
+    """Facts of every kind of constant the fast path of the parser reads."""
+    return "".join(
+        f"m(e{i}, 'Quoted {i}', \"text {i}\", {i * 0.37:.2f}, knowrob:'Thing_{i % 50}').\n"
+        for i in range(n)
+    )
+
+
+def nested_facts(n: int) -> str:
+    """Facts with compound and list arguments: these take the general parser."""
+    return "".join(f'g({i}, [a, {i}], p({i % 7}, "s")).\n' for i in range(n))
+
+
 @dataclass
 class Case:
     """One row: a program, a goal binding ``N`` to the answer, and how often to run it."""
@@ -95,6 +108,18 @@ def cases(quick: bool) -> list[Case]:
             join_facts(100_000),
             "aggregate_all(sum(V), (between(1, 10000, K), I is K * 7 mod 100000, f(I, V)), N)",
             repeats=20 // scale,
+        ),
+        Case(
+            "scan: count m/5 (100k mixed facts)",
+            mixed_facts(100_000),
+            "aggregate_all(count, m(_, _, _, _, _), N)",
+            repeats=5 // scale or 1,
+        ),
+        Case(
+            "scan: count g/3 (100k facts with compound arguments)",
+            nested_facts(100_000),
+            "aggregate_all(count, g(_, _, _), N)",
+            repeats=5 // scale or 1,
         ),
     ]
     if not quick:
@@ -217,6 +242,10 @@ def table(cases_: list[Case], swi: list[Measure], ours: list[Measure]) -> list[s
 def load_label(case: Case) -> str | None:
     if case.name.startswith("join"):
         return "100k facts f/2 (text)"
+    if case.name.startswith("scan: count m/5"):
+        return "100k mixed facts m/5: atoms, quoted atoms, strings, floats, IRIs (text)"
+    if case.name.startswith("scan: count g/3"):
+        return "100k facts g/3 with lists and compounds (text)"
     if case.name.startswith("tabled path(0"):
         return "2,000-edge chain and tabled rules (text)"
     if case.name == "nrev30":

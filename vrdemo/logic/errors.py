@@ -11,23 +11,92 @@ and turns it into a :class:`RuleError` before it leaves the engine.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from bisect import bisect_right
 
 
-@dataclass(frozen=True, slots=True)
+class Source:
+    """A rule text and its name. Where its lines start is worked out only when a location
+    in it is shown, so that reading a big file costs no line bookkeeping per token."""
+
+    __slots__ = ("file", "line_starts_", "text")
+
+    def __init__(self, file: str, text: str) -> None:
+        self.file = file
+        self.text = text
+        self.line_starts_: list[int] | None = None
+
+    def line_column(self, offset: int) -> tuple[int, int]:
+        """The 1-based line and column of a character offset."""
+        starts = self.line_starts_
+        if starts is None:
+            starts = self.line_starts_ = [0, *(m.end() for m in re.finditer("\n", self.text))]
+        line = bisect_right(starts, offset) - 1  # the last line start <= offset
+        return line + 1, offset - starts[line] + 1
+
+
 class Location:
-    """A place in a rule source: file name, 1-based line and column, and the source text."""
+    """A place in a rule source: file name, 1-based line and column, and the source text.
 
-    file: str
-    line: int
-    column: int
-    source: str = ""
+    The parser makes one for every goal and term it reads, as a source and an offset
+    (:meth:`at`); line and column are computed the first time they are asked for.
+    """
+
+    __slots__ = ("column_", "file", "line_", "offset", "origin", "source")
+
+    def __init__(self, file: str, line: int, column: int, source: str = "") -> None:
+        self.file = file
+        self.line_ = line
+        self.column_ = column
+        self.source = source
+        self.origin: Source | None = None
+        self.offset = -1
+
+    @classmethod
+    def at(cls, origin: Source, offset: int) -> Location:
+        """The location of a character offset in a source (line and column found lazily)."""
+        loc = cls.__new__(cls)
+        loc.file = origin.file
+        loc.source = origin.text
+        loc.origin = origin
+        loc.offset = offset
+        loc.line_ = 0
+        return loc
+
+    def resolve(self) -> None:
+        if self.line_ == 0 and self.origin is not None:
+            self.line_, self.column_ = self.origin.line_column(self.offset)
+
+    @property
+    def line(self) -> int:
+        self.resolve()
+        return self.line_
+
+    @property
+    def column(self) -> int:
+        self.resolve()
+        return self.column_
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Location):
+            return NotImplemented
+        return (self.file, self.line, self.column) == (other.file, other.line, other.column)
+
+    def __hash__(self) -> int:
+        return hash((self.file, self.line, self.column))
+
+    def __repr__(self) -> str:
+        return f"Location({self.file!r}, {self.line}, {self.column})"
 
     def __str__(self) -> str:
         return f"{self.file}:{self.line}:{self.column}"
 
     def source_line(self) -> str:
         """The text of the line this location points into ('' when unknown)."""
+        if self.origin is not None:
+            start = self.offset - self.column + 1
+            end = self.source.find("\n", start)
+            return self.source[start : end if end >= 0 else len(self.source)].rstrip("\r")
         lines = self.source.splitlines()
         return lines[self.line - 1] if 0 < self.line <= len(lines) else ""
 

@@ -15,12 +15,11 @@ operator table for the language's constructs, ``%`` and ``/* */`` comments, and 
 from __future__ import annotations
 
 import re
-from bisect import bisect_right
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from vrdemo.logic.errors import Location, RuleError
-from vrdemo.logic.terms import IRI, String
+from vrdemo.logic.errors import Location, RuleError, Source
+from vrdemo.logic.terms import IRI, String, Term
 
 
 @dataclass(slots=True)
@@ -98,9 +97,7 @@ PREFIX: dict[str, tuple[int, str]] = {
 SYMBOL_CHARS = "+-*/\\^<>=~:.?@#&$"
 TOKEN_RE = re.compile(
     r"""
-    (?P<ws>\s+)
-  | (?P<comment>%[^\n]*)
-  | (?P<block>/\*.*?\*/)
+    (?P<layout>(?:\s+|%[^\n]*|/\*.*?\*/)+)
   | (?P<float>\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)
   | (?P<int>0'(?:\\.|''|[^\\])|0x[0-9a-fA-F]+|0o[0-7]+|0b[01]+|\d+)
   | (?P<var>[A-Z_][A-Za-z0-9_]*)
@@ -109,9 +106,39 @@ TOKEN_RE = re.compile(
   | (?P<string>"(?:[^"\\\n]|\\.|"")*")
   | (?P<punct>[()\[\]{},|])
   | (?P<solo>[!;])
+  | (?P<end>\.(?=\s|%|\Z))
   | (?P<symbol>[+\-*/\\^<>=~:.?@#&$]+)
+  | (?P<bad>.)
     """,
     re.VERBOSE | re.DOTALL,
+)
+"""One alternative per kind of token, tried in order at each position; ``bad`` catches any
+character nothing else starts with, so that a scan never skips text silently."""
+
+LAYOUT_RE = re.compile(r"(?:\s+|%[^\n]*|/\*.*?\*/)*", re.DOTALL)
+
+# The fast path: a fact whose arguments are all plain constants, e.g. ``f(123, 'A b', 1.5).``
+# or ``type(e1, knowrob:'Pouring').``, is read by two regular expressions instead of the
+# tokenizer and the operator parser. Each alternative reads exactly as the general parser
+# reads it, followed by ',' or ')' (quoted text only without escapes, numbers only in
+# decimal); anything else, also a mistake, takes the general path and its error messages.
+_NAME = r"[a-z][A-Za-z0-9_]*"
+_FACT_ARG = rf"""(?:-?\d+(?:\.\d+(?:[eE][+-]?\d+)?)?
+    | {_NAME}(?::(?:{_NAME}|'[^'\\\n]*'))?
+    | '[^'\\\n]*'
+    | "[^"\\\n]*" )"""
+GROUND_FACT_RE = re.compile(
+    rf"({_NAME})\(\s*({_FACT_ARG}(?:\s*,\s*{_FACT_ARG})*)\s*\)\.(?=\s|%|\Z)", re.VERBOSE
+)
+FACT_ARG_RE = re.compile(
+    rf"""(?P<float>-?\d+\.\d+(?:[eE][+-]?\d+)?)
+  | (?P<int>-?\d+)
+  | (?P<iri>({_NAME}):(?:({_NAME})|'([^'\\\n]*)'))
+  | (?P<atom>{_NAME})
+  | '(?P<qatom>[^'\\\n]*)'
+  | "(?P<string>[^"\\\n]*)"
+    """,
+    re.VERBOSE,
 )
 ESCAPES = {
     "n": "\n",
@@ -136,67 +163,59 @@ class Token:
     kind: str  # name, qatom, var, int, float, string, punct, end, eof
     text: str
     value: object
-    loc: Location
+    start: int  # character offset in the source
     layout_before: bool  # whitespace or comment right before this token
     functional: bool = False  # a name directly followed by "(" (a compound's functor)
 
 
-@dataclass
-class Prefixes:
-    """The IRI prefixes a source may use: built-in ones plus `:- prefix(...)` declarations."""
+@dataclass(slots=True)
+class GroundFact:
+    """A fact read by the fast path: its arguments are already engine terms."""
 
-    table: dict[str, str] = field(default_factory=dict)
+    name: str
+    args: tuple[Term, ...]
+    loc: Location
 
 
 class Lexer:
     def __init__(self, text: str, file: str) -> None:
         self.text = text
-        self.file = file
-        self.line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        self.source = Source(file, text)
 
     def location(self, offset: int) -> Location:
-        line = bisect_right(self.line_starts, offset) - 1  # the last line start <= offset
-        return Location(self.file, line + 1, offset - self.line_starts[line] + 1, self.text)
-
-    def offset(self, loc: Location) -> int:
-        """The character offset of a location in the text."""
-        return self.line_starts[loc.line - 1] + loc.column - 1
+        return Location.at(self.source, offset)
 
     def error(self, offset: int, message: str) -> RuleError:
         return RuleError("syntax error", message, self.location(offset))
 
-    def tokens(self) -> Iterator[Token]:
-        text, pos, layout = self.text, 0, True
-        while pos < len(text):
-            m = TOKEN_RE.match(text, pos)
-            if m is None:
-                if text.startswith("/*", pos):
-                    raise self.error(pos, "unterminated block comment")
-                if text[pos] in "'\"":
-                    raise self.error(pos, "unterminated quoted text")
-                raise self.error(pos, f"unexpected character {text[pos]!r}")
-            kind = m.lastgroup or ""
-            if kind == "symbol" and text.startswith("/*", pos):  # a comment without its */
-                raise self.error(pos, "unterminated block comment")
-            start, pos = pos, m.end()
-            if kind in ("ws", "comment", "block"):
+    def tokens(self, pos: int, stop_at_end: bool) -> tuple[list[Token], int]:
+        """The tokens from ``pos`` to the end of the clause (``stop_at_end``) or of the text,
+        and the offset after them. The last token is the clause's end or ``eof``."""
+        text = self.text
+        tokens: list[Token] = []
+        layout = True
+        for m in TOKEN_RE.finditer(text, pos):
+            kind = m.lastgroup
+            if kind == "layout":
                 layout = True
                 continue
-            yield self.make_token(kind, m.group(), start, layout)
+            start, end = m.span()
+            if kind == "end":
+                tokens.append(Token("end", ".", None, start, layout))
+                if stop_at_end:
+                    return tokens, end
+            else:
+                tokens.append(self.make_token(kind, m.group(), start, end, layout))
             layout = False
-        yield Token("eof", "", None, self.location(len(text)), layout)
+        tokens.append(Token("eof", "", None, len(text), layout))
+        return tokens, len(text)
 
-    def make_token(self, kind: str, raw: str, start: int, layout: bool) -> Token:
-        loc = self.location(start)
-        nxt = self.text[start + len(raw) : start + len(raw) + 1]
-        if kind == "symbol" and raw == "." and (nxt == "" or nxt.isspace() or nxt == "%"):
-            return Token("end", raw, None, loc, layout)
-        if kind == "symbol" and raw.endswith(".") and (nxt == "" or nxt.isspace()) and len(raw) > 1:
-            raise self.error(
-                start + len(raw) - 1, "put a space between an operator and the end '.'"
-            )
+    def make_token(self, kind: str | None, raw: str, start: int, end: int, layout: bool) -> Token:
+        text = self.text
         value: object = raw
-        if kind == "int":
+        if kind == "name":
+            pass
+        elif kind == "int":
             value = self.integer(raw, start)
         elif kind == "float":
             value = float(raw)
@@ -204,11 +223,21 @@ class Lexer:
             value = self.unquote(raw[1:-1], "'", start)
         elif kind == "string":
             value = String(self.unquote(raw[1:-1], '"', start))
-        elif kind in ("symbol", "solo"):
+        elif kind == "symbol":
+            if raw.startswith("/*"):  # a comment without its */
+                raise self.error(start, "unterminated block comment")
+            if raw[-1] == "." and len(raw) > 1 and (end == len(text) or text[end].isspace()):
+                raise self.error(end - 1, "put a space between an operator and the end '.'")
             kind = "name"
-        token = Token(kind, raw, value, loc, layout)
-        token.functional = kind in ("name", "qatom") and nxt == "("
-        return token
+        elif kind == "solo":
+            kind = "name"
+        elif kind == "bad":
+            if raw in "'\"":
+                raise self.error(start, "unterminated quoted text")
+            raise self.error(start, f"unexpected character {raw!r}")
+        assert kind is not None
+        functional = (kind == "name" or kind == "qatom") and text.startswith("(", end)
+        return Token(kind, raw, value, start, layout, functional)
 
     def integer(self, raw: str, start: int) -> int:
         if raw.startswith("0'"):
@@ -221,6 +250,8 @@ class Lexer:
         return int(raw)
 
     def unquote(self, body: str, quote: str, start: int) -> str:
+        if "\\" not in body and quote not in body:
+            return body
         out: list[str] = []
         i = 0
         while i < len(body):
@@ -254,7 +285,8 @@ class Parser:
 
     def __init__(self, text: str, file: str, prefixes: dict[str, str]) -> None:
         self.lexer = Lexer(text, file)
-        self.tokens = list(self.lexer.tokens())
+        self.text = text
+        self.tokens: list[Token] = []
         self.pos = 0
         self.prefixes = prefixes
         self.in_argument = False  # parsing an argument or list element: ',' and '|' end it
@@ -269,8 +301,11 @@ class Parser:
         self.pos += 1
         return token
 
+    def loc(self, token: Token) -> Location:
+        return self.lexer.location(token.start)
+
     def error(self, token: Token, message: str) -> RuleError:
-        return RuleError("syntax error", message, token.loc)
+        return RuleError("syntax error", message, self.loc(token))
 
     def expect(self, text: str) -> Token:
         token = self.peek
@@ -279,18 +314,63 @@ class Parser:
         return self.advance()
 
     # -- clauses ----------------------------------------------------------------------------
-    def clauses(self) -> Iterator[tuple[Node, str]]:
-        """Each clause term of the source with its text, in order, until the end."""
-        while self.peek.kind != "eof":
-            first = self.peek.loc
+    def clauses(self) -> Iterator[tuple[Node | GroundFact, int, int]]:
+        """Each clause of the source in order, with the offsets of its text (without the
+        final '.'): a syntax tree, or a :class:`GroundFact` for a fact of plain constants."""
+        text = self.text
+        size = len(text)
+        pos = 0
+        fact_match = GROUND_FACT_RE.match
+        while True:
+            match = LAYOUT_RE.match(text, pos)
+            pos = match.end() if match else pos
+            if pos >= size:
+                return
+            fact = fact_match(text, pos)
+            if fact is not None:
+                ground = self.ground_fact(fact)
+                if ground is not None:
+                    yield ground, pos, fact.end() - 1
+                    pos = fact.end()
+                    continue
+            self.tokens, next_pos = self.lexer.tokens(pos, stop_at_end=True)
+            self.pos = 0
+            if self.peek.kind == "eof":
+                return
             term = self.parse(1200)
             if self.peek.kind != "end":
                 raise self.error(self.peek, f"operator expected, found {describe(self.peek)}")
-            end = self.advance().loc
-            yield term, self.lexer.text[self.lexer.offset(first) : self.lexer.offset(end)]
+            yield term, pos, self.peek.start
+            pos = next_pos
+
+    def ground_fact(self, match: re.Match[str]) -> GroundFact | None:
+        """The fact of a fast-path match; None if it names an unknown prefix (the general
+        parser then reports it)."""
+        args: list[Term] = []
+        for arg in FACT_ARG_RE.finditer(self.text, match.start(2), match.end(2)):
+            kind = arg.lastgroup
+            if kind == "int":
+                args.append(int(arg.group()))
+            elif kind == "atom":
+                args.append(arg.group())
+            elif kind == "qatom":
+                args.append(arg.group(kind))
+            elif kind == "string":
+                args.append(String(arg.group(kind)))
+            elif kind == "float":
+                args.append(float(arg.group()))
+            else:
+                prefix, plain, quoted = arg.group(4, 5, 6)
+                namespace = self.prefixes.get(prefix)
+                if namespace is None:
+                    return None
+                args.append(IRI(namespace + (plain if plain is not None else quoted)))
+        return GroundFact(match.group(1), tuple(args), self.lexer.location(match.start()))
 
     def parse_query(self) -> Node:
         """A single goal, as typed at a prompt (a final '.' is optional)."""
+        self.tokens, _ = self.lexer.tokens(0, stop_at_end=False)
+        self.pos = 0
         term = self.parse(1200)
         if self.peek.kind == "end":
             self.advance()
@@ -350,7 +430,7 @@ class Parser:
             iri = self.iri(left, right, token)
             if iri is not None:
                 return iri
-        return Struct(name, (left, right), token.loc)
+        return Struct(name, (left, right), self.loc(token))
 
     def iri(self, prefix: Struct, local: Node, token: Token) -> IRI | None:
         if not (isinstance(local, Struct) and not local.args):
@@ -368,7 +448,7 @@ class Parser:
         if kind == "string":
             return token.value, 0  # type: ignore[return-value]
         if kind == "var":
-            return VarNode(token.text, token.loc), 0
+            return VarNode(token.text, self.loc(token)), 0
         if kind == "punct":
             return self.parse_punct(token), 0
         if kind in ("name", "qatom"):
@@ -391,10 +471,10 @@ class Parser:
         if text == "{":
             if self.peek.text == "}" and self.peek.kind == "punct":
                 self.advance()
-                return Struct("{}", (), token.loc)
+                return Struct("{}", (), self.loc(token))
             inner = self.parse_nested()
             self.expect("}")
-            return Struct("{}", (inner,), token.loc)
+            return Struct("{}", (inner,), self.loc(token))
         raise self.error(token, f"unexpected {describe(token)}")
 
     def parse_list(self, start: Token) -> Node:
@@ -402,13 +482,13 @@ class Parser:
         while self.peek.kind == "punct" and self.peek.text == ",":
             self.advance()
             items.append(self.parse_argument())
-        tail: Node = Struct("[]", (), start.loc)
+        tail: Node = Struct("[]", (), self.loc(start))
         if self.peek.kind == "punct" and self.peek.text == "|":
             self.advance()
             tail = self.parse_argument()
         self.expect("]")
         for item in reversed(items):
-            tail = Struct("[|]", (item, tail), start.loc)
+            tail = Struct("[|]", (item, tail), self.loc(start))
         return tail
 
     def parse_name(self, token: Token, max_priority: int) -> tuple[Node, int]:
@@ -421,7 +501,7 @@ class Parser:
                 self.advance()
                 args.append(self.parse_argument())
             self.expect(")")
-            return Struct(name, tuple(args), token.loc, quoted), 0
+            return Struct(name, tuple(args), self.loc(token), quoted), 0
         nxt = self.peek
         if name == "-" and not quoted and nxt.kind in ("int", "float") and not nxt.layout_before:
             self.advance()
@@ -432,7 +512,7 @@ class Parser:
                 priority = 999
             arg_max = priority if kind == "fy" else priority - 1
             arg = self.parse(arg_max)
-            return Struct(name, (arg,), token.loc), priority
+            return Struct(name, (arg,), self.loc(token)), priority
         priority = INFIX.get(name, PREFIX.get(name, (0, "")))[0] if not quoted else 0
         return self.name_term(name, token, quoted), priority if priority <= max_priority else 0
 
@@ -445,7 +525,7 @@ class Parser:
         return token.kind == "name" and token.text in INFIX and token.text not in PREFIX
 
     def name_term(self, name: str, token: Token, quoted: bool) -> Struct:
-        return Struct(name, (), token.loc, quoted)
+        return Struct(name, (), self.loc(token), quoted)
 
 
 def describe(token: Token) -> str:

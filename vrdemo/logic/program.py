@@ -23,7 +23,7 @@ from vrdemo.logic.compiler import ClauseCompiler, fact_clause, is_ground
 from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, Database, Predicate
 from vrdemo.logic.engine import Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
-from vrdemo.logic.parser import Node, Parser, Struct, VarNode
+from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, register_prefix
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.values import hashable, to_python, to_term
@@ -131,8 +131,11 @@ class Program:
         self, text: str, name: str = "<string>", library: bool = False, _including: tuple = ()
     ) -> None:
         parser = Parser(text, name, self.prefixes)
-        for node, text in parser.clauses():
-            self.add_node(node, text, name, library, _including)
+        for node, start, end in parser.clauses():
+            if isinstance(node, GroundFact):
+                self.add_ground_fact(node, library)
+            else:
+                self.add_node(node, text[start:end], name, library, _including)
         if not library:
             self.engine.clear_tables()
 
@@ -211,6 +214,23 @@ class Program:
         )
 
     # -- clauses ----------------------------------------------------------------------------
+    def add_ground_fact(self, fact: GroundFact, library: bool) -> None:
+        """A fact of plain constants, as the parser's fast path read it: no syntax tree, no
+        variables to check, no code to generate."""
+        arity = len(fact.args)
+        if (fact.name, arity) in self.builtin_names and not library:
+            raise RuleError(
+                "permission error",
+                f"cannot redefine built-in predicate {fact.name}/{arity}",
+                fact.loc,
+            )
+        predicate = self.db.get(fact.name, arity)
+        if predicate not in self.calls:
+            self.calls[predicate] = []
+        predicate.add_clause(fact_clause(fact.args), fact.args)
+        if predicate.defined_at is None:
+            predicate.defined_at = fact.loc
+
     def add_clause(self, head_node: Node, body_node: Node | None, library: bool = False) -> None:
         variables: dict[str, Var] = {}
         if not isinstance(head_node, Struct):
