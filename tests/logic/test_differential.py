@@ -348,6 +348,47 @@ TEXT_QUERIES = [
     "X = f('A', b, \"C\")",
 ]
 
+# Operator priorities: what both read, and what both reject as a priority clash.
+OPERATORS = """
+neg(X) :- X = (\\+ a).
+conj(X) :- X = (a, b), \\+ X = c.
+"""
+OPERATOR_QUERIES = [
+    "neg(X)",
+    "conj(X)",
+    "X = (a, b)",
+    "X = (\\+a)",
+    "X = [\\+a]",
+    "X = f(\\+a)",
+    "X = - a ** b",
+    "X = a ^ - b",
+    "X = 1 - - 1",
+    "X = - - a",
+    "X = 2 ** -(1)",
+    "X = [:- a]",
+    "X = [a :- b|c]",
+    "X = f(a :- b)",
+    "X = f(a ; b, c)",
+    "X = (a :- b, c)",
+    "X = {a :- b}",
+    "X = \\+",
+    "X = - (-)",
+    "X = a, Y = b",
+    "\\+ X = a",
+    "X = 1, \\+ X = 2",
+    "X = \\+a",
+    "X == \\+a",
+    "X = \\+ (a, b)",
+    "X = \\+ \\+ a",
+    "X = a = b",
+    "X = (a, b) = c",
+    "X = 1 < 2 < 3",
+    "X = 2 ** 3 ** 4",
+    "X = 2 ** - 1",
+    "X = - :- a",
+    "X = table a",
+]
+
 
 @pytest.mark.parametrize(
     ("program", "queries"),
@@ -360,6 +401,7 @@ TEXT_QUERIES = [
         pytest.param("", TYPE_QUERIES, id="type-tests"),
         pytest.param(RECURSION, RECURSION_QUERIES, id="recursion"),
         pytest.param(TEXT, TEXT_QUERIES, id="atoms-strings"),
+        pytest.param(OPERATORS, OPERATOR_QUERIES, id="operator-priorities"),
     ],
 )
 def test_hand_written_programs(swi: SwiPeer, program: str, queries: list[str]) -> None:

@@ -7,6 +7,9 @@ from __future__ import annotations
 import pytest
 
 from vrdemo.logic import Program, RuleError
+from vrdemo.logic.parser import Parser
+from vrdemo.logic.terms import Var
+from vrdemo.logic.writer import quote_atom
 
 
 def load_error(text: str, name: str = "rules/x.dl") -> RuleError:
@@ -88,6 +91,41 @@ def query_error(query: str, text: str = "", name: str = "rules/x.dl") -> RuleErr
             "p(a) :- X = a+.\n"
             "              ^",
         ),
+        (
+            "p(a).\np(X) :- X = \\+a.\n",
+            "rules/x.dl:2:13: syntax error: operator priority clash: '\\+' (fy 900) cannot be"
+            " the right argument of '=' (at most 699); add parentheses\n"
+            "p(X) :- X = \\+a.\n"
+            "            ^",
+        ),
+        (
+            "p(X) :- X = a = b.\n",
+            "rules/x.dl:1:15: syntax error: operator priority clash: '=' (xfx 700) cannot take"
+            " a left argument of priority 700; add parentheses\n"
+            "p(X) :- X = a = b.\n"
+            "              ^",
+        ),
+        (
+            "p :- a :- b.\n",
+            "rules/x.dl:1:8: syntax error: operator priority clash: ':-' (xfx 1200) cannot take"
+            " a left argument of priority 1200; add parentheses\n"
+            "p :- a :- b.\n"
+            "       ^",
+        ),
+        (
+            "p(X) :- X is 2 ** - 1.\n",
+            "rules/x.dl:1:19: syntax error: operator priority clash: '-' (fy 200) cannot be"
+            " the right argument of '**' (at most 199); add parentheses\n"
+            "p(X) :- X is 2 ** - 1.\n"
+            "                  ^",
+        ),
+        (
+            "p(X) :- X = - :- a.\n",
+            "rules/x.dl:1:15: syntax error: operator priority clash: ':-' (fx 1200) cannot be"
+            " the argument of '-' (at most 200); add parentheses\n"
+            "p(X) :- X = - :- a.\n"
+            "              ^",
+        ),
     ],
 )
 def test_syntax_errors(text: str, rendered: str) -> None:
@@ -106,6 +144,35 @@ def test_syntax_error_carries_file_line_and_column() -> None:
 def test_missing_final_period_is_reported_at_the_end() -> None:
     error = load_error("p(a)\n")
     assert error.headline() == "rules/x.dl:2:1: syntax error: operator expected, found end of file"
+
+
+@pytest.mark.parametrize(
+    ("text", "canonical"),
+    [
+        ("X = (\\+a)", "=(X,\\+(a))"),
+        ("\\+a = X", "\\+(=(a,X))"),
+        ("X = (a, b)", "=(X,','(a,b))"),
+        ("X = a, b", "','(=(X,a),b)"),
+        ("X = a :- b", ":-(=(X,a),b)"),
+        ("f(X = a :- b)", "f(:-(=(X,a),b))"),
+        ("[a :- b|c]", "'[|]'(:-(a,b),c)"),
+        ("X = - a ** b", "=(X,-(**(a,b)))"),
+        ("X = 1 - - 1", "=(X,-(1,-(1)))"),
+        ("\\+ \\+ a", "\\+(\\+(a))"),
+    ],
+)
+def test_operator_priorities_that_are_not_clashes(text: str, canonical: str) -> None:
+    node = Parser(text, "<query>", {}).parse_query()
+    assert canonical_text(Program().term(node, {})) == canonical
+
+
+def canonical_text(term: object) -> str:
+    """The term in prefix notation, variables by name (as ``write_canonical`` would)."""
+    if isinstance(term, Var):
+        return term.name
+    if isinstance(term, tuple):
+        return f"{quote_atom(term[0])}({','.join(canonical_text(a) for a in term[1:])})"
+    return quote_atom(term) if isinstance(term, str) else str(term)
 
 
 def test_syntax_error_in_a_query() -> None:

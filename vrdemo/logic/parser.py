@@ -10,6 +10,14 @@ Supported: atoms (plain, quoted, symbolic), variables, integers (also ``0'c``, `
 operator table for the language's constructs, ``%`` and ``/* */`` comments, and IRIs written
 ``prefix:local`` or ``prefix:'Local'`` (the prefix must be known: built in or declared with
 ``:- prefix(Name, 'IRI').`` before use).
+
+Operator priorities are checked as ISO and SWI-Prolog check them: an operand whose priority
+is higher than its place allows (``X = \\+a``: '=' takes at most 699 on its right, '\\+' is
+900) is a syntax error, "operator priority clash". Arguments and list elements are the one
+leniency SWI-Prolog also has: they take terms up to 1200 (``f(a :- b)``).
+
+Facts of plain constants take a fast path (:data:`GROUND_FACT_RE`): big fact files are
+mostly such facts, and reading them token by token was most of their loading time.
 """
 
 from __future__ import annotations
@@ -379,8 +387,10 @@ class Parser:
         return term
 
     # -- terms ------------------------------------------------------------------------------
-    def parse(self, max_priority: int) -> Node:
-        left, left_priority = self.parse_primary(max_priority)
+    def parse(self, max_priority: int, within: str = "") -> Node:
+        """A term of priority at most ``max_priority``; ``within`` names the place that sets
+        the limit (the argument of which operator), for the error when a term exceeds it."""
+        left, left_priority = self.parse_primary(max_priority, within)
         return self.parse_infix(left, left_priority, max_priority)
 
     def parse_argument(self) -> Node:
@@ -417,11 +427,17 @@ class Parser:
             left_max = priority if kind == "yfx" else priority - 1
             right_max = priority if kind == "xfy" else priority - 1
             if left_priority > left_max:
-                return left
+                # No enclosing term can take this operator either: their priority is at
+                # least this one's, so ``X = a = b`` and ``2 ** 3 ** 4`` are mistakes.
+                raise self.error(
+                    token,
+                    f"operator priority clash: '{name}' ({kind} {priority}) cannot take a"
+                    f" left argument of priority {left_priority}; add parentheses",
+                )
             self.advance()
+            right = self.parse(right_max, f"the right argument of '{name}'")
             if name == "|":
                 name = ";"
-            right = self.parse(right_max)
             left = self.combine(name, left, right, token)
             left_priority = priority
 
@@ -440,7 +456,7 @@ class Parser:
             raise RuleError("syntax error", f"unknown prefix '{prefix.name}'", prefix.loc)
         return IRI(namespace + local.name)
 
-    def parse_primary(self, max_priority: int) -> tuple[Node, int]:
+    def parse_primary(self, max_priority: int, within: str) -> tuple[Node, int]:
         token = self.advance()
         kind = token.kind
         if kind == "int" or kind == "float":
@@ -452,7 +468,7 @@ class Parser:
         if kind == "punct":
             return self.parse_punct(token), 0
         if kind in ("name", "qatom"):
-            return self.parse_name(token, max_priority)
+            return self.parse_name(token, max_priority, within)
         if kind == "end":
             raise self.error(token, "unexpected end of clause")
         raise self.error(token, "unexpected end of file")
@@ -491,7 +507,7 @@ class Parser:
             tail = Struct("[|]", (item, tail), self.loc(start))
         return tail
 
-    def parse_name(self, token: Token, max_priority: int) -> tuple[Node, int]:
+    def parse_name(self, token: Token, max_priority: int, within: str) -> tuple[Node, int]:
         name = str(token.value)
         quoted = token.kind == "qatom"
         if token.functional:
@@ -508,10 +524,14 @@ class Parser:
             return -nxt.value, 0  # type: ignore[operator]
         if not quoted and name in PREFIX and not self.starts_infix_or_end(nxt):
             priority, kind = PREFIX[name]
-            if priority > max_priority:
-                priority = 999
+            if priority > max_priority:  # e.g. ``X = \+a``: '=' takes at most 699 on its right
+                raise self.error(
+                    token,
+                    f"operator priority clash: '{name}' ({kind} {priority}) cannot be"
+                    f" {within} (at most {max_priority}); add parentheses",
+                )
             arg_max = priority if kind == "fy" else priority - 1
-            arg = self.parse(arg_max)
+            arg = self.parse(arg_max, f"the argument of '{name}'")
             return Struct(name, (arg,), self.loc(token)), priority
         priority = INFIX.get(name, PREFIX.get(name, (0, "")))[0] if not quoted else 0
         return self.name_term(name, token, quoted), priority if priority <= max_priority else 0

@@ -14,6 +14,7 @@ PLAIN_ATOM = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
 SYMBOL_ATOM = re.compile(r"[+\-*/\\^<>=~:.?@#&$]+\Z")
 SOLO = {"[]", "!", ";", "{}", ","}
 SYMBOL_CHARS = "+-*/\\^<>=~:.?@#&$"
+OPERATOR_ATOMS = (set(INFIX) | set(PREFIX)) - {"@"}  # '@' is vrdemo's, not SWI's, operator
 
 
 def quote_atom(name: str) -> str:
@@ -99,8 +100,8 @@ class Writer:
             priority, kind = INFIX[name]
             left_max = priority if kind == "yfx" else priority - 1
             right_max = priority if kind == "xfy" else priority - 1
-            left = self.write(args[0], left_max)
-            right = self.write(args[1], right_max)
+            left = self.operand(args[0], left_max)
+            right = self.operand(args[1], right_max)
             op = quote_atom(name) if name != "," else ","
             if name.isalpha():
                 text = f"{left} {op} {right}"
@@ -111,7 +112,7 @@ class Writer:
         if len(args) == 1 and name in PREFIX and name not in ("table",):
             priority, kind = PREFIX[name]
             arg_max = priority if kind == "fy" else priority - 1
-            arg = self.write(args[0], arg_max)
+            arg = self.operand(args[0], arg_max)
             # A space where the two would read back as one token or as name(args).
             first = arg[:1]
             glued = first != "" and (first in SYMBOL_CHARS or first == "(" or first.isdigit())
@@ -122,6 +123,14 @@ class Writer:
             return f"({text})" if priority > max_priority else text
         inner = ",".join(self.write(a, 999) for a in args)
         return f"{quote_atom(name)}({inner})"
+
+    def operand(self, t: Term, max_priority: int) -> str:
+        """An operator's argument: an atom that is itself an operator goes in parentheses, as
+        SWI-Prolog writes it (``- (-)``, ``a=(\\+)``), so that it reads back as an atom."""
+        t = deref(t)
+        if type(t) is str and t in OPERATOR_ATOMS:
+            return f"({quote_atom(t)})"
+        return self.write(t, max_priority)
 
     def list(self, t: Term) -> str:
         items: list[str] = []
