@@ -327,6 +327,100 @@ def test_error_columns_point_at_the_goal_of_a_rule_body() -> None:
     assert query_error("length(L, a)").column == 1
 
 
+# A goal inside a control construct is reported at its own place, not at the construct's
+# operator: each case gives the clause and the caret line under it.
+@pytest.mark.parametrize(
+    ("clause", "caret", "what"),
+    [
+        (
+            "p :- ( true -> X is foo + 1 ; true ).",
+            "                 ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- ( fail -> true ; X is foo + 1 ).",
+            "                        ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- ( X is foo -> true ; true ).",
+            "         ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- ( fail ; true, atom_length(X, N) ).",
+            "                    ^",
+            "instantiation error: atom_length/2: the text must be bound",
+        ),
+        (
+            "p :- \\+ X is foo.",
+            "          ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- \\+ ( true, \\+ length(L, a) ).",
+            "                   ^",
+            "type error: length/2: expected an integer, found a",
+        ),
+        (
+            "p :- findall(X, (member(X, [1]), Y is X + z), L).",
+            "                                   ^",
+            "type error: z/0 is not an arithmetic function",
+        ),
+        (
+            "p :- aggregate_all(count, ( true ; between(a, 2, _) ), N).",
+            "                                   ^",
+            "type error: between/3: expected an integer, found a",
+        ),
+        (
+            "p :- forall(member(X, [1]), Y is X + z).",
+            "                              ^",
+            "type error: z/0 is not an arithmetic function",
+        ),
+        (
+            "p :- call(( true, X is foo )).",
+            "                    ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- G = 1, ( fail ; G ).",
+            "                     ^",
+            "type error: a goal must be callable, found 1",
+        ),
+        (
+            "p :- ( fail ; G ).",
+            "              ^",
+            "instantiation error: a goal to call must be bound",
+        ),
+        (
+            "p :- G = nope, ( fail ; G ).",
+            "                        ^",
+            "existence error: unknown predicate nope/0",
+        ),
+    ],
+)
+def test_errors_inside_control_constructs_point_at_the_goal(
+    clause: str, caret: str, what: str
+) -> None:
+    error = query_error("p", clause + "\n")
+    assert str(error) == f"rules/x.dl:1:{len(caret)}: {what}\n{clause}\n{caret}"
+
+
+def test_errors_inside_control_constructs_of_a_query_point_at_the_goal() -> None:
+    query = "( fail ; X is foo ), true"
+    assert str(query_error(query)) == (
+        f"<query>:1:12: type error: foo/0 is not an arithmetic function\n{query}\n" + " " * 11 + "^"
+    )
+    assert query_error("true, length(L, a)").column == 7  # the goal, not the ','
+
+
+def test_a_goal_inside_a_construct_on_another_line() -> None:
+    text = "p(X) :-\n    (   X > 0\n    ->  Y is X + foo\n    ;   Y = 0\n    ).\n"
+    assert query_error("p(1)", text).headline() == (
+        "rules/x.dl:3:11: type error: foo/0 is not an arithmetic function"
+    )
+
+
 # -- permission errors -----------------------------------------------------------------------
 def test_redefining_a_built_in_is_an_error() -> None:
     assert str(load_error("append(a, b, c).\n")) == (

@@ -109,7 +109,7 @@ def test_copying_a_deeply_nested_term_is_a_rule_error() -> None:
     with pytest.raises(RuleError) as info:
         Program.from_text(DEEP).ask("deep(100000, _X), findall(_X, true, _)")
     assert info.value.headline() == (
-        "<query>:1:17: resource error: a term is nested too deeply to handle"
+        "<query>:1:19: resource error: a term is nested too deeply to handle"  # at findall
     )
 
 

@@ -53,6 +53,11 @@ CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS = range(6)
     OP_ADD_ANSWER,
 ) = range(14)
 
+LOCATED = "$at"
+"""The functor of ``(LOCATED, Goal, Location)``: a goal inside a control construct of a
+clause body (``;``, ``->``, ``\\+``, findall/3, …) with the place it is written, so that an
+error in it points at it and not at the construct (see :meth:`Engine.call_term`)."""
+
 CHECK_EVERY = 4096  # steps between budget checks (and trail trimming)
 VARIABLE = object()  # marks a variable in a variant key
 TAGGED = object()  # marks a constant of a type Python would confuse with another
@@ -336,17 +341,21 @@ class Engine:
         return (self.call_predicate, ("call", term), loc, cont)
 
     def call_term(self, term: Term, loc: Location | None, cont: Any) -> Any:
-        """The frame that calls a goal given as a term (the meta-call)."""
+        """The frame that calls a goal given as a term (the meta-call). A goal written inside
+        a control construct comes as ``(LOCATED, goal, location)``: it runs at its own place."""
+        if type(term) is tuple and term[0] == LOCATED and type(term[-1]) is Location:
+            term, loc = term[1], term[2]
         while type(term) is Var:
             if term.ref is None:
-                raise PrologError("instantiation error", "a goal to call must be bound")
+                raise RuleError("instantiation error", "a goal to call must be bound", loc)
             term = term.ref
         if type(term) is tuple:
             name, arity = term[0], len(term) - 1
         elif type(term) is str:
             name, arity = term, 0
         else:
-            raise PrologError("type error", f"a goal must be callable, found {format_term(term)}")
+            what = format_term(term)
+            raise RuleError("type error", f"a goal must be callable, found {what}", loc)
         predicate = self.db.find(name, arity)
         if predicate is None or predicate.kind == UNDEFINED:
             raise self.unknown(name, arity, loc)

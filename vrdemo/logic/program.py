@@ -21,7 +21,7 @@ from typing import Any
 from vrdemo.logic import builtins, temporal
 from vrdemo.logic.compiler import ClauseCompiler, fact_clause, is_ground
 from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, Database, Predicate
-from vrdemo.logic.engine import Budget, Engine, install_control
+from vrdemo.logic.engine import LOCATED, Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, register_prefix
@@ -249,7 +249,7 @@ class Program:
         calls = self.calls.setdefault(predicate, [])
         if body_node is not None:
             for goal_node in conjuncts(body_node):
-                goal, where = self.body_goal(goal_node, variables, calls, head_node.loc)
+                goal, where = self.body_goal(goal_node, variables, calls, head_node.loc, library)
                 body.append((goal, None if library else where))
         if library:
             self.builtin_names.add((name, arity))
@@ -287,15 +287,18 @@ class Program:
         variables: dict[str, Var],
         calls: list[tuple[Predicate, Location | None]],
         clause_at: Location,
+        library: bool = False,
     ) -> tuple[Term, Location | None]:
-        """A body goal as a term, recording the predicates it calls for the static check."""
+        """A body goal as a term, recording the predicates it calls for the static check.
+        Goals inside its control constructs carry their places, except in the library (an
+        error there is reported at the user's call)."""
         if isinstance(node, VarNode):
             return ("call", self.term(node, variables)), node.loc
         if not isinstance(node, Struct):  # a number, a string or an IRI: no place of its own
             what = format_term(node)
             raise RuleError("type error", f"a goal must be callable, found {what}", clause_at)
         self.record_calls(node, calls)
-        return self.term(node, variables), node.loc
+        return (self.term(node, variables) if library else self.goal(node, variables)), node.loc
 
     def record_calls(self, node: Node, calls: list[tuple[Predicate, Location | None]]) -> None:
         if not isinstance(node, Struct):
@@ -304,6 +307,30 @@ class Program:
         calls.append((self.db.get(*key), node.loc))
         for i in META_ARGUMENTS.get(key, ()):
             self.record_calls(node.args[i - 1], calls)
+
+    def goal(self, node: Node, variables: dict[str, Var]) -> Term:
+        """The term of a goal: as :meth:`term`, but each goal written inside a control
+        construct (an argument of META_ARGUMENTS) is wrapped as ``(LOCATED, goal, where)``,
+        which the engine unwraps when it calls it, to report an error in it at its place.
+        ``,``, ``;`` and ``->`` stay bare: the engine looks into them (``;`` for ``->``)."""
+        if not isinstance(node, Struct):
+            return self.term(node, variables)
+        positions = META_ARGUMENTS.get((node.name, len(node.args)))
+        if positions is None or (node.name == "call" and isinstance(node.args[0], VarNode)):
+            return self.term(node, variables)  # call(G) is where G is called from
+        args = [
+            self.located_goal(arg, variables) if i in positions else self.term(arg, variables)
+            for i, arg in enumerate(node.args, start=1)
+        ]
+        return (node.name, *args)
+
+    def located_goal(self, node: Node, variables: dict[str, Var]) -> Term:
+        term = self.goal(node, variables)
+        if isinstance(node, Struct) and node.name in (",", ";", "->") and len(node.args) == 2:
+            return term
+        if isinstance(node, Struct | VarNode):
+            return (LOCATED, term, node.loc)
+        return term  # a number or a string: the engine's type error names the construct
 
     def term(self, node: Node, variables: dict[str, Var]) -> Term:
         """The engine term for a syntax tree; variables by name, ``_`` always fresh."""
@@ -478,7 +505,7 @@ class Program:
     ) -> list[Answer]:
         """All answers of a parsed query of a rule file (see :attr:`queries`)."""
         variables: dict[str, Var] = {}
-        term = self.term(goal, variables)
+        term = self.goal(goal, variables)
         self.check_defined(goal, loc)
         return self.ask_goal(term, variables, loc, Budget(steps, seconds))
 
@@ -493,7 +520,7 @@ class Program:
         parser = Parser(query, "<query>", self.prefixes)
         node = parser.parse_query()
         variables: dict[str, Var] = {}
-        goal = self.term(node, variables)
+        goal = self.goal(node, variables)
         loc = node.loc if isinstance(node, Struct | VarNode) else Location("<query>", 1, 1, query)
         self.check_defined(node, loc)
         return goal, variables, loc
@@ -534,7 +561,9 @@ class Program:
         stack = [goal]
         while stack:
             g = stack.pop()
-            if type(g) is tuple:
+            if type(g) is tuple and g[0] == LOCATED:
+                stack.append(g[1])
+            elif type(g) is tuple:
                 key = (g[0], len(g) - 1)
                 keys.append(key)
                 stack.extend(g[i] for i in META_ARGUMENTS.get(key, ()))
