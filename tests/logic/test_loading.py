@@ -1,6 +1,7 @@
-"""Reading facts: the parser's fast path for facts of plain constants must read every fact
-exactly as the general tokenizer and operator parser read it, and leave anything else
-(escapes, other number notations, compound arguments, mistakes) to the general path."""
+"""Reading facts: the parser's fast paths for ground facts (plain constants, and lists and
+compounds of them) must read every fact exactly as the general tokenizer and operator parser
+read it, and leave anything else (escapes, other number notations, operators, variables,
+comments inside a fact, mistakes) to the general path."""
 
 from __future__ import annotations
 
@@ -69,17 +70,35 @@ def test_the_fast_path_reads_a_constant_as_the_general_parser_does(arg: str) -> 
         "f('a\\nb').",
         "f(- 1).",
         "f(a-1).",
-        "f(g(1)).",
-        "f([a, b]).",
         "f(X).",
+        "f([a|T]).",
+        "f(g(1, % note\n 2)).",
+        "f('q'(1)).",
+        "f({a}).",
+        "f(g(-(1))).",
+        "f(g(1), [a]) :- true.",
     ],
 )
 def test_other_facts_take_the_general_path(text: str) -> None:
     fast, general = read_both_ways(text)
     assert fast is None
-    assert len(general) == 1  # type: ignore[arg-type]
-    predicate = Program.from_text(text).db.find("f", 1)
-    assert predicate is not None and len(predicate.clauses) == 1
+    assert general is not None
+
+
+@pytest.mark.parametrize(
+    ("text", "headline"),
+    [
+        ("f(g (1)).", "f.dl:1:5: syntax error: expected ')', found '('"),
+        ("f([a, b|c, d]).", "f.dl:1:10: syntax error: expected ']', found ','"),
+        ("f(a, ).", "f.dl:1:6: syntax error: unexpected ')'"),
+        ("f(g(1).", "f.dl:1:7: syntax error: expected ')', found end of clause"),
+        ("f([1, 2).", "f.dl:1:8: syntax error: expected ']', found ')'"),
+    ],
+)
+def test_mistakes_in_facts_get_the_general_parser_s_message(text: str, headline: str) -> None:
+    with pytest.raises(RuleError) as info:
+        Program.from_text(text, "f.dl")
+    assert info.value.headline() == headline
 
 
 CONSTANT = st.one_of(
@@ -99,6 +118,44 @@ def test_generated_facts_read_the_same_both_ways(args: list[str], comma: str) ->
     assert fast is not None
     assert fast == general
     assert [type(a) for a in fast] == [type(a) for a in general]  # type: ignore[union-attr]
+
+
+TERM = st.recursive(
+    CONSTANT,
+    lambda inner: st.one_of(
+        st.tuples(
+            st.from_regex(r"[a-z][a-z0-9_]{0,3}", fullmatch=True), st.lists(inner, min_size=1)
+        ).map(lambda t: f"{t[0]}({', '.join(t[1])})"),
+        st.lists(inner).map(lambda items: f"[{', '.join(items)}]"),
+        st.tuples(st.lists(inner, min_size=1), inner).map(
+            lambda t: f"[{', '.join(t[0])} | {t[1]}]"
+        ),
+    ),
+    max_leaves=12,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(TERM, min_size=1, max_size=4))
+def test_generated_nested_facts_read_the_same_both_ways(args: list[str]) -> None:
+    fast, general = read_both_ways(f"p({', '.join(args)}).")
+    assert fast is not None
+    assert fast == general
+    assert types_of(fast) == types_of(general)
+
+
+def types_of(term: object) -> object:
+    if isinstance(term, tuple):
+        return tuple(types_of(t) for t in term)
+    return type(term)
+
+
+def test_nested_fast_path_facts() -> None:
+    text = "g(1, [a, 2.5 | T0], p(q(\"s\"), [])).\ng(2, [[]|[x]], knowrob:'Cup').\n"
+    text = text.replace("T0", "[]")
+    program = Program.from_text(text, "g.dl")
+    assert program.ask("g(N, L, _)") == [{"N": 1, "L": ["a", 2.5]}, {"N": 2, "L": [[], "x"]}]
+    assert program.ask("g(1, _, p(q(S), E))") == [{"S": "s", "E": []}]
 
 
 def test_fast_path_facts_load_in_order_with_their_locations() -> None:
@@ -135,3 +192,11 @@ def test_a_declared_prefix_serves_the_fast_path() -> None:
     assert Program.from_text(text).ask("f(X, Y)") == [
         {"X": "http://example.org/#Thing", "Y": "http://example.org/#plain"}
     ]
+
+
+def test_a_text_ending_in_long_layout_loads() -> None:
+    # The tokenizer's layout is possessive: a backtracking one takes exponential time on the
+    # failing match at the end of such a text (minutes for 30 trailing spaces).
+    text = "f(a).\np :- f(X), X == a.\n" + " " * 5000 + "% the end\n" + "\n" * 5000
+    assert Program.from_text(text).ask("p") == [{}]
+    assert Program.from_text("f(a).").ask("f(X)  " + " " * 1000) == [{"X": "a"}]

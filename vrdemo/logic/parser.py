@@ -25,9 +25,10 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 from vrdemo.logic.errors import Location, RuleError, Source
-from vrdemo.logic.terms import IRI, String, Term
+from vrdemo.logic.terms import CONS, IRI, String, Term
 
 
 @dataclass(slots=True)
@@ -105,32 +106,37 @@ PREFIX: dict[str, tuple[int, str]] = {
 SYMBOL_CHARS = "+-*/\\^<>=~:.?@#&$"
 TOKEN_RE = re.compile(
     r"""
-    (?P<layout>(?:\s+|%[^\n]*|/\*.*?\*/)+)
-  | (?P<float>\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)
-  | (?P<int>0'(?:\\.|''|[^\\])|0x[0-9a-fA-F]+|0o[0-7]+|0b[01]+|\d+)
-  | (?P<var>[A-Z_][A-Za-z0-9_]*)
-  | (?P<name>[a-z][A-Za-z0-9_]*)
-  | (?P<qatom>'(?:[^'\\\n]|\\.|'')*')
-  | (?P<string>"(?:[^"\\\n]|\\.|"")*")
-  | (?P<punct>[()\[\]{},|])
-  | (?P<solo>[!;])
-  | (?P<end>\.(?=\s|%|\Z))
-  | (?P<symbol>[+\-*/\\^<>=~:.?@#&$]+)
-  | (?P<bad>.)
+    (?:\s++|%[^\n]*+|/\*.*?\*/)*+
+    (?:
+      (?P<name>[a-z][A-Za-z0-9_]*)
+    | (?P<punct>[()\[\]{},|])
+    | (?P<var>[A-Z_][A-Za-z0-9_]*)
+    | (?P<float>\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)
+    | (?P<int>0'(?:\\.|''|[^\\])|0x[0-9a-fA-F]+|0o[0-7]+|0b[01]+|\d+)
+    | (?P<qatom>'(?:[^'\\\n]|\\.|'')*')
+    | (?P<string>"(?:[^"\\\n]|\\.|"")*")
+    | (?P<solo>[!;])
+    | (?P<end>\.(?=\s|%|\Z))
+    | (?P<symbol>[+\-*/\\^<>=~:.?@#&$]+)
+    | (?P<bad>.)
+    | (?P<eof>\Z)
+    )
     """,
     re.VERBOSE | re.DOTALL,
 )
-"""One alternative per kind of token, tried in order at each position; ``bad`` catches any
-character nothing else starts with, so that a scan never skips text silently."""
+"""Layout (skipped), then one token: one alternative per kind, tried in order; ``bad`` catches
+any other character and ``eof`` the end, so that every match starts where the last ended.
+The layout is possessive (``*+``): backtracking into it would make a failing match at the
+end of the text exponential in the length of its trailing whitespace."""
 
-LAYOUT_RE = re.compile(r"(?:\s+|%[^\n]*|/\*.*?\*/)*", re.DOTALL)
+LAYOUT_RE = re.compile(r"(?:\s++|%[^\n]*+|/\*.*?\*/)*+", re.DOTALL)
 
 # The fast path: a fact whose arguments are all plain constants, e.g. ``f(123, 'A b', 1.5).``
 # or ``type(e1, knowrob:'Pouring').``, is read by two regular expressions instead of the
 # tokenizer and the operator parser. Each alternative reads exactly as the general parser
 # reads it, followed by ',' or ')' (quoted text only without escapes, numbers only in
 # decimal); anything else, also a mistake, takes the general path and its error messages.
-_NAME = r"[a-z][A-Za-z0-9_]*"
+_NAME = r"[a-z][A-Za-z0-9_]*+"
 _FACT_ARG = rf"""(?:-?\d+(?:\.\d+(?:[eE][+-]?\d+)?)?
     | {_NAME}(?::(?:{_NAME}|'[^'\\\n]*'))?
     | '[^'\\\n]*'
@@ -138,16 +144,30 @@ _FACT_ARG = rf"""(?:-?\d+(?:\.\d+(?:[eE][+-]?\d+)?)?
 GROUND_FACT_RE = re.compile(
     rf"({_NAME})\(\s*({_FACT_ARG}(?:\s*,\s*{_FACT_ARG})*)\s*\)\.(?=\s|%|\Z)", re.VERBOSE
 )
-FACT_ARG_RE = re.compile(
-    rf"""(?P<float>-?\d+\.\d+(?:[eE][+-]?\d+)?)
+_CONSTANT = rf"""(?P<float>-?\d+\.\d+(?:[eE][+-]?\d+)?)
   | (?P<int>-?\d+)
-  | (?P<iri>({_NAME}):(?:({_NAME})|'([^'\\\n]*)'))
+  | (?P<iri>(?P<prefix>{_NAME}):(?:(?P<local>{_NAME})|'(?P<qlocal>[^'\\\n]*)'))
   | (?P<atom>{_NAME})
   | '(?P<qatom>[^'\\\n]*)'
   | "(?P<string>[^"\\\n]*)"
-    """,
+"""
+FACT_ARG_RE = re.compile(_CONSTANT, re.VERBOSE)
+GROUND_TOKEN_RE = re.compile(
+    rf"""\s*(?:
+    (?P<functor>{_NAME})\(
+  | {_CONSTANT}
+  | (?P<nil>\[\s*\])
+  | (?P<open>\[)
+  | (?P<close>[)\]])
+  | (?P<comma>,)
+  | (?P<bar>\|)
+  | (?P<end>\.(?=\s|%|\Z))
+    )""",
     re.VERBOSE,
 )
+"""The tokens of a ground fact with compound and list arguments, for the second fast path
+(:meth:`Parser.nested_ground_fact`): the constants above, ``name(``, brackets, ``,``, ``|``."""
+
 ESCAPES = {
     "n": "\n",
     "t": "\t",
@@ -201,21 +221,29 @@ class Lexer:
         and the offset after them. The last token is the clause's end or ``eof``."""
         text = self.text
         tokens: list[Token] = []
-        layout = True
+        append = tokens.append
+        first = True  # the first token starts a clause: layout before it
         for m in TOKEN_RE.finditer(text, pos):
-            kind = m.lastgroup
-            if kind == "layout":
-                layout = True
-                continue
-            start, end = m.span()
-            if kind == "end":
-                tokens.append(Token("end", ".", None, start, layout))
+            kind = m.lastgroup or "eof"  # every alternative is a named group
+            if kind == "eof":
+                break
+            start, end = m.span(kind)
+            layout = first or start != m.start()
+            first = False
+            if kind == "name":  # the most frequent kinds first, made here
+                raw = text[start:end]
+                append(Token(kind, raw, raw, start, layout, text.startswith("(", end)))
+            elif kind == "punct" or kind == "var":
+                raw = text[start:end]
+                append(Token(kind, raw, raw, start, layout, False))
+            elif kind == "end":
+                append(Token("end", ".", None, start, layout, False))
                 if stop_at_end:
                     return tokens, end
             else:
-                tokens.append(self.make_token(kind, m.group(), start, end, layout))
-            layout = False
-        tokens.append(Token("eof", "", None, len(text), layout))
+                append(self.make_token(kind, text[start:end], start, end, layout))
+        last = tokens[-1].start + len(tokens[-1].text) if tokens else pos
+        tokens.append(Token("eof", "", None, len(text), last < len(text) or not tokens))
         return tokens, len(text)
 
     def make_token(self, kind: str | None, raw: str, start: int, end: int, layout: bool) -> Token:
@@ -341,6 +369,11 @@ class Parser:
                     yield ground, pos, fact.end() - 1
                     pos = fact.end()
                     continue
+            nested = self.nested_ground_fact(pos)
+            if nested is not None:
+                yield nested[0], pos, nested[1] - 1
+                pos = nested[1]
+                continue
             self.tokens, next_pos = self.lexer.tokens(pos, stop_at_end=True)
             self.pos = 0
             if self.peek.kind == "eof":
@@ -356,24 +389,89 @@ class Parser:
         parser then reports it)."""
         args: list[Term] = []
         for arg in FACT_ARG_RE.finditer(self.text, match.start(2), match.end(2)):
-            kind = arg.lastgroup
-            if kind == "int":
-                args.append(int(arg.group()))
-            elif kind == "atom":
-                args.append(arg.group())
-            elif kind == "qatom":
-                args.append(arg.group(kind))
-            elif kind == "string":
-                args.append(String(arg.group(kind)))
-            elif kind == "float":
-                args.append(float(arg.group()))
-            else:
-                prefix, plain, quoted = arg.group(4, 5, 6)
-                namespace = self.prefixes.get(prefix)
-                if namespace is None:
-                    return None
-                args.append(IRI(namespace + (plain if plain is not None else quoted)))
+            value = self.constant(arg)
+            if value is None:
+                return None
+            args.append(value)
         return GroundFact(match.group(1), tuple(args), self.lexer.location(match.start()))
+
+    def constant(self, match: re.Match[str]) -> Term | None:
+        """The term of a constant matched by ``_CONSTANT`` (None: an unknown IRI prefix)."""
+        kind = match.lastgroup
+        if kind == "int":
+            return int(match.group(kind))
+        if kind == "atom" or kind == "qatom":
+            return match.group(kind)
+        if kind == "string":
+            return String(match.group(kind))
+        if kind == "float":
+            return float(match.group(kind))
+        if kind == "iri":
+            namespace = self.prefixes.get(match.group("prefix"))
+            if namespace is None:
+                return None
+            local = match.group("local")
+            return IRI(namespace + (local if local is not None else match.group("qlocal")))
+        return None
+
+    def nested_ground_fact(self, pos: int) -> tuple[GroundFact, int] | None:
+        """A ground fact whose arguments may be lists and compounds of constants, and the
+        offset after its '.'; None (the general path decides) for anything else."""
+        text, match = self.text, GROUND_TOKEN_RE.match
+        m = match(text, pos)
+        if m is None or m.lastgroup != "functor":
+            return None
+        # Open terms, innermost last: [functor, or "[" for a list; items; tail after '|'].
+        open_terms: list[list[Any]] = [[m.group("functor"), [], None]]
+        head_at = m.start("functor")
+        want_value = True
+        while True:
+            m = match(text, m.end())
+            if m is None:
+                return None
+            kind = m.lastgroup
+            term = open_terms[-1]
+            if want_value:
+                if kind == "functor":
+                    open_terms.append([m.group(kind), [], None])
+                    continue
+                if kind == "open":
+                    open_terms.append(["[", [], None])
+                    continue
+                value = "[]" if kind == "nil" else self.constant(m)
+                if value is None:
+                    return None
+                if term[2] is None:
+                    term[1].append(value)
+                else:
+                    term[2] = value
+                want_value = False
+            elif kind == "comma" and term[2] is None:
+                want_value = True
+            elif kind == "bar" and term[0] == "[" and term[2] is None:
+                term[2] = True  # the next value is the tail
+                want_value = True
+            elif kind == "close" and (m.group(kind) == "]") == (term[0] == "["):
+                open_terms.pop()
+                if not open_terms:  # the head is closed: the fact's '.' must follow
+                    end = match(text, m.end())
+                    if end is None or end.lastgroup != "end":
+                        return None
+                    fact = GroundFact(term[0], tuple(term[1]), self.lexer.location(head_at))
+                    return fact, end.end()
+                if term[0] == "[":
+                    value = "[]" if term[2] is None else term[2]
+                    for item in reversed(term[1]):
+                        value = (CONS, item, value)
+                else:
+                    value = (term[0], *term[1])
+                parent = open_terms[-1]
+                if parent[2] is None:
+                    parent[1].append(value)
+                else:
+                    parent[2] = value
+            else:
+                return None
 
     def parse_query(self) -> Node:
         """A single goal, as typed at a prompt (a final '.' is optional)."""
