@@ -13,6 +13,7 @@ reads "vrdemo is N times slower". Both systems must give the same answer on ever
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import platform
 import shutil
@@ -184,6 +185,9 @@ print_measure(N) :- nb_getval(measure, Load-Run), format("~w ~w ~q~n", [Load, Ru
 
 # -- vrdemo ------------------------------------------------------------------------------------
 def vrdemo_measure(case: Case) -> Measure:
+    # The previous case's program (engine and program refer to each other) is freed by the
+    # cyclic collector: collect it now, or freeing its tables is timed as this case's load.
+    gc.collect()
     t0 = time.process_time()
     program = Program.from_text(case.program, case.name)
     load = time.process_time() - t0

@@ -389,6 +389,20 @@ OPERATOR_QUERIES = [
     "X = table a",
 ]
 
+# Facts that the parser's fast paths read (plain constants; lists and compounds of them), and
+# some that take the general path, read back as SWI-Prolog reads them.
+FACTS = """
+c(1, -2, 0, 007, 1.5, -0.0, 2.5e3, 1.0E-7, 123456789012345678901234567890).
+c(a, e12, is, mod, table, 'A b, c', '', '%x', "s, t", "").
+c(g(1, [a, b | c]), [], [[]], [1, [2, [3]]], p(q(r(s))), [a|[b]], f('X', "y"), z).
+c(0x1F, 0'a, 'it''s', 'a\\nb', - 1, a-1, [X|T], f(X, X)).
+"""
+FACT_QUERIES = [
+    "c(A, B, C, D, E, F, G, H, I)",
+    "c(A, B, C, D, E, F, G, H, I, J)",
+    "c(A, B, C, D, E, F, G, H)",
+]
+
 
 @pytest.mark.parametrize(
     ("program", "queries"),
@@ -402,6 +416,7 @@ OPERATOR_QUERIES = [
         pytest.param(RECURSION, RECURSION_QUERIES, id="recursion"),
         pytest.param(TEXT, TEXT_QUERIES, id="atoms-strings"),
         pytest.param(OPERATORS, OPERATOR_QUERIES, id="operator-priorities"),
+        pytest.param(FACTS, FACT_QUERIES, id="facts"),
     ],
 )
 def test_hand_written_programs(swi: SwiPeer, program: str, queries: list[str]) -> None:

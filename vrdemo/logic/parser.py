@@ -246,12 +246,12 @@ class Lexer:
         tokens.append(Token("eof", "", None, len(text), last < len(text) or not tokens))
         return tokens, len(text)
 
-    def make_token(self, kind: str | None, raw: str, start: int, end: int, layout: bool) -> Token:
+    def make_token(self, kind: str, raw: str, start: int, end: int, layout: bool) -> Token:
+        """A token of the less frequent kinds (names, variables and punctuation are made in
+        :meth:`tokens`), or the error its text is."""
         text = self.text
         value: object = raw
-        if kind == "name":
-            pass
-        elif kind == "int":
+        if kind == "int":
             value = self.integer(raw, start)
         elif kind == "float":
             value = float(raw)
@@ -271,7 +271,6 @@ class Lexer:
             if raw in "'\"":
                 raise self.error(start, "unterminated quoted text")
             raise self.error(start, f"unexpected character {raw!r}")
-        assert kind is not None
         functional = (kind == "name" or kind == "qatom") and text.startswith("(", end)
         return Token(kind, raw, value, start, layout, functional)
 
