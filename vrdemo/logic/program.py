@@ -215,7 +215,7 @@ class Program:
 
     # -- clauses ----------------------------------------------------------------------------
     def add_ground_fact(self, fact: GroundFact, library: bool) -> None:
-        """A fact of plain constants, as the parser's fast path read it: no syntax tree, no
+        """A ground fact as the parser's fast paths read it: no syntax tree, no
         variables to check, no code to generate."""
         arity = len(fact.args)
         if (fact.name, arity) in self.builtin_names and not library:
