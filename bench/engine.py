@@ -13,6 +13,7 @@ reads "vrdemo is N times slower". Both systems must give the same answer on ever
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import platform
 import shutil
@@ -56,6 +57,19 @@ def join_facts(n: int) -> str:
     return "".join(f"f({i}, {i * 7919 % 1000}).\n" for i in range(n))
 
 
+def mixed_facts(n: int) -> str:
+    """Facts of every kind of constant the fast path of the parser reads."""
+    return "".join(
+        f"m(e{i}, 'Quoted {i}', \"text {i}\", {i * 0.37:.2f}, knowrob:'Thing_{i % 50}').\n"
+        for i in range(n)
+    )
+
+
+def nested_facts(n: int) -> str:
+    """Facts with compound and list arguments: these take the general parser."""
+    return "".join(f'g({i}, [a, {i}], p({i % 7}, "s")).\n' for i in range(n))
+
+
 @dataclass
 class Case:
     """One row: a program, a goal binding ``N`` to the answer, and how often to run it."""
@@ -95,6 +109,18 @@ def cases(quick: bool) -> list[Case]:
             join_facts(100_000),
             "aggregate_all(sum(V), (between(1, 10000, K), I is K * 7 mod 100000, f(I, V)), N)",
             repeats=20 // scale,
+        ),
+        Case(
+            "scan: count m/5 (100k mixed facts)",
+            mixed_facts(100_000),
+            "aggregate_all(count, m(_, _, _, _, _), N)",
+            repeats=5 // scale or 1,
+        ),
+        Case(
+            "scan: count g/3 (100k facts with compound arguments)",
+            nested_facts(100_000),
+            "aggregate_all(count, g(_, _, _), N)",
+            repeats=5 // scale or 1,
         ),
     ]
     if not quick:
@@ -159,6 +185,9 @@ print_measure(N) :- nb_getval(measure, Load-Run), format("~w ~w ~q~n", [Load, Ru
 
 # -- vrdemo ------------------------------------------------------------------------------------
 def vrdemo_measure(case: Case) -> Measure:
+    # The previous case's program (engine and program refer to each other) is freed by the
+    # cyclic collector: collect it now, or freeing its tables is timed as this case's load.
+    gc.collect()
     t0 = time.process_time()
     program = Program.from_text(case.program, case.name)
     load = time.process_time() - t0
@@ -217,6 +246,10 @@ def table(cases_: list[Case], swi: list[Measure], ours: list[Measure]) -> list[s
 def load_label(case: Case) -> str | None:
     if case.name.startswith("join"):
         return "100k facts f/2 (text)"
+    if case.name.startswith("scan: count m/5"):
+        return "100k mixed facts m/5: atoms, quoted atoms, strings, floats, IRIs (text)"
+    if case.name.startswith("scan: count g/3"):
+        return "100k facts g/3 with lists and compounds (text)"
     if case.name.startswith("tabled path(0"):
         return "2,000-edge chain and tabled rules (text)"
     if case.name == "nrev30":

@@ -348,6 +348,61 @@ TEXT_QUERIES = [
     "X = f('A', b, \"C\")",
 ]
 
+# Operator priorities: what both read, and what both reject as a priority clash.
+OPERATORS = """
+neg(X) :- X = (\\+ a).
+conj(X) :- X = (a, b), \\+ X = c.
+"""
+OPERATOR_QUERIES = [
+    "neg(X)",
+    "conj(X)",
+    "X = (a, b)",
+    "X = (\\+a)",
+    "X = [\\+a]",
+    "X = f(\\+a)",
+    "X = - a ** b",
+    "X = a ^ - b",
+    "X = 1 - - 1",
+    "X = - - a",
+    "X = 2 ** -(1)",
+    "X = [:- a]",
+    "X = [a :- b|c]",
+    "X = f(a :- b)",
+    "X = f(a ; b, c)",
+    "X = (a :- b, c)",
+    "X = {a :- b}",
+    "X = \\+",
+    "X = - (-)",
+    "X = a, Y = b",
+    "\\+ X = a",
+    "X = 1, \\+ X = 2",
+    "X = \\+a",
+    "X == \\+a",
+    "X = \\+ (a, b)",
+    "X = \\+ \\+ a",
+    "X = a = b",
+    "X = (a, b) = c",
+    "X = 1 < 2 < 3",
+    "X = 2 ** 3 ** 4",
+    "X = 2 ** - 1",
+    "X = - :- a",
+    "X = table a",
+]
+
+# Facts that the parser's fast paths read (plain constants; lists and compounds of them), and
+# some that take the general path, read back as SWI-Prolog reads them.
+FACTS = """
+c(1, -2, 0, 007, 1.5, -0.0, 2.5e3, 1.0E-7, 123456789012345678901234567890).
+c(a, e12, is, mod, table, 'A b, c', '', '%x', "s, t", "").
+c(g(1, [a, b | c]), [], [[]], [1, [2, [3]]], p(q(r(s))), [a|[b]], f('X', "y"), z).
+c(0x1F, 0'a, 'it''s', 'a\\nb', - 1, a-1, [X|T], f(X, X)).
+"""
+FACT_QUERIES = [
+    "c(A, B, C, D, E, F, G, H, I)",
+    "c(A, B, C, D, E, F, G, H, I, J)",
+    "c(A, B, C, D, E, F, G, H)",
+]
+
 
 @pytest.mark.parametrize(
     ("program", "queries"),
@@ -360,6 +415,8 @@ TEXT_QUERIES = [
         pytest.param("", TYPE_QUERIES, id="type-tests"),
         pytest.param(RECURSION, RECURSION_QUERIES, id="recursion"),
         pytest.param(TEXT, TEXT_QUERIES, id="atoms-strings"),
+        pytest.param(OPERATORS, OPERATOR_QUERIES, id="operator-priorities"),
+        pytest.param(FACTS, FACT_QUERIES, id="facts"),
     ],
 )
 def test_hand_written_programs(swi: SwiPeer, program: str, queries: list[str]) -> None:

@@ -7,6 +7,9 @@ from __future__ import annotations
 import pytest
 
 from vrdemo.logic import Program, RuleError
+from vrdemo.logic.parser import Parser
+from vrdemo.logic.terms import Var
+from vrdemo.logic.writer import quote_atom
 
 
 def load_error(text: str, name: str = "rules/x.dl") -> RuleError:
@@ -88,6 +91,41 @@ def query_error(query: str, text: str = "", name: str = "rules/x.dl") -> RuleErr
             "p(a) :- X = a+.\n"
             "              ^",
         ),
+        (
+            "p(a).\np(X) :- X = \\+a.\n",
+            "rules/x.dl:2:13: syntax error: operator priority clash: '\\+' (fy 900) cannot be"
+            " the right argument of '=' (at most 699); add parentheses\n"
+            "p(X) :- X = \\+a.\n"
+            "            ^",
+        ),
+        (
+            "p(X) :- X = a = b.\n",
+            "rules/x.dl:1:15: syntax error: operator priority clash: '=' (xfx 700) cannot take"
+            " a left argument of priority 700; add parentheses\n"
+            "p(X) :- X = a = b.\n"
+            "              ^",
+        ),
+        (
+            "p :- a :- b.\n",
+            "rules/x.dl:1:8: syntax error: operator priority clash: ':-' (xfx 1200) cannot take"
+            " a left argument of priority 1200; add parentheses\n"
+            "p :- a :- b.\n"
+            "       ^",
+        ),
+        (
+            "p(X) :- X is 2 ** - 1.\n",
+            "rules/x.dl:1:19: syntax error: operator priority clash: '-' (fy 200) cannot be"
+            " the right argument of '**' (at most 199); add parentheses\n"
+            "p(X) :- X is 2 ** - 1.\n"
+            "                  ^",
+        ),
+        (
+            "p(X) :- X = - :- a.\n",
+            "rules/x.dl:1:15: syntax error: operator priority clash: ':-' (fx 1200) cannot be"
+            " the argument of '-' (at most 200); add parentheses\n"
+            "p(X) :- X = - :- a.\n"
+            "              ^",
+        ),
     ],
 )
 def test_syntax_errors(text: str, rendered: str) -> None:
@@ -106,6 +144,35 @@ def test_syntax_error_carries_file_line_and_column() -> None:
 def test_missing_final_period_is_reported_at_the_end() -> None:
     error = load_error("p(a)\n")
     assert error.headline() == "rules/x.dl:2:1: syntax error: operator expected, found end of file"
+
+
+@pytest.mark.parametrize(
+    ("text", "canonical"),
+    [
+        ("X = (\\+a)", "=(X,\\+(a))"),
+        ("\\+a = X", "\\+(=(a,X))"),
+        ("X = (a, b)", "=(X,','(a,b))"),
+        ("X = a, b", "','(=(X,a),b)"),
+        ("X = a :- b", ":-(=(X,a),b)"),
+        ("f(X = a :- b)", "f(:-(=(X,a),b))"),
+        ("[a :- b|c]", "'[|]'(:-(a,b),c)"),
+        ("X = - a ** b", "=(X,-(**(a,b)))"),
+        ("X = 1 - - 1", "=(X,-(1,-(1)))"),
+        ("\\+ \\+ a", "\\+(\\+(a))"),
+    ],
+)
+def test_operator_priorities_that_are_not_clashes(text: str, canonical: str) -> None:
+    node = Parser(text, "<query>", {}).parse_query()
+    assert canonical_text(Program().term(node, {})) == canonical
+
+
+def canonical_text(term: object) -> str:
+    """The term in prefix notation, variables by name (as ``write_canonical`` would)."""
+    if isinstance(term, Var):
+        return term.name
+    if isinstance(term, tuple):
+        return f"{quote_atom(term[0])}({','.join(canonical_text(a) for a in term[1:])})"
+    return quote_atom(term) if isinstance(term, str) else str(term)
 
 
 def test_syntax_error_in_a_query() -> None:
@@ -258,6 +325,100 @@ def test_error_columns_point_at_the_goal_of_a_rule_body() -> None:
     error = query_error("p(1)", text)
     assert (error.line, error.column) == (2, 14)
     assert query_error("length(L, a)").column == 1
+
+
+# A goal inside a control construct is reported at its own place, not at the construct's
+# operator: each case gives the clause and the caret line under it.
+@pytest.mark.parametrize(
+    ("clause", "caret", "what"),
+    [
+        (
+            "p :- ( true -> X is foo + 1 ; true ).",
+            "                 ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- ( fail -> true ; X is foo + 1 ).",
+            "                        ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- ( X is foo -> true ; true ).",
+            "         ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- ( fail ; true, atom_length(X, N) ).",
+            "                    ^",
+            "instantiation error: atom_length/2: the text must be bound",
+        ),
+        (
+            "p :- \\+ X is foo.",
+            "          ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- \\+ ( true, \\+ length(L, a) ).",
+            "                   ^",
+            "type error: length/2: expected an integer, found a",
+        ),
+        (
+            "p :- findall(X, (member(X, [1]), Y is X + z), L).",
+            "                                   ^",
+            "type error: z/0 is not an arithmetic function",
+        ),
+        (
+            "p :- aggregate_all(count, ( true ; between(a, 2, _) ), N).",
+            "                                   ^",
+            "type error: between/3: expected an integer, found a",
+        ),
+        (
+            "p :- forall(member(X, [1]), Y is X + z).",
+            "                              ^",
+            "type error: z/0 is not an arithmetic function",
+        ),
+        (
+            "p :- call(( true, X is foo )).",
+            "                    ^",
+            "type error: foo/0 is not an arithmetic function",
+        ),
+        (
+            "p :- G = 1, ( fail ; G ).",
+            "                     ^",
+            "type error: a goal must be callable, found 1",
+        ),
+        (
+            "p :- ( fail ; G ).",
+            "              ^",
+            "instantiation error: a goal to call must be bound",
+        ),
+        (
+            "p :- G = nope, ( fail ; G ).",
+            "                        ^",
+            "existence error: unknown predicate nope/0",
+        ),
+    ],
+)
+def test_errors_inside_control_constructs_point_at_the_goal(
+    clause: str, caret: str, what: str
+) -> None:
+    error = query_error("p", clause + "\n")
+    assert str(error) == f"rules/x.dl:1:{len(caret)}: {what}\n{clause}\n{caret}"
+
+
+def test_errors_inside_control_constructs_of_a_query_point_at_the_goal() -> None:
+    query = "( fail ; X is foo ), true"
+    assert str(query_error(query)) == (
+        f"<query>:1:12: type error: foo/0 is not an arithmetic function\n{query}\n" + " " * 11 + "^"
+    )
+    assert query_error("true, length(L, a)").column == 7  # the goal, not the ','
+
+
+def test_a_goal_inside_a_construct_on_another_line() -> None:
+    text = "p(X) :-\n    (   X > 0\n    ->  Y is X + foo\n    ;   Y = 0\n    ).\n"
+    assert query_error("p(1)", text).headline() == (
+        "rules/x.dl:3:11: type error: foo/0 is not an arithmetic function"
+    )
 
 
 # -- permission errors -----------------------------------------------------------------------

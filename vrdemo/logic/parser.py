@@ -10,17 +10,25 @@ Supported: atoms (plain, quoted, symbolic), variables, integers (also ``0'c``, `
 operator table for the language's constructs, ``%`` and ``/* */`` comments, and IRIs written
 ``prefix:local`` or ``prefix:'Local'`` (the prefix must be known: built in or declared with
 ``:- prefix(Name, 'IRI').`` before use).
+
+Operator priorities are checked as ISO and SWI-Prolog check them: an operand whose priority
+is higher than its place allows (``X = \\+a``: '=' takes at most 699 on its right, '\\+' is
+900) is a syntax error, "operator priority clash". Arguments and list elements are the one
+leniency SWI-Prolog also has: they take terms up to 1200 (``f(a :- b)``).
+
+Facts of plain constants take a fast path (:data:`GROUND_FACT_RE`): big fact files are
+mostly such facts, and reading them token by token was most of their loading time.
 """
 
 from __future__ import annotations
 
 import re
-from bisect import bisect_right
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Any
 
-from vrdemo.logic.errors import Location, RuleError
-from vrdemo.logic.terms import IRI, String
+from vrdemo.logic.errors import Location, RuleError, Source
+from vrdemo.logic.terms import CONS, IRI, String, Term
 
 
 @dataclass(slots=True)
@@ -98,21 +106,68 @@ PREFIX: dict[str, tuple[int, str]] = {
 SYMBOL_CHARS = "+-*/\\^<>=~:.?@#&$"
 TOKEN_RE = re.compile(
     r"""
-    (?P<ws>\s+)
-  | (?P<comment>%[^\n]*)
-  | (?P<block>/\*.*?\*/)
-  | (?P<float>\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)
-  | (?P<int>0'(?:\\.|''|[^\\])|0x[0-9a-fA-F]+|0o[0-7]+|0b[01]+|\d+)
-  | (?P<var>[A-Z_][A-Za-z0-9_]*)
-  | (?P<name>[a-z][A-Za-z0-9_]*)
-  | (?P<qatom>'(?:[^'\\\n]|\\.|'')*')
-  | (?P<string>"(?:[^"\\\n]|\\.|"")*")
-  | (?P<punct>[()\[\]{},|])
-  | (?P<solo>[!;])
-  | (?P<symbol>[+\-*/\\^<>=~:.?@#&$]+)
+    (?:\s++|%[^\n]*+|/\*.*?\*/)*+
+    (?:
+      (?P<name>[a-z][A-Za-z0-9_]*)
+    | (?P<punct>[()\[\]{},|])
+    | (?P<var>[A-Z_][A-Za-z0-9_]*)
+    | (?P<float>\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)
+    | (?P<int>0'(?:\\.|''|[^\\])|0x[0-9a-fA-F]+|0o[0-7]+|0b[01]+|\d+)
+    | (?P<qatom>'(?:[^'\\\n]|\\.|'')*')
+    | (?P<string>"(?:[^"\\\n]|\\.|"")*")
+    | (?P<solo>[!;])
+    | (?P<end>\.(?=\s|%|\Z))
+    | (?P<symbol>[+\-*/\\^<>=~:.?@#&$]+)
+    | (?P<bad>.)
+    | (?P<eof>\Z)
+    )
     """,
     re.VERBOSE | re.DOTALL,
 )
+"""Layout (skipped), then one token: one alternative per kind, tried in order; ``bad`` catches
+any other character and ``eof`` the end, so that every match starts where the last ended.
+The layout is possessive (``*+``): backtracking into it would make a failing match at the
+end of the text exponential in the length of its trailing whitespace."""
+
+LAYOUT_RE = re.compile(r"(?:\s++|%[^\n]*+|/\*.*?\*/)*+", re.DOTALL)
+
+# The fast path: a fact whose arguments are all plain constants, e.g. ``f(123, 'A b', 1.5).``
+# or ``type(e1, knowrob:'Pouring').``, is read by two regular expressions instead of the
+# tokenizer and the operator parser. Each alternative reads exactly as the general parser
+# reads it, followed by ',' or ')' (quoted text only without escapes, numbers only in
+# decimal); anything else, also a mistake, takes the general path and its error messages.
+_NAME = r"[a-z][A-Za-z0-9_]*+"
+_FACT_ARG = rf"""(?:-?\d+(?:\.\d+(?:[eE][+-]?\d+)?)?
+    | {_NAME}(?::(?:{_NAME}|'[^'\\\n]*'))?
+    | '[^'\\\n]*'
+    | "[^"\\\n]*" )"""
+GROUND_FACT_RE = re.compile(
+    rf"({_NAME})\(\s*({_FACT_ARG}(?:\s*,\s*{_FACT_ARG})*)\s*\)\.(?=\s|%|\Z)", re.VERBOSE
+)
+_CONSTANT = rf"""(?P<float>-?\d+\.\d+(?:[eE][+-]?\d+)?)
+  | (?P<int>-?\d+)
+  | (?P<iri>(?P<prefix>{_NAME}):(?:(?P<local>{_NAME})|'(?P<qlocal>[^'\\\n]*)'))
+  | (?P<atom>{_NAME})
+  | '(?P<qatom>[^'\\\n]*)'
+  | "(?P<string>[^"\\\n]*)"
+"""
+FACT_ARG_RE = re.compile(_CONSTANT, re.VERBOSE)
+GROUND_TOKEN_RE = re.compile(
+    rf"""\s*(?:
+    (?P<functor>{_NAME})\(
+  | {_CONSTANT}
+  | (?P<nil>\[\s*\])
+  | (?P<open>\[)
+  | (?P<close>[)\]])
+  | (?P<comma>,)
+  | (?P<bar>\|)
+  | (?P<end>\.(?=\s|%|\Z))
+    )""",
+    re.VERBOSE,
+)
+"""The tokens of a ground fact with compound and list arguments, for the second fast path
+(:meth:`Parser.nested_ground_fact`): the constants above, ``name(``, brackets, ``,``, ``|``."""
+
 ESCAPES = {
     "n": "\n",
     "t": "\t",
@@ -136,65 +191,65 @@ class Token:
     kind: str  # name, qatom, var, int, float, string, punct, end, eof
     text: str
     value: object
-    loc: Location
+    start: int  # character offset in the source
     layout_before: bool  # whitespace or comment right before this token
     functional: bool = False  # a name directly followed by "(" (a compound's functor)
 
 
-@dataclass
-class Prefixes:
-    """The IRI prefixes a source may use: built-in ones plus `:- prefix(...)` declarations."""
+@dataclass(slots=True)
+class GroundFact:
+    """A fact read by the fast path: its arguments are already engine terms."""
 
-    table: dict[str, str] = field(default_factory=dict)
+    name: str
+    args: tuple[Term, ...]
+    loc: Location
 
 
 class Lexer:
     def __init__(self, text: str, file: str) -> None:
         self.text = text
-        self.file = file
-        self.line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        self.source = Source(file, text)
 
     def location(self, offset: int) -> Location:
-        line = bisect_right(self.line_starts, offset) - 1  # the last line start <= offset
-        return Location(self.file, line + 1, offset - self.line_starts[line] + 1, self.text)
-
-    def offset(self, loc: Location) -> int:
-        """The character offset of a location in the text."""
-        return self.line_starts[loc.line - 1] + loc.column - 1
+        return Location.at(self.source, offset)
 
     def error(self, offset: int, message: str) -> RuleError:
         return RuleError("syntax error", message, self.location(offset))
 
-    def tokens(self) -> Iterator[Token]:
-        text, pos, layout = self.text, 0, True
-        while pos < len(text):
-            m = TOKEN_RE.match(text, pos)
-            if m is None:
-                if text.startswith("/*", pos):
-                    raise self.error(pos, "unterminated block comment")
-                if text[pos] in "'\"":
-                    raise self.error(pos, "unterminated quoted text")
-                raise self.error(pos, f"unexpected character {text[pos]!r}")
-            kind = m.lastgroup or ""
-            if kind == "symbol" and text.startswith("/*", pos):  # a comment without its */
-                raise self.error(pos, "unterminated block comment")
-            start, pos = pos, m.end()
-            if kind in ("ws", "comment", "block"):
-                layout = True
-                continue
-            yield self.make_token(kind, m.group(), start, layout)
-            layout = False
-        yield Token("eof", "", None, self.location(len(text)), layout)
+    def tokens(self, pos: int, stop_at_end: bool) -> tuple[list[Token], int]:
+        """The tokens from ``pos`` to the end of the clause (``stop_at_end``) or of the text,
+        and the offset after them. The last token is the clause's end or ``eof``."""
+        text = self.text
+        tokens: list[Token] = []
+        append = tokens.append
+        first = True  # the first token starts a clause: layout before it
+        for m in TOKEN_RE.finditer(text, pos):
+            kind = m.lastgroup or "eof"  # every alternative is a named group
+            if kind == "eof":
+                break
+            start, end = m.span(kind)
+            layout = first or start != m.start()
+            first = False
+            if kind == "name":  # the most frequent kinds first, made here
+                raw = text[start:end]
+                append(Token(kind, raw, raw, start, layout, text.startswith("(", end)))
+            elif kind == "punct" or kind == "var":
+                raw = text[start:end]
+                append(Token(kind, raw, raw, start, layout, False))
+            elif kind == "end":
+                append(Token("end", ".", None, start, layout, False))
+                if stop_at_end:
+                    return tokens, end
+            else:
+                append(self.make_token(kind, text[start:end], start, end, layout))
+        last = tokens[-1].start + len(tokens[-1].text) if tokens else pos
+        tokens.append(Token("eof", "", None, len(text), last < len(text) or not tokens))
+        return tokens, len(text)
 
-    def make_token(self, kind: str, raw: str, start: int, layout: bool) -> Token:
-        loc = self.location(start)
-        nxt = self.text[start + len(raw) : start + len(raw) + 1]
-        if kind == "symbol" and raw == "." and (nxt == "" or nxt.isspace() or nxt == "%"):
-            return Token("end", raw, None, loc, layout)
-        if kind == "symbol" and raw.endswith(".") and (nxt == "" or nxt.isspace()) and len(raw) > 1:
-            raise self.error(
-                start + len(raw) - 1, "put a space between an operator and the end '.'"
-            )
+    def make_token(self, kind: str, raw: str, start: int, end: int, layout: bool) -> Token:
+        """A token of the less frequent kinds (names, variables and punctuation are made in
+        :meth:`tokens`), or the error its text is."""
+        text = self.text
         value: object = raw
         if kind == "int":
             value = self.integer(raw, start)
@@ -204,11 +259,20 @@ class Lexer:
             value = self.unquote(raw[1:-1], "'", start)
         elif kind == "string":
             value = String(self.unquote(raw[1:-1], '"', start))
-        elif kind in ("symbol", "solo"):
+        elif kind == "symbol":
+            if raw.startswith("/*"):  # a comment without its */
+                raise self.error(start, "unterminated block comment")
+            if raw[-1] == "." and len(raw) > 1 and (end == len(text) or text[end].isspace()):
+                raise self.error(end - 1, "put a space between an operator and the end '.'")
             kind = "name"
-        token = Token(kind, raw, value, loc, layout)
-        token.functional = kind in ("name", "qatom") and nxt == "("
-        return token
+        elif kind == "solo":
+            kind = "name"
+        elif kind == "bad":
+            if raw in "'\"":
+                raise self.error(start, "unterminated quoted text")
+            raise self.error(start, f"unexpected character {raw!r}")
+        functional = (kind == "name" or kind == "qatom") and text.startswith("(", end)
+        return Token(kind, raw, value, start, layout, functional)
 
     def integer(self, raw: str, start: int) -> int:
         if raw.startswith("0'"):
@@ -221,6 +285,8 @@ class Lexer:
         return int(raw)
 
     def unquote(self, body: str, quote: str, start: int) -> str:
+        if "\\" not in body and quote not in body:
+            return body
         out: list[str] = []
         i = 0
         while i < len(body):
@@ -254,7 +320,8 @@ class Parser:
 
     def __init__(self, text: str, file: str, prefixes: dict[str, str]) -> None:
         self.lexer = Lexer(text, file)
-        self.tokens = list(self.lexer.tokens())
+        self.text = text
+        self.tokens: list[Token] = []
         self.pos = 0
         self.prefixes = prefixes
         self.in_argument = False  # parsing an argument or list element: ',' and '|' end it
@@ -269,8 +336,11 @@ class Parser:
         self.pos += 1
         return token
 
+    def loc(self, token: Token) -> Location:
+        return self.lexer.location(token.start)
+
     def error(self, token: Token, message: str) -> RuleError:
-        return RuleError("syntax error", message, token.loc)
+        return RuleError("syntax error", message, self.loc(token))
 
     def expect(self, text: str) -> Token:
         token = self.peek
@@ -279,18 +349,133 @@ class Parser:
         return self.advance()
 
     # -- clauses ----------------------------------------------------------------------------
-    def clauses(self) -> Iterator[tuple[Node, str]]:
-        """Each clause term of the source with its text, in order, until the end."""
-        while self.peek.kind != "eof":
-            first = self.peek.loc
+    def clauses(self) -> Iterator[tuple[Node | GroundFact, int, int]]:
+        """Each clause of the source in order, with the offsets of its text (without the
+        final '.'): a syntax tree, or a :class:`GroundFact` for a fact of plain constants."""
+        text = self.text
+        size = len(text)
+        pos = 0
+        fact_match = GROUND_FACT_RE.match
+        while True:
+            match = LAYOUT_RE.match(text, pos)
+            pos = match.end() if match else pos
+            if pos >= size:
+                return
+            fact = fact_match(text, pos)
+            if fact is not None:
+                ground = self.ground_fact(fact)
+                if ground is not None:
+                    yield ground, pos, fact.end() - 1
+                    pos = fact.end()
+                    continue
+            nested = self.nested_ground_fact(pos)
+            if nested is not None:
+                yield nested[0], pos, nested[1] - 1
+                pos = nested[1]
+                continue
+            self.tokens, next_pos = self.lexer.tokens(pos, stop_at_end=True)
+            self.pos = 0
+            if self.peek.kind == "eof":
+                return
             term = self.parse(1200)
             if self.peek.kind != "end":
                 raise self.error(self.peek, f"operator expected, found {describe(self.peek)}")
-            end = self.advance().loc
-            yield term, self.lexer.text[self.lexer.offset(first) : self.lexer.offset(end)]
+            yield term, pos, self.peek.start
+            pos = next_pos
+
+    def ground_fact(self, match: re.Match[str]) -> GroundFact | None:
+        """The fact of a fast-path match; None if it names an unknown prefix (the general
+        parser then reports it)."""
+        args: list[Term] = []
+        for arg in FACT_ARG_RE.finditer(self.text, match.start(2), match.end(2)):
+            value = self.constant(arg)
+            if value is None:
+                return None
+            args.append(value)
+        return GroundFact(match.group(1), tuple(args), self.lexer.location(match.start()))
+
+    def constant(self, match: re.Match[str]) -> Term | None:
+        """The term of a constant matched by ``_CONSTANT`` (None: an unknown IRI prefix)."""
+        kind = match.lastgroup
+        if kind == "int":
+            return int(match.group(kind))
+        if kind == "atom" or kind == "qatom":
+            return match.group(kind)
+        if kind == "string":
+            return String(match.group(kind))
+        if kind == "float":
+            return float(match.group(kind))
+        if kind == "iri":
+            namespace = self.prefixes.get(match.group("prefix"))
+            if namespace is None:
+                return None
+            local = match.group("local")
+            return IRI(namespace + (local if local is not None else match.group("qlocal")))
+        return None
+
+    def nested_ground_fact(self, pos: int) -> tuple[GroundFact, int] | None:
+        """A ground fact whose arguments may be lists and compounds of constants, and the
+        offset after its '.'; None (the general path decides) for anything else."""
+        text, match = self.text, GROUND_TOKEN_RE.match
+        m = match(text, pos)
+        if m is None or m.lastgroup != "functor":
+            return None
+        # Open terms, innermost last: [functor, or "[" for a list; items; tail after '|'].
+        open_terms: list[list[Any]] = [[m.group("functor"), [], None]]
+        head_at = m.start("functor")
+        want_value = True
+        while True:
+            m = match(text, m.end())
+            if m is None:
+                return None
+            kind = m.lastgroup
+            term = open_terms[-1]
+            if want_value:
+                if kind == "functor":
+                    open_terms.append([m.group(kind), [], None])
+                    continue
+                if kind == "open":
+                    open_terms.append(["[", [], None])
+                    continue
+                value = "[]" if kind == "nil" else self.constant(m)
+                if value is None:
+                    return None
+                if term[2] is None:
+                    term[1].append(value)
+                else:
+                    term[2] = value
+                want_value = False
+            elif kind == "comma" and term[2] is None:
+                want_value = True
+            elif kind == "bar" and term[0] == "[" and term[2] is None:
+                term[2] = True  # the next value is the tail
+                want_value = True
+            elif kind == "close" and (m.group(kind) == "]") == (term[0] == "["):
+                open_terms.pop()
+                if not open_terms:  # the head is closed: the fact's '.' must follow
+                    end = match(text, m.end())
+                    if end is None or end.lastgroup != "end":
+                        return None
+                    fact = GroundFact(term[0], tuple(term[1]), self.lexer.location(head_at))
+                    return fact, end.end()
+                if term[0] == "[":
+                    value = "[]" if term[2] is None else term[2]
+                    for item in reversed(term[1]):
+                        value = (CONS, item, value)
+                else:
+                    value = (term[0], *term[1])
+                parent = open_terms[-1]
+                if parent[2] is None:
+                    parent[1].append(value)
+                else:
+                    parent[2] = value
+            else:
+                return None
 
     def parse_query(self) -> Node:
         """A single goal, as typed at a prompt (a final '.' is optional)."""
+        self.tokens, _ = self.lexer.tokens(0, stop_at_end=False)
+        self.pos = 0
         term = self.parse(1200)
         if self.peek.kind == "end":
             self.advance()
@@ -299,8 +484,10 @@ class Parser:
         return term
 
     # -- terms ------------------------------------------------------------------------------
-    def parse(self, max_priority: int) -> Node:
-        left, left_priority = self.parse_primary(max_priority)
+    def parse(self, max_priority: int, within: str = "") -> Node:
+        """A term of priority at most ``max_priority``; ``within`` names the place that sets
+        the limit (the argument of which operator), for the error when a term exceeds it."""
+        left, left_priority = self.parse_primary(max_priority, within)
         return self.parse_infix(left, left_priority, max_priority)
 
     def parse_argument(self) -> Node:
@@ -337,11 +524,17 @@ class Parser:
             left_max = priority if kind == "yfx" else priority - 1
             right_max = priority if kind == "xfy" else priority - 1
             if left_priority > left_max:
-                return left
+                # No enclosing term can take this operator either: their priority is at
+                # least this one's, so ``X = a = b`` and ``2 ** 3 ** 4`` are mistakes.
+                raise self.error(
+                    token,
+                    f"operator priority clash: '{name}' ({kind} {priority}) cannot take a"
+                    f" left argument of priority {left_priority}; add parentheses",
+                )
             self.advance()
+            right = self.parse(right_max, f"the right argument of '{name}'")
             if name == "|":
                 name = ";"
-            right = self.parse(right_max)
             left = self.combine(name, left, right, token)
             left_priority = priority
 
@@ -350,7 +543,7 @@ class Parser:
             iri = self.iri(left, right, token)
             if iri is not None:
                 return iri
-        return Struct(name, (left, right), token.loc)
+        return Struct(name, (left, right), self.loc(token))
 
     def iri(self, prefix: Struct, local: Node, token: Token) -> IRI | None:
         if not (isinstance(local, Struct) and not local.args):
@@ -360,7 +553,7 @@ class Parser:
             raise RuleError("syntax error", f"unknown prefix '{prefix.name}'", prefix.loc)
         return IRI(namespace + local.name)
 
-    def parse_primary(self, max_priority: int) -> tuple[Node, int]:
+    def parse_primary(self, max_priority: int, within: str) -> tuple[Node, int]:
         token = self.advance()
         kind = token.kind
         if kind == "int" or kind == "float":
@@ -368,11 +561,11 @@ class Parser:
         if kind == "string":
             return token.value, 0  # type: ignore[return-value]
         if kind == "var":
-            return VarNode(token.text, token.loc), 0
+            return VarNode(token.text, self.loc(token)), 0
         if kind == "punct":
             return self.parse_punct(token), 0
         if kind in ("name", "qatom"):
-            return self.parse_name(token, max_priority)
+            return self.parse_name(token, max_priority, within)
         if kind == "end":
             raise self.error(token, "unexpected end of clause")
         raise self.error(token, "unexpected end of file")
@@ -391,10 +584,10 @@ class Parser:
         if text == "{":
             if self.peek.text == "}" and self.peek.kind == "punct":
                 self.advance()
-                return Struct("{}", (), token.loc)
+                return Struct("{}", (), self.loc(token))
             inner = self.parse_nested()
             self.expect("}")
-            return Struct("{}", (inner,), token.loc)
+            return Struct("{}", (inner,), self.loc(token))
         raise self.error(token, f"unexpected {describe(token)}")
 
     def parse_list(self, start: Token) -> Node:
@@ -402,16 +595,16 @@ class Parser:
         while self.peek.kind == "punct" and self.peek.text == ",":
             self.advance()
             items.append(self.parse_argument())
-        tail: Node = Struct("[]", (), start.loc)
+        tail: Node = Struct("[]", (), self.loc(start))
         if self.peek.kind == "punct" and self.peek.text == "|":
             self.advance()
             tail = self.parse_argument()
         self.expect("]")
         for item in reversed(items):
-            tail = Struct("[|]", (item, tail), start.loc)
+            tail = Struct("[|]", (item, tail), self.loc(start))
         return tail
 
-    def parse_name(self, token: Token, max_priority: int) -> tuple[Node, int]:
+    def parse_name(self, token: Token, max_priority: int, within: str) -> tuple[Node, int]:
         name = str(token.value)
         quoted = token.kind == "qatom"
         if token.functional:
@@ -421,18 +614,22 @@ class Parser:
                 self.advance()
                 args.append(self.parse_argument())
             self.expect(")")
-            return Struct(name, tuple(args), token.loc, quoted), 0
+            return Struct(name, tuple(args), self.loc(token), quoted), 0
         nxt = self.peek
         if name == "-" and not quoted and nxt.kind in ("int", "float") and not nxt.layout_before:
             self.advance()
             return -nxt.value, 0  # type: ignore[operator]
         if not quoted and name in PREFIX and not self.starts_infix_or_end(nxt):
             priority, kind = PREFIX[name]
-            if priority > max_priority:
-                priority = 999
+            if priority > max_priority:  # e.g. ``X = \+a``: '=' takes at most 699 on its right
+                raise self.error(
+                    token,
+                    f"operator priority clash: '{name}' ({kind} {priority}) cannot be"
+                    f" {within} (at most {max_priority}); add parentheses",
+                )
             arg_max = priority if kind == "fy" else priority - 1
-            arg = self.parse(arg_max)
-            return Struct(name, (arg,), token.loc), priority
+            arg = self.parse(arg_max, f"the argument of '{name}'")
+            return Struct(name, (arg,), self.loc(token)), priority
         priority = INFIX.get(name, PREFIX.get(name, (0, "")))[0] if not quoted else 0
         return self.name_term(name, token, quoted), priority if priority <= max_priority else 0
 
@@ -445,7 +642,7 @@ class Parser:
         return token.kind == "name" and token.text in INFIX and token.text not in PREFIX
 
     def name_term(self, name: str, token: Token, quoted: bool) -> Struct:
-        return Struct(name, (), token.loc, quoted)
+        return Struct(name, (), self.loc(token), quoted)
 
 
 def describe(token: Token) -> str:
