@@ -135,6 +135,35 @@ def test_a_corrupt_file_is_named(dataset: Path, tmp_path: Path) -> None:
     assert not (tmp_path / "out").exists()
 
 
+def test_a_dataset_recorded_without_targets_is_refused(dataset: Path, tmp_path: Path) -> None:
+    """A dataset of schema 1 (before the recorder logged the hand's target) has no action."""
+    copy = copy_dataset(dataset, tmp_path)
+    scenario, _ = first(copy)
+    lacking = sorted(copy.glob(f"scenario={scenario}/episode=*/actions.parquet"))
+    for path in lacking:
+        path.unlink()
+    with pytest.raises(DatasetError, match="re-record") as caught:
+        export_lerobot(copy, tmp_path / "out", scenario=scenario)
+    assert caught.value.path == lacking[0]
+    assert not (tmp_path / "out").exists()
+    result = runner.invoke(
+        app,
+        [
+            "export",
+            "lerobot",
+            "--data",
+            str(copy),
+            "--scenario",
+            scenario,
+            "--out",
+            str(tmp_path / "o"),
+        ],
+    )
+    assert result.exit_code == 2 and f"{lacking[0]}: missing" in result.output
+    assert "Traceback" not in result.output
+    export_events(copy, tmp_path / "events.parquet")  # the other exports need no targets
+
+
 def test_command_exports_and_reports(dataset: Path, tmp_path: Path) -> None:
     out = tmp_path / "events.nt"
     result = runner.invoke(app, ["export", "triples", "--data", str(dataset), "--out", str(out)])

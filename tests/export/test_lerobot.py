@@ -87,8 +87,13 @@ def test_frames_match_the_source_episode_by_episode(dataset: Path, exported: Pat
         for k in (0, len(on_grid) // 2, len(on_grid) - 1):
             assert state[k][:7] == pytest.approx([on_grid[k][c] for c in POSE])
             assert columns["timestamp"][rows][k] == pytest.approx(on_grid[k]["t"], abs=1e-5)
-        np.testing.assert_array_equal(columns["action"][rows][:-1], state[1:])
-        np.testing.assert_array_equal(columns["action"][rows][-1], state[-1])
+        actions = {
+            r["step"]: r for r in pq.read_table(episode.folder / "actions.parquet").to_pylist()
+        }
+        action = columns["action"][rows]
+        for k in (0, 1, len(on_grid) // 3, len(on_grid) // 2, len(on_grid) - 1):
+            logged = actions[on_grid[k]["step"]]
+            assert list(action[k]) == [logged[c] for c in (*POSE, "grip")]  # float32 both
         done = columns["next.done"][rows]
         assert done[-1] and not done[:-1].any()
         success = columns["next.success"][rows]

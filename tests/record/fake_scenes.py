@@ -237,6 +237,7 @@ class FakeDemo:
                 closed = sample % 6 not in (2, 3)
             pos = HAND_ON_BLOCK if closed else HAND_AWAY
             p.resetBasePositionAndOrientation(hand, pos, (0, 0, 0, 1), self.world.client)
+            self.world.hand.set_target(pos, (0.0, 0.0, 0.0, 1.0), 1.0 if closed else 0.0)
             self.world.hand.holding = "block" if closed else None
         return self.world.step_index < self.max_steps
 

@@ -4,15 +4,23 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from fake_scenes import FakeScenario
+from fake_scenes import FakeScenario, FakeWorld
 from rdflib import RDF, XSD, Graph, Literal
 
 from vrdemo import __version__
-from vrdemo.record import DatasetError, RecordSettings, episode_seed, record_dataset
+from vrdemo.record import (
+    DatasetError,
+    RecordSettings,
+    episode_seed,
+    record_dataset,
+    run_demonstration,
+)
 from vrdemo.record.namespaces import KNOWROB, KNOWROB_SIM, VRDEMO, VRLOG
 
 LABEL = pa.dictionary(pa.int32(), pa.string())
@@ -31,11 +39,11 @@ def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def test_layout_is_hive_partitioned_with_four_files_per_episode(dataset: Path) -> None:
+def test_layout_is_hive_partitioned_with_five_files_per_episode(dataset: Path) -> None:
     info = json.loads((dataset / "dataset.json").read_text())
     assert info == {
         "name": dataset.name,
-        "schema_version": 1,
+        "schema_version": 2,
         "vrdemo_version": __version__,
         "scenarios": ["pour"],
     }
@@ -43,7 +51,13 @@ def test_layout_is_hive_partitioned_with_four_files_per_episode(dataset: Path) -
     assert episodes == ["episode=000000", "episode=000001"]
     for name in episodes:
         files = sorted(p.name for p in (dataset / "scenario=pour" / name).iterdir())
-        assert files == ["events.ttl", "frames.parquet", "meta.json", "particles.parquet"]
+        assert files == [
+            "actions.parquet",
+            "events.ttl",
+            "frames.parquet",
+            "meta.json",
+            "particles.parquet",
+        ]
 
 
 def test_frames_schema_and_rows(dataset: Path) -> None:
@@ -78,6 +92,61 @@ def test_particles_schema_and_rows(dataset: Path) -> None:
     first = table.filter(pa.compute.equal(table.column("step"), 0))
     assert first.column("particle").to_pylist() == list(range(16))
     assert set(first.column("group").to_pylist()) == {"sauce"}
+
+
+def test_actions_schema_and_rows(dataset: Path) -> None:
+    path = dataset / "scenario=pour/episode=000000/actions.parquet"
+    table = pq.read_table(path)
+    expected = [("step", pa.int32()), ("t", pa.float64())]
+    expected += [(c, F32) for c in ("x", "y", "z", "qx", "qy", "qz", "qw", "grip")]
+    assert [(f.name, f.type) for f in table.schema] == expected
+    frames = pq.read_table(dataset / "scenario=pour/episode=000000/frames.parquet")
+    frame_steps = sorted(set(frames.column("step").to_pylist()))
+    assert table.column("step").to_pylist() == frame_steps  # one row per logged step, sorted
+    assert table.column("t").to_numpy() == pytest.approx(np.array(frame_steps) / 240)
+    assert pq.ParquetFile(path).metadata.row_group(0).column(0).compression == "ZSTD"
+
+
+class CommandSpy:
+    """Wraps a fake hand's set_target to note (step, target) of every command."""
+
+    def __init__(self, world: FakeWorld) -> None:
+        self.world = world
+        self.commands: list[tuple[int, tuple[float, ...]]] = []
+        self._set_target = world.hand.set_target
+        world.hand.set_target = self
+
+    def __call__(self, position: Any, orientation: Any, grip: float) -> None:
+        self._set_target(position, orientation, grip)
+        self.commands.append((self.world.step_index, (*position, *orientation, grip)))
+
+    def in_force_at(self, step: int) -> tuple[float, ...]:
+        """The target last commanded at or before `step`."""
+        return [target for at, target in self.commands if at <= step][-1]
+
+
+def test_actions_are_the_targets_the_demonstrator_commanded(tmp_path: Path) -> None:
+    # In this process (record_dataset runs episodes in child processes, out of the spy's reach).
+    world, demo = FakeScenario(name="grasp", kind="grasp", max_steps=401).build(3)
+    spy = CommandSpy(world)
+    recording = run_demonstration(world, demo, RecordSettings(log_rate_hz=60))
+    recording.actions.write(tmp_path)
+    world.close()
+    table = pq.read_table(tmp_path / "actions.parquet")
+    steps = table.column("step").to_pylist()
+    # Logged every 4th step and the final one (401); the grip closes at 0.5 s and opens at 1.5 s.
+    assert steps == [*range(0, 401, 4), 401]
+    rows = table.to_pylist()
+    grips = {round(r["grip"]) for r in rows}
+    assert grips == {0, 1}
+    for row in rows[:: len(rows) // 10] + rows[-1:]:
+        expected = spy.in_force_at(row["step"])
+        assert [row[c] for c in ("x", "y", "z", "qx", "qy", "qz", "qw", "grip")] == pytest.approx(
+            expected
+        )
+    # A logged step's action is the command given on that step's state: the grip of step 120
+    # (t = 0.5 s) is already closed, while the frame of step 120 shows the open hand.
+    assert rows[steps.index(120)]["grip"] == 1.0 and rows[steps.index(116)]["grip"] == 0.0
 
 
 def test_meta_json_names_the_episode_and_its_outcome(dataset: Path) -> None:
@@ -152,7 +221,7 @@ def test_more_episodes_keep_the_first_ones_untouched(tmp_path: Path) -> None:
     assert [r.skipped for r in results] == [True, False, False]
     after = _stamps(tmp_path)
     assert {k: after[k] for k in before} == before
-    assert len(after) == 12
+    assert len(after) == 15
 
 
 def test_parallel_jobs_record_the_same_episodes(tmp_path: Path) -> None:
@@ -166,6 +235,14 @@ def test_parallel_jobs_record_the_same_episodes(tmp_path: Path) -> None:
             assert pq.read_table(tmp_path / "par" / rel).equals(
                 pq.read_table(tmp_path / "seq" / rel)
             )
+
+
+def test_a_dataset_of_another_schema_version_is_refused(tmp_path: Path) -> None:
+    _record(tmp_path, 1)
+    info = json.loads((tmp_path / "dataset.json").read_text())
+    (tmp_path / "dataset.json").write_text(json.dumps({**info, "schema_version": 1}))
+    with pytest.raises(DatasetError, match="schema_version is 1"):
+        _record(tmp_path, 2)
 
 
 def test_another_seed_into_the_same_folder_is_refused(tmp_path: Path) -> None:

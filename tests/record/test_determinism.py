@@ -32,7 +32,7 @@ def _column_bytes(path: Path) -> dict[str, bytes]:
 
 def test_same_seed_same_frames_particles_and_events(tmp_path: Path) -> None:
     first, second = _record(tmp_path / "a", 5), _record(tmp_path / "b", 5)
-    for name in ("frames.parquet", "particles.parquet"):
+    for name in ("frames.parquet", "actions.parquet", "particles.parquet"):
         assert _column_bytes(first / name) == _column_bytes(second / name)
     events_a = (first / "events.ttl").read_bytes()
     assert events_a == (second / "events.ttl").read_bytes()

@@ -31,8 +31,8 @@ FEATURE_MEANINGS = {
     "observation.particles": "particle positions (m), one slot per group and particle id; "
     "zero where the mask is false",
     "observation.particles_mask": "true where the slot's particle exists in the episode",
-    "action": "the hand's pose and grip opening at the next frame (derived: the recorder does "
-    "not log the commanded target); the last frame repeats its state",
+    "action": "the hand's commanded target, as the demonstrator set it on seeing the frame: "
+    "position (m), orientation quaternion, grip command (0 open .. 1 closed)",
     "next.success": "true on the last frame of an episode whose measured outcome is a success",
     "next.done": "true on the last frame of every episode",
     "timestamp": "seconds of simulation time since the episode's start",
@@ -114,8 +114,10 @@ def card_text(
         f"- Frames are the recorder's logged steps on its log grid (every {log_every} physics "
         "steps); a final step logged between two grid steps is left out, so frames are exactly "
         "1/fps apart.",
-        "- The action is derived (the next frame's hand pose and grip), not the commanded "
-        "target, which the recorder does not log.",
+        "- The action is the hand's commanded target that the recorder logged at each frame's "
+        "step (actions.parquet): the pose and grip the demonstrator commanded once it had "
+        "acted on that step's state, i.e. the command that drives the hand to the next step. "
+        "Its grip is the command (0 open .. 1 closed), not the opening the state measures.",
         particle_identity(info),
         "- Statistics (`meta/stats.json`, and per episode in `meta/episodes`) are computed as "
         "LeRobot v3.0 does, with exact per-episode quantiles.",

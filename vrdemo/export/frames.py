@@ -11,9 +11,11 @@ links and particle groups of the exported episodes:
   (group, particle id), groups by name, ids in order; a group has as many slots as the most
   particles it has in any exported episode, and slots an episode lacks are zero, with
   ``observation.particles_mask`` false;
-- ``action`` (8): the hand's pose and grip opening at the next frame (the recorder does not
-  log the commanded target; the next pose is what the command achieved); the last frame
-  repeats its own state.
+- ``action`` (8): the hand's commanded target at the frame, as the recorder logged it in
+  actions.parquet: position, orientation and the grip command (0 open .. 1 closed), the
+  command the demonstrator gave on seeing that frame's state. An episode recorded before the
+  recorder logged targets has no actions.parquet and is refused (`check_actions`): the next
+  frame's pose is not the command, and a silent stand-in would mislabel the data.
 
 Frames are the logged steps on the log grid (every ``log_every_steps``-th step from 0): the
 recorder also logs an episode's final step when it falls between two grid steps, and that
@@ -37,6 +39,9 @@ HAND = "hand"
 FINGERS = ("finger_left", "finger_right")
 POSE = ("x", "y", "z", "qx", "qy", "qz", "qw")
 STATE_NAMES = (*(f"{HAND}.{c}" for c in POSE), f"{HAND}.grip_opening")
+ACTIONS_FILE = "actions.parquet"
+ACTION_COLUMNS = (*POSE, "grip")  # the recorder's columns (vrdemo.record.actions)
+ACTION_NAMES = tuple(f"{HAND}.target.{c}" for c in ACTION_COLUMNS)
 
 
 @dataclass(frozen=True)
@@ -96,6 +101,25 @@ def read_layout(episodes: list[Episode]) -> Layout:
     return Layout(objects, tuple((str(g), int(n)) for g, n in groups))
 
 
+def actions_path(episode: Episode) -> Path:
+    return episode.folder / ACTIONS_FILE
+
+
+def check_actions(episodes: list[Episode]) -> None:
+    """Every episode has the hand's logged targets (datasets recorded before vrdemo logged
+    them have none): else a DatasetError naming the first episode's missing file."""
+    missing = [e for e in episodes if not actions_path(e).is_file()]
+    if missing:
+        others = f" (and {len(missing) - 1} more episodes)" if len(missing) > 1 else ""
+        raise DatasetError(
+            actions_path(missing[0]),
+            f"missing{others}: the episode was recorded before vrdemo logged the hand's "
+            "commanded target, which the export gives as the action; re-record the dataset "
+            "into a new folder with this vrdemo (`vrdemo record`, same --seed for the same "
+            "episodes)",
+        )
+
+
 def read_table(path: Path, columns: list[str]) -> pa.Table:
     try:
         return pq.read_table(path, columns=columns)
@@ -110,13 +134,10 @@ class EpisodeFrames:
     environment: np.ndarray  # (n, 7 * objects)
     particles: np.ndarray  # (n, 3 * slots)
     mask: np.ndarray  # (n, slots) bool
+    action: np.ndarray  # (n, 8)
 
     def __len__(self) -> int:
         return len(self.timestamp)
-
-    @property
-    def action(self) -> np.ndarray:
-        return np.concatenate([self.state[1:], self.state[-1:]])
 
 
 def episode_frames(episode: Episode, layout: Layout, log_every: int) -> EpisodeFrames:
@@ -151,7 +172,23 @@ def episode_frames(episode: Episode, layout: Layout, log_every: int) -> EpisodeF
     ).astype(np.float32)
     timestamp = t[(model == HAND) & (link == "base")]
     particles, mask = _particles(episode, layout, steps)
-    return EpisodeFrames(timestamp, state, environment, particles, mask)
+    return EpisodeFrames(timestamp, state, environment, particles, mask, _actions(episode, steps))
+
+
+def _actions(episode: Episode, steps: np.ndarray) -> np.ndarray:
+    """The logged target of each frame's step (actions.parquet has one row per logged step)."""
+    path = actions_path(episode)
+    table = read_table(path, ["step", *ACTION_COLUMNS])
+    logged = table.column("step").to_numpy()
+    rows = np.searchsorted(logged, steps)
+    found = (rows < len(logged)) & (logged[np.minimum(rows, len(logged) - 1)] == steps)
+    if not found.all():
+        lacking = steps[~found]
+        raise DatasetError(
+            path, f"no row for step {lacking[0]} ({len(lacking)} logged frames lack an action)"
+        )
+    values = np.column_stack([table.column(c).to_numpy() for c in ACTION_COLUMNS])
+    return values[rows].astype(np.float32)
 
 
 def _particles(

@@ -27,7 +27,15 @@ from vrdemo import __version__
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.card import write_card
 from vrdemo.export.files import CHUNK_FILE, COMPRESSION, RollingParquet
-from vrdemo.export.frames import STATE_NAMES, EpisodeFrames, Layout, episode_frames, read_layout
+from vrdemo.export.frames import (
+    ACTION_NAMES,
+    STATE_NAMES,
+    EpisodeFrames,
+    Layout,
+    check_actions,
+    episode_frames,
+    read_layout,
+)
 from vrdemo.export.source import ExportError, dataset_name, meta_field, select_episodes
 from vrdemo.export.stats import STAT_NAMES, Stats, StatsAggregate, as_json, feature_stats
 from vrdemo.export.summary import ExportSummary, Progress
@@ -59,7 +67,7 @@ def features(layout: Layout) -> dict[str, dict[str, Any]]:
         "observation.environment_state": vector("float32", layout.environment_names),
         "observation.particles": vector("float32", layout.particle_names),
         "observation.particles_mask": vector("bool", layout.slot_names),
-        "action": vector("float32", list(STATE_NAMES)),
+        "action": vector("float32", list(ACTION_NAMES)),
         "next.success": scalar("bool"),
         "next.done": scalar("bool"),
         "timestamp": scalar("float32"),
@@ -156,6 +164,7 @@ def export_lerobot(
             "choose one with --scenario"
         )
     every, rate = log_every(selected)
+    check_actions(selected)
     layout = read_layout(selected)
     with atomic_output(out, folder=True, force=force) as root:
         writer = LeRobotWriter(root, features(layout), ExportSummary(out))

@@ -34,7 +34,8 @@ from vrdemo.record.isolation import run_isolated
 from vrdemo.record.scenarios import Scenario
 from vrdemo.tempfiles import TEMP_SUFFIX, abandoned, temp_name
 
-SCHEMA_VERSION = 1
+# 2: episodes have actions.parquet (the hand's commanded target); 1 had none.
+SCHEMA_VERSION = 2
 
 
 class DatasetError(ValueError):
@@ -76,11 +77,12 @@ def prepare_dataset(dataset: Path, scenario: str) -> None:
             info = json.loads(path.read_text(encoding="utf-8"))
         except json.JSONDecodeError as error:
             raise DatasetError(f"{path}: not valid JSON ({error})") from None
-        if info.get("vrdemo_version") != __version__:
-            raise DatasetError(
-                f"{path}: field vrdemo_version is {info.get('vrdemo_version')!r}, this is "
-                f"vrdemo {__version__}; record into a new folder"
-            )
+        for key, ours in (("vrdemo_version", __version__), ("schema_version", SCHEMA_VERSION)):
+            if info.get(key) != ours:
+                raise DatasetError(
+                    f"{path}: field {key} is {info.get(key)!r}, this vrdemo records {ours!r}; "
+                    "record into a new folder"
+                )
     if scenario not in info["scenarios"] or not path.exists():
         info["scenarios"] = sorted({*info["scenarios"], scenario})
         temp = path.with_name(temp_name("dataset.json"))

@@ -15,6 +15,7 @@ from typing import Any
 import pybullet as p
 
 from vrdemo import __version__
+from vrdemo.record.actions import ActionLogger
 from vrdemo.record.detect import EventDetector
 from vrdemo.record.events import Event
 from vrdemo.record.frames import FrameLogger
@@ -26,7 +27,13 @@ from vrdemo.record.world_api import DemonstratorLike, WorldLike
 from vrdemo.tempfiles import temp_name
 
 DEFAULT_LOG_RATE_HZ = 30.0
-EPISODE_FILES = ("frames.parquet", "particles.parquet", "events.ttl", "meta.json")
+EPISODE_FILES = (
+    "frames.parquet",
+    "actions.parquet",
+    "particles.parquet",
+    "events.ttl",
+    "meta.json",
+)
 
 
 @dataclass(frozen=True)
@@ -43,9 +50,10 @@ class RecordSettings:
 
 @dataclass
 class Recording:
-    """What one run of a demonstration left: frames in memory, events, and its length."""
+    """What one run of a demonstration left: frames and actions in memory, events, length."""
 
     logger: FrameLogger
+    actions: ActionLogger
     events: list[Event]
     steps: int
     log_every: int
@@ -57,9 +65,15 @@ class Recording:
 def run_demonstration(
     world: WorldLike, demo: DemonstratorLike, settings: RecordSettings
 ) -> Recording:
-    """Step the world under the demonstrator until it is done, logging and detecting."""
+    """Step the world under the demonstrator until it is done, logging and detecting.
+
+    The demonstrator acts and the world steps exactly as in `run_bare`; the frame of a logged
+    step is read after the physics step that reached it, and its action (the hand's target)
+    after the demonstrator has acted on it (vrdemo.record.actions).
+    """
     readout = Readout(world)
     logger = FrameLogger(world, readout)
+    actions = ActionLogger(world)
     detector = EventDetector(world, readout, settings.thresholds, tool_models(world))
     log_every = settings.log_every(world.dt)
     clock = time.process_time
@@ -67,7 +81,12 @@ def run_demonstration(
     logger.log()
     detector.sample()
     spent = clock() - began
-    while world.step_index < demo.max_steps and demo.act():
+    while world.step_index < demo.max_steps:
+        acting = demo.act()
+        if world.step_index % log_every == 0:
+            actions.log()  # a few attribute reads: not worth two clock calls
+        if not acting:
+            break
         world.step()
         logging, detecting = world.step_index % log_every == 0, detector.due()
         if logging or detecting:
@@ -80,9 +99,11 @@ def run_demonstration(
     began = clock()
     if world.step_index % log_every != 0:
         logger.log()  # the final state, which the outcome is measured on
+    if actions.last_step != world.step_index:
+        actions.log()  # the final step, where the demonstrator commands nothing more
     events = detector.events(world.step_index)
     spent += clock() - began
-    return Recording(logger, events, world.step_index, log_every, detector.period, spent)
+    return Recording(logger, actions, events, world.step_index, log_every, detector.period, spent)
 
 
 def run_bare(world: WorldLike, demo: DemonstratorLike) -> int:
@@ -170,6 +191,7 @@ def write_episode(
     temp.mkdir(parents=True)
     try:
         recording.logger.write(temp)
+        recording.actions.write(temp)
         objects = {name: m.cls for name, m in world.models.items()}
         objects.update({name: g.cls for name, g in world.particle_groups.items()})
         graph = event_graph(

@@ -6,7 +6,7 @@ The recorder is written against these protocols rather than the concrete classes
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -33,6 +33,11 @@ class HandLike(Protocol):
     model: str
     finger_links: tuple[int, int]
     holding: str | None
+
+    @property
+    def target(self) -> tuple[Sequence[float], Sequence[float], float]:
+        """The last commanded (position, orientation xyzw, grip 0..1): the logged action."""
+        ...
 
 
 class WorldLike(Protocol):
