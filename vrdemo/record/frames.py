@@ -51,6 +51,16 @@ class FrameLogger:
             name: sorted(world.models[name].links.items(), key=lambda item: item[1])
             for name in self._models
         }
+        # Per model, in row order: its body, its link indices, and those that are links
+        # proper (read together with one getLinkStates; the base has its own call).
+        self._plan = [
+            (
+                world.models[name].body_id,
+                [index for _, index in self._links[name]],
+                [index for _, index in self._links[name] if index >= 0],
+            )
+            for name in self._models
+        ]
         self._groups = sorted(world.particle_groups)
         self._steps: list[int] = []
         self._frame_blocks: list[np.ndarray] = []
@@ -65,26 +75,27 @@ class FrameLogger:
             self._particle_blocks.append(block.astype(np.float32))
 
     def _frame_block(self) -> np.ndarray:
+        # One flat list of floats for the whole block, client ids passed by position: the
+        # reads are a few dozen PyBullet calls, and per-row tuples and keyword arguments
+        # would cost as much as the calls.
         client = self._world.client
-        rows: list[tuple[float, ...]] = []
-        for name in self._models:
-            body = self._world.models[name].body_id
-            indices = [index for _, index in self._links[name] if index >= 0]
-            states = dict(
-                zip(
-                    indices,
-                    p.getLinkStates(body, indices, physicsClientId=client) if indices else [],
-                    strict=True,
-                )
-            )
-            for _, index in self._links[name]:
+        base, aabb, link_states = p.getBasePositionAndOrientation, p.getAABB, p.getLinkStates
+        values: list[float] = []
+        extend = values.extend
+        for body, indices, moving in self._plan:
+            states = iter(link_states(body, moving, physicsClientId=client) if moving else ())
+            for index in indices:
                 if index < 0:
-                    pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+                    pose = base(body, client)
                 else:
-                    pos, orn = states[index][4], states[index][5]
-                low, high = p.getAABB(body, index, physicsClientId=client)
-                rows.append(pos + orn + low + high)
-        return np.array(rows, dtype=np.float32).reshape(len(rows), len(FRAME_VALUE_COLUMNS))
+                    state = next(states)
+                    pose = state[4], state[5]  # the link frame's world position, orientation
+                extend(pose[0])
+                extend(pose[1])
+                low, high = aabb(body, index, client)
+                extend(low)
+                extend(high)
+        return np.array(values, dtype=np.float32).reshape(-1, len(FRAME_VALUE_COLUMNS))
 
     def frames_table(self) -> pa.Table:
         names = [(model, link) for model in self._models for link, _ in self._links[model]]

@@ -12,6 +12,7 @@ stop colliding, and their poses follow the fused body through their fixed offset
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import chain, repeat
 
 import numpy as np
 import pybullet as pb
@@ -84,13 +85,12 @@ class ParticleGroup:
         positions = np.empty((self.count, 3))
         orientations = np.empty((self.count, 4))
         if self._free_bodies:
-            read, client = pb.getBasePositionAndOrientation, self.client
-            rows = np.array(
-                [
-                    pos + orn
-                    for pos, orn in (read(b, physicsClientId=client) for b in self._free_bodies)
-                ]
-            )
+            # One PyBullet call per particle (there is no batched read across bodies), with
+            # the client id passed by position and the values streamed into one array: the
+            # keyword argument and a tuple per particle cost about as much as the calls.
+            reads = map(pb.getBasePositionAndOrientation, self._free_bodies, repeat(self.client))
+            values = chain.from_iterable(chain.from_iterable(reads))
+            rows = np.fromiter(values, np.float64, 7 * len(self._free_bodies)).reshape(-1, 7)
             positions[self._free] = rows[:, :3]
             orientations[self._free] = rows[:, 3:]
         if self.fusion is not None:
