@@ -109,26 +109,32 @@ class EventDetector:
 
     def _sample_contacts(self, name: str, now: _Sample) -> None:
         body = self._world.models[name].body_id
+        contacts = p.getContactPoints(bodyA=body, physicsClientId=self._world.client)
+        if not contacts:
+            return
         hand_name = self._world.hand.model
         up = self._th.support_normal_min_z
         near = self._th.contact_max_distance_m
-        points = [
-            (c[2], c[3], c[7][2])  # the normal on B (c[7]) points from B towards A (this model)
-            for c in p.getContactPoints(bodyA=body, physicsClientId=self._world.client)
-            if c[8] <= near and c[2] != body
-        ]
-        if not points:
+        # One pass over the points (hundreds where a pile of particles lies on a model),
+        # naming each body once. The normal on B (c[7]) points from B towards A, this model.
+        touching: set[int] = set()
+        above: set[int] = set()  # bodies resting on this model
+        below: set[int] = set()  # bodies this model rests on
+        for c in contacts:
+            other = c[2]
+            if c[8] <= near and other != body:
+                touching.add(other)
+                z = c[7][2]
+                if z <= -up:
+                    above.add(other)
+                elif z >= up:
+                    below.add(other)
+        if not touching:
             return
-        # Many points share a body (a pile of particles): name each body once.
         owner = self._owner
-        names = {
-            b: owner[b] if b in owner else self._world.owner_of(b)
-            for b in {b for b, _, _ in points}
-        }
+        names = {b: owner[b] if b in owner else self._world.owner_of(b) for b in touching}
         now.touching.update(self._pair(name, other) for other in set(names.values()))
         self._note_touched_particles(name, body, names, now)
-        above = {b for b, _, z in points if z <= -up}  # bodies resting on this model
-        below = {b for b, _, z in points if z >= up}  # bodies this model rests on
         # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies on a
         # finger without resting on the hand.
         if name != hand_name:
@@ -143,10 +149,12 @@ class EventDetector:
                     now.carried[name].add(self._particle.get(b, (group, ON_TOOL)))
         if name == hand_name:
             finger_links = set(self._world.hand.finger_links)
-            for b, link, _ in points:
-                other = names[b]
-                if link in finger_links and other in self._world.models:
-                    now.fingers[other].add(link)
+            for c in contacts:
+                other, link = c[2], c[3]
+                if c[8] <= near and other != body and link in finger_links:
+                    held = names[other]
+                    if held in self._world.models:
+                        now.fingers[held].add(link)
 
     def _note_touched_particles(
         self, name: str, body: int, names: dict[int, str], now: _Sample
@@ -185,9 +193,15 @@ class EventDetector:
         held = self._held[group]
         margin = self._th.leave_margin_radii * self._world.particle_groups[group].radius
         container = self._world.particle_groups[group].container
+        boxes = np.array([self._readout.model_aabb(holder) for holder in holders])
+        # Outside each holder's box (one margin around it), all holders at once: (H, N).
+        outside_all = np.any(
+            (positions < boxes[:, None, 0] - margin) | (positions > boxes[:, None, 1] + margin),
+            axis=2,
+        )
         for code, holder in enumerate(holders):
-            low, high = self._readout.model_aabb(holder)
-            outside = np.any((positions < low - margin) | (positions > high + margin), axis=1)
+            low, high = boxes[code]
+            outside = outside_all[code]
             leaving = (held == code) & outside
             if leaving.any():
                 self._leaving[(group, holder)].append((step, int(leaving.sum())))
@@ -197,10 +211,10 @@ class EventDetector:
                 held[(held == FREE) & inside] = code
             else:
                 riding = {index for g, index in carried.get(holder, ()) if g == group}
-                on_tool = np.zeros(len(held), dtype=bool)
-                if ON_TOOL in riding:
-                    riding.discard(ON_TOOL)
-                    on_tool = ~outside
+                if not riding:
+                    continue  # the tool carries none of the group now (the usual case)
+                on_tool = ~outside if ON_TOOL in riding else np.zeros(len(held), dtype=bool)
+                riding.discard(ON_TOOL)
                 if riding:
                     on_tool[np.array(sorted(riding), dtype=np.int64)] = True
                 held[on_tool & (held == FREE)] = code

@@ -43,14 +43,10 @@ class Readout:
         self._fresh()
         box = self._aabbs.get(model)
         if box is None:
-            m = self._world.models[model]
-            boxes = np.array(
-                [
-                    p.getAABB(m.body_id, link, physicsClientId=self._world.client)
-                    for link in m.links.values()
-                ],
-                dtype=np.float64,
-            )
-            box = np.stack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+            m, client = self._world.models[model], self._world.client
+            boxes = np.array([p.getAABB(m.body_id, link, client) for link in m.links.values()])
+            if len(boxes) > 1:
+                boxes = np.stack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])[None]
+            box = boxes[0]
             self._aabbs[model] = box
         return box
