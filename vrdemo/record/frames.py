@@ -71,8 +71,8 @@ class FrameLogger:
         self._steps.append(self._world.step_index)
         self._frame_blocks.append(self._frame_block())
         if self._groups:
-            block = np.concatenate([self._readout.particle_poses(g) for g in self._groups])
-            self._particle_blocks.append(block.astype(np.float32))
+            poses = [self._readout.particle_poses(g) for g in self._groups]
+            self._particle_blocks.append(np.concatenate(poses, dtype=np.float32))
 
     def _frame_block(self) -> np.ndarray:
         # One flat list of floats for the whole block, client ids passed by position: the
