@@ -1,16 +1,19 @@
 """What recording costs: bare stepping against stepping with the recorder, same run, same scenes.
 
 For each world at its default particle count, episodes with the same seeds are run both
-ways, interleaved and repeated (bare, recorded, bare, recorded, ...; the fastest of each
-counts): with the demonstrator alone stepping the world (no logging, no detection), and
-through the recorder, including writing the episode's files. Times are CPU seconds of this
-process (PyBullet DIRECT runs in it), which other load on a shared machine disturbs far less
-than wall time. Printed per world:
+ways, interleaved and repeated in alternating order (bare, recorded, recorded, bare, ...; the
+fastest of each counts): with the demonstrator alone stepping the world (no logging, no
+detection), and through the recorder, including measuring the outcome and writing the
+episode's files. Both arms build the same world from the same seed (untimed) and step it with
+the same demonstrator and assists. Times are CPU seconds of this process (PyBullet DIRECT
+runs in it), which other load on a shared machine disturbs far less than wall time. Printed
+per world:
 
 - overhead: recorded time over bare time (all of it: physics, logging, detection, writing);
-- in-loop share: 1 + (logging and detection time) / (the rest of the same run's loop), a ratio
-  measured within one run; writing excluded;
-- writing s: the time to write the files at the end;
+- in-loop share: 1 + (frame logging and detection time) / (the rest of the same run's loop),
+  a ratio measured within one run; writing excluded, and so is the logging of the hand's
+  target (a tuple of eight floats per logged step, not worth two clock reads);
+- writing s: the time to measure the outcome and write the files at the end;
 - RTF: simulated seconds per CPU second of the recorded runs (one core);
 - bytes/sim s: bytes written per simulated second.
 
@@ -100,21 +103,26 @@ def main() -> None:
     thresholds = replace(DEFAULT_THRESHOLDS, detect_rate_hz=args.detect_rate)
     settings = RecordSettings(log_rate_hz=args.rate, thresholds=thresholds)
     rows = []
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as temp:
+        tmp = Path(temp)
         for task in task_names():
             scenario = TaskScenario(task)
-            (Path(tmp) / f"scenario={task}").mkdir()
+            (tmp / f"scenario={task}").mkdir()
             bare_cpu = sim = 0.0
             runs: list[Recorded] = []
             particles = 0
             for index in range(args.episodes):
                 seed = episode_seed(args.seed, index)
-                # Interleaved repeats; the fastest of each is the least disturbed by other load.
+                # Interleaved repeats, in alternating order (so that neither arm always runs
+                # first); the fastest of each is the least disturbed by other load.
                 bare, recorded = [], []
-                for _ in range(args.repeat):
+                for repeat in range(args.repeat):
+                    if repeat % 2:
+                        recorded.append(recorded_run(scenario, args.seed, index, settings, tmp))
                     wall, bare_sim, particles = bare_run(scenario, seed)
                     bare.append(wall)
-                    recorded.append(recorded_run(scenario, args.seed, index, settings, Path(tmp)))
+                    if not repeat % 2:
+                        recorded.append(recorded_run(scenario, args.seed, index, settings, tmp))
                 best = min(recorded, key=lambda r: r.cpu)
                 if abs(best.sim - bare_sim) > 1e-9:
                     raise RuntimeError(f"{task} {index}: bare and recorded runs differ in length")
