@@ -46,6 +46,9 @@ class FakeGroup:
         read = [p.getBasePositionAndOrientation(b, self.client) for b in self.body_ids]
         return np.array([r[0] for r in read]), np.array([r[1] for r in read])
 
+    def pose_rows(self) -> np.ndarray:
+        return np.hstack(self.poses())
+
 
 @dataclass
 class FakeHand:

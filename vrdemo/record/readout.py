@@ -33,8 +33,7 @@ class Readout:
         if poses is None:
             # The group's own read: fused particles (the set pancake) follow their fused body,
             # so their bodies' PyBullet poses are stale (contract-changes.md, sim 13:26).
-            positions, orientations = self._world.particle_groups[group].poses()
-            poses = np.hstack([positions, orientations])
+            poses = self._world.particle_groups[group].pose_rows()
             self._particle_poses[group] = poses
         return poses
 

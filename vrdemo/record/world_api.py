@@ -28,6 +28,10 @@ class ParticleGroupLike(Protocol):
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]: ...
 
+    def pose_rows(self) -> np.ndarray:
+        """(N, 7) float64: x y z qx qy qz qw of each particle, in particle id order."""
+        ...
+
 
 class HandLike(Protocol):
     model: str

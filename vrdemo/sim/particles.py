@@ -82,26 +82,34 @@ class ParticleGroup:
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions (N, 3) and orientations (N, 4, xyzw) in particle id order."""
-        positions = np.empty((self.count, 3))
-        orientations = np.empty((self.count, 4))
+        rows = self.pose_rows()
+        return np.ascontiguousarray(rows[:, :3]), np.ascontiguousarray(rows[:, 3:])
+
+    def pose_rows(self) -> np.ndarray:
+        """(N, 7): x y z qx qy qz qw of each particle in particle id order, as one array (what
+        a recorder logs; `poses` splits it)."""
+        if self.fusion is None:
+            return self._free_rows()  # every particle is its own body, in id order
+        rows = np.empty((self.count, 7))
         if self._free_bodies:
-            # One PyBullet call per particle (there is no batched read across bodies), with
-            # the client id passed by position and the values streamed into one array: the
-            # keyword argument and a tuple per particle cost about as much as the calls.
-            reads = map(pb.getBasePositionAndOrientation, self._free_bodies, repeat(self.client))
-            values = chain.from_iterable(chain.from_iterable(reads))
-            rows = np.fromiter(values, np.float64, 7 * len(self._free_bodies)).reshape(-1, 7)
-            positions[self._free] = rows[:, :3]
-            orientations[self._free] = rows[:, 3:]
-        if self.fusion is not None:
-            pos, orn = pb.getBasePositionAndOrientation(
-                self.fusion.body_id, physicsClientId=self.client
-            )
-            rotation = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-            members = self.fusion.members
-            positions[members] = self.fusion.offsets @ rotation.T + np.asarray(pos)
-            orientations[members] = quaternion_products(np.asarray(orn), self.fusion.orientations)
-        return positions, orientations
+            rows[self._free] = self._free_rows()
+        pos, orn = pb.getBasePositionAndOrientation(
+            self.fusion.body_id, physicsClientId=self.client
+        )
+        rotation = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        members = self.fusion.members
+        rows[members, :3] = self.fusion.offsets @ rotation.T + np.asarray(pos)
+        rows[members, 3:] = quaternion_products(np.asarray(orn), self.fusion.orientations)
+        return rows
+
+    def _free_rows(self) -> np.ndarray:
+        """(F, 7) poses of the free particles' bodies. One PyBullet call per particle (there is
+        no batched read across bodies), with the client id passed by position and the values
+        streamed into one array: a keyword argument and a tuple per particle would cost about
+        as much as the calls."""
+        reads = map(pb.getBasePositionAndOrientation, self._free_bodies, repeat(self.client))
+        values = chain.from_iterable(chain.from_iterable(reads))
+        return np.fromiter(values, np.float64, 7 * len(self._free_bodies)).reshape(-1, 7)
 
     def velocities(self) -> np.ndarray:
         """Linear velocities (N, 3) of the free particles; fused ones report the fused body's."""
