@@ -13,6 +13,10 @@ per world:
 - in-loop share: 1 + (frame logging and detection time) / (the rest of the same run's loop),
   a ratio measured within one run; writing excluded, and so is the logging of the hand's
   target (a tuple of eight floats per logged step, not worth two clock reads);
+- within-run overhead: the same with the writing added, 1 + (logging, detection and writing)
+  / (the rest of the loop): the overhead as one run sees it, steadier than `overhead` under
+  load that changes between runs, but blind to any slowing of the physics by the recorder
+  (caches), which `overhead` includes;
 - writing s: the time to measure the outcome and write the files at the end;
 - RTF: simulated seconds per CPU second of the recorded runs (one core);
 - bytes/sim s: bytes written per simulated second.
@@ -136,7 +140,7 @@ def main() -> None:
     )
     header = (
         "world", "particles", "sim s", "bare CPU s", "recorded CPU s", "overhead",
-        "in-loop share", "writing s", "RTF", "bytes/sim s",
+        "in-loop share", "within-run overhead", "writing s", "RTF", "bytes/sim s",
     )  # fmt: skip
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
@@ -150,7 +154,8 @@ def main() -> None:
         loop = wall - writing
         print(
             f"| {task} | {particles} | {sim:.1f} | {bare_cpu:.2f} | {wall:.2f} | "
-            f"{wall / bare_cpu:.3f} | {1 + inside / (loop - inside):.3f} | {writing:.2f} | "
+            f"{wall / bare_cpu:.3f} | {1 + inside / (loop - inside):.3f} | "
+            f"{1 + (inside + writing) / (loop - inside):.3f} | {writing:.2f} | "
             f"{sim / wall:.2f}x | {written / sim:,.0f} |"
         )
 
