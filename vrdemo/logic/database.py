@@ -25,6 +25,9 @@ from vrdemo.logic.terms import Term, Var
 
 UNDEFINED, USER, TABLED, DET, NONDET, CONTROL = range(6)
 
+Body = tuple[tuple[Term, Location | None], ...]
+"""A clause's body: its goals in order, each with where it is written."""
+
 
 MIN_CLAUSES_FOR_DEEP_INDEX = 8
 """A call with an unbound first argument looks for another bound argument to index on only
@@ -34,6 +37,7 @@ when the predicate has at least this many clauses (below, a scan is as fast)."""
 class Predicate:
     __slots__ = (
         "arity",
+        "bodies",
         "clauses",
         "defined_at",
         "first_index",
@@ -51,6 +55,7 @@ class Predicate:
         self.kind = UNDEFINED
         self.clauses: list[ClauseFn] = []
         self.heads: list[tuple[Term, ...]] = []  # each clause's head arguments (for indexing)
+        self.bodies: list[Body] = []  # each clause's body goals (for set-at-a-time tabling)
         self.first_index: ArgumentIndex | None = None  # the index on argument 1, once built
         self.indexes: dict[int, ArgumentIndex] = {}  # indexes on other arguments, once built
         self.function: Callable[..., Any] | None = None
@@ -64,11 +69,12 @@ class Predicate:
     def __repr__(self) -> str:
         return f"<Predicate {self.indicator}>"
 
-    def add_clause(self, clause: ClauseFn, head_args: tuple[Term, ...]) -> None:
+    def add_clause(self, clause: ClauseFn, head_args: tuple[Term, ...], body: Body = ()) -> None:
         if self.kind == UNDEFINED:
             self.kind = USER
         self.clauses.append(clause)
         self.heads.append(head_args)
+        self.bodies.append(body)
         self.first_index = None
         self.indexes = {}
 

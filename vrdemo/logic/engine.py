@@ -28,8 +28,10 @@ from typing import Any
 from vrdemo.logic.aggregate import aggregate_spec
 from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER, Database
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
+from vrdemo.logic.seminaive import SetTables
 from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var, deref
 from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.variants import is_plain, resolve, variant_key, variant_of
 from vrdemo.logic.writer import format_term
 
 # Choice point kinds: the first element of each choice point tuple.
@@ -54,8 +56,6 @@ CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS = range(6)
 ) = range(14)
 
 CHECK_EVERY = 4096  # steps between budget checks (and trail trimming)
-VARIABLE = object()  # marks a variable in a variant key
-TAGGED = object()  # marks a constant of a type Python would confuse with another
 
 
 class Budget:
@@ -80,6 +80,15 @@ class Table:
         self.leader = depth  # the oldest table this one's answers depend on
         self.open_answers = 0  # answers with variables in them
 
+    @classmethod
+    def of(cls, answers: list[Any]) -> Table:
+        """A complete table of ground answers found otherwise (set-at-a-time)."""
+        table = cls(0)
+        table.answers = answers
+        table.complete = True
+        table.evaluating = False
+        return table
+
 
 class Engine:
     """Runs goals against a :class:`Database`."""
@@ -92,6 +101,11 @@ class Engine:
         self.pending: list[Table] = []  # filled, incomplete tables waiting for their leader
         self.control = {f"{n}/{a}": database.get(n, a) for n, a in CONTROL_PREDICATES}
         self.call_predicate = self.control["call/1"]
+        self.sets = SetTables(database.find)  # Datalog-shaped tabled predicates
+        # The running query's budget, deadline, steps and place, while a tabled call is
+        # evaluated set-at-a-time; and the work that evaluation did (counted as steps).
+        self.limits: tuple[Budget, float | None, int, Location | None] = (Budget(), None, 0, None)
+        self.work = 0
 
     # -- entry ------------------------------------------------------------------------------
     def solve(
@@ -155,7 +169,10 @@ class Engine:
                         chps.append((CP_ITER, mark, answers, cont))
                         continue
                     if kind is TABLED:
+                        self.limits = (budget, deadline, steps, loc)
                         cont = self.call_tabled(predicate, goal, loc, cont, trail, chps)
+                        steps += self.work
+                        self.work = 0
                         if cont is False:
                             break
                         continue
@@ -171,7 +188,11 @@ class Engine:
                     if steps >= check_at:
                         check_at = steps + CHECK_EVERY
                         self.check_budget(budget, steps, deadline, loc)
-                    cont = self.resume(chps, trail)
+                    cp = chps[-1]
+                    if cp[0] is CP_ANSWERS:  # the most frequent: answers from a table
+                        cont = self.next_answer(cp, chps, trail)  # type: ignore[arg-type]
+                    else:
+                        cont = self.resume(chps, trail)
             except PrologError as error:
                 raise RuleError(error.kind, error.message, loc) from None
             except RecursionError:
@@ -226,8 +247,6 @@ class Engine:
         if kind is CP_RESUME:
             chps.pop()
             return cp[2]
-        if kind is CP_ANSWERS:
-            return self.next_answer(chps, trail)
         if kind is CP_COLLECT:
             chps.pop()
             _, _, results, finish, target, cont, loc = cp
@@ -254,11 +273,11 @@ class Engine:
         chps: list[tuple[Any, ...]],
     ) -> Any:
         # The most frequent first: the ends of findall's and tabling's inner loops.
-        if op == OP_ADD_ANSWER:
-            self.add_answer(goal[1], goal[2])
-            return False
         if op == OP_COLLECT:
             goal[1].append(copy_term(goal[2]))
+            return False
+        if op == OP_ADD_ANSWER:
+            self.add_answer(goal[1], goal[2])
             return False
         if op == OP_CALL:
             return self.call_term(goal[1], loc, cont)
@@ -378,12 +397,22 @@ class Engine:
                     above.leader = min(above.leader, table.depth)
             return self.answers_from(table, variables, cont, trail, chps)
         if table is None:
+            found = self.sets.answers(predicate, goal, self.check_work)
+            if found is not None:  # a Datalog program: evaluated set-at-a-time
+                table = self.tables[key] = Table.of(found[0])
+                self.work = found[1]
+                return self.answers_from(table, variables, cont, trail, chps)
             table = self.tables[key] = Table(len(self.table_stack))
         else:  # incomplete and idle: part of a group still being completed; refill it
             table.evaluating = True
             table.depth = table.leader = len(self.table_stack)
         self.table_stack.append(table)
         return self.start_pass(predicate, table, goal, variables, loc, cont, trail, chps)
+
+    def check_work(self, work: int) -> None:
+        """The budget check of a set-at-a-time evaluation that has read ``work`` tuples."""
+        budget, deadline, steps, loc = self.limits
+        self.check_budget(budget, steps + work, deadline, loc)
 
     def start_pass(
         self,
@@ -497,11 +526,17 @@ class Engine:
         chps: list[tuple[Any, ...]],
     ) -> Any:
         # A list, not a tuple: the reader's position is its last item, moved in place.
-        chps.append([CP_ANSWERS, len(trail), table, variables, cont, 0])  # type: ignore[arg-type]
-        return self.next_answer(chps, trail)
+        cp = [CP_ANSWERS, len(trail), table, variables, cont, 0]
+        chps.append(cp)  # type: ignore[arg-type]
+        return self.next_answer(cp, chps, trail)
 
-    def next_answer(self, chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
-        cp = chps[-1]
+    def next_answer(self, cp: list[Any], chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
+        """Bind the call's variables to the reader's next answer (undoing the last one)."""
+        mark = cp[1]
+        if len(trail) > mark:
+            for var in trail[mark:]:
+                var.ref = None
+            del trail[mark:]
         table = cp[2]
         answers = table.answers
         i = cp[5]
@@ -510,10 +545,15 @@ class Engine:
             if table.open_answers:
                 values = copy_term(values)
             variables = cp[3]
-            for var, value in zip(variables, values, strict=True):
-                var.ref = value  # the call's variables are distinct and unbound here
-            trail.extend(variables)
-            cp[5] = i + 1  # type: ignore[index]
+            if len(variables) == 1:
+                var = variables[0]
+                var.ref = values[0]  # the call's variables are distinct and unbound here
+                trail.append(var)
+            else:
+                for var, value in zip(variables, values, strict=False):  # equal lengths
+                    var.ref = value
+                trail.extend(variables)
+            cp[5] = i + 1
             return cp[4]
         chps.pop()
         if not table.complete:
@@ -530,6 +570,7 @@ class Engine:
 
     def clear_tables(self) -> None:
         self.tables.clear()
+        self.sets.clear()
         self.table_stack.clear()
         self.consumed.clear()
         self.pending.clear()
@@ -538,6 +579,10 @@ class Engine:
 # -- terms helpers used by the engine -------------------------------------------------------
 def copy_term(term: Term) -> Term:
     """A copy with bindings resolved; unbound variables become fresh ones (shared alike)."""
+    while type(term) is Var and term.ref is not None:
+        term = term.ref
+    if type(term) is not tuple and type(term) is not Var:
+        return term  # a constant: nothing to copy
     mapping: dict[Var, Var] = {}
 
     def copy(t: Term) -> Term:
@@ -562,65 +607,6 @@ def copy_term(term: Term) -> Term:
         return tail
 
     return copy(term)
-
-
-def variant_of(term: Term) -> tuple[Any, tuple[Var, ...]]:
-    """A hashable key equal for two terms exactly when they are variants of each other, and
-    the term's distinct unbound variables in order of first appearance.
-
-    Variables become ``(VARIABLE, n)``; types that Python would confuse (``1`` and ``1.0``,
-    an atom and a string of the same text) are tagged. A key whose tuples all start with a
-    name (no variable, no tag) is the ground term itself.
-    """
-    numbering: dict[Var, int] = {}
-
-    def key(t: Term) -> Any:
-        while type(t) is Var:
-            if t.ref is None:
-                n = numbering.get(t)
-                if n is None:
-                    n = numbering[t] = len(numbering)
-                return (VARIABLE, n)
-            t = t.ref
-        tt = type(t)
-        if tt is tuple:
-            return tuple([t[0], *[key(a) for a in t[1:]]])
-        if tt is str or tt is int or tt is IRI:  # an IRI is an atom
-            return t
-        return (TAGGED, tt.__name__, t)
-
-    return key(term), tuple(numbering)
-
-
-def variant_key(term: Term) -> Any:
-    return variant_of(term)[0]
-
-
-def resolve(term: Term) -> Term:
-    """The term with every bound variable replaced by its value (unbound ones stay)."""
-    while type(term) is Var:
-        if term.ref is None:
-            return term
-        term = term.ref
-    if type(term) is tuple:
-        return (term[0], *[resolve(a) for a in term[1:]])
-    return term
-
-
-def is_plain(key: Any) -> bool:
-    """Whether a variant key is itself the (ground) term it stands for: no variables and no
-    tagged constants, so a tabled answer can be stored as its key."""
-    stack = [key]
-    while stack:
-        t = stack.pop()
-        c = t.__class__
-        if c is tuple:
-            if t[0].__class__ is not str:
-                return False
-            stack.extend(t[1:])
-        elif c is not str and c is not int and c is not IRI:
-            return False
-    return True
 
 
 def list_of(items: list[Term]) -> Term:

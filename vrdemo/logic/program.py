@@ -238,7 +238,7 @@ class Program:
         else:
             compiler = ClauseCompiler(self.db.get)
             clause = compiler.compile(head, body, f"{name}/{arity}")
-        predicate.add_clause(clause, head[1:] if arity else ())
+        predicate.add_clause(clause, head[1:] if arity else (), tuple(body))
         if predicate.defined_at is None:
             predicate.defined_at = head_node.loc
         if not library:

@@ -1,0 +1,728 @@
+"""Tabled predicates evaluated set-at-a-time: semi-naive Datalog, driven by the call.
+
+**Which calls take this evaluator.** A call to a tabled predicate whose arguments are each
+ground or an unbound variable, when the tabled predicates it can reach form a *Datalog
+program*: every clause of every one of them is
+
+* a fact with a ground head, or
+* a rule whose body is a conjunction of goals, each one of
+
+  - a call to a tabled predicate (itself Datalog, by the same test), or to a predicate made
+    only of ground facts, with arguments that are variables or ground terms;
+  - a comparison ``<  >  =<  >=  =:=  =\\=  ==  \\==  @<  @>  @=<  @>=  =  \\=`` or ``is``,
+    whose variables are all bound by the goals before it — except that ``V is Expr``,
+    ``V = T`` and ``T = V`` may bind a new variable ``V`` (``T`` a bound variable or a
+    ground term);
+
+  and whose head's variables are all bound by its body (the rule is range-restricted).
+
+Anything else — negation, disjunction, if-then-else, other built-ins, foreign or rule-defined
+predicates, compound terms with variables, a call with a partly bound argument — goes to the
+engine's top-down tabling, unchanged. :meth:`SetTables.answers` says which.
+
+**How.** Two classic pieces, in the spirit of datafrog (Frank McSherry's Rust library):
+
+* *Demand (magic sets)*: a call with bound arguments asks only for what it needs. Each tabled
+  predicate is specialised to each pattern of bound arguments it is called with (its
+  *adornment*, e.g. ``path`` with argument 1 bound); a *magic* relation holds the bound values
+  asked for, and every rule of the specialised predicate starts by reading it. A rule body's
+  calls to tabled predicates add to their magic relations what they are called with, left to
+  right as Prolog would call them. So ``path(0, Y)`` derives only paths from 0.
+* *Semi-naive evaluation*: each relation is a list of distinct tuples in arrival order plus
+  their set. Each rule is compiled once per body atom over a derived relation (its *delta*
+  position): that *join* reads the relation's new tuples from its own cursor and looks up the
+  other atoms in hash indexes over everything derived so far. Datafrog's three parts of a
+  variable are positions in one list: ``rows[:cursor]`` is stable (seen by this join),
+  ``rows[cursor:]`` is recent and to-add at once, since a tuple is indexed as soon as it is
+  derived. Every combination of tuples is thereby joined when its last tuple is read (the
+  others are in the indexes by then); some combinations are joined twice, which the set
+  absorbs. The fixpoint is reached when no join has anything left to read.
+
+The joins of one program (a predicate and adornment with all they reach) are generated as one
+Python function, ``fixpoint``, so that the inner loops are plain ``for`` loops over tuples and
+dict look-ups with everything in local variables (what the clause compiler does for the
+prover). Values in tuples are *keys*: an integer, an atom or a compound of those is its own
+key; a float, a string, or a compound holding one, is tagged (:func:`key_of`), since Python
+takes ``1 == 1.0`` and ``"s" == s`` where unification does not.
+
+A program's state (its relations and cursors) lives until the tables are cleared; a later
+call with other bound values adds them to the magic relation and resumes the fixpoint from
+there. Answers of a relation come out in the order they were derived: facts first, then what
+one more rule step adds, and so on. Facts (the predicates made only of ground facts) are
+indexed once per predicate and kept until their clauses change, as the first-argument index
+of the clause database is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from operator import itemgetter
+from typing import Any
+
+from vrdemo.logic.arith import evaluate
+from vrdemo.logic.database import TABLED, USER, Predicate
+from vrdemo.logic.errors import Location, PrologError, RuleError
+from vrdemo.logic.terms import IRI, Term, Var
+from vrdemo.logic.variants import TAGGED, is_plain, variant_key
+
+CHECK_EVERY = 4096  # tuples read between budget checks
+EMPTY: tuple[()] = ()
+TESTS = {
+    (name, 2)
+    for name in ("<", ">", "=<", ">=", "=:=", "=\\=", "==", "\\==", "@<", "@>", "@=<", "@>=")
+} | {("=", 2), ("\\=", 2), ("is", 2)}
+"""The built-ins a Datalog rule may use (on bound values, or binding one new variable)."""
+
+Check = Callable[[int], None]
+"""Called with the work done so far (tuples read); raises when the query's budget is spent."""
+
+
+# -- keys ---------------------------------------------------------------------------------
+def key_of(term: Term) -> Any:
+    """The key of a ground term: itself when Python's equality is unification's, else tagged."""
+    kind = type(term)
+    if kind is int or kind is str or kind is IRI or (kind is tuple and is_plain(term)):
+        return term
+    return (TAGGED, variant_key(term), term)
+
+
+def term_of(key: Any) -> Term:
+    """The term a key stands for."""
+    return key[2] if type(key) is tuple and key[0] is TAGGED else key
+
+
+def ground_key(term: Term) -> tuple[bool, Any]:
+    """(True, key) for a bound argument that is ground, (False, None) for an unbound one;
+    raises :class:`NotDatalog` for a partly bound one."""
+    while type(term) is Var:
+        if term.ref is None:
+            return False, None
+        term = term.ref
+    if type(term) is tuple:
+        term = resolve_ground(term)
+    return True, key_of(term)
+
+
+def resolve_ground(term: Term) -> Term:
+    stack_result = []
+    for arg in term[1:]:
+        while type(arg) is Var:
+            if arg.ref is None:
+                raise NotDatalog
+            arg = arg.ref
+        stack_result.append(resolve_ground(arg) if type(arg) is tuple else arg)
+    return (term[0], *stack_result)
+
+
+class NotDatalog(Exception):
+    """The program or the call is outside what this evaluator takes."""
+
+
+# -- relations ----------------------------------------------------------------------------
+class Relation:
+    """Distinct tuples in arrival order (``rows``, ``seen``) and hash indexes on columns:
+    ``indexes[columns][key]`` lists the rows with that key there (one column: the value;
+    several: the tuple of values)."""
+
+    __slots__ = ("indexes", "rows", "seen")
+
+    def __init__(self) -> None:
+        self.rows: list[tuple[Any, ...]] = []
+        self.seen: set[tuple[Any, ...]] = set()
+        self.indexes: dict[tuple[int, ...], dict[Any, list[tuple[Any, ...]]]] = {}
+
+    def index(self, columns: tuple[int, ...]) -> dict[Any, list[tuple[Any, ...]]]:
+        """The index on ``columns``, built from the rows on first use, then kept up to date."""
+        found = self.indexes.get(columns)
+        if found is None:
+            found = self.indexes[columns] = {}
+            for row in self.rows:
+                found.setdefault(index_key(row, columns), []).append(row)
+        return found
+
+    def add(self, row: tuple[Any, ...]) -> None:
+        """Add a row (the generated joins do the same inline)."""
+        if row not in self.seen:
+            self.seen.add(row)
+            self.rows.append(row)
+            for columns, index in self.indexes.items():
+                index.setdefault(index_key(row, columns), []).append(row)
+
+
+def index_key(row: tuple[Any, ...], columns: tuple[int, ...]) -> Any:
+    return row[columns[0]] if len(columns) == 1 else tuple(row[c] for c in columns)
+
+
+# -- the Datalog program of a call ----------------------------------------------------------
+# A goal of an analysed rule body is ("atom", relation, args) with args variables or keys,
+# or ("test", predicate, goal term, location) for a built-in.
+Goal = tuple[Any, ...]
+
+
+class Rule:
+    """``head_relation(head_args) :- goals``: relations are numbers in a :class:`Plan`."""
+
+    __slots__ = ("goals", "head", "head_args")
+
+    def __init__(self, head: int, head_args: tuple[Any, ...], goals: list[Goal]) -> None:
+        self.head = head
+        self.head_args = head_args
+        self.goals = goals
+
+
+class Plan:
+    """A tabled predicate specialised to a pattern of bound arguments, with every relation it
+    reaches and the generated ``fixpoint`` function that evaluates them."""
+
+    def __init__(self, predicates: list[Predicate]) -> None:
+        self.predicates = predicates  # what it was made from: see :meth:`fingerprint`
+        self.relations: list[Any] = []  # a key per relation: ("answers"|"magic", p, a) or p
+        self.numbers: dict[Any, int] = {}
+        self.rules: list[Rule] = []
+        self.may_tag = False  # whether a tagged key can occur (floats, strings...)
+        self.fixpoint: Callable[..., int] = no_fixpoint
+        self.indexes: list[tuple[int, tuple[int, ...]]] = []  # (relation, columns) to keep
+        self.source = ""  # the generated fixpoint, for reading
+        self.joins = 0  # how many joins read a derived relation (each has a cursor)
+
+    def relation(self, key: Any) -> int:
+        number = self.numbers.get(key)
+        if number is None:
+            number = self.numbers[key] = len(self.relations)
+            self.relations.append(key)
+        return number
+
+    def fingerprint(self) -> tuple[Any, ...]:
+        return fingerprint(self.predicates)
+
+
+def fingerprint(predicates: list[Predicate]) -> tuple[Any, ...]:
+    """Changes when any of the predicates gains a clause or changes kind."""
+    return tuple((p.kind, len(p.clauses)) for p in predicates)
+
+
+def no_fixpoint(*_: Any) -> int:
+    return 0
+
+
+def is_fact_predicate(predicate: Predicate) -> bool:
+    """A predicate made only of ground facts (a relation, for this evaluator)."""
+    return predicate.kind == USER and all(
+        not body and is_ground_args(head)
+        for head, body in zip(predicate.heads, predicate.bodies, strict=True)
+    )
+
+
+def is_ground_args(args: tuple[Term, ...]) -> bool:
+    stack = list(args)
+    while stack:
+        t = stack.pop()
+        if type(t) is Var:
+            return False
+        if type(t) is tuple:
+            stack.extend(t[1:])
+    return True
+
+
+class Analyser:
+    """Builds the :class:`Plan` of a predicate and adornment, or raises :class:`NotDatalog`."""
+
+    def __init__(self, find: Callable[[str, int], Predicate | None]) -> None:
+        self.find = find
+        self.used: dict[Predicate, None] = {}  # every predicate looked at, in order
+
+    def plan(self, root: Predicate, adornment: tuple[bool, ...]) -> Plan:
+        plan = Plan([])
+        todo = [(root, adornment)]
+        done: set[tuple[Predicate, tuple[bool, ...]]] = set()
+        while todo:
+            predicate, bound = todo.pop()
+            if (predicate, bound) in done:
+                continue
+            done.add((predicate, bound))
+            self.specialise(plan, predicate, bound, todo)
+        plan.predicates = list(self.used)
+        return plan
+
+    def specialise(
+        self,
+        plan: Plan,
+        predicate: Predicate,
+        bound: tuple[bool, ...],
+        todo: list[tuple[Predicate, tuple[bool, ...]]],
+    ) -> None:
+        """The rules of ``predicate`` called with ``bound`` arguments bound."""
+        self.used[predicate] = None
+        answers = plan.relation(("answers", predicate, bound))
+        magic = plan.relation(("magic", predicate, bound)) if any(bound) else None
+        facts_used = False
+        for head, body in zip(predicate.heads, predicate.bodies, strict=True):
+            if not body:
+                if not is_ground_args(head):
+                    raise NotDatalog
+                facts_used = True
+                continue
+            head_args = tuple(self.argument(a, plan) for a in head)
+            goals: list[Goal] = []
+            if magic is not None:
+                goals.append(("atom", magic, masked(head_args, bound)))
+            known = set(v for v, b in zip(head_args, bound, strict=True) if b and type(v) is Var)
+            for goal, loc in body:
+                goals.append(self.goal(plan, goal, loc, goals, known, todo))
+            if not all(type(a) is not Var or a in known for a in head_args):
+                raise NotDatalog  # a head variable the body does not bind
+            plan.rules.append(Rule(answers, head_args, goals))
+        if facts_used:  # p(X1..Xn) :- [magic,] facts of p(X1..Xn)
+            args = tuple(Var() for _ in range(predicate.arity))
+            goals = [] if magic is None else [("atom", magic, masked(args, bound))]
+            goals.append(("atom", self.facts(plan, predicate), args))
+            plan.rules.append(Rule(answers, args, goals))
+
+    def goal(
+        self,
+        plan: Plan,
+        goal: Term,
+        loc: Location | None,
+        before: list[Goal],
+        known: set[Var],
+        todo: list[tuple[Predicate, tuple[bool, ...]]],
+    ) -> Goal:
+        """One body goal, analysed; ``known`` gains the variables it binds."""
+        if type(goal) is tuple:
+            name, arity = goal[0], len(goal) - 1
+        elif type(goal) is str:
+            name, arity = goal, 0
+        else:
+            raise NotDatalog
+        callee = self.find(name, arity)
+        if callee is None:
+            raise NotDatalog
+        args = goal[1:] if type(goal) is tuple else ()
+        if callee.kind == TABLED:
+            keys = tuple(self.argument(a, plan) for a in args)
+            bound = tuple(type(a) is not Var or a in known for a in keys)
+            if any(bound):  # what this call asks for, as Prolog would call it here
+                magic = plan.relation(("magic", callee, bound))
+                asked = masked(keys, bound)
+                if before != [("atom", magic, asked)]:  # not p's own demand, unchanged
+                    plan.rules.append(Rule(magic, asked, list(before)))
+            todo.append((callee, bound))
+            known.update(a for a in keys if type(a) is Var)
+            return ("atom", plan.relation(("answers", callee, bound)), keys)
+        if is_fact_predicate(callee):
+            keys = tuple(self.argument(a, plan) for a in args)
+            known.update(a for a in keys if type(a) is Var)
+            return ("atom", self.facts(plan, callee), keys)
+        if (name, arity) in TESTS:
+            return self.test(callee, goal, loc, known, plan)
+        raise NotDatalog
+
+    def test(
+        self, callee: Predicate, goal: Term, loc: Location | None, known: set[Var], plan: Plan
+    ) -> Goal:
+        name, left, right = goal
+        if name == "is" and type(left) is Var and left not in known:
+            if not variables(right) <= known:
+                raise NotDatalog
+            known.add(left)
+            plan.may_tag = True  # the value may be a float
+            return ("test", callee, goal, loc)
+        if name == "=":
+            for new, other in ((left, right), (right, left)):
+                if type(new) is Var and new not in known and variables(other) <= known:
+                    if type(other) is not Var and variables(other):
+                        raise NotDatalog  # a compound built from variables
+                    known.add(new)
+                    if type(other) is not Var:
+                        self.argument(other, plan)  # may tag
+                    return ("test", callee, goal, loc)
+        if not variables(goal) <= known:
+            raise NotDatalog
+        return ("test", callee, goal, loc)
+
+    def facts(self, plan: Plan, predicate: Predicate) -> int:
+        self.used[predicate] = None
+        if any(not is_plain(a) for head in predicate.heads for a in head):
+            plan.may_tag = True
+        return plan.relation(predicate)
+
+    def argument(self, term: Term, plan: Plan) -> Any:
+        """A variable stays; a ground term becomes its key; anything else is not Datalog."""
+        if type(term) is Var:
+            return term
+        if type(term) is tuple and variables(term):
+            raise NotDatalog
+        key = key_of(term)
+        if key is not term:
+            plan.may_tag = True
+        return key
+
+
+def masked(args: tuple[Any, ...], bound: tuple[bool, ...]) -> tuple[Any, ...]:
+    return tuple(a for a, b in zip(args, bound, strict=True) if b)
+
+
+def variables(term: Term) -> set[Var]:
+    found: set[Var] = set()
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        if type(t) is Var:
+            found.add(t)
+        elif type(t) is tuple:
+            stack.extend(t[1:])
+    return found
+
+
+# -- the generated fixpoint ---------------------------------------------------------------
+class FixpointWriter:
+    """Writes the source of a plan's ``fixpoint(R, C, check, first)``: ``R`` its relations,
+    ``C`` the cursors of its joins, ``check`` the budget, ``first`` whether to run the rules
+    that read no derived relation (they run once). Returns the number of tuples read."""
+
+    def __init__(self, plan: Plan, indexes: dict[tuple[int, tuple[int, ...]], str]) -> None:
+        self.plan = plan
+        self.indexes = indexes  # (relation, columns) -> local name; filled on a first pass
+        self.lines: list[str] = []
+        self.consts: dict[str, Any] = {}
+        self.count = 0
+        self.names: dict[Var, str] = {}
+        self.joins = 0
+
+    def derived(self, relation: int) -> bool:
+        return type(self.plan.relations[relation]) is tuple  # answers or magic, not facts
+
+    def write(self) -> str:
+        plan = self.plan
+        joins = [
+            (rule, i)
+            for rule in plan.rules
+            for i, goal in enumerate(rule.goals)
+            if goal[0] == "atom" and self.derived(goal[1])
+        ]
+        body: list[str] = []
+        self.lines = body
+        for rule in plan.rules:
+            if not any(g[0] == "atom" and self.derived(g[1]) for g in rule.goals):
+                self.line(2, "for _ in ONCE:")
+                self.join(rule, None, 3)
+        initial, body = body, []
+        self.lines = body
+        for j, (rule, delta) in enumerate(joins):
+            relation = rule.goals[delta][1]
+            self.line(2, f"while c{j} < len(rows{relation}):")
+            self.line(3, f"u = rows{relation}[c{j}]")
+            self.line(3, f"c{j} += 1")
+            self.line(3, "work += 1")
+            self.line(3, "if work >= next_check:")
+            self.line(4, "next_check = work + CHECK_EVERY")
+            self.line(4, "check(work)")
+            self.join(rule, delta, 3)
+        self.joins = len(joins)
+        cursors = "".join(f"c{j}, " for j in range(len(joins)))
+        prelude = ["def fixpoint(R, C, check, first):"]
+        for r in range(len(plan.relations)):
+            prelude.append(f"    rows{r} = R[{r}].rows; seen{r} = R[{r}].seen")
+            prelude.append(f"    seen_add{r} = seen{r}.add; push{r} = rows{r}.append")
+        for (r, columns), name in self.indexes.items():
+            prelude.append(f"    {name} = R[{r}].indexes[{columns!r}]")
+        if joins:
+            prelude.append(f"    {cursors} = C")
+        prelude += ["    work = 0", "    next_check = CHECK_EVERY", "    if first:"]
+        prelude += initial or ["        pass"]
+        prelude += ["    while True:", "        before = work"]
+        prelude += body
+        prelude += ["        if work == before:", "            break"]
+        if joins:
+            prelude.append(f"    C[:] = ({cursors})")
+        prelude.append("    return work")
+        return "\n".join(prelude)
+
+    # -- pieces ---------------------------------------------------------------------------
+    def line(self, indent: int, text: str) -> None:
+        self.lines.append("    " * indent + text)
+
+    def fresh(self, prefix: str) -> str:
+        self.count += 1
+        return f"{prefix}{self.count}"
+
+    def const(self, value: Any) -> str:
+        if type(value) is int or type(value) is str:
+            return repr(value)
+        name = f"K{len(self.consts)}"
+        self.consts[name] = value
+        return name
+
+    def arg(self, a: Any) -> str:
+        return self.names[a] if type(a) is Var else self.const(a)
+
+    def index(self, relation: int, columns: tuple[int, ...]) -> str:
+        name = self.indexes.get((relation, columns))
+        if name is None:
+            name = self.indexes[relation, columns] = f"ix{relation}_" + "_".join(map(str, columns))
+        return name
+
+    def join(self, rule: Rule, delta: int | None, indent: int) -> None:
+        """The body of one join: the delta atom's row is in ``u``; then the other goals in
+        their order, each a nested loop, a look-up or a test; last, the head's insertion."""
+        self.names = {}
+        goals = list(rule.goals)
+        if delta is not None:
+            args = goals.pop(delta)[2]
+            self.unpack("u", args, (), indent)
+        for goal in goals:
+            if goal[0] == "atom":
+                indent = self.atom(goal[1], goal[2], indent)
+            else:
+                self.test(goal[1], goal[2], goal[3], indent)
+        self.insert(rule.head, rule.head_args, indent)
+
+    def unpack(
+        self, row: str, args: tuple[Any, ...], matched: tuple[int, ...], indent: int
+    ) -> None:
+        """Name the row's columns that bind new variables; ``continue`` on the others'
+        mismatch (a repeated variable or a constant in an unmatched column)."""
+        parts, checks = [], []
+        for i, a in enumerate(args):
+            if i in matched:
+                parts.append("_")
+            elif type(a) is Var and a not in self.names:
+                self.names[a] = self.fresh("v")
+                parts.append(self.names[a])
+            else:
+                part = self.fresh("t")
+                parts.append(part)
+                checks.append(f"{part} != {self.arg(a)}")
+        if any(p != "_" for p in parts):
+            self.line(indent, f"{', '.join(parts)}, = {row}")
+        if checks:
+            self.line(indent, f"if {' or '.join(checks)}: continue")
+
+    def atom(self, relation: int, args: tuple[Any, ...], indent: int) -> int:
+        matched = tuple(i for i, a in enumerate(args) if type(a) is not Var or a in self.names)
+        if len(matched) == len(args):
+            row = "".join(f"{self.arg(a)}, " for a in args)
+            self.line(indent, f"if ({row}) not in seen{relation}: continue")
+            return indent
+        row = self.fresh("w")
+        if matched:
+            keys = [self.arg(args[i]) for i in matched]
+            key = keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
+            source = f"{self.index(relation, matched)}.get({key}, EMPTY)"
+        else:
+            source = f"rows{relation}"
+        self.line(indent, f"for {row} in {source}:")
+        self.unpack(row, args, matched, indent + 1)
+        return indent + 1
+
+    def test(self, predicate: Predicate, goal: Term, loc: Location | None, indent: int) -> None:
+        """A built-in: ``V is E`` and ``V = T`` with ``V`` new bind it; the others test."""
+        name, left, right = goal
+        code: list[str] = []
+        if name == "is" and type(left) is Var and left not in self.names:
+            value = self.names[left] = self.fresh("v")
+            code.append(f"{value} = evaluate({self.term(right)})")
+            code.append(f"if {value}.__class__ is float: {value} = key_of({value})")
+        elif name == "=" and type(left) is Var and left not in self.names:
+            self.names[left] = self.arg(right if type(right) is Var else key_of(right))
+        elif name == "=" and type(right) is Var and right not in self.names:
+            self.names[right] = self.arg(left if type(left) is Var else key_of(left))
+        else:
+            code.append(f"if not {self.const(predicate.function)}({self.term(goal)}, TRAIL):")
+            code.append("    continue")
+        if code and loc is not None:  # an error names the goal, not the tabled call
+            self.line(indent, "try:")
+            for text in code:
+                self.line(indent + 1, text)
+            self.line(indent, "except PrologError as error:")
+            self.line(indent + 1, f"raise RuleError(error.kind, error.message, {self.const(loc)})")
+        else:
+            for text in code:
+                self.line(indent, text)
+
+    def term(self, term: Term) -> str:
+        """An expression building a built-in's argument from the bound variables (as terms)."""
+        if type(term) is Var:
+            return f"term_of({self.names[term]})" if self.plan.may_tag else self.names[term]
+        if type(term) is tuple and variables(term):
+            parts = [repr(term[0])] + [self.term(a) for a in term[1:]]
+            return "(" + "".join(f"{p}, " for p in parts) + ")"
+        return self.const(term)
+
+    def insert(self, relation: int, args: tuple[Any, ...], indent: int) -> None:
+        values = [self.arg(a) for a in args]
+        self.line(indent, f"h = ({''.join(f'{v}, ' for v in values)})")
+        self.line(indent, f"if h not in seen{relation}:")
+        self.line(indent + 1, f"seen_add{relation}(h); push{relation}(h)")
+        for (r, columns), name in self.indexes.items():
+            if r != relation:
+                continue
+            keys = [values[c] for c in columns]
+            key = keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
+            self.line(indent + 1, f"b = {name}.get({key})")
+            self.line(indent + 1, f"if b is None: {name}[{key}] = [h]")
+            self.line(indent + 1, "else: b.append(h)")
+
+
+def compile_plan(plan: Plan, root_index: tuple[int, tuple[int, ...]] | None) -> None:
+    """Generate and compile ``plan.fixpoint``; ``root_index`` is the call's answer index."""
+    indexes: dict[tuple[int, tuple[int, ...]], str] = {}
+    if root_index is not None:
+        indexes[root_index] = f"ix{root_index[0]}_" + "_".join(map(str, root_index[1]))
+    FixpointWriter(plan, indexes).write()  # a first pass finds every index the joins use
+    writer = FixpointWriter(plan, indexes)
+    source = writer.write()
+    namespace: dict[str, Any] = {
+        "EMPTY": EMPTY,
+        "ONCE": (None,),
+        "CHECK_EVERY": CHECK_EVERY,
+        "TRAIL": [],
+        "evaluate": evaluate,
+        "key_of": key_of,
+        "term_of": term_of,
+        "PrologError": PrologError,
+        "RuleError": RuleError,
+        **writer.consts,
+    }
+    exec(compile(source, "<fixpoint>", "exec"), namespace)
+    plan.fixpoint = namespace["fixpoint"]
+    plan.indexes = list(indexes)
+    plan.source = source
+    plan.joins = writer.joins
+
+
+# -- the evaluator the engine asks ----------------------------------------------------------
+class State:
+    """The relations and join cursors of one plan, between the calls it answers."""
+
+    __slots__ = ("cursors", "plan", "relations", "started")
+
+    def __init__(self, plan: Plan, relations: list[Relation]) -> None:
+        self.plan = plan
+        self.relations = relations
+        self.cursors = [0] * plan.joins
+        self.started = False  # whether the rules that read no derived relation have run
+
+
+Adornment = tuple[bool, ...]
+
+
+class SetTables:
+    """The set-at-a-time tables of one engine: plans by (predicate, adornment), their states
+    until :meth:`clear`, and the relations of fact predicates."""
+
+    def __init__(self, find: Callable[[str, int], Predicate | None]) -> None:
+        self.find = find
+        # (predicate, adornment) -> (fingerprint, plan or None, the predicates it depends on)
+        self.plans: dict[tuple[Predicate, Adornment], tuple[Any, Plan | None, list[Predicate]]]
+        self.plans = {}
+        self.states: dict[tuple[Predicate, Adornment], State] = {}
+        self.facts: dict[Predicate, tuple[int, Relation]] = {}
+
+    def clear(self) -> None:
+        self.states.clear()
+
+    def answers(
+        self, predicate: Predicate, goal: Any, check: Check
+    ) -> tuple[list[tuple[Any, ...]], int] | None:
+        """The answers of a call, as tuples of the values of its variables (in order of first
+        appearance), and the work it took; None when the call is not for this evaluator."""
+        args = goal[1:] if type(goal) is tuple else ()
+        try:
+            given = [ground_key(a) for a in args]
+        except NotDatalog:
+            return None
+        adornment = tuple(bound for bound, _ in given)
+        plan = self.plan(predicate, adornment)
+        if plan is None:
+            return None
+        key = (predicate, adornment)
+        state = self.states.get(key)
+        if state is None or state.plan is not plan:
+            state = self.states[key] = self.start(plan)
+        seed = tuple(k for bound, k in given if bound)
+        if seed:
+            state.relations[plan.numbers["magic", predicate, adornment]].add(seed)
+        try:
+            work = plan.fixpoint(state.relations, state.cursors, check, not state.started)
+        except BaseException:  # out of budget, or an error: the state is half done
+            del self.states[key]
+            raise
+        state.started = True
+        relation = state.relations[plan.numbers["answers", predicate, adornment]]
+        if seed:
+            columns = tuple(i for i, bound in enumerate(adornment) if bound)
+            rows = relation.indexes[columns].get(seed[0] if len(seed) == 1 else seed, [])
+        else:
+            rows = relation.rows
+        return project(rows, args, plan.may_tag), work
+
+    def plan(self, predicate: Predicate, adornment: Adornment) -> Plan | None:
+        """The compiled plan, or None when the program is not Datalog (either is remembered
+        until a predicate it was made from changes)."""
+        known = self.plans.get((predicate, adornment))
+        if known is not None and known[0] == fingerprint(known[2]):
+            return known[1]
+        analyser = Analyser(self.find)
+        try:
+            plan: Plan | None = analyser.plan(predicate, adornment)
+        except NotDatalog:
+            plan = None
+        used = list(analyser.used)
+        if plan is not None:
+            columns = tuple(i for i, bound in enumerate(adornment) if bound)
+            root = plan.numbers["answers", predicate, adornment]
+            compile_plan(plan, (root, columns) if columns else None)
+        self.plans[predicate, adornment] = (fingerprint(used), plan, used)
+        return plan
+
+    def start(self, plan: Plan) -> State:
+        relations = [
+            self.fact_relation(key) if isinstance(key, Predicate) else Relation()
+            for key in plan.relations
+        ]
+        for r, columns in plan.indexes:
+            relations[r].index(columns)
+        return State(plan, relations)
+
+    def fact_relation(self, predicate: Predicate) -> Relation:
+        """The ground facts of a predicate as a relation of keys (kept while it is unchanged)."""
+        known = self.facts.get(predicate)
+        if known is not None and known[0] == len(predicate.clauses):
+            return known[1]
+        relation = Relation()
+        for head, body in zip(predicate.heads, predicate.bodies, strict=True):
+            if not body:
+                relation.add(tuple([key_of(a) for a in head]))
+        self.facts[predicate] = (len(predicate.clauses), relation)
+        return relation
+
+
+def project(rows: list[tuple[Any, ...]], args: tuple[Term, ...], tagged: bool) -> list[Any]:
+    """The rows as answers of a call with these arguments: the values of its variables, in
+    order of first appearance (a repeated variable keeps the rows equal in its columns)."""
+    outputs: list[int] = []
+    same: list[tuple[int, int]] = []
+    first: dict[Var, int] = {}
+    for i, a in enumerate(args):
+        while type(a) is Var and a.ref is not None:
+            a = a.ref
+        if type(a) is Var:
+            if a in first:
+                same.append((first[a], i))
+            else:
+                first[a] = i
+                outputs.append(i)
+    if same:
+        rows = [r for r in rows if all(r[i] == r[j] for i, j in same)]
+    if tagged:
+        rows = [tuple([term_of(v) for v in r]) for r in rows]
+    if len(outputs) == len(args):
+        return rows  # all the columns: a completed relation's rows do not change any more
+    if not outputs:
+        return [() for _ in rows]
+    if len(outputs) == 1:
+        column = outputs[0]
+        return [(r[column],) for r in rows]
+    pick = itemgetter(*outputs)
+    return [pick(r) for r in rows]
