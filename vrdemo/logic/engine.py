@@ -156,7 +156,11 @@ class Engine:
                             break
                         continue
                     if kind is CONTROL:
-                        cont = self.run_control(predicate.opcode, goal, loc, cont, trail, chps)
+                        op = predicate.opcode
+                        if op is OP_COLLECT:  # the end of a collection's inner loop
+                            goal[1].append(copy_term(goal[2]))
+                            break
+                        cont = self.run_control(op, goal, loc, cont, trail, chps)
                         if cont is False:
                             break
                         continue
@@ -272,10 +276,7 @@ class Engine:
         trail: list[Var],
         chps: list[tuple[Any, ...]],
     ) -> Any:
-        # The most frequent first: the ends of findall's and tabling's inner loops.
-        if op == OP_COLLECT:
-            goal[1].append(copy_term(goal[2]))
-            return False
+        # The most frequent first: the end of tabling's inner loop (collections end in run).
         if op == OP_ADD_ANSWER:
             self.add_answer(goal[1], goal[2])
             return False
@@ -531,30 +532,41 @@ class Engine:
         return self.next_answer(cp, chps, trail)
 
     def next_answer(self, cp: list[Any], chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
-        """Bind the call's variables to the reader's next answer (undoing the last one)."""
-        mark = cp[1]
-        if len(trail) > mark:
-            for var in trail[mark:]:
-                var.ref = None
-            del trail[mark:]
+        """Bind the call's variables to the reader's next answer, in place of the last one."""
         table = cp[2]
         answers = table.answers
         i = cp[5]
+        mark = cp[1]
+        variables = cp[3]
+        if len(trail) != mark + len(variables):  # the continuation bound more: undo it all
+            undo(trail, mark)
+            mark = -1
         if i < len(answers):
             values = answers[i]
             if table.open_answers:
                 values = copy_term(values)
-            variables = cp[3]
-            if len(variables) == 1:
+            # The call's variables are distinct and unbound, or bound by the last answer and
+            # still on the trail right above the mark: binding them again is their undoing.
+            n = len(variables)
+            if n == 1:
                 var = variables[0]
-                var.ref = values[0]  # the call's variables are distinct and unbound here
-                trail.append(var)
+                var.ref = values[0]
+                if mark < 0:
+                    trail.append(var)
+            elif n == 2:
+                var, other = variables
+                var.ref, other.ref = values
+                if mark < 0:
+                    trail.append(var)
+                    trail.append(other)
             else:
                 for var, value in zip(variables, values, strict=False):  # equal lengths
                     var.ref = value
-                trail.extend(variables)
+                if mark < 0:
+                    trail.extend(variables)
             cp[5] = i + 1
             return cp[4]
+        undo(trail, cp[1])
         chps.pop()
         if not table.complete:
             self.consumed.append((table, len(answers)))

@@ -56,6 +56,7 @@ of the clause database is.
 from __future__ import annotations
 
 from collections.abc import Callable
+from itertools import islice
 from operator import itemgetter
 from typing import Any
 
@@ -65,8 +66,7 @@ from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.terms import IRI, Term, Var
 from vrdemo.logic.variants import TAGGED, is_plain, variant_key
 
-CHECK_EVERY = 4096  # tuples read between budget checks
-EMPTY: tuple[()] = ()
+EMPTY: Any = frozenset()  # looked up or iterated: nothing
 TESTS = {
     (name, 2)
     for name in ("<", ">", "=<", ">=", "=:=", "=\\=", "==", "\\==", "@<", "@>", "@=<", "@>=")
@@ -120,15 +120,21 @@ class NotDatalog(Exception):
 
 # -- relations ----------------------------------------------------------------------------
 class Relation:
-    """Distinct tuples in arrival order (``rows``, ``seen``) and hash indexes on columns:
-    ``indexes[columns][key]`` lists the rows with that key there (one column: the value;
-    several: the tuple of values)."""
+    """Distinct tuples in arrival order, and hash indexes on columns.
 
-    __slots__ = ("indexes", "rows", "seen")
+    ``rows`` lists the tuples. ``seen`` tells which are there: for a relation of two or more
+    columns, a dict from the first column's value to the set of the rest (the second value,
+    or the tuple of the others), which hashes small values instead of whole tuples; for one
+    column, the set of values; for none, a set holding ``()`` or not. ``indexes[columns]``
+    maps a key (one column: the value; several: the tuple of values) to its rows.
+    """
 
-    def __init__(self) -> None:
+    __slots__ = ("arity", "indexes", "rows", "seen")
+
+    def __init__(self, arity: int) -> None:
+        self.arity = arity
         self.rows: list[tuple[Any, ...]] = []
-        self.seen: set[tuple[Any, ...]] = set()
+        self.seen: Any = {} if arity >= 2 else set()
         self.indexes: dict[tuple[int, ...], dict[Any, list[tuple[Any, ...]]]] = {}
 
     def index(self, columns: tuple[int, ...]) -> dict[Any, list[tuple[Any, ...]]]:
@@ -142,8 +148,14 @@ class Relation:
 
     def add(self, row: tuple[Any, ...]) -> None:
         """Add a row (the generated joins do the same inline)."""
-        if row not in self.seen:
-            self.seen.add(row)
+        if self.arity >= 2:
+            rest = row[1] if self.arity == 2 else row[1:]
+            known = self.seen.setdefault(row[0], set())
+        else:
+            rest = row[0] if self.arity == 1 else ()
+            known = self.seen
+        if rest not in known:
+            known.add(rest)
             self.rows.append(row)
             for columns, index in self.indexes.items():
                 index.setdefault(index_key(row, columns), []).append(row)
@@ -404,38 +416,41 @@ class FixpointWriter:
         self.lines = body
         for rule in plan.rules:
             if not any(g[0] == "atom" and self.derived(g[1]) for g in rule.goals):
-                self.line(2, "for _ in ONCE:")
-                self.join(rule, None, 3)
+                self.names = {}
+                self.line(2, "for _ in ONCE:")  # a loop, for the tests' ``continue``
+                self.join(rule, None, [], 3)
         initial, body = body, []
         self.lines = body
-        for j, (rule, delta) in enumerate(joins):
-            relation = rule.goals[delta][1]
-            self.line(2, f"while c{j} < len(rows{relation}):")
-            self.line(3, f"u = rows{relation}[c{j}]")
-            self.line(3, f"c{j} += 1")
-            self.line(3, "work += 1")
-            self.line(3, "if work >= next_check:")
-            self.line(4, "next_check = work + CHECK_EVERY")
-            self.line(4, "check(work)")
-            self.join(rule, delta, 3)
         self.joins = len(joins)
-        cursors = "".join(f"c{j}, " for j in range(len(joins)))
+        work = " + ".join(f"c{j}" for j in range(len(joins))) or "0"  # rows read so far
+        for j, (rule, delta) in enumerate(joins):
+            # The join reads its relation from its cursor on, rows derived meanwhile too (a
+            # list iterator sees appended items); the budget is checked every 4096 rows.
+            relation, args = rule.goals[delta][1:]
+            self.names = {}
+            target, checks = self.unpack(args, ())
+            source = f"enumerate(islice(rows{relation}, c{j}, None), c{j} + 1)"
+            self.line(2, f"for c{j}, {target} in {source}:")
+            self.line(3, f"if not c{j} & 4095: check({work} - start)")
+            self.join(rule, delta, checks, 3)
         prelude = ["def fixpoint(R, C, check, first):"]
         for r in range(len(plan.relations)):
             prelude.append(f"    rows{r} = R[{r}].rows; seen{r} = R[{r}].seen")
-            prelude.append(f"    seen_add{r} = seen{r}.add; push{r} = rows{r}.append")
+        for r in sorted(set(rule.head for rule in plan.rules)):
+            prelude.append(f"    push{r} = rows{r}.append")
         for (r, columns), name in self.indexes.items():
             prelude.append(f"    {name} = R[{r}].indexes[{columns!r}]")
+        cursors = "".join(f"c{j}, " for j in range(len(joins)))
         if joins:
             prelude.append(f"    {cursors} = C")
-        prelude += ["    work = 0", "    next_check = CHECK_EVERY", "    if first:"]
+        prelude += [f"    start = {work}", "    if first:"]
         prelude += initial or ["        pass"]
-        prelude += ["    while True:", "        before = work"]
+        prelude += ["    while True:", f"        before = {work}"]
         prelude += body
-        prelude += ["        if work == before:", "            break"]
+        prelude += [f"        if {work} == before:", "            break"]
         if joins:
             prelude.append(f"    C[:] = ({cursors})")
-        prelude.append("    return work")
+        prelude.append(f"    return {work} - start")
         return "\n".join(prelude)
 
     # -- pieces ---------------------------------------------------------------------------
@@ -462,14 +477,15 @@ class FixpointWriter:
             name = self.indexes[relation, columns] = f"ix{relation}_" + "_".join(map(str, columns))
         return name
 
-    def join(self, rule: Rule, delta: int | None, indent: int) -> None:
-        """The body of one join: the delta atom's row is in ``u``; then the other goals in
-        their order, each a nested loop, a look-up or a test; last, the head's insertion."""
-        self.names = {}
+    def join(self, rule: Rule, delta: int | None, checks: list[str], indent: int) -> None:
+        """The body of one join, inside the loop over its delta atom's rows (``checks``
+        filter them): the other goals in their order, each a nested loop, a look-up or a
+        test; last, the head's insertion."""
         goals = list(rule.goals)
         if delta is not None:
-            args = goals.pop(delta)[2]
-            self.unpack("u", args, (), indent)
+            del goals[delta]
+        if checks:
+            self.line(indent, f"if {' or '.join(checks)}: continue")
         for goal in goals:
             if goal[0] == "atom":
                 indent = self.atom(goal[1], goal[2], indent)
@@ -477,11 +493,9 @@ class FixpointWriter:
                 self.test(goal[1], goal[2], goal[3], indent)
         self.insert(rule.head, rule.head_args, indent)
 
-    def unpack(
-        self, row: str, args: tuple[Any, ...], matched: tuple[int, ...], indent: int
-    ) -> None:
-        """Name the row's columns that bind new variables; ``continue`` on the others'
-        mismatch (a repeated variable or a constant in an unmatched column)."""
+    def unpack(self, args: tuple[Any, ...], matched: tuple[int, ...]) -> tuple[str, list[str]]:
+        """The loop target naming a row's columns that bind new variables, and the tests
+        of the others (a repeated variable or a constant in a column not looked up)."""
         parts, checks = [], []
         for i, a in enumerate(args):
             if i in matched:
@@ -493,26 +507,27 @@ class FixpointWriter:
                 part = self.fresh("t")
                 parts.append(part)
                 checks.append(f"{part} != {self.arg(a)}")
-        if any(p != "_" for p in parts):
-            self.line(indent, f"{', '.join(parts)}, = {row}")
-        if checks:
-            self.line(indent, f"if {' or '.join(checks)}: continue")
+        if all(p == "_" for p in parts):
+            return "_", checks
+        return f"({''.join(f'{p}, ' for p in parts)})", checks
 
     def atom(self, relation: int, args: tuple[Any, ...], indent: int) -> int:
         matched = tuple(i for i, a in enumerate(args) if type(a) is not Var or a in self.names)
         if len(matched) == len(args):
-            row = "".join(f"{self.arg(a)}, " for a in args)
-            self.line(indent, f"if ({row}) not in seen{relation}: continue")
+            first, rest = self.seen_parts([self.arg(a) for a in args])
+            known = f"seen{relation}" if first is None else f"seen{relation}.get({first}, EMPTY)"
+            self.line(indent, f"if {rest} not in {known}: continue")
             return indent
-        row = self.fresh("w")
         if matched:
             keys = [self.arg(args[i]) for i in matched]
             key = keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
             source = f"{self.index(relation, matched)}.get({key}, EMPTY)"
         else:
             source = f"rows{relation}"
-        self.line(indent, f"for {row} in {source}:")
-        self.unpack(row, args, matched, indent + 1)
+        target, checks = self.unpack(args, matched)
+        self.line(indent, f"for {target} in {source}:")
+        if checks:
+            self.line(indent + 1, f"if {' or '.join(checks)}: continue")
         return indent + 1
 
     def test(self, predicate: Predicate, goal: Term, loc: Location | None, indent: int) -> None:
@@ -549,11 +564,26 @@ class FixpointWriter:
             return "(" + "".join(f"{p}, " for p in parts) + ")"
         return self.const(term)
 
+    def seen_parts(self, values: list[str]) -> tuple[str | None, str]:
+        """How a row of these values is looked up in a relation's ``seen`` (see Relation)."""
+        if len(values) >= 2:
+            rest = values[1] if len(values) == 2 else f"({''.join(f'{v}, ' for v in values[1:])})"
+            return values[0], rest
+        return None, values[0] if values else "()"
+
     def insert(self, relation: int, args: tuple[Any, ...], indent: int) -> None:
         values = [self.arg(a) for a in args]
-        self.line(indent, f"h = ({''.join(f'{v}, ' for v in values)})")
-        self.line(indent, f"if h not in seen{relation}:")
-        self.line(indent + 1, f"seen_add{relation}(h); push{relation}(h)")
+        first, rest = self.seen_parts(values)
+        if first is None:
+            self.line(indent, f"if {rest} not in seen{relation}:")
+            self.line(indent + 1, f"seen{relation}.add({rest})")
+        else:
+            self.line(indent, f"s = seen{relation}.get({first})")
+            self.line(indent, f"if s is None: s = seen{relation}[{first}] = set()")
+            self.line(indent, f"if {rest} not in s:")
+            self.line(indent + 1, f"s.add({rest})")
+        self.line(indent + 1, f"h = ({''.join(f'{v}, ' for v in values)})")
+        self.line(indent + 1, f"push{relation}(h)")
         for (r, columns), name in self.indexes.items():
             if r != relation:
                 continue
@@ -574,8 +604,8 @@ def compile_plan(plan: Plan, root_index: tuple[int, tuple[int, ...]] | None) -> 
     source = writer.write()
     namespace: dict[str, Any] = {
         "EMPTY": EMPTY,
+        "islice": islice,
         "ONCE": (None,),
-        "CHECK_EVERY": CHECK_EVERY,
         "TRAIL": [],
         "evaluate": evaluate,
         "key_of": key_of,
@@ -678,7 +708,7 @@ class SetTables:
 
     def start(self, plan: Plan) -> State:
         relations = [
-            self.fact_relation(key) if isinstance(key, Predicate) else Relation()
+            self.fact_relation(key) if isinstance(key, Predicate) else Relation(arity(key))
             for key in plan.relations
         ]
         for r, columns in plan.indexes:
@@ -690,12 +720,18 @@ class SetTables:
         known = self.facts.get(predicate)
         if known is not None and known[0] == len(predicate.clauses):
             return known[1]
-        relation = Relation()
+        relation = Relation(predicate.arity)
         for head, body in zip(predicate.heads, predicate.bodies, strict=True):
             if not body:
                 relation.add(tuple([key_of(a) for a in head]))
         self.facts[predicate] = (len(predicate.clauses), relation)
         return relation
+
+
+def arity(key: tuple[str, Predicate, Adornment]) -> int:
+    """The arity of a derived relation: a predicate's, or its bound arguments' (magic)."""
+    kind, predicate, adornment = key
+    return predicate.arity if kind == "answers" else sum(adornment)
 
 
 def project(rows: list[tuple[Any, ...]], args: tuple[Term, ...], tagged: bool) -> list[Any]:
