@@ -524,6 +524,12 @@ class FixpointWriter:
             source = f"{self.index(relation, matched)}.get({key}, EMPTY)"
         else:
             source = f"rows{relation}"
+        if self.derived(relation):
+            # Only the rows there now: those derived meanwhile are joined as deltas (by the
+            # join whose delta they are), and reading them here too would do it twice.
+            rows = self.fresh("r")
+            self.line(indent, f"{rows} = {source}")
+            source = f"islice({rows}, len({rows}))"
         target, checks = self.unpack(args, matched)
         self.line(indent, f"for {target} in {source}:")
         if checks:
