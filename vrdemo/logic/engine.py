@@ -15,8 +15,10 @@ caller's continuation, so deterministic recursion runs in constant frame space.
 
 Control constructs are choice points too: if-then-else and negation remember the height of
 the choice stack and cut back to it; findall/aggregate_all collect solutions until their
-goal fails back to a marker choice point. Tabled predicates are evaluated here as well (see
-:meth:`Engine.call_tabled`).
+goal fails back to a marker choice point. Tabled predicates whose program is Datalog are
+evaluated set-at-a-time (:mod:`vrdemo.logic.seminaive`); the others are evaluated here, top
+down (see :meth:`Engine.call_tabled`). Either way a complete table's answers are read back by
+a choice point (:meth:`Engine.next_answer`).
 """
 
 from __future__ import annotations
@@ -374,7 +376,8 @@ class Engine:
 
     # -- tabling ----------------------------------------------------------------------------
     # A call to a tabled predicate looks up the table of its variant (the call up to variable
-    # renaming). A complete table answers from its list. A new table is filled by a "pass":
+    # renaming). A complete table answers from its list. A new table of a Datalog program is
+    # filled set-at-a-time (seminaive.py). Any other new table is filled by a "pass":
     # the clauses run with a continuation that adds each solution to the table and fails,
     # until a marker choice point ends the pass. Recursive calls to a table being filled read
     # its answers as they arrive; when such a reader finished before the table stopped

@@ -10,11 +10,12 @@ program*: every clause of every one of them is
   - a call to a tabled predicate (itself Datalog, by the same test), or to a predicate made
     only of ground facts, with arguments that are variables or ground terms;
   - a comparison ``<  >  =<  >=  =:=  =\\=  ==  \\==  @<  @>  @=<  @>=  =  \\=`` or ``is``,
-    whose variables are all bound by the goals before it — except that ``V is Expr``,
-    ``V = T`` and ``T = V`` may bind a new variable ``V`` (``T`` a bound variable or a
-    ground term);
+    whose variables are all bound when it runs — except that ``V is Expr``, ``V = T`` and
+    ``T = V`` may bind a new variable ``V`` (``T`` a bound variable or a ground term);
 
-  and whose head's variables are all bound by its body (the rule is range-restricted).
+  and whose head's variables are all bound at its end (the rule is range-restricted).
+  *Bound* means bound by the goals before, left to right, or by a head argument that the
+  call binds: whether a program is Datalog is decided per pattern of bound arguments.
 
 Anything else — negation, disjunction, if-then-else, other built-ins, foreign or rule-defined
 predicates, compound terms with variables, a call with a partly bound argument — goes to the
@@ -28,15 +29,16 @@ engine's top-down tabling, unchanged. :meth:`SetTables.answers` says which.
   asked for, and every rule of the specialised predicate starts by reading it. A rule body's
   calls to tabled predicates add to their magic relations what they are called with, left to
   right as Prolog would call them. So ``path(0, Y)`` derives only paths from 0.
-* *Semi-naive evaluation*: each relation is a list of distinct tuples in arrival order plus
-  their set. Each rule is compiled once per body atom over a derived relation (its *delta*
-  position): that *join* reads the relation's new tuples from its own cursor and looks up the
-  other atoms in hash indexes over everything derived so far. Datafrog's three parts of a
-  variable are positions in one list: ``rows[:cursor]`` is stable (seen by this join),
-  ``rows[cursor:]`` is recent and to-add at once, since a tuple is indexed as soon as it is
-  derived. Every combination of tuples is thereby joined when its last tuple is read (the
-  others are in the indexes by then); some combinations are joined twice, which the set
-  absorbs. The fixpoint is reached when no join has anything left to read.
+* *Semi-naive evaluation*: each relation is a list of distinct tuples in arrival order, a
+  membership structure and hash indexes. Each rule is compiled once per body atom over a
+  derived relation (its *delta* position): that *join* reads the relation's rows from its own
+  cursor, and looks the other atoms up in the indexes, reading the rows there when the
+  look-up starts. Datafrog's three parts of a variable are positions in one list: the rows
+  before a join's cursor are *stable* for it, the rows after are *recent*, and a derived
+  tuple is appended (and indexed) at once rather than waiting in *to_add*. A combination of
+  tuples is joined when the join of its newest tuple reads that tuple, since the others were
+  there by then; a few are joined twice (tuples that arrive together), which the set absorbs.
+  The fixpoint is reached when no join has rows left to read.
 
 The joins of one program (a predicate and adornment with all they reach) are generated as one
 Python function, ``fixpoint``, so that the inner loops are plain ``for`` loops over tuples and
@@ -47,10 +49,10 @@ takes ``1 == 1.0`` and ``"s" == s`` where unification does not.
 
 A program's state (its relations and cursors) lives until the tables are cleared; a later
 call with other bound values adds them to the magic relation and resumes the fixpoint from
-there. Answers of a relation come out in the order they were derived: facts first, then what
-one more rule step adds, and so on. Facts (the predicates made only of ground facts) are
-indexed once per predicate and kept until their clauses change, as the first-argument index
-of the clause database is.
+there. Answers come out in the order they were derived, roughly breadth first (``path(0, Y)``
+over a chain: 1, 2, 3, …), not in Prolog's clause order. Facts (the predicates made only of
+ground facts) are indexed once per predicate and kept until their clauses change, as the
+clause database keeps its first-argument index.
 """
 
 from __future__ import annotations
@@ -64,7 +66,7 @@ from vrdemo.logic.arith import evaluate
 from vrdemo.logic.database import TABLED, USER, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.terms import IRI, Term, Var
-from vrdemo.logic.variants import TAGGED, is_plain, variant_key
+from vrdemo.logic.variants import TAGGED, is_plain, resolve, variant_key
 
 EMPTY: Any = frozenset()  # looked up or iterated: nothing
 TESTS = {
@@ -94,24 +96,12 @@ def term_of(key: Any) -> Term:
 def ground_key(term: Term) -> tuple[bool, Any]:
     """(True, key) for a bound argument that is ground, (False, None) for an unbound one;
     raises :class:`NotDatalog` for a partly bound one."""
-    while type(term) is Var:
-        if term.ref is None:
-            return False, None
-        term = term.ref
-    if type(term) is tuple:
-        term = resolve_ground(term)
+    term = resolve(term)
+    if type(term) is Var:
+        return False, None
+    if type(term) is tuple and not is_ground_args(term[1:]):
+        raise NotDatalog
     return True, key_of(term)
-
-
-def resolve_ground(term: Term) -> Term:
-    stack_result = []
-    for arg in term[1:]:
-        while type(arg) is Var:
-            if arg.ref is None:
-                raise NotDatalog
-            arg = arg.ref
-        stack_result.append(resolve_ground(arg) if type(arg) is tuple else arg)
-    return (term[0], *stack_result)
 
 
 class NotDatalog(Exception):
@@ -186,8 +176,7 @@ class Plan:
     """A tabled predicate specialised to a pattern of bound arguments, with every relation it
     reaches and the generated ``fixpoint`` function that evaluates them."""
 
-    def __init__(self, predicates: list[Predicate]) -> None:
-        self.predicates = predicates  # what it was made from: see :meth:`fingerprint`
+    def __init__(self) -> None:
         self.relations: list[Any] = []  # a key per relation: ("answers"|"magic", p, a) or p
         self.numbers: dict[Any, int] = {}
         self.rules: list[Rule] = []
@@ -203,9 +192,6 @@ class Plan:
             number = self.numbers[key] = len(self.relations)
             self.relations.append(key)
         return number
-
-    def fingerprint(self) -> tuple[Any, ...]:
-        return fingerprint(self.predicates)
 
 
 def fingerprint(predicates: list[Predicate]) -> tuple[Any, ...]:
@@ -244,7 +230,7 @@ class Analyser:
         self.used: dict[Predicate, None] = {}  # every predicate looked at, in order
 
     def plan(self, root: Predicate, adornment: tuple[bool, ...]) -> Plan:
-        plan = Plan([])
+        plan = Plan()
         todo = [(root, adornment)]
         done: set[tuple[Predicate, tuple[bool, ...]]] = set()
         while todo:
@@ -253,7 +239,6 @@ class Analyser:
                 continue
             done.add((predicate, bound))
             self.specialise(plan, predicate, bound, todo)
-        plan.predicates = list(self.used)
         return plan
 
     def specialise(
@@ -309,6 +294,7 @@ class Analyser:
         callee = self.find(name, arity)
         if callee is None:
             raise NotDatalog
+        self.used[callee] = None  # whatever it is now, the plan is remade when it changes
         args = goal[1:] if type(goal) is tuple else ()
         if callee.kind == TABLED:
             keys = tuple(self.argument(a, plan) for a in args)
