@@ -195,10 +195,34 @@ class Engine:
                         check_at = steps + CHECK_EVERY
                         self.check_budget(budget, steps, deadline, loc)
                     cp = chps[-1]
-                    if cp[0] is CP_ANSWERS:  # the most frequent: answers from a table
-                        cont = self.next_answer(cp, chps, trail)  # type: ignore[arg-type]
-                    else:
+                    if cp[0] is not CP_ANSWERS:
                         cont = self.resume(chps, trail)
+                        continue
+                    # The most frequent: a table reader's next ground answer, when nothing
+                    # but the last answer's bindings of the call's variables is on the trail
+                    # above its mark: binding them again is undoing them (else next_answer).
+                    table = cp[2]
+                    i = cp[5]
+                    variables = cp[3]
+                    if (
+                        len(trail) == cp[1] + len(variables)
+                        and i < len(table.answers)
+                        and not table.open_answers
+                    ):
+                        values = table.answers[i]
+                        n = len(variables)
+                        if n == 1:
+                            variables[0].ref = values[0]
+                        elif n == 2:
+                            var, other = variables
+                            var.ref, other.ref = values
+                        else:
+                            for var, value in zip(variables, values, strict=False):
+                                var.ref = value
+                        cp[5] = i + 1  # type: ignore[index]
+                        cont = cp[4]
+                    else:
+                        cont = self.next_answer(cp, chps, trail)  # type: ignore[arg-type]
             except PrologError as error:
                 raise RuleError(error.kind, error.message, loc) from None
             except RecursionError:
@@ -535,41 +559,22 @@ class Engine:
         return self.next_answer(cp, chps, trail)
 
     def next_answer(self, cp: list[Any], chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
-        """Bind the call's variables to the reader's next answer, in place of the last one."""
+        """Undo the reader's last answer and bind the call's variables to its next one (the
+        engine loop rebinds ground answers itself when it can)."""
+        undo(trail, cp[1])
         table = cp[2]
         answers = table.answers
         i = cp[5]
-        mark = cp[1]
-        variables = cp[3]
-        if len(trail) != mark + len(variables):  # the continuation bound more: undo it all
-            undo(trail, mark)
-            mark = -1
         if i < len(answers):
             values = answers[i]
             if table.open_answers:
                 values = copy_term(values)
-            # The call's variables are distinct and unbound, or bound by the last answer and
-            # still on the trail right above the mark: binding them again is their undoing.
-            n = len(variables)
-            if n == 1:
-                var = variables[0]
-                var.ref = values[0]
-                if mark < 0:
-                    trail.append(var)
-            elif n == 2:
-                var, other = variables
-                var.ref, other.ref = values
-                if mark < 0:
-                    trail.append(var)
-                    trail.append(other)
-            else:
-                for var, value in zip(variables, values, strict=False):  # equal lengths
-                    var.ref = value
-                if mark < 0:
-                    trail.extend(variables)
+            variables = cp[3]
+            for var, value in zip(variables, values, strict=True):
+                var.ref = value  # the call's variables are distinct and unbound here
+            trail.extend(variables)
             cp[5] = i + 1
             return cp[4]
-        undo(trail, cp[1])
         chps.pop()
         if not table.complete:
             self.consumed.append((table, len(answers)))

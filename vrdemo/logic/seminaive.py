@@ -268,6 +268,8 @@ class Analyser:
                 goals.append(self.goal(plan, goal, loc, goals, known, todo))
             if not all(type(a) is not Var or a in known for a in head_args):
                 raise NotDatalog  # a head variable the body does not bind
+            if magic is not None and implies_demand(goals, answers, bound):
+                del goals[0]
             plan.rules.append(Rule(answers, head_args, goals))
         if facts_used:  # p(X1..Xn) :- [magic,] facts of p(X1..Xn)
             args = tuple(Var() for _ in range(predicate.arity))
@@ -354,6 +356,15 @@ class Analyser:
         if key is not term:
             plan.may_tag = True
         return key
+
+
+def implies_demand(goals: list[Goal], answers: int, bound: tuple[bool, ...]) -> bool:
+    """Whether the goal after a rule's demand (its magic atom) implies it: a call of the same
+    specialised predicate with the same bound arguments (``path(X, Z)`` in ``path(X, Y)``'s
+    rule, left recursion), whose every answer was asked for with those arguments."""
+    if len(goals) < 2 or goals[1][0] != "atom" or goals[1][1] != answers:
+        return False
+    return masked(goals[1][2], bound) == goals[0][2]
 
 
 def masked(args: tuple[Any, ...], bound: tuple[bool, ...]) -> tuple[Any, ...]:
