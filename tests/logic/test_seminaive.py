@@ -140,6 +140,23 @@ def test_other_programs_fall_back(rules: str) -> None:
     assert not takes(program, "p", 1, (False,))
 
 
+def test_a_rule_too_long_for_the_generated_code_falls_back() -> None:
+    long = ", ".join(f"q(X{i})" for i in range(13))
+    program = Program.from_text(f":- table p/0, r/0.\nq(1).\np :- {long}.\nr :- q(_), q(_).\n")
+    assert not takes(program, "p", 0, ()) and takes(program, "r", 0, ())
+    assert program.ask("p") == [{}]
+
+
+def test_a_table_reader_undoes_what_its_continuation_bound() -> None:
+    program, reference = Program.from_text(LEFT), Program.from_text(top_down(LEFT))
+    for query in [
+        "path(a, Y), edge(Y, Z)",
+        "path(X, Y), edge(Y, Z), X \\== Z",
+        "path(X, b), Y = X",
+    ]:
+        assert answer_set(program, query) == answer_set(reference, query), query
+
+
 def test_a_foreign_predicate_falls_back() -> None:
     program = Program()
     program.register("double", lambda x, _: [(x, 2 * x)], "+-")

@@ -18,8 +18,9 @@ program*: every clause of every one of them is
   call binds: whether a program is Datalog is decided per pattern of bound arguments.
 
 Anything else — negation, disjunction, if-then-else, other built-ins, foreign or rule-defined
-predicates, compound terms with variables, a call with a partly bound argument — goes to the
-engine's top-down tabling, unchanged. :meth:`SetTables.answers` says which.
+predicates, compound terms with variables, a call with a partly bound argument, a rule of
+more than :data:`MAX_GOALS` goals — goes to the engine's top-down tabling, unchanged.
+:meth:`SetTables.answers` says which.
 
 **How.** Two classic pieces, in the spirit of datafrog (Frank McSherry's Rust library):
 
@@ -74,6 +75,10 @@ TESTS = {
     for name in ("<", ">", "=<", ">=", "=:=", "=\\=", "==", "\\==", "@<", "@>", "@=<", "@>=")
 } | {("=", 2), ("\\=", 2), ("is", 2)}
 """The built-ins a Datalog rule may use (on bound values, or binding one new variable)."""
+
+MAX_GOALS = 12
+"""The most goals a rule's body may have here: each is a nested block of the generated
+function, and CPython compiles at most 20 (a longer rule is left to top-down tabling)."""
 
 Check = Callable[[int], None]
 """Called with the work done so far (tuples read); raises when the query's budget is spent."""
@@ -259,6 +264,8 @@ class Analyser:
                     raise NotDatalog
                 facts_used = True
                 continue
+            if len(body) > MAX_GOALS:
+                raise NotDatalog  # its joins would nest deeper than Python compiles
             head_args = tuple(self.argument(a, plan) for a in head)
             goals: list[Goal] = []
             if magic is not None:
