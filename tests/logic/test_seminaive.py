@@ -229,6 +229,15 @@ def test_values_that_python_would_confuse_stay_apart() -> None:
         program.ask("v(X, Y)")
 
 
+def test_a_call_s_own_values_come_back_as_they_were() -> None:
+    program = Program.from_text(":- table p/2.\np(X, Y) :- Y = X.\n")
+    assert takes(program, "p", 2, (True, False))
+    assert program.ask("p(1.0, Y)") == [{"Y": 1.0}]
+    assert program.ask('p("s", Y), string(Y)') == [{"Y": "s"}]
+    assert [str(a["Y"]) for a in program.ask("p(f(1.5), Y)")] == ["f(1.5)"]
+    assert program.ask("p(a, Y)") == [{"Y": "a"}]
+
+
 def test_an_error_in_a_rule_names_the_goal() -> None:
     text = ":- table p/1.\np(X) :- q(X),\n    X > 1.\nq(2). q(a).\n"
     errors = []

@@ -188,7 +188,6 @@ class Plan:
         self.may_tag = False  # whether a tagged key can occur (floats, strings...)
         self.fixpoint: Callable[..., int] = no_fixpoint
         self.indexes: list[tuple[int, tuple[int, ...]]] = []  # (relation, columns) to keep
-        self.source = ""  # the generated fixpoint, for reading
         self.joins = 0  # how many joins read a derived relation (each has a cursor)
 
     def relation(self, key: Any) -> int:
@@ -627,7 +626,6 @@ def compile_plan(plan: Plan, root_index: tuple[int, tuple[int, ...]] | None) -> 
     exec(compile(source, "<fixpoint>", "exec"), namespace)
     plan.fixpoint = namespace["fixpoint"]
     plan.indexes = list(indexes)
-    plan.source = source
     plan.joins = writer.joins
 
 
@@ -635,13 +633,14 @@ def compile_plan(plan: Plan, root_index: tuple[int, tuple[int, ...]] | None) -> 
 class State:
     """The relations and join cursors of one plan, between the calls it answers."""
 
-    __slots__ = ("cursors", "plan", "relations", "started")
+    __slots__ = ("cursors", "plan", "relations", "started", "tagged")
 
     def __init__(self, plan: Plan, relations: list[Relation]) -> None:
         self.plan = plan
         self.relations = relations
         self.cursors = [0] * plan.joins
         self.started = False  # whether the rules that read no derived relation have run
+        self.tagged = plan.may_tag  # whether a tagged key can be in its rows (or a seed's)
 
 
 Adornment = tuple[bool, ...]
@@ -681,6 +680,8 @@ class SetTables:
         if state is None or state.plan is not plan:
             state = self.states[key] = self.start(plan)
         seed = tuple(k for bound, k in given if bound)
+        if any(type(k) is tuple and k[0] is TAGGED for k in seed):
+            state.tagged = True  # the call's own values can flow into answers
         if seed:
             state.relations[plan.numbers["magic", predicate, adornment]].add(seed)
         try:
@@ -695,7 +696,7 @@ class SetTables:
             rows = relation.indexes[columns].get(seed[0] if len(seed) == 1 else seed, [])
         else:
             rows = relation.rows
-        return project(rows, args, plan.may_tag), work
+        return project(rows, args, state.tagged), work
 
     def plan(self, predicate: Predicate, adornment: Adornment) -> Plan | None:
         """The compiled plan, or None when the program is not Datalog (either is remembered
