@@ -278,6 +278,16 @@ def test_a_time_budget_stops_a_runaway_fixpoint() -> None:
     assert info.value.message == "the query ran past its time budget of 0.3 s"
 
 
+def test_a_budget_stops_a_big_join_of_facts() -> None:
+    facts = "".join(f"f({i}).\n" for i in range(300))
+    program = Program.from_text(":- table big/3.\nbig(X, Y, Z) :- f(X), f(Y), f(Z).\n" + facts)
+    assert takes(program, "big", 3, (False, False, False))
+    with pytest.raises(BudgetExceeded):  # 27M answers: stopped on the way, not after
+        program.ask("big(X, Y, Z), X < 0", steps=10_000)
+    with pytest.raises(BudgetExceeded):
+        program.ask("big(X, Y, Z), X < 0", seconds=0.2)
+
+
 def test_the_work_of_a_fixpoint_counts_as_steps() -> None:
     chain = "".join(f"edge({i}, {i + 1}).\n" for i in range(300))
     program = Program.from_text(LEFT.split("edge(a")[0] + chain)

@@ -393,7 +393,7 @@ def variables(term: Term) -> set[Var]:
 class FixpointWriter:
     """Writes the source of a plan's ``fixpoint(R, C, check, first)``: ``R`` its relations,
     ``C`` the cursors of its joins, ``check`` the budget, ``first`` whether to run the rules
-    that read no derived relation (they run once). Returns the number of tuples read."""
+    that read no derived relation (they run once). Returns the number of rows it read."""
 
     def __init__(self, plan: Plan, indexes: dict[tuple[int, tuple[int, ...]], str]) -> None:
         self.plan = plan
@@ -403,6 +403,7 @@ class FixpointWriter:
         self.count = 0
         self.names: dict[Var, str] = {}
         self.joins = 0
+        self.progress = "0"  # the sum of the join cursors, as code
 
     def derived(self, relation: int) -> bool:
         return type(self.plan.relations[relation]) is tuple  # answers or magic, not facts
@@ -415,6 +416,8 @@ class FixpointWriter:
             for i, goal in enumerate(rule.goals)
             if goal[0] == "atom" and self.derived(goal[1])
         ]
+        self.joins = len(joins)
+        progress = self.progress = " + ".join(f"c{j}" for j in range(len(joins))) or "0"
         body: list[str] = []
         self.lines = body
         for rule in plan.rules:
@@ -424,17 +427,15 @@ class FixpointWriter:
                 self.join(rule, None, [], 3)
         initial, body = body, []
         self.lines = body
-        self.joins = len(joins)
-        work = " + ".join(f"c{j}" for j in range(len(joins))) or "0"  # rows read so far
         for j, (rule, delta) in enumerate(joins):
             # The join reads its relation from its cursor on, rows derived meanwhile too (a
-            # list iterator sees appended items); the budget is checked every 4096 rows.
+            # list iterator sees appended items).
             relation, args = rule.goals[delta][1:]
             self.names = {}
             target, checks = self.unpack(args, ())
             source = f"enumerate(islice(rows{relation}, c{j}, None), c{j} + 1)"
             self.line(2, f"for c{j}, {target} in {source}:")
-            self.line(3, f"if not c{j} & 4095: check({work} - start)")
+            self.line(3, f"if not c{j} & 4095: check(n + {progress} - start)")
             self.join(rule, delta, checks, 3)
         prelude = ["def fixpoint(R, C, check, first):"]
         for r in range(len(plan.relations)):
@@ -446,14 +447,17 @@ class FixpointWriter:
         cursors = "".join(f"c{j}, " for j in range(len(joins)))
         if joins:
             prelude.append(f"    {cursors} = C")
-        prelude += [f"    start = {work}", "    if first:"]
+        # The work, in steps, is the rows read by the delta loops (their cursors' progress)
+        # and by the loops nested in them, but the innermost: that one is as long as an
+        # index bucket at most, while the others multiply (a runaway recursion, a big join).
+        prelude += [f"    start = {progress}", "    n = 0", "    if first:"]
         prelude += initial or ["        pass"]
-        prelude += ["    while True:", f"        before = {work}"]
+        prelude += ["    while True:", f"        before = {progress}"]
         prelude += body
-        prelude += [f"        if {work} == before:", "            break"]
+        prelude += [f"        if {progress} == before:", "            break"]
         if joins:
             prelude.append(f"    C[:] = ({cursors})")
-        prelude.append(f"    return {work} - start")
+        prelude.append(f"    return n + {progress} - start")
         return "\n".join(prelude)
 
     # -- pieces ---------------------------------------------------------------------------
@@ -489,12 +493,21 @@ class FixpointWriter:
             del goals[delta]
         if checks:
             self.line(indent, f"if {' or '.join(checks)}: continue")
+        loops = []  # where each nested loop's body starts
         for goal in goals:
             if goal[0] == "atom":
-                indent = self.atom(goal[1], goal[2], indent)
+                deeper = self.atom(goal[1], goal[2], indent)
+                if deeper > indent:
+                    loops.append((len(self.lines), deeper))
+                indent = deeper
             else:
                 self.test(goal[1], goal[2], goal[3], indent)
         self.insert(rule.head, rule.head_args, indent)
+        for at, depth in reversed(loops[:-1]):  # all but the innermost: see write
+            self.lines[at:at] = [
+                "    " * depth + "n += 1",
+                "    " * depth + f"if not n & 4095: check(n + {self.progress} - start)",
+            ]
 
     def unpack(self, args: tuple[Any, ...], matched: tuple[int, ...]) -> tuple[str, list[str]]:
         """The loop target naming a row's columns that bind new variables, and the tests
