@@ -7,6 +7,7 @@ import pybullet as pb
 import pytest
 
 from vrdemo.sim import World, load_world_spec
+from vrdemo.sim.world import PLACEMENT_CLEARANCE
 
 WORLDS = Path(__file__).resolve().parents[2] / "worlds"
 
@@ -59,3 +60,40 @@ def test_close_disconnects(tiny_pancake_spec) -> None:  # type: ignore[no-untype
     world.close()
     world.close()
     assert not pb.isConnected(physicsClientId=client)
+
+
+def _with_spatula_placement(spec, x, y):  # type: ignore[no-untyped-def]
+    spatula = spec.objects["spatula"]
+    placement = spatula.placement.model_copy(update={"x": x, "y": y})
+    objects = spec.objects | {"spatula": spatula.model_copy(update={"placement": placement})}
+    return spec.model_copy(update={"objects": objects})
+
+
+def _first_spatula_x(seed: int, x: tuple[float, float]) -> float:
+    """The spatula's first x draw: maker and bottle each draw x, y, yaw before it."""
+    rng = np.random.default_rng(seed)
+    rng.uniform(size=6)
+    return float(rng.uniform(*x))
+
+
+def test_objects_are_placed_clear_of_each_other(tiny_pancake_spec) -> None:  # type: ignore[no-untyped-def]
+    # A spatula range that reaches over the maker: many first draws overlap it.
+    x_range = (-0.2, 0.05)
+    spec = _with_spatula_placement(tiny_pancake_spec, x_range, (-0.1, 0.25))
+    redrawn = 0
+    for seed in range(8):
+        with World.build(spec, seed=seed) as world:
+            spatula, maker = (world.models[n].body_id for n in ("spatula", "pancake_maker"))
+            gap = pb.getClosestPoints(spatula, maker, 0.05, physicsClientId=world.client)
+            assert min((p[8] for p in gap), default=0.05) >= PLACEMENT_CLEARANCE - 1e-6
+            x = world.model_pose("spatula")[0][0]
+            assert x_range[0] <= x <= x_range[1]
+            redrawn += x != pytest.approx(_first_spatula_x(seed, x_range), abs=1e-9)
+    assert 0 < redrawn < 8
+
+
+def test_a_placement_with_no_room_names_the_object(tiny_pancake_spec) -> None:  # type: ignore[no-untyped-def]
+    maker = tiny_pancake_spec.objects["pancake_maker"].placement
+    spec = _with_spatula_placement(tiny_pancake_spec, maker.x, maker.y)
+    with pytest.raises(ValueError, match=r"objects\.spatula\.placement: no spot"):
+        World.build(spec, seed=0)

@@ -26,11 +26,26 @@ step (some check every few steps) and reads contacts and poses only.
 - SpoonAssist: particles of the listed groups resting on the spoon head's upper face (contact
   normal within release_tilt_deg of up) ride along with the head, at most max_particles at
   once, while the head tilts less than release_tilt_deg; tilting it further drops them all.
+
+The tools carry (pancake on the blade, toppings on the spoon) only while the hand holds the
+tool, and the grasp drops what its tool carries before it lets go. That order is not only
+physics (a tool lying on the table needs no help to hold what rests on it): it keeps clear of
+a flaw in PyBullet's removeConstraint (3.2.7, still in Bullet's PhysicsServerCommandProcessor).
+Its handler looks the constraint's entry up in a hash map, removes it from the map, and then
+reads the entry again to see whether it also holds a rigid-body constraint. btHashMap::remove
+moves the map's last entry into the freed slot, so after removing a multibody constraint (the
+grasp: the hand is a multibody) the handler finds the *last* entry there; if that is a
+rigid-body constraint (a carry: tool and particles are rigid bodies), it takes it out of the
+world and deletes it, but its id stays listed, and removing that id later frees it twice (a
+segfault). Removing a rigid-body constraint is safe (the handler checks the multibody case
+first). So no carry constraint may exist when a grasp constraint is removed; `GraspAssist`
+checks that before it removes one (`_check_safe_to_remove`) and raises instead of crashing.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -101,6 +116,19 @@ def _fix(client: int, parent: int, parent_link: int, child: int, child_link: int
     return constraint
 
 
+def _check_safe_to_remove(client: int, hand: int, constraint: int) -> None:
+    """Refuse to remove a multibody constraint (parent: the hand) while the last constraint in
+    PyBullet's map is another one between rigid bodies: PyBullet would delete that one too and
+    crash when it is removed later (see module doc)."""
+    count = pb.getNumConstraints(physicsClientId=client)
+    last = pb.getConstraintUniqueId(count - 1, physicsClientId=client)
+    if last != constraint and pb.getConstraintInfo(last, physicsClientId=client)[0] != hand:
+        raise RuntimeError(
+            f"removing constraint {constraint} would make PyBullet delete constraint {last} "
+            "as well (a carry constraint still exists while the grasp lets go)"
+        )
+
+
 class GraspAssist:
     """Holds the object that both fingers touch while the grip is closed (see module doc)."""
 
@@ -110,6 +138,11 @@ class GraspAssist:
         self._constraint: int | None = None
         self._held_body = -1
         self._missed = 0
+        self._before_release: list[Callable[[], None]] = []
+
+    def before_release(self, drop: Callable[[], None]) -> None:
+        """Call `drop` before letting go (a tool assist drops what its tool carries)."""
+        self._before_release.append(drop)
 
     def _touched(self, finger: int) -> set[int]:
         world = self._world
@@ -144,7 +177,11 @@ class GraspAssist:
 
     def _release(self) -> None:
         assert self._constraint is not None
-        pb.removeConstraint(self._constraint, physicsClientId=self._world.client)
+        world = self._world
+        for drop in self._before_release:
+            drop()
+        _check_safe_to_remove(world.client, world.hand.body_id, self._constraint)
+        pb.removeConstraint(self._constraint, physicsClientId=world.client)
         self._constraint = None
         self._held_body = -1
         self._world.hand.holding = None
@@ -281,12 +318,17 @@ class PancakeAssist:
 
     def _update_carry(self) -> None:
         assert self.pancake_body is not None
-        supports = self._blade_supports()
-        client = self._world.client
+        held = self._world.hand.holding == self._tool.name
+        supports = held and self._blade_supports()
         if supports and self._carry is None:
-            self._carry = _fix(client, self._tool.body_id, -1, self.pancake_body)
-        elif not supports and self._carry is not None:
-            pb.removeConstraint(self._carry, physicsClientId=client)
+            self._carry = _fix(self._world.client, self._tool.body_id, -1, self.pancake_body)
+        elif not supports:
+            self.drop()
+
+    def drop(self) -> None:
+        """Let the pancake go (the blade no longer holds it up, or the hand lets go)."""
+        if self._carry is not None:
+            pb.removeConstraint(self._carry, physicsClientId=self._world.client)
             self._carry = None
 
     @property
@@ -316,10 +358,8 @@ class SpoonAssist:
         client = self._world.client
         head_pos, head_orn = self._world.part_pose(self._spec.tool, self._spec.tool_part)
         limit = math.radians(self._spec.release_tilt_deg)
-        if _up_tilt(head_orn) > limit:
-            for constraint in self._carried.values():
-                pb.removeConstraint(constraint, physicsClientId=client)
-            self._carried.clear()
+        if self._world.hand.holding != self._tool.name or _up_tilt(head_orn) > limit:
+            self.drop()
             return
         contacts = pb.getContactPoints(bodyA=self._tool.body_id, physicsClientId=client)
         for contact in contacts:
@@ -332,6 +372,12 @@ class SpoonAssist:
             on_head = _within(contact[5], head_pos, head_orn, self._head_half)
             if on_head and -contact[7][2] >= math.cos(limit):
                 self._carried[particle] = _fix(client, self._tool.body_id, -1, particle)
+
+    def drop(self) -> None:
+        """Let every carried particle go (the head tilts too far, or the hand lets go)."""
+        for constraint in self._carried.values():
+            pb.removeConstraint(constraint, physicsClientId=self._world.client)
+        self._carried.clear()
 
     @property
     def carried(self) -> int:

@@ -18,6 +18,13 @@ from vrdemo.sim.particles import ParticleGroup, cavity_points, spawn_group, tran
 from vrdemo.sim.scene import Model, Pose, build_floor, build_object, build_table
 from vrdemo.sim.spec import Box, Cylinder, WorldSpec, shape_bottom, shape_parts
 
+#: Objects stand at least this far apart (metres) at the start: a placement drawn closer to an
+#: object already placed is drawn again (an overlapping spawn would be shoved aside by the
+#: first physics step, and a tool touching the maker could be grasped with it).
+PLACEMENT_CLEARANCE = 0.005
+#: Draws per object before the world gives up (its placement ranges leave no room).
+PLACEMENT_DRAWS = 100
+
 
 class World:
     """A built world. Build it with `World.build(spec, seed)`; close it when done."""
@@ -39,7 +46,9 @@ class World:
         for model in (build_floor(client), build_table(client, spec.table)):
             self._add_model(model)
         for name, obj in spec.objects.items():
-            self._add_model(build_object(client, name, obj, self._draw_pose(name, rng)))
+            model = build_object(client, name, obj, self._draw_pose(name, rng))
+            self._place_clear(model, rng)
+            self._add_model(model)
         start = spec.hand.start
         hand_pose: Pose = ((start[0], start[1], self.table_top + start[2]), (0.0, 0.0, 0.0, 1.0))
         self.hand = Hand(client, spec.hand, hand_pose)
@@ -53,6 +62,9 @@ class World:
         self.flows = [FlowAssist(self, flow) for flow in spec.assists.flow]
         self.pancake = PancakeAssist(self, spec.assists.pancake) if spec.assists.pancake else None
         self.spoon = SpoonAssist(self, spec.assists.spoon) if spec.assists.spoon else None
+        for tool in (self.pancake, self.spoon):
+            if tool is not None:
+                self.grasp.before_release(tool.drop)
 
     @classmethod
     def build(cls, spec: WorldSpec, seed: int, gui: bool = False) -> World:
@@ -84,6 +96,26 @@ class World:
         yaw = float(rng.uniform(*place.yaw))
         z = self.table_top - shape_bottom(obj.shape)
         return (x, y, z), pb.getQuaternionFromEuler((0.0, 0.0, yaw))
+
+    def _place_clear(self, model: Model, rng: np.random.Generator) -> None:
+        """Redraw the model's placement until it keeps PLACEMENT_CLEARANCE from every object
+        placed before it (the draws of a world where nothing overlaps are the first ones)."""
+        placed = [m.body_id for m in self.models.values() if m.name not in ("floor", "table")]
+        for _ in range(PLACEMENT_DRAWS):
+            if not any(self._closer_than(model.body_id, other) for other in placed):
+                return
+            position, orientation = self._draw_pose(model.name, rng)
+            pb.resetBasePositionAndOrientation(
+                model.body_id, position, orientation, physicsClientId=self.client
+            )
+        raise ValueError(
+            f"objects.{model.name}.placement: no spot {PLACEMENT_CLEARANCE} m clear of the "
+            f"other objects in {PLACEMENT_DRAWS} draws"
+        )
+
+    def _closer_than(self, body: int, other: int) -> bool:
+        points = pb.getClosestPoints(body, other, PLACEMENT_CLEARANCE, physicsClientId=self.client)
+        return len(points) > 0
 
     def _start_points(self, group_name: str) -> np.ndarray:
         group = self.spec.particles[group_name]
