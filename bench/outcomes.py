@@ -18,11 +18,15 @@ from collections import Counter
 from multiprocessing import Pool
 from typing import Any
 
+import numpy as np
 import pybullet as pb
 
 from vrdemo.demonstrators import TASKS, make_demonstrator
 from vrdemo.sim import World, load_world_spec
 from vrdemo.sim.outcome import COVERAGE_MIN, SAUCE_OFF_LIMIT, SPILL_LIMIT, measure_outcome
+
+#: Roundness (middle over largest covariance eigenvalue) below which a pancake counts as long.
+LONG_PANCAKE = 0.6
 
 _physics_seconds = 0.0
 _bare_step = pb.stepSimulation
@@ -64,6 +68,22 @@ def failure_reasons(task: str, outcome: dict[str, Any]) -> list[str]:
     return reasons
 
 
+def pancake_shapes(rows: list[dict[str, Any]]) -> str:
+    """How round the set pancakes came out, and how much the hand's drift while pouring
+    decides it (Pearson correlation of roundness with drift_speed)."""
+    shaped = [r for r in rows if r["outcome"]["pancake_particles"]]
+    if len(shaped) < 3:
+        return "roundness: fewer than 3 pancakes set"
+    roundness = np.array([r["outcome"]["roundness"] for r in shaped])
+    drift = np.array([r["params"]["drift_speed"] for r in shaped])
+    correlation = float(np.corrcoef(roundness, drift)[0, 1])
+    long = int(np.count_nonzero(roundness < LONG_PANCAKE))
+    return (
+        f"roundness: mean {roundness.mean():.2f}, below {LONG_PANCAKE} (long) {long} of "
+        f"{len(shaped)}, correlation with drift_speed {correlation:+.2f}"
+    )
+
+
 def episode(job: tuple[str, int]) -> dict[str, Any]:
     global _physics_seconds
     task, seed = job
@@ -86,6 +106,7 @@ def episode(job: tuple[str, int]) -> dict[str, Any]:
             "cpu": cpu,
             "physics": _physics_seconds,
             "outcome": outcome,
+            "params": demo.params,
             "reasons": failure_reasons(task, outcome),
         }
 
@@ -124,6 +145,8 @@ def main() -> None:
         reasons = Counter(reason for r in rows for reason in r["reasons"])
         for reason, count in reasons.most_common():
             print(f"    {reason}: {count}")
+        if task == "pancake":
+            print(f"    {pancake_shapes(rows)}")
         if args.verbose:
             for r in rows:
                 timing = f"{r['sim_seconds']:5.1f}s sim {r['wall']:5.2f}s wall"

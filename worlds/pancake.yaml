@@ -30,9 +30,9 @@ objects:
     mass: 0.15
     friction: 0.3
     color: [0.95, 0.9, 0.75, 0.6]
-    # A hollow box: a thick bottom (thin ones let piled particles through), four walls, and a
-    # top with a spout: a 2 cm slot along its -y edge, where the batter runs when the wrist
-    # turns the bottle about x.
+    # A closed hollow box: a thick bottom (thin ones let piled particles through), four walls
+    # and a top. The batter leaves through the opening at the top's -y edge, where it runs
+    # when the wrist turns the bottle about x, metered by the pour assist (assists.pour).
     shape:
       type: compound
       parts:
@@ -41,7 +41,7 @@ objects:
         wall_back: {type: box, size: [0.006, 0.07, 0.17], offset: [-0.032, 0, 0.091]}
         wall_left: {type: box, size: [0.058, 0.006, 0.17], offset: [0, 0.032, 0.091]}
         wall_right: {type: box, size: [0.058, 0.006, 0.17], offset: [0, -0.032, 0.091]}
-        top: {type: box, size: [0.07, 0.05, 0.006], offset: [0, 0.01, 0.179]}
+        top: {type: box, size: [0.07, 0.07, 0.006], offset: [0, 0, 0.179]}
     cavity: {size: [0.058, 0.058, 0.162], offset: [0, 0, 0.095]}
     opening: [0, -0.025, 0.182]
     grasp: [0, 0, 0.09]
@@ -76,6 +76,10 @@ assists:
   grasp: {min_grip: 0.5, release_after_steps: 6}
   flow:
     - {group: batter, surface: pancake_maker, check_every_steps: 2}
+  # The batter runs out as a stream of at most 250 particles/s once the bottle tilts past 80
+  # degrees, all of it by 135 degrees (particles would otherwise all leave at once).
+  pour:
+    - {group: batter, flow_rate: 250, start_tilt_deg: 80, full_tilt_deg: 135}
   pancake:
     group: batter
     surface: pancake_maker

@@ -33,7 +33,7 @@ TASK = Task(
         "pour_height": (0.05, 0.16),
         "aim_error": (0.0, 0.05),
         "aim_direction": (-math.pi, math.pi),
-        "drift_speed": (0.0, 0.04),
+        "drift_speed": (0.0, 0.1),
         "drift_direction": (-math.pi, math.pi),
         "tilt_speed": (1.1, 2.4),
         "tilt_max": (2.2, 2.7),

@@ -11,6 +11,13 @@ step (some check every few steps) and reads contacts and poses only.
   (the maker, the dough) collide with the other landed particles of their group from then on,
   so that what lands spreads like a liquid instead of piling up inside itself; particles in
   flight or still in their container do not (that is what keeps pouring cheap).
+- PourAssist: a liquid leaves its (closed) container through the opening as a stream, not all
+  at once (particles that do not collide with each other would otherwise all run out together):
+  while the container tilts more than start_tilt_deg, a share of the particles growing with the
+  tilt (all of them at full_tilt_deg) may leave, at most flow_rate per second. A particle let
+  out is the one nearest the opening; it stops colliding with the container and starts at the
+  opening with the opening's velocity. So a hand that drifts while pouring draws a long
+  pancake, and one that tilts fast pours faster.
 - PancakeAssist, setting: batter particles that have settled on the surface (the pancake maker)
   set into one rigid pancake once the batter has come to rest: at least min_particles lie on
   the surface slower than settle_speed, and at most QUIET_FRACTION (2%) of the batter outside
@@ -57,6 +64,7 @@ from vrdemo.sim.spec import (
     FlowAssistSpec,
     GraspAssistSpec,
     PancakeAssistSpec,
+    PourAssistSpec,
     SpoonAssistSpec,
     shape_parts,
 )
@@ -208,6 +216,70 @@ class FlowAssist:
             if index is not None and index not in self._landed:
                 self._landed.add(index)
                 self._group.land(index)
+
+
+class PourAssist:
+    """Meters particles out of their container through its opening (see module doc)."""
+
+    def __init__(self, world: World, spec: PourAssistSpec) -> None:
+        self._world = world
+        self._spec = spec
+        self._group = world.particle_groups[spec.group]
+        container = self._group.container
+        assert container is not None  # checked by the spec
+        self._container = world.models[container]
+        opening = world.spec.objects[container].opening
+        assert opening is not None  # checked by the spec
+        self._opening = opening
+        self._held = list(range(self._group.count))
+        self._budget = 0.0
+
+    def _allowed_out(self, orientation: tuple[float, ...]) -> int:
+        """How many particles the container's tilt lets run out in all."""
+        spec = self._spec
+        tilt = math.degrees(_up_tilt(orientation))
+        share = (tilt - spec.start_tilt_deg) / (spec.full_tilt_deg - spec.start_tilt_deg)
+        return math.floor(self._group.count * min(1.0, max(0.0, share)))
+
+    def update(self, step: int) -> None:
+        if not self._held:
+            return
+        pos, orn = self._world.model_pose(self._container.name)
+        due = self._allowed_out(orn) - (self._group.count - len(self._held))
+        if due <= 0:
+            self._budget = 0.0
+            return
+        self._budget = min(self._budget + self._spec.flow_rate * self._world.dt, float(due))
+        if self._budget >= 1.0:
+            release = int(self._budget)
+            self._budget -= release
+            opening = pb.multiplyTransforms(pos, orn, self._opening, (0, 0, 0, 1))[0]
+            self._release_nearest(release, opening)
+
+    def _release_nearest(self, count: int, opening: tuple[float, ...]) -> None:
+        """Let the `count` held particles nearest the opening out: each stops colliding with
+        the container and leaves from the opening with the opening's velocity."""
+        client, container = self._world.client, self._container.body_id
+        positions, _ = self._group.poses()
+        held = np.asarray(self._held)
+        nearest = np.argsort(np.linalg.norm(positions[held] - opening, axis=1), kind="stable")
+        chosen = held[nearest[:count]]
+        linear, angular = pb.getBaseVelocity(container, physicsClientId=client)
+        centre, _ = pb.getBasePositionAndOrientation(container, physicsClientId=client)
+        # The opening's own velocity (the wrist turns the bottle about it: it barely moves).
+        velocity = np.asarray(linear) + np.cross(angular, np.subtract(opening, centre))
+        for particle in chosen:
+            body = self._group.body_ids[int(particle)]
+            pb.setCollisionFilterPair(body, container, -1, -1, 0, physicsClientId=client)
+            pb.resetBasePositionAndOrientation(body, opening, (0, 0, 0, 1), physicsClientId=client)
+            pb.resetBaseVelocity(body, velocity.tolist(), (0, 0, 0), physicsClientId=client)
+        released = set(chosen.tolist())
+        self._held = [i for i in self._held if i not in released]
+
+    @property
+    def held(self) -> int:
+        """Particles still held back in the container."""
+        return len(self._held)
 
 
 class PancakeAssist:

@@ -241,9 +241,27 @@ class SpoonAssistSpec(_Strict):
     max_particles: int = Field(default=40, gt=0)
 
 
+class PourAssistSpec(_Strict):
+    """Particles of `group` leave their closed container through its opening at most
+    `flow_rate` per second, and only as many as its tilt lets run out: none below
+    `start_tilt_deg`, all at `full_tilt_deg`, in proportion between."""
+
+    group: str
+    flow_rate: PositiveFloat
+    start_tilt_deg: float = Field(ge=0, le=180)
+    full_tilt_deg: float = Field(ge=0, le=180)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> PourAssistSpec:
+        if self.full_tilt_deg <= self.start_tilt_deg:
+            raise ValueError("full_tilt_deg: must be above start_tilt_deg")
+        return self
+
+
 class AssistsSpec(_Strict):
     grasp: GraspAssistSpec = GraspAssistSpec()
     flow: tuple[FlowAssistSpec, ...] = ()
+    pour: tuple[PourAssistSpec, ...] = ()
     pancake: PancakeAssistSpec | None = None
     spoon: SpoonAssistSpec | None = None
 
@@ -284,6 +302,15 @@ class WorldSpec(_Strict):
                 raise ValueError(f"assists.flow.{i}.group: no particle group {flow.group!r}")
             if flow.surface not in self.objects:
                 raise ValueError(f"assists.flow.{i}.surface: no object {flow.surface!r}")
+        for i, pour in enumerate(self.assists.pour):
+            poured = self.particles.get(pour.group)
+            if poured is None:
+                raise ValueError(f"assists.pour.{i}.group: no particle group {pour.group!r}")
+            container = self.objects.get(poured.container or "")
+            if container is None or container.opening is None:
+                raise ValueError(
+                    f"assists.pour.{i}.group: the container of {pour.group!r} has no opening"
+                )
         pancake, spoon = self.assists.pancake, self.assists.spoon
         if pancake is not None:
             if pancake.group not in self.particles:

@@ -12,7 +12,13 @@ from types import TracebackType
 import numpy as np
 import pybullet as pb
 
-from vrdemo.sim.assists import FlowAssist, GraspAssist, PancakeAssist, SpoonAssist
+from vrdemo.sim.assists import (
+    FlowAssist,
+    GraspAssist,
+    PancakeAssist,
+    PourAssist,
+    SpoonAssist,
+)
 from vrdemo.sim.hand import Hand
 from vrdemo.sim.particles import ParticleGroup, cavity_points, spawn_group, transform_points
 from vrdemo.sim.scene import Model, Pose, build_floor, build_object, build_table
@@ -60,6 +66,7 @@ class World:
                 self._owners[body] = name
         self.grasp = GraspAssist(self, spec.assists.grasp)
         self.flows = [FlowAssist(self, flow) for flow in spec.assists.flow]
+        self.pours = [PourAssist(self, pour) for pour in spec.assists.pour]
         self.pancake = PancakeAssist(self, spec.assists.pancake) if spec.assists.pancake else None
         self.spoon = SpoonAssist(self, spec.assists.spoon) if spec.assists.spoon else None
         for tool in (self.pancake, self.spoon):
@@ -141,11 +148,14 @@ class World:
         return self.step_index * self.dt
 
     def step(self) -> None:
-        """One physics step, then the assists (grasp, flow, pancake setting and carrying, spoon)."""
+        """One physics step, then the assists (grasp, pour, flow, pancake setting and carrying,
+        spoon)."""
         self.hand.apply()
         pb.stepSimulation(physicsClientId=self.client)
         self.step_index += 1
         self.grasp.update(self.step_index)
+        for pour in self.pours:
+            pour.update(self.step_index)
         for flow in self.flows:
             flow.update(self.step_index)
         if self.pancake is not None:
