@@ -1,6 +1,6 @@
 """Assists: where a rigid-body engine cannot hold or carry by friction alone, a constraint does,
 but only while a physics condition holds (DESIGN.md §3). Each assist runs after every physics
-step (some check every few steps) and reads contacts and poses only.
+step (some check every few steps; the pour runs before it) and reads contacts and poses only.
 
 - GraspAssist: the hand holds an object (a fixed constraint palm→object) while the grip is
   closing (grip >= min_grip) and *both* finger links touch that object. It lets go when the
@@ -17,7 +17,8 @@ step (some check every few steps) and reads contacts and poses only.
   tilt (all of them at full_tilt_deg) may leave, at most flow_rate per second. A particle let
   out is the one nearest the opening; it stops colliding with the container and starts at the
   opening with the opening's velocity. So a hand that drifts while pouring draws a long
-  pancake, and one that tilts fast pours faster.
+  pancake, and one that tilts fast pours faster. It runs before the physics step (World.step):
+  changing a collision filter drops the container's contact points until the next step.
 - PancakeAssist, setting: batter particles that have settled on the surface (the pancake maker)
   set into one rigid pancake once the batter has come to rest: at least min_particles lie on
   the surface slower than settle_speed, and at most QUIET_FRACTION (2%) of the batter outside

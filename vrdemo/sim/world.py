@@ -148,14 +148,16 @@ class World:
         return self.step_index * self.dt
 
     def step(self) -> None:
-        """One physics step, then the assists (grasp, pour, flow, pancake setting and carrying,
-        spoon)."""
+        """The pour assist, one physics step, then the other assists (grasp, flow, pancake
+        setting and carrying, spoon)."""
         self.hand.apply()
+        # The pour acts before the step: changing a collision filter drops the container's
+        # contact points until the next step, and the grasp and the recorder read them after it.
+        for pour in self.pours:
+            pour.update(self.step_index)
         pb.stepSimulation(physicsClientId=self.client)
         self.step_index += 1
         self.grasp.update(self.step_index)
-        for pour in self.pours:
-            pour.update(self.step_index)
         for flow in self.flows:
             flow.update(self.step_index)
         if self.pancake is not None:
