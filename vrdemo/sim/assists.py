@@ -1,6 +1,6 @@
 """Assists: where a rigid-body engine cannot hold or carry by friction alone, a constraint does,
 but only while a physics condition holds (DESIGN.md §3). Each assist runs after every physics
-step (some check every few steps) and reads contacts and poses only.
+step (some check every few steps; the pour runs before it) and reads contacts and poses only.
 
 - GraspAssist: the hand holds an object (a fixed constraint palm→object) while the grip is
   closing (grip >= min_grip) and *both* finger links touch that object. It lets go when the
@@ -11,6 +11,14 @@ step (some check every few steps) and reads contacts and poses only.
   (the maker, the dough) collide with the other landed particles of their group from then on,
   so that what lands spreads like a liquid instead of piling up inside itself; particles in
   flight or still in their container do not (that is what keeps pouring cheap).
+- PourAssist: a liquid leaves its (closed) container through the opening as a stream, not all
+  at once (particles that do not collide with each other would otherwise all run out together):
+  while the container tilts more than start_tilt_deg, a share of the particles growing with the
+  tilt (all of them at full_tilt_deg) may leave, at most flow_rate per second. A particle let
+  out is the one nearest the opening; it stops colliding with the container and starts at the
+  opening with the opening's velocity. So a hand that drifts while pouring draws a long
+  pancake, and one that tilts fast pours faster. It runs before the physics step (World.step):
+  changing a collision filter drops the container's contact points until the next step.
 - PancakeAssist, setting: batter particles that have settled on the surface (the pancake maker)
   set into one rigid pancake once the batter has come to rest: at least min_particles lie on
   the surface slower than settle_speed, and at most QUIET_FRACTION (2%) of the batter outside
@@ -26,11 +34,26 @@ step (some check every few steps) and reads contacts and poses only.
 - SpoonAssist: particles of the listed groups resting on the spoon head's upper face (contact
   normal within release_tilt_deg of up) ride along with the head, at most max_particles at
   once, while the head tilts less than release_tilt_deg; tilting it further drops them all.
+
+The tools carry (pancake on the blade, toppings on the spoon) only while the hand holds the
+tool, and the grasp drops what its tool carries before it lets go. That order is not only
+physics (a tool lying on the table needs no help to hold what rests on it): it keeps clear of
+a flaw in PyBullet's removeConstraint (3.2.7, still in Bullet's PhysicsServerCommandProcessor).
+Its handler looks the constraint's entry up in a hash map, removes it from the map, and then
+reads the entry again to see whether it also holds a rigid-body constraint. btHashMap::remove
+moves the map's last entry into the freed slot, so after removing a multibody constraint (the
+grasp: the hand is a multibody) the handler finds the *last* entry there; if that is a
+rigid-body constraint (a carry: tool and particles are rigid bodies), it takes it out of the
+world and deletes it, but its id stays listed, and removing that id later frees it twice (a
+segfault). Removing a rigid-body constraint is safe (the handler checks the multibody case
+first). So no carry constraint may exist when a grasp constraint is removed; `GraspAssist`
+checks that before it removes one (`_check_safe_to_remove`) and raises instead of crashing.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -42,6 +65,7 @@ from vrdemo.sim.spec import (
     FlowAssistSpec,
     GraspAssistSpec,
     PancakeAssistSpec,
+    PourAssistSpec,
     SpoonAssistSpec,
     shape_parts,
 )
@@ -101,6 +125,19 @@ def _fix(client: int, parent: int, parent_link: int, child: int, child_link: int
     return constraint
 
 
+def _check_safe_to_remove(client: int, hand: int, constraint: int) -> None:
+    """Refuse to remove a multibody constraint (parent: the hand) while the last constraint in
+    PyBullet's map is another one between rigid bodies: PyBullet would delete that one too and
+    crash when it is removed later (see module doc)."""
+    count = pb.getNumConstraints(physicsClientId=client)
+    last = pb.getConstraintUniqueId(count - 1, physicsClientId=client)
+    if last != constraint and pb.getConstraintInfo(last, physicsClientId=client)[0] != hand:
+        raise RuntimeError(
+            f"removing constraint {constraint} would make PyBullet delete constraint {last} "
+            "as well (a carry constraint still exists while the grasp lets go)"
+        )
+
+
 class GraspAssist:
     """Holds the object that both fingers touch while the grip is closed (see module doc)."""
 
@@ -110,6 +147,11 @@ class GraspAssist:
         self._constraint: int | None = None
         self._held_body = -1
         self._missed = 0
+        self._before_release: list[Callable[[], None]] = []
+
+    def before_release(self, drop: Callable[[], None]) -> None:
+        """Call `drop` before letting go (a tool assist drops what its tool carries)."""
+        self._before_release.append(drop)
 
     def _touched(self, finger: int) -> set[int]:
         world = self._world
@@ -144,7 +186,11 @@ class GraspAssist:
 
     def _release(self) -> None:
         assert self._constraint is not None
-        pb.removeConstraint(self._constraint, physicsClientId=self._world.client)
+        world = self._world
+        for drop in self._before_release:
+            drop()
+        _check_safe_to_remove(world.client, world.hand.body_id, self._constraint)
+        pb.removeConstraint(self._constraint, physicsClientId=world.client)
         self._constraint = None
         self._held_body = -1
         self._world.hand.holding = None
@@ -171,6 +217,70 @@ class FlowAssist:
             if index is not None and index not in self._landed:
                 self._landed.add(index)
                 self._group.land(index)
+
+
+class PourAssist:
+    """Meters particles out of their container through its opening (see module doc)."""
+
+    def __init__(self, world: World, spec: PourAssistSpec) -> None:
+        self._world = world
+        self._spec = spec
+        self._group = world.particle_groups[spec.group]
+        container = self._group.container
+        assert container is not None  # checked by the spec
+        self._container = world.models[container]
+        opening = world.spec.objects[container].opening
+        assert opening is not None  # checked by the spec
+        self._opening = opening
+        self._held = list(range(self._group.count))
+        self._budget = 0.0
+
+    def _allowed_out(self, orientation: tuple[float, ...]) -> int:
+        """How many particles the container's tilt lets run out in all."""
+        spec = self._spec
+        tilt = math.degrees(_up_tilt(orientation))
+        share = (tilt - spec.start_tilt_deg) / (spec.full_tilt_deg - spec.start_tilt_deg)
+        return math.floor(self._group.count * min(1.0, max(0.0, share)))
+
+    def update(self, step: int) -> None:
+        if not self._held:
+            return
+        pos, orn = self._world.model_pose(self._container.name)
+        due = self._allowed_out(orn) - (self._group.count - len(self._held))
+        if due <= 0:
+            self._budget = 0.0
+            return
+        self._budget = min(self._budget + self._spec.flow_rate * self._world.dt, float(due))
+        if self._budget >= 1.0:
+            release = int(self._budget)
+            self._budget -= release
+            opening = pb.multiplyTransforms(pos, orn, self._opening, (0, 0, 0, 1))[0]
+            self._release_nearest(release, opening)
+
+    def _release_nearest(self, count: int, opening: tuple[float, ...]) -> None:
+        """Let the `count` held particles nearest the opening out: each stops colliding with
+        the container and leaves from the opening with the opening's velocity."""
+        client, container = self._world.client, self._container.body_id
+        positions, _ = self._group.poses()
+        held = np.asarray(self._held)
+        nearest = np.argsort(np.linalg.norm(positions[held] - opening, axis=1), kind="stable")
+        chosen = held[nearest[:count]]
+        linear, angular = pb.getBaseVelocity(container, physicsClientId=client)
+        centre, _ = pb.getBasePositionAndOrientation(container, physicsClientId=client)
+        # The opening's own velocity (the wrist turns the bottle about it: it barely moves).
+        velocity = np.asarray(linear) + np.cross(angular, np.subtract(opening, centre))
+        for particle in chosen:
+            body = self._group.body_ids[int(particle)]
+            pb.setCollisionFilterPair(body, container, -1, -1, 0, physicsClientId=client)
+            pb.resetBasePositionAndOrientation(body, opening, (0, 0, 0, 1), physicsClientId=client)
+            pb.resetBaseVelocity(body, velocity.tolist(), (0, 0, 0), physicsClientId=client)
+        released = set(chosen.tolist())
+        self._held = [i for i in self._held if i not in released]
+
+    @property
+    def held(self) -> int:
+        """Particles still held back in the container."""
+        return len(self._held)
 
 
 class PancakeAssist:
@@ -281,12 +391,17 @@ class PancakeAssist:
 
     def _update_carry(self) -> None:
         assert self.pancake_body is not None
-        supports = self._blade_supports()
-        client = self._world.client
+        held = self._world.hand.holding == self._tool.name
+        supports = held and self._blade_supports()
         if supports and self._carry is None:
-            self._carry = _fix(client, self._tool.body_id, -1, self.pancake_body)
-        elif not supports and self._carry is not None:
-            pb.removeConstraint(self._carry, physicsClientId=client)
+            self._carry = _fix(self._world.client, self._tool.body_id, -1, self.pancake_body)
+        elif not supports:
+            self.drop()
+
+    def drop(self) -> None:
+        """Let the pancake go (the blade no longer holds it up, or the hand lets go)."""
+        if self._carry is not None:
+            pb.removeConstraint(self._carry, physicsClientId=self._world.client)
             self._carry = None
 
     @property
@@ -316,10 +431,8 @@ class SpoonAssist:
         client = self._world.client
         head_pos, head_orn = self._world.part_pose(self._spec.tool, self._spec.tool_part)
         limit = math.radians(self._spec.release_tilt_deg)
-        if _up_tilt(head_orn) > limit:
-            for constraint in self._carried.values():
-                pb.removeConstraint(constraint, physicsClientId=client)
-            self._carried.clear()
+        if self._world.hand.holding != self._tool.name or _up_tilt(head_orn) > limit:
+            self.drop()
             return
         contacts = pb.getContactPoints(bodyA=self._tool.body_id, physicsClientId=client)
         for contact in contacts:
@@ -332,6 +445,12 @@ class SpoonAssist:
             on_head = _within(contact[5], head_pos, head_orn, self._head_half)
             if on_head and -contact[7][2] >= math.cos(limit):
                 self._carried[particle] = _fix(client, self._tool.body_id, -1, particle)
+
+    def drop(self) -> None:
+        """Let every carried particle go (the head tilts too far, or the hand lets go)."""
+        for constraint in self._carried.values():
+            pb.removeConstraint(constraint, physicsClientId=self._world.client)
+        self._carried.clear()
 
     @property
     def carried(self) -> int:
