@@ -85,6 +85,32 @@ def test_mutual_left_recursion_through_two_predicates() -> None:
     assert answer_set(program, "b(1, Y)", "Y") == {(1,), (2,), (3,)}
 
 
+# Three mutually recursive tables, each rule ending in `true` (not Datalog, so top-down).
+# Before each waiting table was refilled at most once per pass of its leader, every call of
+# a waiting table ran its clauses again: this took over a million steps (7 s) for 20 answers.
+NESTED_GROUP = """
+:- table t0/2, t1/2, t2/2.
+e(4, 0). e(2, 4). e(2, 2). e(3, 2). e(1, 0). e(0, 3). e(3, 0).
+t0(X, Y) :- e(X, Y).
+t0(X, Y) :- t0(X, Z0), t2(Z0, Z1), t0(Z1, Y), X \\== Y, true.
+t0(X, Y) :- t0(X, Z0), e(Z0, Y), X =:= Y, true.
+t1(X, Y) :- e(X, Y).
+t1(X, Y) :- t1(X, Z0), t0(Z0, Z1), t2(Z1, Y), X \\== Y, true.
+t2(X, Y) :- e(X, Y).
+t2(X, Y) :- t0(X, Z0), t0(Z0, Y), true.
+"""
+
+
+def test_a_group_of_mutually_recursive_tables_fills_each_once_per_pass() -> None:
+    top_down = Program.from_text(NESTED_GROUP)
+    datalog = Program.from_text(NESTED_GROUP.replace(", true.", "."))  # set-at-a-time
+    for query in ("t0(X, Y)", "t1(X, Y)", "t2(X, Y)", "t1(2, Y)"):
+        expected = {tuple(sorted(a.items())) for a in datalog.ask(query)}
+        assert expected
+        got = {tuple(sorted(a.items())) for a in top_down.ask(query, steps=50_000)}
+        assert got == expected, query
+
+
 def test_same_generation_with_a_symmetric_rule() -> None:
     text = """
     :- table sg/2.

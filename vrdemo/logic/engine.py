@@ -76,7 +76,16 @@ class Budget:
 class Table:
     """The answers of one variant of a tabled call, kept as a set and in order of arrival."""
 
-    __slots__ = ("answers", "complete", "depth", "evaluating", "keys", "leader", "open_answers")
+    __slots__ = (
+        "answers",
+        "complete",
+        "depth",
+        "evaluating",
+        "filled",
+        "keys",
+        "leader",
+        "open_answers",
+    )
 
     def __init__(self, depth: int) -> None:
         self.answers: list[Term] = []
@@ -86,6 +95,7 @@ class Table:
         self.depth = depth  # position on the stack of tables being evaluated
         self.leader = depth  # the oldest table this one's answers depend on
         self.open_answers = 0  # answers with variables in them
+        self.filled = -1  # the leader pass (Engine.passes) that last ran its clauses
 
     @classmethod
     def of(cls, answers: list[Any]) -> Table:
@@ -106,6 +116,7 @@ class Engine:
         self.table_stack: list[Table] = []
         self.consumed: list[tuple[Table, int]] = []  # incomplete tables read to their end
         self.pending: list[Table] = []  # filled, incomplete tables waiting for their leader
+        self.passes = 0  # leader passes begun: a waiting table is refilled once in each
         self.control = {f"{n}/{a}": database.get(n, a) for n, a in CONTROL_PREDICATES}
         self.call_predicate = self.control["call/1"]
         self.sets = SetTables(database.find)  # Datalog-shaped tabled predicates
@@ -416,7 +427,9 @@ class Engine:
     # its answers as they arrive; when such a reader finished before the table stopped
     # growing, another pass is run, until a pass adds nothing that was not seen (a fixpoint).
     # Tables that depend on each other complete together, when their oldest one (the
-    # leader) reaches its fixpoint.
+    # leader) reaches its fixpoint; until then a member waits, filled but incomplete, and
+    # is refilled at most once per pass of the leader (later calls in the same pass read
+    # what it has, and the leader's next pass catches what they missed).
     def call_tabled(
         self,
         predicate: Any,
@@ -428,10 +441,13 @@ class Engine:
     ) -> Any:
         key, variables = variant_of(goal)
         table = self.tables.get(key)
-        if table is not None and (table.complete or table.evaluating):
-            if table.evaluating:  # a recursive call: everything above depends on this table
-                for above in self.table_stack[table.depth + 1 :]:
-                    above.leader = min(above.leader, table.depth)
+        if table is not None and (
+            table.complete or table.evaluating or table.filled == self.passes
+        ):
+            if not table.complete:  # a recursive call: everything above depends on its group
+                leader = table.depth if table.evaluating else table.leader
+                for above in self.table_stack[leader + 1 :]:
+                    above.leader = min(above.leader, leader)
             return self.answers_from(table, variables, cont, trail, chps)
         if table is None:
             found = self.sets.answers(predicate, goal, self.check_work)
@@ -440,9 +456,10 @@ class Engine:
                 self.work = found[1]
                 return self.answers_from(table, variables, cont, trail, chps)
             table = self.tables[key] = Table(len(self.table_stack))
-        else:  # incomplete and idle: part of a group still being completed; refill it
-            table.evaluating = True
-            table.depth = table.leader = len(self.table_stack)
+        else:  # incomplete and idle: part of a group still being completed; refill it, once
+            table.evaluating = True  # in this pass of the leader (its readers see the rest
+            table.depth = table.leader = len(self.table_stack)  # in the next pass)
+        table.filled = self.passes
         self.table_stack.append(table)
         return self.start_pass(predicate, table, goal, variables, loc, cont, trail, chps)
 
@@ -508,6 +525,8 @@ class Engine:
             readers = self.consumed[consumed_from:]
             del self.consumed[consumed_from:]
             if any(len(t.answers) > seen for t, seen in readers):
+                self.passes += 1
+                table.filled = self.passes
                 return self.start_pass(predicate, table, goal, variables, loc, cont, trail, chps)
             for member in self.pending[pending_from:]:
                 member.complete = True
