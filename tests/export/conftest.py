@@ -1,6 +1,5 @@
-"""The dataset the export tests read: data/sample when the checkout has it and it was recorded
-with the hand's targets (actions.parquet, dataset schema 2), else a few short pancake episodes
-recorded once per test session (real physics, cut short)."""
+"""The dataset the export tests read: data/sample when the checkout has it, else a few short
+pancake episodes recorded once per test session (real physics, cut short)."""
 
 from __future__ import annotations
 
@@ -34,9 +33,7 @@ class ShortScenario:
 
 @pytest.fixture(scope="session")
 def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    if (SAMPLE / "dataset.json").is_file() and all(
-        (folder / "actions.parquet").is_file() for folder in SAMPLE.glob("scenario=*/episode=*")
-    ):
+    if (SAMPLE / "dataset.json").is_file():
         return SAMPLE
     root = tmp_path_factory.mktemp("export-source") / "short"
     results = list(record_dataset(ShortScenario("pancake"), root, 3, 11, RecordSettings(), jobs=1))
