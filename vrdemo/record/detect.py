@@ -79,7 +79,8 @@ class EventDetector:
         )
         self._supporting: dict[tuple[str, str], list[int]] = defaultdict(list)
         self._grasping: dict[str, list[int]] = defaultdict(list)
-        self._leaving: dict[tuple[str, str], list[tuple[int, int]]] = defaultdict(list)
+        # (group, holder) -> (step, indices of the particles that left in the period before)
+        self._leaving: dict[tuple[str, str], list[tuple[int, np.ndarray]]] = defaultdict(list)
 
     def _holders_of(self, group: str) -> list[str]:
         container = self._world.particle_groups[group].container
@@ -204,7 +205,7 @@ class EventDetector:
             outside = outside_all[code]
             leaving = (held == code) & outside
             if leaving.any():
-                self._leaving[(group, holder)].append((step, int(leaving.sum())))
+                self._leaving[(group, holder)].append((step, np.flatnonzero(leaving)))
                 held[leaving] = FREE
             if holder == container:
                 inside = np.all((positions >= low) & (positions <= high), axis=1)
@@ -260,7 +261,7 @@ class EventDetector:
         return debounce(runs(steps, self.period, last_step), gap, shortest)
 
     def _translations(
-        self, group: str, holder: str, samples: list[tuple[int, int]]
+        self, group: str, holder: str, samples: list[tuple[int, np.ndarray]]
     ) -> list[ev.Event]:
         # A sample at step s saw the particles that left during the period before it.
         starts = [max(0, s - self.period) for s, _ in samples]
@@ -269,7 +270,10 @@ class EventDetector:
         roles = ((ev.PARTICLE_TYPE, group), (ev.OBJECT_ACTED_ON, holder))
         found = []
         for i in intervals:
-            count = sum(n for s, n in samples if i.start < s <= i.end)
+            # Distinct particles: one can leave, be taken back (the pour assist moves it to
+            # the opening, inside the bottle's box) and leave again within one event.
+            left = [indices for s, indices in samples if i.start < s <= i.end]
+            count = len(np.unique(np.concatenate(left))) if left else 0
             found.append(
                 ev.Event(
                     i.start, i.end, ev.PARTICLE_TRANSLATION, roles, ((ev.PARTICLE_COUNT, count),)
