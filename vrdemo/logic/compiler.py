@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import Location
 from vrdemo.logic.terms import String, Term, Var, deref
 from vrdemo.logic.unify import unify
@@ -38,15 +39,13 @@ FAIL = False
 ClauseFn = Callable[[tuple[Any, ...] | str, Location | None, Any, list[Var]], Any]
 
 
-class ClauseCompiler:
+class ClauseCompiler(SourceWriter):
     """Generates the source of one clause function and executes it in a private namespace."""
 
     def __init__(self, resolve: Callable[[str, int], object]) -> None:
+        super().__init__()
         self.resolve = resolve  # (name, arity) -> Predicate, created on first reference
-        self.lines: list[str] = []
         self.names: dict[str, str] = {}  # clause variable id -> Python local name
-        self.consts: dict[str, object] = {}
-        self.temp = 0
 
     # -- entry point ------------------------------------------------------------------------
     def compile(
@@ -79,20 +78,6 @@ class ClauseCompiler:
         return function  # type: ignore[return-value]
 
     # -- helpers ----------------------------------------------------------------------------
-    def emit(self, indent: int, line: str) -> None:
-        self.lines.append("    " * indent + line)
-
-    def fresh(self, prefix: str = "x") -> str:
-        self.temp += 1
-        return f"{prefix}{self.temp}"
-
-    def const(self, value: object) -> str:
-        if type(value) is str or type(value) is int:
-            return repr(value)
-        name = f"K{len(self.consts)}"
-        self.consts[name] = value
-        return name
-
     def var_name(self, var: Var) -> str:
         key = str(id(var))
         if key not in self.names:

@@ -64,6 +64,7 @@ from operator import itemgetter
 from typing import Any
 
 from vrdemo.logic.arith import evaluate
+from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.database import TABLED, USER, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.terms import IRI, Term, Var
@@ -390,17 +391,15 @@ def variables(term: Term) -> set[Var]:
 
 
 # -- the generated fixpoint ---------------------------------------------------------------
-class FixpointWriter:
+class FixpointWriter(SourceWriter):
     """Writes the source of a plan's ``fixpoint(R, C, check, first)``: ``R`` its relations,
     ``C`` the cursors of its joins, ``check`` the budget, ``first`` whether to run the rules
     that read no derived relation (they run once). Returns the number of rows it read."""
 
     def __init__(self, plan: Plan, indexes: dict[tuple[int, tuple[int, ...]], str]) -> None:
+        super().__init__()
         self.plan = plan
         self.indexes = indexes  # (relation, columns) -> local name; filled on a first pass
-        self.lines: list[str] = []
-        self.consts: dict[str, Any] = {}
-        self.count = 0
         self.names: dict[Var, str] = {}
         self.joins = 0
         self.progress = "0"  # the sum of the join cursors, as code
@@ -423,7 +422,7 @@ class FixpointWriter:
         for rule in plan.rules:
             if not any(g[0] == "atom" and self.derived(g[1]) for g in rule.goals):
                 self.names = {}
-                self.line(2, "for _ in ONCE:")  # a loop, for the tests' ``continue``
+                self.emit(2, "for _ in ONCE:")  # a loop, for the tests' ``continue``
                 self.join(rule, None, [], 3)
         initial, body = body, []
         self.lines = body
@@ -434,8 +433,8 @@ class FixpointWriter:
             self.names = {}
             target, checks = self.unpack(args, ())
             source = f"enumerate(islice(rows{relation}, c{j}, None), c{j} + 1)"
-            self.line(2, f"for c{j}, {target} in {source}:")
-            self.line(3, f"if not c{j} & 4095: check(n + {progress} - start)")
+            self.emit(2, f"for c{j}, {target} in {source}:")
+            self.emit(3, f"if not c{j} & 4095: check(n + {progress} - start)")
             self.join(rule, delta, checks, 3)
         prelude = ["def fixpoint(R, C, check, first):"]
         for r in range(len(plan.relations)):
@@ -461,20 +460,6 @@ class FixpointWriter:
         return "\n".join(prelude)
 
     # -- pieces ---------------------------------------------------------------------------
-    def line(self, indent: int, text: str) -> None:
-        self.lines.append("    " * indent + text)
-
-    def fresh(self, prefix: str) -> str:
-        self.count += 1
-        return f"{prefix}{self.count}"
-
-    def const(self, value: Any) -> str:
-        if type(value) is int or type(value) is str:
-            return repr(value)
-        name = f"K{len(self.consts)}"
-        self.consts[name] = value
-        return name
-
     def arg(self, a: Any) -> str:
         return self.names[a] if type(a) is Var else self.const(a)
 
@@ -492,7 +477,7 @@ class FixpointWriter:
         if delta is not None:
             del goals[delta]
         if checks:
-            self.line(indent, f"if {' or '.join(checks)}: continue")
+            self.emit(indent, f"if {' or '.join(checks)}: continue")
         loops = []  # where each nested loop's body starts
         for goal in goals:
             if goal[0] == "atom":
@@ -532,7 +517,7 @@ class FixpointWriter:
         if len(matched) == len(args):
             first, rest = self.seen_parts([self.arg(a) for a in args])
             known = f"seen{relation}" if first is None else f"seen{relation}.get({first}, EMPTY)"
-            self.line(indent, f"if {rest} not in {known}: continue")
+            self.emit(indent, f"if {rest} not in {known}: continue")
             return indent
         if matched:
             keys = [self.arg(args[i]) for i in matched]
@@ -544,12 +529,12 @@ class FixpointWriter:
             # Only the rows there now: those derived meanwhile are joined as deltas (by the
             # join whose delta they are), and reading them here too would do it twice.
             rows = self.fresh("r")
-            self.line(indent, f"{rows} = {source}")
+            self.emit(indent, f"{rows} = {source}")
             source = f"islice({rows}, len({rows}))"
         target, checks = self.unpack(args, matched)
-        self.line(indent, f"for {target} in {source}:")
+        self.emit(indent, f"for {target} in {source}:")
         if checks:
-            self.line(indent + 1, f"if {' or '.join(checks)}: continue")
+            self.emit(indent + 1, f"if {' or '.join(checks)}: continue")
         return indent + 1
 
     def test(self, predicate: Predicate, goal: Term, loc: Location | None, indent: int) -> None:
@@ -568,14 +553,14 @@ class FixpointWriter:
             code.append(f"if not {self.const(predicate.function)}({self.term(goal)}, TRAIL):")
             code.append("    continue")
         if code and loc is not None:  # an error names the goal, not the tabled call
-            self.line(indent, "try:")
+            self.emit(indent, "try:")
             for text in code:
-                self.line(indent + 1, text)
-            self.line(indent, "except PrologError as error:")
-            self.line(indent + 1, f"raise RuleError(error.kind, error.message, {self.const(loc)})")
+                self.emit(indent + 1, text)
+            self.emit(indent, "except PrologError as error:")
+            self.emit(indent + 1, f"raise RuleError(error.kind, error.message, {self.const(loc)})")
         else:
             for text in code:
-                self.line(indent, text)
+                self.emit(indent, text)
 
     def term(self, term: Term) -> str:
         """An expression building a built-in's argument from the bound variables (as terms)."""
@@ -597,23 +582,23 @@ class FixpointWriter:
         values = [self.arg(a) for a in args]
         first, rest = self.seen_parts(values)
         if first is None:
-            self.line(indent, f"if {rest} not in seen{relation}:")
-            self.line(indent + 1, f"seen{relation}.add({rest})")
+            self.emit(indent, f"if {rest} not in seen{relation}:")
+            self.emit(indent + 1, f"seen{relation}.add({rest})")
         else:
-            self.line(indent, f"s = seen{relation}.get({first})")
-            self.line(indent, f"if s is None: s = seen{relation}[{first}] = set()")
-            self.line(indent, f"if {rest} not in s:")
-            self.line(indent + 1, f"s.add({rest})")
-        self.line(indent + 1, f"h = ({''.join(f'{v}, ' for v in values)})")
-        self.line(indent + 1, f"push{relation}(h)")
+            self.emit(indent, f"s = seen{relation}.get({first})")
+            self.emit(indent, f"if s is None: s = seen{relation}[{first}] = set()")
+            self.emit(indent, f"if {rest} not in s:")
+            self.emit(indent + 1, f"s.add({rest})")
+        self.emit(indent + 1, f"h = ({''.join(f'{v}, ' for v in values)})")
+        self.emit(indent + 1, f"push{relation}(h)")
         for (r, columns), name in self.indexes.items():
             if r != relation:
                 continue
             keys = [values[c] for c in columns]
             key = keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
-            self.line(indent + 1, f"b = {name}.get({key})")
-            self.line(indent + 1, f"if b is None: {name}[{key}] = [h]")
-            self.line(indent + 1, "else: b.append(h)")
+            self.emit(indent + 1, f"b = {name}.get({key})")
+            self.emit(indent + 1, f"if b is None: {name}[{key}] = [h]")
+            self.emit(indent + 1, "else: b.append(h)")
 
 
 def compile_plan(plan: Plan, root_index: tuple[int, tuple[int, ...]] | None) -> None:
