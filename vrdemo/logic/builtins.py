@@ -17,7 +17,7 @@ from typing import Any
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.errors import PrologError, instantiation_error
 from vrdemo.logic.order import compare, sort_key
-from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
+from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref, is_ground
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.writer import format_term
 
@@ -116,17 +116,6 @@ type_test("atomic", lambda t: type(t) is not Var and type(t) is not tuple)
 type_test("callable", lambda t: type(t) is tuple or is_atom(t))
 type_test("is_list", lambda t: list_items(t) is not None)
 type_test("ground", lambda t: is_ground(t))
-
-
-def is_ground(t: Term) -> bool:
-    stack = [t]
-    while stack:
-        t = deref(stack.pop())
-        if type(t) is Var:
-            return False
-        if type(t) is tuple:
-            stack.extend(t[1:])
-    return True
 
 
 # -- lists --------------------------------------------------------------------------------

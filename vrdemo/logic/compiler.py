@@ -30,7 +30,7 @@ from typing import Any
 
 from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import Location
-from vrdemo.logic.terms import String, Term, Var, deref
+from vrdemo.logic.terms import String, Term, Var, deref, is_ground
 from vrdemo.logic.unify import unify
 
 FAIL = False
@@ -160,17 +160,6 @@ class ClauseCompiler(SourceWriter):
         for predicate, built, location in reversed(frames):
             expr = f"({predicate}, {built}, {location}, {expr})"
         return expr
-
-
-def is_ground(term: Term) -> bool:
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        if type(t) is Var:
-            return False
-        if type(t) is tuple:
-            stack.extend(t[1:])
-    return True
 
 
 def fact_clause(args: tuple[Term, ...]) -> ClauseFn:

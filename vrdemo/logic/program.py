@@ -19,12 +19,12 @@ from pathlib import Path
 from typing import Any
 
 from vrdemo.logic import builtins, temporal
-from vrdemo.logic.compiler import ClauseCompiler, fact_clause, is_ground
+from vrdemo.logic.compiler import ClauseCompiler, fact_clause
 from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, Database, Predicate
 from vrdemo.logic.engine import LOCATED, Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
-from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, register_prefix
+from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, is_ground, register_prefix
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.values import hashable, to_python, to_term
 from vrdemo.logic.writer import format_term

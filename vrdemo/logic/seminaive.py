@@ -67,7 +67,7 @@ from vrdemo.logic.arith import evaluate
 from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.database import TABLED, USER, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
-from vrdemo.logic.terms import IRI, Term, Var
+from vrdemo.logic.terms import IRI, Term, Var, is_ground
 from vrdemo.logic.variants import TAGGED, is_plain, resolve, variant_key
 
 EMPTY: Any = frozenset()  # looked up or iterated: nothing
@@ -105,7 +105,7 @@ def ground_key(term: Term) -> tuple[bool, Any]:
     term = resolve(term)
     if type(term) is Var:
         return False, None
-    if type(term) is tuple and not is_ground_args(term[1:]):
+    if type(term) is tuple and not is_ground(term):
         raise NotDatalog
     return True, key_of(term)
 
@@ -211,20 +211,9 @@ def no_fixpoint(*_: Any) -> int:
 def is_fact_predicate(predicate: Predicate) -> bool:
     """A predicate made only of ground facts (a relation, for this evaluator)."""
     return predicate.kind == USER and all(
-        not body and is_ground_args(head)
+        not body and all(map(is_ground, head))
         for head, body in zip(predicate.heads, predicate.bodies, strict=True)
     )
-
-
-def is_ground_args(args: tuple[Term, ...]) -> bool:
-    stack = list(args)
-    while stack:
-        t = stack.pop()
-        if type(t) is Var:
-            return False
-        if type(t) is tuple:
-            stack.extend(t[1:])
-    return True
 
 
 class Analyser:
@@ -260,7 +249,7 @@ class Analyser:
         facts_used = False
         for head, body in zip(predicate.heads, predicate.bodies, strict=True):
             if not body:
-                if not is_ground_args(head):
+                if not all(map(is_ground, head)):
                     raise NotDatalog
                 facts_used = True
                 continue

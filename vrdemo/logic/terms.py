@@ -119,3 +119,15 @@ def deref(term: Term) -> Term:
             return term
         term = ref
     return term
+
+
+def is_ground(term: Term) -> bool:
+    """Whether a term has no unbound variable (bindings followed)."""
+    stack = [term]
+    while stack:
+        t = deref(stack.pop())
+        if type(t) is Var:
+            return False
+        if type(t) is tuple:
+            stack.extend(t[1:])
+    return True
