@@ -19,10 +19,10 @@ from multiprocessing import Pool
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 
 from vrdemo.demonstrators import TASKS, make_demonstrator
 from vrdemo.sim import World, load_world_spec
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.outcome import COVERAGE_MIN, SAUCE_OFF_LIMIT, SPILL_LIMIT, measure_outcome
 
 #: Roundness (middle over largest covariance eigenvalue) below which a pancake counts as long.

@@ -12,9 +12,9 @@ import math
 from collections.abc import Iterator, Sequence
 
 import numpy as np
-import pybullet as pb
 
 from vrdemo.sim import World
+from vrdemo.sim.bullet import pb
 
 Vec = tuple[float, float, float]
 Quat = tuple[float, float, float, float]

@@ -24,13 +24,13 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet as p
 
 from vrdemo.record import events as ev
 from vrdemo.record.intervals import Interval, debounce, runs
 from vrdemo.record.readout import Readout
 from vrdemo.record.thresholds import Thresholds
 from vrdemo.record.world_api import WorldLike
+from vrdemo.sim.bullet import pb as p
 
 
 @dataclass

@@ -12,8 +12,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import pybullet as p
-
 from vrdemo import __version__
 from vrdemo.record.actions import ActionLogger
 from vrdemo.record.detect import EventDetector
@@ -24,6 +22,7 @@ from vrdemo.record.readout import Readout
 from vrdemo.record.taxonomy import tool_models
 from vrdemo.record.thresholds import DEFAULT_THRESHOLDS, Thresholds
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
+from vrdemo.sim.bullet import pb as p
 from vrdemo.tempfiles import temp_name
 
 DEFAULT_LOG_RATE_HZ = 30.0

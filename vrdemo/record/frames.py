@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
-import pybullet as p
 
 from vrdemo.record.readout import Readout
 from vrdemo.record.world_api import WorldLike
+from vrdemo.sim.bullet import pb as p
 
 POSE_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw")
 AABB_COLUMNS = ("aabb_min_x", "aabb_min_y", "aabb_min_z", "aabb_max_x", "aabb_max_y", "aabb_max_z")

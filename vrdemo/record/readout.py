@@ -8,9 +8,9 @@ per particle. A `Readout` caches what was read for the current step.
 from __future__ import annotations
 
 import numpy as np
-import pybullet as p
 
 from vrdemo.record.world_api import WorldLike
+from vrdemo.sim.bullet import pb as p
 
 
 class Readout:

@@ -57,8 +57,8 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet as pb
 
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.particles import Fusion, ParticleGroup
 from vrdemo.sim.spec import (
     Box,

@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import pybullet as pb
-
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.scene import Model, Pose
 from vrdemo.sim.spec import HandSpec
 

@@ -20,8 +20,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.spec import Cylinder, shape_parts
 from vrdemo.sim.world import World
 

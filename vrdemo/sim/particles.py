@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 from itertools import chain, repeat
 
 import numpy as np
-import pybullet as pb
 
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.scene import Pose
 from vrdemo.sim.spec import Cavity, ParticleGroupSpec
 

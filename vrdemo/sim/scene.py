@@ -10,8 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import pybullet as pb
-
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.spec import Box, Cylinder, ObjectSpec, Sphere, TableSpec, shape_parts
 
 Pose = tuple[tuple[float, float, float], tuple[float, float, float, float]]

@@ -10,7 +10,6 @@ from __future__ import annotations
 from types import TracebackType
 
 import numpy as np
-import pybullet as pb
 
 from vrdemo.sim.assists import (
     FlowAssist,
@@ -19,6 +18,7 @@ from vrdemo.sim.assists import (
     PourAssist,
     SpoonAssist,
 )
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.hand import Hand
 from vrdemo.sim.particles import ParticleGroup, cavity_points, spawn_group, transform_points
 from vrdemo.sim.scene import Model, Pose, build_floor, build_object, build_table

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 
 from vrdemo.kb.raw import Episode, RawStore
+from vrdemo.sim.bullet import pb
 from vrdemo.sim.scene import build_object, build_table
 from vrdemo.sim.spec import WorldSpec
 from vrdemo.viz.bodies import world_spec
