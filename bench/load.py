@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -26,7 +24,11 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from processes import measure_in_child, write_listing  # bench scripts are not a package
+from processes import (  # bench scripts are not a package
+    machine_line,
+    measure_in_child,
+    write_listing,
+)
 from synthetic import write_dataset  # bench scripts are not a package
 
 SWI_LOADER = r"""
@@ -134,8 +136,7 @@ def main() -> None:
     if args.measure is not None:
         print(json.dumps(measure_vrdemo(args.measure)))
         return
-    swipl = subprocess.run(["swipl", "--version"], capture_output=True, text=True).stdout.strip()
-    print(f"machine: {os.cpu_count()} CPUs (nproc), Python {platform.python_version()}, {swipl}")
+    print(machine_line())
     print(HEADER)
     work = args.work or Path(tempfile.mkdtemp(prefix="vrdemo-bench-load-"))
     try:

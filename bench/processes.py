@@ -7,6 +7,8 @@ never flatter the next; the child prints one JSON object as its last line of out
 from __future__ import annotations
 
 import json
+import os
+import platform
 import subprocess
 import sys
 from pathlib import Path
@@ -28,3 +30,9 @@ def write_listing(files: list[Path], work: Path) -> Path:
     listing = work / "files.txt"
     listing.write_text("".join(f"{f}\n" for f in files))
     return listing
+
+
+def machine_line() -> str:
+    """What the figures were measured on: CPUs, Python and SWI-Prolog."""
+    swipl = subprocess.run(["swipl", "--version"], capture_output=True, text=True).stdout.strip()
+    return f"machine: {os.cpu_count()} CPUs (nproc), Python {platform.python_version()}, {swipl}"

@@ -35,7 +35,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -47,7 +46,7 @@ from typing import TYPE_CHECKING
 
 BENCH = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH))
-from processes import measure_in_child, write_listing  # noqa: E402
+from processes import machine_line, measure_in_child, write_listing  # noqa: E402
 from synthetic import write_dataset  # bench scripts are not a package  # noqa: E402
 from synthetic_raw import write_raw_dataset  # noqa: E402
 
@@ -296,8 +295,7 @@ def main() -> None:
     if args.measure is not None:
         print(json.dumps(measure_vrdemo(args.measure)))
         return
-    swipl = subprocess.run(["swipl", "--version"], capture_output=True, text=True).stdout.strip()
-    print(f"machine: {os.cpu_count()} CPUs (nproc), Python {platform.python_version()}, {swipl}")
+    print(machine_line())
     print("load average at the start: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
     work = args.work or Path(tempfile.mkdtemp(prefix="vrdemo-bench-query-"))
     work.mkdir(parents=True, exist_ok=True)
