@@ -16,7 +16,7 @@ It adds to the rule language:
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -140,24 +140,12 @@ class KnowledgeBase:
         yield from bind_each(b, self.store.same_as(a), trail)
 
     def rdfs_individual_of(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        i, c = deref(goal[1]), deref(goal[2])
         store = self.store
-        if type(i) is not Var:
-            yield from bind_each(c, store.classes_of(i), trail)
-        elif type(c) is not Var:
-            yield from bind_each(i, store.individuals_of(c), trail)
-        else:
-            yield from bind_pairs(i, c, store.individual_pairs(), trail)
+        return by_mode(goal, store.classes_of, store.individuals_of, store.individual_pairs, trail)
 
     def rdfs_subclass_of(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        c, d = deref(goal[1]), deref(goal[2])
         store = self.store
-        if type(c) is not Var:
-            yield from bind_each(d, store.superclasses(c), trail)
-        elif type(d) is not Var:
-            yield from bind_each(c, store.subclasses(d), trail)
-        else:
-            yield from bind_pairs(c, d, store.subclass_pairs(), trail)
+        return by_mode(goal, store.superclasses, store.subclasses, store.subclass_pairs, trail)
 
     def load_experiments_goal(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
         self.load_experiments(path_argument(goal[1], "load_experiments/1"))
@@ -214,6 +202,24 @@ def same_constant(a: Term, b: Term) -> bool:
     if a != b:
         return False
     return type(a) is type(b) or (type(a) in NAME_TYPES and type(b) in NAME_TYPES)
+
+
+def by_mode(
+    goal: Any,
+    forward: Callable[[Term], tuple[Term, ...]],
+    backward: Callable[[Term], tuple[Term, ...]],
+    pairs: Callable[[], tuple[tuple[Term, Term], ...]],
+    trail: list[Var],
+) -> Iterator[bool]:
+    """A relation R(A, B) answered by the store's look-up for whichever side is bound:
+    ``forward(a)`` gives the Bs of a bound A, ``backward(b)`` the As of a bound B, ``pairs()``
+    all (A, B) when neither is."""
+    a, b = deref(goal[1]), deref(goal[2])
+    if type(a) is not Var:
+        return bind_each(b, forward(a), trail)
+    if type(b) is not Var:
+        return bind_each(a, backward(b), trail)
+    return bind_pairs(a, b, pairs(), trail)
 
 
 def bind_pairs(
