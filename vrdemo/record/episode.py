@@ -26,13 +26,6 @@ from vrdemo.sim.bullet import pb as p
 from vrdemo.tempfiles import temp_name
 
 DEFAULT_LOG_RATE_HZ = 30.0
-EPISODE_FILES = (
-    "frames.parquet",
-    "actions.parquet",
-    "particles.parquet",
-    "events.ttl",
-    "meta.json",
-)
 
 
 @dataclass(frozen=True)
