@@ -22,6 +22,7 @@ per world:
 - bytes/sim s: bytes written per simulated second.
 
     .venv/bin/python bench/record.py [--episodes 3] [--repeat 2] [--seed 0] [--rate 60]
+        [--particle-rate 30] [--detect-rate 20]
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from vrdemo.record import DEFAULT_THRESHOLDS, RecordSettings, TaskScenario, epis
 from vrdemo.record.dataset import episode_id
 from vrdemo.record.episode import (
     DEFAULT_LOG_RATE_HZ,
+    DEFAULT_PARTICLE_RATE_HZ,
     EpisodeInfo,
     episode_meta,
     run_demonstration,
@@ -99,13 +101,16 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeat", type=int, default=2, help="interleaved runs per episode")
-    parser.add_argument("--rate", type=float, default=DEFAULT_LOG_RATE_HZ, help="log rate (Hz)")
+    parser.add_argument("--rate", type=float, default=DEFAULT_LOG_RATE_HZ, help="frames (Hz)")
+    parser.add_argument(
+        "--particle-rate", type=float, default=DEFAULT_PARTICLE_RATE_HZ, help="particles (Hz)"
+    )
     parser.add_argument(
         "--detect-rate", type=float, default=DEFAULT_THRESHOLDS.detect_rate_hz, help="(Hz)"
     )
     args = parser.parse_args()
     thresholds = replace(DEFAULT_THRESHOLDS, detect_rate_hz=args.detect_rate)
-    settings = RecordSettings(log_rate_hz=args.rate, thresholds=thresholds)
+    settings = RecordSettings(args.rate, args.particle_rate, thresholds)
     rows = []
     with tempfile.TemporaryDirectory() as temp:
         tmp = Path(temp)
@@ -135,8 +140,8 @@ def main() -> None:
                 runs.append(best)
             rows.append((task, particles, sim, bare_cpu, runs))
     print(
-        f"recording cost, {args.episodes} episodes per world, log rate {args.rate:g} Hz, "
-        f"detection {args.detect_rate:g} Hz"
+        f"recording cost, {args.episodes} episodes per world, frames {args.rate:g} Hz, "
+        f"particles {args.particle_rate:g} Hz, detection {args.detect_rate:g} Hz"
     )
     header = (
         "world", "particles", "sim s", "bare CPU s", "recorded CPU s", "overhead",

@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import shutil
+from dataclasses import replace
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
@@ -303,6 +304,12 @@ def record(
         float | None,
         typer.Option("--rate", callback=_positive, help="frames per simulated second [30]"),
     ] = None,
+    particle_rate: Annotated[
+        float | None,
+        typer.Option(
+            "--particle-rate", callback=_positive, help="particle poses per simulated second [10]"
+        ),
+    ] = None,
 ) -> None:
     """Record demonstrations into a dataset; complete episodes are kept, the rest recorded."""
     from vrdemo.record import (
@@ -321,14 +328,12 @@ def record(
         raise typer.BadParameter(str(error), param_hint="TASK") from None
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
-    results = record_dataset(
-        scenario,
-        out,
-        count,
-        seed,
-        RecordSettings() if rate is None else RecordSettings(log_rate_hz=rate),
-        jobs,
-    )
+    settings = RecordSettings()
+    if rate is not None:
+        settings = replace(settings, log_rate_hz=rate)
+    if particle_rate is not None:
+        settings = replace(settings, particle_rate_hz=particle_rate)
+    results = record_dataset(scenario, out, count, seed, settings, jobs)
     try:
         summary = follow(results, count, console)
     except (DatasetError, OSError) as error:  # a dataset folder we cannot continue or write

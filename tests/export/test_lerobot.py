@@ -118,18 +118,23 @@ def test_objects_and_particles_match_the_source(dataset: Path, exported: Path) -
         if r["model"] != "hand" and r["link"] == "base":
             at = env_names.index(f"{r['model']}.x")
             assert env[at : at + 7] == pytest.approx([r[c] for c in POSE])
-    particles = pq.read_table(
-        episode.particles,
-        filters=[("step", "=", step)],
-        columns=["group", "particle", "x", "y", "z"],
-    ).to_pylist()
-    positions = columns["observation.particles"][rows[k]].reshape(-1, 3)
-    mask = columns["observation.particles_mask"][rows[k]]
-    assert mask.sum() == len(particles)
-    for p in particles[:: max(1, len(particles) // 20)]:
-        slot = slot_names.index(f"{p['group']}.{p['particle']}")
-        assert mask[slot]
-        assert positions[slot] == pytest.approx([p["x"], p["y"], p["z"]])
+    # Particles are logged on their own grid: a frame holds the latest particle step at or
+    # before it. Check the middle frame and, where the grids differ, the frame after it.
+    logged = np.unique(pq.read_table(episode.particles, columns=["step"]).column("step"))
+    for frame in (k, k + 1):
+        held = int(logged[np.searchsorted(logged, frame * every, side="right") - 1])
+        particles = pq.read_table(
+            episode.particles,
+            filters=[("step", "=", held)],
+            columns=["group", "particle", "x", "y", "z"],
+        ).to_pylist()
+        positions = columns["observation.particles"][rows[frame]].reshape(-1, 3)
+        mask = columns["observation.particles_mask"][rows[frame]]
+        assert particles and mask.sum() == len(particles)
+        for p in particles[:: max(1, len(particles) // 20)]:
+            slot = slot_names.index(f"{p['group']}.{p['particle']}")
+            assert mask[slot]
+            assert positions[slot] == pytest.approx([p["x"], p["y"], p["z"]])
 
 
 def test_episodes_tasks_and_sidecars(dataset: Path, exported: Path) -> None:

@@ -24,6 +24,7 @@ def _run(*args: str) -> tuple[int, str]:
         (["omelette", "-n", "1", "--out", "{out}"], "unknown task 'omelette'"),
         (["pancake", "-n", "0", "--out", "{out}"], "--count"),
         (["pancake", "-n", "2", "--out", "{out}", "--rate", "0"], "--rate"),
+        (["pancake", "-n", "2", "--out", "{out}", "--particle-rate", "-1"], "--particle-rate"),
         (["pancake", "-n", "2", "--out", "{out}", "--jobs", "0"], "--jobs"),
         (["pancake", "-n", "2", "--out", "{out}", "--seed", "-3"], "--seed"),
         (["pancake", "-n", "two", "--out", "{out}"], "--count"),

@@ -88,7 +88,9 @@ def test_particles_schema_and_rows(dataset: Path) -> None:
     expected += [("particle", pa.int32())]
     expected += [(c, F32) for c in ("x", "y", "z", "qx", "qy", "qz", "qw")]
     assert [(f.name, f.type) for f in table.schema] == expected
-    assert table.num_rows == 76 * 16
+    # Particles on their own grid: every 24th step at the default 10 Hz, and the final step.
+    steps = sorted(set(table.column("step").to_pylist()))
+    assert steps == [*range(0, 300, 24), 300] and table.num_rows == len(steps) * 16
     first = table.filter(pa.compute.equal(table.column("step"), 0))
     assert first.column("particle").to_pylist() == list(range(16))
     assert set(first.column("group").to_pylist()) == {"sauce"}
@@ -166,6 +168,8 @@ def test_meta_json_names_the_episode_and_its_outcome(dataset: Path) -> None:
     assert meta["physics"]["dt"] == pytest.approx(1 / 240)
     assert meta["physics"]["log_every_steps"] == 4
     assert meta["physics"]["log_rate_hz"] == pytest.approx(60)
+    assert meta["physics"]["particle_log_every_steps"] == 24
+    assert meta["physics"]["particle_log_rate_hz"] == pytest.approx(10)
     assert "numSolverIterations" in meta["physics"]["solver"]
     assert meta["steps"] == 300 and meta["sim_seconds"] == pytest.approx(1.25)
     assert isinstance(meta["outcome"]["success"], bool)

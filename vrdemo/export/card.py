@@ -131,7 +131,11 @@ def particle_identity(info: dict[str, Any]) -> str:
     if not slots:
         return "- The episodes have no particles."
     example = slots[min(17, len(slots) - 1)]
-    return f"- Particles keep their ids: slot `{example}` is the same particle in every frame."
+    return (
+        f"- Particles keep their ids: slot `{example}` is the same particle in every frame. "
+        "The recorder logs particles on a coarser grid than frames: a frame holds the "
+        "positions of the latest particle step at or before it."
+    )
 
 
 def outcome_table(episodes: list[Episode]) -> list[str]:

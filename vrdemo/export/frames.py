@@ -10,7 +10,9 @@ links and particle groups of the exported episodes:
 - ``observation.particles`` (3 per slot): the positions of the particles, one slot per
   (group, particle id), groups by name, ids in order; a group has as many slots as the most
   particles it has in any exported episode, and slots an episode lacks are zero, with
-  ``observation.particles_mask`` false;
+  ``observation.particles_mask`` false. Particles are logged on their own, coarser grid
+  (``particle_log_every_steps``): a frame holds the latest particle poses logged at or before
+  its step;
 - ``action`` (8): the hand's commanded target at the frame, as the recorder logged it in
   actions.parquet: position, orientation and the grip command (0 open .. 1 closed), the
   command the demonstrator gave on seeing that frame's state. An episode recorded before the
@@ -194,18 +196,25 @@ def _actions(episode: Episode, steps: np.ndarray) -> np.ndarray:
 def _particles(
     episode: Episode, layout: Layout, steps: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
+    """Each frame's particle positions: those of the latest particle step at or before it."""
     positions = np.zeros((len(steps), layout.slots, 3), dtype=np.float32)
     mask = np.zeros((len(steps), layout.slots), dtype=bool)
     if layout.slots:
         table = read_table(episode.particles, ["step", "group", "particle", "x", "y", "z"])
         step = table.column("step").to_numpy()
-        row_index = np.searchsorted(steps, step)
-        keep = (row_index < len(steps)) & (steps[np.minimum(row_index, len(steps) - 1)] == step)
-        offsets = layout.group_offsets()
-        slot = _mapped(table.column("group"), offsets) + table.column("particle").to_numpy()
+        logged = np.unique(step)
+        slot = _mapped(table.column("group"), layout.group_offsets())
+        slot += table.column("particle").to_numpy()
         xyz = np.column_stack([table.column(c).to_numpy() for c in "xyz"])
-        positions[row_index[keep], slot[keep]] = xyz[keep]
-        mask[row_index[keep], slot[keep]] = True
+        clouds = np.zeros((len(logged), layout.slots, 3), dtype=np.float32)
+        present = np.zeros((len(logged), layout.slots), dtype=bool)
+        at = np.searchsorted(logged, step)
+        clouds[at, slot] = xyz
+        present[at, slot] = True
+        latest = np.searchsorted(logged, steps, side="right") - 1
+        held = latest >= 0  # a frame before the first particle step has none (never so)
+        positions[held] = clouds[latest[held]]
+        mask[held] = present[latest[held]]
     return positions.reshape(len(steps), -1), mask
 
 

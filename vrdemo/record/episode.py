@@ -16,7 +16,7 @@ from vrdemo import __version__
 from vrdemo.record.actions import ActionLogger
 from vrdemo.record.detect import EventDetector
 from vrdemo.record.events import Event
-from vrdemo.record.frames import FrameLogger
+from vrdemo.record.frames import FrameLogger, ParticleLogger
 from vrdemo.record.rdf import episode_iri, event_graph, write_event_graph
 from vrdemo.record.readout import Readout
 from vrdemo.record.taxonomy import tool_models
@@ -25,30 +25,51 @@ from vrdemo.record.world_api import DemonstratorLike, WorldLike
 from vrdemo.sim.bullet import pb as p
 from vrdemo.tempfiles import temp_name
 
+#: Frames (every link of every model) per simulated second: smooth trajectories of the hand,
+#: the tools and what they carry.
 DEFAULT_LOG_RATE_HZ = 30.0
+#: Particle poses per simulated second. Each particle is one PyBullet call per logged step,
+#: 190-250 of them, so particles at 30 Hz would cost about 6 % of the physics on their own
+#: (docs/performance.md "Recording"); at the default detection rate, the one read of a step
+#: serves both the log and the detector.
+DEFAULT_PARTICLE_RATE_HZ = DEFAULT_THRESHOLDS.detect_rate_hz
 
 
 @dataclass(frozen=True)
 class RecordSettings:
     log_rate_hz: float = DEFAULT_LOG_RATE_HZ
+    particle_rate_hz: float = DEFAULT_PARTICLE_RATE_HZ
     thresholds: Thresholds = field(default_factory=lambda: DEFAULT_THRESHOLDS)
 
     def log_every(self, dt: float) -> int:
-        """Physics steps between logged frames (a rate above the physics rate logs every step)."""
-        if self.log_rate_hz <= 0:
-            raise ValueError(f"the log rate must be positive, not {self.log_rate_hz} Hz")
-        return max(1, round(1.0 / (self.log_rate_hz * dt)))
+        """Physics steps between logged frames."""
+        return steps_between(self.log_rate_hz, dt, "log")
+
+    def particle_every(self, dt: float) -> int:
+        """Physics steps between logged particle poses."""
+        return steps_between(self.particle_rate_hz, dt, "particle")
+
+
+def steps_between(rate_hz: float, dt: float, what: str) -> int:
+    """Physics steps between two samples at `rate_hz` (a rate above the physics rate samples
+    every step)."""
+    if rate_hz <= 0:
+        raise ValueError(f"the {what} rate must be positive, not {rate_hz} Hz")
+    return max(1, round(1.0 / (rate_hz * dt)))
 
 
 @dataclass
 class Recording:
-    """What one run of a demonstration left: frames and actions in memory, events, length."""
+    """What one run of a demonstration left: frames, particles and actions in memory, events,
+    length."""
 
-    logger: FrameLogger
+    frames: FrameLogger
+    particles: ParticleLogger
     actions: ActionLogger
     events: list[Event]
     steps: int
     log_every: int
+    particle_every: int
     detect_every: int
     # CPU seconds spent logging and detecting inside the physics loop (for bench/record.py).
     recorder_seconds: float
@@ -61,16 +82,19 @@ def run_demonstration(
 
     The demonstrator acts and the world steps exactly as in `run_bare`; the frame of a logged
     step is read after the physics step that reached it, and its action (the hand's target)
-    after the demonstrator has acted on it (vrdemo.record.actions).
+    after the demonstrator has acted on it (vrdemo.record.actions). Frames, particles and
+    detection each keep their own grid of steps; all three include step 0 and the last step.
     """
     readout = Readout(world)
-    logger = FrameLogger(world, readout)
+    frames = FrameLogger(world)
+    particles = ParticleLogger(world, readout)
     actions = ActionLogger(world)
     detector = EventDetector(world, readout, settings.thresholds, tool_models(world))
-    log_every = settings.log_every(world.dt)
+    log_every, particle_every = settings.log_every(world.dt), settings.particle_every(world.dt)
     clock = time.process_time
     began = clock()
-    logger.log()
+    frames.log()
+    particles.log()
     detector.sample()
     spent = clock() - began
     while world.step_index < demo.max_steps:
@@ -80,22 +104,39 @@ def run_demonstration(
         if not acting:
             break
         world.step()
-        logging, detecting = world.step_index % log_every == 0, detector.due()
-        if logging or detecting:
+        step = world.step_index
+        framing, sampling = step % log_every == 0, step % particle_every == 0
+        detecting = detector.due()
+        if framing or sampling or detecting:
             began = clock()
-            if logging:
-                logger.log()
+            if framing:
+                frames.log()
+            if sampling:
+                particles.log()
             if detecting:
                 detector.sample()
             spent += clock() - began
     began = clock()
-    if world.step_index % log_every != 0:
-        logger.log()  # the final state, which the outcome is measured on
+    # The final state, which the outcome is measured on, in both tables.
+    if frames.last_step != world.step_index:
+        frames.log()
+    if particles.last_step != world.step_index:
+        particles.log()
     if actions.last_step != world.step_index:
         actions.log()  # the final step, where the demonstrator commands nothing more
     events = detector.events(world.step_index)
     spent += clock() - began
-    return Recording(logger, actions, events, world.step_index, log_every, detector.period, spent)
+    return Recording(
+        frames,
+        particles,
+        actions,
+        events,
+        world.step_index,
+        log_every,
+        particle_every,
+        detector.period,
+        spent,
+    )
 
 
 def run_bare(world: WorldLike, demo: DemonstratorLike) -> int:
@@ -132,6 +173,8 @@ def physics_settings(world: WorldLike, recording: Recording) -> dict[str, Any]:
         "dt": world.dt,
         "log_every_steps": recording.log_every,
         "log_rate_hz": 1.0 / (recording.log_every * world.dt),
+        "particle_log_every_steps": recording.particle_every,
+        "particle_log_rate_hz": 1.0 / (recording.particle_every * world.dt),
         "detect_every_steps": recording.detect_every,
         "detect_rate_hz": 1.0 / (recording.detect_every * world.dt),
         "solver": {k: v for k, v in sorted(engine.items()) if isinstance(v, int | float)},
@@ -182,7 +225,8 @@ def write_episode(
     temp = temp_dir(dataset, info.scenario, info.episode_id)
     temp.mkdir(parents=True)
     try:
-        recording.logger.write(temp)
+        recording.frames.write(temp)
+        recording.particles.write(temp)
         recording.actions.write(temp)
         objects = {name: m.cls for name, m in world.models.items()}
         objects.update({name: g.cls for name, g in world.particle_groups.items()})

@@ -1,8 +1,13 @@
-"""Frame logging: poses and bounding boxes of every link and particle, to Parquet.
+"""Frame and particle logging: poses and bounding boxes of every link, poses of every particle.
 
 Each logged step appends one float32 block per table (rows in a fixed order: models by
 name, links by index; groups by name, particles by id), so memory holds numpy blocks and
 no per-row Python objects. The tables are assembled and written once, at the end.
+
+Frames and particles are logged on their own grids (RecordSettings): a particle costs one
+PyBullet call per logged step (there is no batched read across bodies), a model's links a
+few calls in all, so particles are logged less often by default than the models whose
+trajectories people plot and policies learn from.
 """
 
 from __future__ import annotations
@@ -42,10 +47,51 @@ def particles_schema() -> pa.Schema:
     )
 
 
-class FrameLogger:
-    def __init__(self, world: WorldLike, readout: Readout) -> None:
+class _StepLog:
+    """Blocks of rows appended one logged step at a time, written as one sorted table."""
+
+    def __init__(self, world: WorldLike) -> None:
         self._world = world
-        self._readout = readout
+        self.steps: list[int] = []
+        self._blocks: list[np.ndarray] = []
+
+    @property
+    def last_step(self) -> int | None:
+        return self.steps[-1] if self.steps else None
+
+    def _append(self, block: np.ndarray) -> None:
+        self.steps.append(self._world.step_index)
+        self._blocks.append(block)
+
+    def _values(self, width: int) -> np.ndarray:
+        return _stack(self._blocks, width)
+
+    def _step_columns(self, rows_per_step: int) -> dict[str, pa.Array]:
+        steps = np.repeat(np.array(self.steps, dtype=np.int32), rows_per_step)
+        return {"step": pa.array(steps), "t": pa.array(steps.astype(np.float64) * self._world.dt)}
+
+    def _write(self, table: pa.Table, path: Path) -> None:
+        rows_per_step = max(1, table.num_rows // max(1, len(self.steps)))
+        steps_per_group = max(1, ROW_GROUP_TARGET_ROWS // rows_per_step)
+        floats = [f.name for f in table.schema if f.type == pa.float32()]
+        labels = [f.name for f in table.schema if pa.types.is_dictionary(f.type)]
+        pq.write_table(
+            table,
+            path,
+            compression="zstd",
+            row_group_size=steps_per_group * rows_per_step,
+            # Byte stream split puts the like bytes of float32 values together, which
+            # halves the particle file under zstd; dictionaries only for the labels.
+            use_dictionary=labels,
+            use_byte_stream_split=floats,
+        )
+
+
+class FrameLogger(_StepLog):
+    """frames.parquet: the pose and bounding box of every link of every model."""
+
+    def __init__(self, world: WorldLike) -> None:
+        super().__init__(world)
         self._models = sorted(world.models)
         self._links = {
             name: sorted(world.models[name].links.items(), key=lambda item: item[1])
@@ -61,20 +107,9 @@ class FrameLogger:
             )
             for name in self._models
         ]
-        self._groups = sorted(world.particle_groups)
-        self._steps: list[int] = []
-        self._frame_blocks: list[np.ndarray] = []
-        self._particle_blocks: list[np.ndarray] = []
 
     def log(self) -> None:
-        """Append the current step's state."""
-        self._steps.append(self._world.step_index)
-        self._frame_blocks.append(self._frame_block())
-        if self._groups:
-            poses = [self._readout.particle_poses(g) for g in self._groups]
-            self._particle_blocks.append(np.concatenate(poses, dtype=np.float32))
-
-    def _frame_block(self) -> np.ndarray:
+        """Append the current step's frame."""
         # One flat list of floats for the whole block, client ids passed by position: the
         # reads are a few dozen PyBullet calls, and per-row tuples and keyword arguments
         # would cost as much as the calls.
@@ -95,59 +130,59 @@ class FrameLogger:
                 low, high = aabb(body, index, client)
                 extend(low)
                 extend(high)
-        return np.array(values, dtype=np.float32).reshape(-1, len(FRAME_VALUE_COLUMNS))
+        self._append(np.array(values, dtype=np.float32).reshape(-1, len(FRAME_VALUE_COLUMNS)))
 
-    def frames_table(self) -> pa.Table:
+    def table(self) -> pa.Table:
         names = [(model, link) for model in self._models for link, _ in self._links[model]]
-        values = _stack(self._frame_blocks, len(FRAME_VALUE_COLUMNS))
+        values = self._values(len(FRAME_VALUE_COLUMNS))
         return _table(
             frames_schema(),
             self._step_columns(len(names)),
             {
-                "model": _labels([m for m, _ in names], len(self._steps)),
-                "link": _labels([link for _, link in names], len(self._steps)),
+                "model": _labels([m for m, _ in names], len(self.steps)),
+                "link": _labels([link for _, link in names], len(self.steps)),
             },
             dict(zip(FRAME_VALUE_COLUMNS, values.T, strict=True)),
         )
 
-    def particles_table(self) -> pa.Table:
+    def write(self, directory: Path) -> None:
+        self._write(self.table(), directory / "frames.parquet")
+
+
+class ParticleLogger(_StepLog):
+    """particles.parquet: the pose of every particle of every group (read through the
+    `Readout`, which detection at the same step shares)."""
+
+    def __init__(self, world: WorldLike, readout: Readout) -> None:
+        super().__init__(world)
+        self._readout = readout
+        self._groups = sorted(world.particle_groups)
+
+    def log(self) -> None:
+        """Append the current step's particle poses (a world without particles logs none)."""
+        if self._groups:
+            poses = [self._readout.particle_poses(g) for g in self._groups]
+            self._append(np.concatenate(poses, dtype=np.float32))
+
+    def table(self) -> pa.Table:
         counts = [len(self._world.particle_groups[g].body_ids) for g in self._groups]
-        per_step = sum(counts)
         groups = [g for g, n in zip(self._groups, counts, strict=True) for _ in range(n)]
         ids = np.concatenate(
             [np.arange(n, dtype=np.int32) for n in counts] or [np.empty(0, np.int32)]
         )
-        values = _stack(self._particle_blocks, len(POSE_COLUMNS))
+        values = self._values(len(POSE_COLUMNS))
         return _table(
             particles_schema(),
-            self._step_columns(per_step),
+            self._step_columns(sum(counts)),
             {
-                "group": _labels(groups, len(self._steps)),
-                "particle": pa.array(np.tile(ids.astype(np.int32), len(self._steps))),
+                "group": _labels(groups, len(self.steps)),
+                "particle": pa.array(np.tile(ids, len(self.steps))),
             },
             dict(zip(POSE_COLUMNS, values.T, strict=True)),
         )
 
-    def _step_columns(self, rows_per_step: int) -> dict[str, pa.Array]:
-        steps = np.repeat(np.array(self._steps, dtype=np.int32), rows_per_step)
-        return {"step": pa.array(steps), "t": pa.array(steps.astype(np.float64) * self._world.dt)}
-
     def write(self, directory: Path) -> None:
-        for table, name in ((self.frames_table(), "frames"), (self.particles_table(), "particles")):
-            rows_per_step = max(1, table.num_rows // max(1, len(self._steps)))
-            steps_per_group = max(1, ROW_GROUP_TARGET_ROWS // rows_per_step)
-            floats = [f.name for f in table.schema if f.type == pa.float32()]
-            labels = [f.name for f in table.schema if pa.types.is_dictionary(f.type)]
-            pq.write_table(
-                table,
-                directory / f"{name}.parquet",
-                compression="zstd",
-                row_group_size=steps_per_group * rows_per_step,
-                # Byte stream split puts the like bytes of float32 values together, which
-                # halves the particle file under zstd; dictionaries only for the labels.
-                use_dictionary=labels,
-                use_byte_stream_split=floats,
-            )
+        self._write(self.table(), directory / "particles.parquet")
 
 
 def _stack(blocks: list[np.ndarray], width: int) -> np.ndarray:
