@@ -263,6 +263,74 @@ def test_on_a_support_takes_only_the_particles_lying_on_it(dataset: tuple[Path, 
         kb.ask(f"pancake_roundness('{iris[4]}', on(spatula, batter), 0, R)")
 
 
+def with_surfaces(root: Path, index: int, surfaces: dict) -> None:
+    meta = root / "scenario=pancake" / f"episode={index:06d}" / "meta.json"
+    meta.write_text(json.dumps(json.loads(meta.read_text()) | {"surfaces": surfaces}))
+
+
+def test_on_a_round_support_takes_its_disc_not_its_box(tmp_path: Path) -> None:
+    # The maker's box spans +-0.15 m with its top at z = 0; its face is the disc of 0.15 m.
+    # Particles: 200 on the disc, 4 in the box's corners (over the box, off the disc), at the
+    # face's height.
+    corners = np.array([[0.14, 0.14, 0.001], [-0.14, 0.14, 0.0], [0.14, -0.14, 0.0]])
+    corners = np.vstack([corners, [[-0.14, -0.14, 0.002]]])
+    batter = np.vstack([disc(radius=0.1), corners])
+    root = tmp_path / "data"
+    root.mkdir()
+    iri = write_episode(root, 0, [batter, batter], [0, 0])
+    on_maker = f"particle_count('{iri}', on(batter, knowrob:'PancakeMaker'), 0, N)"
+    assert KnowledgeBase.open(root).ask(on_maker) == [{"N": 204}]  # no face: the box
+    disc_face = {"shape": "disc", "centre": [0.0, 0.0, 0.0], "radius": 0.15}
+    with_surfaces(root, 0, {"pancake_maker": disc_face})
+    assert KnowledgeBase.open(root).ask(on_maker) == [{"N": 200}]
+    # A rectangle face of the same box takes the corners; one shifted off them does not.
+    square = {"shape": "rectangle", "centre": [0.0, 0.0, 0.0], "half_size": [0.15, 0.15]}
+    with_surfaces(root, 0, {"pancake_maker": square})
+    assert KnowledgeBase.open(root).ask(on_maker) == [{"N": 204}]
+    # The face is placed by the support's pose: raised 5 cm, it is above all the batter's
+    # band (2 cm under the face at most), so nothing lies on it.
+    with_surfaces(root, 0, {"pancake_maker": disc_face | {"centre": [0.0, 0.0, 0.05]}})
+    assert KnowledgeBase.open(root).ask(on_maker) == [{"N": 0}]
+
+
+def test_a_support_face_turns_with_the_support(tmp_path: Path) -> None:
+    # A strip face (0.15 by 0.02 m half sizes) along the maker's x axis, the maker turned 45
+    # degrees about z: particles on the world diagonal lie on it, those on the world x axis not.
+    along = np.column_stack([np.linspace(0.02, 0.1, 5)] * 2 + [np.zeros(5)])
+    across = np.column_stack([np.linspace(0.02, 0.1, 5), np.zeros(5), np.zeros(5)])
+    batter = np.vstack([along, across])
+    root = tmp_path / "data"
+    root.mkdir()
+    iri = write_episode(root, 0, [batter, batter], [0, 0])
+    frames_path = root / "scenario=pancake" / "episode=000000" / "frames.parquet"
+    frames = pq.read_table(frames_path)
+    maker = np.array(frames.column("model").to_pylist()) == "pancake_maker"
+    half_turn = math.radians(45) / 2
+    for column, value in (("qz", math.sin(half_turn)), ("qw", math.cos(half_turn))):
+        values = np.where(maker, value, frames.column(column).to_numpy()).astype(np.float32)
+        frames = frames.set_column(frames.schema.get_field_index(column), column, pa.array(values))
+    pq.write_table(frames, frames_path)
+    strip = {"shape": "rectangle", "centre": [0.0, 0.0, 0.0], "half_size": [0.15, 0.02]}
+    with_surfaces(root, 0, {"pancake_maker": strip})
+    kb = KnowledgeBase.open(root)
+    [answer] = kb.ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
+    # All five on the diagonal; of those on the x axis only the first, 2 cm out: 1.4 cm off
+    # the strip's axis, within its 2 cm.
+    assert sorted(int(row[0]) for row in answer["P"]) == [0, 1, 2, 3, 4, 5]
+
+
+def test_a_malformed_surface_names_meta_json_and_the_field(tmp_path: Path) -> None:
+    root = tmp_path / "data"
+    root.mkdir()
+    iri = write_episode(root, 0, [disc(), disc()], [0, 0])
+    with_surfaces(root, 0, {"pancake_maker": {"shape": "triangle", "centre": [0, 0, 0]}})
+    with pytest.raises(DatasetError, match=r"meta\.json: surfaces\.pancake_maker\.shape"):
+        KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
+    with_surfaces(root, 0, {"pancake_maker": {"shape": "disc", "centre": [0, 0]}})
+    with pytest.raises(DatasetError, match=r"meta\.json: surfaces\.pancake_maker"):
+        KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
+
+
 def test_two_episodes_with_one_iri_are_an_error(dataset: tuple[Path, list[str]]) -> None:
     root, iris = dataset
     meta = root / "scenario=pancake" / "episode=000001" / "meta.json"

@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
+from vrdemo.sim.surface import TopFace
+
 DT = 1.0 / 240.0
 TABLE_TOP = 0.0
 
@@ -93,6 +95,11 @@ class FakeWorld:
 
     def particle_orientations(self, group: str) -> np.ndarray:
         return self.particle_groups[group].poses()[1]
+
+    def top_faces(self) -> dict[str, TopFace]:
+        # Fake objects are made here, not from a world file: the knowledge base falls back to
+        # their bounding boxes.
+        return {}
 
     def close(self) -> None:
         p.disconnect(self.client)

@@ -22,8 +22,8 @@ predicate                                         answer
 ``Model`` is a name in the raw data (``batter``, ``spatula``: the frames' ``model`` or the
 particles' ``group``), an individual of the episode's event graph, or a class (its one
 individual in that episode). For particles, ``on(Group, Support)`` takes only the group's
-particles that lie on the support (over its bounding box, near its top: the pancake on the
-maker, not the batter left in the bottle); check_model_flip chooses them at Start and follows
+particles that lie on the support (over its top face, near it: the pancake on the maker, not
+the batter left in the bottle); check_model_flip chooses them at Start and follows
 them by identity. Every input must be bound; an unbound one is an instantiation
 error. Each predicate has a batched form: a query that asks for many episodes reads them all
 in one DuckDB query (see Program.ask).
@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.raw import Episode, RawStore
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.values import Compound
@@ -107,10 +108,21 @@ def particles_flipped(before: np.ndarray, after: np.ndarray) -> bool:
     return float(normal @ (best_rotation(before, after) @ normal)) < TURNED_OVER
 
 
+def rotation_matrix(quaternion: np.ndarray) -> np.ndarray:
+    """The 3 x 3 rotation of an xyzw quaternion (columns: the body's axes in the world)."""
+    x, y, z, w = quaternion / np.linalg.norm(quaternion)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
 def up_axis(quaternion: np.ndarray) -> np.ndarray:
     """The world direction of a body's local z axis, for an xyzw quaternion."""
-    x, y, z, w = quaternion / np.linalg.norm(quaternion)
-    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+    return rotation_matrix(quaternion)[:, 2]
 
 
 def orientation_flipped(before: np.ndarray, after: np.ndarray) -> bool:
@@ -131,8 +143,54 @@ class Target:
 
 ON_BELOW = 0.02
 ON_ABOVE = 0.06
-"""A particle lies *on* a support when it is over the support's bounding box in the table plane
-and its height is within ON_BELOW under to ON_ABOVE over the box's top (metres)."""
+"""A particle lies *on* a support when it is over the support's top face in the table plane
+and its height is within ON_BELOW under to ON_ABOVE over the face (metres). The face is the
+one meta.json's ``surfaces`` names (the top of the object's first part, a disc or a
+rectangle, in the object's frame: what the recorder's outcome measures "on the maker" on);
+a support without one (recorded before surfaces were written, or not from a world file)
+uses its bounding box: over the box, near the box's top."""
+
+
+@dataclass(frozen=True)
+class Face:
+    """A support's top face in its own frame: a disc of ``radius`` or a rectangle of
+    ``half_size``, level at ``centre``."""
+
+    centre: np.ndarray
+    radius: float | None
+    half_size: np.ndarray | None
+
+
+def support_face(episode: Episode, support: str) -> Face | None:
+    """The top face meta.json gives for ``support``, or None; a malformed entry is an error
+    naming the file and the field."""
+    entry = episode.meta.get("surfaces", {}).get(support)
+    if entry is None:
+        return None
+    where = f"surfaces.{support}"
+    try:
+        centre = np.asarray(entry["centre"], dtype=float).reshape(3)
+        if entry["shape"] == "disc":
+            return Face(centre, float(entry["radius"]), None)
+        if entry["shape"] == "rectangle":
+            return Face(centre, None, np.asarray(entry["half_size"], dtype=float).reshape(2))
+    except (KeyError, TypeError, ValueError) as error:
+        raise DatasetError(episode.folder / "meta.json", f"{where}: {error}") from None
+    raise DatasetError(episode.folder / "meta.json", f"{where}.shape: not disc or rectangle")
+
+
+def on_face(points: np.ndarray, face: Face, pose: np.ndarray | None) -> np.ndarray:
+    """The rows of (N, 4) id-x-y-z points that lie on a support's face, the support at
+    ``pose`` (x y z qx qy qz qw; None when it is not logged: no point lies on it)."""
+    if pose is None:
+        return points[:0]
+    local = (points[:, 1:4] - pose[:3]) @ rotation_matrix(pose[3:7])
+    dx, dy, dz = (local - face.centre).T
+    if face.half_size is None:
+        over = np.hypot(dx, dy) <= face.radius
+    else:
+        over = (np.abs(dx) <= face.half_size[0]) & (np.abs(dy) <= face.half_size[1])
+    return points[over & (dz >= -ON_BELOW) & (dz <= ON_ABOVE)]
 
 
 def on_support(points: np.ndarray, box: np.ndarray | None) -> np.ndarray:
@@ -193,8 +251,14 @@ class Computed:
         raw = self.raw()
         points = raw.particles_at([(t.episode, t.name, at) for t, at in reads])
         supported = [(i, t.support, at) for i, (t, at) in enumerate(reads) if t.support]
-        boxes = raw.boxes_at([(reads[i][0].episode, support, at) for i, support, at in supported])
-        for (i, _, _), box in zip(supported, boxes, strict=True):
+        faces = [support_face(reads[i][0].episode, support) for i, support, _ in supported]
+        on_faces = [s for s, face in zip(supported, faces, strict=True) if face is not None]
+        on_boxes = [s for s, face in zip(supported, faces, strict=True) if face is None]
+        poses = raw.poses_at([(reads[i][0].episode, s, "base", at) for i, s, at in on_faces])
+        for (i, _, _), face, pose in zip(on_faces, [f for f in faces if f], poses, strict=True):
+            points[i] = on_face(points[i], face, pose)
+        boxes = raw.boxes_at([(reads[i][0].episode, support, at) for i, support, at in on_boxes])
+        for (i, _, _), box in zip(on_boxes, boxes, strict=True):
             points[i] = on_support(points[i], box)
         return points
 

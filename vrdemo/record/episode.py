@@ -199,6 +199,7 @@ def episode_meta(
         "instruction": demo.instruction,
         "params": dict(demo.params),
         "models": {name: m.cls for name, m in sorted(world.models.items())},
+        "surfaces": {name: face.as_json() for name, face in sorted(world.top_faces().items())},
         "particle_groups": {
             name: {"class": g.cls, "count": len(g.body_ids)}
             for name, g in sorted(world.particle_groups.items())

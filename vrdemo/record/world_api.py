@@ -11,6 +11,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from vrdemo.sim.surface import TopFace
+
 
 class ModelLike(Protocol):
     name: str
@@ -72,6 +74,10 @@ class WorldLike(Protocol):
     def owner_of(self, body_id: int) -> str: ...
 
     def particle_positions(self, group: str) -> np.ndarray: ...
+
+    def top_faces(self) -> Mapping[str, TopFace]:
+        """The face each object's particles lie *on* (meta.json `surfaces`; may be empty)."""
+        ...
 
     def close(self) -> None: ...
 

@@ -22,7 +22,8 @@ from vrdemo.sim.bullet import pb
 from vrdemo.sim.hand import Hand
 from vrdemo.sim.particles import ParticleGroup, cavity_points, spawn_group, transform_points
 from vrdemo.sim.scene import Model, Pose, build_floor, build_object, build_table
-from vrdemo.sim.spec import Box, Cylinder, WorldSpec, shape_bottom, shape_parts
+from vrdemo.sim.spec import WorldSpec, shape_bottom, shape_parts
+from vrdemo.sim.surface import TopFace, top_face
 
 #: Objects stand at least this far apart (metres) at the start: a placement drawn closer to an
 #: object already placed is drawn again (an overlapping spawn would be shoved aside by the
@@ -234,20 +235,16 @@ class World:
         return np.all(np.abs(local) <= half, axis=1)
 
     def on_top_of(self, name: str, positions: np.ndarray, height: float) -> np.ndarray:
-        """Which positions lie over the top face of the model's base part, at most `height`
-        above it (a cylinder's disc or a box's rectangle)."""
-        part = next(iter(shape_parts(self.spec.objects[name].shape).values()))
-        local = self._to_local(name, positions) - np.asarray(part.offset)
-        if isinstance(part, Cylinder):
-            inside = np.hypot(local[:, 0], local[:, 1]) <= part.radius
-            top = part.length / 2
-        elif isinstance(part, Box):
-            inside = np.all(np.abs(local[:, :2]) <= np.asarray(part.size[:2]) / 2, axis=1)
-            top = part.size[2] / 2
-        else:
-            inside = np.hypot(local[:, 0], local[:, 1]) <= part.radius
-            top = part.radius
-        return inside & (local[:, 2] >= top - 1e-3) & (local[:, 2] <= top + height)
+        """Which positions lie over the model's top face (vrdemo.sim.surface), at most
+        `height` above it."""
+        face = top_face(self.spec.objects[name].shape)
+        local = self._to_local(name, positions)
+        top = face.centre[2]
+        return face.covers(local) & (local[:, 2] >= top - 1e-3) & (local[:, 2] <= top + height)
+
+    def top_faces(self) -> dict[str, TopFace]:
+        """The top face of every object (not the floor, the table or the hand)."""
+        return {name: top_face(obj.shape) for name, obj in self.spec.objects.items()}
 
     # -- lifetime --------------------------------------------------------------------------
 
