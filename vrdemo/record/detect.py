@@ -68,8 +68,19 @@ class EventDetector:
         self._group_names = set(self._groups)
         self._tools = sorted(t for t in tools if t in world.models)
         self._holders = {name: self._holders_of(name) for name in self._groups}
+        self._margins = {
+            name: thresholds.leave_margin_radii * g.radius
+            for name, g in world.particle_groups.items()
+        }
         self._held = {
             name: np.full(len(g.body_ids), FREE, dtype=np.int32)
+            for name, g in world.particle_groups.items()
+        }
+        # How many particles each holder code holds, and (at FREE, the last item) how many
+        # are free: kept up to date with `_held`, so that a holder that holds none is not
+        # tested for particles leaving it, nor a container for taking in when none are free.
+        self._held_counts = {
+            name: [0] * len(self._holders[name]) + [len(g.body_ids)]
             for name, g in world.particle_groups.items()
         }
         self._touching: dict[tuple[str, str], list[int]] = defaultdict(list)
@@ -191,34 +202,65 @@ class EventDetector:
         if not holders:
             return
         positions = self._readout.particle_poses(group)[:, :3]
-        held = self._held[group]
-        margin = self._th.leave_margin_radii * self._world.particle_groups[group].radius
+        held, counts = self._held[group], self._held_counts[group]
+        margin = self._margins[group]
         container = self._world.particle_groups[group].container
-        boxes = np.array([self._readout.model_aabb(holder) for holder in holders])
-        # Outside each holder's box (one margin around it), all holders at once: (H, N).
-        outside_all = np.any(
-            (positions < boxes[:, None, 0] - margin) | (positions > boxes[:, None, 1] + margin),
-            axis=2,
-        )
+        # The group's own box first: where it settles the matter (a group sitting in its
+        # bowl, or lying far from it), no per-particle test is needed.
+        spread = [positions.min(axis=0).tolist(), positions.max(axis=0).tolist()]
         for code, holder in enumerate(holders):
-            low, high = boxes[code]
-            outside = outside_all[code]
-            leaving = (held == code) & outside
-            if leaving.any():
-                self._leaving[(group, holder)].append((step, np.flatnonzero(leaving)))
-                held[leaving] = FREE
+            box: np.ndarray | None = None
+            outside: np.ndarray | None = None
+            if counts[code]:
+                box = self._readout.model_aabb(holder)
+                if not _within(spread, box.tolist(), margin):
+                    outside = _outside(positions, box, margin)
+                    self._release(group, holder, code, step, outside)
             if holder == container:
+                if not counts[FREE]:
+                    continue  # none to take in
+                box = self._readout.model_aabb(holder) if box is None else box
+                if _apart(spread, box.tolist()):
+                    continue
+                low, high = box
                 inside = np.all((positions >= low) & (positions <= high), axis=1)
-                held[(held == FREE) & inside] = code
+                self._take(group, code, inside)
             else:
                 riding = {index for g, index in carried.get(holder, ()) if g == group}
                 if not riding:
                     continue  # the tool carries none of the group now (the usual case)
-                on_tool = ~outside if ON_TOOL in riding else np.zeros(len(held), dtype=bool)
+                if ON_TOOL in riding:
+                    if outside is None:
+                        box = self._readout.model_aabb(holder) if box is None else box
+                        outside = _outside(positions, box, margin)
+                    on_tool = ~outside
+                else:
+                    on_tool = np.zeros(len(held), dtype=bool)
                 riding.discard(ON_TOOL)
                 if riding:
                     on_tool[np.array(sorted(riding), dtype=np.int64)] = True
-                held[on_tool & (held == FREE)] = code
+                self._take(group, code, on_tool)
+
+    def _release(self, group: str, holder: str, code: int, step: int, outside: np.ndarray) -> None:
+        """The holder's particles that are outside it now leave it (become free)."""
+        held, counts = self._held[group], self._held_counts[group]
+        leaving = outside if counts[code] == len(held) else (held == code) & outside
+        if leaving.any():
+            indices = np.flatnonzero(leaving)
+            self._leaving[(group, holder)].append((step, indices))
+            held[leaving] = FREE
+            counts[code] -= len(indices)
+            counts[FREE] += len(indices)
+
+    def _take(self, group: str, code: int, where: np.ndarray) -> None:
+        """The free particles where the mask is set are now held by holder `code`."""
+        held, counts = self._held[group], self._held_counts[group]
+        taken = (held == FREE) & where
+        number = int(np.count_nonzero(taken))
+        if number:
+            held[taken] = code
+            counts[FREE] -= number
+            counts[code] += number
 
     def events(self, last_step: int) -> list[ev.Event]:
         """All debounced events of the episode, in a fixed order."""
@@ -285,3 +327,34 @@ class EventDetector:
 def _in_contact(a: str, b: str) -> tuple[tuple[str, str], ...]:
     first, second = sorted((a, b))
     return ((ev.IN_CONTACT, first), (ev.IN_CONTACT, second))
+
+
+def _outside(positions: np.ndarray, box: np.ndarray, margin: float) -> np.ndarray:
+    """(N,) bool: the particles outside the box grown by the margin on every side."""
+    low, high = box
+    return np.any((positions < low - margin) | (positions > high + margin), axis=1)
+
+
+Bounds = list[list[float]]  # [low, high]: a world-axis box as Python floats
+
+
+def _within(inner: Bounds, outer: Bounds, margin: float) -> bool:
+    """Whether no point of `inner` lies outside `outer` grown by the margin: the same float
+    arithmetic as `_outside`, so that True means `_outside` finds none (NaN gives False)."""
+    (a, b, c), (d, e, f) = inner
+    (lo_a, lo_b, lo_c), (hi_a, hi_b, hi_c) = outer
+    return (
+        lo_a - margin <= a
+        and lo_b - margin <= b
+        and lo_c - margin <= c
+        and d <= hi_a + margin
+        and e <= hi_b + margin
+        and f <= hi_c + margin
+    )
+
+
+def _apart(one: Bounds, other: Bounds) -> bool:
+    """Whether the two closed boxes certainly share no point (NaN gives False)."""
+    (a, b, c), (d, e, f) = one
+    (lo_a, lo_b, lo_c), (hi_a, hi_b, hi_c) = other
+    return d < lo_a or e < lo_b or f < lo_c or a > hi_a or b > hi_b or c > hi_c
