@@ -41,6 +41,7 @@ class _Sample:
     supporting: set[tuple[str, str]] = field(default_factory=set)
     fingers: dict[str, set[int]] = field(default_factory=lambda: defaultdict(set))
     carried: dict[str, set[tuple[str, int]]] = field(default_factory=lambda: defaultdict(set))
+    # (model, group) -> bodies of the group's particles touching the model
     touched_particles: dict[tuple[str, str], set[int]] = field(default_factory=dict)
 
 
@@ -64,9 +65,20 @@ class EventDetector:
             for index, body in enumerate(group.body_ids):
                 self._owner[body] = name
                 self._particle[body] = (name, index)
-        self._particle_index = {body: index for body, (_, index) in self._particle.items()}
         self._group_names = set(self._groups)
         self._tools = sorted(t for t in tools if t in world.models)
+        # Constant for the episode, looked up once rather than at every sample.
+        self._client = world.client
+        self._model_bodies = [(name, world.models[name].body_id) for name in self._models]
+        self._group_bodies = [
+            (name, frozenset(world.particle_groups[name].body_ids)) for name in self._groups
+        ]
+        self._particle_bodies = frozenset(self._particle)
+        self._hand = world.hand.model
+        self._finger_links = frozenset(world.hand.finger_links)
+        self._tool_set = set(self._tools)
+        self._near = thresholds.contact_max_distance_m
+        self._up = thresholds.support_normal_min_z
         self._holders = {name: self._holders_of(name) for name in self._groups}
         self._margins = {
             name: thresholds.leave_margin_radii * g.radius
@@ -84,7 +96,7 @@ class EventDetector:
             for name, g in world.particle_groups.items()
         }
         self._touching: dict[tuple[str, str], list[int]] = defaultdict(list)
-        # (model, group) -> [(step, indices of the group's particles touching the model)]
+        # (model, group) -> [(step, bodies of the group's particles touching the model)]
         self._touched_particles: dict[tuple[str, str], list[tuple[int, set[int]]]] = defaultdict(
             list
         )
@@ -105,8 +117,8 @@ class EventDetector:
         """Record the relations that hold at the current step."""
         step = self._world.step_index
         now = _Sample()
-        for name in self._models:
-            self._sample_contacts(name, now)
+        for name, body in self._model_bodies:
+            self._sample_contacts(name, body, now)
         for pair in now.touching:
             self._touching[pair].append(step)
         for pair, particles in now.touched_particles.items():
@@ -119,77 +131,89 @@ class EventDetector:
         for group in self._groups:
             self._sample_particles(group, step, now.carried)
 
-    def _sample_contacts(self, name: str, now: _Sample) -> None:
-        body = self._world.models[name].body_id
-        contacts = p.getContactPoints(bodyA=body, physicsClientId=self._world.client)
+    def _sample_contacts(self, name: str, body: int, now: _Sample) -> None:
+        contacts = p.getContactPoints(bodyA=body, physicsClientId=self._client)
         if not contacts:
             return
-        hand_name = self._world.hand.model
-        up = self._th.support_normal_min_z
-        near = self._th.contact_max_distance_m
-        # One pass over the points (hundreds where a pile of particles lies on a model),
-        # naming each body once. The normal on B (c[7]) points from B towards A, this model.
+        near, up, down = self._near, self._up, -self._up
+        # One pass over the points (hundreds where a pile of particles lies on a model).
+        # The normal on B (c[7]) points from B towards A, this model.
         touching: set[int] = set()
         above: set[int] = set()  # bodies resting on this model
         below: set[int] = set()  # bodies this model rests on
+        touches, rests_on_this, this_rests_on = touching.add, above.add, below.add
         for c in contacts:
-            other = c[2]
-            if c[8] <= near and other != body:
-                touching.add(other)
-                z = c[7][2]
-                if z <= -up:
-                    above.add(other)
-                elif z >= up:
-                    below.add(other)
+            if c[8] <= near:
+                other = c[2]
+                if other != body:
+                    touches(other)
+                    z = c[7][2]
+                    if z <= down:
+                        rests_on_this(other)
+                    elif z >= up:
+                        this_rests_on(other)
         if not touching:
             return
-        owner = self._owner
-        names = {b: owner[b] if b in owner else self._world.owner_of(b) for b in touching}
-        now.touching.update(self._pair(name, other) for other in set(names.values()))
-        self._note_touched_particles(name, body, names, now)
-        # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies on a
-        # finger without resting on the hand.
-        if name != hand_name:
-            now.supporting.update((o, name) for o in {names[b] for b in above} if o != hand_name)
-            now.supporting.update((name, o) for o in {names[b] for b in below} if o != hand_name)
-        if name in self._tools:
-            for b in above:
-                group = names[b]
-                if group in self._world.particle_groups:
-                    # A particle body names itself; a fused body (the set pancake) stands for
-                    # all of its group's particles that lie on the tool.
-                    now.carried[name].add(self._particle.get(b, (group, ON_TOOL)))
-        if name == hand_name:
-            finger_links = set(self._world.hand.finger_links)
-            for c in contacts:
-                other, link = c[2], c[3]
-                if c[8] <= near and other != body and link in finger_links:
-                    held = names[other]
-                    if held in self._world.models:
-                        now.fingers[held].add(link)
-
-    def _note_touched_particles(
-        self, name: str, body: int, names: dict[int, str], now: _Sample
-    ) -> None:
-        """Which particles of each group touch this model (for vrdemo:particleCount)."""
-        index = self._particle_index
-        for group in set(names.values()) & self._group_names:
-            bodies = [b for b, owner in names.items() if owner == group]
-            touched = {index[b] for b in bodies if b in index}
-            for fused in (b for b in bodies if b not in index):
+        # Particle bodies are sorted into their groups with set operations; the few others
+        # (models, a fused body) are named one by one.
+        owner, owner_of = self._owner, self._world.owner_of
+        names = {
+            b: owner[b] if b in owner else owner_of(b) for b in touching - self._particle_bodies
+        }
+        particles_of: dict[str, set[int]] = {}
+        if len(names) < len(touching):
+            for group, bodies in self._group_bodies:
+                if mine := touching & bodies:
+                    particles_of[group] = mine
+        now.touching.update(self._pair(name, o) for o in {*names.values(), *particles_of})
+        groups = self._group_names
+        for b, group in names.items():
+            if group in groups:
                 # A fused body (the set pancake): its particles near the contact points.
-                touched.update(self._fused_particles_at(body, fused, group))
+                touched = self._fused_particles_at(body, b, group)
+                particles_of[group] = particles_of.get(group, set()) | touched
+        for group, touched in particles_of.items():
             now.touched_particles.setdefault((name, group), set()).update(touched)
+        if name in self._tool_set:
+            for b in above:
+                if b in self._particle:
+                    now.carried[name].add(self._particle[b])
+                elif names[b] in groups:
+                    # A fused body stands for all of its group's particles on the tool.
+                    now.carried[name].add((names[b], ON_TOOL))
+        hand = self._hand
+        if name == hand:
+            # A second pass over the hand's few points costs less than a finger test in the
+            # first pass over every model's points.
+            fingers, models = self._finger_links, self._world.models
+            for c in contacts:
+                if c[8] <= near and c[3] in fingers and c[2] != body:
+                    held = names.get(c[2], "")  # a particle is no model
+                    if held in models:
+                        now.fingers[held].add(c[3])
+        else:
+            # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies
+            # on a finger without resting on the hand.
+            now.supporting.update((o, name) for o in self._names_of(above, names) if o != hand)
+            now.supporting.update((name, o) for o in self._names_of(below, names) if o != hand)
 
-    def _fused_particles_at(self, body: int, fused: int, group: str) -> list[int]:
-        contacts = p.getContactPoints(bodyA=body, bodyB=fused, physicsClientId=self._world.client)
+    def _names_of(self, bodies: set[int], names: dict[int, str]) -> set[str]:
+        """The owners of some of a sample's touching bodies (`names` names the non-particles)."""
+        found = {names[b] for b in bodies.intersection(names)}
+        found.update(group for group, all_of in self._group_bodies if not bodies.isdisjoint(all_of))
+        return found
+
+    def _fused_particles_at(self, body: int, fused: int, group: str) -> set[int]:
+        """The bodies of a fused group's particles near its contact points with this model."""
+        contacts = p.getContactPoints(bodyA=body, bodyB=fused, physicsClientId=self._client)
         if not contacts:
-            return []
+            return set()
         points = np.array([c[6] for c in contacts])  # positions on the fused body
         positions = self._readout.particle_poses(group)[:, :3]
         reach = self._th.leave_margin_radii * self._world.particle_groups[group].radius
         gaps = np.linalg.norm(positions[:, None, :] - points[None, :, :], axis=2)
-        return [int(i) for i in np.flatnonzero(gaps.min(axis=1) <= reach)]
+        bodies = self._world.particle_groups[group].body_ids
+        return {bodies[i] for i in np.flatnonzero(gaps.min(axis=1) <= reach)}
 
     @staticmethod
     def _pair(a: str, b: str) -> tuple[str, str]:
