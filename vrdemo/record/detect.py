@@ -165,15 +165,20 @@ class EventDetector:
             for group, bodies in self._group_bodies:
                 if mine := touching & bodies:
                     particles_of[group] = mine
-        now.touching.update(self._pair(name, o) for o in {*names.values(), *particles_of})
+        now.touching.update(
+            (name, o) if name < o else (o, name) for o in {*names.values(), *particles_of}
+        )
+        hand = self._hand
+        if name != hand:
+            # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies
+            # on a finger without resting on the hand.
+            for o in _owners(above, names, particles_of):
+                if o != hand:
+                    now.supporting.add((o, name))
+            for o in _owners(below, names, particles_of):
+                if o != hand:
+                    now.supporting.add((name, o))
         groups = self._group_names
-        for b, group in names.items():
-            if group in groups:
-                # A fused body (the set pancake): its particles near the contact points.
-                touched = self._fused_particles_at(body, b, group)
-                particles_of[group] = particles_of.get(group, set()) | touched
-        for group, touched in particles_of.items():
-            now.touched_particles.setdefault((name, group), set()).update(touched)
         if name in self._tool_set:
             for b in above:
                 if b in self._particle:
@@ -181,7 +186,13 @@ class EventDetector:
                 elif names[b] in groups:
                     # A fused body stands for all of its group's particles on the tool.
                     now.carried[name].add((names[b], ON_TOOL))
-        hand = self._hand
+        for b, group in names.items():
+            if group in groups:
+                # A fused body (the set pancake): its particles near the contact points.
+                touched = self._fused_particles_at(body, b, group)
+                particles_of[group] = particles_of.get(group, set()) | touched
+        for group, touched in particles_of.items():
+            now.touched_particles[(name, group)] = touched  # this model's only sample
         if name == hand:
             # A second pass over the hand's few points costs less than a finger test in the
             # first pass over every model's points.
@@ -191,17 +202,6 @@ class EventDetector:
                     held = names.get(c[2], "")  # a particle is no model
                     if held in models:
                         now.fingers[held].add(c[3])
-        else:
-            # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies
-            # on a finger without resting on the hand.
-            now.supporting.update((o, name) for o in self._names_of(above, names) if o != hand)
-            now.supporting.update((name, o) for o in self._names_of(below, names) if o != hand)
-
-    def _names_of(self, bodies: set[int], names: dict[int, str]) -> set[str]:
-        """The owners of some of a sample's touching bodies (`names` names the non-particles)."""
-        found = {names[b] for b in bodies.intersection(names)}
-        found.update(group for group, all_of in self._group_bodies if not bodies.isdisjoint(all_of))
-        return found
 
     def _fused_particles_at(self, body: int, fused: int, group: str) -> set[int]:
         """The bodies of a fused group's particles near its contact points with this model."""
@@ -351,6 +351,14 @@ class EventDetector:
 def _in_contact(a: str, b: str) -> tuple[tuple[str, str], ...]:
     first, second = sorted((a, b))
     return ((ev.IN_CONTACT, first), (ev.IN_CONTACT, second))
+
+
+def _owners(bodies: set[int], names: dict[int, str], particles_of: dict[str, set[int]]) -> set[str]:
+    """The owners of some of a sample's touching bodies: `names` names the non-particles,
+    `particles_of` holds each group's touching particle bodies."""
+    found = {names[b] for b in bodies.intersection(names)}
+    found.update(group for group, mine in particles_of.items() if not bodies.isdisjoint(mine))
+    return found
 
 
 def _outside(positions: np.ndarray, box: np.ndarray, margin: float) -> np.ndarray:
