@@ -215,10 +215,6 @@ class EventDetector:
         bodies = self._world.particle_groups[group].body_ids
         return {bodies[i] for i in np.flatnonzero(gaps.min(axis=1) <= reach)}
 
-    @staticmethod
-    def _pair(a: str, b: str) -> tuple[str, str]:
-        return (a, b) if a < b else (b, a)
-
     def _sample_particles(
         self, group: str, step: int, carried: dict[str, set[tuple[str, int]]]
     ) -> None:
