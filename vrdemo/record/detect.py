@@ -218,11 +218,10 @@ class EventDetector:
     def _sample_particles(
         self, group: str, step: int, carried: dict[str, set[tuple[str, int]]]
     ) -> None:
-        holders = self._holders[group]
-        if not holders:
-            return
+        holders, held, counts = self._holders[group], self._held[group], self._held_counts[group]
+        if not holders or not len(held):
+            return  # nothing to hold, or nothing to be held (and no box to make of it)
         positions = self._readout.particle_poses(group)[:, :3]
-        held, counts = self._held[group], self._held_counts[group]
         margin = self._margins[group]
         container = self._world.particle_groups[group].container
         # The group's own box first: where it settles the matter (a group sitting in its
