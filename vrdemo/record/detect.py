@@ -165,19 +165,20 @@ class EventDetector:
             for group, bodies in self._group_bodies:
                 if mine := touching & bodies:
                     particles_of[group] = mine
-        now.touching.update(
-            (name, o) if name < o else (o, name) for o in {*names.values(), *particles_of}
-        )
+        for o in (*names.values(), *particles_of):
+            now.touching.add((name, o) if name < o else (o, name))
         hand = self._hand
         if name != hand:
             # The hand holds (GraspingSomething) rather than supports: a tilted bottle lies
             # on a finger without resting on the hand.
-            for o in _owners(above, names, particles_of):
-                if o != hand:
-                    now.supporting.add((o, name))
-            for o in _owners(below, names, particles_of):
-                if o != hand:
-                    now.supporting.add((name, o))
+            if above:
+                for o in _owners(above, names, particles_of):
+                    if o != hand:
+                        now.supporting.add((o, name))
+            if below:
+                for o in _owners(below, names, particles_of):
+                    if o != hand:
+                        now.supporting.add((name, o))
         groups = self._group_names
         if name in self._tool_set:
             for b in above:
