@@ -33,6 +33,7 @@ class FakeModel:
     body_id: int
     cls: str
     links: dict[str, int]
+    fixed: bool = False
 
 
 @dataclass
@@ -182,7 +183,9 @@ def build_scene(kind: str, seed: int = 0, tilt_deg: float = 150.0) -> FakeWorld:
     # The fingers' inner faces touch the block's sides (0.2 mm overlap) when closed.
     hand_id = _hand(client, HAND_AWAY, gap=2 * BLOCK_HALF - 0.0004)
     world = FakeWorld(client, FakeHand(hand_id))
-    world.models["table"] = FakeModel("table", table, "knowrob:KitchenTable", {"base": -1})
+    world.models["table"] = FakeModel(
+        "table", table, "knowrob:KitchenTable", {"base": -1}, fixed=True
+    )
     world.models["hand"] = FakeModel(
         "hand", hand_id, "knowrob:Hand", {"base": -1, "finger_left": 0, "finger_right": 1}
     )

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+import pybullet as p
 import pytest
 from fake_scenes import FakeScenario, FakeWorld
 from rdflib import RDF, XSD, Graph, Literal
@@ -260,3 +261,32 @@ def test_an_episode_that_fails_is_reported_and_leaves_nothing(tmp_path: Path) ->
     results = list(record_dataset(broken, tmp_path, 2, 9, RecordSettings()))
     assert all(r.error is not None and "no such scene" in r.error for r in results)
     assert list((tmp_path / "scenario=pour").iterdir()) == []
+
+
+def test_fixed_models_are_read_once_and_a_moved_one_is_an_error() -> None:
+    # The fake table has mass 0 (fixed): its rows are read at step 0 and copied after that.
+    world, demo = FakeScenario(name="pour", kind="pour", max_steps=40).build(0)
+    try:
+        recording = run_demonstration(world, demo, RecordSettings(log_rate_hz=60))
+        table = recording.frames.table()
+        rows = table.filter(pa.compute.equal(table.column("model"), "table"))
+        assert len(rows) == len(recording.frames.steps)
+        assert len(set(rows.column("z").to_pylist())) == 1
+    finally:
+        world.close()
+    # A world that moves a fixed model mid-episode would leave stale rows: refused loudly.
+    world, demo = FakeScenario(name="pour", kind="pour", max_steps=40).build(0)
+    act = demo.act
+
+    def act_and_shove_the_table() -> bool:
+        if world.step_index == 20:
+            body = world.models["table"].body_id
+            p.resetBasePositionAndOrientation(body, (0, 0, -0.2), (0, 0, 0, 1), world.client)
+        return act()
+
+    demo.act = act_and_shove_the_table  # type: ignore[method-assign]
+    try:
+        with pytest.raises(RuntimeError, match="a fixed model moved"):
+            run_demonstration(world, demo, RecordSettings(log_rate_hz=60))
+    finally:
+        world.close()

@@ -120,6 +120,7 @@ def run_demonstration(
     # The final state, which the outcome is measured on, in both tables.
     if frames.last_step != world.step_index:
         frames.log()
+    frames.check_fixed()
     if particles.last_step != world.step_index:
         particles.log()
     if actions.last_step != world.step_index:

@@ -99,7 +99,7 @@ class FrameLogger(_StepLog):
         }
         # Per model, in row order: its body, its link indices, and those that are links
         # proper (read together with one getLinkStates; the base has its own call).
-        self._plan = [
+        plan = [
             (
                 world.models[name].body_id,
                 [index for _, index in self._links[name]],
@@ -107,9 +107,39 @@ class FrameLogger(_StepLog):
             )
             for name in self._models
         ]
+        # Fixed models (mass 0: the floor, the table, the maker, the bowls) never move, so
+        # their rows are read at the first logged step and copied after that.
+        fixed = [world.models[name].fixed for name in self._models]
+        self._moving_plan = [entry for entry, f in zip(plan, fixed, strict=True) if not f]
+        self._moving_rows = np.array(
+            [not f for f, (_, indices, _) in zip(fixed, plan, strict=True) for _ in indices]
+        )
+        self._first_plan = plan
+        self._template: np.ndarray | None = None
 
     def log(self) -> None:
         """Append the current step's frame."""
+        if self._template is None:
+            self._template = self._read(self._first_plan)
+            self._append(self._template)
+            return
+        block = self._template.copy()
+        if self._moving_plan:
+            block[self._moving_rows] = self._read(self._moving_plan)
+        self._append(block)
+
+    def check_fixed(self) -> None:
+        """Raise if a fixed model moved during the episode: its rows were copied, not read,
+        and would be wrong (a world may reset a fixed model only before the first step)."""
+        if self._template is None or self._moving_rows.all():
+            return
+        fixed = ~self._moving_rows
+        if not np.array_equal(self._read(self._first_plan)[fixed], self._template[fixed]):
+            moved = [m for m in self._models if self._world.models[m].fixed]
+            raise RuntimeError(f"a fixed model moved during the episode (one of {moved})")
+
+    def _read(self, plan: list[tuple[int, list[int], list[int]]]) -> np.ndarray:
+        """The rows of the models in `plan`, read from PyBullet now."""
         # One flat list of floats for the whole block, client ids passed by position: the
         # reads are a few dozen PyBullet calls, and per-row tuples and keyword arguments
         # would cost as much as the calls.
@@ -117,7 +147,7 @@ class FrameLogger(_StepLog):
         base, aabb, link_states = p.getBasePositionAndOrientation, p.getAABB, p.getLinkStates
         values: list[float] = []
         extend = values.extend
-        for body, indices, moving in self._plan:
+        for body, indices, moving in plan:
             states = iter(link_states(body, moving, physicsClientId=client) if moving else ())
             for index in indices:
                 if index < 0:
@@ -130,7 +160,7 @@ class FrameLogger(_StepLog):
                 low, high = aabb(body, index, client)
                 extend(low)
                 extend(high)
-        self._append(np.array(values, dtype=np.float32).reshape(-1, len(FRAME_VALUE_COLUMNS)))
+        return np.array(values, dtype=np.float32).reshape(-1, len(FRAME_VALUE_COLUMNS))
 
     def table(self) -> pa.Table:
         names = [(model, link) for model in self._models for link, _ in self._links[model]]

@@ -19,6 +19,7 @@ class ModelLike(Protocol):
     body_id: int
     cls: str
     links: Mapping[str, int]
+    fixed: bool  # mass 0: never moves
 
 
 class ParticleGroupLike(Protocol):
