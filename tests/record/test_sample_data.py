@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
 
 from vrdemo.kb import KnowledgeBase
 
@@ -17,3 +21,26 @@ def test_a_translation_counts_each_particle_once() -> None:
     translations = KnowledgeBase.open(SAMPLE).ask(TRANSLATION)
     assert len(translations) > 20  # every episode pours; pizza ones also scoop
     assert all(0 < row["N"] <= row["Size"] for row in translations)
+
+
+SUPPORTS = {"pancake": ("pancake_maker", 0.13), "pizza": ("pizza_dough", 0.15)}
+
+
+def test_grids_and_support_faces_of_every_episode() -> None:
+    episodes = sorted(SAMPLE.glob("scenario=*/episode=*"))
+    assert len(episodes) >= 20
+    for folder in episodes:
+        meta = json.loads((folder / "meta.json").read_text())
+        physics = meta["physics"]
+        # Frames at 30 Hz, particles at 10 Hz on the detection grid (one read serves both).
+        assert physics["log_rate_hz"] == pytest.approx(30)
+        assert physics["particle_log_every_steps"] == physics["detect_every_steps"]
+        steps = pq.read_table(folder / "particles.parquet", columns=["step"]).column("step")
+        every = physics["particle_log_every_steps"]
+        logged = sorted(set(steps.to_pylist()))
+        assert logged == [*range(0, meta["steps"], every), meta["steps"]] or logged == list(
+            range(0, meta["steps"] + 1, every)
+        )
+        support, radius = SUPPORTS[meta["scenario"]]
+        face = meta["surfaces"][support]
+        assert face["shape"] == "disc" and face["radius"] == pytest.approx(radius)
