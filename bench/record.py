@@ -10,6 +10,9 @@ runs in it), which other load on a shared machine disturbs far less than wall ti
 per world:
 
 - overhead: recorded time over bare time (all of it: physics, logging, detection, writing);
+- physics rec/bare: the time both arms spent stepping the world and in the demonstrator, the
+  same work in both: its distance from 1.00 is how far the machine's load moved the overhead
+  column between the runs (on this shared machine, by up to 15 % per episode);
 - in-loop share: 1 + (frame logging and detection time) / (the rest of the same run's loop),
   a ratio measured within one run; writing excluded, and so is the logging of the hand's
   target (a tuple of eight floats per logged step, not worth two clock reads);
@@ -21,7 +24,7 @@ per world:
 - RTF: simulated seconds per CPU second of the recorded runs (one core);
 - bytes/sim s: bytes written per simulated second.
 
-    .venv/bin/python bench/record.py [--episodes 3] [--repeat 2] [--seed 0] [--rate 60]
+    .venv/bin/python bench/record.py [--episodes 3] [--repeat 5] [--seed 0] [--rate 60]
         [--particle-rate 30] [--detect-rate 20]
 """
 
@@ -45,17 +48,51 @@ from vrdemo.record.episode import (
     write_episode,
 )
 from vrdemo.record.scenarios import task_names
+from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
 
-def bare_run(scenario: TaskScenario, seed: int) -> tuple[float, float, int]:
-    """(CPU seconds, simulated seconds, particles) of the demonstration without recording."""
+def timed_physics(world: WorldLike, demo: DemonstratorLike) -> list[float]:
+    """Wrap the world's step and the demonstrator's act with a CPU clock. Returns a cell
+    holding the seconds spent in them: the same work in both arms (the same episode, stepped
+    the same way), so their ratio shows how much the machine's load moved between the runs."""
+    spent = [0.0]
+    step, act = world.step, demo.act
+    clock = time.process_time
+
+    def timed_step() -> None:
+        began = clock()
+        step()
+        spent[0] += clock() - began
+
+    def timed_act() -> bool:
+        began = clock()
+        going = act()
+        spent[0] += clock() - began
+        return going
+
+    world.step = timed_step  # type: ignore[method-assign]
+    demo.act = timed_act  # type: ignore[method-assign]
+    return spent
+
+
+@dataclass
+class Bare:
+    cpu: float
+    physics: float  # of which stepping and acting
+    sim: float
+    particles: int
+
+
+def bare_run(scenario: TaskScenario, seed: int) -> Bare:
+    """The demonstration without recording."""
     world, demo = scenario.build(seed)
+    physics = timed_physics(world, demo)
     try:
         began = time.process_time()
         steps = run_bare(world, demo)
-        wall = time.process_time() - began
+        cpu = time.process_time() - began
         particles = sum(len(g.body_ids) for g in world.particle_groups.values())
-        return wall, steps * world.dt, particles
+        return Bare(cpu, physics[0], steps * world.dt, particles)
     finally:
         world.close()
 
@@ -63,6 +100,7 @@ def bare_run(scenario: TaskScenario, seed: int) -> tuple[float, float, int]:
 @dataclass
 class Recorded:
     cpu: float  # the whole recorded run: physics, logging, detection, writing
+    physics: float  # of which stepping and acting
     inside: float  # of which logging and detection inside the loop
     writing: float  # of which writing the episode's files
     sim: float
@@ -75,6 +113,7 @@ def recorded_run(
     """The same demonstration through the recorder, files written (world built untimed)."""
     info = EpisodeInfo(scenario.name, episode_id(index), index, episode_seed(base_seed, index), 0)
     world, demo = scenario.build(info.seed)
+    physics = timed_physics(world, demo)
     try:
         began = time.process_time()
         recording = run_demonstration(world, demo, settings)
@@ -89,6 +128,7 @@ def recorded_run(
     shutil.rmtree(folder)
     return Recorded(
         ended - began,
+        physics[0],
         recording.recorder_seconds,
         ended - written_from,
         recording.steps * world.dt,
@@ -100,7 +140,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--repeat", type=int, default=2, help="interleaved runs per episode")
+    parser.add_argument("--repeat", type=int, default=5, help="interleaved runs per episode")
     parser.add_argument("--rate", type=float, default=DEFAULT_LOG_RATE_HZ, help="frames (Hz)")
     parser.add_argument(
         "--particle-rate", type=float, default=DEFAULT_PARTICLE_RATE_HZ, help="particles (Hz)"
@@ -117,9 +157,8 @@ def main() -> None:
         for task in task_names():
             scenario = TaskScenario(task)
             (tmp / f"scenario={task}").mkdir()
-            bare_cpu = sim = 0.0
+            bares: list[Bare] = []
             runs: list[Recorded] = []
-            particles = 0
             for index in range(args.episodes):
                 seed = episode_seed(args.seed, index)
                 # Interleaved repeats, in alternating order (so that neither arm always runs
@@ -128,40 +167,45 @@ def main() -> None:
                 for repeat in range(args.repeat):
                     if repeat % 2:
                         recorded.append(recorded_run(scenario, args.seed, index, settings, tmp))
-                    wall, bare_sim, particles = bare_run(scenario, seed)
-                    bare.append(wall)
+                    bare.append(bare_run(scenario, seed))
                     if not repeat % 2:
                         recorded.append(recorded_run(scenario, args.seed, index, settings, tmp))
                 best = min(recorded, key=lambda r: r.cpu)
-                if abs(best.sim - bare_sim) > 1e-9:
+                fastest = min(bare, key=lambda b: b.cpu)
+                if abs(best.sim - fastest.sim) > 1e-9:
                     raise RuntimeError(f"{task} {index}: bare and recorded runs differ in length")
-                bare_cpu += min(bare)
-                sim += best.sim
+                bares.append(fastest)
                 runs.append(best)
-            rows.append((task, particles, sim, bare_cpu, runs))
+            rows.append((task, bares, runs))
     print(
         f"recording cost, {args.episodes} episodes per world, frames {args.rate:g} Hz, "
         f"particles {args.particle_rate:g} Hz, detection {args.detect_rate:g} Hz"
     )
     header = (
         "world", "particles", "sim s", "bare CPU s", "recorded CPU s", "overhead",
-        "in-loop share", "within-run overhead", "writing s", "RTF", "bytes/sim s",
+        "physics rec/bare", "in-loop share", "within-run overhead", "writing s", "RTF",
+        "bytes/sim s",
     )  # fmt: skip
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
-    for task, particles, sim, bare_cpu, runs in rows:
-        wall = sum(r.cpu for r in runs)
+    for task, bares, runs in rows:
+        bare_cpu = sum(b.cpu for b in bares)
+        sim = sum(r.sim for r in runs)
+        cpu = sum(r.cpu for r in runs)
         inside = sum(r.inside for r in runs)
         writing = sum(r.writing for r in runs)
         written = sum(r.written for r in runs)
+        # The same stepping and acting in both arms: away from 1.00, the machine's load
+        # changed between the runs, and the overhead column moves with it.
+        drift = sum(r.physics for r in runs) / sum(b.physics for b in bares)
         # In-loop share: logging+detection time over the rest of the same run's loop time,
         # a ratio measured within one run (robust to load that changes between runs).
-        loop = wall - writing
+        loop = cpu - writing
         print(
-            f"| {task} | {particles} | {sim:.1f} | {bare_cpu:.2f} | {wall:.2f} | "
-            f"{wall / bare_cpu:.3f} | {1 + inside / (loop - inside):.3f} | "
+            f"| {task} | {bares[0].particles} | {sim:.1f} | {bare_cpu:.2f} | {cpu:.2f} | "
+            f"{cpu / bare_cpu:.3f} | {drift:.3f} | {1 + inside / (loop - inside):.3f} | "
             f"{1 + (inside + writing) / (loop - inside):.3f} | {writing:.2f} | "
-            f"{sim / wall:.2f}x | {written / sim:,.0f} |"
+            f"{sim / cpu:.2f}x | {written / sim:,.0f} |"
         )
 
 
