@@ -327,7 +327,10 @@ def test_a_malformed_surface_names_meta_json_and_the_field(tmp_path: Path) -> No
     with pytest.raises(DatasetError, match=r"meta\.json: surfaces\.pancake_maker\.shape"):
         KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
     with_surfaces(root, 0, {"pancake_maker": {"shape": "disc", "centre": [0, 0]}})
-    with pytest.raises(DatasetError, match=r"meta\.json: surfaces\.pancake_maker"):
+    with pytest.raises(DatasetError, match=r"surfaces\.pancake_maker\.centre: not 3 numbers"):
+        KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
+    with_surfaces(root, 0, {"pancake_maker": {"shape": "disc", "centre": [0, 0, 0]}})
+    with pytest.raises(DatasetError, match=r"surfaces\.pancake_maker\.radius: missing"):
         KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
 
 

@@ -167,16 +167,22 @@ def support_face(episode: Episode, support: str) -> Face | None:
     entry = episode.meta.get("surfaces", {}).get(support)
     if entry is None:
         return None
-    where = f"surfaces.{support}"
-    try:
-        centre = np.asarray(entry["centre"], dtype=float).reshape(3)
-        if entry["shape"] == "disc":
-            return Face(centre, float(entry["radius"]), None)
-        if entry["shape"] == "rectangle":
-            return Face(centre, None, np.asarray(entry["half_size"], dtype=float).reshape(2))
-    except (KeyError, TypeError, ValueError) as error:
-        raise DatasetError(episode.folder / "meta.json", f"{where}: {error}") from None
-    raise DatasetError(episode.folder / "meta.json", f"{where}.shape: not disc or rectangle")
+    path, where = episode.folder / "meta.json", f"surfaces.{support}"
+
+    def numbers(field: str, count: int) -> np.ndarray:
+        try:
+            return np.asarray(entry[field], dtype=float).reshape(count)
+        except KeyError:
+            raise DatasetError(path, f"{where}.{field}: missing") from None
+        except (TypeError, ValueError):
+            raise DatasetError(path, f"{where}.{field}: not {count} numbers") from None
+
+    shape = entry.get("shape") if isinstance(entry, dict) else None
+    if shape == "disc":
+        return Face(numbers("centre", 3), float(numbers("radius", 1)[0]), None)
+    if shape == "rectangle":
+        return Face(numbers("centre", 3), None, numbers("half_size", 2))
+    raise DatasetError(path, f"{where}.shape: {shape!r} is not disc or rectangle")
 
 
 def on_face(points: np.ndarray, face: Face, pose: np.ndarray | None) -> np.ndarray:

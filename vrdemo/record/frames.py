@@ -112,15 +112,16 @@ class FrameLogger(_StepLog):
         fixed = [world.models[name].fixed for name in self._models]
         self._moving_plan = [entry for entry, f in zip(plan, fixed, strict=True) if not f]
         self._moving_rows = np.array(
-            [not f for f, (_, indices, _) in zip(fixed, plan, strict=True) for _ in indices]
+            [not f for f, (_, indices, _) in zip(fixed, plan, strict=True) for _ in indices],
+            dtype=bool,
         )
-        self._first_plan = plan
+        self._plan = plan
         self._template: np.ndarray | None = None
 
     def log(self) -> None:
         """Append the current step's frame."""
         if self._template is None:
-            self._template = self._read(self._first_plan)
+            self._template = self._read(self._plan)
             self._append(self._template)
             return
         block = self._template.copy()
@@ -134,7 +135,7 @@ class FrameLogger(_StepLog):
         if self._template is None or self._moving_rows.all():
             return
         fixed = ~self._moving_rows
-        if not np.array_equal(self._read(self._first_plan)[fixed], self._template[fixed]):
+        if not np.array_equal(self._read(self._plan)[fixed], self._template[fixed]):
             moved = [m for m in self._models if self._world.models[m].fixed]
             raise RuntimeError(f"a fixed model moved during the episode (one of {moved})")
 
