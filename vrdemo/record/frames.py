@@ -1,8 +1,8 @@
 """Frame and particle logging: poses and bounding boxes of every link, poses of every particle.
 
-Each logged step appends one float32 block per table (rows in a fixed order: models by
-name, links by index; groups by name, particles by id), so memory holds numpy blocks and
-no per-row Python objects. The tables are assembled and written once, at the end.
+Each logged step appends its rows in a fixed order (models by name, links by index; groups by
+name, particles by id): the frame values as plain floats, the particle poses as the arrays
+the readout made. The float32 tables are assembled and written once, at the end.
 
 Frames and particles are logged on their own grids (RecordSettings): a particle costs one
 PyBullet call per logged step (there is no batched read across bodies), a model's links a
@@ -48,23 +48,15 @@ def particles_schema() -> pa.Schema:
 
 
 class _StepLog:
-    """Blocks of rows appended one logged step at a time, written as one sorted table."""
+    """Rows appended one logged step at a time, written as one sorted table."""
 
     def __init__(self, world: WorldLike) -> None:
         self._world = world
         self.steps: list[int] = []
-        self._blocks: list[np.ndarray] = []
 
     @property
     def last_step(self) -> int | None:
         return self.steps[-1] if self.steps else None
-
-    def _append(self, block: np.ndarray) -> None:
-        self.steps.append(self._world.step_index)
-        self._blocks.append(block)
-
-    def _values(self, width: int) -> np.ndarray:
-        return _stack(self._blocks, width)
 
     def _step_columns(self, rows_per_step: int) -> dict[str, pa.Array]:
         steps = np.repeat(np.array(self.steps, dtype=np.int32), rows_per_step)
@@ -116,18 +108,19 @@ class FrameLogger(_StepLog):
             dtype=bool,
         )
         self._plan = plan
-        self._template: np.ndarray | None = None
+        self._template: np.ndarray | None = None  # the first step's rows, float32
+        # The moving models' values of every later step, as plain floats: the caches are cold
+        # after a physics step, and a numpy block per step cost more than the reads (about
+        # 40 against 20 µs a step, pizza world); the arrays are made once, at the end.
+        self._moving_values: list[float] = []
 
     def log(self) -> None:
         """Append the current step's frame."""
         if self._template is None:
-            self._template = self._read(self._plan)
-            self._append(self._template)
-            return
-        block = self._template.copy()
-        if self._moving_plan:
-            block[self._moving_rows] = self._read(self._moving_plan)
-        self._append(block)
+            self._template = _rows(self._read(self._plan, []))
+        else:
+            self._read(self._moving_plan, self._moving_values)
+        self.steps.append(self._world.step_index)
 
     def check_fixed(self) -> None:
         """Raise if a fixed model moved during the episode: its rows were copied, not read,
@@ -135,19 +128,17 @@ class FrameLogger(_StepLog):
         if self._template is None or self._moving_rows.all():
             return
         fixed = ~self._moving_rows
-        if not np.array_equal(self._read(self._plan)[fixed], self._template[fixed]):
+        if not np.array_equal(_rows(self._read(self._plan, []))[fixed], self._template[fixed]):
             moved = [m for m in self._models if self._world.models[m].fixed]
             raise RuntimeError(f"a fixed model moved during the episode (one of {moved})")
 
-    def _read(self, plan: list[tuple[int, list[int], list[int]]]) -> np.ndarray:
-        """The rows of the models in `plan`, read from PyBullet now."""
-        # One flat list of floats for the whole block, client ids passed by position: the
-        # reads are a few dozen PyBullet calls, and per-row tuples and keyword arguments
-        # would cost as much as the calls.
+    def _read(self, plan: list[tuple[int, list[int], list[int]]], into: list[float]) -> list[float]:
+        """Append the values of the models in `plan`, read from PyBullet now, to `into`."""
+        # Client ids passed by position: the reads are a few dozen PyBullet calls, and
+        # per-row tuples and keyword arguments would cost as much as the calls.
         client = self._world.client
         base, aabb, link_states = p.getBasePositionAndOrientation, p.getAABB, p.getLinkStates
-        values: list[float] = []
-        extend = values.extend
+        extend = into.extend
         for body, indices, moving in plan:
             states = iter(link_states(body, moving, physicsClientId=client) if moving else ())
             for index in indices:
@@ -161,11 +152,20 @@ class FrameLogger(_StepLog):
                 low, high = aabb(body, index, client)
                 extend(low)
                 extend(high)
-        return np.array(values, dtype=np.float32).reshape(-1, len(FRAME_VALUE_COLUMNS))
+        return into
+
+    def _values(self) -> np.ndarray:
+        """(steps x rows, 13) float32: the fixed rows repeated, the moving ones as logged."""
+        if self._template is None:
+            return np.empty((0, len(FRAME_VALUE_COLUMNS)), dtype=np.float32)
+        blocks = np.repeat(self._template[None], len(self.steps), axis=0)
+        shape = (len(self.steps) - 1, int(self._moving_rows.sum()), len(FRAME_VALUE_COLUMNS))
+        blocks[1:, self._moving_rows] = _rows(self._moving_values).reshape(shape)
+        return blocks.reshape(-1, len(FRAME_VALUE_COLUMNS))
 
     def table(self) -> pa.Table:
         names = [(model, link) for model in self._models for link, _ in self._links[model]]
-        values = self._values(len(FRAME_VALUE_COLUMNS))
+        values = self._values()
         return _table(
             frames_schema(),
             self._step_columns(len(names)),
@@ -188,12 +188,14 @@ class ParticleLogger(_StepLog):
         super().__init__(world)
         self._readout = readout
         self._groups = sorted(world.particle_groups)
+        # The readout's arrays of each logged step, kept as they are (cast once, at the end).
+        self._poses: list[np.ndarray] = []
 
     def log(self) -> None:
         """Append the current step's particle poses (a world without particles logs none)."""
         if self._groups:
-            poses = [self._readout.particle_poses(g) for g in self._groups]
-            self._append(np.concatenate(poses, dtype=np.float32))
+            self._poses.extend(self._readout.particle_poses(g) for g in self._groups)
+            self.steps.append(self._world.step_index)
 
     def table(self) -> pa.Table:
         counts = [len(self._world.particle_groups[g].body_ids) for g in self._groups]
@@ -201,7 +203,7 @@ class ParticleLogger(_StepLog):
         ids = np.concatenate(
             [np.arange(n, dtype=np.int32) for n in counts] or [np.empty(0, np.int32)]
         )
-        values = self._values(len(POSE_COLUMNS))
+        values = _stack(self._poses, len(POSE_COLUMNS))
         return _table(
             particles_schema(),
             self._step_columns(sum(counts)),
@@ -216,10 +218,15 @@ class ParticleLogger(_StepLog):
         self._write(self.table(), directory / "particles.parquet")
 
 
+def _rows(values: list[float]) -> np.ndarray:
+    """Flat floats as (N, 13) float32 frame rows."""
+    return np.array(values, dtype=np.float32).reshape(-1, len(FRAME_VALUE_COLUMNS))
+
+
 def _stack(blocks: list[np.ndarray], width: int) -> np.ndarray:
     if not blocks:
         return np.empty((0, width), dtype=np.float32)
-    return np.concatenate(blocks)
+    return np.concatenate(blocks, dtype=np.float32)
 
 
 def _labels(per_step: list[str], steps: int) -> pa.DictionaryArray:
