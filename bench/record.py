@@ -34,8 +34,10 @@ import argparse
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from vrdemo.record import DEFAULT_THRESHOLDS, RecordSettings, TaskScenario, episode_seed, run_bare
 from vrdemo.record.dataset import episode_id
@@ -51,27 +53,28 @@ from vrdemo.record.scenarios import task_names
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
 
-def timed_physics(world: WorldLike, demo: DemonstratorLike) -> list[float]:
-    """Wrap the world's step and the demonstrator's act with a CPU clock. Returns a cell
-    holding the seconds spent in them: the same work in both arms (the same episode, stepped
+def clocked(
+    function: Callable[..., Any], label: str, spent: dict[str, float]
+) -> Callable[..., Any]:
+    """`function` with the CPU seconds of each call added to ``spent[label]``."""
+
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        began = time.process_time()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            spent[label] += time.process_time() - began
+
+    return wrapper
+
+
+def timed_physics(world: WorldLike, demo: DemonstratorLike) -> dict[str, float]:
+    """Clock the world's step and the demonstrator's act. Returns where the seconds spent in
+    them accumulate (``["physics"]``): the same work in both arms (the same episode, stepped
     the same way), so their ratio shows how much the machine's load moved between the runs."""
-    spent = [0.0]
-    step, act = world.step, demo.act
-    clock = time.process_time
-
-    def timed_step() -> None:
-        began = clock()
-        step()
-        spent[0] += clock() - began
-
-    def timed_act() -> bool:
-        began = clock()
-        going = act()
-        spent[0] += clock() - began
-        return going
-
-    world.step = timed_step  # type: ignore[method-assign]
-    demo.act = timed_act  # type: ignore[method-assign]
+    spent = {"physics": 0.0}
+    world.step = clocked(world.step, "physics", spent)  # type: ignore[method-assign]
+    demo.act = clocked(demo.act, "physics", spent)  # type: ignore[method-assign]
     return spent
 
 
@@ -92,7 +95,7 @@ def bare_run(scenario: TaskScenario, seed: int) -> Bare:
         steps = run_bare(world, demo)
         cpu = time.process_time() - began
         particles = sum(len(g.body_ids) for g in world.particle_groups.values())
-        return Bare(cpu, physics[0], steps * world.dt, particles)
+        return Bare(cpu, physics["physics"], steps * world.dt, particles)
     finally:
         world.close()
 
@@ -128,7 +131,7 @@ def recorded_run(
     shutil.rmtree(folder)
     return Recorded(
         ended - began,
-        physics[0],
+        physics["physics"],
         recording.recorder_seconds,
         ended - written_from,
         recording.steps * world.dt,

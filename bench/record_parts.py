@@ -13,8 +13,8 @@ from __future__ import annotations
 import argparse
 import time
 from collections import defaultdict
-from collections.abc import Callable
-from typing import Any
+
+from record import clocked  # bench scripts are not a package
 
 from vrdemo.record import RecordSettings, TaskScenario, episode_seed, run_demonstration
 from vrdemo.record.detect import EventDetector
@@ -30,17 +30,6 @@ PARTS: list[tuple[type, str, str]] = [
 ]
 
 
-def timed(method: Callable[..., Any], label: str, spent: dict[str, float]) -> Callable[..., Any]:
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        began = time.process_time()
-        try:
-            return method(*args, **kwargs)
-        finally:
-            spent[label] += time.process_time() - began
-
-    return wrapper
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=3)
@@ -48,7 +37,7 @@ def main() -> None:
     args = parser.parse_args()
     spent: dict[str, float] = defaultdict(float)
     for cls, name, label in PARTS:
-        setattr(cls, name, timed(getattr(cls, name), label, spent))
+        setattr(cls, name, clocked(getattr(cls, name), label, spent))
     print("| world | part | CPU s | share of the rest of the loop |")
     print("|---|---|---|---|")
     for task in task_names():

@@ -37,10 +37,9 @@ def test_grids_and_support_faces_of_every_episode() -> None:
         assert physics["particle_log_every_steps"] == physics["detect_every_steps"]
         steps = pq.read_table(folder / "particles.parquet", columns=["step"]).column("step")
         every = physics["particle_log_every_steps"]
-        logged = sorted(set(steps.to_pylist()))
-        assert logged == [*range(0, meta["steps"], every), meta["steps"]] or logged == list(
-            range(0, meta["steps"] + 1, every)
-        )
+        # Step 0, every `every`-th step, and the final step (once, if it is on the grid).
+        expected = sorted({*range(0, meta["steps"], every), meta["steps"]})
+        assert sorted(set(steps.to_pylist())) == expected
         support, radius = SUPPORTS[meta["scenario"]]
         face = meta["surfaces"][support]
         assert face["shape"] == "disc" and face["radius"] == pytest.approx(radius)
