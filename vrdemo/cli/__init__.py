@@ -1,0 +1,13 @@
+"""The `vrdemo` command line: thin wrappers that parse options and call the packages.
+
+One module per group of commands; each registers its commands on :data:`app` when imported,
+and ``vrdemo --help`` lists them in the order of the imports below.
+"""
+
+# isort: off
+from vrdemo.cli.app import app
+from vrdemo.cli import query, record, viz, export
+
+# isort: on
+
+__all__ = ["app", "export", "query", "record", "viz"]

@@ -1,0 +1,91 @@
+"""`vrdemo query` and `vrdemo info`: ask a dataset, and say what it holds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from vrdemo.cli.app import app, fail
+from vrdemo.cli.output import OutputFormat, render
+from vrdemo.logic import RuleError
+
+
+@app.command()
+def query(
+    file: Annotated[Path, typer.Argument(help="A rule file (.dl).")],
+    data: Annotated[
+        Path | None,
+        typer.Option("--data", "-d", help="Dataset folder [default: data/sample]."),
+    ] = None,
+    goal: Annotated[
+        str | None,
+        typer.Option("--goal", "-g", help="Run this goal instead of the file's ?- queries."),
+    ] = None,
+    output: Annotated[OutputFormat, typer.Option("--format", "-f", help="Output format.")] = (
+        OutputFormat.table
+    ),
+    timeout: Annotated[
+        float | None, typer.Option(help="Stop a query after this many seconds.")
+    ] = None,
+    steps: Annotated[int | None, typer.Option(help="Stop a query after this many steps.")] = None,
+) -> None:
+    """Run a rule file's ?- queries (or --goal) over a dataset and print the answers."""
+    from vrdemo.kb import DatasetError, KnowledgeBase
+
+    try:
+        dataset = data if data is not None else default_dataset()
+        kb = KnowledgeBase.open(dataset) if dataset is not None else KnowledgeBase()
+        kb.consult(file)
+        for warning in kb.program.warnings:
+            typer.echo(warning.render(), err=True)
+        if goal is not None:
+            results = [(goal, kb.ask(goal, steps=steps, seconds=timeout))]
+        else:
+            program = kb.program
+            results = [
+                (q.text, program.run_goal(q.goal, q.location, steps=steps, seconds=timeout))
+                for q in program.queries
+            ]
+    except RuleError as error:
+        fail(error.render())
+        return
+    except DatasetError as error:
+        fail(f"error: {error}")
+        return
+    typer.echo(render(results, output), nl=False)
+
+
+def default_dataset() -> Path | None:
+    """data/sample under the current folder, else the one shipped beside the package."""
+    for candidate in (Path("data/sample"), Path(__file__).resolve().parents[2] / "data/sample"):
+        if (candidate / "dataset.json").is_file():
+            return candidate
+    return None
+
+
+@app.command()
+def info(data: Annotated[Path, typer.Argument(help="A dataset folder.")]) -> None:
+    """What a dataset holds: episodes per scenario, their outcomes, its size."""
+    from vrdemo.kb import DatasetError
+    from vrdemo.kb.raw import RawStore
+
+    try:
+        episodes = RawStore.open(data).episodes.values()
+    except DatasetError as error:
+        fail(f"error: {error}")
+        return
+    by_scenario: dict[str, list[bool | None]] = {}
+    for episode in episodes:
+        outcome = episode.meta.get("outcome", {})
+        success = outcome.get("success") if isinstance(outcome, dict) else None
+        by_scenario.setdefault(episode.scenario, []).append(success)
+    size = sum(
+        f.stat().st_size for f in data.rglob("*") if f.is_file() and ".vrdemo-cache" not in f.parts
+    )
+    typer.echo(f"{data}: {sum(map(len, by_scenario.values()))} episodes, {size / 1e6:.1f} MB")
+    for scenario, outcomes in sorted(by_scenario.items()):
+        good = sum(1 for o in outcomes if o is True)
+        bad = sum(1 for o in outcomes if o is False)
+        typer.echo(f"  {scenario}: {len(outcomes)} episodes, {good} succeeded, {bad} failed")

@@ -1,0 +1,66 @@
+"""`vrdemo record`: scripted demonstrations into a dataset (vrdemo.record)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from vrdemo.cli.app import app, positive
+
+
+@app.command()
+def record(
+    task: Annotated[str, typer.Argument(help="the task to demonstrate: pancake or pizza")],
+    count: Annotated[int, typer.Option("-n", "--count", min=1, help="episodes 0..N-1")],
+    out: Annotated[Path, typer.Option("--out", help="dataset folder (created if missing)")],
+    seed: Annotated[int, typer.Option("--seed", min=0, help="base seed of the episodes")] = 0,
+    jobs: Annotated[int, typer.Option("--jobs", min=1, help="parallel processes")] = 1,
+    rate: Annotated[
+        float | None,
+        typer.Option("--rate", callback=positive, help="frames per simulated second [30]"),
+    ] = None,
+    particle_rate: Annotated[
+        float | None,
+        typer.Option(
+            "--particle-rate", callback=positive, help="particle poses per simulated second [10]"
+        ),
+    ] = None,
+) -> None:
+    """Record demonstrations into a dataset; complete episodes are kept, the rest recorded."""
+    from vrdemo.record import (
+        DatasetError,
+        RecordSettings,
+        UnknownScenario,
+        record_dataset,
+        task_scenario,
+    )
+    from vrdemo.record.report import follow, print_summary
+
+    console = Console(stderr=True)
+    try:
+        scenario = task_scenario(task)
+    except UnknownScenario as error:
+        raise typer.BadParameter(str(error), param_hint="TASK") from None
+    if out.exists() and not out.is_dir():
+        raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
+    settings = RecordSettings()
+    if rate is not None:
+        settings = replace(settings, log_rate_hz=rate)
+    if particle_rate is not None:
+        settings = replace(settings, particle_rate_hz=particle_rate)
+    results = record_dataset(scenario, out, count, seed, settings, jobs)
+    try:
+        summary = follow(results, count, console)
+    except (DatasetError, OSError) as error:  # a dataset folder we cannot continue or write
+        console.print(f"[red]error:[/red] {error}")
+        raise typer.Exit(2) from None
+    except KeyboardInterrupt:
+        console.print("interrupted: complete episodes are kept; run the same command to go on")
+        raise typer.Exit(130) from None
+    print_summary(summary, task, console)
+    if summary.errors:
+        raise typer.Exit(1)
