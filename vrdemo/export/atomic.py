@@ -1,11 +1,12 @@
 """Atomic output: everything is written beside OUT under a hidden temporary name and renamed
 into place when complete, so an interrupted export leaves nothing that looks like an export.
 
-The rule for an existing OUT: it is refused, unless ``force``; then the new export replaces
-it (a file in one ``os.replace``; a folder is first renamed aside, then the new one renamed
-in, then the old one deleted). Temporary names end in ``.vrdemo-tmp`` and carry the writing
-process's id; one left by a process that is gone (killed mid-export) is removed by the next
-export to the same OUT.
+OUT is never the dataset the export reads, inside it or above it, whatever ``force`` says
+(vrdemo.outputs). The rule for an existing OUT: it is refused, unless ``force``; then the new
+export replaces it (a file in one ``os.replace``; a folder is first renamed aside, then the
+new one renamed in, then the old one deleted). Temporary names end in ``.vrdemo-tmp`` and
+carry the writing process's id; one left by a process that is gone (killed mid-export) is
+removed by the next export to the same OUT.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from vrdemo.export.source import ExportError
+from vrdemo.outputs import refuse_overlap
 from vrdemo.tempfiles import TEMP_SUFFIX, abandoned, temp_name
 
 
@@ -39,8 +41,10 @@ def _remove(path: Path) -> None:
 
 
 @contextmanager
-def atomic_output(out: Path, *, folder: bool, force: bool) -> Iterator[Path]:
-    """Yield a temporary path to write the export into; on success it becomes ``out``."""
+def atomic_output(out: Path, *, reads: Path, folder: bool, force: bool) -> Iterator[Path]:
+    """Yield a temporary path to write the export of the dataset ``reads`` into; on success
+    it becomes ``out``."""
+    refuse_overlap(out, reads)
     if out.exists() and not force:
         raise ExportError(f"{out}: exists; choose another --out or pass --force to replace it")
     if out.exists() and out.is_dir() != folder:

@@ -71,7 +71,7 @@ def export_events(
         raise ExportError(f"{out}: the events table must end in .parquet")
     selected = select_episodes(data, scenario, episodes or ())
     summary = ExportSummary(out)
-    with atomic_output(out, folder=False, force=force) as temp:
+    with atomic_output(out, reads=data, folder=False, force=force) as temp:
         writer = pq.ParquetWriter(temp, SCHEMA, compression="zstd")
         try:
             rows: list[dict[str, Any]] = []

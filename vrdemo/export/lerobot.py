@@ -166,7 +166,7 @@ def export_lerobot(
     every, rate = log_every(selected)
     check_actions(selected)
     layout = read_layout(selected)
-    with atomic_output(out, folder=True, force=force) as root:
+    with atomic_output(out, reads=data, folder=True, force=force) as root:
         writer = LeRobotWriter(root, features(layout), ExportSummary(out))
         for episode in selected:
             writer.add(episode, episode_frames(episode, layout, every))

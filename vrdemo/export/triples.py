@@ -37,7 +37,8 @@ def export_triples(
         raise ExportError(f"{out}: the triples file must end in .nt (N-Triples) or .ttl (Turtle)")
     selected = select_episodes(data, scenario, episodes or ())
     summary = ExportSummary(out)
-    with atomic_output(out, folder=False, force=force) as temp, temp.open("w") as stream:
+    output = atomic_output(out, reads=data, folder=False, force=force)
+    with output as temp, temp.open("w") as stream:
         writer = TurtleWriter(stream) if rdf_format == "turtle" else NTriplesWriter(stream)
         if ontology:
             summary.rows += writer.add(ONTOLOGY_PATH)

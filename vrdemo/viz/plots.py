@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from vrdemo.kb import KnowledgeBase
+from vrdemo.outputs import refuse_overlap
 from vrdemo.viz.bodies import BodyPoint, world_spec
 from vrdemo.viz.errors import SelectionError
 from vrdemo.viz.figures import Plot, save
@@ -55,6 +56,7 @@ def make_plot(request: PlotRequest) -> tuple[Plot, list[Path]]:
     """Draw the figure a request asks for and write it; returns the figure and the files."""
     if request.kind not in KINDS:
         raise SelectionError(f"unknown plot {request.kind!r}; the plots are {', '.join(KINDS)}")
+    refuse_overlap(request.out, request.data)
     kb = open_knowledge_base(request.data, request.rules)
     plot = draw(kb, request)
     return plot, save(plot, request.out)

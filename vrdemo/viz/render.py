@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from vrdemo.kb.raw import Episode, RawStore
+from vrdemo.outputs import refuse_overlap
 from vrdemo.sim.bullet import pb
 from vrdemo.sim.scene import build_object, build_table
 from vrdemo.sim.spec import WorldSpec
@@ -208,6 +209,7 @@ def render_episode(
     seconds (default: the whole episode). A GIF keeps identical consecutive frames as one
     frame shown longer (Pillow merges them); MP4 and PNG frames keep every frame."""
     check_movie_path(out)
+    refuse_overlap(out, data)
     raw = RawStore.open(data)
     episode = episode_by_id(list(raw.episodes.values()), episode_id, scenario)
     spec = world_spec(episode.scenario, world)
