@@ -37,6 +37,7 @@ the arbitrary sign of an eigenvector.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -46,7 +47,8 @@ import numpy as np
 from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.raw import Episode, RawStore
 from vrdemo.logic.errors import PrologError
-from vrdemo.logic.values import Compound
+from vrdemo.logic.values import Compound, to_term
+from vrdemo.logic.writer import format_term
 
 Answers = list[Sequence[Any]]
 
@@ -84,19 +86,35 @@ TURNED_OVER = -0.5
 cosine with the old one below -0.5 (a pancake left standing on its edge is not flipped)."""
 
 
+MAX_GRID_SIDE = 2048
+"""Cells along a side of coverage/5's grid at most: 2048 x 2048 cells take about 70 MB while
+they are counted (a cell smaller than a particle says no more than one of a particle's size)."""
+
+
+def grid_diameter(box: np.ndarray) -> float:
+    """The diameter of the disc inscribed in a box's footprint (min xyz, max xyz)."""
+    return float(min(box[3] - box[0], box[4] - box[1]))
+
+
+def grid_side(box: np.ndarray, cell: float) -> int:
+    """How many cells of side ``cell`` fit along the diameter of a box's disc."""
+    return int(grid_diameter(box) // cell)
+
+
 def disc_coverage(points: np.ndarray, box: np.ndarray, cell: float) -> float:
     """The share of a round support's top covered by points: the disc inscribed in the box's
     footprint is cut into square cells of side ``cell`` (those wholly inside the disc), and a
-    cell is covered when at least one point lies over it."""
+    cell is covered when at least one point lies over it. The grid has ``grid_side`` cells a
+    side, which the caller keeps within MAX_GRID_SIDE."""
     centre = (box[:2] + box[3:5]) / 2
-    radius = float(min(box[3] - box[0], box[4] - box[1])) / 2
-    n = int(2 * radius // cell)
+    radius = grid_diameter(box) / 2
+    n = grid_side(box, cell)
     if n < 1:
         return 0.0
     edges = (np.arange(n + 1) - n / 2) * cell
     middles = (edges[:-1] + edges[1:]) / 2
-    cx, cy = np.meshgrid(middles, middles, indexing="ij")
-    inside = np.hypot(np.abs(cx) + cell / 2, np.abs(cy) + cell / 2) <= radius
+    far = np.abs(middles) + cell / 2  # each cell's corner farthest from the centre, per axis
+    inside = np.hypot(far[:, None], far[None, :]) <= radius
     local = points[:, :2] - centre
     hits, _, _ = np.histogram2d(local[:, 0], local[:, 1], bins=[edges, edges])
     return float(np.count_nonzero((hits > 0) & inside)) / max(1, int(np.count_nonzero(inside)))
@@ -222,21 +240,25 @@ class Computed:
         self.names = names  # (episode, model argument) -> [(raw name, is a particle group)]
 
     def episode(self, where: str, value: Any) -> Episode:
-        episode = self.raw().episode(value) if isinstance(value, str) else None
-        if episode is None:
+        found = self.raw().episode(atom_argument(value, where, "Ep"))
+        if found is None:
             raise PrologError("existence error", f"{where}: no episode {value!r} in the dataset")
-        return episode
+        return found
 
     def target(self, where: str, ep: Any, model: Any) -> Target:
-        if isinstance(model, Compound) and model.name == "on" and len(model.args) == 2:
-            group = self.target(where, ep, model.args[0])
-            support = self.target(where, ep, model.args[1])
+        what = model_argument(model, where)
+        if isinstance(what, tuple):
+            group = self.named(where, ep, what[0])
+            support = self.named(where, ep, what[1])
             if not group.is_group or support.is_group:
                 raise PrologError(
                     "domain error",
                     f"{where}: on(Group, Support) takes a particle group and a model",
                 )
             return Target(group.episode, group.name, True, support.name)
+        return self.named(where, ep, what)
+
+    def named(self, where: str, ep: Any, model: str) -> Target:
         episode = self.episode(where, ep)
         found = self.names(episode, model)
         if not found:
@@ -270,8 +292,9 @@ class Computed:
 
     # -- the predicates, each in its batched form -----------------------------------------
     def flip(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
-        targets = [self.target("check_model_flip/5", ep, m) for ep, m, *_ in calls]
-        times = [(number(s, "Start"), number(e, "End")) for _, _, s, e, _ in calls]
+        where = "check_model_flip/5"
+        targets = [self.target(where, ep, m) for ep, m, *_ in calls]
+        times = [(seconds(s, where, "Start"), seconds(e, where, "End")) for _, _, s, e, _ in calls]
         groups = [i for i, t in enumerate(targets) if t.is_group]
         models = [i for i, t in enumerate(targets) if not t.is_group]
         flipped: dict[int, bool | None] = {}
@@ -307,9 +330,10 @@ class Computed:
         ]
 
     def roundness(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
-        targets = [self.group("pancake_roundness/4", ep, m) for ep, m, _, _ in calls]
+        where = "pancake_roundness/4"
+        targets = [self.group(where, ep, m) for ep, m, _, _ in calls]
         reads = self.read_particles(
-            [(t, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+            [(t, seconds(c[2], where, "T")) for t, c in zip(targets, calls, strict=True)]
         )
         answers: list[Answers] = []
         for call, points in zip(calls, reads, strict=True):
@@ -318,9 +342,10 @@ class Computed:
         return answers
 
     def particles(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
-        targets = [self.group("particles_at/4", ep, g) for ep, g, _, _ in calls]
+        where = "particles_at/4"
+        targets = [self.group(where, ep, g) for ep, g, _, _ in calls]
         reads = self.read_particles(
-            [(t, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+            [(t, seconds(c[2], where, "T")) for t, c in zip(targets, calls, strict=True)]
         )
         return [
             [(*call[:3], [[int(r[0]), *map(float, r[1:])] for r in points])] if len(points) else []
@@ -328,38 +353,50 @@ class Computed:
         ]
 
     def count(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
-        targets = [self.group("particle_count/4", ep, g) for ep, g, _, _ in calls]
+        where = "particle_count/4"
+        targets = [self.group(where, ep, g) for ep, g, _, _ in calls]
         reads = self.read_particles(
-            [(t, number(c[2], "T")) for t, c in zip(targets, calls, strict=True)]
+            [(t, seconds(c[2], where, "T")) for t, c in zip(targets, calls, strict=True)]
         )
         return [[(*call[:3], len(points))] for call, points in zip(calls, reads, strict=True)]
 
     def coverage(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
-        targets = [self.group("coverage/5", ep, m) for ep, m, *_ in calls]
+        where = "coverage/5"
+        targets = [self.group(where, ep, m) for ep, m, *_ in calls]
         for target in targets:
             if target.support is None:
                 raise PrologError("domain error", "coverage/5 takes on(Group, Support)")
-        times = [number(c[2], "T") for c in calls]
-        cells = [number(c[3], "Cell") for c in calls]
-        if any(cell <= 0 for cell in cells):
-            raise PrologError("domain error", "coverage/5: Cell must be a positive length")
+        times = [seconds(c[2], where, "T") for c in calls]
+        cells = [length(c[3], where, "Cell") for c in calls]
         reads = self.read_particles(list(zip(targets, times, strict=True)))
         boxes = self.raw().boxes_at(
             [(t.episode, t.support, at) for t, at in zip(targets, times, strict=True)]  # type: ignore[misc]
         )
         answers: list[Answers] = []
-        for call, points, box, cell in zip(calls, reads, boxes, cells, strict=True):
+        for call, target, points, box, cell in zip(
+            calls, targets, reads, boxes, cells, strict=True
+        ):
             if box is None:
                 answers.append([])
                 continue
+            side = grid_side(box, cell)
+            if side > MAX_GRID_SIDE:
+                least = grid_diameter(box) / MAX_GRID_SIDE
+                raise PrologError(
+                    "resource error",
+                    f"{where}: a Cell of {cell:g} m cuts the top of {target.support} into "
+                    f"{side} x {side} cells, more than {MAX_GRID_SIDE} x {MAX_GRID_SIDE}: "
+                    f"take a Cell of at least {least:.3g} m",
+                )
             answers.append([(*call[:4], disc_coverage(points[:, 1:], box, cell))])
         return answers
 
     def pose(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
-        targets = [self.model("pose_at/4", ep, m) for ep, m, _, _ in calls]
+        where = "pose_at/4"
+        targets = [self.model(where, ep, m) for ep, m, _, _ in calls]
         poses = self.raw().poses_at(
             [
-                (t.episode, t.name, "base", number(c[2], "T"))
+                (t.episode, t.name, "base", seconds(c[2], where, "T"))
                 for t, c in zip(targets, calls, strict=True)
             ]
         )
@@ -376,7 +413,13 @@ class Computed:
         targets = [self.model(where, ep, m) for ep, m, *_ in calls]
         reads = self.raw().trajectories(
             [
-                (t.episode, t.name, text(c[2], "Link"), number(c[3], "Start"), number(c[4], "End"))
+                (
+                    t.episode,
+                    t.name,
+                    str.__str__(atom_argument(c[2], where, "Link")),
+                    seconds(c[3], where, "Start"),
+                    seconds(c[4], where, "End"),
+                )
                 for t, c in zip(targets, calls, strict=True)
             ]
         )
@@ -431,13 +474,62 @@ def one_at_a_time(
     return call
 
 
-def number(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise PrologError("type error", f"{name} must be a number of seconds, found {value!r}")
-    return float(value)
-
-
-def text(value: Any, name: str) -> str:
+# -- a rule's arguments, checked before anything is read ---------------------------------
+def atom_argument(value: Any, where: str, argument: str) -> str:
+    """A name argument (an atom or an IRI: an episode, a link), else a type error."""
     if not isinstance(value, str):
-        raise PrologError("type error", f"{name} must be a name, found {value!r}")
-    return str.__str__(value)
+        raise PrologError(
+            "type error", f"{where}: {argument} must be an atom, found {shown(value)}"
+        )
+    return value
+
+
+def model_argument(value: Any, where: str) -> str | tuple[str, str]:
+    """A model argument: a name, or ``on(Group, Support)`` of two names as a pair."""
+    if isinstance(value, Compound) and value.name == "on" and len(value.args) == 2:
+        group, support = value.args
+        if isinstance(group, str) and isinstance(support, str):
+            return group, support
+        raise PrologError(
+            "type error", f"{where}: on(Group, Support) takes two names, found {shown(value)}"
+        )
+    if isinstance(value, str):
+        return value
+    raise PrologError(
+        "type error",
+        f"{where}: the model must be an atom or on(Group, Support), found {shown(value)}",
+    )
+
+
+def real(value: Any, where: str, argument: str, what: str) -> float:
+    """A number argument as a float: an integer beyond the float range is an infinity (it is
+    later, or earlier, than every step; longer than every support), NaN is no value at all."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise PrologError("type error", f"{where}: {argument} must be {what}, found {shown(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf if value > 0 else -math.inf
+    if math.isnan(number):
+        raise PrologError("domain error", f"{where}: {argument} must be {what}, found nan")
+    return number
+
+
+def seconds(value: Any, where: str, argument: str) -> float:
+    """An instant in the episode's simulation seconds (an infinity: before or after it all)."""
+    return real(value, where, argument, "a number of seconds")
+
+
+def length(value: Any, where: str, argument: str) -> float:
+    """A positive length in metres."""
+    metres = real(value, where, argument, "a length in metres")
+    if metres <= 0:
+        raise PrologError(
+            "domain error", f"{where}: {argument} must be a positive length, found {shown(value)}"
+        )
+    return metres
+
+
+def shown(value: Any) -> str:
+    """A rule's argument as the rule wrote it."""
+    return format_term(to_term(value))
