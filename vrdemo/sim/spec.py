@@ -14,10 +14,48 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-Vec3 = tuple[float, float, float]
-Range = tuple[float, float]
-Rgba = tuple[float, float, float, float]
+# The limits of a world that builds and records in finite time: every number is finite (YAML's
+# .inf and .nan are refused), and each kind of quantity has a range wide enough for any
+# tabletop scene. Each bound is checked where the field is read, so an error names the field.
+MAX_LENGTH = 10.0
+"""Metres: sizes, radii, offsets, placements and the hand's start (the table is ~1 m)."""
+MAX_MASS = 1000.0
+"""Kilograms, for an object, a hand part or a particle."""
+MAX_FORCE = 1e6
+"""Newtons, the hand's drive and grip."""
+MAX_FRICTION = 100.0
+MAX_DT = 0.1
+"""Seconds per physics step (the worlds use 1/120 s; a tenth of a second already lets a
+falling particle pass through the table)."""
+MAX_GRAVITY = 100.0
+MAX_ITERATIONS = 1000
+MAX_CHECK_STEPS = 100_000
+MAX_PARTICLES = 10_000
+"""Particles of a world, all groups together. Each costs one PyBullet call per logged step
+and a body in every contact query: 250 record at about 300 steps per second here, 10,000
+at a few (docs/performance.md, "Recording")."""
+MAX_FILE_NODES = 100_000
+"""Values in a world file, YAML aliases counted as often as they are used (the worlds have
+about 300): a file of aliases of aliases expands exponentially."""
+
+Length = Annotated[float, Field(gt=0, le=MAX_LENGTH)]
+Coordinate = Annotated[float, Field(ge=-MAX_LENGTH, le=MAX_LENGTH)]
+Mass = Annotated[float, Field(gt=0, le=MAX_MASS)]
+Force = Annotated[float, Field(gt=0, le=MAX_FORCE)]
+Friction = Annotated[float, Field(ge=0, le=MAX_FRICTION)]
+Share = Annotated[float, Field(ge=0, le=1)]
+CheckSteps = Annotated[int, Field(gt=0, le=MAX_CHECK_STEPS)]
 PositiveFloat = Annotated[float, Field(gt=0)]
+Vec3 = tuple[Coordinate, Coordinate, Coordinate]
+Size3 = tuple[Length, Length, Length]
+Angles = tuple[float, float, float]
+Range = tuple[Coordinate, Coordinate]
+Rgba = tuple[Share, Share, Share, Share]
+NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_-]*$"
+Name = Annotated[str, Field(pattern=NAME_PATTERN)]
+"""An object's, particle group's or part's name: it becomes part of IRIs and file names."""
+Curie = Annotated[str, Field(pattern=r"^[A-Za-z_][\w-]*:[A-Za-z_][\w-]*$")]
+"""An ontology class, ``prefix:Local``."""
 
 
 class WorldFileError(Exception):
@@ -36,16 +74,16 @@ class WorldFileError(Exception):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Box(_Strict):
     """A box of full extents `size` at `offset` (turned by `rpy`) in the object frame."""
 
     type: Literal["box"]
-    size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
+    size: Size3
     offset: Vec3 = (0.0, 0.0, 0.0)
-    rpy: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Angles = (0.0, 0.0, 0.0)
 
     def volume(self) -> float:
         return self.size[0] * self.size[1] * self.size[2]
@@ -58,10 +96,10 @@ class Cylinder(_Strict):
     """A cylinder along the object's z axis (before `rpy`)."""
 
     type: Literal["cylinder"]
-    radius: PositiveFloat
-    length: PositiveFloat
+    radius: Length
+    length: Length
     offset: Vec3 = (0.0, 0.0, 0.0)
-    rpy: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Angles = (0.0, 0.0, 0.0)
 
     def volume(self) -> float:
         return 3.141592653589793 * self.radius**2 * self.length
@@ -72,9 +110,9 @@ class Cylinder(_Strict):
 
 class Sphere(_Strict):
     type: Literal["sphere"]
-    radius: PositiveFloat
+    radius: Length
     offset: Vec3 = (0.0, 0.0, 0.0)
-    rpy: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Angles = (0.0, 0.0, 0.0)
 
     def volume(self) -> float:
         return 4.0 / 3.0 * 3.141592653589793 * self.radius**3
@@ -90,7 +128,7 @@ class Compound(_Strict):
     """Named primitive parts of one rigid body (a Bullet compound shape)."""
 
     type: Literal["compound"]
-    parts: dict[str, Primitive] = Field(min_length=1)
+    parts: dict[Name, Primitive] = Field(min_length=1)
 
 
 Shape = Annotated[Box | Cylinder | Sphere | Compound, Field(discriminator="type")]
@@ -114,7 +152,7 @@ class Placement(_Strict):
 
     x: Range
     y: Range
-    yaw: Range = (0.0, 0.0)
+    yaw: tuple[float, float] = (0.0, 0.0)
 
     @model_validator(mode="after")
     def _ordered(self) -> Placement:
@@ -128,18 +166,18 @@ class Placement(_Strict):
 class Cavity(_Strict):
     """The inside of a container (a box in the object frame) where its particles start."""
 
-    size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
+    size: Size3
     offset: Vec3 = (0.0, 0.0, 0.0)
 
 
 class ObjectSpec(_Strict):
-    cls: str = Field(alias="class", pattern=r"^[A-Za-z_][\w-]*:[A-Za-z_][\w-]*$")
+    cls: Curie = Field(alias="class")
     shape: Shape
-    mass: PositiveFloat
+    mass: Mass
     fixed: bool = False
-    friction: float = Field(default=0.6, ge=0)
-    rolling_friction: float = Field(default=0.0, ge=0)
-    restitution: float = Field(default=0.0, ge=0, le=1)
+    friction: Friction = 0.6
+    rolling_friction: Friction = 0.0
+    restitution: Share = 0.0
     color: Rgba = (0.7, 0.7, 0.7, 1.0)
     placement: Placement
     cavity: Cavity | None = None
@@ -152,12 +190,12 @@ class ObjectSpec(_Strict):
 
 
 class ParticleGroupSpec(_Strict):
-    cls: str = Field(alias="class", pattern=r"^[A-Za-z_][\w-]*:[A-Za-z_][\w-]*$")
-    count: int = Field(gt=0)
-    radius: PositiveFloat
-    mass: PositiveFloat
-    friction: float = Field(default=0.8, ge=0)
-    rolling_friction: float = Field(default=0.001, ge=0)
+    cls: Curie = Field(alias="class")
+    count: int = Field(gt=0, le=MAX_PARTICLES)
+    radius: Length
+    mass: Mass
+    friction: Friction = 0.8
+    rolling_friction: Friction = 0.001
     color: Rgba = (0.9, 0.8, 0.4, 1.0)
     container: str | None = None
 
@@ -165,9 +203,9 @@ class ParticleGroupSpec(_Strict):
 
 
 class TableSpec(_Strict):
-    cls: str = Field(default="knowrob:Table", alias="class")
-    size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
-    friction: float = Field(default=0.6, ge=0)
+    cls: Curie = Field(default="knowrob:Table", alias="class")
+    size: Size3
+    friction: Friction = 0.6
     color: Rgba = (0.55, 0.4, 0.3, 1.0)
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
@@ -177,33 +215,33 @@ class HandSpec(_Strict):
     """The gripper: a palm with two finger links on prismatic joints along the hand's y axis;
     the fingers point along the hand's -z axis."""
 
-    cls: str = Field(default="knowrob:Hand", alias="class")
+    cls: Curie = Field(default="knowrob:Hand", alias="class")
     start: Vec3
-    palm_size: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (0.04, 0.11, 0.03)
-    finger_size: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (0.025, 0.012, 0.08)
-    finger_open: PositiveFloat = 0.05
-    finger_force: PositiveFloat = 15.0
-    palm_mass: PositiveFloat = 0.4
-    finger_mass: PositiveFloat = 0.05
-    drive_force: PositiveFloat = 400.0
-    friction: float = Field(default=1.0, ge=0)
+    palm_size: Size3 = (0.04, 0.11, 0.03)
+    finger_size: Size3 = (0.025, 0.012, 0.08)
+    finger_open: Length = 0.05
+    finger_force: Force = 15.0
+    palm_mass: Mass = 0.4
+    finger_mass: Mass = 0.05
+    drive_force: Force = 400.0
+    friction: Friction = 1.0
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
 
 
 class PhysicsSpec(_Strict):
-    dt: PositiveFloat = 1.0 / 240.0
-    solver_iterations: int = Field(default=10, gt=0)
-    gravity: float = -9.81
+    dt: float = Field(default=1.0 / 240.0, gt=0, le=MAX_DT)
+    solver_iterations: int = Field(default=10, gt=0, le=MAX_ITERATIONS)
+    gravity: float = Field(default=-9.81, ge=-MAX_GRAVITY, le=MAX_GRAVITY)
     #: contactBreakingThreshold for particles (DESIGN.md §3: the default 0.02 m costs ~10x).
-    particle_contact_threshold: PositiveFloat = 0.001
+    particle_contact_threshold: Length = 0.001
 
 
 class GraspAssistSpec(_Strict):
     """Attach an object to the hand while both fingers touch it and the grip is closing."""
 
-    min_grip: float = Field(default=0.5, ge=0, le=1)
-    release_after_steps: int = Field(default=6, gt=0)
+    min_grip: Share = 0.5
+    release_after_steps: CheckSteps = 6
 
 
 class FlowAssistSpec(_Strict):
@@ -211,7 +249,7 @@ class FlowAssistSpec(_Strict):
 
     group: str
     surface: str
-    check_every_steps: int = Field(default=2, gt=0)
+    check_every_steps: CheckSteps = 2
 
 
 class PancakeAssistSpec(_Strict):
@@ -222,10 +260,10 @@ class PancakeAssistSpec(_Strict):
     surface: str
     tool: str
     tool_part: str
-    check_every_steps: int = Field(default=12, gt=0)
+    check_every_steps: CheckSteps = 12
     settle_speed: PositiveFloat = 0.05
     settle_time: PositiveFloat = 0.5
-    min_particles: int = Field(default=10, gt=0)
+    min_particles: int = Field(default=10, gt=0, le=MAX_PARTICLES)
     carry_max_tilt_deg: float = Field(default=60.0, gt=0, le=180)
 
 
@@ -236,9 +274,9 @@ class SpoonAssistSpec(_Strict):
     tool: str
     tool_part: str
     groups: tuple[str, ...]
-    check_every_steps: int = Field(default=4, gt=0)
+    check_every_steps: CheckSteps = 4
     release_tilt_deg: float = Field(default=35.0, gt=0, le=180)
-    max_particles: int = Field(default=40, gt=0)
+    max_particles: int = Field(default=40, gt=0, le=MAX_PARTICLES)
 
 
 class PourAssistSpec(_Strict):
@@ -271,12 +309,15 @@ class WorldSpec(_Strict):
     physics: PhysicsSpec = PhysicsSpec()
     table: TableSpec
     hand: HandSpec
-    objects: dict[str, ObjectSpec]
-    particles: dict[str, ParticleGroupSpec] = {}
+    objects: dict[Name, ObjectSpec]
+    particles: dict[Name, ParticleGroupSpec] = {}
     assists: AssistsSpec = AssistsSpec()
 
     @model_validator(mode="after")
     def _references(self) -> WorldSpec:
+        total = sum(group.count for group in self.particles.values())
+        if total > MAX_PARTICLES:
+            raise ValueError(f"particles: {total} in all, more than {MAX_PARTICLES}")
         reserved = {"hand", "table"}
         for name in self.objects:
             if name in reserved:
@@ -343,6 +384,11 @@ def _number(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _message(error: Any) -> str:
     kind = error["type"]
     ctx = error.get("ctx", {})
@@ -352,10 +398,18 @@ def _message(error: Any) -> str:
         return f"must be >= {_number(ctx['ge'])}"
     if kind == "less_than_equal":
         return f"must be <= {_number(ctx['le'])}"
+    if kind == "finite_number":
+        return "must be a finite number"
+    if kind in ("float_type", "float_parsing"):
+        return f"must be a number, not {_shown(error.get('input'))}"
+    if kind in ("int_type", "int_parsing", "int_from_float"):
+        return f"must be a whole number, not {_shown(error.get('input'))}"
     if kind == "missing":
         return "required"
     if kind == "extra_forbidden":
         return "unknown field"
+    if kind == "string_pattern_mismatch" and ctx.get("pattern") == NAME_PATTERN:
+        return "not a name (letters, digits, _ and -, not starting with a digit or -)"
     if kind == "string_pattern_mismatch":
         return "must be a CURIE like knowrob:Spatula"
     if kind == "union_tag_invalid":
@@ -367,7 +421,9 @@ def _message(error: Any) -> str:
 
 def _field(loc: tuple[Any, ...]) -> str:
     # Discriminated unions put the tag ("box") into the location; it is not a field the user wrote.
-    parts = [str(p) for p in loc if p not in ("box", "cylinder", "sphere", "compound")]
+    # A dict key's own error ends in "[key]": the key is the field.
+    tags = ("box", "cylinder", "sphere", "compound", "[key]")
+    parts = [str(p) for p in loc if p not in tags]
     return ".".join(parts)
 
 
@@ -379,21 +435,51 @@ def _split_value_error(message: str) -> tuple[str, str]:
     return "", message
 
 
+def _count_values(data: Any) -> int:
+    """The values of a loaded YAML document, each alias counted where it is used; stops
+    counting past MAX_FILE_NODES (no recursion: YAML nests as deep as its composer lets it)."""
+    count, stack = 0, [data]
+    while stack and count <= MAX_FILE_NODES:
+        value = stack.pop()
+        count += 1
+        if isinstance(value, dict):
+            stack.extend(value.keys())
+            stack.extend(value.values())
+        elif isinstance(value, list):
+            stack.extend(value)
+    return count
+
+
 def load_world_spec(path: str | Path) -> WorldSpec:
     """Read and validate a world file; raise WorldFileError naming the file and the field."""
     file = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        raw = Path(path).read_bytes()
     except OSError as exc:
         raise WorldFileError(file, "", f"cannot read: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise WorldFileError(
+            file, f"line {line}", f"not UTF-8 text (byte {raw[exc.start]:#04x})"
+        ) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else ""
         raise WorldFileError(file, where, "not valid YAML") from None
+    except RecursionError:  # the YAML composer recurses once per level of nesting
+        raise WorldFileError(file, "", "nested too deeply to be a world file") from None
+    except ValueError as exc:  # a value YAML cannot make, e.g. an integer of 5,000 digits
+        raise WorldFileError(file, "", f"not valid YAML: {exc}") from None
     if not isinstance(data, dict):
         raise WorldFileError(file, "", "must be a mapping of world settings")
+    if _count_values(data) > MAX_FILE_NODES:
+        raise WorldFileError(
+            file, "", f"more than {MAX_FILE_NODES} values (YAML aliases counted as expanded)"
+        )
     try:
         return WorldSpec.model_validate(data)
     except ValidationError as exc:
