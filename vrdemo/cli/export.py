@@ -50,6 +50,9 @@ def export(
     except KeyboardInterrupt:
         fail(f"interrupted: nothing was written to {out}", 130)
         return
+    except OSError as error:  # the output's disk: full, gone, read-only
+        fail(f"error: nothing was written to {out}: {error}")
+        return
     what = {
         ExportKind.lerobot: f" ({summary.succeeded} succeeded, {summary.failed} failed), "
         f"{summary.frames} frames",

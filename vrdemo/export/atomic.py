@@ -55,8 +55,15 @@ def atomic_output(out: Path, *, reads: Path, folder: bool, force: bool) -> Itera
     remove_stale_temps(out)
     temp = temp_path(out)
     _remove(temp)
-    if folder:
-        temp.mkdir()
+    try:  # made first, so that a folder the user cannot write is found before any reading
+        if folder:
+            temp.mkdir()
+        else:
+            temp.touch()
+    except OSError as error:
+        raise ExportError(
+            f"{out.parent}: cannot write {out.name} here: {error.strerror or error}"
+        ) from None
     try:
         yield temp
         _commit(temp, out, folder)
