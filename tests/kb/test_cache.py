@@ -87,6 +87,24 @@ def test_a_touched_file_is_parsed_again(dataset: Path) -> None:
     assert store.report is not None and store.report.parsed == 1
 
 
+def test_an_edit_that_keeps_the_size_and_restores_the_mtime_is_parsed_again(
+    dataset: Path,
+) -> None:
+    RdfStore.open(dataset)
+    path = events_file(dataset, 3)
+    stat = path.stat()
+    text = path.read_text()
+    edited = text.replace('"make a pancake"', '"make a crepe!!"')  # the same length
+    assert edited != text and len(edited.encode()) == stat.st_size
+    path.write_text(edited)
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # what `touch -r` would put back
+    assert (path.stat().st_size, path.stat().st_mtime_ns) == (stat.st_size, stat.st_mtime_ns)
+    store = RdfStore.open(dataset)
+    assert store.report is not None and store.report.parsed == 1
+    task = store.objects(episode_iri(3), IRI(KNOWROB + "taskContext"))
+    assert task == ("make a crepe!!",)
+
+
 def test_a_removed_episode_leaves_the_store(dataset: Path) -> None:
     RdfStore.open(dataset)
     shutil.rmtree(events_file(dataset, 0).parent)

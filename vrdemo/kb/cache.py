@@ -5,14 +5,17 @@ are kept in three files of one *generation* plus a manifest:
 
 - ``manifest.json``: format version, generation, the term counts per kind, and per source file
   (in load order) its path (relative to the dataset, or absolute when outside it), size,
-  ``mtime_ns`` and number of triples; the triples of file *k* are the rows that follow those of
-  files ``0 … k-1``;
+  ``mtime_ns``, ``ctime_ns`` and number of triples; the triples of file *k* are the rows that
+  follow those of files ``0 … k-1``;
 - ``terms-<generation>.arrow``: Arrow IPC, one string column: the IRIs, then the strings, then
   the atoms (see vrdemo.kb.encoding);
 - ``arrays-<generation>.npz``: ``triples`` (int32, n × 3: s, p, o ids), ``ints`` (int64),
   ``floats`` (float64).
 
-A source file whose size and ``mtime_ns`` match its manifest entry is not parsed again. Writing
+A source file whose size, ``mtime_ns`` and ``ctime_ns`` match its manifest entry is not parsed
+again. Size and modification time alone are not enough: an editor (or ``touch -r``) can put
+back both after changing a file, but the inode's change time is set by the kernel on every
+write and cannot be restored (copying a dataset changes it too: the copy is parsed once). Writing
 is atomic: the data files of a new generation are written under temporary names and renamed,
 then the manifest is replaced (``os.replace``), then older generations are deleted; a reader
 sees either the old cache or the new one (or, if an older generation is deleted while it reads,
@@ -41,8 +44,8 @@ from vrdemo.kb.encoding import TermTable
 CACHE_DIR: Final = ".vrdemo-cache"
 MANIFEST: Final = "manifest.json"
 FORMAT: Final = "vrdemo-triple-cache"
-# Bump when decoding or file selection changes, so that old caches are rebuilt.
-FORMAT_VERSION: Final = 1
+# Bump when decoding, file selection or the stamp changes, so that old caches are rebuilt.
+FORMAT_VERSION: Final = 2
 
 
 @dataclass(frozen=True)
@@ -52,6 +55,7 @@ class SourceStamp:
     path: str
     size: int
     mtime_ns: int
+    ctime_ns: int
 
 
 @dataclass(frozen=True)
@@ -85,7 +89,10 @@ def read_cache(cache_dir: Path) -> CachedTriples | None:
             ints=ints,
             floats=floats,
         )
-        sources = [SourceStamp(f["path"], f["size"], f["mtime_ns"]) for f in manifest["files"]]
+        sources = [
+            SourceStamp(f["path"], f["size"], f["mtime_ns"], f["ctime_ns"])
+            for f in manifest["files"]
+        ]
         counts = [int(f["triples"]) for f in manifest["files"]]
         if sum(counts) != len(triples) or (len(triples) and triples.max() >= len(table)):
             return None
@@ -123,7 +130,13 @@ def _write_generation(cache_dir: Path, content: CachedTriples) -> None:
             "atoms": len(table.atoms),
         },
         "files": [
-            {"path": s.path, "size": s.size, "mtime_ns": s.mtime_ns, "triples": n}
+            {
+                "path": s.path,
+                "size": s.size,
+                "mtime_ns": s.mtime_ns,
+                "ctime_ns": s.ctime_ns,
+                "triples": n,
+            }
             for s, n in zip(content.sources, content.counts, strict=True)
         ],
     }

@@ -324,7 +324,7 @@ def _stamps(files: Sequence[Path], root: Path) -> list[SourceStamp]:
             stat = os.stat(text)
         except OSError as error:
             raise DatasetError(file, f"cannot read: {error.strerror or error}") from None
-        stamps.append(SourceStamp(name, stat.st_size, stat.st_mtime_ns))
+        stamps.append(SourceStamp(name, stat.st_size, stat.st_mtime_ns, stat.st_ctime_ns))
     return stamps
 
 
