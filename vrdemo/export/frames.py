@@ -35,7 +35,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vrdemo.kb.errors import DatasetError
-from vrdemo.kb.raw import Episode
+from vrdemo.kb.raw import Episode, literal_paths
 
 HAND = "hand"
 FINGERS = ("finger_left", "finger_right")
@@ -82,11 +82,12 @@ def read_layout(episodes: list[Episode]) -> Layout:
     connection = duckdb.connect()
     try:
         links = connection.execute(
-            "SELECT DISTINCT model, link FROM read_parquet($files)", {"files": frames}
+            "SELECT DISTINCT model, link FROM read_parquet($files)",
+            {"files": literal_paths(frames)},
         ).fetchall()
         groups = connection.execute(
             'SELECT "group", max(particle) + 1 FROM read_parquet($files) GROUP BY 1 ORDER BY 1',
-            {"files": particles},
+            {"files": literal_paths(particles)},
         ).fetchall()
     except duckdb.Error as error:
         text = str(error)

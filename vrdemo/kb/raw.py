@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -231,13 +232,22 @@ class RawStore:
         cursor = self.connection.cursor()
         try:
             cursor.register("requests", table)
-            return cursor.execute(sql, {"files": files}).fetchnumpy()
+            return cursor.execute(sql, {"files": literal_paths(files)}).fetchnumpy()
         except (duckdb.IOException, duckdb.InvalidInputException) as error:
             raise DatasetError(
                 culprit(files, error), f"cannot be read: {first_line(error)}"
             ) from None
         finally:
             cursor.close()
+
+
+def literal_paths(files: list[str]) -> list[str]:
+    """The paths for DuckDB's read_parquet, which reads each as a glob pattern: a dataset in
+    a folder named ``data[12]`` would otherwise read ``data1``'s files (and find none of its
+    own), one named ``a*`` every folder that starts with ``a``. Each wildcard is put in
+    brackets, the glob's way of writing it literally; the ``filename`` column then gives the
+    path as it is."""
+    return [re.sub(r"([*?\[])", r"[\1]", f) for f in files]
 
 
 def split_by_request(rows: dict[str, np.ndarray], count: int, width: int) -> list[np.ndarray]:
