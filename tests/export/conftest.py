@@ -31,12 +31,23 @@ class ShortScenario:
         return task_scenario(self.name).outcome(world)
 
 
+def record_short(root: Path, episodes: int) -> Path:
+    results = list(
+        record_dataset(ShortScenario("pancake"), root, episodes, 11, RecordSettings(), jobs=1)
+    )
+    errors = [r.error for r in results if r.error]
+    assert not errors, errors
+    return root
+
+
 @pytest.fixture(scope="session")
 def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if (SAMPLE / "dataset.json").is_file():
         return SAMPLE
-    root = tmp_path_factory.mktemp("export-source") / "short"
-    results = list(record_dataset(ShortScenario("pancake"), root, 3, 11, RecordSettings(), jobs=1))
-    errors = [r.error for r in results if r.error]
-    assert not errors, errors
-    return root
+    return record_short(tmp_path_factory.mktemp("export-source") / "short", 3)
+
+
+@pytest.fixture(scope="session")
+def short_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Two short pancake episodes (SHORT_STEPS each), for exports that cost per frame."""
+    return record_short(tmp_path_factory.mktemp("export-short") / "short", 2)

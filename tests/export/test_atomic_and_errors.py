@@ -37,14 +37,14 @@ def test_a_failure_midway_leaves_nothing_that_looks_complete(
 ) -> None:
     written = []
 
-    def failing_sidecar(root: Path, index: int, *args: object) -> None:
-        written.append(index)
+    def failing_provenance(episode: object) -> dict[str, object]:
+        written.append(len(written))
         if len(written) == 2:
             raise OSError("disk full (simulated)")
-        original(root, index, *args)  # type: ignore[arg-type]
+        return original(episode)  # type: ignore[arg-type]
 
-    original = lerobot_module.write_sidecar
-    monkeypatch.setattr(lerobot_module, "write_sidecar", failing_sidecar)
+    original = lerobot_module.provenance
+    monkeypatch.setattr(lerobot_module, "provenance", failing_provenance)
     out = tmp_path / "export"
     with pytest.raises(OSError, match="simulated"):
         export_lerobot(dataset, out, scenario=first(dataset)[0])

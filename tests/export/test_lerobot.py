@@ -35,14 +35,24 @@ def info_of(out: Path) -> dict[str, Any]:
     return json.loads((out / "meta/info.json").read_text())
 
 
+def episode_rows(out: Path) -> list[dict[str, Any]]:
+    return pq.read_table(out / "meta/episodes/chunk-000/file-000.parquet").to_pylist()
+
+
 def sources(dataset: Path, out: Path) -> list[tuple[int, Episode]]:
-    """(export episode index, source episode) from the sidecars."""
+    """(export episode index, source episode) from the episodes' provenance columns."""
     by_iri = discover_episodes(dataset)
-    pairs = []
-    for path in sorted((out / "meta/vrdemo").glob("episode_*.json")):
-        sidecar = json.loads(path.read_text())
-        pairs.append((sidecar["episode_index"], by_iri[sidecar["source"]["iri"]]))
-    return pairs
+    return [(r["episode_index"], by_iri[r["vrdemo/source_iri"]]) for r in episode_rows(out)]
+
+
+def same_pose(exported: Any, logged: list[float]) -> bool:
+    """A pose equal to the logged one, its quaternion up to sign (q and -q are one rotation:
+    the export keeps each series' signs continuous)."""
+    exported = np.asarray(exported, dtype=np.float64)
+    logged_array = np.asarray(logged, dtype=np.float64)
+    close = np.allclose(exported[:3], logged_array[:3], rtol=1e-6, atol=1e-7)
+    q, r = exported[3:7], logged_array[3:7]
+    return close and (np.allclose(q, r, atol=1e-6) or np.allclose(q, -r, atol=1e-6))
 
 
 def data_table(out: Path) -> dict[str, np.ndarray]:
@@ -85,7 +95,7 @@ def test_frames_match_the_source_episode_by_episode(dataset: Path, exported: Pat
         assert list(columns["index"][rows]) == list(range(rows.start, rows.stop))
         state = columns["observation.state"][rows]
         for k in (0, len(on_grid) // 2, len(on_grid) - 1):
-            assert state[k][:7] == pytest.approx([on_grid[k][c] for c in POSE])
+            assert same_pose(state[k][:7], [on_grid[k][c] for c in POSE])
             assert columns["timestamp"][rows][k] == pytest.approx(on_grid[k]["t"], abs=1e-5)
         actions = {
             r["step"]: r for r in pq.read_table(episode.folder / "actions.parquet").to_pylist()
@@ -93,7 +103,8 @@ def test_frames_match_the_source_episode_by_episode(dataset: Path, exported: Pat
         action = columns["action"][rows]
         for k in (0, 1, len(on_grid) // 3, len(on_grid) // 2, len(on_grid) - 1):
             logged = actions[on_grid[k]["step"]]
-            assert list(action[k]) == [logged[c] for c in (*POSE, "grip")]  # float32 both
+            assert same_pose(action[k][:7], [logged[c] for c in POSE])
+            assert action[k][7] == logged["grip"]  # float32 both
         done = columns["next.done"][rows]
         assert done[-1] and not done[:-1].any()
         success = columns["next.success"][rows]
@@ -117,7 +128,7 @@ def test_objects_and_particles_match_the_source(dataset: Path, exported: Path) -
     for r in frames:
         if r["model"] != "hand" and r["link"] == "base":
             at = env_names.index(f"{r['model']}.x")
-            assert env[at : at + 7] == pytest.approx([r[c] for c in POSE])
+            assert same_pose(env[at : at + 7], [r[c] for c in POSE])
     # Particles are logged on their own grid: a frame holds the latest particle step at or
     # before it. Check the middle frame and, where the grids differ, the frame after it.
     logged = np.unique(pq.read_table(episode.particles, columns=["step"]).column("step"))
@@ -137,9 +148,9 @@ def test_objects_and_particles_match_the_source(dataset: Path, exported: Path) -
             assert positions[slot] == pytest.approx([p["x"], p["y"], p["z"]])
 
 
-def test_episodes_tasks_and_sidecars(dataset: Path, exported: Path) -> None:
+def test_episodes_tasks_and_provenance(dataset: Path, exported: Path) -> None:
     info = info_of(exported)
-    episodes = pq.read_table(exported / "meta/episodes/chunk-000/file-000.parquet").to_pylist()
+    episodes = episode_rows(exported)
     assert [e["episode_index"] for e in episodes] == list(range(info["total_episodes"]))
     assert episodes[0]["dataset_from_index"] == 0
     for before, after in itertools.pairwise(episodes):
@@ -155,22 +166,38 @@ def test_episodes_tasks_and_sidecars(dataset: Path, exported: Path) -> None:
     assert tasks_table.schema.pandas_metadata["index_columns"] == ["task"]
     tasks = {r["task"]: r["task_index"] for r in tasks_table.to_pylist()}
     assert len(tasks) == info["total_tasks"]
+    frames = pq.read_table(exported / "data/chunk-000/file-000.parquet").to_pydict()
     for index, episode in sources(dataset, exported):
-        sidecar = json.loads((exported / f"meta/vrdemo/episode_{index:06d}.json").read_text())
-        for key in ("seed", "params", "outcome"):
-            assert sidecar[key] == episode.meta[key]
-        assert sidecar["success"] == episode.meta["outcome"]["success"]
-        assert episodes[index]["tasks"] == [episode.meta["instruction"]]
-        assert sidecar["frames"] == episodes[index]["length"]
+        row = episodes[index]
+        assert row["vrdemo/seed"] == episode.meta["seed"]
+        assert (row["vrdemo/scenario"], row["vrdemo/source_episode"]) == (
+            episode.scenario,
+            episode.id,
+        )
+        for key in ("params", "outcome", "physics"):
+            assert json.loads(row[f"vrdemo/{key}"]) == episode.meta[key]
+        assert row["vrdemo/success"] == episode.meta["outcome"]["success"]
+        demonstrator = episode.meta.get("demonstrator")
+        assert row["vrdemo/demonstrator"] == (
+            demonstrator and json.dumps(demonstrator, sort_keys=True)
+        )
+        assert row["tasks"] == [episode.meta["instruction"]]
         assert episode.meta["instruction"] in tasks
+        # Every frame names its source too (LeRobot's delete and split keep frame columns).
+        rows = range(row["dataset_from_index"], row["dataset_to_index"])
+        assert {frames["vrdemo.source_iri"][k] for k in rows} == {episode.iri}
+    assert not (exported / "meta/vrdemo").exists()
 
 
 def test_stats_agree_with_the_data(exported: Path) -> None:
     info = info_of(exported)
     stats = json.loads((exported / "meta/stats.json").read_text())
     columns = data_table(exported)
-    assert set(stats) == set(info["features"])
+    numeric = {n for n, f in info["features"].items() if f["dtype"] != "string"}
+    assert set(stats) == numeric
     for name, values in columns.items():
+        if name not in numeric:
+            continue
         x = values.astype(np.float64).reshape(len(values), -1)
         s = stats[name]
         assert s["count"] == [info["total_frames"]]
@@ -198,6 +225,37 @@ def test_same_dataset_same_export(dataset: Path, exported: Path, tmp_path: Path)
     export_lerobot(dataset, again, scenario=first_scenario(dataset))
     for path in sorted(p for p in exported.rglob("*") if p.is_file()):
         assert (again / path.relative_to(exported)).read_bytes() == path.read_bytes(), path
+
+
+def test_quaternions_are_continuous_in_every_episode(exported: Path) -> None:
+    """q and -q are one rotation: no series flips sign between consecutive frames."""
+    info = info_of(exported)
+    columns = data_table(exported)
+    series = [("observation.state", 3), ("action", 3)]
+    env_names = info["features"]["observation.environment_state"]["names"]
+    series += [
+        ("observation.environment_state", k) for k, n in enumerate(env_names) if n.endswith(".qx")
+    ]
+    episodes = columns["episode_index"]
+    checked = 0
+    for name, at in series:
+        q = columns[name][:, at : at + 4].astype(np.float64)
+        same_episode = episodes[1:] == episodes[:-1]
+        dots = np.einsum("ij,ij->i", q[1:], q[:-1])[same_episode]
+        assert dots.min() >= 0, name
+        checked += len(dots)
+    assert checked > 0
+    state, action = columns["observation.state"], columns["action"]
+    for start in np.flatnonzero(columns["frame_index"] == 0):
+        assert state[start, 6] >= 0  # the hand's first orientation has qw >= 0
+        assert state[start, 3:7] @ action[start, 3:7] >= 0  # the target's is nearest it
+
+
+def test_no_feature_is_a_type_lerobot_cannot_normalise(exported: Path) -> None:
+    """LeRobot's normalisers subtract a mean from observations and actions: no bool there."""
+    for name, feature in info_of(exported)["features"].items():
+        if name.startswith(("observation.", "action")):
+            assert feature["dtype"] in ("float32", "video"), name
 
 
 def test_memory_holds_one_episode_at_a_time(dataset: Path, tmp_path: Path) -> None:

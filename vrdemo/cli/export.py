@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
@@ -32,18 +33,37 @@ def export(
         list[str] | None, typer.Option("--episode", help="Only these episode ids (repeatable).")
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing OUT.")] = False,
+    cameras: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--cameras",
+            help="lerobot: render a video of camera NAME[:WxH] (scene, hand; repeatable).",
+        ),
+    ] = None,
 ) -> None:
     """Export a dataset for tools that do not know vrdemo (written atomically)."""
-    from vrdemo.export import ExportError, export_events, export_lerobot, export_triples
+    from vrdemo.export import (
+        ExportError,
+        ExportSummary,
+        export_events,
+        export_lerobot,
+        export_triples,
+    )
     from vrdemo.kb import DatasetError
 
-    exporters = {
+    exporters: dict[ExportKind, Callable[..., ExportSummary]] = {
         ExportKind.lerobot: export_lerobot,
         ExportKind.triples: export_triples,
         ExportKind.events: export_events,
     }
+    if cameras and kind != ExportKind.lerobot:
+        fail(f"error: --cameras: the {kind.value} export has no cameras (lerobot has)")
+        return
+    options = {"cameras": cameras} if cameras else {}
     try:
-        summary = exporters[kind](data, out, scenario=scenario, episodes=episode, force=force)
+        summary = exporters[kind](
+            data, out, scenario=scenario, episodes=episode, force=force, **options
+        )
     except (DatasetError, ExportError) as error:
         fail(f"error: {error}")
         return

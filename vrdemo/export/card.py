@@ -30,16 +30,17 @@ FEATURE_MEANINGS = {
     "by model name",
     "observation.particles": "particle positions (m), one slot per group and particle id; "
     "zero where the mask is false",
-    "observation.particles_mask": "true where the slot's particle exists in the episode",
+    "observation.particles_mask": "1.0 where the slot's particle exists in the episode, else 0.0",
     "action": "the hand's commanded target, as the demonstrator set it on seeing the frame: "
     "position (m), orientation quaternion, grip command (0 open .. 1 closed)",
     "next.success": "true on the last frame of an episode whose measured outcome is a success",
     "next.done": "true on the last frame of every episode",
     "timestamp": "seconds of simulation time since the episode's start",
     "frame_index": "frame number within the episode",
-    "episode_index": "episode number in this export (the sidecar names the source episode)",
+    "episode_index": "episode number in this export (meta/episodes names the source episode)",
     "index": "frame number in the whole export",
     "task_index": "row of meta/tasks.parquet",
+    "vrdemo.source_iri": "the IRI of the source episode in vrdemo's dataset (kept by every edit)",
 }
 
 
@@ -89,8 +90,8 @@ def card_text(
         "",
         *outcome_table(episodes),
         "",
-        "Per episode, `meta/vrdemo/episode_NNNNNN.json` keeps the source episode, its seed, the "
-        "demonstrator's skill parameters and the full measured outcome.",
+        "Per episode, the `vrdemo/…` columns of `meta/episodes` keep the source episode, its "
+        "seed, the demonstrator, its skill parameters and the full measured outcome (JSON).",
         "",
         "## Tasks",
         "",
@@ -119,6 +120,8 @@ def card_text(
         "acted on that step's state, i.e. the command that drives the hand to the next step. "
         "Its grip is the command (0 open .. 1 closed), not the opening the state measures.",
         particle_identity(info),
+        "- Quaternions are continuous: each series takes the sign (q or -q, the same rotation) "
+        "nearest its previous frame.",
         "- Statistics (`meta/stats.json`, and per episode in `meta/episodes`) are computed as "
         "LeRobot v3.0 does, with exact per-episode quantiles.",
         "",

@@ -10,14 +10,21 @@ links and particle groups of the exported episodes:
 - ``observation.particles`` (3 per slot): the positions of the particles, one slot per
   (group, particle id), groups by name, ids in order; a group has as many slots as the most
   particles it has in any exported episode, and slots an episode lacks are zero, with
-  ``observation.particles_mask`` false. Particles are logged on their own, coarser grid
-  (``particle_log_every_steps``): a frame holds the latest particle poses logged at or before
-  its step;
+  ``observation.particles_mask`` 0 (float32 0 or 1, not bool: LeRobot's normalisers subtract
+  a mean from every observation, which bool tensors do not allow). Particles are logged on
+  their own, coarser grid (``particle_log_every_steps``): a frame holds the latest particle
+  poses logged at or before its step;
 - ``action`` (8): the hand's commanded target at the frame, as the recorder logged it in
   actions.parquet: position, orientation and the grip command (0 open .. 1 closed), the
   command the demonstrator gave on seeing that frame's state. An episode recorded before the
   recorder logged targets has no actions.parquet and is refused (`check_actions`): the next
   frame's pose is not the command, and a silent stand-in would mislabel the data.
+
+Quaternions are kept continuous: q and -q are the same rotation, and the recorder logs
+whichever PyBullet gives, so a series can flip sign from one frame to the next (components
+jump by up to 2, which a policy sees as a discontinuity). Each series (the hand's pose, its
+target, every object's pose) takes the sign nearest its previous frame; its first frame has
+qw >= 0, but the target's first frame takes the sign nearest the hand's first orientation.
 
 Frames are the logged steps on the log grid (every ``log_every_steps``-th step from 0): the
 recorder also logs an episode's final step when it falls between two grid steps, and that
@@ -136,8 +143,9 @@ class EpisodeFrames:
     state: np.ndarray  # (n, 8)
     environment: np.ndarray  # (n, 7 * objects)
     particles: np.ndarray  # (n, 3 * slots)
-    mask: np.ndarray  # (n, slots) bool
+    mask: np.ndarray  # (n, slots) float32, 1 where the slot's particle exists
     action: np.ndarray  # (n, 8)
+    fingers: np.ndarray  # (n, 2, 7) the finger links' poses (drawn by cameras, not exported)
 
     def __len__(self) -> int:
         return len(self.timestamp)
@@ -164,18 +172,37 @@ def episode_frames(episode: Episode, layout: Layout, log_every: int) -> EpisodeF
         return poses[rows]
 
     hand = pose_of(HAND, "base")
-    opening = np.linalg.norm(
-        pose_of(HAND, FINGERS[0])[:, :3] - pose_of(HAND, FINGERS[1])[:, :3], axis=1
-    )
-    state = np.column_stack([hand, opening]).astype(np.float32)
+    fingers = np.stack([pose_of(HAND, finger) for finger in FINGERS], axis=1)
+    opening = np.linalg.norm(fingers[:, 0, :3] - fingers[:, 1, :3], axis=1)
+    state = np.column_stack([continuous_pose(hand), opening]).astype(np.float32)
     environment = (
-        np.column_stack([pose_of(name, "base") for name in layout.objects])
+        np.column_stack([continuous_pose(pose_of(name, "base")) for name in layout.objects])
         if layout.objects
         else np.empty((len(steps), 0))
     ).astype(np.float32)
     timestamp = t[(model == HAND) & (link == "base")]
     particles, mask = _particles(episode, layout, steps)
-    return EpisodeFrames(timestamp, state, environment, particles, mask, _actions(episode, steps))
+    action = _actions(episode, steps)
+    action[:, 3:7] = continuous_quaternions(action[:, 3:7], reference=state[0, 3:7])
+    return EpisodeFrames(timestamp, state, environment, particles, mask, action, fingers)
+
+
+def continuous_quaternions(q: np.ndarray, reference: np.ndarray | None = None) -> np.ndarray:
+    """The (n, 4) xyzw quaternions ``q`` with each sign chosen nearest the frame before: no
+    two consecutive rows have a negative dot product. The first row has qw >= 0, or with a
+    ``reference``, the sign nearest it."""
+    if not len(q):
+        return q
+    dots = np.einsum("ij,ij->i", q[1:], q[:-1])
+    first = q[0] @ reference if reference is not None else q[0, 3]
+    flips = np.concatenate([[first < 0], dots < 0])
+    signs = np.where(np.cumsum(flips) % 2 == 1, -1.0, 1.0).astype(q.dtype)
+    return q * signs[:, None]
+
+
+def continuous_pose(poses: np.ndarray) -> np.ndarray:
+    """(n, 7) poses ``x y z qx qy qz qw`` with continuous quaternions."""
+    return np.column_stack([poses[:, :3], continuous_quaternions(poses[:, 3:7])])
 
 
 def _actions(episode: Episode, steps: np.ndarray) -> np.ndarray:
@@ -199,7 +226,7 @@ def _particles(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each frame's particle positions: those of the latest particle step at or before it."""
     positions = np.zeros((len(steps), layout.slots, 3), dtype=np.float32)
-    mask = np.zeros((len(steps), layout.slots), dtype=bool)
+    mask = np.zeros((len(steps), layout.slots), dtype=np.float32)
     if layout.slots:
         table = read_table(episode.particles, ["step", "group", "particle", "x", "y", "z"])
         step = table.column("step").to_numpy()
@@ -215,7 +242,7 @@ def _particles(
         latest = np.searchsorted(logged, steps, side="right") - 1
         held = latest >= 0  # a frame before the first particle step has none (never so)
         positions[held] = clouds[latest[held]]
-        mask[held] = present[latest[held]]
+        mask[held] = present[latest[held]]  # bool to 0.0 / 1.0
     return positions.reshape(len(steps), -1), mask
 
 

@@ -11,11 +11,18 @@
 Episodes are read and written one at a time (vrdemo.export.frames), so memory holds one
 episode whatever the dataset's size; the whole export is atomic (vrdemo.export.atomic).
 Failed episodes are exported like the others; ``next.success`` says how each ended.
+
+Where each episode came from (its source IRI, seed, outcome, demonstrator, skill parameters)
+is in columns of its own ``meta/episodes`` row (PROVENANCE), which LeRobot's merge and
+remove-feature keep, and the source IRI also in every frame (``vrdemo.source_iri``), which
+survives every edit LeRobot's tools make: their delete and split rebuild episode rows from
+a fixed set of columns and drop the others.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +30,16 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from vrdemo import __version__
 from vrdemo.export.atomic import atomic_output
+from vrdemo.export.cameras import (
+    CameraSpec,
+    CameraVideos,
+    EpisodeScene,
+    ImageStats,
+    parse_cameras,
+    require_ffmpeg,
+    video_feature,
+)
 from vrdemo.export.card import write_card
 from vrdemo.export.files import CHUNK_FILE, COMPRESSION, RollingParquet
 from vrdemo.export.frames import (
@@ -41,20 +56,42 @@ from vrdemo.export.stats import STAT_NAMES, Stats, StatsAggregate, as_json, feat
 from vrdemo.export.summary import ExportSummary, Progress
 from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.raw import Episode
+from vrdemo.viz.bodies import world_spec
 
 CODEBASE_VERSION = "v3.0"
 ROBOT_TYPE = "vrdemo_hand"
 CHUNKS_SIZE = 1000  # files per chunk folder (LeRobot's DEFAULT_CHUNK_SIZE)
 DATA_FILES_SIZE_IN_MB = 100  # LeRobot's DEFAULT_DATA_FILE_SIZE_IN_MB
-VIDEO_FILES_SIZE_IN_MB = 200  # LeRobot v3.0's default; no videos are written
+VIDEO_FILES_SIZE_IN_MB = 200  # LeRobot v3.0's default
 DATA_PATH = "data/" + CHUNK_FILE
+# LeRobot's create() writes this template unless told use_videos=False, cameras or not.
+VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
 EPISODES_PATH = "meta/episodes/" + CHUNK_FILE
-SIDECAR_PATH = "meta/vrdemo/episode_{episode_index:06d}.json"
 EPISODES_PER_ROW_GROUP = 64
+SOURCE_FEATURE = "vrdemo.source_iri"
+PROVENANCE = pa.schema(
+    [
+        ("vrdemo/source_iri", pa.string()),
+        ("vrdemo/scenario", pa.string()),
+        ("vrdemo/source_episode", pa.string()),
+        ("vrdemo/seed", pa.int64()),
+        ("vrdemo/base_seed", pa.int64()),
+        ("vrdemo/success", pa.bool_()),
+        ("vrdemo/demonstrator", pa.string()),  # JSON, null where the recording has none
+        ("vrdemo/params", pa.string()),  # JSON: the demonstrator's skill parameters
+        ("vrdemo/outcome", pa.string()),  # JSON: all that was measured on the final state
+        ("vrdemo/physics", pa.string()),  # JSON: time step, log rates, solver settings
+        ("vrdemo/event_counts", pa.string()),  # JSON: events per class
+        ("vrdemo/vrdemo_version", pa.string()),  # of the recording
+    ]
+)
 
 
-def features(layout: Layout) -> dict[str, dict[str, Any]]:
-    """info.json's features, in the data files' column order."""
+def features(
+    layout: Layout, cameras: Sequence[CameraSpec] = (), fps: float = 0.0
+) -> dict[str, dict[str, Any]]:
+    """info.json's features, in the data files' column order (videos are not in the data
+    files: LeRobot keeps them in videos/)."""
 
     def vector(dtype: str, names: list[str]) -> dict[str, Any]:
         return {"dtype": dtype, "shape": [len(names)], "names": names}
@@ -66,7 +103,8 @@ def features(layout: Layout) -> dict[str, dict[str, Any]]:
         "observation.state": vector("float32", list(STATE_NAMES)),
         "observation.environment_state": vector("float32", layout.environment_names),
         "observation.particles": vector("float32", layout.particle_names),
-        "observation.particles_mask": vector("bool", layout.slot_names),
+        "observation.particles_mask": vector("float32", layout.slot_names),
+        **{camera.key: video_feature(camera, fps) for camera in cameras},
         "action": vector("float32", list(ACTION_NAMES)),
         "next.success": scalar("bool"),
         "next.done": scalar("bool"),
@@ -75,27 +113,37 @@ def features(layout: Layout) -> dict[str, dict[str, Any]]:
         "episode_index": scalar("int64"),
         "index": scalar("int64"),
         "task_index": scalar("int64"),
+        SOURCE_FEATURE: scalar("string"),
     }
 
 
+ARROW_TYPES = {
+    "float32": pa.float32(),
+    "int64": pa.int64(),
+    "bool": pa.bool_(),
+    "string": pa.string(),
+}
+
+
 def arrow_type(feature: dict[str, Any]) -> pa.DataType:
-    value = {"float32": pa.float32(), "int64": pa.int64(), "bool": pa.bool_()}[feature["dtype"]]
+    value = ARROW_TYPES[feature["dtype"]]
     if feature["shape"] == [1]:
         return value
     return pa.list_(value, feature["shape"][0])
 
 
 def data_schema(feats: dict[str, dict[str, Any]]) -> pa.Schema:
-    return pa.schema([(name, arrow_type(f)) for name, f in feats.items()])
+    return pa.schema([(n, arrow_type(f)) for n, f in feats.items() if f["dtype"] != "video"])
 
 
 def frame_columns(
-    frames: EpisodeFrames, episode_index: int, first_index: int, task_index: int, success: bool
+    frames: EpisodeFrames, episode_index: int, first_index: int, task_index: int, episode: Episode
 ) -> dict[str, np.ndarray]:
     """One episode's values per feature (first axis: frames)."""
     n = len(frames)
     done = np.zeros(n, dtype=bool)
     done[-1] = True
+    success = episode_success(episode)
     return {
         "observation.state": frames.state,
         "observation.environment_state": frames.environment,
@@ -109,6 +157,7 @@ def frame_columns(
         "episode_index": np.full(n, episode_index, dtype=np.int64),
         "index": np.arange(first_index, first_index + n, dtype=np.int64),
         "task_index": np.full(n, task_index, dtype=np.int64),
+        SOURCE_FEATURE: np.full(n, episode.iri, dtype=object),
     }
 
 
@@ -154,8 +203,13 @@ def export_lerobot(
     episodes: list[str] | None = None,
     force: bool = False,
     progress: Progress | None = None,
+    cameras: list[str] | None = None,
 ) -> ExportSummary:
-    """Export a dataset's episodes (of one scenario: a LeRobot dataset has one layout)."""
+    """Export a dataset's episodes (of one scenario: a LeRobot dataset has one layout), with
+    a video per camera of ``cameras`` (``NAME[:WxH]``, vrdemo.export.cameras)."""
+    views = parse_cameras(cameras or [])
+    if views:
+        require_ffmpeg()
     selected = select_episodes(data, scenario, episodes or ())
     scenarios = sorted({e.scenario for e in selected})
     if len(scenarios) > 1:
@@ -167,11 +221,16 @@ def export_lerobot(
     check_actions(selected)
     layout = read_layout(selected)
     with atomic_output(out, reads=data, folder=True, force=force) as root:
-        writer = LeRobotWriter(root, features(layout), ExportSummary(out))
-        for episode in selected:
-            writer.add(episode, episode_frames(episode, layout, every))
-            if progress is not None:
-                progress(episode)
+        writer = LeRobotWriter(
+            root, features(layout, views, rate), ExportSummary(out), layout, views, rate
+        )
+        try:
+            for episode in selected:
+                writer.add(episode, episode_frames(episode, layout, every))
+                if progress is not None:
+                    progress(episode)
+        finally:
+            writer.close()
         writer.finish(rate, dataset_name(data), selected, every)
     return writer.summary
 
@@ -179,15 +238,31 @@ def export_lerobot(
 class LeRobotWriter:
     """Writes episodes as they come, then the files that sum them up."""
 
-    def __init__(self, root: Path, feats: dict[str, dict[str, Any]], summary: ExportSummary):
+    def __init__(
+        self,
+        root: Path,
+        feats: dict[str, dict[str, Any]],
+        summary: ExportSummary,
+        layout: Layout,
+        cameras: list[CameraSpec],
+        fps: float,
+    ) -> None:
         self.root = root
+        self.layout = layout
+        self.cameras = cameras
+        self.videos = (
+            CameraVideos(root, cameras, fps, VIDEO_FILES_SIZE_IN_MB, CHUNKS_SIZE)
+            if cameras
+            else None
+        )
         self.features = feats
         self.schema = data_schema(feats)
         self.data_files = RollingParquet(
             root / "data", self.schema, DATA_FILES_SIZE_IN_MB, CHUNKS_SIZE
         )
         self.episode_rows = EpisodeRows(root)
-        self.aggregates = {name: StatsAggregate() for name in feats}
+        self.aggregates = {n: StatsAggregate() for n, f in feats.items() if f["dtype"] != "string"}
+
         self.tasks: dict[str, int] = {}
         self.summary = summary
 
@@ -196,11 +271,13 @@ class LeRobotWriter:
         success = episode_success(episode)
         instruction = str(meta_field(episode, "instruction"))
         task_index = self.tasks.setdefault(instruction, len(self.tasks))
-        columns = frame_columns(frames, episode_index, first, task_index, success)
+        columns = frame_columns(frames, episode_index, first, task_index, episode)
         chunk, file = self.data_files.write(to_table(columns, self.schema))
-        stats = {name: feature_stats(values) for name, values in columns.items()}
-        for name, values in stats.items():
-            self.aggregates[name].add(values)
+        stats = {
+            name: feature_stats(values)
+            for name, values in columns.items()
+            if self.features[name]["dtype"] != "string"  # LeRobot has no stats for strings
+        }
         row = {
             "episode_index": episode_index,
             "tasks": [instruction],
@@ -210,12 +287,43 @@ class LeRobotWriter:
             "dataset_from_index": first,
             "dataset_to_index": first + len(frames),
         }
-        self.episode_rows.add(row, stats)
-        write_sidecar(self.root, episode_index, episode, len(frames))
+        if self.videos is not None:
+            row |= self.film(episode, frames, stats)
+        for name, values in stats.items():
+            self.aggregates[name].add(values)
+        self.episode_rows.add(row, stats, provenance(episode))
         self.summary.count(episode)
         self.summary.frames += len(frames)
         self.summary.succeeded += success
         self.summary.failed += not success
+
+    def film(
+        self, episode: Episode, frames: EpisodeFrames, stats: dict[str, Stats]
+    ) -> dict[str, Any]:
+        """Draw and encode every frame of the episode for each camera; the episode row's
+        video fields. The per-camera image stats go into ``stats``."""
+        assert self.videos is not None
+        row = self.videos.start_episode()
+        before = self.videos.file_sizes()
+        scene = EpisodeScene(world_spec(episode.scenario), self.layout, self.cameras)
+        image_stats = {camera.name: ImageStats() for camera in self.cameras}
+        try:
+            for k in range(len(frames)):
+                images = scene.draw(frames, k)
+                self.videos.add(images)
+                for name, picture in images.items():
+                    image_stats[name].add(picture)
+        finally:
+            scene.close()
+        self.videos.end_episode(row, before)
+        for camera in self.cameras:
+            stats[camera.key] = image_stats[camera.name].result()
+        return row
+
+    def close(self) -> None:
+        """Close the files still being written (on success before finish, or on failure)."""
+        if self.videos is not None:
+            self.videos.close()
 
     def finish(self, rate: float, source: str, episodes: list[Episode], every: int) -> None:
         self.data_files.close()
@@ -236,7 +344,7 @@ class LeRobotWriter:
             "fps": int(rate) if float(rate).is_integer() else rate,
             "splits": {"train": f"0:{summary.episodes}"},
             "data_path": DATA_PATH,
-            "video_path": None,  # LeRobot writes null when no feature is a video
+            "video_path": VIDEO_PATH,
             "features": self.features,
         }
         write_json(root / "meta/info.json", info)
@@ -252,11 +360,11 @@ class EpisodeRows:
         self.rows: list[dict[str, Any]] = []
         self.files: RollingParquet | None = None
 
-    def add(self, row: dict[str, Any], stats: dict[str, Stats]) -> None:
+    def add(self, row: dict[str, Any], stats: dict[str, Stats], origin: dict[str, Any]) -> None:
         for feature, per_stat in stats.items():
             for name in STAT_NAMES:
-                row[f"stats/{feature}/{name}"] = per_stat[name].tolist()
-        self.rows.append(row)
+                row[f"stats/{feature}/{name}"] = per_stat[name]
+        self.rows.append(row | origin)
         if len(self.rows) >= EPISODES_PER_ROW_GROUP:
             self.flush()
 
@@ -283,17 +391,30 @@ class EpisodeRows:
             ("dataset_from_index", pa.int64()),
             ("dataset_to_index", pa.int64()),
         ]
-        stats = [
-            (key, pa.list_(pa.int64() if key.endswith("/count") else pa.float64()))
+        videos = [
+            (key, pa.float64() if key.endswith("_timestamp") else pa.int64())
             for key in row
-            if key.startswith("stats/")
+            if key.startswith("videos/")
         ]
+        # Each stat's element type is that of its values (stats.py: LeRobot's types), nested
+        # as deep as the values are (a camera's stats are (3, 1, 1): one per channel).
+        stats = []
+        for key, value in row.items():
+            if key.startswith("stats/"):
+                element = pa.from_numpy_dtype(value.dtype)
+                for _ in range(value.ndim):
+                    element = pa.list_(element)
+                stats.append((key, element))
         tail = [("meta/episodes/chunk_index", pa.int64()), ("meta/episodes/file_index", pa.int64())]
-        return pa.schema(fields + stats + tail)
+        return pa.schema(fields + videos + stats + tail + list(PROVENANCE))
 
     def table(self, chunk: int, file: int, schema: pa.Schema) -> pa.Table:
         rows = [
-            {**r, "meta/episodes/chunk_index": chunk, "meta/episodes/file_index": file}
+            {
+                **{k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in r.items()},
+                "meta/episodes/chunk_index": chunk,
+                "meta/episodes/file_index": file,
+            }
             for r in self.rows
         ]
         return pa.Table.from_pylist(rows, schema=schema)
@@ -346,32 +467,27 @@ def write_tasks(path: Path, tasks: dict[str, int]) -> None:
     pq.write_table(table, path, compression=COMPRESSION)
 
 
-def write_sidecar(root: Path, episode_index: int, episode: Episode, frames: int) -> None:
-    """What LeRobot has no field for: where the episode came from, its seed, its skill
-    parameters and the outcome measured on its final physics state."""
+def provenance(episode: Episode) -> dict[str, Any]:
+    """The PROVENANCE columns of an episode's row: what LeRobot has no field for."""
     meta = episode.meta
-    sidecar = {
-        "episode_index": episode_index,
-        "source": {
-            "scenario": episode.scenario,
-            "episode": episode.id,
-            "iri": episode.iri,
-            "vrdemo_version": meta.get("vrdemo_version"),
-        },
-        "seed": meta_field(episode, "seed"),
-        "base_seed": meta.get("base_seed"),
-        "instruction": meta.get("instruction"),
-        "params": meta_field(episode, "params"),
-        "outcome": meta_field(episode, "outcome"),
-        "success": episode_success(episode),
-        "frames": frames,
-        "steps": meta.get("steps"),
-        "sim_seconds": meta.get("sim_seconds"),
-        "physics": meta.get("physics"),
-        "events": meta.get("events"),
-        "exported_by": f"vrdemo {__version__}",
+
+    def as_json(value: object) -> str | None:
+        return None if value is None else json.dumps(value, sort_keys=True)
+
+    return {
+        "vrdemo/source_iri": episode.iri,
+        "vrdemo/scenario": episode.scenario,
+        "vrdemo/source_episode": episode.id,
+        "vrdemo/seed": meta_field(episode, "seed"),
+        "vrdemo/base_seed": meta.get("base_seed"),
+        "vrdemo/success": episode_success(episode),
+        "vrdemo/demonstrator": as_json(meta.get("demonstrator")),
+        "vrdemo/params": as_json(meta_field(episode, "params")),
+        "vrdemo/outcome": as_json(meta_field(episode, "outcome")),
+        "vrdemo/physics": as_json(meta.get("physics")),
+        "vrdemo/event_counts": as_json(meta.get("events")),
+        "vrdemo/vrdemo_version": meta.get("vrdemo_version"),
     }
-    write_json(root / SIDECAR_PATH.format(episode_index=episode_index), sidecar)
 
 
 def write_json(path: Path, value: Any) -> None:

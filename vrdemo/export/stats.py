@@ -6,7 +6,12 @@ and the quantiles ``q01 q10 q50 q90 q99``, each an array over the feature's dime
 ``aggregate_stats`` does: min of mins, max of maxes, count-weighted mean, the pooled variance,
 and count-weighted means of the quantiles (an approximation LeRobot makes too). Episode
 quantiles here are exact (``numpy.quantile``), where LeRobot estimates them from histograms.
-Booleans count as 0 and 1.
+
+The types are LeRobot's: ``min`` and ``max`` keep the feature's own dtype (a bool feature's
+are booleans, an int64 feature's integers, a float feature's doubles), ``count`` is an
+integer and the rest are doubles (booleans count as 0 and 1), so that LeRobot's tools can
+concatenate these stats with those of a dataset LeRobot wrote itself (its merge refuses to
+mix a double ``min`` with a boolean one).
 """
 
 from __future__ import annotations
@@ -21,12 +26,23 @@ STAT_NAMES = ("min", "max", "mean", "std", "count", *QUANTILES)
 Stats = dict[str, np.ndarray]
 
 
+def extreme_dtype(values: np.ndarray) -> np.dtype:
+    """The dtype of a feature's ``min`` and ``max``: bool, int64 or float64, as LeRobot's."""
+    if values.dtype == np.bool_:
+        return np.dtype(np.bool_)
+    if np.issubdtype(values.dtype, np.integer):
+        return np.dtype(np.int64)
+    return np.dtype(np.float64)
+
+
 def feature_stats(values: np.ndarray) -> Stats:
     """The stats of one feature over one episode's frames (first axis: frames)."""
-    x = np.asarray(values, dtype=np.float64).reshape(len(values), -1)
+    raw = np.asarray(values).reshape(len(values), -1)
+    x = raw.astype(np.float64)
+    extreme = extreme_dtype(raw)
     stats: Stats = {
-        "min": x.min(axis=0),
-        "max": x.max(axis=0),
+        "min": raw.min(axis=0).astype(extreme),
+        "max": raw.max(axis=0).astype(extreme),
         "mean": x.mean(axis=0),
         "std": x.std(axis=0),
         "count": np.array([len(x)], dtype=np.int64),

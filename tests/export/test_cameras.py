@@ -1,0 +1,106 @@
+"""Camera videos in the LeRobot export: what LeRobot's reader needs (features, episode rows,
+one MP4 per camera with the episodes one after another, image stats), and pictures that show
+the exported poses."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from vrdemo.export import ExportError, export_lerobot
+from vrdemo.export.cameras import parse_cameras
+
+imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="the video extra is not installed")
+
+SIZE = (64, 64)
+KEYS = ("observation.images.scene", "observation.images.hand")
+
+
+@pytest.fixture(scope="module")
+def filmed(short_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Two short episodes filmed by both cameras, small."""
+    out = tmp_path_factory.mktemp("cameras") / "export"
+    size = f"{SIZE[0]}x{SIZE[1]}"
+    export_lerobot(short_dataset, out, cameras=[f"scene:{size}", f"hand:{size}"])
+    return out
+
+
+def decoded(path: Path) -> list[np.ndarray]:
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta: dict[str, Any] = reader.__next__()
+    width, height = meta["size"]
+    return [np.frombuffer(f, np.uint8).reshape(height, width, 3) for f in reader]
+
+
+def test_features_rows_and_videos_are_what_lerobot_reads(filmed: Path) -> None:
+    info = json.loads((filmed / "meta/info.json").read_text())
+    episodes = pq.read_table(filmed / "meta/episodes/chunk-000/file-000.parquet").to_pylist()
+    data = pq.read_table(filmed / "data/chunk-000/file-000.parquet")
+    fps = info["fps"]
+    for key in KEYS:
+        feature = info["features"][key]
+        assert feature["dtype"] == "video"
+        assert feature["shape"] == [SIZE[1], SIZE[0], 3]
+        assert feature["info"]["video.codec"] == "av1"
+        assert feature["info"]["video.fps"] == fps
+        assert key not in data.column_names  # videos are not in the data files
+        path = filmed / info["video_path"].format(video_key=key, chunk_index=0, file_index=0)
+        frames = decoded(path)
+        assert len(frames) == info["total_frames"]
+        assert frames[0].shape == (SIZE[1], SIZE[0], 3)
+        start = 0.0
+        for row in episodes:
+            assert row[f"videos/{key}/chunk_index"] == row[f"videos/{key}/file_index"] == 0
+            assert row[f"videos/{key}/from_timestamp"] == pytest.approx(start)
+            start = row[f"videos/{key}/to_timestamp"]
+            assert start == pytest.approx(row["dataset_to_index"] / fps)
+            stats = {s: row[f"stats/{key}/{s}"] for s in ("min", "max", "mean", "std")}
+            for values in stats.values():
+                assert np.array(values).shape == (3, 1, 1)
+                assert np.min(values) >= 0.0 and np.max(values) <= 1.0
+            assert row[f"stats/{key}/count"] == [row["length"]]
+        whole = json.loads((filmed / "meta/stats.json").read_text())[key]
+        assert np.array(whole["mean"]).shape == (3, 1, 1)
+
+
+def test_the_hand_camera_follows_the_hand(filmed: Path) -> None:
+    """The scene camera's picture changes only where things move; the hand camera's changes
+    as the hand moves (its whole view turns with it)."""
+    info = json.loads((filmed / "meta/info.json").read_text())
+
+    def video(key: str) -> list[np.ndarray]:
+        path = filmed / info["video_path"].format(video_key=key, chunk_index=0, file_index=0)
+        return decoded(path)
+
+    scene, hand = video(KEYS[0]), video(KEYS[1])
+    assert scene[0].std() > 10  # something is drawn, not a blank picture
+    data = pq.read_table(filmed / "data/chunk-000/file-000.parquet").to_pydict()
+    state = np.array(data["observation.state"])
+    moved = int(np.argmax(np.linalg.norm(state[:, :3] - state[0, :3], axis=1) > 0.05))
+    assert moved > 0
+    changed = {
+        name: np.abs(frames[moved].astype(int) - frames[0].astype(int)).mean()
+        for name, frames in (("scene", scene), ("hand", hand))
+    }
+    assert changed["hand"] > changed["scene"]
+
+
+@pytest.mark.parametrize(
+    "text", ["front", "scene:64", "scene:63x64", "scene:32x32", "scene:x", "hand:64x64:1"]
+)
+def test_a_bad_camera_is_refused_with_its_text(text: str) -> None:
+    with pytest.raises(ExportError, match="--cameras"):
+        parse_cameras([text])
+
+
+def test_cameras_parse_with_their_default_sizes() -> None:
+    scene, hand = parse_cameras(["scene", "hand:96x64"])
+    assert (scene.camera.width, scene.camera.height) == (320, 240)
+    assert (hand.camera.width, hand.camera.height) == (96, 64) and hand.follows_hand
+    with pytest.raises(ExportError, match="twice"):
+        parse_cameras(["scene", "scene:64x64"])
