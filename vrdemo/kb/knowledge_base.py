@@ -26,11 +26,11 @@ from vrdemo.kb.computed import Computed, one_at_a_time
 from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.raw import Episode, RawStore
 from vrdemo.kb.rdf import RdfStore
+from vrdemo.kb.relations import rdf_relations
 from vrdemo.logic import Answer, Program
-from vrdemo.logic.database import NONDET
 from vrdemo.logic.errors import PrologError
-from vrdemo.logic.terms import IRI, NAME_TYPES, String, Term, Var, deref, register_prefix
-from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.relation import Answers, Pattern, Relation
+from vrdemo.logic.terms import IRI, String, Term, register_prefix
 from vrdemo.ontology import ONTOLOGY_PATH
 
 VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
@@ -72,6 +72,8 @@ class KnowledgeBase:
         self.rdf_paths.append(path)
         first, *rest = self.rdf_paths
         self.store = RdfStore.open(first, extra=[*rest, ONTOLOGY_PATH])
+        for relation in self.rdf_relations:
+            relation.use(self.store)
 
     def connect_to_db(self, path: str | Path) -> None:
         """Use the raw data (Parquet frames and particles) of the dataset at ``path``."""
@@ -96,64 +98,13 @@ class KnowledgeBase:
     def episodes(self) -> dict[str, Episode]:
         return self.raw().episodes
 
-    # -- RDF built-ins --------------------------------------------------------------------
+    # -- RDF predicates --------------------------------------------------------------------
     def install_rdf(self) -> None:
-        for name, arity, function in (
-            ("rdf_has", 3, self.rdf_has),
-            ("rdf_equal", 2, self.rdf_equal),
-            ("rdfs_individual_of", 2, self.rdfs_individual_of),
-            ("rdfs_subclass_of", 2, self.rdfs_subclass_of),
-            ("load_experiments", 1, self.load_experiments_goal),
-            ("connect_to_db", 1, self.connect_to_db_goal),
-        ):
-            self.program.define_builtin(name, arity, NONDET, function)
-
-    def rdf_has(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        s, p, o = deref(goal[1]), deref(goal[2]), deref(goal[3])
-        store = self.store
-        if type(p) is not Var:
-            if type(s) is not Var:
-                yield from bind_each(o, store.objects(s, p), trail)
-            elif type(o) is not Var:
-                yield from bind_each(s, store.subjects(p, o), trail)
-            else:
-                yield from bind_pairs(s, o, store.pairs(p), trail)
-            return
-        for triple in store.match(
-            None if type(s) is Var else s, None, None if type(o) is Var else o
-        ):
-            mark = len(trail)
-            if (
-                unify(goal[1], triple[0], trail)
-                and unify(p, triple[1], trail)
-                and unify(goal[3], triple[2], trail)
-            ):
-                yield True
-            undo(trail, mark)
-
-    def rdf_equal(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        a, b = deref(goal[1]), deref(goal[2])
-        if type(a) is Var and type(b) is Var:
-            raise PrologError("instantiation error", "rdf_equal/2: one side must be bound")
-        if type(a) is Var:
-            a, b = b, a
-        yield from bind_each(b, self.store.same_as(a), trail)
-
-    def rdfs_individual_of(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        store = self.store
-        return by_mode(goal, store.classes_of, store.individuals_of, store.individual_pairs, trail)
-
-    def rdfs_subclass_of(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        store = self.store
-        return by_mode(goal, store.superclasses, store.subclasses, store.subclass_pairs, trail)
-
-    def load_experiments_goal(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        self.load_experiments(path_argument(goal[1], "load_experiments/1"))
-        yield True
-
-    def connect_to_db_goal(self, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        self.connect_to_db(path_argument(goal[1], "connect_to_db/1"))
-        yield True
+        self.rdf_relations = rdf_relations(self.store)
+        for relation in self.rdf_relations:
+            self.program.register(relation.name, relation)
+        self.program.register("load_experiments", SetUp("load_experiments", self.load_experiments))
+        self.program.register("connect_to_db", SetUp("connect_to_db", self.connect_to_db))
 
     # -- computed predicates --------------------------------------------------------------
     def install_computed(self) -> None:
@@ -185,57 +136,30 @@ class KnowledgeBase:
         return found
 
 
-def bind_each(var: Term, values: tuple[Term, ...], trail: list[Var]) -> Iterator[bool]:
-    """Unify ``var`` with each value in turn (a bound ``var`` is a membership test)."""
-    if type(var) is not Var:
-        if any(same_constant(value, var) for value in values):
-            yield True
-        return
-    for value in values:
-        var.ref = value
-        trail.append(var)
-        yield True
+class SetUp(Relation):
+    """``load_experiments(Path)`` and ``connect_to_db(Path)``: a goal that sets the knowledge
+    base up (not a pure relation: evaluators run it where it is written, once per call)."""
 
+    arity = 1
+    argument_names = ("Path",)
+    pure = False
 
-def same_constant(a: Term, b: Term) -> bool:
-    """Equal as the engine's unification sees constants (an IRI equals its atom)."""
-    if a != b:
-        return False
-    return type(a) is type(b) or (type(a) in NAME_TYPES and type(b) in NAME_TYPES)
+    def __init__(self, name: str, action: Callable[[str], None]) -> None:
+        self.name = name
+        self.action = action
 
+    def supports(self, pattern: Pattern) -> bool:
+        return pattern == (True,)
 
-def by_mode(
-    goal: Any,
-    forward: Callable[[Term], tuple[Term, ...]],
-    backward: Callable[[Term], tuple[Term, ...]],
-    pairs: Callable[[], tuple[tuple[Term, Term], ...]],
-    trail: list[Var],
-) -> Iterator[bool]:
-    """A relation R(A, B) answered by the store's look-up for whichever side is bound:
-    ``forward(a)`` gives the Bs of a bound A, ``backward(b)`` the As of a bound B, ``pairs()``
-    all (A, B) when neither is."""
-    a, b = deref(goal[1]), deref(goal[2])
-    if type(a) is not Var:
-        return bind_each(b, forward(a), trail)
-    if type(b) is not Var:
-        return bind_each(a, backward(b), trail)
-    return bind_pairs(a, b, pairs(), trail)
+    def unsupported(self, pattern: Pattern) -> PrologError:
+        return PrologError("instantiation error", f"{self.indicator}: the path must be bound")
 
-
-def bind_pairs(
-    a: Term, b: Term, pairs: tuple[tuple[Term, Term], ...], trail: list[Var]
-) -> Iterator[bool]:
-    for x, y in pairs:
-        mark = len(trail)
-        if unify(a, x, trail) and unify(b, y, trail):
-            yield True
-        undo(trail, mark)
+    def lookup(self, pattern: Pattern, key: tuple[Term, ...]) -> Answers:
+        self.action(path_argument(key[0], self.indicator))
+        return ((),)
 
 
 def path_argument(term: Term, where: str) -> str:
-    term = deref(term)
-    if type(term) is Var:
-        raise PrologError("instantiation error", f"{where}: the path must be bound")
     if type(term) not in (str, String):
         raise PrologError("type error", f"{where}: expected a path in quotes, found {term!r}")
     return str.__str__(term)

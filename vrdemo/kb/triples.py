@@ -30,7 +30,7 @@ _NO_VALUES: tuple[Term, ...] = ()
 _EMPTY: dict[Any, tuple[Term, ...]] = {}
 
 
-def _object_key(value: Term) -> Any:
+def object_key(value: Term) -> Any:
     """How an object is looked up: an IRI as itself, anything else with its type, so that
     equal-comparing values of different types (IRI and String, 1 and 1.0) stay apart."""
     return value if type(value) in NAME_TYPES else (type(value), value)
@@ -116,7 +116,7 @@ class TripleStore:
                 if o is None or _same(value, o):
                     yield (s, predicate, value)
         elif o is not None:
-            for subject, predicate in self._objects().get(_object_key(o), _NO_VALUES):
+            for subject, predicate in self._objects().get(object_key(o), _NO_VALUES):
                 yield (subject, predicate, o)
         else:
             yield from self._decoded_in_load_order()
@@ -128,6 +128,23 @@ class TripleStore:
     def predicates(self) -> tuple[IRI, ...]:
         """Every predicate in the store."""
         return tuple(self._ranges)
+
+    # -- for relations (vrdemo.kb.relations) ------------------------------------------------
+
+    def subject_index(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
+        """Subject → its objects under ``p``, in load order (the index :meth:`objects` reads)."""
+        index = self._by_subject.get(p)
+        return index if index is not None else self._subject_map(p)
+
+    def object_index(self, p: Term) -> dict[Any, tuple[IRI, ...]]:
+        """:func:`object_key` of an object → its subjects under ``p``, in load order."""
+        index = self._by_object.get(p)
+        return index if index is not None else self._object_map(p)
+
+    def count(self, p: Term) -> int:
+        """How many triples have predicate ``p``."""
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        return 0 if span is None else span[1] - span[0]
 
     # -- lazy index building ---------------------------------------------------------------
 
@@ -145,7 +162,7 @@ class TripleStore:
         if span is None:
             return _EMPTY
         keys, groups = self._group(self._o, self._s, span)
-        index = {_object_key(key): group for key, group in zip(keys, groups, strict=True)}
+        index = {object_key(key): group for key, group in zip(keys, groups, strict=True)}
         self._by_object[p] = index
         return index
 
@@ -195,7 +212,7 @@ class TripleStore:
         if self._object_index is None:
             index: dict[Any, list[tuple[IRI, IRI]]] = {}
             for subject, predicate, value in self._decoded_in_load_order():
-                index.setdefault(_object_key(value), []).append((subject, predicate))
+                index.setdefault(object_key(value), []).append((subject, predicate))
             self._object_index = {k: tuple(v) for k, v in index.items()}
         return self._object_index
 

@@ -3,9 +3,17 @@
 A :class:`Predicate` is what a continuation frame points at. Its ``kind`` tells the engine
 how to run a call: by its clauses (``USER``, ``TABLED``), as a deterministic built-in
 (``DET``: a function that returns True or False), as a nondeterministic one (``NONDET``: a
-function returning an iterator that yields once per answer), or as a control construct the
-engine runs itself (``CONTROL``). ``UNDEFINED`` marks a predicate that was referenced but
-has no definition; calling it is an existence error.
+function returning an iterator that yields once per answer), by a relation of the boundary
+(``RELATION``: :mod:`vrdemo.logic.relation`, e.g. the triples of an RDF store or a computed
+predicate), or as a control construct the engine runs itself (``CONTROL``). ``UNDEFINED``
+marks a predicate that was referenced but has no definition; calling it is an existence
+error.
+
+A predicate made only of ground facts is a relation too: :meth:`Predicate.facts` gives its
+clauses as a :class:`~vrdemo.logic.relation.FactRelation`, which is how evaluators other than
+the top-down engine read them. :meth:`Predicate.clause_terms` gives any predicate's clauses as
+terms ``(head, body goals)``, for an interpreter that reads clauses rather than running their
+compiled functions.
 
 Indexing: a call whose first argument is bound to a constant or a compound looks up only the
 clauses whose first argument could match (same constant, same functor, or a variable); a call
@@ -21,9 +29,10 @@ from typing import Any
 
 from vrdemo.logic.compiler import ClauseFn
 from vrdemo.logic.errors import Location
-from vrdemo.logic.terms import Term, Var
+from vrdemo.logic.relation import FactRelation, Relation
+from vrdemo.logic.terms import Term, Var, is_ground
 
-UNDEFINED, USER, TABLED, DET, NONDET, CONTROL = range(6)
+UNDEFINED, USER, TABLED, DET, NONDET, CONTROL, RELATION = range(7)
 
 Body = tuple[tuple[Term, Location | None], ...]
 """A clause's body: its goals in order, each with where it is written."""
@@ -40,6 +49,7 @@ class Predicate:
         "bodies",
         "clauses",
         "defined_at",
+        "fact_relation",
         "first_index",
         "function",
         "heads",
@@ -47,6 +57,7 @@ class Predicate:
         "kind",
         "name",
         "opcode",
+        "relation",
     )
 
     def __init__(self, name: str, arity: int) -> None:
@@ -61,6 +72,8 @@ class Predicate:
         self.function: Callable[..., Any] | None = None
         self.opcode = 0
         self.defined_at: Location | None = None
+        self.relation: Relation | None = None  # the relation of a RELATION predicate
+        self.fact_relation: FactRelation | None = None  # its facts as a relation, once made
 
     @property
     def indicator(self) -> str:
@@ -77,6 +90,27 @@ class Predicate:
         self.bodies.append(body)
         self.first_index = None
         self.indexes = {}
+        self.fact_relation = None
+
+    def is_facts(self) -> bool:
+        """Whether the predicate is made only of ground facts (clauses without a body)."""
+        return self.kind == USER and all(
+            not body and all(map(is_ground, head))
+            for head, body in zip(self.heads, self.bodies, strict=True)
+        )
+
+    def facts(self) -> FactRelation | None:
+        """The predicate's ground facts as a relation, or None when it has other clauses."""
+        if self.fact_relation is None and self.is_facts():
+            self.fact_relation = FactRelation(self.name, self.heads, self.arity)
+        return self.fact_relation
+
+    def clause_terms(self) -> list[tuple[Term, Body]]:
+        """Each clause as its head term and its body goals (with their places)."""
+        return [
+            ((self.name, *head) if self.arity else self.name, body)
+            for head, body in zip(self.heads, self.bodies, strict=True)
+        ]
 
     def select(self, goal: Any) -> list[ClauseFn]:
         """The clauses that may match ``goal``, in order.

@@ -28,7 +28,16 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 from vrdemo.logic.aggregate import aggregate_spec
-from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, USER, Database
+from vrdemo.logic.database import (
+    CONTROL,
+    DET,
+    NONDET,
+    RELATION,
+    TABLED,
+    UNDEFINED,
+    USER,
+    Database,
+)
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
 from vrdemo.logic.seminaive import SetTables
 from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var, deref
@@ -182,7 +191,7 @@ class Engine:
                         if cont is False:
                             break
                         continue
-                    if kind is NONDET:
+                    if kind is NONDET or kind is RELATION:  # a relation: relation.solve_goal
                         mark = len(trail)
                         answers = predicate.function(goal, trail)
                         if next(answers, False) is False:

@@ -20,13 +20,22 @@ from typing import Any
 
 from vrdemo.logic import builtins, temporal
 from vrdemo.logic.compiler import ClauseCompiler, fact_clause
-from vrdemo.logic.database import CONTROL, DET, NONDET, TABLED, UNDEFINED, Database, Predicate
+from vrdemo.logic.database import (
+    CONTROL,
+    DET,
+    NONDET,
+    RELATION,
+    TABLED,
+    UNDEFINED,
+    Database,
+    Predicate,
+)
 from vrdemo.logic.engine import LOCATED, Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
+from vrdemo.logic.relation import ForeignRelation, Relation
 from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, is_ground, register_prefix
-from vrdemo.logic.unify import undo, unify
-from vrdemo.logic.values import hashable, to_python, to_term
+from vrdemo.logic.values import to_python, to_term
 from vrdemo.logic.writer import format_term
 
 Answer = dict[str, Any]
@@ -56,17 +65,6 @@ class Query:
     location: Location
 
 
-@dataclass
-class Foreign:
-    """A foreign predicate: a Python function answering calls, with its modes."""
-
-    predicate: Predicate
-    function: ForeignFunction
-    mode: str  # one of + (must be bound), - (output), ? (either) per argument
-    names: tuple[str, ...]
-    batch: BatchFunction | None
-
-
 class Program:
     """Clauses, directives and queries of one or more rule sources, ready to be asked."""
 
@@ -77,10 +75,8 @@ class Program:
         self.prefixes: dict[str, str] = dict(BUILTIN_PREFIXES)
         self.queries: list[Query] = []
         self.calls: dict[Predicate, list[tuple[Predicate, Location | None]]] = {}
-        self.foreign: dict[Predicate, Foreign] = {}
+        self.foreign: dict[Predicate, Relation] = {}  # the registered predicates
         self.interval_resolver: temporal.Resolver = temporal.no_events
-        self.batch_cache: dict[Predicate, dict[Any, list[Sequence[Any]]]] | None = None
-        self.batch_misses: dict[Predicate, dict[Any, tuple[Any, ...]]] = {}
         self.builtin_names: set[tuple[str, int]] = set()
         self.included: set[Path] = set()
         self.warnings: list[RuleError] = []  # things worth a look that are not errors
@@ -372,67 +368,41 @@ class Program:
     def register(
         self,
         name: str,
-        function: ForeignFunction,
-        mode: str,
+        function: ForeignFunction | Relation,
+        mode: str | None = None,
         *,
         names: Sequence[str] | None = None,
         batch: BatchFunction | None = None,
     ) -> None:
-        """Register a Python function as the predicate ``name/len(mode)``.
+        """Register a Python function, or a :class:`~vrdemo.logic.relation.Relation`, as the
+        predicate ``name/arity``: the one way to add a predicate from Python.
 
-        ``mode`` has one character per argument: ``+`` must be bound when called, ``-`` is an
-        output, ``?`` may be either. ``function(*args)`` receives the arguments as Python
-        values (None for unbound ones) and yields one sequence of ``len(mode)`` values per
-        answer, which are unified with the arguments. ``batch``, if given, answers many calls
-        at once: it receives a list of argument tuples and returns one answer iterable for
-        each; :meth:`ask` uses it to answer all the calls of a query in few round trips.
+        For a function, ``mode`` has one character per argument: ``+`` must be bound when
+        called, ``-`` is an output, ``?`` may be either. ``function(*args)`` receives the
+        arguments as Python values (None for unbound ones) and yields one sequence of
+        ``len(mode)`` values per answer, which are unified with the arguments. ``batch``, if
+        given, answers many calls at once: it receives a list of argument tuples and returns
+        one answer iterable for each; :meth:`ask` uses it to answer all the calls of a query in
+        few round trips. A relation brings its own patterns, estimates and batches.
         """
-        arity = len(mode)
-        if set(mode) - set("+-?"):
-            raise ValueError(f"mode of {name}/{arity}: use only +, - and ?")
+        if isinstance(function, Relation):
+            relation = function
+        else:
+            if mode is None or set(mode) - set("+-?"):
+                raise ValueError(f"mode of {name}: use only +, - and ?")
+            relation = ForeignRelation(name, function, mode, names, batch)
+        arity = relation.arity
         predicate = self.db.get(name, arity)
-        if predicate.kind not in (UNDEFINED, NONDET) or (
+        if predicate.kind not in (UNDEFINED, RELATION) or (
             (name, arity) in self.builtin_names and predicate not in self.foreign
         ):
             raise ValueError(f"{name}/{arity} is already defined")
-        arg_names = tuple(names) if names else tuple(f"argument {i + 1}" for i in range(arity))
-        spec = Foreign(predicate, function, mode, arg_names, batch)
-        self.foreign[predicate] = spec
-        predicate.kind = NONDET
-        predicate.function = lambda goal, trail: self.call_foreign(spec, goal, trail)
+        relation.name = name
+        self.foreign[predicate] = relation
+        predicate.kind = RELATION
+        predicate.relation = relation
+        predicate.function = relation.solver()
         self.builtin_names.add((name, arity))
-
-    def call_foreign(self, spec: Foreign, goal: Any, trail: list[Var]) -> Iterator[bool]:
-        args = tuple(to_python(goal[i]) for i in range(1, len(spec.mode) + 1))
-        for i, (m, value) in enumerate(zip(spec.mode, args, strict=True)):
-            if m == "+" and value is None:
-                indicator = spec.predicate.indicator
-                raise PrologError(
-                    "instantiation error",
-                    f"{indicator}: {spec.names[i]} (argument {i + 1}) must be bound",
-                )
-        answers = self.foreign_answers(spec, args)
-        for answer in answers:
-            mark = len(trail)
-            if len(answer) != len(args):
-                raise PrologError(
-                    "system error",
-                    f"{spec.predicate.indicator} answered {len(answer)} values, not {len(args)}",
-                )
-            if all(unify(goal[i + 1], to_term(v), trail) for i, v in enumerate(answer)):
-                yield True
-            undo(trail, mark)
-
-    def foreign_answers(self, spec: Foreign, args: tuple[Any, ...]) -> Iterable[Sequence[Any]]:
-        cache = self.batch_cache
-        if cache is None or spec.batch is None:
-            return spec.function(*args)
-        key = tuple(hashable(a) for a in args)
-        known = cache[spec.predicate].get(key)
-        if known is not None:
-            return known
-        self.batch_misses.setdefault(spec.predicate, {})[key] = args
-        return ()
 
     # -- asking -----------------------------------------------------------------------------
     def solve(
@@ -458,42 +428,40 @@ class Program:
     def ask_goal(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
     ) -> list[Answer]:
-        batched = [p for p in self.reachable(goal) if p in self.foreign and self.foreign[p].batch]
+        batched = [
+            relation
+            for p in self.reachable(goal)
+            if isinstance(relation := self.foreign.get(p), ForeignRelation) and relation.batched
+        ]
         if not batched:
             return list(self.answers(goal, names, loc, budget))
-        self.batch_cache = {p: {} for p in batched}
         query_vars = variables_of(goal)
+        for relation in batched:
+            relation.cache = {}
         try:
             while True:
                 # A finished run can leave the query's variables bound (the engine forgets
                 # bindings that no choice point can undo): unbind them so each run is the query.
                 for var in query_vars:
                     var.ref = None
-                self.batch_misses = {}
+                for relation in batched:
+                    relation.misses = {}
                 self.engine.clear_tables()  # a run with misses must not leave tables behind
                 answers = list(self.answers(goal, names, loc, budget))
-                if not self.batch_misses:
+                missed = [relation for relation in batched if relation.misses]
+                if not missed:
                     return answers
                 try:
-                    self.answer_misses()
+                    for relation in missed:
+                        relation.answer_misses()
                 except PrologError as error:  # raised outside the engine: name the query
                     raise RuleError(error.kind, error.message, loc) from None
         finally:
-            if self.batch_misses:
+            if any(relation.misses for relation in batched):
                 self.engine.clear_tables()
-            self.batch_cache = None
-            self.batch_misses = {}
-
-    def answer_misses(self) -> None:
-        assert self.batch_cache is not None
-        for predicate, misses in self.batch_misses.items():
-            spec = self.foreign[predicate]
-            assert spec.batch is not None
-            keys = list(misses)
-            results = spec.batch([misses[k] for k in keys])
-            cache = self.batch_cache[predicate]
-            for key, answers in zip(keys, results, strict=True):
-                cache[key] = list(answers)
+            for relation in batched:
+                relation.cache = None
+                relation.misses = {}
 
     def run_goal(
         self,

@@ -65,7 +65,7 @@ from typing import Any
 
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.codegen import SourceWriter
-from vrdemo.logic.database import TABLED, USER, Predicate
+from vrdemo.logic.database import TABLED, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.terms import IRI, Term, Var, is_ground
 from vrdemo.logic.variants import TAGGED, is_plain, resolve, variant_key
@@ -210,10 +210,7 @@ def no_fixpoint(*_: Any) -> int:
 
 def is_fact_predicate(predicate: Predicate) -> bool:
     """A predicate made only of ground facts (a relation, for this evaluator)."""
-    return predicate.kind == USER and all(
-        not body and all(map(is_ground, head))
-        for head, body in zip(predicate.heads, predicate.bodies, strict=True)
-    )
+    return predicate.is_facts()
 
 
 class Analyser:
