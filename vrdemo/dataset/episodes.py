@@ -1,0 +1,190 @@
+"""A dataset's episodes: opened once, found by any of their names.
+
+:meth:`Dataset.open` reads dataset.json (its schema version checked) and lists the episode
+folders (the layout's one rule; each holds exactly its five files). It reads no meta.json:
+an episode's meta.json is read, migrated and validated the first time :attr:`Episode.meta`
+is asked for, so that opening a dataset of 50,000 episodes does not parse 50,000 world
+snapshots (docs/performance.md "Opening a dataset"). An episode's IRI is its layout's:
+``vrlog:<scenario>_<id>``, what the recorder writes into events.ttl and meta.json.
+
+One resolver, :meth:`Dataset.episode`, takes every name of an episode: the folder id
+(``000003``, or ``3``; with ``scenario`` when several scenarios have it), ``pancake_000003``,
+the CURIE ``vrlog:pancake_000003`` and the full IRI that answers print.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+from vrdemo.dataset.errors import DatasetError, EpisodeNameError
+from vrdemo.dataset.layout import (
+    ACTIONS_FILE,
+    EPISODE_FILES,
+    EVENTS_FILE,
+    FRAMES_FILE,
+    META_FILE,
+    PARTICLES_FILE,
+    Layout,
+)
+from vrdemo.dataset.models import SCHEMA_VERSION, DatasetInfo, EpisodeMeta, read_info, read_meta
+from vrdemo.dataset.vocabulary import VRLOG, episode_iri, episode_name
+
+CURIE_PREFIX = "vrlog:"
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One recorded episode: who it is (scenario, id), where its files are, its meta.json."""
+
+    scenario: str
+    id: str
+    folder: Path
+    dataset_version: int = SCHEMA_VERSION  # dataset.json's: the version of a meta.json without
+
+    @property
+    def name(self) -> str:
+        """``pancake_000003``."""
+        return episode_name(self.scenario, self.id)
+
+    @property
+    def iri(self) -> str:
+        return episode_iri(self.scenario, self.id)
+
+    @property
+    def meta_path(self) -> Path:
+        return self.folder / META_FILE
+
+    @property
+    def frames(self) -> Path:
+        return self.folder / FRAMES_FILE
+
+    @property
+    def actions(self) -> Path:
+        return self.folder / ACTIONS_FILE
+
+    @property
+    def particles(self) -> Path:
+        return self.folder / PARTICLES_FILE
+
+    @property
+    def events(self) -> Path:
+        return self.folder / EVENTS_FILE
+
+    @cached_property
+    def meta(self) -> EpisodeMeta:
+        """meta.json, read on first use; it must name the episode its folder is."""
+        meta = read_meta(self.meta_path, self.dataset_version)
+        for field, ours in (("iri", self.iri), ("scenario", self.scenario), ("episode", self.id)):
+            if getattr(meta, field) != ours:
+                found = getattr(meta, field)
+                raise DatasetError(
+                    self.meta_path, f"{found!r}, but the episode's folder says {ours!r}", field
+                )
+        return meta
+
+
+class Dataset:
+    """A recorded dataset: its dataset.json and its episodes, by IRI, in scenario then id
+    order."""
+
+    def __init__(self, root: Path, info: DatasetInfo, episodes: Iterable[Episode]) -> None:
+        self.root = root
+        self.layout = Layout(root)
+        self.info = info
+        self.episodes: dict[str, Episode] = {}
+        self._by_name: dict[str, Episode] = {}
+        for episode in episodes:
+            other = self._by_name.get(episode.name)
+            if other is not None:  # pancake_x_1 and pancake/x_1 would share an IRI
+                raise DatasetError(episode.folder, f"has the IRI of {other.folder} ({episode.iri})")
+            self._by_name[episode.name] = episode
+            self.episodes[episode.iri] = episode
+
+    @classmethod
+    def open(cls, root: str | Path, files: tuple[str, ...] = EPISODE_FILES) -> Dataset:
+        """The dataset at ``root``. ``files``: what each episode folder must hold (all five
+        by default, and nothing else). Raises DatasetError naming the file at fault."""
+        root = Path(root)
+        layout = Layout(root)
+        if not root.is_dir():
+            raise DatasetError(root, "not a folder" if root.exists() else "no such dataset folder")
+        if not layout.info_path.is_file():
+            if layout.looks_like_dataset():
+                raise DatasetError(layout.info_path, "missing (every dataset has one)")
+            raise DatasetError(
+                root, "not a vrdemo dataset (no dataset.json, no scenario=<name> folders)"
+            )
+        info = read_info(layout.info_path)
+        folders = layout.episode_folders(files)
+        for scenario in sorted({f.scenario for f in folders} - set(info.scenarios)):
+            raise DatasetError(
+                layout.info_path, f"does not list {scenario!r}, which has a folder", "scenarios"
+            )
+        return cls(
+            root, info, (Episode(f.scenario, f.id, f.folder, info.schema_version) for f in folders)
+        )
+
+    @property
+    def scenarios(self) -> list[str]:
+        return sorted({e.scenario for e in self.episodes.values()})
+
+    def of_scenario(self, scenario: str | None) -> list[Episode]:
+        """The episodes of one scenario (all when None); an unknown scenario is an error."""
+        if scenario is not None and scenario not in self.info.scenarios:
+            known = ", ".join(self.info.scenarios) or "none"
+            raise EpisodeNameError(self.root, f"no scenario {scenario!r} (the dataset has {known})")
+        return [e for e in self.episodes.values() if scenario is None or e.scenario == scenario]
+
+    def episode(self, name: str, scenario: str | None = None) -> Episode:
+        """The episode that ``name`` denotes (any of its names; see the module's doc)."""
+        text = name.strip()
+        if text.startswith("<") and text.endswith(">"):
+            text = text[1:-1]
+        local = text.removeprefix(VRLOG) if text.startswith(VRLOG) else None
+        if local is None and text.startswith(CURIE_PREFIX):
+            local = text.removeprefix(CURIE_PREFIX)
+        if local is None and text in self._by_name:
+            local = text
+        candidates = self.of_scenario(scenario)
+        if local is not None:
+            found = [e for e in candidates if e.name == local]
+        else:
+            wanted = {text, text.zfill(6)} if text.isdigit() else {text}
+            found = [e for e in candidates if e.id in wanted]
+        if len(found) == 1:
+            return found[0]
+        if found:
+            scenarios = ", ".join(e.scenario for e in found)
+            raise EpisodeNameError(
+                self.root,
+                f"episode {name} is in several scenarios ({scenarios}): give the scenario, "
+                f"or name it {found[0].name}",
+            )
+        raise EpisodeNameError(self.root, self._unknown(name, scenario, candidates))
+
+    def _unknown(self, name: str, scenario: str | None, candidates: list[Episode]) -> str:
+        where = f" in scenario {scenario}" if scenario else ""
+        if not candidates:
+            return f"no episode {name}{where}: the dataset has none"
+        other = self._by_name.get(name.strip().removeprefix(CURIE_PREFIX))
+        if scenario is not None and other is not None:
+            return f"no episode {name}{where}: it is an episode of scenario {other.scenario}"
+        words = [e.name for e in candidates] + sorted({e.id for e in candidates})
+        close = difflib.get_close_matches(name.strip().removeprefix(CURIE_PREFIX), words, n=5)
+        first, last = candidates[0].name, candidates[-1].name
+        hint = f"close matches: {', '.join(close)}" if close else f"there are {first} … {last}"
+        return f"no episode {name}{where} ({len(candidates)} episodes; {hint})"
+
+    def select(self, scenario: str | None = None, names: Iterable[str] = ()) -> list[Episode]:
+        """The episodes of ``scenario`` (all when None) or, when ``names`` are given, those
+        they denote, each once, in dataset order."""
+        chosen = self.of_scenario(scenario)
+        wanted = list(dict.fromkeys(names))
+        if wanted:
+            picked = {self.episode(name, scenario).iri for name in wanted}
+            chosen = [e for e in chosen if e.iri in picked]
+        return chosen

@@ -1,0 +1,143 @@
+"""Where everything of a dataset is: its files, its Hive partitions, and which folders are
+episodes (docs/dataset.md).
+
+    <root>/dataset.json
+    <root>/scenario=<s>/episode=<id>/{meta.json, frames.parquet, actions.parquet,
+                                      particles.parquet, events.ttl}
+
+:class:`Layout` is the one place that spells these names; every reader finds episodes through
+:meth:`Layout.episode_folders`, whose rule is: a folder ``episode=<id>`` inside a folder
+``scenario=<s>`` of the root, where neither value is empty nor holds a dot, a space or a slash.
+So the recorder's hidden ``.episode=<id>.<pid>.vrdemo-tmp`` folders, and copies such as
+``episode=000003.bak``, are not episodes; another visible entry in a scenario folder is an
+error (a Hive reader such as DuckDB's ``scenario=*/episode=*`` would read it as an episode),
+and so is an episode folder without exactly the five files (hidden entries aside).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Final
+
+from vrdemo.dataset.errors import DatasetError
+
+INFO_FILE: Final = "dataset.json"
+META_FILE: Final = "meta.json"
+FRAMES_FILE: Final = "frames.parquet"
+ACTIONS_FILE: Final = "actions.parquet"
+PARTICLES_FILE: Final = "particles.parquet"
+EVENTS_FILE: Final = "events.ttl"
+EPISODE_FILES: Final = (META_FILE, FRAMES_FILE, ACTIONS_FILE, PARTICLES_FILE, EVENTS_FILE)
+
+SCENARIO_KEY: Final = "scenario"
+EPISODE_KEY: Final = "episode"
+_VALUE: Final = re.compile(r"[^.\s/=]+")
+
+
+def partition(key: str, value: str) -> str:
+    """A Hive partition folder's name, ``scenario=pancake``."""
+    return f"{key}={value}"
+
+
+def partition_value(key: str, name: str) -> str | None:
+    """The value of a folder named ``<key>=<value>``, or None when the name is not one."""
+    head, sep, value = name.partition("=")
+    return value if sep and head == key and _VALUE.fullmatch(value) else None
+
+
+@dataclass(frozen=True)
+class EpisodeFolder:
+    """An episode as the layout finds it: its scenario, its id, its folder."""
+
+    scenario: str
+    id: str
+    folder: Path
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The paths of the dataset at ``root``."""
+
+    root: Path
+
+    @property
+    def info_path(self) -> Path:
+        return self.root / INFO_FILE
+
+    def scenario_dir(self, scenario: str) -> Path:
+        return self.root / partition(SCENARIO_KEY, scenario)
+
+    def episode_dir(self, scenario: str, episode_id: str) -> Path:
+        return self.scenario_dir(scenario) / partition(EPISODE_KEY, episode_id)
+
+    def file_glob(self, file: str) -> str:
+        """A glob of one file of every episode, for DuckDB and pyarrow (never ``**``, which
+        would also find the recorder's temporary folders)."""
+        return str(self.root / partition(SCENARIO_KEY, "*") / partition(EPISODE_KEY, "*") / file)
+
+    def looks_like_dataset(self) -> bool:
+        """Whether ``root`` has a dataset.json or a scenario folder."""
+        if self.info_path.is_file():
+            return True
+        return any(partition_value(SCENARIO_KEY, name) for name, _ in _entries(self.root))
+
+    def scenario_dirs(self) -> list[tuple[str, Path]]:
+        """The scenario folders, by name."""
+        return [
+            (scenario, self.root / name)
+            for name, is_dir in _entries(self.root)
+            if is_dir and (scenario := partition_value(SCENARIO_KEY, name)) is not None
+        ]
+
+    def episode_folders(self, files: tuple[str, ...] = EPISODE_FILES) -> list[EpisodeFolder]:
+        """Every episode folder, in scenario then id order; each must hold the ``files`` (an
+        RDF-only reader asks for events.ttl alone) and, when all five are asked for, nothing
+        else. Raises DatasetError naming the entry at fault."""
+        found = []
+        for scenario, folder in self.scenario_dirs():
+            for name, is_dir in _entries(folder):
+                if name.startswith("."):  # temporaries of recordings, .DS_Store and the like
+                    continue
+                episode_id = partition_value(EPISODE_KEY, name)
+                if episode_id is None or not is_dir:
+                    raise DatasetError(
+                        folder / name,
+                        "not an episode folder (episode=<id>, the id without dots or spaces); "
+                        "move it out of the dataset",
+                    )
+                path = folder / name
+                check_files(path, files, exact=files == EPISODE_FILES)
+                found.append(EpisodeFolder(scenario, episode_id, path))
+        return found
+
+
+def check_files(folder: Path, files: tuple[str, ...], exact: bool) -> None:
+    """An episode folder holds ``files`` (and, when ``exact``, no other visible entry)."""
+    entries = _entries(folder)
+    present = {name for name, is_dir in entries if not is_dir}
+    for name in files:
+        if name not in present:
+            raise DatasetError(folder / name, "missing (the episode is incomplete)")
+    if exact:
+        extra = [name for name, _ in entries if name not in files and not name.startswith(".")]
+        if extra:
+            raise DatasetError(
+                folder / extra[0],
+                f"not an episode file (an episode holds {', '.join(EPISODE_FILES)})",
+            )
+
+
+def _entries(folder: Path) -> list[tuple[str, bool]]:
+    """(name, is a folder) of each entry, in name order."""
+    try:
+        with os.scandir(folder) as entries:
+            return sorted((entry.name, entry.is_dir()) for entry in entries)
+    except FileNotFoundError:
+        raise DatasetError(folder, "no such folder") from None
+    except NotADirectoryError:
+        raise DatasetError(folder, "not a folder") from None
+    except OSError as error:
+        raise DatasetError(folder, f"cannot list: {error.strerror or error}") from None
