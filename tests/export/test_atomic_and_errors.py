@@ -14,10 +14,10 @@ from typer.testing import CliRunner
 
 import vrdemo.export.lerobot as lerobot_module
 from vrdemo.cli import app
+from vrdemo.dataset.atomic import TEMP_SUFFIX
 from vrdemo.export import ExportError, export_events, export_lerobot
 from vrdemo.kb import DatasetError
 from vrdemo.kb.raw import discover_episodes
-from vrdemo.tempfiles import TEMP_SUFFIX
 
 runner = CliRunner()
 

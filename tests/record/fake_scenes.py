@@ -102,6 +102,9 @@ class FakeWorld:
         # their bounding boxes.
         return {}
 
+    def snapshot(self) -> None:
+        return None  # not built from a world file
+
     def close(self) -> None:
         p.disconnect(self.client)
 

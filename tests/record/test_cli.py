@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from vrdemo import __version__
 from vrdemo.cli import app
 from vrdemo.record.scenarios import task_names
 
@@ -56,3 +57,38 @@ def test_dataset_of_another_version_is_refused(tmp_path: Path) -> None:
     code, output = _run(task_names()[0], "-n", "1", "--out", str(tmp_path))
     assert code == 2
     assert "dataset.json" in output and "vrdemo_version" in output
+
+
+@needs_tasks
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[]", "dataset.json: not a JSON object (found list)"),
+        ('{"name": "x", "schema_version": 3, "vrdemo_version": "0.1.0"}', "scenarios: missing"),
+        (
+            '{"name": "x", "schema_version": 3, "vrdemo_version": "0.1.0", "scenarios": 7}',
+            "scenarios: input should be a valid list",
+        ),
+        ("{not json", "dataset.json: not valid JSON"),
+    ],
+)
+def test_a_bad_dataset_json_is_an_error_not_a_traceback(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    (tmp_path / "dataset.json").write_text(text.replace("0.1.0", __version__))
+    code, output = _run(task_names()[0], "-n", "1", "--out", str(tmp_path))
+    assert code == 2 and message in " ".join(output.split()), output
+    assert "Traceback" not in output
+
+
+@needs_tasks
+def test_an_episode_whose_meta_is_not_json_is_an_error(tmp_path: Path) -> None:
+    task = task_names()[0]
+    info = {"name": "x", "schema_version": 3, "vrdemo_version": __version__, "scenarios": [task]}
+    (tmp_path / "dataset.json").write_text(json.dumps(info))
+    meta = tmp_path / f"scenario={task}" / "episode=000000" / "meta.json"
+    meta.parent.mkdir(parents=True)
+    meta.write_text("{truncated")
+    code, output = _run(task, "-n", "1", "--out", str(tmp_path))
+    assert code == 2 and "meta.json: not valid JSON" in " ".join(output.split()), output
+    assert "Traceback" not in output

@@ -12,9 +12,10 @@ import pyarrow.parquet as pq
 import pybullet as p
 import pytest
 from fake_scenes import FakeScenario, FakeWorld
-from rdflib import RDF, XSD, Graph, Literal
+from rdflib import RDF, XSD, Graph, Literal, Namespace
 
 from vrdemo import __version__
+from vrdemo.dataset import vocabulary
 from vrdemo.record import (
     DatasetError,
     RecordSettings,
@@ -22,7 +23,11 @@ from vrdemo.record import (
     record_dataset,
     run_demonstration,
 )
-from vrdemo.record.namespaces import KNOWROB, KNOWROB_SIM, VRDEMO, VRLOG
+
+KNOWROB = Namespace(vocabulary.KNOWROB)
+KNOWROB_SIM = Namespace(vocabulary.KNOWROB_SIM)
+VRDEMO = Namespace(vocabulary.VRDEMO)
+VRLOG = Namespace(vocabulary.VRLOG)
 
 LABEL = pa.dictionary(pa.int32(), pa.string())
 F32 = pa.float32()
@@ -44,7 +49,7 @@ def test_layout_is_hive_partitioned_with_five_files_per_episode(dataset: Path) -
     info = json.loads((dataset / "dataset.json").read_text())
     assert info == {
         "name": dataset.name,
-        "schema_version": 2,
+        "schema_version": 3,
         "vrdemo_version": __version__,
         "scenarios": ["pour"],
     }
@@ -246,7 +251,7 @@ def test_a_dataset_of_another_schema_version_is_refused(tmp_path: Path) -> None:
     _record(tmp_path, 1)
     info = json.loads((tmp_path / "dataset.json").read_text())
     (tmp_path / "dataset.json").write_text(json.dumps({**info, "schema_version": 1}))
-    with pytest.raises(DatasetError, match="schema_version is 1"):
+    with pytest.raises(DatasetError, match="schema_version: 1, but this vrdemo records 3"):
         _record(tmp_path, 2)
 
 

@@ -12,14 +12,13 @@ removed by the next export to the same OUT.
 from __future__ import annotations
 
 import os
-import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from vrdemo.dataset.atomic import TEMP_SUFFIX, remove, remove_abandoned, temp_name
 from vrdemo.export.source import ExportError
 from vrdemo.outputs import refuse_overlap
-from vrdemo.tempfiles import TEMP_SUFFIX, abandoned, temp_name
 
 
 def temp_path(out: Path, role: str = "new") -> Path:
@@ -28,16 +27,7 @@ def temp_path(out: Path, role: str = "new") -> Path:
 
 def remove_stale_temps(out: Path) -> None:
     """Delete temporaries of exports to ``out`` whose process is gone."""
-    for temp in out.parent.glob(f".{out.name}.*{TEMP_SUFFIX}"):
-        if abandoned(temp):
-            _remove(temp)
-
-
-def _remove(path: Path) -> None:
-    if path.is_dir() and not path.is_symlink():
-        shutil.rmtree(path, ignore_errors=True)
-    else:
-        path.unlink(missing_ok=True)
+    remove_abandoned(out.parent, f".{out.name}.*{TEMP_SUFFIX}")
 
 
 @contextmanager
@@ -54,7 +44,7 @@ def atomic_output(out: Path, *, reads: Path, folder: bool, force: bool) -> Itera
         raise ExportError(f"{out.parent}: no such folder to write {out.name} into")
     remove_stale_temps(out)
     temp = temp_path(out)
-    _remove(temp)
+    remove(temp)
     try:  # made first, so that a folder the user cannot write is found before any reading
         if folder:
             temp.mkdir()
@@ -68,7 +58,7 @@ def atomic_output(out: Path, *, reads: Path, folder: bool, force: bool) -> Itera
         yield temp
         _commit(temp, out, folder)
     except BaseException:
-        _remove(temp)
+        remove(temp)
         raise
 
 
@@ -79,4 +69,4 @@ def _commit(temp: Path, out: Path, folder: bool) -> None:
     old = temp_path(out, "old")
     os.rename(out, old)
     os.rename(temp, out)
-    _remove(old)
+    remove(old)

@@ -15,6 +15,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from vrdemo.dataset.layout import ACTIONS_FILE
 from vrdemo.record.world_api import WorldLike
 
 ACTION_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw", "grip")
@@ -53,7 +54,7 @@ class ActionLogger:
     def write(self, directory: Path) -> None:
         pq.write_table(
             self.table(),
-            directory / "actions.parquet",
+            directory / ACTIONS_FILE,
             compression="zstd",
             use_dictionary=False,
             use_byte_stream_split=list(ACTION_COLUMNS),

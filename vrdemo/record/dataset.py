@@ -9,37 +9,28 @@ child process (vrdemo.record.isolation): a crash in PyBullet costs that episode 
 
 from __future__ import annotations
 
-import json
-import os
-import shutil
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from vrdemo import __version__
+from vrdemo.dataset import SCHEMA_VERSION, DatasetError, DatasetInfo, EpisodeMeta, Layout, dump
+from vrdemo.dataset.atomic import remove_abandoned, write_text_atomic
+from vrdemo.dataset.layout import META_FILE
+from vrdemo.dataset.models import read_json_object, read_meta, validate
 from vrdemo.record.episode import (
     EpisodeInfo,
     RecordSettings,
-    episode_dir,
     episode_meta,
     run_demonstration,
     write_episode,
 )
 from vrdemo.record.isolation import run_isolated
 from vrdemo.record.scenarios import Scenario
-from vrdemo.tempfiles import TEMP_SUFFIX, abandoned, temp_name
-
-# 2: episodes have actions.parquet (the hand's commanded target); 1 had none.
-SCHEMA_VERSION = 2
-
-
-class DatasetError(ValueError):
-    """A dataset folder that this recording cannot continue (named in the message)."""
 
 
 def episode_seed(base_seed: int, index: int) -> int:
@@ -64,54 +55,54 @@ class EpisodeResult:
 
 def prepare_dataset(dataset: Path, scenario: str) -> None:
     """Create or check dataset.json and remove temporary folders of dead recordings."""
+    layout = Layout(dataset)
     dataset.mkdir(parents=True, exist_ok=True)
-    path = dataset / "dataset.json"
-    info: dict[str, Any] = {
-        "name": dataset.resolve().name,
-        "schema_version": SCHEMA_VERSION,
-        "vrdemo_version": __version__,
-        "scenarios": [],
-    }
+    path = layout.info_path
     if path.exists():
-        try:
-            info = json.loads(path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as error:
-            raise DatasetError(f"{path}: not valid JSON ({error})") from None
-        for key, ours in (("vrdemo_version", __version__), ("schema_version", SCHEMA_VERSION)):
-            if info.get(key) != ours:
-                raise DatasetError(
-                    f"{path}: field {key} is {info.get(key)!r}, this vrdemo records {ours!r}; "
-                    "record into a new folder"
-                )
-    if scenario not in info["scenarios"] or not path.exists():
-        info["scenarios"] = sorted({*info["scenarios"], scenario})
-        temp = path.with_name(temp_name("dataset.json"))
-        temp.write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
-        os.replace(temp, path)
-    (dataset / f"scenario={scenario}").mkdir(exist_ok=True)
+        info = recordable_info(path)
+    else:
+        name = dataset.resolve().name
+        info = DatasetInfo(
+            name=name, schema_version=SCHEMA_VERSION, vrdemo_version=__version__, scenarios=[]
+        )
+    if scenario not in info.scenarios or not path.exists():
+        scenarios = sorted({*info.scenarios, scenario})
+        write_text_atomic(path, dump(info.model_copy(update={"scenarios": scenarios})))
+    layout.scenario_dir(scenario).mkdir(exist_ok=True)
     remove_stale_temps(dataset)
+
+
+def recordable_info(path: Path) -> DatasetInfo:
+    """dataset.json of a dataset this vrdemo may record into: its schema and its version."""
+    data = read_json_object(path)
+    for key, ours in (("vrdemo_version", __version__), ("schema_version", SCHEMA_VERSION)):
+        if data.get(key) != ours:
+            raise DatasetError(
+                path,
+                f"{data.get(key)!r}, but this vrdemo records {ours!r}; record into a new folder",
+                key,
+            )
+    return validate(DatasetInfo, path, data)
 
 
 def remove_stale_temps(dataset: Path) -> list[Path]:
     """Delete temporary folders whose recording process is gone; return what was removed."""
-    removed = []
-    for temp in sorted(dataset.glob(f"scenario=*/.*{TEMP_SUFFIX}")):
-        if abandoned(temp):
-            shutil.rmtree(temp, ignore_errors=True)
-            removed.append(temp)
-    return removed
+    return [
+        temp for _, folder in Layout(dataset).scenario_dirs() for temp in remove_abandoned(folder)
+    ]
 
 
 def check_episode(dataset: Path, scenario: str, index: int, base_seed: int) -> bool:
     """True if the episode is complete on disk; an episode from another seed is an error."""
-    meta_path = episode_dir(dataset, scenario, episode_id(index)) / "meta.json"
+    meta_path = Layout(dataset).episode_dir(scenario, episode_id(index)) / META_FILE
     if not meta_path.exists():
         return False
-    meta = json.loads(meta_path.read_text(encoding="utf-8"))
-    if meta.get("base_seed") != base_seed:
+    meta = read_meta(meta_path)
+    if meta.base_seed != base_seed:
         raise DatasetError(
-            f"{meta_path}: field base_seed is {meta.get('base_seed')}, not --seed {base_seed}; "
-            "record other seeds into another folder"
+            meta_path,
+            f"{meta.base_seed}, not --seed {base_seed}; record other seeds into another folder",
+            "base_seed",
         )
     return True
 
@@ -135,15 +126,15 @@ def record_one(
         scenario.name,
         ident,
         False,
-        bool(meta["outcome"].get("success")),
-        float(meta["sim_seconds"]),
+        meta.success,
+        meta.sim_seconds,
         time.perf_counter() - began,
     )
 
 
 def _record(
     scenario: Scenario, dataset: Path, info: EpisodeInfo, settings: RecordSettings
-) -> dict[str, Any]:
+) -> EpisodeMeta:
     """Build, run, measure and write one episode; returns its meta.json content."""
     world, demo = scenario.build(info.seed)
     try:

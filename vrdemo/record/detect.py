@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vrdemo.dataset import vocabulary as vocab
 from vrdemo.record import events as ev
 from vrdemo.record.intervals import Interval, debounce, runs
 from vrdemo.record.readout import Readout
@@ -288,20 +289,20 @@ class EventDetector:
         for (a, b), steps in self._touching.items():
             for i in self._intervals(steps, last_step):
                 counts = self._touching_counts(a, b, i)
-                found.append(ev.Event(i.start, i.end, ev.TOUCHING, _in_contact(a, b), counts))
+                found.append(ev.Event(i.start, i.end, vocab.TOUCHING, _in_contact(a, b), counts))
         for (upper, lower), steps in self._supporting.items():
             roles = (
                 *_in_contact(upper, lower),
-                (ev.IS_SUPPORTED, upper),
-                (ev.IS_SUPPORTING, lower),
+                (vocab.IS_SUPPORTED, upper),
+                (vocab.IS_SUPPORTING, lower),
             )
             for i in self._intervals(steps, last_step):
-                found.append(ev.Event(i.start, i.end, ev.SUPPORTING, roles))
+                found.append(ev.Event(i.start, i.end, vocab.SUPPORTING, roles))
         hand = self._world.hand.model
         for model, steps in self._grasping.items():
-            roles = ((ev.OBJECT_ACTED_ON, model), (ev.PERFORMED_BY, hand))
+            roles = ((vocab.OBJECT_ACTED_ON, model), (vocab.PERFORMED_BY, hand))
             for i in self._intervals(steps, last_step):
-                found.append(ev.Event(i.start, i.end, ev.GRASPING, roles))
+                found.append(ev.Event(i.start, i.end, vocab.GRASPING, roles))
         for (group, holder), samples in self._leaving.items():
             found.extend(self._translations(group, holder, samples))
         return sorted(found)
@@ -315,7 +316,7 @@ class EventDetector:
         for step, particles in self._touched_particles.get(key, []):
             if interval.start <= step < interval.end:
                 touched |= particles
-        return ((ev.PARTICLE_COUNT, len(touched)),)
+        return ((vocab.PARTICLE_COUNT, len(touched)),)
 
     def _intervals(self, steps: list[int], last_step: int) -> list[Interval]:
         gap = round(self._th.merge_gap_s / self._world.dt)
@@ -329,7 +330,7 @@ class EventDetector:
         starts = [max(0, s - self.period) for s, _ in samples]
         gap = round(self._th.translation_merge_gap_s / self._world.dt)
         intervals = debounce(runs(starts, self.period, starts[-1] + self.period), gap, 0)
-        roles = ((ev.PARTICLE_TYPE, group), (ev.OBJECT_ACTED_ON, holder))
+        roles = ((vocab.PARTICLE_TYPE, group), (vocab.OBJECT_ACTED_ON, holder))
         found = []
         for i in intervals:
             # Distinct particles: one can leave, be taken back (the pour assist moves it to
@@ -338,7 +339,11 @@ class EventDetector:
             count = len(np.unique(np.concatenate(left))) if left else 0
             found.append(
                 ev.Event(
-                    i.start, i.end, ev.PARTICLE_TRANSLATION, roles, ((ev.PARTICLE_COUNT, count),)
+                    i.start,
+                    i.end,
+                    vocab.PARTICLE_TRANSLATION,
+                    roles,
+                    ((vocab.PARTICLE_COUNT, count),),
                 )
             )
         return found
@@ -346,7 +351,7 @@ class EventDetector:
 
 def _in_contact(a: str, b: str) -> tuple[tuple[str, str], ...]:
     first, second = sorted((a, b))
-    return ((ev.IN_CONTACT, first), (ev.IN_CONTACT, second))
+    return ((vocab.IN_CONTACT, first), (vocab.IN_CONTACT, second))
 
 
 def _owners(bodies: set[int], names: dict[int, str], particles_of: dict[str, set[int]]) -> set[str]:

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import json
-import os
-import shutil
 import time
 from collections import Counter
 from collections.abc import Mapping
@@ -13,17 +10,22 @@ from pathlib import Path
 from typing import Any
 
 from vrdemo import __version__
+from vrdemo.dataset import Demonstrator, Disc, EpisodeMeta, Layout, Rectangle, dump, world_digest
+from vrdemo.dataset.atomic import atomic_folder
+from vrdemo.dataset.layout import EVENTS_FILE, META_FILE
+from vrdemo.dataset.models import ParticleGroup, Physics, Surface
+from vrdemo.dataset.vocabulary import episode_iri
 from vrdemo.record.actions import ActionLogger
 from vrdemo.record.detect import EventDetector
 from vrdemo.record.events import Event
 from vrdemo.record.frames import FrameLogger, ParticleLogger
-from vrdemo.record.rdf import episode_iri, event_graph, write_event_graph
+from vrdemo.record.rdf import event_graph, write_event_graph
 from vrdemo.record.readout import Readout
 from vrdemo.record.taxonomy import tool_models
 from vrdemo.record.thresholds import DEFAULT_THRESHOLDS, Thresholds
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
 from vrdemo.sim.bullet import pb as p
-from vrdemo.tempfiles import temp_name
+from vrdemo.sim.surface import TopFace
 
 #: Frames (every link of every model) per simulated second: smooth trajectories of the hand,
 #: the tools and what they carry.
@@ -149,37 +151,29 @@ def run_bare(world: WorldLike, demo: DemonstratorLike) -> int:
 
 @dataclass(frozen=True)
 class EpisodeInfo:
-    """Who an episode is: where it goes, how it was seeded, what it was told."""
+    """Who an episode is: where it goes, how it was seeded, who demonstrated it (by default
+    the scripted demonstrator of the scenario's task)."""
 
     scenario: str
     episode_id: str
     index: int
     seed: int
     base_seed: int
+    demonstrator: Demonstrator | None = None
 
 
-def episode_dir(dataset: Path, scenario: str, episode_id: str) -> Path:
-    return dataset / f"scenario={scenario}" / f"episode={episode_id}"
-
-
-def temp_dir(dataset: Path, scenario: str, episode_id: str) -> Path:
-    # Hidden, so that neither the `episode=*` glob nor pyarrow's discovery sees it.
-    name = temp_name(f"episode={episode_id}")
-    return dataset / f"scenario={scenario}" / name
-
-
-def physics_settings(world: WorldLike, recording: Recording) -> dict[str, Any]:
+def physics_settings(world: WorldLike, recording: Recording) -> Physics:
     engine = p.getPhysicsEngineParameters(physicsClientId=world.client)
-    return {
-        "dt": world.dt,
-        "log_every_steps": recording.log_every,
-        "log_rate_hz": 1.0 / (recording.log_every * world.dt),
-        "particle_log_every_steps": recording.particle_every,
-        "particle_log_rate_hz": 1.0 / (recording.particle_every * world.dt),
-        "detect_every_steps": recording.detect_every,
-        "detect_rate_hz": 1.0 / (recording.detect_every * world.dt),
-        "solver": {k: v for k, v in sorted(engine.items()) if isinstance(v, int | float)},
-    }
+    return Physics(
+        dt=world.dt,
+        log_every_steps=recording.log_every,
+        log_rate_hz=1.0 / (recording.log_every * world.dt),
+        particle_log_every_steps=recording.particle_every,
+        particle_log_rate_hz=1.0 / (recording.particle_every * world.dt),
+        detect_every_steps=recording.detect_every,
+        detect_rate_hz=1.0 / (recording.detect_every * world.dt),
+        solver={k: v for k, v in sorted(engine.items()) if isinstance(v, int | float)},
+    )
 
 
 def episode_meta(
@@ -189,30 +183,44 @@ def episode_meta(
     recording: Recording,
     outcome: Mapping[str, Any],
     thresholds: Thresholds,
-) -> dict[str, Any]:
-    return {
-        "iri": str(episode_iri(info.scenario, info.episode_id)),
-        "scenario": info.scenario,
-        "episode": info.episode_id,
-        "index": info.index,
-        "seed": info.seed,
-        "base_seed": info.base_seed,
-        "instruction": demo.instruction,
-        "params": dict(demo.params),
-        "models": {name: m.cls for name, m in sorted(world.models.items())},
-        "surfaces": {name: face.as_json() for name, face in sorted(world.top_faces().items())},
-        "particle_groups": {
-            name: {"class": g.cls, "count": len(g.body_ids)}
+) -> EpisodeMeta:
+    snapshot = world.snapshot()
+    demonstrator = info.demonstrator or Demonstrator(kind="scripted", task=info.scenario)
+    return EpisodeMeta(
+        schema_version=3,
+        iri=episode_iri(info.scenario, info.episode_id),
+        scenario=info.scenario,
+        episode=info.episode_id,
+        index=info.index,
+        seed=info.seed,
+        base_seed=info.base_seed,
+        instruction=demo.instruction,
+        params=dict(demo.params),
+        models={name: m.cls for name, m in sorted(world.models.items())},
+        surfaces={name: surface(face) for name, face in sorted(world.top_faces().items())},
+        particle_groups={
+            name: ParticleGroup.model_validate({"class": g.cls, "count": len(g.body_ids)})
             for name, g in sorted(world.particle_groups.items())
         },
-        "vrdemo_version": __version__,
-        "physics": physics_settings(world, recording),
-        "detection": asdict(thresholds),
-        "steps": recording.steps,
-        "sim_seconds": recording.steps * world.dt,
-        "events": dict(sorted(Counter(e.cls for e in recording.events).items())),
-        "outcome": dict(outcome),
-    }
+        vrdemo_version=__version__,
+        physics=physics_settings(world, recording),
+        detection=asdict(thresholds),
+        steps=recording.steps,
+        sim_seconds=recording.steps * world.dt,
+        events=dict(sorted(Counter(e.cls for e in recording.events).items())),
+        outcome=dict(outcome),
+        demonstrator=demonstrator,
+        world=None if snapshot is None else dict(snapshot),
+        world_sha256=None if snapshot is None else world_digest(snapshot),
+    )
+
+
+def surface(face: TopFace) -> Surface:
+    """The simulation's top face as meta.json's support surface."""
+    if face.radius is not None:
+        return Disc(shape="disc", centre=face.centre, radius=face.radius)
+    assert face.half_size is not None  # a TopFace is a disc or a rectangle
+    return Rectangle(shape="rectangle", centre=face.centre, half_size=face.half_size)
 
 
 def write_episode(
@@ -220,13 +228,11 @@ def write_episode(
     info: EpisodeInfo,
     world: WorldLike,
     recording: Recording,
-    meta: Mapping[str, Any],
+    meta: EpisodeMeta,
 ) -> Path:
     """Write all files into a temporary folder, then rename it into place in one step."""
-    final = episode_dir(dataset, info.scenario, info.episode_id)
-    temp = temp_dir(dataset, info.scenario, info.episode_id)
-    temp.mkdir(parents=True)
-    try:
+    final = Layout(dataset).episode_dir(info.scenario, info.episode_id)
+    with atomic_folder(final) as temp:
         recording.frames.write(temp)
         recording.particles.write(temp)
         recording.actions.write(temp)
@@ -235,17 +241,13 @@ def write_episode(
         graph = event_graph(
             info.scenario,
             info.episode_id,
-            str(meta["instruction"]),
+            meta.instruction,
             recording.steps * world.dt,
             objects,
             {name: len(g.body_ids) for name, g in world.particle_groups.items()},
             recording.events,
             world.dt,
         )
-        write_event_graph(graph, temp / "events.ttl")
-        (temp / "meta.json").write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
-        os.rename(temp, final)
-    except BaseException:
-        shutil.rmtree(temp, ignore_errors=True)
-        raise
+        write_event_graph(graph, temp / EVENTS_FILE)
+        (temp / META_FILE).write_text(dump(meta), encoding="utf-8")
     return final

@@ -1,21 +1,9 @@
-"""The events the recorder writes: a class, an interval in steps, and the objects' roles."""
+"""The events the recorder writes: a class, an interval in steps, and the objects' roles
+(CURIEs of vrdemo.dataset.vocabulary)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-GRASPING = "knowrob:GraspingSomething"
-PARTICLE_TRANSLATION = "knowrob_sim:ParticleTranslation"
-TOUCHING = "knowrob_sim:TouchingSituation"
-SUPPORTING = "knowrob_sim:SupportingSituation"
-
-OBJECT_ACTED_ON = "knowrob:objectActedOn"
-PERFORMED_BY = "knowrob:performedBy"
-PARTICLE_TYPE = "knowrob:particleType"
-IN_CONTACT = "knowrob_sim:inContact"
-IS_SUPPORTED = "knowrob_sim:isSupported"  # the object resting on top
-IS_SUPPORTING = "knowrob_sim:isSupporting"  # the object underneath
-PARTICLE_COUNT = "vrdemo:particleCount"
 
 
 @dataclass(frozen=True, order=True)

@@ -18,6 +18,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
 from vrdemo.record.readout import Readout
 from vrdemo.record.world_api import WorldLike
 from vrdemo.sim.bullet import pb as p
@@ -177,7 +178,7 @@ class FrameLogger(_StepLog):
         )
 
     def write(self, directory: Path) -> None:
-        self._write(self.table(), directory / "frames.parquet")
+        self._write(self.table(), directory / FRAMES_FILE)
 
 
 class ParticleLogger(_StepLog):
@@ -215,7 +216,7 @@ class ParticleLogger(_StepLog):
         )
 
     def write(self, directory: Path) -> None:
-        self._write(self.table(), directory / "particles.parquet")
+        self._write(self.table(), directory / PARTICLES_FILE)
 
 
 def _rows(values: list[float]) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""The episode's event graph in RDF (DESIGN.md §5, naming of the sim-record contract)."""
+"""The episode's event graph in RDF: the vocabulary of vrdemo.dataset.vocabulary, written as
+docs/events.md describes it."""
 
 from __future__ import annotations
 
@@ -8,16 +9,12 @@ from pathlib import Path
 
 from rdflib import RDF, XSD, Graph, Literal, URIRef
 
+from vrdemo.dataset import vocabulary as vocab
 from vrdemo.record.events import Event
-from vrdemo.record.namespaces import KNOWROB, PREFIXES, VRDEMO, VRLOG, expand
 
 
-def episode_iri(scenario: str, episode_id: str) -> URIRef:
-    return VRLOG[f"{scenario}_{episode_id}"]
-
-
-def object_iri(scenario: str, episode_id: str, name: str) -> URIRef:
-    return VRLOG[f"{scenario}_{episode_id}_{name}"]
+def term(curie: str) -> URIRef:
+    return URIRef(vocab.expand(curie))
 
 
 def _seconds(value: float) -> Literal:
@@ -41,32 +38,32 @@ def event_graph(
     """objects: model or particle group name -> class CURIE; group_sizes: particles per group;
     events in the order to number them."""
     graph = Graph()
-    for prefix, namespace in PREFIXES.items():
+    for prefix, namespace in vocab.PREFIXES.items():
         graph.bind(prefix, namespace)
-    episode = episode_iri(scenario, episode_id)
-    graph.add((episode, RDF.type, KNOWROB["RobotExperiment"]))
-    graph.add((episode, KNOWROB["startTime"], _seconds(0.0)))
-    graph.add((episode, KNOWROB["endTime"], _seconds(duration_s)))
-    graph.add((episode, KNOWROB["taskContext"], Literal(instruction)))
+    episode = URIRef(vocab.episode_iri(scenario, episode_id))
+    graph.add((episode, RDF.type, term(vocab.ROBOT_EXPERIMENT)))
+    graph.add((episode, term(vocab.START_TIME), _seconds(0.0)))
+    graph.add((episode, term(vocab.END_TIME), _seconds(duration_s)))
+    graph.add((episode, term(vocab.TASK_CONTEXT), Literal(instruction)))
     for name, cls in sorted(objects.items()):
-        individual = object_iri(scenario, episode_id, name)
-        graph.add((individual, RDF.type, expand(cls)))
-        graph.add((individual, VRDEMO["modelName"], Literal(name)))
+        individual = URIRef(vocab.individual_iri(scenario, episode_id, name))
+        graph.add((individual, RDF.type, term(cls)))
+        graph.add((individual, term(vocab.MODEL_NAME), Literal(name)))
         if name in group_sizes:
-            graph.add((individual, VRDEMO["particleCount"], _integer(group_sizes[name])))
+            graph.add((individual, term(vocab.PARTICLE_COUNT), _integer(group_sizes[name])))
     numbers: Counter[str] = Counter()
     for event in events:
         local = event.cls.partition(":")[2]
         numbers[local] += 1
-        node = VRLOG[f"{scenario}_{episode_id}_{local}_{numbers[local]}"]
-        graph.add((episode, KNOWROB["subAction"], node))
-        graph.add((node, RDF.type, expand(event.cls)))
-        graph.add((node, KNOWROB["startTime"], _seconds(event.start * dt)))
-        graph.add((node, KNOWROB["endTime"], _seconds(event.end * dt)))
+        node = URIRef(vocab.individual_iri(scenario, episode_id, f"{local}_{numbers[local]}"))
+        graph.add((episode, term(vocab.SUB_ACTION), node))
+        graph.add((node, RDF.type, term(event.cls)))
+        graph.add((node, term(vocab.START_TIME), _seconds(event.start * dt)))
+        graph.add((node, term(vocab.END_TIME), _seconds(event.end * dt)))
         for prop, name in event.roles:
-            graph.add((node, expand(prop), object_iri(scenario, episode_id, name)))
+            graph.add((node, term(prop), URIRef(vocab.individual_iri(scenario, episode_id, name))))
         for prop, value in event.counts:
-            graph.add((node, expand(prop), _integer(value)))
+            graph.add((node, term(prop), _integer(value)))
     return graph
 
 

@@ -6,11 +6,11 @@ from functools import lru_cache
 
 from rdflib import RDFS, Graph, URIRef
 
+from vrdemo.dataset.vocabulary import KNOWROB, expand
 from vrdemo.ontology import ONTOLOGY_PATH
-from vrdemo.record.namespaces import KNOWROB, expand
 from vrdemo.record.world_api import WorldLike
 
-TOOL = KNOWROB["Tool"]
+TOOL = URIRef(KNOWROB + "Tool")
 
 
 @lru_cache(maxsize=1)
@@ -25,4 +25,6 @@ def is_subclass(cls: URIRef, ancestor: URIRef) -> bool:
 
 def tool_models(world: WorldLike) -> list[str]:
     """Models whose class is a knowrob:Tool: particles falling off them are translations."""
-    return sorted(name for name, m in world.models.items() if is_subclass(expand(m.cls), TOOL))
+    return sorted(
+        name for name, m in world.models.items() if is_subclass(URIRef(expand(m.cls)), TOOL)
+    )

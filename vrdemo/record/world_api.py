@@ -80,6 +80,10 @@ class WorldLike(Protocol):
         """The face each object's particles lie *on* (meta.json `surfaces`; may be empty)."""
         ...
 
+    def snapshot(self) -> Mapping[str, Any] | None:
+        """The resolved world file (meta.json `world`), or None for a scene built otherwise."""
+        ...
+
     def close(self) -> None: ...
 
 

@@ -8,6 +8,7 @@ saved state, which can break determinism in PyBullet).
 from __future__ import annotations
 
 from types import TracebackType
+from typing import Any
 
 import numpy as np
 
@@ -245,6 +246,11 @@ class World:
     def top_faces(self) -> dict[str, TopFace]:
         """The top face of every object (not the floor, the table or the hand)."""
         return {name: top_face(obj.shape) for name, obj in self.spec.objects.items()}
+
+    def snapshot(self) -> dict[str, Any]:
+        """The world file this world was built from, with every default filled in, as JSON
+        (the recorder keeps it in meta.json: plots and renders draw what was recorded)."""
+        return self.spec.model_dump(mode="json", by_alias=True)
 
     # -- lifetime --------------------------------------------------------------------------
 

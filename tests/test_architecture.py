@@ -1,0 +1,58 @@
+"""The import rules of docs/architecture.md: what each package of vrdemo may import.
+
+Every ``import vrdemo.<package>`` (at any depth, also inside functions) of every module is
+checked against the table. A package missing from the table is not checked; one that is in
+it may import only what its row names (``vrdemo`` itself is the version and the public API).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import vrdemo
+
+PACKAGE = Path(vrdemo.__file__).parent
+
+MAY_IMPORT: dict[str, set[str]] = {
+    "logic": set(),
+    "sim": set(),
+    "dataset": set(),
+    "ontology": set(),
+    "kb": {"logic", "dataset", "ontology"},
+    "demonstrators": {"sim"},
+    "record": {"vrdemo", "sim", "demonstrators", "dataset", "ontology"},
+    "export": {"vrdemo", "kb", "dataset", "ontology", "outputs"},
+    "viz": {"kb", "logic", "sim", "dataset", "outputs"},
+}
+
+
+def imported_packages(path: Path) -> set[str]:
+    """The vrdemo packages a module imports (``vrdemo`` for ``from vrdemo import …``)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [node.module]
+        else:
+            continue
+        for name in names:
+            parts = name.split(".")
+            if parts[0] == "vrdemo":
+                found.add(parts[1] if len(parts) > 1 else "vrdemo")
+    return found
+
+
+def test_each_package_imports_only_the_layers_below_it() -> None:
+    broken = []
+    for package, allowed in MAY_IMPORT.items():
+        for module in sorted((PACKAGE / package).rglob("*.py")):
+            wrong = imported_packages(module) - allowed - {package}
+            if wrong:
+                broken.append(f"{module.relative_to(PACKAGE.parent)} imports {sorted(wrong)}")
+    assert not broken, "\n".join(broken)
+
+
+def test_the_table_names_real_packages() -> None:
+    assert all((PACKAGE / package / "__init__.py").is_file() for package in MAY_IMPORT)
