@@ -22,7 +22,7 @@ MAY_IMPORT: dict[str, set[str]] = {
     "kb": {"logic", "dataset", "ontology"},
     "demonstrators": {"sim"},
     "record": {"vrdemo", "sim", "demonstrators", "dataset", "ontology"},
-    "export": {"vrdemo", "kb", "dataset", "ontology", "outputs"},
+    "export": {"vrdemo", "kb", "dataset", "ontology", "outputs", "viz", "sim"},
     "viz": {"kb", "logic", "sim", "dataset", "outputs"},
 }
 

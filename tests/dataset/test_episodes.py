@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import meta, write_dataset
+from hand_made import meta, write_dataset
 
 from vrdemo.dataset import Dataset, DatasetError, EpisodeNameError, Layout
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import write_dataset
+from hand_made import write_dataset
 
 from vrdemo.dataset import DatasetError, Layout
 from vrdemo.dataset.atomic import temp_name

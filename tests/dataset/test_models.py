@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import WORLD, meta
+from hand_made import WORLD, meta
 
 from vrdemo.dataset import (
     SCHEMA_VERSION,
