@@ -57,6 +57,7 @@ class Predicate:
         "kind",
         "name",
         "opcode",
+        "places",
         "relation",
     )
 
@@ -67,6 +68,7 @@ class Predicate:
         self.clauses: list[ClauseFn] = []
         self.heads: list[tuple[Term, ...]] = []  # each clause's head arguments (for indexing)
         self.bodies: list[Body] = []  # each clause's body goals (for set-at-a-time tabling)
+        self.places: list[Location | None] = []  # where each clause is written (explanations)
         self.first_index: ArgumentIndex | None = None  # the index on argument 1, once built
         self.indexes: dict[int, ArgumentIndex] = {}  # indexes on other arguments, once built
         self.function: Callable[..., Any] | None = None
@@ -82,12 +84,19 @@ class Predicate:
     def __repr__(self) -> str:
         return f"<Predicate {self.indicator}>"
 
-    def add_clause(self, clause: ClauseFn, head_args: tuple[Term, ...], body: Body = ()) -> None:
+    def add_clause(
+        self,
+        clause: ClauseFn,
+        head_args: tuple[Term, ...],
+        body: Body = (),
+        place: Location | None = None,
+    ) -> None:
         if self.kind == UNDEFINED:
             self.kind = USER
         self.clauses.append(clause)
         self.heads.append(head_args)
         self.bodies.append(body)
+        self.places.append(place)
         self.first_index = None
         self.indexes = {}
         self.fact_relation = None

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from vrdemo.logic import builtins, temporal
 from vrdemo.logic.compiler import ClauseCompiler, fact_clause
@@ -41,6 +41,7 @@ from vrdemo.logic.writer import format_term
 Answer = dict[str, Any]
 ForeignFunction = Callable[..., Iterable[Sequence[Any]]]
 BatchFunction = Callable[[list[tuple[Any, ...]]], Sequence[Iterable[Sequence[Any]]]]
+Run = TypeVar("Run")
 
 # Goals whose arguments are themselves goals, and which arguments: for the static checks.
 META_ARGUMENTS = {
@@ -223,7 +224,7 @@ class Program:
         predicate = self.db.get(fact.name, arity)
         if predicate not in self.calls:
             self.calls[predicate] = []
-        predicate.add_clause(fact_clause(fact.args), fact.args)
+        predicate.add_clause(fact_clause(fact.args), fact.args, (), fact.loc)
         if predicate.defined_at is None:
             predicate.defined_at = fact.loc
 
@@ -254,7 +255,7 @@ class Program:
         else:
             compiler = ClauseCompiler(self.db.get)
             clause = compiler.compile(head, body, f"{name}/{arity}")
-        predicate.add_clause(clause, head[1:] if arity else (), tuple(body))
+        predicate.add_clause(clause, head[1:] if arity else (), tuple(body), head_node.loc)
         if predicate.defined_at is None:
             predicate.defined_at = head_node.loc
         if not library:
@@ -428,13 +429,19 @@ class Program:
     def ask_goal(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
     ) -> list[Answer]:
+        return self.batched(goal, loc, lambda: list(self.answers(goal, names, loc, budget)))
+
+    def batched(self, goal: Term, loc: Location | None, run: Callable[[], Run]) -> Run:
+        """``run()``, which runs ``goal`` to its end, with the goal's calls to batched foreign
+        predicates answered in batches (see :meth:`ask`): repeated until a run needs nothing
+        new, and that run's result returned. Without batched predicates, one plain run."""
         batched = [
             relation
             for p in self.reachable(goal)
             if isinstance(relation := self.foreign.get(p), ForeignRelation) and relation.batched
         ]
         if not batched:
-            return list(self.answers(goal, names, loc, budget))
+            return run()
         query_vars = variables_of(goal)
         for relation in batched:
             relation.cache = {}
@@ -447,10 +454,10 @@ class Program:
                 for relation in batched:
                     relation.misses = {}
                 self.engine.clear_tables()  # a run with misses must not leave tables behind
-                answers = list(self.answers(goal, names, loc, budget))
+                result = run()
                 missed = [relation for relation in batched if relation.misses]
                 if not missed:
-                    return answers
+                    return result
                 try:
                     for relation in missed:
                         relation.answer_misses()
