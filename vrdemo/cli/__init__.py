@@ -7,7 +7,8 @@ and ``vrdemo --help`` lists them in the order of the imports below.
 # isort: off
 from vrdemo.cli.app import app
 from vrdemo.cli import query, record, viz, export
+from vrdemo.cli import why
 
 # isort: on
 
-__all__ = ["app", "export", "query", "record", "viz"]
+__all__ = ["app", "export", "query", "record", "viz", "why"]

@@ -24,11 +24,13 @@ import numpy as np
 
 from vrdemo.kb.computed import Computed, one_at_a_time
 from vrdemo.kb.errors import DatasetError
+from vrdemo.kb.explain import describe
 from vrdemo.kb.raw import Episode, RawStore
 from vrdemo.kb.rdf import RdfStore
 from vrdemo.kb.relations import rdf_relations
 from vrdemo.logic import Answer, Program
 from vrdemo.logic.errors import PrologError
+from vrdemo.logic.explain import Explanation, explain
 from vrdemo.logic.relation import Answers, Pattern, Relation
 from vrdemo.logic.terms import IRI, String, Term, register_prefix
 from vrdemo.ontology import ONTOLOGY_PATH
@@ -93,6 +95,13 @@ class KnowledgeBase:
 
     def solve(self, query: str, **budget: Any) -> Iterator[Answer]:
         return self.program.solve(query, **budget)
+
+    def explain(self, query: str, **options: Any) -> Explanation:
+        """Why a query holds (its proofs) or does not (where its clauses stopped), with the
+        events and objects it names described (vrdemo.logic.explain; docs/studio.md)."""
+        return explain(
+            self.program, query, describe=lambda iri: describe(self.store, iri), **options
+        )
 
     @property
     def episodes(self) -> dict[str, Episode]:

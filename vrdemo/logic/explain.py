@@ -1,0 +1,1146 @@
+"""Explanations: why a goal holds (its proof) and why it does not (where each attempt stopped).
+
+    >>> from vrdemo.logic import Program
+    >>> from vrdemo.logic.explain import explain
+    >>> p = Program.from_text("big(X) :- size(X, S), S > 10. size(a, 3). size(b, 12).")
+    >>> explain(p, "big(b)").holds
+    True
+    >>> print(explain(p, "big(a)").culprit.goal_text)
+    3>10
+
+This is a second interpreter beside the fast engine (:mod:`vrdemo.logic.engine`), in the
+style of PAIP's and ProbLog's reference interpreters: short, recursive, written to be read,
+and run only when an explanation is asked for, so that the engine's loop carries no tracing
+hooks and a query pays nothing for explanations it does not ask.
+
+It runs the same clauses from the same clause database (each clause's head and body as
+terms, :attr:`Predicate.heads` and :attr:`Predicate.bodies`), in Prolog's order, calling the
+same built-ins and foreign predicates, and records as it goes:
+
+* for each solution, its :class:`Proof`: the goal instance proved, by which clause (with the
+  clause's bindings), and the proofs of the clause's body goals; a built-in, a foreign
+  predicate (with the values it returned), an Allen relation (with the two intervals it
+  compared) are leaves;
+* for each call that has no solution, its :class:`Failure`: per clause, the body goal at
+  which every attempt stopped (:class:`BodyFailure`; up to ``examples`` of those attempts, each
+  with the bindings it had, the goals proved before it and, recursively, why the goal it
+  stopped at failed), clauses that got furthest first.
+
+Only ``depth`` levels of user predicates are expanded; a call below that depth, a library
+predicate (member/2, append/3, …) and a tabled predicate run on the fast engine and appear as
+one leaf (``how == "engine"``). So the reference interpreter's cost is bounded by what the
+explanation shows, and what lies below it runs at the engine's speed. The answers are the
+engine's (the same clauses in the same order; tested on the engine's own test programs), and
+every proof can be checked again against the program (:func:`verify`).
+
+The logic layer knows nothing of events: a ``describe`` function (the knowledge base's) says
+what an IRI in an explanation stands for (an event's class and interval), kept in
+:attr:`Explanation.entities`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Generator, Iterator
+from dataclasses import dataclass, field
+from typing import Any, cast
+
+from vrdemo.logic.aggregate import Finish, aggregate_spec
+from vrdemo.logic.arith import evaluate
+from vrdemo.logic.database import CONTROL, DET, NONDET, RELATION, UNDEFINED, USER, Predicate
+from vrdemo.logic.engine import (
+    LOCATED,
+    OP_AGGREGATE,
+    OP_AND,
+    OP_CALL,
+    OP_FINDALL,
+    OP_FORALL,
+    OP_IF_THEN,
+    OP_NOT,
+    OP_OR,
+    Budget,
+    Engine,
+    copy_term,
+    list_of,
+)
+from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
+from vrdemo.logic.program import Program
+from vrdemo.logic.relation import ForeignRelation
+from vrdemo.logic.temporal import RELATIONS, interval_of
+from vrdemo.logic.terms import CONS, IRI, Term, Var, deref
+from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.values import to_python
+from vrdemo.logic.writer import format_term
+
+DEFAULT_DEPTH = 8
+"""User predicates expanded below the goal explained (``vrdemo why --depth``)."""
+MAX_DEPTH = 100
+"""The deepest an explanation may go: the interpreter recurses in Python, the engine does not."""
+EXAMPLES = 3
+"""Attempts kept (with their bindings and why they stopped) per clause that failed."""
+SOLUTIONS = 5
+"""Proofs kept of the solutions of a findall/3 or aggregate_all/3 goal."""
+
+COMPARISONS = {"<", ">", "=<", ">=", "=:=", "=\\="}
+ALLEN = {name: test for short, (long, test) in RELATIONS.items() for name in (short, long)}
+CHECK_EVERY = 256  # calls between checks of the time budget
+
+Describe = Callable[[IRI], dict[str, Any] | None]
+Solved = Generator[None, None, None]
+Solutions = Generator["Proof", None, None]
+"""A goal's proofs, one per solution (a generator: closing it abandons the goal)."""
+
+
+# -- what an explanation is made of ---------------------------------------------------------
+@dataclass
+class Proof:
+    """How one goal was proved. ``goal`` is the instance proved (bindings resolved).
+
+    ``how`` says by what: ``"clause"`` (a rule or fact of the program: ``clause`` is where it
+    is written, ``bindings`` its named variables, ``children`` the proofs of its body goals),
+    ``"builtin"``, ``"foreign"`` (``detail["returned"]``: its output values by argument
+    name), ``"allen"`` (``detail["relation"]`` and ``detail["intervals"]``), ``"engine"`` (a
+    goal below the depth, a library or tabled predicate: proved by the fast engine, not
+    expanded), and the control constructs ``"and"``, ``"or"``, ``"if"``, ``"not"`` (the goal
+    that failed: ``detail["failure"]``), ``"aggregate"`` (``findall/3``, ``aggregate_all/3``:
+    ``detail["solutions"]`` found, the first of them in ``children``) and ``"forall"``.
+    """
+
+    goal: Term
+    how: str
+    at: Location | None = None
+    clause: Location | None = None
+    bindings: dict[str, Term] = field(default_factory=dict)
+    children: list[Proof] = field(default_factory=list)
+    detail: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def goal_text(self) -> str:
+        return term_text(self.goal)
+
+
+@dataclass
+class Stop:
+    """One attempt of a clause body that stopped at a goal: that goal's instance, the
+    clause's bindings then, the goals proved before it in this attempt, and why it failed."""
+
+    goal: Term
+    index: int  # of the goal in the body, from 0
+    at: Location | None
+    bindings: dict[str, Term]
+    before: list[Proof]  # without their own children
+    why: Failure | None = None
+    owner: str | None = None  # the predicate whose clause it is in (None: a conjunction)
+
+    @property
+    def goal_text(self) -> str:
+        return term_text(self.goal)
+
+
+@dataclass
+class BodyFailure:
+    """Where the attempts of one clause body (or of a conjunction) stopped. ``furthest`` is
+    the index of the furthest body goal any attempt reached, ``attempts`` how many stopped
+    there, ``stops`` up to EXAMPLES of them; ``elsewhere`` counts the attempts that stopped
+    earlier, by goal index."""
+
+    clause: Location | None
+    goals: int
+    furthest: int
+    attempts: int
+    stops: list[Stop]
+    elsewhere: dict[int, int]
+
+
+@dataclass
+class Failure:
+    """Why a goal has no solution. ``goal`` is the instance that failed.
+
+    For a goal defined by clauses (``how == "clause"``): ``bodies``, the clauses whose head
+    matched, those that got furthest first, and ``unmatched``, how many clauses' heads did not
+    match the goal. For a built-in, a foreign predicate or an Allen relation: ``detail`` (the
+    values compared, the values returned, the intervals and the relation that holds between
+    them instead). For a control construct, the failures and proofs of its parts, in
+    ``detail``: ``"not"`` (``proof``: the goal that held), ``"if"`` (``condition`` and
+    ``then`` or ``else``), ``"or"`` (``branches``), ``"and"`` (``bodies``), ``"aggregate"``
+    (``failure`` of its goal, or the ``result`` that did not match) and ``"forall"``
+    (``counterexample`` and its ``failure``). ``"engine"`` is a goal below the depth: not
+    expanded.
+    """
+
+    goal: Term
+    how: str
+    at: Location | None = None
+    bodies: list[BodyFailure] = field(default_factory=list)
+    unmatched: int = 0
+    detail: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def goal_text(self) -> str:
+        return term_text(self.goal)
+
+
+@dataclass
+class Explanation:
+    """The explanation of a query: its answers with their proofs, or why it has none."""
+
+    query: str
+    answers: list[dict[str, Any]]
+    proofs: list[Proof]
+    failure: Failure | None
+    depth: int
+    more: bool = False  # more answers than were explained
+    entities: dict[IRI, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def holds(self) -> bool:
+        return bool(self.answers)
+
+    @property
+    def near_miss(self) -> list[tuple[BodyFailure | None, Stop]]:
+        """The near miss, followed down: the first stop of the clause that got furthest, then
+        the first stop of the clause of that goal that got furthest, and so on, until a goal
+        that failed for a reason of its own (a test, a negated goal that held) or one that
+        several attempts reached (no one of them is the reason); each stop with the body it
+        stopped. Empty when the query holds."""
+        found: list[tuple[BodyFailure | None, Stop]] = []
+        failure = self.failure
+        while failure is not None:
+            body, stop = nearest(failure)
+            if stop is None:
+                break
+            found.append((body, stop))
+            if body is not None and body.attempts > 1:
+                break
+            failure = stop.why
+        return found
+
+    @property
+    def path(self) -> list[Stop]:
+        """The stops of :attr:`near_miss`."""
+        return [stop for _, stop in self.near_miss]
+
+    @property
+    def culprit(self) -> Stop | None:
+        """The last stop of :attr:`path`: the condition that failed."""
+        path = self.path
+        return path[-1] if path else None
+
+    def __str__(self) -> str:
+        from vrdemo.logic.explain_text import render_text
+
+        return render_text(self)
+
+
+def term_text(term: Term) -> str:
+    """A term as text, its variables under the names they have in the rules (``_`` for an
+    anonymous one; a second variable of the same name numbered)."""
+    names: dict[Var, str] = {}
+    taken: set[str] = set()
+    stack = [term]
+    while stack:
+        t = deref(stack.pop())
+        if type(t) is Var and t not in names:
+            name = t.name if t.name and t.name[0].isupper() else "_"
+            if name != "_":
+                n = 2
+                base = name
+                while name in taken:
+                    name, n = f"{base}_{n}", n + 1
+                taken.add(name)
+            names[t] = name
+        elif type(t) is tuple:
+            stack.extend(reversed(t[1:]))
+    return format_term(term, names)
+
+
+def nearest(failure: Failure) -> tuple[BodyFailure | None, Stop | None]:
+    """The body that got furthest and its first stop, looking through control constructs."""
+    detail = failure.detail
+    if failure.bodies:
+        best = failure.bodies[0]
+        return best, (best.stops[0] if best.stops else None)
+    for key in ("condition", "then", "else", "failure"):
+        inner = detail.get(key)
+        if isinstance(inner, Failure):
+            return nearest(inner)
+    branches = detail.get("branches")
+    if branches:
+        return nearest(branches[0])
+    return None, None
+
+
+# -- the interpreter ------------------------------------------------------------------------
+class Outcome:
+    """Filled by a call that found no solution: why (read by the caller once it is done)."""
+
+    __slots__ = ("failure",)
+
+    def __init__(self) -> None:
+        self.failure: Failure | None = None
+
+
+class BodyRecord:
+    """Where the attempts of one body stop, while it runs: counts per goal, and copies of the
+    attempts at the furthest goal reached so far (a nearer one drops them)."""
+
+    __slots__ = ("clause", "counts", "furthest", "goals", "owner", "stops")
+
+    def __init__(self, clause: Location | None, goals: int, owner: str | None = None) -> None:
+        self.clause = clause
+        self.owner = owner
+        self.goals = goals
+        self.furthest = -1
+        self.counts: dict[int, int] = {}
+        self.stops: list[Stop] = []
+
+    def result(self) -> BodyFailure:
+        elsewhere = {i: n for i, n in sorted(self.counts.items()) if i != self.furthest}
+        attempts = self.counts.get(self.furthest, 0)
+        return BodyFailure(self.clause, self.goals, self.furthest, attempts, self.stops, elsewhere)
+
+
+class Tracer:
+    """Proofs and failures of goals, one level of clauses at a time (see the module's text).
+
+    Each level runs a clause's body goals as the engine does (user predicates and control
+    constructs by the fast engine, built-ins and foreign predicates here, to see their
+    values), and only then explains the goals that matter: the body goals of a solution, by
+    proving their instances (:meth:`prove`), and the goal each attempt stopped at, by asking
+    why that instance fails (:meth:`why_not`), one level down. Failed side branches cost what
+    they cost the engine; only what the explanation shows runs here.
+    """
+
+    def __init__(
+        self,
+        program: Program,
+        depth: int = DEFAULT_DEPTH,
+        examples: int = EXAMPLES,
+        solutions: int = SOLUTIONS,
+        budget: Budget | None = None,
+    ) -> None:
+        if not 0 <= depth <= MAX_DEPTH:
+            raise ValueError(f"depth must be between 0 and {MAX_DEPTH}, not {depth}")
+        self.program = program
+        self.db = program.db
+        self.engine = Engine(program.db)  # runs each goal of a level: its own tables
+        self.depth = depth
+        self.examples = examples
+        self.solutions = solutions
+        self.budget = budget or Budget()
+        seconds = self.budget.seconds
+        self.deadline = None if seconds is None else time.monotonic() + seconds
+        self.trail: list[Var] = []
+        self.steps = 0
+        self.positions: dict[Predicate, dict[int, int]] = {}
+
+    # -- budgets ----------------------------------------------------------------------------
+    def tick(self, loc: Location | None) -> None:
+        """A goal run: counted against the step budget; the clock read now and then."""
+        self.steps += 1
+        budget = self.budget
+        if budget.steps is not None and self.steps > budget.steps:
+            raise BudgetExceeded(
+                "resource error",
+                f"the explanation ran past its budget of {budget.steps} steps",
+                loc,
+            )
+        if (
+            self.deadline is not None
+            and self.steps % CHECK_EVERY == 0
+            and time.monotonic() > self.deadline
+        ):
+            raise BudgetExceeded(
+                "resource error",
+                f"the explanation ran past its time budget of {budget.seconds:g} s",
+                loc,
+            )
+
+    def remaining(self) -> Budget:
+        """The budget left, for a goal the engine runs."""
+        budget = self.budget
+        steps = None if budget.steps is None else max(1, budget.steps - self.steps)
+        seconds = None if self.deadline is None else max(1e-3, self.deadline - time.monotonic())
+        return Budget(steps, seconds)
+
+    def predicate_of(
+        self, goal: Term, loc: Location | None
+    ) -> tuple[Term, Location | None, Predicate]:
+        """The goal (its place unwrapped) and its predicate; errors as the engine's."""
+        if type(goal) is tuple and goal[0] == LOCATED and type(goal[-1]) is Location:
+            goal, loc = goal[1], goal[2]
+        goal = deref(goal)
+        self.tick(loc)
+        if type(goal) is Var:
+            raise RuleError("instantiation error", "a goal to call must be bound", loc)
+        if type(goal) is tuple:
+            name, arity = goal[0], len(goal) - 1
+        elif type(goal) is str:
+            name, arity = goal, 0
+        else:
+            what = format_term(goal)
+            raise RuleError("type error", f"a goal must be callable, found {what}", loc)
+        predicate = self.db.find(name, arity)
+        if predicate is None or predicate.kind == UNDEFINED:
+            raise RuleError("existence error", f"unknown predicate {name}/{arity}", loc)
+        return goal, loc, predicate
+
+    def expands(self, predicate: Predicate, depth: int) -> bool:
+        """Whether the explanation opens this predicate's clauses at this depth (library
+        and tabled predicates are leaves: their clauses are not the user's reasons)."""
+        return (
+            predicate.kind == USER
+            and depth > 0
+            and (predicate.name, predicate.arity) not in self.program.builtin_names
+        )
+
+    # -- one goal, as the engine runs it ----------------------------------------------------
+    def run(self, goal: Term, loc: Location | None, out: Outcome) -> Solutions:
+        """The solutions of one goal, each as a leaf proof (bindings in place while it is
+        yielded): built-ins, foreign predicates and Allen relations with what they compared
+        or returned, anything else (``how == "engine"``) run by the engine. No solution:
+        ``out.failure`` says what is known of why at this level."""
+        goal, loc, predicate = self.predicate_of(goal, loc)
+        kind = predicate.kind
+        if kind == DET:
+            return self.run_det(predicate, goal, loc, out)
+        if isinstance(predicate.relation, ForeignRelation) and "-" in predicate.relation.mode:
+            return self.run_foreign(predicate, predicate.relation, goal, loc, out)
+        if kind in (NONDET, RELATION):
+            return self.run_nondet(predicate, goal, loc, out)
+        return self.run_engine(goal, loc, out)
+
+    def run_det(
+        self, predicate: Predicate, goal: Term, loc: Location | None, out: Outcome
+    ) -> Solutions:
+        trail = self.trail
+        mark = len(trail)
+        assert predicate.function is not None
+        try:
+            holds = predicate.function(goal, trail)
+        except PrologError as error:
+            raise RuleError(error.kind, error.message, loc) from None
+        name = predicate.name
+        how = "allen" if name in ALLEN and predicate.arity == 2 else "builtin"
+        detail = self.allen_detail(goal) if how == "allen" else comparison_detail(goal, name)
+        if holds:
+            yield Proof(goal, how, loc, detail=detail)
+        else:
+            out.failure = Failure(freeze(goal), how, loc, detail=detail)
+        undo(trail, mark)
+
+    def allen_detail(self, goal: Term) -> dict[str, Any]:
+        """The two intervals an Allen relation compared, and the relations that hold."""
+        resolve = self.program.interval_resolver
+        where = f"{goal[0]}/2"
+        try:
+            a = interval_of(goal[1], resolve, where)
+            b = interval_of(goal[2], resolve, where)
+        except PrologError:  # the relation itself raises it, at its place
+            return {"relation": goal[0]}
+        if a is None or b is None:
+            return {"relation": goal[0], "intervals": [a, b]}
+        holding = [short for short, (_, test) in RELATIONS.items() if test(a[0], a[1], b[0], b[1])]
+        return {"relation": goal[0], "intervals": [list(a), list(b)], "holds": holding}
+
+    def run_nondet(
+        self, predicate: Predicate, goal: Term, loc: Location | None, out: Outcome
+    ) -> Solutions:
+        trail = self.trail
+        mark = len(trail)
+        assert predicate.function is not None
+        answers = predicate.function(goal, trail)
+        found = False
+        while True:
+            try:
+                more = next(answers, False)
+            except PrologError as error:
+                raise RuleError(error.kind, error.message, loc) from None
+            if more is False:
+                break
+            found = True
+            yield Proof(goal, "builtin", loc)
+            undo(trail, mark)
+        undo(trail, mark)
+        if not found:
+            out.failure = Failure(freeze(goal), "builtin", loc)
+
+    def run_foreign(
+        self,
+        predicate: Predicate,
+        relation: ForeignRelation,
+        goal: Term,
+        loc: Location | None,
+        out: Outcome,
+    ) -> Solutions:
+        """A foreign predicate (a Python function: the knowledge base's computed
+        predicates), called with its outputs unbound (so that what it returned is known also
+        where the goal's own values did not match), then matched to the goal."""
+        outputs = [i for i, m in enumerate(relation.mode, start=1) if m == "-"]
+        probe = tuple(Var() if i in outputs else a for i, a in enumerate(goal))
+        trail = self.trail
+        mark = len(trail)
+        assert predicate.function is not None
+        answers = predicate.function(probe, trail)
+        returned: list[dict[str, Any]] = []
+        found = False
+        while True:
+            try:
+                more = next(answers, False)
+            except PrologError as error:
+                raise RuleError(error.kind, error.message, loc) from None
+            if more is False:
+                break
+            values = {relation.argument_name(i - 1): to_python(probe[i]) for i in outputs}
+            returned.append(values)
+            inner = len(trail)
+            if all(unify(goal[i], probe[i], trail) for i in outputs):
+                found = True
+                yield Proof(goal, "foreign", loc, detail={"returned": values})
+            undo(trail, inner)
+        undo(trail, mark)
+        if not found:
+            out.failure = Failure(freeze(goal), "foreign", loc, detail={"returned": returned})
+
+    def run_engine(self, goal: Term, loc: Location | None, out: Outcome) -> Solutions:
+        """A goal run by the fast engine, on a copy (its bindings are the engine's own);
+        each solution is copied back."""
+        copy = copy_term(goal)
+        trail = self.trail
+        found = False
+        solutions = cast(Solved, self.engine.solve(copy, loc, self.remaining()))
+        try:
+            for _ in solutions:
+                value = copy_term(copy)
+                mark = len(trail)
+                if unify(goal, value, trail):
+                    found = True
+                    yield Proof(goal, "engine", loc)
+                undo(trail, mark)
+        finally:
+            solutions.close()
+        if not found:
+            out.failure = Failure(freeze(goal), "engine", loc)
+
+    def run_body(
+        self,
+        body: list[tuple[Term, Location | None]],
+        record: BodyRecord | None,
+        bindings: dict[str, Var],
+    ) -> Iterator[list[Proof]]:
+        """The solutions of a conjunction, left to right, as lists of leaf proofs (one per
+        goal); each attempt that stops is noted in ``record``. A loop over a stack of
+        generators, not recursion (a body may be long)."""
+        n = len(body)
+        leaves: list[Proof | None] = [None] * n
+        outs = [Outcome()]
+        goal, at = body[0]
+        generators = [self.run(goal, at, outs[0])]
+        found = [False]
+        i = 0
+        while i >= 0:
+            leaf = next(generators[i], None)
+            if leaf is None:
+                if not found[i] and record is not None:
+                    self.note_stop(record, i, body, leaves, outs[i], bindings)
+                generators.pop()
+                outs.pop()
+                found.pop()
+                i -= 1
+                continue
+            found[i] = True
+            leaves[i] = leaf
+            if i == n - 1:
+                yield list(leaves)  # type: ignore[arg-type]
+                continue
+            i += 1
+            goal, at = body[i]
+            outs.append(Outcome())
+            found.append(False)
+            generators.append(self.run(goal, at, outs[i]))
+
+    def note_stop(
+        self,
+        record: BodyRecord,
+        i: int,
+        body: list[tuple[Term, Location | None]],
+        leaves: list[Proof | None],
+        out: Outcome,
+        bindings: dict[str, Var],
+    ) -> None:
+        """An attempt stopped at body goal ``i`` (the goals before it still bound): count it,
+        and keep a copy of it when it is among the first at the furthest goal so far."""
+        record.counts[i] = record.counts.get(i, 0) + 1
+        if i < record.furthest:
+            return
+        if i > record.furthest:
+            record.furthest = i
+            record.stops = []
+        if len(record.stops) >= self.examples:
+            return
+        mapping: dict[Var, Var] = {}
+        goal, at = body[i]
+        if type(goal) is tuple and goal[0] == LOCATED and type(goal[-1]) is Location:
+            goal, at = goal[1], goal[2]
+        before = [shallow(p, mapping) for p in leaves[:i] if p is not None]
+        values = {name: freeze(var, mapping) for name, var in bindings.items()}
+        values = {name: v for name, v in values.items() if type(v) is not Var}
+        stop = Stop(freeze(goal, mapping), i, at, values, before, out.failure, record.owner)
+        record.stops.append(stop)
+
+    # -- one level down: a proof or a failure -----------------------------------------------
+    def examine(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
+        """The first proof of a goal, or why it has none, ``depth`` levels of clauses down.
+        The goal's variables are bound only while this runs: the result is a copy."""
+        mark = len(self.trail)
+        try:
+            goal, loc, predicate = self.predicate_of(goal, loc)
+            if predicate.kind == CONTROL:
+                return self.examine_control(predicate.opcode, goal, loc, depth)
+            if self.expands(predicate, depth):
+                return self.examine_clauses(predicate, goal, loc, depth)
+            return self.examine_leaf(goal, loc)
+        finally:
+            undo(self.trail, mark)
+
+    def prove(self, goal: Term, loc: Location | None, depth: int) -> Proof | None:
+        found = self.examine(goal, loc, depth)
+        return found if isinstance(found, Proof) else None
+
+    def why_not(self, goal: Term, loc: Location | None, depth: int) -> Failure:
+        found = self.examine(goal, loc, depth)
+        if isinstance(found, Failure):
+            return found
+        # It holds when run alone: a goal whose truth depends on how bound it is (var/1).
+        return Failure(found.goal, "engine", loc, detail={"holds alone": True})
+
+    def examine_leaf(self, goal: Term, loc: Location | None) -> Proof | Failure:
+        out = Outcome()
+        solutions = self.run(goal, loc, out)
+        first = next(solutions, None)
+        if first is None:
+            return out.failure or Failure(freeze(goal), "engine", loc)
+        proof = freeze_proof(first)
+        solutions.close()
+        return proof
+
+    def candidates(self, predicate: Predicate, goal: Term) -> list[int]:
+        """The clauses the engine would try, by position (through its first-argument index)."""
+        positions = self.positions.get(predicate)
+        if positions is None or len(positions) != len(predicate.clauses):
+            positions = {id(c): i for i, c in enumerate(predicate.clauses)}
+            self.positions[predicate] = positions
+        return [positions[id(c)] for c in predicate.select(goal)]
+
+    def clause(
+        self, predicate: Predicate, index: int, goal: Term
+    ) -> tuple[list[tuple[Term, Location | None]], dict[str, Var]] | None:
+        """Clause ``index`` renamed, its head unified with the goal: its body and its named
+        variables; None when the head does not match (bindings left for the caller to undo)."""
+        mapping: dict[Var, Var] = {}
+        head = rename(predicate.heads[index], mapping)
+        args = goal[1:] if type(goal) is tuple else ()
+        trail = self.trail
+        if not all(unify(a, h, trail) for a, h in zip(args, head, strict=True)):
+            return None
+        body = [(rename(g, mapping), at) for g, at in predicate.bodies[index]]
+        bindings = {v.name: fresh for v, fresh in mapping.items() if shown_name(v.name)}
+        return body, bindings
+
+    def examine_clauses(
+        self, predicate: Predicate, goal: Term, loc: Location | None, depth: int
+    ) -> Proof | Failure:
+        """The clauses in order: the first whose body has a solution gives the proof (each
+        of its goals proved one level down); when none has, each clause's stops."""
+        trail = self.trail
+        candidates = self.candidates(predicate, goal)
+        unmatched = len(predicate.clauses) - len(candidates)
+        bodies: list[BodyFailure] = []
+        for index in candidates:
+            mark = len(trail)
+            renamed = self.clause(predicate, index, goal)
+            if renamed is None:
+                unmatched += 1
+                undo(trail, mark)
+                continue
+            body, bindings = renamed
+            place = predicate.places[index]
+            record = BodyRecord(place, len(body), predicate.indicator)
+            solutions = self.run_body(body, record, bindings) if body else iter([[]])
+            leaves = next(solutions, None)
+            if leaves is not None:
+                children = [self.opened(leaf, depth - 1) for leaf in leaves]
+                proof = frozen_root(Proof(goal, "clause", loc, place, bindings, children))
+                undo(trail, mark)
+                return proof
+            bodies.append(record.result())
+            undo(trail, mark)
+        for result in bodies:
+            self.explain_stops(result, depth - 1)
+        bodies.sort(key=lambda b: -b.furthest)  # stable: clause order among equals
+        return Failure(freeze(goal), "clause", loc, bodies, unmatched)
+
+    def opened(self, leaf: Proof, depth: int) -> Proof:
+        """The proof of one goal of a body's solution: a built-in's leaf as it is, any other
+        goal's instance proved one level down. (An instance that does not prove again, as
+        with var/1, stays the engine's leaf.)"""
+        if leaf.how != "engine":
+            return freeze_proof(leaf)
+        proof = self.prove(freeze(leaf.goal), leaf.at, depth)
+        return proof if proof is not None else freeze_proof(leaf)
+
+    def explain_stops(self, body: BodyFailure, depth: int) -> None:
+        """Why the first attempt kept stopped where it did, one level down (the others are
+        shown with their bindings; a built-in's stop already says why)."""
+        if not body.stops:
+            return
+        stop = body.stops[0]
+        if stop.why is None or stop.why.how == "engine":
+            stop.why = self.why_not(stop.goal, stop.at, depth)
+
+    # -- control constructs -----------------------------------------------------------------
+    def examine_control(
+        self, op: int, goal: Term, loc: Location | None, depth: int
+    ) -> Proof | Failure:
+        if op == OP_CALL:
+            return self.examine(goal[1], loc, depth)
+        if op == OP_AND:
+            return self.examine_and(goal, loc, depth)
+        if op == OP_OR:
+            left = deref(goal[1])
+            if type(left) is tuple and len(left) == 3 and left[0] == "->":
+                return self.examine_if(goal, left[1], left[2], goal[2], loc, depth)
+            return self.examine_or(goal, loc, depth)
+        if op == OP_IF_THEN:
+            return self.examine_if(goal, goal[1], goal[2], None, loc, depth)
+        if op == OP_NOT:
+            inner = self.examine(goal[1], loc, depth)
+            if isinstance(inner, Proof):
+                return Failure(freeze(goal), "not", loc, detail={"proof": inner})
+            return Proof(freeze(goal), "not", loc, detail={"failure": inner})
+        if op in (OP_FINDALL, OP_AGGREGATE):
+            return self.examine_aggregate(op, goal, loc, depth)
+        if op == OP_FORALL:
+            return self.examine_forall(goal, loc, depth)
+        return self.examine_leaf(goal, loc)  # true, fail and the engine's own markers
+
+    def examine_and(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
+        body = [(g, loc) for g in conjunction(goal)]
+        record = BodyRecord(None, len(body))
+        leaves = next(self.run_body(body, record, {}), None)
+        if leaves is not None:
+            children = [self.opened(leaf, depth) for leaf in leaves]
+            return frozen_root(Proof(goal, "and", loc, children=children))
+        result = record.result()
+        self.explain_stops(result, depth)
+        return Failure(freeze(goal), "and", loc, [result])
+
+    def examine_or(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
+        branches = []
+        for branch in (1, 2):
+            found = self.examine(goal[branch], loc, depth)
+            if isinstance(found, Proof):
+                detail = {"branch": branch}
+                return frozen_root(Proof(goal, "or", loc, children=[found], detail=detail))
+            branches.append(found)
+        return Failure(freeze(goal), "or", loc, detail={"branches": branches})
+
+    def examine_if(
+        self,
+        goal: Term,
+        condition: Term,
+        then: Term,
+        otherwise: Term | None,
+        loc: Location | None,
+        depth: int,
+    ) -> Proof | Failure:
+        """``Condition -> Then ; Else``: the condition's first proof commits to Then."""
+        checked = self.examine(condition, loc, depth)
+        if isinstance(checked, Proof):
+            trail = self.trail
+            mark = len(trail)
+            unify(strip(condition), checked.goal, trail)  # the condition's first solution
+            found = self.examine(then, loc, depth)
+            try:
+                if isinstance(found, Proof):
+                    proof = Proof(goal, "if", loc, children=[checked, found])
+                    proof.detail["branch"] = "then"
+                    return frozen_root(proof)
+                detail = {"condition": checked, "then": found}
+                return Failure(freeze(goal), "if", loc, detail=detail)
+            finally:
+                undo(trail, mark)
+        if otherwise is None:
+            return Failure(freeze(goal), "if", loc, detail={"condition": checked})
+        found = self.examine(otherwise, loc, depth)
+        if isinstance(found, Proof):
+            detail = {"branch": "else", "condition": checked}
+            return frozen_root(Proof(goal, "if", loc, children=[found], detail=detail))
+        return Failure(freeze(goal), "if", loc, detail={"condition": checked, "else": found})
+
+    def examine_aggregate(
+        self, op: int, goal: Term, loc: Location | None, depth: int
+    ) -> Proof | Failure:
+        """findall/3 and aggregate_all/3: every solution of the goal, the first few proved."""
+        if op == OP_FINDALL:
+            template, finish = goal[1], cast(Finish, list_of)
+        else:
+            try:
+                template, finish = aggregate_spec(goal[1])
+            except PrologError as error:
+                raise RuleError(error.kind, error.message, loc) from None
+        copies: list[Term] = []
+        shown: list[Proof] = []
+        for leaf in self.run(goal[2], loc, Outcome()):
+            copies.append(copy_term(template))
+            if len(shown) < self.solutions:
+                shown.append(self.opened(leaf, depth))
+        try:
+            value = finish(copies)
+        except PrologError as error:
+            raise RuleError(error.kind, error.message, loc) from None
+        detail: dict[str, Any] = {"solutions": len(copies), "result": value}
+        trail = self.trail
+        mark = len(trail)
+        try:
+            if value is not None and unify(goal[3], value, trail):
+                return frozen_root(Proof(goal, "aggregate", loc, children=shown, detail=detail))
+        finally:
+            undo(trail, mark)
+        if not copies:
+            detail["failure"] = self.why_not(freeze(goal[2]), loc, depth)
+        return Failure(freeze(goal), "aggregate", loc, detail=detail)
+
+    def examine_forall(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
+        """forall(C, A) fails on the first solution of C for which A fails."""
+        checked = 0
+        for condition in self.run(goal[1], loc, Outcome()):
+            tries = self.run(goal[2], loc, Outcome())
+            if next(tries, None) is None:
+                detail = {
+                    "counterexample": self.opened(condition, depth),
+                    "failure": self.why_not(freeze(goal[2]), loc, depth),
+                }
+                return Failure(freeze(goal), "forall", loc, detail=detail)
+            tries.close()
+            checked += 1
+        return Proof(freeze(goal), "forall", loc, detail={"solutions": checked})
+
+
+# -- terms ----------------------------------------------------------------------------------
+def rename(term: Term, mapping: dict[Var, Var]) -> Term:
+    """A clause's stored term with fresh variables (its own stay unbound: the engine runs
+    compiled code, never these terms)."""
+    kind = type(term)
+    if kind is Var:
+        fresh = mapping.get(term)
+        if fresh is None:
+            fresh = mapping[term] = Var(term.name)
+        return fresh
+    if kind is tuple:
+        return tuple([rename(t, mapping) for t in term])
+    return term
+
+
+def freeze(term: Term, mapping: dict[Var, Var] | None = None) -> Term:
+    """A copy of a term as it stands now (bindings resolved, control constructs' places
+    dropped); unbound variables become fresh ones, the same variable alike. Lists are
+    copied in a loop (a trajectory is thousands of cells long)."""
+    if mapping is None:
+        mapping = {}
+    term = deref(term)
+    kind = type(term)
+    if kind is Var:
+        fresh = mapping.get(term)
+        if fresh is None:
+            fresh = mapping[term] = Var(term.name)
+        return fresh
+    if kind is not tuple:
+        return term
+    if term[0] == LOCATED and len(term) == 3 and type(term[2]) is Location:
+        return freeze(term[1], mapping)
+    if term[0] != CONS or len(term) != 3:
+        return tuple([term[0], *[freeze(t, mapping) for t in term[1:]]])
+    items: list[Term] = []
+    while type(term) is tuple and term[0] == CONS and len(term) == 3:
+        items.append(freeze(term[1], mapping))
+        term = deref(term[2])
+    tail = freeze(term, mapping)
+    for item in reversed(items):
+        tail = (CONS, item, tail)
+    return tail
+
+
+def freeze_proof(proof: Proof, mapping: dict[Var, Var] | None = None) -> Proof:
+    """A proof as it stands now, with every term frozen (one mapping: shared variables stay
+    shared). Needed wherever the bindings will be undone: a solution of findall/3, …"""
+    if mapping is None:
+        mapping = {}
+    return Proof(
+        freeze(proof.goal, mapping),
+        proof.how,
+        proof.at,
+        proof.clause,
+        {name: freeze(v, mapping) for name, v in proof.bindings.items()},
+        [freeze_proof(child, mapping) for child in proof.children],
+        freeze_detail(proof.detail, mapping),
+    )
+
+
+def freeze_detail(detail: dict[str, Any], mapping: dict[Var, Var]) -> dict[str, Any]:
+    out = {}
+    for key, value in detail.items():
+        if isinstance(value, Proof):
+            value = freeze_proof(value, mapping)
+        elif key == "result":
+            value = freeze(value, mapping)
+        out[key] = value
+    return out
+
+
+def frozen_root(proof: Proof) -> Proof:
+    """A proof whose goal and bindings are frozen now (its children are frozen already)."""
+    mapping: dict[Var, Var] = {}
+    proof.goal = freeze(proof.goal, mapping)
+    proof.bindings = {name: freeze(v, mapping) for name, v in proof.bindings.items()}
+    proof.detail = freeze_detail(proof.detail, mapping)
+    return proof
+
+
+def strip(term: Term) -> Term:
+    """A goal without the place of a control construct's part (LOCATED)."""
+    if type(term) is tuple and term[0] == LOCATED and type(term[-1]) is Location:
+        return term[1]
+    return term
+
+
+def shallow(proof: Proof, mapping: dict[Var, Var]) -> Proof:
+    """A proof's root as it stands now, without its children (the goals before a stop)."""
+    return Proof(
+        freeze(proof.goal, mapping),
+        proof.how,
+        proof.at,
+        proof.clause,
+        detail=freeze_detail(proof.detail, mapping),
+    )
+
+
+def conjunction(goal: Term) -> list[Term]:
+    """The goals of ``(A, B)``, flattened."""
+    out: list[Term] = []
+    stack = [goal]
+    while stack:
+        g = deref(stack.pop())
+        if type(g) is tuple and len(g) == 3 and g[0] == ",":
+            stack.append(g[2])
+            stack.append(g[1])
+        else:
+            out.append(g)
+    return out
+
+
+def comparison_detail(goal: Term, name: str) -> dict[str, Any]:
+    """The values an arithmetic comparison compared, when a side is an expression."""
+    if name not in COMPARISONS:
+        return {}
+    sides = [deref(goal[1]), deref(goal[2])]
+    if all(type(s) is not tuple for s in sides):
+        return {}
+    try:
+        return {"values": [evaluate(side) for side in sides]}
+    except PrologError:  # the comparison itself raised it, at its place
+        return {}
+
+
+def shown_name(name: str) -> bool:
+    return not name.startswith("_")
+
+
+# -- the entry point ------------------------------------------------------------------------
+def explain(
+    program: Program,
+    query: str,
+    *,
+    depth: int = DEFAULT_DEPTH,
+    proofs: int = 10,
+    examples: int = EXAMPLES,
+    solutions: int = SOLUTIONS,
+    steps: int | None = None,
+    seconds: float | None = None,
+    describe: Describe | None = None,
+) -> Explanation:
+    """Explain a query: the proofs of its first ``proofs`` answers, or why it has none.
+
+    ``depth`` user predicates are expanded below the query; ``examples`` attempts are kept
+    per failed clause and ``solutions`` proofs per aggregate. ``steps`` and ``seconds`` bound
+    the run as they bound :meth:`Program.ask` (a goal below the depth, run by the engine, has
+    the budget that remains). ``describe`` says what an IRI stands for (the knowledge base's
+    events and objects). Calls to batched foreign predicates are answered in batches, as
+    :meth:`Program.ask` answers them.
+    """
+    goal, names, loc = program.prepare(query)
+    shown = {name: var for name, var in names.items() if shown_name(name)}
+
+    def run() -> Explanation:
+        tracer = Tracer(program, depth, examples, solutions, Budget(steps, seconds))
+        first = tracer.examine(goal, loc, depth)
+        if isinstance(first, Failure):
+            return Explanation(query, [], [], first, depth)
+        answers: list[dict[str, Any]] = []
+        instances: list[Term] = []
+        more = False
+        found = tracer.run(goal, loc, Outcome())  # the answers, as the engine gives them
+        try:
+            for _ in found:
+                if len(answers) == proofs:
+                    more = True
+                    break
+                answers.append({name: to_python(var) for name, var in shown.items()})
+                instances.append(freeze(goal))
+        finally:
+            found.close()
+            undo(tracer.trail, 0)
+        # The first proof is the first answer's; an answer whose instance does not prove
+        # again (var/1 and the like) stays a leaf.
+        explained = [first] + [
+            tracer.prove(instance, loc, depth) or Proof(instance, "engine", loc)
+            for instance in instances[1:]
+        ]
+        return Explanation(query, answers, explained[: len(answers)], None, depth, more)
+
+    explanation = program.batched(goal, loc, run)
+    if describe is not None:
+        for iri in iris_of(explanation):
+            info = describe(iri)
+            if info is not None:
+                explanation.entities[iri] = info
+    return explanation
+
+
+def iris_of(explanation: Explanation) -> list[IRI]:
+    """Every IRI in the terms of an explanation, once, in order of appearance."""
+    found: dict[IRI, None] = {}
+
+    def term(t: Term) -> None:
+        stack = [t]
+        while stack:
+            x = deref(stack.pop())
+            if type(x) is IRI:
+                found.setdefault(x)
+            elif type(x) is tuple:
+                stack.extend(reversed(x[1:]))
+
+    def visit(node: Any) -> None:
+        if isinstance(node, Proof):
+            term(node.goal)
+            for value in node.bindings.values():
+                term(value)
+            for child in node.children:
+                visit(child)
+            visit(node.detail)
+        elif isinstance(node, Failure):
+            term(node.goal)
+            for body in node.bodies:
+                for stop in body.stops:
+                    term(stop.goal)
+                    for value in stop.bindings.values():
+                        term(value)
+                    for before in stop.before:
+                        visit(before)
+                    visit(stop.why)
+            visit(node.detail)
+        elif isinstance(node, dict):
+            for value in node.values():
+                visit(value)
+        elif isinstance(node, list):
+            for value in node:
+                visit(value)
+        else:
+            term(node)
+
+    for proof in explanation.proofs:
+        visit(proof)
+    visit(explanation.failure)
+    return list(found)
+
+
+# -- checking a proof -----------------------------------------------------------------------
+def verify(program: Program, proof: Proof) -> Proof | None:
+    """Check a proof against the program: every clause node's goal is an instance of its
+    clause's head and its children the instances of the clause's body goals; every other
+    node holds when the fast engine runs it. None when all hold, else the first node that
+    does not."""
+    if proof.how == "clause":
+        if not clause_fits(program, proof):
+            return proof
+        for child in proof.children:
+            wrong = verify(program, child)
+            if wrong is not None:
+                return wrong
+        return None
+    if proof.how == "and":
+        parts = conjunction(proof.goal)
+        if len(parts) != len(proof.children) or not all(
+            fits(part, child.goal) for part, child in zip(parts, proof.children, strict=True)
+        ):
+            return proof
+        for child in proof.children:
+            wrong = verify(program, child)
+            if wrong is not None:
+                return wrong
+        return None
+    return None if holds(program, proof.goal) else proof
+
+
+def clause_fits(program: Program, proof: Proof) -> bool:
+    goal = proof.goal
+    name, args = (goal[0], goal[1:]) if type(goal) is tuple else (goal, ())
+    predicate = program.db.find(name, len(args))
+    if predicate is None or proof.clause not in predicate.places:
+        return False
+    index = predicate.places.index(proof.clause)
+    renamed: dict[Var, Var] = {}
+    frozen: dict[Var, Var] = {}  # one for the head and the body: their variables are shared
+    head = [freeze(rename(a, renamed), frozen) for a in predicate.heads[index]]
+    body = [freeze(rename(g, renamed), frozen) for g, _ in predicate.bodies[index]]
+    trail: list[Var] = []
+    try:
+        return (
+            len(body) == len(proof.children)
+            and all(unify(a, h, trail) for a, h in zip(args, head, strict=True))
+            and all(
+                unify(g, child.goal, trail) for g, child in zip(body, proof.children, strict=True)
+            )
+        )
+    finally:
+        undo(trail, 0)
+
+
+def fits(pattern: Term, instance: Term) -> bool:
+    trail: list[Var] = []
+    try:
+        return unify(pattern, instance, trail)
+    finally:
+        undo(trail, 0)
+
+
+def holds(program: Program, goal: Term) -> bool:
+    """Whether the fast engine proves this instance of a goal (some solution unifies)."""
+    copy = copy_term(goal)
+    solutions = cast(Solved, program.engine.solve(copy, None, Budget()))
+    try:
+        return next(solutions, False) is not False
+    finally:
+        solutions.close()
+
+
+__all__ = [
+    "BodyFailure",
+    "Explanation",
+    "Failure",
+    "Proof",
+    "Stop",
+    "Tracer",
+    "explain",
+    "verify",
+]
