@@ -254,6 +254,15 @@ def test_include_loads_a_file_relative_to_the_including_file(tmp_path: Path) -> 
     assert program.ask("path(X, Y)") == [{"X": "a", "Y": "b"}, {"X": "b", "Y": "c"}]
 
 
+def test_a_file_consulted_is_not_included_again(tmp_path: Path) -> None:
+    (tmp_path / "common.dl").write_text("base(1).\n")
+    (tmp_path / "task.dl").write_text(":- include('common.dl').\ntwice(X) :- base(X).\n")
+    program = Program()
+    program.consult(tmp_path / "common.dl")
+    program.consult(tmp_path / "task.dl")
+    assert program.ask("twice(X)") == [{"X": 1}]
+
+
 def test_include_of_a_missing_file_names_it(tmp_path: Path) -> None:
     (tmp_path / "main.dl").write_text("p(1).\n:- include('gone.dl').\n")
     with pytest.raises(RuleError) as info:

@@ -116,12 +116,14 @@ class Program:
 
     # -- consulting -------------------------------------------------------------------------
     def consult(self, path: str | Path) -> None:
-        """Load a rule file (``.dl``)."""
+        """Load a rule file (``.dl``). A file consulted is also one included: a later
+        ``:- include`` of it (common.dl, consulted before pancake.dl) adds nothing again."""
         path = Path(path)
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as error:
             raise RuleError("error", f"cannot read {path}: {error.strerror}") from None
+        self.included.add(path.resolve())
         self.consult_text(text, str(path))
 
     def consult_text(
