@@ -496,7 +496,13 @@ class Tracer:
             inner = len(trail)
             if all(unify(goal[i], probe[i], trail) for i in outputs):
                 found = True
-                yield Proof(goal, "foreign", loc, detail={"returned": values})
+                arguments = {  # the values it was asked about (instants, names), not lists
+                    relation.argument_name(i - 1): value
+                    for i in range(1, len(goal))
+                    if not isinstance(value := to_python(goal[i]), list)
+                }
+                detail = {"returned": values, "arguments": arguments}
+                yield Proof(goal, "foreign", loc, detail=detail)
             undo(trail, inner)
         undo(trail, mark)
         if not found:
