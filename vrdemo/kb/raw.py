@@ -27,6 +27,7 @@ from typing import Any
 import duckdb
 import numpy as np
 import pyarrow as pa
+import pyarrow.parquet as pq
 
 from vrdemo.kb.errors import DatasetError
 
@@ -34,6 +35,17 @@ EPISODE_FILES = ("meta.json", "frames.parquet", "particles.parquet", "events.ttl
 
 NO_STEP = -1
 """The step of a request for an instant before the file's first logged step."""
+
+POSE = ("x", "y", "z", "qx", "qy", "qz", "qw")
+BOX = ("aabb_min_x", "aabb_min_y", "aabb_min_z", "aabb_max_x", "aabb_max_y", "aabb_max_z")
+READ_COLUMNS: dict[str, dict[str, str]] = {
+    "frames.parquet": {"step": "integer", "t": "number", "model": "text", "link": "text"}
+    | dict.fromkeys(POSE + BOX, "number"),
+    "particles.parquet": {"step": "integer", "t": "number", "group": "text", "particle": "integer"}
+    | dict.fromkeys(POSE[:3], "number"),
+}
+"""The columns the store reads from each kind of file, and the kind of type each must have
+(the whole schema is the recorder's, docs/dataset.md; a reader checks what it reads)."""
 
 
 @dataclass(frozen=True)
@@ -90,6 +102,7 @@ class RawStore:
         self.connection = duckdb.connect()
         self.round_trips = 0  # DuckDB queries run, for tests and benchmarks
         self.timelines: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # file: steps, times
+        self.checked: set[str] = set()  # files whose footer has been checked
 
     @classmethod
     def open(cls, root: str | Path) -> RawStore:
@@ -228,17 +241,52 @@ class RawStore:
             | {c: [r[k] for r in requests] for k, c in enumerate(columns)}
         )
         files = sorted({r[0] for r in requests})
+        for file in files:
+            if file not in self.checked:
+                check_table(file)
+                self.checked.add(file)
         self.round_trips += 1
         cursor = self.connection.cursor()
         try:
             cursor.register("requests", table)
             return cursor.execute(sql, {"files": literal_paths(files)}).fetchnumpy()
-        except (duckdb.IOException, duckdb.InvalidInputException) as error:
+        except duckdb.Error as error:  # damage past the footer: a page that does not decode
             raise DatasetError(
                 culprit(files, error), f"cannot be read: {first_line(error)}"
             ) from None
         finally:
             cursor.close()
+
+
+def check_table(file: str) -> None:
+    """Check a Parquet file's footer before DuckDB reads it: readable, with the columns the
+    store reads (READ_COLUMNS) of the right kinds of type, and rows. DuckDB would answer a
+    missing column with a BinderException that names no file, take a column of text for
+    numbers, and read a file with no rows as an episode where nothing was logged."""
+    try:
+        metadata = pq.ParquetFile(file).metadata
+        schema = metadata.schema.to_arrow_schema()
+    except (OSError, pa.ArrowException) as error:
+        raise DatasetError(file, f"not a readable Parquet file: {first_line(error)}") from None
+    for column, kind in READ_COLUMNS.get(Path(file).name, {}).items():
+        index = schema.get_field_index(column)
+        if index < 0:
+            raise DatasetError(file, f'column "{column}": missing')
+        found = schema.field(index).type
+        if not is_kind(found, kind):
+            raise DatasetError(file, f'column "{column}": of type {found}, expected {kind}')
+    if metadata.num_rows == 0:
+        raise DatasetError(file, "no rows (an episode logs at least its first and last step)")
+
+
+def is_kind(found: pa.DataType, kind: str) -> bool:
+    if pa.types.is_dictionary(found):
+        found = found.value_type
+    if kind == "integer":
+        return pa.types.is_integer(found)
+    if kind == "number":
+        return pa.types.is_integer(found) or pa.types.is_floating(found)
+    return pa.types.is_string(found) or pa.types.is_large_string(found)
 
 
 def literal_paths(files: list[str]) -> list[str]:
