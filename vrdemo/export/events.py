@@ -26,7 +26,6 @@ from vrdemo.kb.sources import EVENTS_FILE
 from vrdemo.kb.vocabulary import KNOWROB, KNOWROB_SIM
 
 VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
-EXPERIMENT = URIRef(KNOWROB + "RobotExperiment")
 SUB_ACTION = URIRef(KNOWROB + "subAction")
 START = URIRef(KNOWROB + "startTime")
 END = URIRef(KNOWROB + "endTime")
@@ -95,10 +94,8 @@ def export_events(
 def episode_events(episode: Episode) -> list[dict[str, Any]]:
     """The rows of one episode's event graph."""
     path = episode.folder / EVENTS_FILE
-    graph = read_graph(path)
+    graph = read_graph(path, episode.iri)
     subject = URIRef(episode.iri)
-    if (subject, RDF.type, EXPERIMENT) not in graph:
-        raise DatasetError(path, f"no knowrob:RobotExperiment {episode.iri} (meta.json's iri)")
     rows = [event_row(graph, path, episode, event) for event in graph.objects(subject, SUB_ACTION)]
     return sorted(rows, key=lambda r: (r["start"], r["end"], r["type"], r["event"]))
 

@@ -1,17 +1,22 @@
-"""Reading one RDF file with rdflib; any failure is a DatasetError naming the file."""
+"""Reading one RDF file with rdflib; any failure is a DatasetError naming the file, and so is
+an episode's event graph that does not describe its episode."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from rdflib import Graph
+from rdflib import RDF, Graph, URIRef
 
 from vrdemo.kb.errors import DatasetError
 
 FORMATS = {".ttl": "turtle", ".nt": "nt", ".owl": "xml"}
+EXPERIMENT = URIRef("http://knowrob.org/kb/knowrob.owl#RobotExperiment")
 
 
-def read_graph(path: Path) -> Graph:
+def read_graph(path: Path, experiment: str | None = None) -> Graph:
+    """The graph in ``path``; with ``experiment`` (an episode's IRI, from its meta.json), the
+    graph must type it as a knowrob:RobotExperiment: an events.ttl copied from another episode
+    is refused, not exported under the wrong episode."""
     graph = Graph()
     try:
         if path.stat().st_size == 0:
@@ -24,4 +29,10 @@ def read_graph(path: Path) -> Graph:
     except Exception as error:  # rdflib raises many kinds; each means this file is bad
         text = " ".join(str(error).split())[:300] or type(error).__name__
         raise DatasetError(path, f"not valid RDF: {text}") from None
+    if experiment is not None and (URIRef(experiment), RDF.type, EXPERIMENT) not in graph:
+        raise DatasetError(
+            path,
+            f"no knowrob:RobotExperiment {experiment} (the iri of meta.json beside it):"
+            " the event graph is another episode's or damaged",
+        )
     return graph

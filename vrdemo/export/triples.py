@@ -43,7 +43,7 @@ def export_triples(
         if ontology:
             summary.rows += writer.add(ONTOLOGY_PATH)
         for episode in selected:
-            summary.rows += writer.add(episode.folder / EVENTS_FILE)
+            summary.rows += writer.add(episode.folder / EVENTS_FILE, episode.iri)
             summary.count(episode)
             if progress is not None:
                 progress(episode)
@@ -56,8 +56,8 @@ class NTriplesWriter:
     def __init__(self, stream: TextIO) -> None:
         self.stream = stream
 
-    def add(self, path: Path) -> int:
-        graph = read_graph(path)
+    def add(self, path: Path, experiment: str | None = None) -> int:
+        graph = read_graph(path, experiment)
         lines = sorted(line for line in graph.serialize(format="nt").splitlines() if line)
         self.stream.write("".join(line + "\n" for line in lines))
         return len(graph)
@@ -68,8 +68,8 @@ class TurtleWriter:
         self.stream = stream
         self.declared: set[str] = set()
 
-    def add(self, path: Path) -> int:
-        graph = read_graph(path)
+    def add(self, path: Path, experiment: str | None = None) -> int:
+        graph = read_graph(path, experiment)
         lines = graph.serialize(format="turtle").splitlines()
         body = 0
         while body < len(lines) and lines[body].startswith("@prefix"):

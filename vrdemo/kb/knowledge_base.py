@@ -28,6 +28,8 @@ from vrdemo.kb.explain import describe
 from vrdemo.kb.raw import Episode, RawStore
 from vrdemo.kb.rdf import RdfStore
 from vrdemo.kb.relations import rdf_relations
+from vrdemo.kb.sources import EVENTS_FILE
+from vrdemo.kb.vocabulary import KNOWROB, RDF_TYPE
 from vrdemo.logic import Answer, Program
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.explain import Explanation, explain
@@ -39,6 +41,7 @@ VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
 VRLOG = "http://vrdemo.org/kb/log#"
 MODEL_NAME = IRI(VRDEMO + "modelName")
 PARTICLE_COUNT = IRI(VRDEMO + "particleCount")
+ROBOT_EXPERIMENT = IRI(KNOWROB + "RobotExperiment")
 
 
 class KnowledgeBase:
@@ -63,7 +66,21 @@ class KnowledgeBase:
         kb = cls()
         kb.connect_to_db(dataset)
         kb.load_experiments(dataset)
+        kb.check_episode_graphs()
         return kb
+
+    def check_episode_graphs(self) -> None:
+        """Every episode's event graph types the episode's IRI (meta.json's) as a
+        knowrob:RobotExperiment: an events.ttl copied from another episode would otherwise
+        drop the episode from every answer that starts from its events."""
+        experiments = set(self.store.subjects(RDF_TYPE, ROBOT_EXPERIMENT))
+        for episode in sorted(self.raw().episodes.values(), key=lambda e: e.folder):
+            if IRI(episode.iri) not in experiments:
+                raise DatasetError(
+                    episode.folder / EVENTS_FILE,
+                    f"no knowrob:RobotExperiment {episode.iri} (the iri of meta.json beside it):"
+                    " the event graph is another episode's or damaged",
+                )
 
     # -- set-up ---------------------------------------------------------------------------
     def load_experiments(self, path: str | Path) -> None:
