@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from vrdemo.export import export_lerobot
 from vrdemo.record import RecordSettings, record_dataset, task_scenario
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
@@ -51,3 +52,16 @@ def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def short_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Two short pancake episodes (SHORT_STEPS each), for exports that cost per frame."""
     return record_short(tmp_path_factory.mktemp("export-short") / "short", 2)
+
+
+CAMERA_SIZE = (64, 64)
+
+
+@pytest.fixture(scope="session")
+def filmed(short_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The short episodes exported to LeRobot with both cameras, small."""
+    pytest.importorskip("imageio_ffmpeg", reason="the video extra is not installed")
+    out = tmp_path_factory.mktemp("cameras") / "export"
+    size = f"{CAMERA_SIZE[0]}x{CAMERA_SIZE[1]}"
+    export_lerobot(short_dataset, out, cameras=[f"scene:{size}", f"hand:{size}"])
+    return out

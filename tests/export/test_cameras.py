@@ -12,22 +12,15 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from vrdemo.export import ExportError, export_lerobot
+from vrdemo.export import ExportError
 from vrdemo.export.cameras import parse_cameras
+
+from .conftest import CAMERA_SIZE as SIZE
 
 imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="the video extra is not installed")
 
-SIZE = (64, 64)
+
 KEYS = ("observation.images.scene", "observation.images.hand")
-
-
-@pytest.fixture(scope="module")
-def filmed(short_dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """Two short episodes filmed by both cameras, small."""
-    out = tmp_path_factory.mktemp("cameras") / "export"
-    size = f"{SIZE[0]}x{SIZE[1]}"
-    export_lerobot(short_dataset, out, cameras=[f"scene:{size}", f"hand:{size}"])
-    return out
 
 
 def decoded(path: Path) -> list[np.ndarray]:

@@ -14,6 +14,7 @@ from vrdemo.cli.app import app, fail
 
 class ExportKind(StrEnum):
     lerobot = "lerobot"
+    robomimic = "robomimic"
     triples = "triples"
     events = "events"
 
@@ -22,7 +23,9 @@ class ExportKind(StrEnum):
 def export(
     kind: Annotated[
         ExportKind,
-        typer.Argument(help="lerobot (a folder), triples (.nt or .ttl), events (.parquet)"),
+        typer.Argument(
+            help="lerobot (a folder), robomimic (.hdf5), triples (.nt or .ttl), events (.parquet)"
+        ),
     ],
     data: Annotated[Path, typer.Option("--data", "-d", help="The recorded dataset folder.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Where to write the export.")],
@@ -37,9 +40,17 @@ def export(
         list[str] | None,
         typer.Option(
             "--cameras",
-            help="lerobot: render a video of camera NAME[:WxH] (scene, hand; repeatable).",
+            help="lerobot, robomimic: render camera NAME[:WxH] (scene, hand; repeatable).",
         ),
     ] = None,
+    language: Annotated[
+        bool,
+        typer.Option(
+            "--language",
+            help="lerobot: add the subtasks as LeRobot 0.6+ language columns "
+            "(language_persistent, language_events), which LeRobot 0.4 and 0.5 cannot read.",
+        ),
+    ] = False,
 ) -> None:
     """Export a dataset for tools that do not know vrdemo (written atomically)."""
     from vrdemo.export import (
@@ -47,19 +58,28 @@ def export(
         ExportSummary,
         export_events,
         export_lerobot,
+        export_robomimic,
         export_triples,
     )
     from vrdemo.kb import DatasetError
 
     exporters: dict[ExportKind, Callable[..., ExportSummary]] = {
         ExportKind.lerobot: export_lerobot,
+        ExportKind.robomimic: export_robomimic,
         ExportKind.triples: export_triples,
         ExportKind.events: export_events,
     }
-    if cameras and kind != ExportKind.lerobot:
-        fail(f"error: --cameras: the {kind.value} export has no cameras (lerobot has)")
+    options: dict[str, object] = {}
+    if cameras:
+        options["cameras"] = cameras
+    if language:
+        options["language"] = True
+    if options and kind != ExportKind.lerobot:
+        given = " and ".join(f"--{name}" for name in options)
+        fail(
+            f"error: {given}: only the lerobot export takes {'them' if len(options) > 1 else 'it'}"
+        )
         return
-    options = {"cameras": cameras} if cameras else {}
     try:
         summary = exporters[kind](
             data, out, scenario=scenario, episodes=episode, force=force, **options
@@ -75,6 +95,8 @@ def export(
         return
     what = {
         ExportKind.lerobot: f" ({summary.succeeded} succeeded, {summary.failed} failed), "
+        f"{summary.frames} frames",
+        ExportKind.robomimic: f" ({summary.succeeded} succeeded, {summary.failed} failed), "
         f"{summary.frames} frames",
         ExportKind.triples: f", {summary.rows} triples",
         ExportKind.events: f", {summary.rows} events",

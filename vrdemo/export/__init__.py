@@ -1,4 +1,5 @@
-"""Offline dataset export: LeRobot v3.0, the event graphs as one RDF file, an events table.
+"""Offline dataset export: LeRobot v3.0, robomimic HDF5, the event graphs as one RDF file,
+an events table.
 
 Each export reads a recorded dataset through vrdemo.kb (its episode list) with pyarrow,
 DuckDB and rdflib, one episode at a time, and writes atomically (vrdemo.export.atomic).
@@ -6,8 +7,16 @@ DuckDB and rdflib, one episode at a time, and writes atomically (vrdemo.export.a
 
 from vrdemo.export.events import export_events
 from vrdemo.export.lerobot import export_lerobot
+from vrdemo.export.robomimic import export_robomimic
 from vrdemo.export.source import ExportError
 from vrdemo.export.summary import ExportSummary
 from vrdemo.export.triples import export_triples
 
-__all__ = ["ExportError", "ExportSummary", "export_events", "export_lerobot", "export_triples"]
+__all__ = [
+    "ExportError",
+    "ExportSummary",
+    "export_events",
+    "export_lerobot",
+    "export_robomimic",
+    "export_triples",
+]

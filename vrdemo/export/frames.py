@@ -41,6 +41,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from vrdemo.export.source import ExportError, meta_field, select_episodes
 from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.raw import Episode, literal_paths
 
@@ -109,6 +110,46 @@ def read_layout(episodes: list[Episode]) -> Layout:
         )
     objects = tuple(sorted({m for m, link in links if m != HAND and link == "base"}))
     return Layout(objects, tuple((str(g), int(n)) for g, n in groups))
+
+
+def log_every(episodes: list[Episode]) -> tuple[int, float]:
+    """The log grid (steps between frames) and rate (Hz) that all episodes share."""
+    grids: dict[tuple[int, float], Episode] = {}
+    for episode in episodes:
+        every = meta_field(episode, "physics", "log_every_steps")
+        rate = meta_field(episode, "physics", "log_rate_hz")
+        if not isinstance(every, int) or not isinstance(rate, int | float) or every < 1:
+            raise DatasetError(episode.folder / "meta.json", 'field "physics": bad log rate')
+        grids.setdefault((every, float(rate)), episode)
+    if len(grids) > 1:
+        rates = ", ".join(f"{r:g} Hz ({e.folder})" for (_, r), e in grids.items())
+        raise ExportError(f"the episodes were logged at different rates: {rates}; export each")
+    return next(iter(grids))
+
+
+@dataclass(frozen=True)
+class FramePlan:
+    """What an export of frames reads: the episodes, their shared log grid, their layout."""
+
+    episodes: list[Episode]
+    every: int  # physics steps between frames
+    rate: float  # frames per simulated second
+    layout: Layout
+
+
+def plan_frames(data: Path, scenario: str | None, episodes: list[str] | None) -> FramePlan:
+    """The selected episodes of one scenario (an export of frames has one layout), checked
+    to share a log rate and to have the hand's targets; a bad selection is an ExportError."""
+    selected = select_episodes(data, scenario, episodes or ())
+    scenarios = sorted({e.scenario for e in selected})
+    if len(scenarios) > 1:
+        raise ExportError(
+            f"{data}: holds the scenarios {', '.join(scenarios)}, whose states differ; "
+            "choose one with --scenario"
+        )
+    every, rate = log_every(selected)
+    check_actions(selected)
+    return FramePlan(selected, every, rate, read_layout(selected))
 
 
 def actions_path(episode: Episode) -> Path:

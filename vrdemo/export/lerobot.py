@@ -30,6 +30,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from vrdemo.export.annotations import LANGUAGE_TYPES, Annotations, language_array
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.cameras import (
     CameraSpec,
@@ -41,20 +42,20 @@ from vrdemo.export.cameras import (
     video_feature,
 )
 from vrdemo.export.card import write_card
+from vrdemo.export.events import episode_events
 from vrdemo.export.files import CHUNK_FILE, COMPRESSION, RollingParquet
 from vrdemo.export.frames import (
     ACTION_NAMES,
     STATE_NAMES,
     EpisodeFrames,
     Layout,
-    check_actions,
     episode_frames,
-    read_layout,
+    plan_frames,
 )
-from vrdemo.export.source import ExportError, dataset_name, meta_field, select_episodes
+from vrdemo.export.provenance import episode_success, provenance
+from vrdemo.export.source import dataset_name, meta_field
 from vrdemo.export.stats import STAT_NAMES, Stats, StatsAggregate, as_json, feature_stats
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.raw import Episode
 from vrdemo.viz.bodies import world_spec
 
@@ -83,12 +84,19 @@ PROVENANCE = pa.schema(
         ("vrdemo/physics", pa.string()),  # JSON: time step, log rates, solver settings
         ("vrdemo/event_counts", pa.string()),  # JSON: events per class
         ("vrdemo/vrdemo_version", pa.string()),  # of the recording
+        ("vrdemo/subtasks", pa.string()),  # JSON: [{start, end, text}] (annotations.py)
+        ("vrdemo/events", pa.string()),  # JSON: [{event, type, objects, start, end}]
     ]
 )
+NO_STATS = ("string", "language")  # LeRobot computes no stats for these dtypes
 
 
 def features(
-    layout: Layout, cameras: Sequence[CameraSpec] = (), fps: float = 0.0
+    layout: Layout,
+    labels: Sequence[str] = (),
+    cameras: Sequence[CameraSpec] = (),
+    fps: float = 0.0,
+    language: bool = False,
 ) -> dict[str, dict[str, Any]]:
     """info.json's features, in the data files' column order (videos are not in the data
     files: LeRobot keeps them in videos/)."""
@@ -114,6 +122,13 @@ def features(
         "index": scalar("int64"),
         "task_index": scalar("int64"),
         SOURCE_FEATURE: scalar("string"),
+        **({"events.active": vector("float32", list(labels))} if labels else {}),
+        "subtask_index": scalar("int64"),
+        **(
+            {name: {"dtype": "language", "shape": [1], "names": None} for name in LANGUAGE_TYPES}
+            if language
+            else {}
+        ),
     }
 
 
@@ -125,7 +140,9 @@ ARROW_TYPES = {
 }
 
 
-def arrow_type(feature: dict[str, Any]) -> pa.DataType:
+def arrow_type(name: str, feature: dict[str, Any]) -> pa.DataType:
+    if feature["dtype"] == "language":
+        return LANGUAGE_TYPES[name]
     value = ARROW_TYPES[feature["dtype"]]
     if feature["shape"] == [1]:
         return value
@@ -133,12 +150,17 @@ def arrow_type(feature: dict[str, Any]) -> pa.DataType:
 
 
 def data_schema(feats: dict[str, dict[str, Any]]) -> pa.Schema:
-    return pa.schema([(n, arrow_type(f)) for n, f in feats.items() if f["dtype"] != "video"])
+    return pa.schema([(n, arrow_type(n, f)) for n, f in feats.items() if f["dtype"] != "video"])
 
 
 def frame_columns(
-    frames: EpisodeFrames, episode_index: int, first_index: int, task_index: int, episode: Episode
-) -> dict[str, np.ndarray]:
+    frames: EpisodeFrames,
+    episode_index: int,
+    first_index: int,
+    task_index: int,
+    episode: Episode,
+    annotations: Annotations,
+) -> dict[str, Any]:
     """One episode's values per feature (first axis: frames)."""
     n = len(frames)
     done = np.zeros(n, dtype=bool)
@@ -158,6 +180,7 @@ def frame_columns(
         "index": np.arange(first_index, first_index + n, dtype=np.int64),
         "task_index": np.full(n, task_index, dtype=np.int64),
         SOURCE_FEATURE: np.full(n, episode.iri, dtype=object),
+        **annotations.columns(episode, frames.timestamp),
     }
 
 
@@ -165,34 +188,14 @@ def to_table(columns: dict[str, np.ndarray], schema: pa.Schema) -> pa.Table:
     arrays = []
     for f in schema:
         values = columns[f.name]
-        if pa.types.is_fixed_size_list(f.type):
+        if isinstance(values, list):  # language rows, as dicts
+            arrays.append(language_array(values, f.type))
+        elif pa.types.is_fixed_size_list(f.type):
             flat = pa.array(values.reshape(-1), f.type.value_type)
             arrays.append(pa.FixedSizeListArray.from_arrays(flat, f.type.list_size))
         else:
             arrays.append(pa.array(values, f.type))
     return pa.Table.from_arrays(arrays, schema=schema)
-
-
-def episode_success(episode: Episode) -> bool:
-    value = meta_field(episode, "outcome", "success")
-    if not isinstance(value, bool):
-        raise DatasetError(episode.folder / "meta.json", 'field "outcome.success": not a boolean')
-    return value
-
-
-def log_every(episodes: list[Episode]) -> tuple[int, float]:
-    """The log grid (steps between frames) and rate (Hz) that all episodes share."""
-    grids: dict[tuple[int, float], Episode] = {}
-    for episode in episodes:
-        every = meta_field(episode, "physics", "log_every_steps")
-        rate = meta_field(episode, "physics", "log_rate_hz")
-        if not isinstance(every, int) or not isinstance(rate, int | float) or every < 1:
-            raise DatasetError(episode.folder / "meta.json", 'field "physics": bad log rate')
-        grids.setdefault((every, float(rate)), episode)
-    if len(grids) > 1:
-        rates = ", ".join(f"{r:g} Hz ({e.folder})" for (_, r), e in grids.items())
-        raise ExportError(f"the episodes were logged at different rates: {rates}; export each")
-    return next(iter(grids))
 
 
 def export_lerobot(
@@ -204,26 +207,21 @@ def export_lerobot(
     force: bool = False,
     progress: Progress | None = None,
     cameras: list[str] | None = None,
+    language: bool = False,
 ) -> ExportSummary:
     """Export a dataset's episodes (of one scenario: a LeRobot dataset has one layout), with
-    a video per camera of ``cameras`` (``NAME[:WxH]``, vrdemo.export.cameras)."""
+    a video per camera of ``cameras`` (``NAME[:WxH]``, vrdemo.export.cameras) and, with
+    ``language``, the subtasks as LeRobot 0.6's language columns (LeRobot 0.4 and 0.5 cannot
+    read their dtype; vrdemo.export.annotations)."""
     views = parse_cameras(cameras or [])
     if views:
         require_ffmpeg()
-    selected = select_episodes(data, scenario, episodes or ())
-    scenarios = sorted({e.scenario for e in selected})
-    if len(scenarios) > 1:
-        raise ExportError(
-            f"{data}: holds the scenarios {', '.join(scenarios)}, whose states differ; "
-            "choose one with --scenario"
-        )
-    every, rate = log_every(selected)
-    check_actions(selected)
-    layout = read_layout(selected)
+    plan = plan_frames(data, scenario, episodes)
+    selected, every, rate, layout = plan.episodes, plan.every, plan.rate, plan.layout
+    annotations = Annotations(selected, episode_events)
+    feats = features(layout, annotations.labels, views, rate, language)
     with atomic_output(out, reads=data, folder=True, force=force) as root:
-        writer = LeRobotWriter(
-            root, features(layout, views, rate), ExportSummary(out), layout, views, rate
-        )
+        writer = LeRobotWriter(root, feats, ExportSummary(out), layout, views, rate, annotations)
         try:
             for episode in selected:
                 writer.add(episode, episode_frames(episode, layout, every))
@@ -246,8 +244,10 @@ class LeRobotWriter:
         layout: Layout,
         cameras: list[CameraSpec],
         fps: float,
+        annotations: Annotations,
     ) -> None:
         self.root = root
+        self.annotations = annotations
         self.layout = layout
         self.cameras = cameras
         self.videos = (
@@ -261,8 +261,9 @@ class LeRobotWriter:
             root / "data", self.schema, DATA_FILES_SIZE_IN_MB, CHUNKS_SIZE
         )
         self.episode_rows = EpisodeRows(root)
-        self.aggregates = {n: StatsAggregate() for n, f in feats.items() if f["dtype"] != "string"}
-
+        self.aggregates = {
+            n: StatsAggregate() for n, f in feats.items() if f["dtype"] not in NO_STATS
+        }
         self.tasks: dict[str, int] = {}
         self.summary = summary
 
@@ -271,12 +272,13 @@ class LeRobotWriter:
         success = episode_success(episode)
         instruction = str(meta_field(episode, "instruction"))
         task_index = self.tasks.setdefault(instruction, len(self.tasks))
-        columns = frame_columns(frames, episode_index, first, task_index, episode)
-        chunk, file = self.data_files.write(to_table(columns, self.schema))
+        columns = frame_columns(frames, episode_index, first, task_index, episode, self.annotations)
+        table = to_table(columns, self.schema)  # without the columns this export leaves out
+        chunk, file = self.data_files.write(table)
         stats = {
-            name: feature_stats(values)
-            for name, values in columns.items()
-            if self.features[name]["dtype"] != "string"  # LeRobot has no stats for strings
+            name: feature_stats(columns[name])
+            for name in table.column_names
+            if self.features[name]["dtype"] not in NO_STATS
         }
         row = {
             "episode_index": episode_index,
@@ -291,7 +293,9 @@ class LeRobotWriter:
             row |= self.film(episode, frames, stats)
         for name, values in stats.items():
             self.aggregates[name].add(values)
-        self.episode_rows.add(row, stats, provenance(episode))
+        origin = {f"vrdemo/{k}": v for k, v in provenance(episode).items()}
+        origin |= self.annotations.episode_fields(episode)
+        self.episode_rows.add(row, stats, origin)
         self.summary.count(episode)
         self.summary.frames += len(frames)
         self.summary.succeeded += success
@@ -330,6 +334,7 @@ class LeRobotWriter:
         self.episode_rows.close()
         root, summary = self.root, self.summary
         write_tasks(root / "meta/tasks.parquet", self.tasks)
+        write_tasks(root / "meta/subtasks.parquet", self.annotations.texts, "subtask")
         stats = {name: a.result() for name, a in self.aggregates.items()}
         write_json(root / "meta/stats.json", as_json(stats))
         info = {
@@ -425,15 +430,15 @@ class EpisodeRows:
             self.files.close()
 
 
-def write_tasks(path: Path, tasks: dict[str, int]) -> None:
+def write_tasks(path: Path, tasks: dict[str, int], name: str = "task") -> None:
     """tasks.parquet as pandas writes ``DataFrame({"task_index": …}, index=tasks)`` (LeRobot
     reads it with ``pandas.read_parquet`` and looks tasks up in the index), the index named
-    ``task`` so that readers without pandas see a ``task`` column."""
-    table = pa.table(
-        {"task_index": pa.array(list(tasks.values()), pa.int64()), "task": list(tasks)}
-    )
+    ``task`` so that readers without pandas see a ``task`` column. subtasks.parquet is the
+    same with ``subtask`` (LeRobot 0.4 and 0.5 look a frame's ``subtask_index`` up in it)."""
+    index = f"{name}_index"
+    table = pa.table({index: pa.array(list(tasks.values()), pa.int64()), name: list(tasks)})
     pandas_metadata = {
-        "index_columns": ["task"],
+        "index_columns": [name],
         "column_indexes": [
             {
                 "name": None,
@@ -445,15 +450,15 @@ def write_tasks(path: Path, tasks: dict[str, int]) -> None:
         ],
         "columns": [
             {
-                "name": "task_index",
-                "field_name": "task_index",
+                "name": index,
+                "field_name": index,
                 "pandas_type": "int64",
                 "numpy_type": "int64",
                 "metadata": None,
             },
             {
-                "name": "task",
-                "field_name": "task",
+                "name": name,
+                "field_name": name,
                 "pandas_type": "unicode",
                 "numpy_type": "object",
                 "metadata": None,
@@ -465,29 +470,6 @@ def write_tasks(path: Path, tasks: dict[str, int]) -> None:
     table = table.replace_schema_metadata({"pandas": json.dumps(pandas_metadata)})
     path.parent.mkdir(parents=True, exist_ok=True)
     pq.write_table(table, path, compression=COMPRESSION)
-
-
-def provenance(episode: Episode) -> dict[str, Any]:
-    """The PROVENANCE columns of an episode's row: what LeRobot has no field for."""
-    meta = episode.meta
-
-    def as_json(value: object) -> str | None:
-        return None if value is None else json.dumps(value, sort_keys=True)
-
-    return {
-        "vrdemo/source_iri": episode.iri,
-        "vrdemo/scenario": episode.scenario,
-        "vrdemo/source_episode": episode.id,
-        "vrdemo/seed": meta_field(episode, "seed"),
-        "vrdemo/base_seed": meta.get("base_seed"),
-        "vrdemo/success": episode_success(episode),
-        "vrdemo/demonstrator": as_json(meta.get("demonstrator")),
-        "vrdemo/params": as_json(meta_field(episode, "params")),
-        "vrdemo/outcome": as_json(meta_field(episode, "outcome")),
-        "vrdemo/physics": as_json(meta.get("physics")),
-        "vrdemo/event_counts": as_json(meta.get("events")),
-        "vrdemo/vrdemo_version": meta.get("vrdemo_version"),
-    }
 
 
 def write_json(path: Path, value: Any) -> None:
