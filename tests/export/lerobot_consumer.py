@@ -7,6 +7,9 @@ command prints one JSON object on its last line.
     python lerobot_consumer.py merge A B OUT              lerobot's aggregate_datasets
     python lerobot_consumer.py load ROOT                  LeRobotDataset + a DataLoader pass
     python lerobot_consumer.py edit ROOT OUT              delete, split, remove-feature
+    python lerobot_consumer.py language ROOT WHEEL        the --language columns read with
+                                                          the datasets features of a newer
+                                                          lerobot's language.py (WHEEL)
 """
 
 from __future__ import annotations
@@ -119,6 +122,48 @@ def edit(root: Path, out: Path) -> dict[str, Any]:
     return report
 
 
+def language(root: Path, wheel: Path) -> dict[str, Any]:
+    """Read an export made with --language through the ``datasets`` features that LeRobot
+    0.6+ gives its language columns, taken from that release's own language.py (it needs only
+    datasets and pyarrow; its one import of lerobot.utils.constants is given here)."""
+    import types
+    import zipfile
+
+    import datasets
+    from lerobot.datasets.utils import get_hf_features_from_features
+
+    source = zipfile.ZipFile(wheel).read("lerobot/datasets/language.py").decode()
+    constants = types.ModuleType("lerobot_constants")
+    constants.LANGUAGE_PERSISTENT = "language_persistent"
+    constants.LANGUAGE_EVENTS = "language_events"
+    constants.LANGUAGE_COLUMNS = ("language_persistent", "language_events")
+    sys.modules["lerobot_constants"] = constants
+    module = types.ModuleType("lerobot_language")
+    exec(
+        compile(
+            source.replace("lerobot.utils.constants", "lerobot_constants"), "language.py", "exec"
+        ),
+        module.__dict__,
+    )
+    info = json.loads((root / "meta/info.json").read_text())
+    others = {k: v for k, v in info["features"].items() if v["dtype"] != "language"}
+    for value in others.values():
+        value["shape"] = tuple(value["shape"])
+    features = get_hf_features_from_features(others)
+    features["language_persistent"] = module.language_persistent_column_feature()
+    features["language_events"] = module.language_events_column_feature()
+    files = sorted(str(p) for p in (root / "data").glob("*/*.parquet"))
+    table = datasets.Dataset.from_parquet(files, features=datasets.Features(features))
+    first = table[0]
+    return {
+        "rows": len(table),
+        "persistent": [
+            (r["content"], r["style"], r["timestamp"]) for r in first["language_persistent"]
+        ],
+        "events": first["language_events"],
+    }
+
+
 def main() -> None:
     command, *args = sys.argv[1:]
     paths = [Path(a) for a in args]
@@ -127,6 +172,7 @@ def main() -> None:
         "merge": lambda: merge(*paths),
         "load": lambda: load(paths[0]),
         "edit": lambda: edit(*paths),
+        "language": lambda: language(*paths),
     }[command]()
     print(json.dumps(result, default=str))
 

@@ -32,6 +32,7 @@ pytestmark = pytest.mark.slow
 CONSUMER = Path(__file__).with_name("lerobot_consumer.py")
 FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "lerobot-written" / "schema.json"
 SCENARIO = "pancake"
+NEWER = "0.7.1"  # the current LeRobot release, whose language columns --language writes
 CAMERAS = ["scene:96x72", "hand:96x72"]
 # A small ACT, so that a step takes seconds on a shared CPU; no pretrained backbone (its
 # weights would come from the network).
@@ -168,6 +169,44 @@ def test_merges_with_a_copy_lerobot_wrote(
     for iri in sources.values():  # every frame still names its source
         assert iri.startswith("http://vrdemo.org/kb/log#pancake_")
     assert str(sources["0"]) in iris  # and the export's own rows keep their columns
+
+
+def test_language_columns_read_with_the_current_lerobots_features(
+    python: Path, home: Path, tmp_path: Path
+) -> None:
+    """lerobot 0.7.1 (the current release) needs Python 3.12 and a PyTorch this machine has
+    not, so it is not installed: its wheel is fetched without dependencies and the datasets
+    features its language.py gives the language columns read the --language export."""
+    wheel_dir = python.parent.parent / "wheels"
+    if not list(wheel_dir.glob(f"lerobot-{NEWER}-*.whl")):
+        subprocess.run(
+            [
+                str(python),
+                "-m",
+                "pip",
+                "download",
+                "-q",
+                "--no-deps",
+                "--only-binary=:all:",
+                "--python-version",
+                "3.12",
+                f"lerobot=={NEWER}",
+                "-d",
+                str(wheel_dir),
+            ],
+            check=True,
+        )
+    wheel = next(wheel_dir.glob(f"lerobot-{NEWER}-*.whl"))
+    out = tmp_path / "language"
+    export_lerobot(SAMPLE, out, scenario=SCENARIO, episodes=shortest_episodes(1), language=True)
+    read = consume(python, home, "language", str(out), str(wheel))
+    info = json.loads((out / "meta/info.json").read_text())
+    assert read["rows"] == info["total_frames"]
+    texts = [text for text, _, _ in read["persistent"]]
+    assert texts[0].startswith("reach for the ") and {s for _, s, _ in read["persistent"]} == {
+        "subtask"
+    }
+    assert read["events"] == []
 
 
 def test_edit_tools_keep_each_episodes_source(

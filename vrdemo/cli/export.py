@@ -15,6 +15,7 @@ from vrdemo.cli.app import app, fail
 class ExportKind(StrEnum):
     lerobot = "lerobot"
     robomimic = "robomimic"
+    neem = "neem"
     triples = "triples"
     events = "events"
 
@@ -58,6 +59,7 @@ def export(
         ExportSummary,
         export_events,
         export_lerobot,
+        export_neem,
         export_robomimic,
         export_triples,
     )
@@ -66,6 +68,7 @@ def export(
     exporters: dict[ExportKind, Callable[..., ExportSummary]] = {
         ExportKind.lerobot: export_lerobot,
         ExportKind.robomimic: export_robomimic,
+        ExportKind.neem: export_neem,
         ExportKind.triples: export_triples,
         ExportKind.events: export_events,
     }
@@ -98,6 +101,8 @@ def export(
         f"{summary.frames} frames",
         ExportKind.robomimic: f" ({summary.succeeded} succeeded, {summary.failed} failed), "
         f"{summary.frames} frames",
+        ExportKind.neem: f" ({summary.succeeded} succeeded, {summary.failed} failed), "
+        f"{summary.rows} triples",
         ExportKind.triples: f", {summary.rows} triples",
         ExportKind.events: f", {summary.rows} events",
     }[kind]
