@@ -64,9 +64,8 @@ print(seconds, cpu_seconds, summary.bytes_written, summary.frames or summary.row
 DRAW = """
 import resource, sys, time
 from pathlib import Path
-from vrdemo.export.cameras import EpisodeScene, parse_cameras
+from vrdemo.export.cameras import EpisodeScene, episode_world, parse_cameras
 from vrdemo.export.frames import episode_frames, plan_frames
-from vrdemo.viz.bodies import world_spec
 data, scenario, ids, size = Path(sys.argv[1]), sys.argv[2], sys.argv[3].split(","), sys.argv[4]
 plan = plan_frames(data, scenario, ids)
 cameras = parse_cameras([f"scene:{size}", f"hand:{size}"])
@@ -74,7 +73,7 @@ seconds = cpu_seconds = frames = 0
 for episode in plan.episodes:
     scene_frames = episode_frames(episode, plan.layout, plan.every)
     started, cpu0 = time.perf_counter(), time.process_time()
-    scene = EpisodeScene(world_spec(episode.scenario), plan.layout, cameras)
+    scene = EpisodeScene(episode_world(episode), plan.layout, cameras)
     for k in range(len(scene_frames)):
         scene.draw(scene_frames, k)
     scene.close()

@@ -97,3 +97,30 @@ def test_cameras_parse_with_their_default_sizes() -> None:
     assert (hand.camera.width, hand.camera.height) == (96, 64) and hand.follows_hand
     with pytest.raises(ExportError, match="twice"):
         parse_cameras(["scene", "scene:64x64"])
+
+
+def test_the_cameras_draw_the_recorded_world(short_dataset: Path, tmp_path: Path) -> None:
+    """The world comes from each episode's meta.json snapshot; a broken one is named."""
+    import shutil
+
+    from vrdemo.export import export_lerobot
+    from vrdemo.export.cameras import episode_world
+    from vrdemo.kb import DatasetError
+    from vrdemo.kb.raw import discover_episodes
+
+    episode = min(discover_episodes(short_dataset).values(), key=lambda e: e.id)
+    assert isinstance(episode.meta.get("world"), dict)
+    assert set(episode_world(episode).objects) == set(episode.meta["world"]["objects"])
+    copy = Path(shutil.copytree(short_dataset, tmp_path / "copy"))
+    meta_path = copy / episode.folder.relative_to(short_dataset) / "meta.json"
+    meta = json.loads(meta_path.read_text())
+    meta["world"]["objects"] = "nothing"
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(DatasetError, match=r"meta\.json"):
+        export_lerobot(copy, tmp_path / "out", cameras=["scene:64x64"])
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_card_says_who_demonstrated(filmed: Path) -> None:
+    card = (filmed / "README.md").read_text()
+    assert "by a scripted demonstrator driving" in card

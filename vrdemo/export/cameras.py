@@ -4,7 +4,7 @@
 ``vrdemo render`` (vrdemo.viz.render.Camera: the table top from 0.9 m, yaw 50°, pitch -35°),
 and ``hand``, a camera that follows the hand (looking at the palm from 0.45 m, yaw 50°,
 pitch -45°, so the hand and what it handles stay in view). Each frame is drawn by the
-renderer ``vrdemo render`` uses (vrdemo.viz.render.Scene: the world file's bodies in a
+renderer ``vrdemo render`` uses (vrdemo.viz.render.Scene: the recorded world's bodies in a
 PyBullet DIRECT client, posed, drawn by the software TinyRenderer) from the frame's own
 exported poses: the hand's palm and fingers, every object's base, every particle slot, so
 that the picture and the state columns show the same instant. Nothing is simulated.
@@ -29,13 +29,17 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 
 from vrdemo.export.files import CHUNK_FILE
 from vrdemo.export.frames import HAND, EpisodeFrames, Layout
 from vrdemo.export.source import ExportError
 from vrdemo.export.stats import QUANTILES
+from vrdemo.kb.errors import DatasetError
+from vrdemo.kb.raw import Episode
 from vrdemo.sim.bullet import pb
 from vrdemo.sim.spec import WorldSpec
+from vrdemo.viz.bodies import world_spec
 from vrdemo.viz.render import Camera, Scene
 
 IMAGE_KEY = "observation.images.{name}"
@@ -195,6 +199,21 @@ class EpisodeScene:
 
     def close(self) -> None:
         self.scene.close()
+
+
+def episode_world(episode: Episode) -> WorldSpec:
+    """The world the episode was recorded in: its meta.json snapshot (schema 3), else the
+    checkout's world file of its scenario (older recordings kept none)."""
+    snapshot = episode.meta.get("world")
+    if not isinstance(snapshot, dict):
+        return world_spec(episode.scenario)
+    try:
+        return WorldSpec.model_validate(snapshot)
+    except ValidationError as error:
+        where = ".".join(str(k) for k in error.errors()[0]["loc"])
+        raise DatasetError(
+            episode.folder / "meta.json", f'field "world.{where}": not a valid world'
+        ) from None
 
 
 def require_ffmpeg() -> ModuleType:

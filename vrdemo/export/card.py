@@ -65,8 +65,8 @@ def card_text(
         FRONT_MATTER,
         f"# {source}: vrdemo demonstrations in LeRobot format",
         "",
-        "Demonstrations of everyday manipulation (" + ", ".join(sorted(scenarios)) + ") by a "
-        "scripted demonstrator driving a simulated two-finger hand in a PyBullet world, "
+        "Demonstrations of everyday manipulation (" + ", ".join(sorted(scenarios)) + ") by "
+        f"{demonstrators(episodes)} driving a simulated two-finger hand in a PyBullet world, "
         f"recorded by vrdemo and exported with `vrdemo export lerobot` (vrdemo {__version__}).",
         "Load it with `lerobot.datasets.lerobot_dataset.LeRobotDataset(repo_id, root=<this "
         "folder>)`, or read `data/*/*.parquet` with any Parquet reader.",
@@ -127,6 +127,24 @@ def card_text(
         "",
     ]
     return "\n".join(lines)
+
+
+def demonstrators(episodes: list[Episode]) -> str:
+    """Who demonstrated, by meta.json's ``demonstrator`` (recordings without one: unknown)."""
+    kinds = Counter(
+        str(d.get("kind")) if isinstance(d := e.meta.get("demonstrator"), dict) else "unknown"
+        for e in episodes
+    )
+    names = {
+        "scripted": "a scripted demonstrator",
+        "human": "a person",
+        "unknown": "an unnamed demonstrator",
+    }
+    parts = [
+        f"{names.get(kind, kind)} ({count} episodes)" if len(kinds) > 1 else names.get(kind, kind)
+        for kind, count in sorted(kinds.items())
+    ]
+    return " and ".join(parts)
 
 
 def particle_identity(info: dict[str, Any]) -> str:

@@ -37,6 +37,7 @@ from vrdemo.export.cameras import (
     CameraVideos,
     EpisodeScene,
     ImageStats,
+    episode_world,
     parse_cameras,
     require_ffmpeg,
     video_feature,
@@ -57,7 +58,6 @@ from vrdemo.export.source import dataset_name, meta_field
 from vrdemo.export.stats import STAT_NAMES, Stats, StatsAggregate, as_json, feature_stats
 from vrdemo.export.summary import ExportSummary, Progress
 from vrdemo.kb.raw import Episode
-from vrdemo.viz.bodies import world_spec
 
 CODEBASE_VERSION = "v3.0"
 ROBOT_TYPE = "vrdemo_hand"
@@ -309,7 +309,7 @@ class LeRobotWriter:
         assert self.videos is not None
         row = self.videos.start_episode()
         before = self.videos.file_sizes()
-        scene = EpisodeScene(world_spec(episode.scenario), self.layout, self.cameras)
+        scene = EpisodeScene(episode_world(episode), self.layout, self.cameras)
         image_stats = {camera.name: ImageStats() for camera in self.cameras}
         try:
             for k in range(len(frames)):

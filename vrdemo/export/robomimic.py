@@ -38,14 +38,13 @@ import numpy as np
 from vrdemo import __version__
 from vrdemo.export.annotations import ACTIONS, Annotations, active
 from vrdemo.export.atomic import atomic_output
-from vrdemo.export.cameras import CameraSpec, EpisodeScene, parse_cameras
+from vrdemo.export.cameras import CameraSpec, EpisodeScene, episode_world, parse_cameras
 from vrdemo.export.events import episode_events
 from vrdemo.export.frames import ACTION_NAMES, EpisodeFrames, Layout, episode_frames, plan_frames
 from vrdemo.export.provenance import episode_success, provenance
 from vrdemo.export.source import ExportError, meta_field
 from vrdemo.export.summary import ExportSummary, Progress
 from vrdemo.kb.raw import Episode
-from vrdemo.viz.bodies import world_spec
 
 SUFFIXES = (".hdf5", ".h5")
 # robomimic's conventional names where they fit (robot0_eef_*), our own where they do not.
@@ -251,7 +250,7 @@ def film(
             )
             for group in ("obs", "next_obs")
         ]
-    scene = EpisodeScene(world_spec(episode.scenario), layout, cameras)
+    scene = EpisodeScene(episode_world(episode), layout, cameras)
     try:
         for k in range(n):
             for name, picture in scene.draw(frames, k).items():
