@@ -41,6 +41,10 @@ FEATURE_MEANINGS = {
     "index": "frame number in the whole export",
     "task_index": "row of meta/tasks.parquet",
     "vrdemo.source_iri": "the IRI of the source episode in vrdemo's dataset (kept by every edit)",
+    "events.active": "1.0 while an event of each label (`Class(object, …)`) is active",
+    "subtask_index": "the subtask in progress: a row of meta/subtasks.parquet",
+    "language_persistent": "the episode's subtasks as LeRobot 0.6+ language rows",
+    "language_events": "LeRobot 0.6+ language rows firing at the frame (none)",
 }
 
 

@@ -13,7 +13,8 @@ episode whatever the dataset's size; the whole export is atomic (vrdemo.export.a
 Failed episodes are exported like the others; ``next.success`` says how each ended.
 
 Where each episode came from (its source IRI, seed, outcome, demonstrator, skill parameters)
-is in columns of its own ``meta/episodes`` row (PROVENANCE), which LeRobot's merge and
+is in ``vrdemo/…`` columns of its own ``meta/episodes`` row (EPISODE_COLUMNS, with its
+subtasks and events from when to when), which LeRobot's merge and
 remove-feature keep, and the source IRI also in every frame (``vrdemo.source_iri``), which
 survives every edit LeRobot's tools make: their delete and split rebuild episode rows from
 a fixed set of columns and drop the others.
@@ -70,7 +71,7 @@ VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.m
 EPISODES_PATH = "meta/episodes/" + CHUNK_FILE
 EPISODES_PER_ROW_GROUP = 64
 SOURCE_FEATURE = "vrdemo.source_iri"
-PROVENANCE = pa.schema(
+EPISODE_COLUMNS = pa.schema(
     [
         ("vrdemo/source_iri", pa.string()),
         ("vrdemo/scenario", pa.string()),
@@ -411,7 +412,7 @@ class EpisodeRows:
                     element = pa.list_(element)
                 stats.append((key, element))
         tail = [("meta/episodes/chunk_index", pa.int64()), ("meta/episodes/file_index", pa.int64())]
-        return pa.schema(fields + videos + stats + tail + list(PROVENANCE))
+        return pa.schema(fields + videos + stats + tail + list(EPISODE_COLUMNS))
 
     def table(self, chunk: int, file: int, schema: pa.Schema) -> pa.Table:
         rows = [
