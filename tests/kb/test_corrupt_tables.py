@@ -45,12 +45,12 @@ def count_goal(iri: str) -> str:
         (
             "frames.parquet",
             lambda t: t.set_column(0, "step", t["step"].cast(pa.string())),
-            'column "step": of type string, expected integer',
+            'column "step": of type string, expected int32',
         ),
         (
             "frames.parquet",
             lambda t: t.set_column(4, "x", pa.array(["a"] * len(t))),
-            'column "x": of type string, expected number',
+            'column "x": of type string, expected float',
         ),
         ("frames.parquet", lambda t: t.slice(0, 0), "no rows"),
         ("particles.parquet", lambda t: t.drop(["particle"]), 'column "particle": missing'),

@@ -10,8 +10,8 @@ from types import ModuleType
 import pyarrow.parquet as pq
 import pytest
 
+from vrdemo.dataset.tables import SCHEMAS
 from vrdemo.kb import KnowledgeBase
-from vrdemo.record.frames import frames_schema, particles_schema
 
 BENCH = Path(__file__).resolve().parents[2] / "bench"
 GOAL = (
@@ -33,8 +33,8 @@ def test_files_have_the_recorder_schemas(tmp_path: Path, synthetic_raw: ModuleTy
     [folder] = synthetic_raw.write_raw_dataset(tmp_path / "d", 1, particles=20, steps=12)
     frames = pq.read_table(folder / "frames.parquet")
     particles = pq.read_table(folder / "particles.parquet")
-    assert frames.schema.equals(frames_schema())
-    assert particles.schema.equals(particles_schema())
+    assert frames.schema.equals(SCHEMAS["frames.parquet"])
+    assert particles.schema.equals(SCHEMAS["particles.parquet"])
     assert particles.num_rows == 20 * 12 and frames.num_rows == 12 * (4 + 3)  # hand: 3 links
     assert particles["step"].to_pylist() == sorted(particles["step"].to_pylist())
 

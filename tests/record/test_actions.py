@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vrdemo.dataset.tables import ACTION_COLUMNS
 from vrdemo.record import RecordSettings, TaskScenario, episode_seed, run_demonstration
-from vrdemo.record.actions import ACTION_COLUMNS
 
 STEPS = 181  # the pancake demonstration's first 1.5 s: the hand moves towards the bottle
 

@@ -1,21 +1,8 @@
-"""Errors of the knowledge base that name the file at fault."""
+"""The knowledge base's errors over a dataset: the dataset's one DatasetError (vrdemo.dataset),
+so that a file the knowledge base cannot read and one the layout refuses are caught alike."""
 
 from __future__ import annotations
 
-from pathlib import Path
+from vrdemo.dataset.errors import DatasetError
 
-
-class DatasetError(Exception):
-    """A dataset file is missing, unreadable or not valid RDF.
-
-    ``path`` is the file at fault, ``message`` says what is wrong with it; ``str(error)`` is
-    ``"<path>: <message>"``, ready to print to a user without a traceback.
-    """
-
-    def __init__(self, path: str | Path, message: str) -> None:
-        super().__init__(str(path), message)
-        self.path = Path(path)
-        self.message = message
-
-    def __str__(self) -> str:
-        return f"{self.path}: {self.message}"
+__all__ = ["DatasetError"]

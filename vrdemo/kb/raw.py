@@ -27,8 +27,9 @@ from typing import Any
 import duckdb
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 
+from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
+from vrdemo.dataset.tables import FRAME_VALUE_COLUMNS, check_table
 from vrdemo.kb.errors import DatasetError
 
 EPISODE_FILES = ("meta.json", "frames.parquet", "particles.parquet", "events.ttl")
@@ -36,16 +37,12 @@ EPISODE_FILES = ("meta.json", "frames.parquet", "particles.parquet", "events.ttl
 NO_STEP = -1
 """The step of a request for an instant before the file's first logged step."""
 
-POSE = ("x", "y", "z", "qx", "qy", "qz", "qw")
-BOX = ("aabb_min_x", "aabb_min_y", "aabb_min_z", "aabb_max_x", "aabb_max_y", "aabb_max_z")
-READ_COLUMNS: dict[str, dict[str, str]] = {
-    "frames.parquet": {"step": "integer", "t": "number", "model": "text", "link": "text"}
-    | dict.fromkeys(POSE + BOX, "number"),
-    "particles.parquet": {"step": "integer", "t": "number", "group": "text", "particle": "integer"}
-    | dict.fromkeys(POSE[:3], "number"),
+READ_COLUMNS: dict[str, tuple[str, ...]] = {
+    FRAMES_FILE: ("step", "t", "model", "link", *FRAME_VALUE_COLUMNS),
+    PARTICLES_FILE: ("step", "t", "group", "particle", "x", "y", "z"),
 }
-"""The columns the store reads from each kind of file, and the kind of type each must have
-(the whole schema is the recorder's, docs/dataset.md; a reader checks what it reads)."""
+"""The columns the store reads of each table: a file's footer is checked for them (of the
+kinds of type the recorder writes) before DuckDB reads it."""
 
 
 @dataclass(frozen=True)
@@ -243,7 +240,8 @@ class RawStore:
         files = sorted({r[0] for r in requests})
         for file in files:
             if file not in self.checked:
-                check_table(file)
+                path = Path(file)
+                check_table(path, columns=READ_COLUMNS[path.name])
                 self.checked.add(file)
         self.round_trips += 1
         cursor = self.connection.cursor()
@@ -256,37 +254,6 @@ class RawStore:
             ) from None
         finally:
             cursor.close()
-
-
-def check_table(file: str) -> None:
-    """Check a Parquet file's footer before DuckDB reads it: readable, with the columns the
-    store reads (READ_COLUMNS) of the right kinds of type, and rows. DuckDB would answer a
-    missing column with a BinderException that names no file, take a column of text for
-    numbers, and read a file with no rows as an episode where nothing was logged."""
-    try:
-        metadata = pq.ParquetFile(file).metadata
-        schema = metadata.schema.to_arrow_schema()
-    except (OSError, pa.ArrowException) as error:
-        raise DatasetError(file, f"not a readable Parquet file: {first_line(error)}") from None
-    for column, kind in READ_COLUMNS.get(Path(file).name, {}).items():
-        index = schema.get_field_index(column)
-        if index < 0:
-            raise DatasetError(file, f'column "{column}": missing')
-        found = schema.field(index).type
-        if not is_kind(found, kind):
-            raise DatasetError(file, f'column "{column}": of type {found}, expected {kind}')
-    if metadata.num_rows == 0:
-        raise DatasetError(file, "no rows (an episode logs at least its first and last step)")
-
-
-def is_kind(found: pa.DataType, kind: str) -> bool:
-    if pa.types.is_dictionary(found):
-        found = found.value_type
-    if kind == "integer":
-        return pa.types.is_integer(found)
-    if kind == "number":
-        return pa.types.is_integer(found) or pa.types.is_floating(found)
-    return pa.types.is_string(found) or pa.types.is_large_string(found)
 
 
 def literal_paths(files: list[str]) -> list[str]:

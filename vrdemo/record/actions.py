@@ -16,15 +16,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vrdemo.dataset.layout import ACTIONS_FILE
+from vrdemo.dataset.tables import ACTION_COLUMNS, PAGE_CHECKSUMS, SCHEMAS
 from vrdemo.record.world_api import WorldLike
-
-ACTION_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw", "grip")
-
-
-def actions_schema() -> pa.Schema:
-    return pa.schema(
-        [("step", pa.int32()), ("t", pa.float64())] + [(c, pa.float32()) for c in ACTION_COLUMNS]
-    )
 
 
 class ActionLogger:
@@ -49,7 +42,7 @@ class ActionLogger:
         values = np.array(self._rows, dtype=np.float32).reshape(-1, len(ACTION_COLUMNS))
         columns = [pa.array(steps), pa.array(steps.astype(np.float64) * self._world.dt)]
         columns += [pa.array(np.ascontiguousarray(values[:, i])) for i in range(values.shape[1])]
-        return pa.Table.from_arrays(columns, schema=actions_schema())
+        return pa.Table.from_arrays(columns, schema=SCHEMAS[ACTIONS_FILE])
 
     def write(self, directory: Path) -> None:
         pq.write_table(
@@ -58,4 +51,5 @@ class ActionLogger:
             compression="zstd",
             use_dictionary=False,
             use_byte_stream_split=list(ACTION_COLUMNS),
+            write_page_checksum=PAGE_CHECKSUMS,
         )

@@ -19,33 +19,14 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
+from vrdemo.dataset.tables import FRAME_VALUE_COLUMNS, PAGE_CHECKSUMS, POSE_COLUMNS, SCHEMAS
 from vrdemo.record.readout import Readout
 from vrdemo.record.world_api import WorldLike
 from vrdemo.sim.bullet import pb as p
 
-POSE_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw")
-AABB_COLUMNS = ("aabb_min_x", "aabb_min_y", "aabb_min_z", "aabb_max_x", "aabb_max_y", "aabb_max_z")
-FRAME_VALUE_COLUMNS = POSE_COLUMNS + AABB_COLUMNS
-
 # Row groups hold whole steps and about this many rows: a scan for one instant reads one
 # group (a few hundred kB) and Parquet statistics on `step` let readers skip the rest.
 ROW_GROUP_TARGET_ROWS = 32_768
-
-
-def frames_schema() -> pa.Schema:
-    labels = pa.dictionary(pa.int32(), pa.string())
-    return pa.schema(
-        [("step", pa.int32()), ("t", pa.float64()), ("model", labels), ("link", labels)]
-        + [(c, pa.float32()) for c in FRAME_VALUE_COLUMNS]
-    )
-
-
-def particles_schema() -> pa.Schema:
-    labels = pa.dictionary(pa.int32(), pa.string())
-    return pa.schema(
-        [("step", pa.int32()), ("t", pa.float64()), ("group", labels), ("particle", pa.int32())]
-        + [(c, pa.float32()) for c in POSE_COLUMNS]
-    )
 
 
 class _StepLog:
@@ -77,6 +58,7 @@ class _StepLog:
             # halves the particle file under zstd; dictionaries only for the labels.
             use_dictionary=labels,
             use_byte_stream_split=floats,
+            write_page_checksum=PAGE_CHECKSUMS,
         )
 
 
@@ -168,7 +150,7 @@ class FrameLogger(_StepLog):
         names = [(model, link) for model in self._models for link, _ in self._links[model]]
         values = self._values()
         return _table(
-            frames_schema(),
+            SCHEMAS[FRAMES_FILE],
             self._step_columns(len(names)),
             {
                 "model": _labels([m for m, _ in names], len(self.steps)),
@@ -206,7 +188,7 @@ class ParticleLogger(_StepLog):
         )
         values = _stack(self._poses, len(POSE_COLUMNS))
         return _table(
-            particles_schema(),
+            SCHEMAS[PARTICLES_FILE],
             self._step_columns(sum(counts)),
             {
                 "group": _labels(groups, len(self.steps)),

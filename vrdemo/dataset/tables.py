@@ -1,0 +1,97 @@
+"""The episode's three Parquet tables as the recorder writes them, and the check of one file's
+footer against them (docs/dataset.md).
+
+:data:`SCHEMAS` is the one statement of each table's columns and types: the recorder builds its
+tables from it, ``vrdemo check`` compares a file's schema with it exactly, and the readers check
+the columns they read (:func:`check_table` with ``columns``). Reading a footer costs a fraction
+of a millisecond and no data page; a file whose footer does not read, lacks a column, has a
+column of another kind or not the rows meta.json recorded is a DatasetError naming it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Final
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vrdemo.dataset.errors import DatasetError
+from vrdemo.dataset.layout import ACTIONS_FILE, FRAMES_FILE, PARTICLES_FILE
+
+POSE_COLUMNS: Final = ("x", "y", "z", "qx", "qy", "qz", "qw")
+AABB_COLUMNS: Final = (
+    "aabb_min_x",
+    "aabb_min_y",
+    "aabb_min_z",
+    "aabb_max_x",
+    "aabb_max_y",
+    "aabb_max_z",
+)
+FRAME_VALUE_COLUMNS: Final = POSE_COLUMNS + AABB_COLUMNS
+ACTION_COLUMNS: Final = (*POSE_COLUMNS, "grip")
+
+_LABELS = pa.dictionary(pa.int32(), pa.string())
+_STEP = [("step", pa.int32()), ("t", pa.float64())]
+SCHEMAS: Final = {
+    FRAMES_FILE: pa.schema(
+        [*_STEP, ("model", _LABELS), ("link", _LABELS)]
+        + [(c, pa.float32()) for c in FRAME_VALUE_COLUMNS]
+    ),
+    PARTICLES_FILE: pa.schema(
+        [*_STEP, ("group", _LABELS), ("particle", pa.int32())]
+        + [(c, pa.float32()) for c in POSE_COLUMNS]
+    ),
+    ACTIONS_FILE: pa.schema([*_STEP] + [(c, pa.float32()) for c in ACTION_COLUMNS]),
+}
+"""Each table's columns, in the order written: ``step`` (int32) and ``t`` (float64) first,
+labels as int32-keyed dictionaries of strings, values as float32."""
+
+PAGE_CHECKSUMS: Final = True
+"""The recorder writes a CRC-32 into every page header (about 100 bytes a file): a reader that
+verifies them (pyarrow's ``page_checksum_verification``, as ``vrdemo check`` and the exports
+read) finds a flipped byte in a page, which would otherwise decode as another value."""
+
+
+def check_table(path: Path, rows: int | None = None, columns: Iterable[str] | None = None) -> int:
+    """Check a table's footer against :data:`SCHEMAS` (the file's kind is its name): every
+    column, of exactly its type; with ``columns``, only those, each of a type of the same kind
+    (an int64 ``step`` reads as well as an int32 one). The file must have ``rows`` rows when
+    given (meta.json's count), else at least one: every episode logs its first and last step
+    (only a world without particles has a particles table without rows). Returns the count."""
+    try:
+        metadata = pq.ParquetFile(path).metadata
+        schema = metadata.schema.to_arrow_schema()
+    except (OSError, pa.ArrowException) as error:
+        reason = " ".join(str(error).split()) or type(error).__name__
+        raise DatasetError(path, f"not a readable Parquet file: {reason}") from None
+    expected = SCHEMAS[path.name]
+    exact = columns is None
+    for name in expected.names if columns is None else columns:
+        index = schema.get_field_index(name)
+        if index < 0:
+            raise DatasetError(path, f'column "{name}": missing')
+        found, wanted = schema.field(index).type, expected.field(name).type
+        if found != wanted if exact else kind(found) != kind(wanted):
+            raise DatasetError(path, f'column "{name}": of type {found}, expected {wanted}')
+    if exact and schema.names != expected.names:
+        extra = [name for name in schema.names if name not in expected.names]
+        what = f'a column "{extra[0]}" the recorder does not write' if extra else "columns"
+        raise DatasetError(path, f"{what} (expected {', '.join(expected.names)} in order)")
+    if rows is not None and metadata.num_rows != rows:
+        raise DatasetError(path, f"{metadata.num_rows} rows, meta.json records {rows}")
+    if metadata.num_rows == 0 and rows is None:
+        raise DatasetError(path, "no rows (an episode logs at least its first and last step)")
+    return metadata.num_rows
+
+
+def kind(type_: pa.DataType) -> str:
+    """integer, number or text: what a reader needs of a column's type."""
+    if pa.types.is_dictionary(type_):
+        type_ = type_.value_type
+    if pa.types.is_integer(type_):
+        return "integer"
+    if pa.types.is_floating(type_):
+        return "number"
+    return "text" if pa.types.is_string(type_) or pa.types.is_large_string(type_) else str(type_)
