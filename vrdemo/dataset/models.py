@@ -101,6 +101,15 @@ class Demonstrator(_Model):
         return self
 
 
+class FileStamp(_Model):
+    """What the recorder wrote into one episode file (meta.json ``files``): its size in bytes,
+    the SHA-256 of its content, and for a Parquet table its number of rows."""
+
+    size: Annotated[int, Field(ge=0)]
+    sha256: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
+    rows: Annotated[int, Field(ge=0)] | None = None
+
+
 class EpisodeMeta(_Model):
     """meta.json (docs/dataset.md lists each field)."""
 
@@ -129,6 +138,9 @@ class EpisodeMeta(_Model):
     # episodes of schema 2).
     world: dict[str, Any] | None = None
     world_sha256: str | None = None
+    # The stamp of each of the other four files (absent in episodes recorded before vrdemo
+    # wrote them): what vrdemo check and the readers compare the files with.
+    files: dict[str, FileStamp] | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> EpisodeMeta:

@@ -14,6 +14,7 @@ from vrdemo.dataset import Demonstrator, Disc, EpisodeMeta, Layout, Rectangle, d
 from vrdemo.dataset.atomic import atomic_folder
 from vrdemo.dataset.layout import EVENTS_FILE, META_FILE
 from vrdemo.dataset.models import ParticleGroup, Physics, Surface
+from vrdemo.dataset.stamps import stamp_files
 from vrdemo.dataset.vocabulary import episode_iri
 from vrdemo.record.actions import ActionLogger
 from vrdemo.record.detect import EventDetector
@@ -249,5 +250,6 @@ def write_episode(
             world.dt,
         )
         write_event_graph(graph, temp / EVENTS_FILE)
-        (temp / META_FILE).write_text(dump(meta), encoding="utf-8")
+        stamped = meta.model_copy(update={"files": stamp_files(temp)})  # written last
+        (temp / META_FILE).write_text(dump(stamped), encoding="utf-8")
     return final

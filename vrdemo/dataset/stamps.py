@@ -1,0 +1,83 @@
+"""File stamps: the size, content hash and row count of each episode file, written into
+meta.json's ``files`` by the recorder and compared by the readers and ``vrdemo check``.
+
+meta.json is written last and stamps the four other files (it cannot hold its own hash). What a
+comparison costs decides who makes it (docs/performance.md, "Checking a dataset"):
+
+- sizes: one ``stat`` a file; the readers compare a file's size before they read it;
+- rows: a Parquet footer, which a reader of the table reads anyway (vrdemo.dataset.tables);
+- hashes: every byte, about 4 ms a recorded episode here; only when asked (``vrdemo check``,
+  ``verify_hashes``), never on every open of a dataset of 50,000 episodes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+from typing import Final
+
+import pyarrow.parquet as pq
+
+from vrdemo.dataset.errors import DatasetError
+from vrdemo.dataset.layout import ACTIONS_FILE, EVENTS_FILE, FRAMES_FILE, META_FILE, PARTICLES_FILE
+from vrdemo.dataset.models import FileStamp
+
+STAMPED_FILES: Final = (FRAMES_FILE, ACTIONS_FILE, PARTICLES_FILE, EVENTS_FILE)
+TABLES: Final = (FRAMES_FILE, ACTIONS_FILE, PARTICLES_FILE)
+_CHUNK: Final = 1 << 20
+
+
+def file_sha256(path: Path) -> str:
+    """The SHA-256 of a file's content, read in 1 MB chunks (memory stays small)."""
+    digest = hashlib.sha256()
+    with path.open("rb") as stream:
+        while chunk := stream.read(_CHUNK):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def stamp_files(folder: Path) -> dict[str, FileStamp]:
+    """The stamps of an episode folder's four data files, as the recorder writes them."""
+    stamps = {}
+    for name in STAMPED_FILES:
+        path = folder / name
+        rows = pq.ParquetFile(path).metadata.num_rows if name in TABLES else None
+        stamps[name] = FileStamp(size=path.stat().st_size, sha256=file_sha256(path), rows=rows)
+    return stamps
+
+
+def check_size(path: Path, stamp: FileStamp | None) -> None:
+    """The file exists and has the size its stamp records (nothing to compare without one)."""
+    try:
+        size = path.stat().st_size
+    except FileNotFoundError:
+        raise DatasetError(path, "missing (the episode is incomplete)") from None
+    except OSError as error:
+        raise DatasetError(path, f"cannot read: {error.strerror or error}") from None
+    if stamp is not None and size != stamp.size:
+        raise DatasetError(path, f"{size} bytes, but {META_FILE} records {stamp.size}")
+
+
+def check_hash(path: Path, stamp: FileStamp) -> None:
+    """The file's content is the one its stamp records (its size first: cheaper)."""
+    check_size(path, stamp)
+    try:
+        found = file_sha256(path)
+    except OSError as error:
+        raise DatasetError(path, f"cannot read: {error.strerror or error}") from None
+    if found != stamp.sha256:
+        raise DatasetError(
+            path,
+            f"content changed since it was recorded (SHA-256 {found[:12]}…, {META_FILE}"
+            f" records {stamp.sha256[:12]}…)",
+        )
+
+
+def check_stamped_names(meta_path: Path, files: dict[str, FileStamp]) -> None:
+    """meta.json stamps exactly the four data files."""
+    if sorted(files) != sorted(STAMPED_FILES):
+        raise DatasetError(
+            meta_path,
+            f"stamps {', '.join(sorted(files)) or 'nothing'}, expected {', '.join(STAMPED_FILES)}",
+            "files",
+        )
