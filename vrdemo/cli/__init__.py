@@ -8,7 +8,8 @@ and ``vrdemo --help`` lists them in the order of the imports below.
 from vrdemo.cli.app import app
 from vrdemo.cli import query, record, viz, export
 from vrdemo.cli import why
+from vrdemo.cli import check
 
 # isort: on
 
-__all__ = ["app", "export", "query", "record", "viz", "why"]
+__all__ = ["app", "check", "export", "query", "record", "viz", "why"]
