@@ -21,7 +21,9 @@ from typer.testing import CliRunner
 from vrdemo.cli import app
 from vrdemo.dataset import read_meta
 from vrdemo.dataset.check import check_dataset
+from vrdemo.dataset.errors import DatasetError
 from vrdemo.dataset.stamps import STAMPED_FILES, file_sha256
+from vrdemo.export import export_lerobot
 from vrdemo.record import RecordSettings, record_dataset, task_scenario
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
@@ -143,6 +145,16 @@ def test_without_hashes_the_page_checksums_find_flipped_bytes(
     [line] = lines
     assert line.startswith(f"{frames}: a page does not read: ")
     assert "CRC" in line or "checksum" in line.lower()
+
+
+def test_the_exports_refuse_a_flipped_page_too(recorded: Path, tmp_path: Path) -> None:
+    root = copy(recorded, tmp_path / "flipped")
+    frames = episode(root, 2) / "frames.parquet"
+    flip(frames)
+    with pytest.raises(DatasetError) as raised:
+        export_lerobot(root, tmp_path / "le", scenario="pancake")
+    assert str(raised.value).startswith(f"{frames}: cannot be read: ")
+    assert not (tmp_path / "le").exists()
 
 
 @pytest.fixture

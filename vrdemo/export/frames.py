@@ -172,8 +172,10 @@ def check_actions(episodes: list[Episode]) -> None:
 
 
 def read_table(path: Path, columns: list[str]) -> pa.Table:
+    """Columns of a table, every page's CRC verified where the recorder wrote one (a flipped
+    byte in a page would otherwise be exported as another value)."""
     try:
-        return pq.read_table(path, columns=columns)
+        return pq.read_table(path, columns=columns, page_checksum_verification=True)
     except (OSError, pa.ArrowException) as error:
         raise DatasetError(path, f"cannot be read: {error}") from None
 
