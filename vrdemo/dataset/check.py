@@ -245,7 +245,8 @@ def check_grid(path: Path, table: pa.Table, meta: EpisodeMeta) -> None:
     steps = table.column("step").to_numpy()
     if len(steps) and np.any(np.diff(steps) < 0):
         raise DatasetError(path, "rows not sorted by step")
-    logged, per_step = np.unique(steps, return_counts=True)
+    starts = np.flatnonzero(np.diff(steps, prepend=-1))  # sorted: each step's first row
+    logged, per_step = steps[starts], np.diff(starts, append=len(steps))
     if not np.array_equal(logged, expected):
         raise DatasetError(path, grid_fault(logged, expected))
     times = table.column("t").to_numpy()
@@ -304,5 +305,5 @@ def check_particle_counts(path: Path, table: pa.Table, groups: dict[str, int], s
         raise DatasetError(path, "a particle id outside its group's 0 … count − 1")
     step = table.column("step").to_numpy().astype(np.int64)
     keys = (step * len(names) + codes) * max(1, int(sizes.max(initial=1))) + particle
-    if len(np.unique(keys)) < len(keys):
+    if np.any(np.diff(np.sort(keys)) == 0):
         raise DatasetError(path, "a particle appears twice in one step")
