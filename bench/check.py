@@ -106,6 +106,7 @@ def parts(data: Path) -> None:
 
     rows = [
         ("stat of the five files", lambda: [p.stat() for p in files]),
+        ("the recorder's stamps (stamp_files)", lambda: stamp_files(episode.folder)),
         ("SHA-256 of every byte", lambda: [file_sha256(p) for p in files]),
         ("the three tables' footers, exact schemas", lambda: [check_table(p) for p in tables]),
         (
