@@ -27,7 +27,7 @@ from __future__ import annotations
 import os
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -66,17 +66,8 @@ class CheckReport:
     seconds: float = 0.0
     problems: list[DatasetError] = field(default_factory=list)
 
-    @property
-    def ok(self) -> bool:
-        return not self.problems
 
-
-Progress = Callable[[Path, list[DatasetError]], None]
-
-
-def check_dataset(
-    root: Path, *, hashes: bool = True, progress: Progress | None = None
-) -> CheckReport:
+def check_dataset(root: Path, *, hashes: bool = True) -> CheckReport:
     """Check every episode of the dataset at ``root`` (see the module's doc)."""
     started = time.perf_counter()
     report = CheckReport(root)
@@ -97,15 +88,23 @@ def check_dataset(
             )
         for path, episode_id in episode_folders(folder, report):
             report.episodes += 1
-            found = check_episode(
-                Episode(scenario, episode_id, path, info.schema_version), hashes, report
-            )
-            report.problems += found
-            if progress is not None:
-                progress(path, found)
+            episode = Episode(scenario, episode_id, path, info.schema_version)
+            report.problems += check_episode(episode, hashes, report)
     report.problems.sort(key=lambda problem: str(problem.path))
     report.seconds = time.perf_counter() - started
     return report
+
+
+def verify_episodes(episodes: Iterable[Episode]) -> None:
+    """Check the episodes a reader is about to read, hashes included (``--verify``): raise the
+    first problem found, with how many more files are bad."""
+    report = CheckReport(Path())
+    for episode in episodes:
+        report.problems += check_episode(episode, True, report)
+    if report.problems:
+        first, more = report.problems[0], len(report.problems) - 1
+        also = f" (and {more} more bad files: vrdemo check names them all)" if more else ""
+        raise DatasetError(first.path, first.message + also, first.field)
 
 
 def episode_folders(scenario: Path, report: CheckReport) -> list[tuple[Path, str]]:
