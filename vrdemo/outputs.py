@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vrdemo.kb.errors import DatasetError
+from vrdemo.dataset.errors import DatasetError
 
 
 def refuse_overlap(out: Path, dataset: Path) -> None:
