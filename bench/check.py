@@ -38,7 +38,7 @@ from rdflib import Graph
 from vrdemo.dataset.check import CheckReport, check_dataset, check_episode, check_grid
 from vrdemo.dataset.episodes import Dataset
 from vrdemo.dataset.models import dump
-from vrdemo.dataset.stamps import file_sha256, stamp_files
+from vrdemo.dataset.stamps import file_sha256, sealed, stamp_files
 from vrdemo.dataset.tables import SCHEMAS, check_table
 from vrdemo.kb import KnowledgeBase
 from vrdemo.kb.raw import READ_COLUMNS
@@ -58,7 +58,7 @@ def stamped_copy(data: Path, work: Path) -> Path:
     """A copy of ``data`` whose meta.json files carry stamps (data/sample predates them)."""
     root = Path(shutil.copytree(data, work / "stamped", ignore=shutil.ignore_patterns(".*")))
     for episode in Dataset.open(root).episodes.values():
-        meta = episode.meta.model_copy(update={"files": stamp_files(episode.folder)})
+        meta = sealed(episode.meta.model_copy(update={"files": stamp_files(episode.folder)}))
         episode.meta_path.write_text(dump(meta), encoding="utf-8")
     return root
 

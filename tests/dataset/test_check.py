@@ -78,6 +78,7 @@ def test_the_recorder_stamps_every_file(recorded: Path) -> None:
     frames = pq.ParquetFile(folder / "frames.parquet").metadata
     assert meta.files["frames.parquet"].rows == frames.num_rows
     assert meta.files["events.ttl"].rows is None
+    assert meta.meta_sha256 is not None
 
 
 def test_a_recorded_dataset_passes(recorded: Path) -> None:
@@ -131,6 +132,19 @@ def test_every_broken_file_of_a_recorded_copy_is_named(recorded: Path, tmp_path:
     assert lines[1] == (
         f"{second / 'events.ttl'}: describes the episodes {IRI}000000, not {IRI}000001 "
         "(the iri of meta.json beside it)"
+    )
+
+
+def test_an_edited_meta_json_is_named(recorded: Path, tmp_path: Path) -> None:
+    root = copy(recorded, tmp_path / "edited")
+    path = episode(root, 0) / "meta.json"
+    meta = json.loads(path.read_text())
+    meta["outcome"]["success"] = not meta["outcome"]["success"]  # a better story
+    path.write_text(json.dumps(meta, indent=2))
+    code, lines, _ = check(root)
+    assert (code, lines) == (
+        1,
+        [f"{path}: meta_sha256: does not match the fields (was it edited?)"],
     )
 
 

@@ -5,7 +5,8 @@ the check goes on with the next file and the next episode, so that one run names
 file of the dataset:
 
 1. the folder holds exactly the five files (the layout's rule, vrdemo.dataset.layout);
-2. meta.json reads and validates (vrdemo.dataset.models) and names the episode its folder is;
+2. meta.json reads and validates (vrdemo.dataset.models), names the episode its folder is, and
+   its fields are those its ``meta_sha256`` was taken of;
 3. the stamps: each data file's size and, with ``hashes``, its SHA-256 are those meta.json's
    ``files`` records (vrdemo.dataset.stamps; an episode recorded before vrdemo stamped its
    files has none: it is counted as unstamped, not as bad);
@@ -49,7 +50,14 @@ from vrdemo.dataset.layout import (
     partition_value,
 )
 from vrdemo.dataset.models import EpisodeMeta, FileStamp, read_info
-from vrdemo.dataset.stamps import STAMPED_FILES, TABLES, check_hash, check_size, check_stamped_names
+from vrdemo.dataset.stamps import (
+    STAMPED_FILES,
+    TABLES,
+    check_hash,
+    check_sealed,
+    check_size,
+    check_stamped_names,
+)
 from vrdemo.dataset.tables import check_table
 from vrdemo.dataset.vocabulary import ROBOT_EXPERIMENT, SUB_ACTION, expand
 
@@ -151,6 +159,7 @@ def check_episode(episode: Episode, hashes: bool, report: CheckReport) -> list[D
         return problems
     try:
         meta = episode.meta
+        check_sealed(episode.meta_path)
         if meta.files is not None:
             check_stamped_names(episode.meta_path, meta.files)
     except DatasetError as error:

@@ -141,6 +141,9 @@ class EpisodeMeta(_Model):
     # The stamp of each of the other four files (absent in episodes recorded before vrdemo
     # wrote them): what vrdemo check and the readers compare the files with.
     files: dict[str, FileStamp] | None = None
+    # world_digest() of this meta.json's own fields but this one: meta.json cannot hold its
+    # own file hash, but it can hold the hash of what it says (vrdemo check compares it).
+    meta_sha256: str | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> EpisodeMeta:

@@ -1,8 +1,9 @@
 """File stamps: the size, content hash and row count of each episode file, written into
 meta.json's ``files`` by the recorder and compared by the readers and ``vrdemo check``.
 
-meta.json is written last and stamps the four other files (it cannot hold its own hash). What a
-comparison costs decides who makes it (docs/performance.md, "Checking a dataset"):
+meta.json is written last and stamps the four other files; it cannot hold its own file's hash,
+so it holds the hash of its fields (``meta_sha256``, :func:`sealed`). What a comparison costs
+decides who makes it (docs/performance.md, "Checking a dataset"):
 
 - sizes: one ``stat`` a file; the readers compare a file's size before they read it;
 - rows: a Parquet footer, which a reader of the table reads anyway (vrdemo.dataset.tables);
@@ -13,6 +14,7 @@ comparison costs decides who makes it (docs/performance.md, "Checking a dataset"
 from __future__ import annotations
 
 import hashlib
+import json
 from pathlib import Path
 from typing import Final
 
@@ -20,7 +22,7 @@ import pyarrow.parquet as pq
 
 from vrdemo.dataset.errors import DatasetError
 from vrdemo.dataset.layout import ACTIONS_FILE, EVENTS_FILE, FRAMES_FILE, META_FILE, PARTICLES_FILE
-from vrdemo.dataset.models import FileStamp
+from vrdemo.dataset.models import EpisodeMeta, FileStamp, dump, read_json_object, world_digest
 
 STAMPED_FILES: Final = (FRAMES_FILE, ACTIONS_FILE, PARTICLES_FILE, EVENTS_FILE)
 TABLES: Final = (FRAMES_FILE, ACTIONS_FILE, PARTICLES_FILE)
@@ -44,6 +46,20 @@ def stamp_files(folder: Path) -> dict[str, FileStamp]:
         rows = pq.ParquetFile(path).metadata.num_rows if name in TABLES else None
         stamps[name] = FileStamp(size=path.stat().st_size, sha256=file_sha256(path), rows=rows)
     return stamps
+
+
+def sealed(meta: EpisodeMeta) -> EpisodeMeta:
+    """``meta`` with its ``meta_sha256``: the digest of its other fields as written."""
+    fields = json.loads(dump(meta.model_copy(update={"meta_sha256": None})))
+    return meta.model_copy(update={"meta_sha256": world_digest(fields)})
+
+
+def check_sealed(path: Path) -> None:
+    """A meta.json's fields are those its ``meta_sha256`` was taken of (when it has one)."""
+    fields = read_json_object(path)
+    recorded = fields.pop("meta_sha256", None)
+    if recorded is not None and world_digest(fields) != recorded:
+        raise DatasetError(path, "does not match the fields (was it edited?)", "meta_sha256")
 
 
 def check_size(path: Path, stamp: FileStamp | None) -> None:

@@ -14,7 +14,7 @@ from vrdemo.dataset import Demonstrator, Disc, EpisodeMeta, Layout, Rectangle, d
 from vrdemo.dataset.atomic import atomic_folder
 from vrdemo.dataset.layout import EVENTS_FILE, META_FILE
 from vrdemo.dataset.models import ParticleGroup, Physics, Surface
-from vrdemo.dataset.stamps import stamp_files
+from vrdemo.dataset.stamps import sealed, stamp_files
 from vrdemo.dataset.vocabulary import episode_iri
 from vrdemo.record.actions import ActionLogger
 from vrdemo.record.detect import EventDetector
@@ -250,6 +250,6 @@ def write_episode(
             world.dt,
         )
         write_event_graph(graph, temp / EVENTS_FILE)
-        stamped = meta.model_copy(update={"files": stamp_files(temp)})  # written last
+        stamped = sealed(meta.model_copy(update={"files": stamp_files(temp)}))  # written last
         (temp / META_FILE).write_text(dump(stamped), encoding="utf-8")
     return final
