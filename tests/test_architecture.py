@@ -24,6 +24,7 @@ MAY_IMPORT: dict[str, set[str]] = {
     "record": {"vrdemo", "sim", "demonstrators", "dataset", "ontology"},
     "export": {"vrdemo", "kb", "dataset", "ontology", "outputs", "viz", "sim"},
     "viz": {"kb", "logic", "sim", "dataset", "outputs"},
+    "studio": {"kb", "logic", "sim", "dataset", "viz", "web"},
 }
 
 

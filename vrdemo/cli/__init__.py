@@ -9,7 +9,8 @@ from vrdemo.cli.app import app
 from vrdemo.cli import query, record, viz, export
 from vrdemo.cli import why
 from vrdemo.cli import check
+from vrdemo.cli import studio
 
 # isort: on
 
-__all__ = ["app", "check", "export", "query", "record", "viz", "why"]
+__all__ = ["app", "check", "export", "query", "record", "studio", "viz", "why"]

@@ -12,6 +12,7 @@ from typing import Any
 from rich.console import Console
 
 from vrdemo.logic import IRI, Compound
+from vrdemo.logic.values import shown
 
 
 class OutputFormat(StrEnum):
@@ -61,17 +62,6 @@ def plain_row(row: dict[str, Any]) -> dict[str, Any]:
 def csv_cell(value: Any) -> str:
     value = plain(value)
     return json.dumps(value) if isinstance(value, list | bool) or value is None else str(value)
-
-
-def shown(value: Any) -> str:
-    """A cell of a text table: IRIs as CURIEs, floats rounded for reading."""
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    if isinstance(value, list):
-        return "[" + ", ".join(shown(v) for v in value) + "]"
-    if value is None:
-        return "_"
-    return str(value)
 
 
 def text_table(title: str, rows: list[dict[str, Any]]) -> str:

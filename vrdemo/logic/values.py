@@ -115,3 +115,15 @@ def hashable(value: Any) -> Any:
     if isinstance(value, list):
         return tuple(hashable(v) for v in value)
     return (type(value).__name__, value)
+
+
+def shown(value: Any) -> str:
+    """A value of an answer as a table shows it (`vrdemo query`, the studio's console): IRIs
+    as CURIEs, floats rounded for reading, lists element by element, unbound as ``_``."""
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(shown(v) for v in value) + "]"
+    if value is None:
+        return "_"
+    return str(value)

@@ -15,20 +15,23 @@ export const SCENE_VERSION = 1;
 const FRAME_MAGIC = "VRPF";
 const HEADER_BYTES = 24;
 
-/** A binary pose frame as {step, t, links: Float32Array(L*7), particles: Float32Array(P*3)};
- *  null for a binary message of another kind. */
-export function decodeFrame(buffer) {
-  if (buffer.byteLength < HEADER_BYTES) return null;
-  const head = new DataView(buffer, 0, HEADER_BYTES);
-  const magic = String.fromCharCode(...new Uint8Array(buffer, 0, 4));
+/** A binary pose frame as {step, t, links: Float32Array(L*7), particles: Float32Array(P*3),
+ *  bytes}; null for a binary message of another kind. `offset` reads the frame that starts
+ *  there in a buffer of frames one after another (the studio's replays); `bytes` is its size. */
+export function decodeFrame(buffer, offset = 0) {
+  if (buffer.byteLength < offset + HEADER_BYTES) return null;
+  const head = new DataView(buffer, offset, HEADER_BYTES);
+  const magic = String.fromCharCode(...new Uint8Array(buffer, offset, 4));
   if (magic !== FRAME_MAGIC) return null;
   const step = head.getUint32(4, true);
   const t = head.getFloat64(8, true);
   const nLinks = head.getUint32(16, true);
   const nParticles = head.getUint32(20, true);
-  const links = new Float32Array(buffer, HEADER_BYTES, nLinks * 7);
-  const particles = new Float32Array(buffer, HEADER_BYTES + nLinks * 28, nParticles * 3);
-  return { step, t, links, particles };
+  const start = offset + HEADER_BYTES;
+  const links = new Float32Array(buffer, start, nLinks * 7);
+  const particles = new Float32Array(buffer, start + nLinks * 28, nParticles * 3);
+  const bytes = HEADER_BYTES + 4 * (nLinks * 7 + nParticles * 3);
+  return { step, t, links, particles, bytes };
 }
 
 function material(rgba) {
