@@ -84,6 +84,9 @@ SOLUTIONS = 5
 COMPARISONS = {"<", ">", "=<", ">=", "=:=", "=\\="}
 ALLEN = {name: test for short, (long, test) in RELATIONS.items() for name in (short, long)}
 CHECK_EVERY = 256  # calls between checks of the time budget
+BELOW = "below"
+"""The detail key of a leaf the explanation does not open (below the depth, a library or a
+tabled predicate): proved, or failed, by the engine."""
 
 Describe = Callable[[IRI], dict[str, Any] | None]
 Solved = Generator[None, None, None]
@@ -303,12 +306,14 @@ class BodyRecord:
 class Tracer:
     """Proofs and failures of goals, one level of clauses at a time (see the module's text).
 
-    Each level runs a clause's body goals as the engine does (user predicates and control
-    constructs by the fast engine, built-ins and foreign predicates here, to see their
-    values), and only then explains the goals that matter: the body goals of a solution, by
-    proving their instances (:meth:`prove`), and the goal each attempt stopped at, by asking
-    why that instance fails (:meth:`why_not`), one level down. Failed side branches cost what
-    they cost the engine; only what the explanation shows runs here.
+    Each level runs a clause's body goals as the engine does (:meth:`run`): user predicates
+    by the fast engine, built-ins and foreign predicates here (to see their values), and
+    negations, aggregates and if-then-else in place (their parts run the same way), so that
+    what a level learns of them is not computed again below. Only then does it explain the
+    goals that matter: the body goals of the solution taken, by proving their instances one
+    level down (:meth:`opened`), and the goal the first kept attempt stopped at, by asking why
+    that instance fails, one level down (:meth:`explained`). Failed side branches cost what
+    they cost the engine; only what the explanation shows is opened.
     """
 
     def __init__(
@@ -395,13 +400,30 @@ class Tracer:
         )
 
     # -- one goal, as the engine runs it ----------------------------------------------------
-    def run(self, goal: Term, loc: Location | None, out: Outcome) -> Solutions:
-        """The solutions of one goal, each as a leaf proof (bindings in place while it is
-        yielded): built-ins, foreign predicates and Allen relations with what they compared
-        or returned, anything else (``how == "engine"``) run by the engine. No solution:
-        ``out.failure`` says what is known of why at this level."""
+    def run(self, goal: Term, loc: Location | None, out: Outcome, depth: int = 0) -> Solutions:
+        """The solutions of one goal, in the engine's order, each as a proof whose bindings
+        are in place while it is yielded: built-ins, foreign predicates and Allen relations
+        with what they compared or returned; with ``depth`` above 0, negations, aggregates,
+        conjunctions and if-then-else with their parts (run the same way, and their
+        conditions examined); anything else (``how == "engine"``) run by the engine, to be
+        opened later. No solution: ``out.failure`` says what this level knows of why."""
         goal, loc, predicate = self.predicate_of(goal, loc)
         kind = predicate.kind
+        if kind == CONTROL and depth > 0:
+            op = predicate.opcode
+            if op == OP_CALL:
+                return self.run(goal[1], loc, out, depth)
+            if op == OP_NOT:
+                return self.run_not(goal, loc, out, depth)
+            if op in (OP_FINDALL, OP_AGGREGATE):
+                return self.run_aggregate(op, goal, loc, out, depth)
+            if op == OP_AND:
+                return self.run_and(goal, loc, out, depth)
+            if op == OP_IF_THEN:
+                return self.run_if(goal, goal[1], goal[2], None, loc, out, depth)
+            left = deref(goal[1]) if op == OP_OR else None
+            if type(left) is tuple and len(left) == 3 and left[0] == "->":
+                return self.run_if(goal, left[1], left[2], goal[2], loc, out, depth)
         if kind == DET:
             return self.run_det(predicate, goal, loc, out)
         if isinstance(predicate.relation, ForeignRelation) and "-" in predicate.relation.mode:
@@ -533,6 +555,7 @@ class Tracer:
         body: list[tuple[Term, Location | None]],
         record: BodyRecord | None,
         bindings: dict[str, Var],
+        depth: int,
     ) -> Iterator[list[Proof]]:
         """The solutions of a conjunction, left to right, as lists of leaf proofs (one per
         goal); each attempt that stops is noted in ``record``. A loop over a stack of
@@ -541,7 +564,7 @@ class Tracer:
         leaves: list[Proof | None] = [None] * n
         outs = [Outcome()]
         goal, at = body[0]
-        generators = [self.run(goal, at, outs[0])]
+        generators = [self.run(goal, at, outs[0], depth)]
         found = [False]
         i = 0
         while i >= 0:
@@ -563,7 +586,7 @@ class Tracer:
             goal, at = body[i]
             outs.append(Outcome())
             found.append(False)
-            generators.append(self.run(goal, at, outs[i]))
+            generators.append(self.run(goal, at, outs[i], depth))
 
     def note_stop(
         self,
@@ -594,6 +617,94 @@ class Tracer:
         stop = Stop(freeze(goal, mapping), i, at, values, before, out.failure, record.owner)
         record.stops.append(stop)
 
+    # -- control constructs, run in place --------------------------------------------------
+    def run_not(self, goal: Term, loc: Location | None, out: Outcome, depth: int) -> Solutions:
+        """``\\+ G``: G examined (its proof, or why it fails: either is the explanation)."""
+        found = self.examine(goal[1], loc, depth)
+        if isinstance(found, Failure):
+            yield Proof(goal, "not", loc, detail={"failure": found})
+        else:
+            out.failure = Failure(freeze(goal), "not", loc, detail={"proof": found})
+
+    def run_and(self, goal: Term, loc: Location | None, out: Outcome, depth: int) -> Solutions:
+        body = [(g, loc) for g in conjunction(goal)]
+        record = BodyRecord(None, len(body))
+        found = False
+        for leaves in self.run_body(body, record, {}, depth):
+            found = True
+            yield Proof(goal, "and", loc, children=leaves)
+        if not found:
+            out.failure = Failure(freeze(goal), "and", loc, [record.result()])
+
+    def run_if(
+        self,
+        goal: Term,
+        condition: Term,
+        then: Term,
+        otherwise: Term | None,
+        loc: Location | None,
+        out: Outcome,
+        depth: int,
+    ) -> Solutions:
+        """``Condition -> Then ; Else``: the condition examined (its first proof commits to
+        Then, with that proof's bindings), then the branch's solutions."""
+        checked = self.examine(condition, loc, depth)
+        trail = self.trail
+        mark = len(trail)
+        detail: dict[str, Any]
+        if isinstance(checked, Proof):
+            unify(strip(condition), checked.goal, trail)  # the condition's first solution
+            branch, detail = then, {"branch": "then"}
+        else:
+            branch, detail = otherwise, {"branch": "else", "condition": checked}
+        found = False
+        inner = Outcome()
+        if branch is not None:
+            for leaf in self.run(branch, loc, inner, depth):
+                found = True
+                children = [checked, leaf] if isinstance(checked, Proof) else [leaf]
+                yield Proof(goal, "if", loc, children=children, detail=detail)
+        if not found:
+            parts: dict[str, Any] = {"condition": checked}
+            if branch is not None:
+                why = inner.failure or Failure(freeze(branch), "engine", loc)
+                parts["then" if branch is then else "else"] = why
+            out.failure = Failure(freeze(goal), "if", loc, detail=parts)
+        undo(trail, mark)
+
+    def run_aggregate(
+        self, op: int, goal: Term, loc: Location | None, out: Outcome, depth: int
+    ) -> Solutions:
+        """findall/3 and aggregate_all/3: every solution of the goal, the first few kept
+        (opened only if the proof is taken)."""
+        if op == OP_FINDALL:
+            template, finish = goal[1], cast(Finish, list_of)
+        else:
+            try:
+                template, finish = aggregate_spec(goal[1])
+            except PrologError as error:
+                raise RuleError(error.kind, error.message, loc) from None
+        copies: list[Term] = []
+        shown: list[Proof] = []
+        for leaf in self.run(goal[2], loc, Outcome(), depth):
+            copies.append(copy_term(template))
+            if len(shown) < self.solutions:
+                shown.append(freeze_proof(leaf))
+        try:
+            value = finish(copies)
+        except PrologError as error:
+            raise RuleError(error.kind, error.message, loc) from None
+        detail: dict[str, Any] = {"solutions": len(copies), "result": value}
+        trail = self.trail
+        mark = len(trail)
+        if value is not None and unify(goal[3], value, trail):
+            yield Proof(goal, "aggregate", loc, children=shown, detail=detail)
+        else:
+            if not copies:
+                detail["failure"] = Failure(freeze(goal[2]), "engine", loc)  # explained later
+            out.failure = Failure(freeze(goal), "aggregate", loc, detail=detail)
+        undo(trail, mark)
+
     # -- one level down: a proof or a failure -----------------------------------------------
     def examine(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
         """The first proof of a goal, or why it has none, ``depth`` levels of clauses down.
@@ -601,11 +712,11 @@ class Tracer:
         mark = len(self.trail)
         try:
             goal, loc, predicate = self.predicate_of(goal, loc)
-            if predicate.kind == CONTROL:
-                return self.examine_control(predicate.opcode, goal, loc, depth)
+            if predicate.kind == CONTROL and predicate.opcode == OP_FORALL:
+                return self.examine_forall(goal, loc, depth)
             if self.expands(predicate, depth):
                 return self.examine_clauses(predicate, goal, loc, depth)
-            return self.examine_leaf(goal, loc)
+            return self.examine_run(goal, loc, depth)
         finally:
             undo(self.trail, mark)
 
@@ -618,15 +729,23 @@ class Tracer:
         if isinstance(found, Failure):
             return found
         # It holds when run alone: a goal whose truth depends on how bound it is (var/1).
-        return Failure(found.goal, "engine", loc, detail={"holds alone": True})
+        return Failure(found.goal, "engine", loc, detail={"holds alone": True, BELOW: True})
 
-    def examine_leaf(self, goal: Term, loc: Location | None) -> Proof | Failure:
+    def examine_run(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
+        """A goal whose clauses are not opened here: a built-in, a control construct (run in
+        place, its parts opened), or one the engine proves (below the depth, a library or a
+        tabled predicate: not opened at all)."""
         out = Outcome()
-        solutions = self.run(goal, loc, out)
+        solutions = self.run(goal, loc, out, depth)
         first = next(solutions, None)
         if first is None:
-            return out.failure or Failure(freeze(goal), "engine", loc)
-        proof = freeze_proof(first)
+            failure = out.failure or Failure(freeze(goal), "engine", loc)
+            if failure.how == "engine":
+                failure.detail[BELOW] = True
+            return self.explained(failure, depth)
+        if first.how == "engine":
+            first.detail[BELOW] = True
+        proof = self.opened(first, depth)
         solutions.close()
         return proof
 
@@ -657,7 +776,7 @@ class Tracer:
         self, predicate: Predicate, goal: Term, loc: Location | None, depth: int
     ) -> Proof | Failure:
         """The clauses in order: the first whose body has a solution gives the proof (each
-        of its goals proved one level down); when none has, each clause's stops."""
+        of its goals opened one level down); when none has, each clause's stops."""
         trail = self.trail
         candidates = self.candidates(predicate, goal)
         unmatched = len(predicate.clauses) - len(candidates)
@@ -672,7 +791,7 @@ class Tracer:
             body, bindings = renamed
             place = predicate.places[index]
             record = BodyRecord(place, len(body), predicate.indicator)
-            solutions = self.run_body(body, record, bindings) if body else iter([[]])
+            solutions = self.run_body(body, record, bindings, depth - 1) if body else iter([[]])
             leaves = next(solutions, None)
             if leaves is not None:
                 children = [self.opened(leaf, depth - 1) for leaf in leaves]
@@ -687,13 +806,37 @@ class Tracer:
         return Failure(freeze(goal), "clause", loc, bodies, unmatched)
 
     def opened(self, leaf: Proof, depth: int) -> Proof:
-        """The proof of one goal of a body's solution: a built-in's leaf as it is, any other
-        goal's instance proved one level down. (An instance that does not prove again, as
-        with var/1, stays the engine's leaf.)"""
-        if leaf.how != "engine":
+        """The proof of one goal of the solution taken, as a copy: a goal the engine proved
+        has its instance proved one level down (an instance that does not prove again, as
+        with var/1, stays a leaf); a control construct run in place has its parts opened."""
+        if leaf.how == "clause":
+            return leaf  # examined already: complete, and a copy
+        if leaf.how == "engine":
+            if not leaf.detail.get(BELOW):
+                proof = self.prove(freeze(leaf.goal), leaf.at, depth)
+                if proof is not None:
+                    return proof
             return freeze_proof(leaf)
-        proof = self.prove(freeze(leaf.goal), leaf.at, depth)
-        return proof if proof is not None else freeze_proof(leaf)
+        children = [self.opened(child, depth) for child in leaf.children]
+        detail = dict(leaf.detail)
+        for key in ("condition", "failure"):
+            if isinstance(detail.get(key), Failure):
+                detail[key] = self.explained(detail[key], depth)
+        proof = Proof(leaf.goal, leaf.how, leaf.at, leaf.clause, leaf.bindings, children, detail)
+        return frozen_root(proof)
+
+    def explained(self, failure: Failure, depth: int) -> Failure:
+        """A failure as run left it, explained one level down where it says only that the
+        engine found no solution (a goal's clauses, the goal of an aggregate, a branch)."""
+        detail = failure.detail
+        if failure.how == "engine" and not detail.get(BELOW):
+            return self.why_not(failure.goal, failure.at, depth)
+        for key in ("condition", "then", "else", "failure"):
+            if isinstance(detail.get(key), Failure):
+                detail[key] = self.explained(detail[key], depth)
+        for body in failure.bodies:
+            self.explain_stops(body, depth)
+        return failure
 
     def explain_stops(self, body: BodyFailure, depth: int) -> None:
         """Why the first attempt kept stopped where it did, one level down (the others are
@@ -701,126 +844,13 @@ class Tracer:
         if not body.stops:
             return
         stop = body.stops[0]
-        if stop.why is None or stop.why.how == "engine":
-            stop.why = self.why_not(stop.goal, stop.at, depth)
-
-    # -- control constructs -----------------------------------------------------------------
-    def examine_control(
-        self, op: int, goal: Term, loc: Location | None, depth: int
-    ) -> Proof | Failure:
-        if op == OP_CALL:
-            return self.examine(goal[1], loc, depth)
-        if op == OP_AND:
-            return self.examine_and(goal, loc, depth)
-        if op == OP_OR:
-            left = deref(goal[1])
-            if type(left) is tuple and len(left) == 3 and left[0] == "->":
-                return self.examine_if(goal, left[1], left[2], goal[2], loc, depth)
-            return self.examine_or(goal, loc, depth)
-        if op == OP_IF_THEN:
-            return self.examine_if(goal, goal[1], goal[2], None, loc, depth)
-        if op == OP_NOT:
-            inner = self.examine(goal[1], loc, depth)
-            if isinstance(inner, Proof):
-                return Failure(freeze(goal), "not", loc, detail={"proof": inner})
-            return Proof(freeze(goal), "not", loc, detail={"failure": inner})
-        if op in (OP_FINDALL, OP_AGGREGATE):
-            return self.examine_aggregate(op, goal, loc, depth)
-        if op == OP_FORALL:
-            return self.examine_forall(goal, loc, depth)
-        return self.examine_leaf(goal, loc)  # true, fail and the engine's own markers
-
-    def examine_and(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
-        body = [(g, loc) for g in conjunction(goal)]
-        record = BodyRecord(None, len(body))
-        leaves = next(self.run_body(body, record, {}), None)
-        if leaves is not None:
-            children = [self.opened(leaf, depth) for leaf in leaves]
-            return frozen_root(Proof(goal, "and", loc, children=children))
-        result = record.result()
-        self.explain_stops(result, depth)
-        return Failure(freeze(goal), "and", loc, [result])
-
-    def examine_or(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
-        branches = []
-        for branch in (1, 2):
-            found = self.examine(goal[branch], loc, depth)
-            if isinstance(found, Proof):
-                detail = {"branch": branch}
-                return frozen_root(Proof(goal, "or", loc, children=[found], detail=detail))
-            branches.append(found)
-        return Failure(freeze(goal), "or", loc, detail={"branches": branches})
-
-    def examine_if(
-        self,
-        goal: Term,
-        condition: Term,
-        then: Term,
-        otherwise: Term | None,
-        loc: Location | None,
-        depth: int,
-    ) -> Proof | Failure:
-        """``Condition -> Then ; Else``: the condition's first proof commits to Then."""
-        checked = self.examine(condition, loc, depth)
-        if isinstance(checked, Proof):
-            trail = self.trail
-            mark = len(trail)
-            unify(strip(condition), checked.goal, trail)  # the condition's first solution
-            found = self.examine(then, loc, depth)
-            try:
-                if isinstance(found, Proof):
-                    proof = Proof(goal, "if", loc, children=[checked, found])
-                    proof.detail["branch"] = "then"
-                    return frozen_root(proof)
-                detail = {"condition": checked, "then": found}
-                return Failure(freeze(goal), "if", loc, detail=detail)
-            finally:
-                undo(trail, mark)
-        if otherwise is None:
-            return Failure(freeze(goal), "if", loc, detail={"condition": checked})
-        found = self.examine(otherwise, loc, depth)
-        if isinstance(found, Proof):
-            detail = {"branch": "else", "condition": checked}
-            return frozen_root(Proof(goal, "if", loc, children=[found], detail=detail))
-        return Failure(freeze(goal), "if", loc, detail={"condition": checked, "else": found})
-
-    def examine_aggregate(
-        self, op: int, goal: Term, loc: Location | None, depth: int
-    ) -> Proof | Failure:
-        """findall/3 and aggregate_all/3: every solution of the goal, the first few proved."""
-        if op == OP_FINDALL:
-            template, finish = goal[1], cast(Finish, list_of)
-        else:
-            try:
-                template, finish = aggregate_spec(goal[1])
-            except PrologError as error:
-                raise RuleError(error.kind, error.message, loc) from None
-        copies: list[Term] = []
-        shown: list[Proof] = []
-        for leaf in self.run(goal[2], loc, Outcome()):
-            copies.append(copy_term(template))
-            if len(shown) < self.solutions:
-                shown.append(self.opened(leaf, depth))
-        try:
-            value = finish(copies)
-        except PrologError as error:
-            raise RuleError(error.kind, error.message, loc) from None
-        detail: dict[str, Any] = {"solutions": len(copies), "result": value}
-        trail = self.trail
-        mark = len(trail)
-        try:
-            if value is not None and unify(goal[3], value, trail):
-                return frozen_root(Proof(goal, "aggregate", loc, children=shown, detail=detail))
-        finally:
-            undo(trail, mark)
-        if not copies:
-            detail["failure"] = self.why_not(freeze(goal[2]), loc, depth)
-        return Failure(freeze(goal), "aggregate", loc, detail=detail)
+        why = stop.why or Failure(stop.goal, "engine", stop.at)
+        stop.why = self.explained(why, depth)
 
     def examine_forall(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
         """forall(C, A) fails on the first solution of C for which A fails."""
         checked = 0
-        for condition in self.run(goal[1], loc, Outcome()):
+        for condition in self.run(goal[1], loc, Outcome(), depth):
             tries = self.run(goal[2], loc, Outcome())
             if next(tries, None) is None:
                 detail = {
@@ -989,9 +1019,6 @@ def explain(
 
     def run() -> Explanation:
         tracer = Tracer(program, depth, examples, solutions, Budget(steps, seconds))
-        first = tracer.examine(goal, loc, depth)
-        if isinstance(first, Failure):
-            return Explanation(query, [], [], first, depth)
         answers: list[dict[str, Any]] = []
         instances: list[Term] = []
         more = False
@@ -1006,13 +1033,16 @@ def explain(
         finally:
             found.close()
             undo(tracer.trail, 0)
-        # The first proof is the first answer's; an answer whose instance does not prove
-        # again (var/1 and the like) stays a leaf.
-        explained = [first] + [
+        if waiting(program):  # computed values to come in a batch: explain with them
+            return Explanation(query, answers, [], None, depth, more)
+        if not answers:
+            return Explanation(query, [], [], tracer.why_not(freeze(goal), loc, depth), depth)
+        # An answer whose instance does not prove again (var/1 and the like) stays a leaf.
+        explained = [
             tracer.prove(instance, loc, depth) or Proof(instance, "engine", loc)
-            for instance in instances[1:]
+            for instance in instances
         ]
-        return Explanation(query, answers, explained[: len(answers)], None, depth, more)
+        return Explanation(query, answers, explained, None, depth, more)
 
     explanation = program.batched(goal, loc, run)
     if describe is not None:
@@ -1021,6 +1051,13 @@ def explain(
             if info is not None:
                 explanation.entities[iri] = info
     return explanation
+
+
+def waiting(program: Program) -> bool:
+    """Whether this run met calls of batched foreign predicates that a batch will answer
+    (Program.batched runs it again then): the cheap engine pass comes first, and the
+    explanation is worked out once their values are known."""
+    return any(isinstance(r, ForeignRelation) and r.misses for r in program.foreign.values())
 
 
 def iris_of(explanation: Explanation) -> list[IRI]:
