@@ -1,0 +1,253 @@
+"""The studio and explanations: how fast an episode is drawn, how fast it plays, and what an
+explanation costs against the query it explains.
+
+    python bench/studio.py [--data data/sample] [--repeat 3] [--play-seconds 5]
+                           [--only browser|explain]
+
+Table 1, choosing an episode (headless Chromium, Playwright, the studio served in this
+process): the time from the click on an episode's row to its first drawn frame (the page's
+own clock: ``studio.stats.firstFrameMs``, the three requests, decoding, drawing), the first
+time (the server reads the Parquet files) and again (its replay cache), for every episode;
+the peer is reading the same episode's frames and particles with pyarrow in this process.
+
+Table 2, playing: frames shown per second while the replay plays (goal: the recorded 30),
+against the browser's own animation-frame rate on the same page (its ceiling here: headless,
+software WebGL).
+
+Table 3, explanations: ``kb.explain(goal)`` against ``kb.ask(goal)`` of the same goal in the
+same process, the best of ``--repeat`` each, for every episode's success goal of the shipped
+rules and for each rule file's ``?-`` query; and the two commands, ``vrdemo why`` against
+``vrdemo query --goal``, for rules/pancake.dl's failed episode 4 (each in a fresh process).
+Goal: ``why`` within 3 times its query.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "tests"))
+
+
+def load() -> str:
+    one, five, _ = os.getloadavg()
+    return f"load average {one:.1f} (1 min), {five:.1f} (5 min) on {os.cpu_count()} CPUs"
+
+
+def table(title: str, header: list[str], rows: list[list[str]]) -> None:
+    print(f"\n{title}")
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    print("  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True)))
+    for row in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)))
+
+
+# -- the browser ------------------------------------------------------------------------------
+def bench_browser(data: Path, play_seconds: float) -> None:
+    import pyarrow.parquet as pq
+    from browser import CHROMIUM, CHROMIUM_ARGS
+    from playwright.sync_api import sync_playwright
+
+    from vrdemo.studio import create_studio_app
+    from vrdemo.web.server import WebServer
+
+    app = create_studio_app(data, REPO / "rules")
+    studio = app.state.studio
+    rows = []
+    with WebServer(app, port=0) as server, sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 860})
+        page.goto(server.url)
+        page.wait_for_function("window.studio && window.studio.ready", timeout=60_000)
+        page.wait_for_function("studio.stats.firstFrameMs !== null", timeout=60_000)
+        keys = list(studio.data.episodes)
+        studio.replays.clear()  # the page's start drew the first: measure all from cold
+        for key in keys:
+            shown = []
+            for _ in range(2):  # first: read from the files; then: the server's cache
+                page.evaluate("studio.state.selected = null")
+                page.click(f"#episode-table tr[data-key='{key}']")
+                page.wait_for_function(
+                    f"studio.state.selected === '{key}' && studio.stats.firstFrameMs !== null",
+                    timeout=60_000,
+                )
+                shown.append(page.evaluate("studio.stats.firstFrameMs"))
+            episode = studio.data.episode(key)
+            start = time.perf_counter()
+            pq.read_table(episode.frames)
+            pq.read_table(episode.particles)
+            read_ms = 1000 * (time.perf_counter() - start)
+            rows.append(
+                [
+                    key,
+                    f"{shown[0]:.0f}",
+                    f"{shown[1]:.0f}",
+                    f"{read_ms:.0f}",
+                    f"{shown[0] / read_ms:.1f}",
+                ]
+            )
+        table(
+            f"choosing an episode: click to first drawn frame (ms); {load()}",
+            ["episode", "first", "again", "pyarrow read (peer)", "first/peer"],
+            rows,
+        )
+        firsts = [float(r[1]) for r in rows]
+        print(f"first: median {statistics.median(firsts):.0f} ms, max {max(firsts):.0f} ms")
+        page.close()
+        # Playing: frames shown per second, and the page's animation-frame rate, in the
+        # studio's window and in a small one (software WebGL here: the canvas's size counts).
+        play_rows = []
+        key = keys[0]
+        seconds = min(play_seconds, studio.data.episode(key).meta.sim_seconds - 1)
+        for width, height in ((1400, 860), (700, 420)):
+            page = browser.new_page(viewport={"width": width, "height": height})
+            page.goto(server.url)
+            page.wait_for_function(
+                "window.studio && window.studio.ready && studio.stats.firstFrameMs !== null",
+                timeout=60_000,
+            )
+            fps = page.evaluate(PLAY, seconds)
+            canvas = page.evaluate("[studio.view.canvas.width, studio.view.canvas.height]")
+            play_rows.append(
+                [
+                    key,
+                    f"{width}x{height}",
+                    f"{canvas[0]}x{canvas[1]}",
+                    f"{fps[0]:.1f}",
+                    f"{fps[1]:.1f}",
+                    f"{fps[2]:.1f}",
+                    f"{fps[0] / 30:.2f}",
+                ]
+            )
+            page.close()
+        table(
+            f"playing: per second of wall time; {load()}",
+            [
+                "episode",
+                "window",
+                "canvas",
+                "frames shown",
+                "frames drawn",
+                "animation frames (peer)",
+                "shown/30",
+            ],
+            play_rows,
+        )
+        browser.close()
+
+
+# -- explanations -----------------------------------------------------------------------------
+PLAY = """async (seconds) => {
+    let ticks = 0;
+    const count = () => {
+        ticks += 1;
+        if (studio.state.playing) requestAnimationFrame(count);
+    };
+    studio.seek(0);
+    const drawn = studio.view.stats.drawn;
+    studio.play();
+    requestAnimationFrame(count);
+    const start = performance.now();
+    await new Promise((done) => setTimeout(done, seconds * 1000));
+    const elapsed = (performance.now() - start) / 1000;
+    const shown = studio.stats.played;
+    studio.pause();
+    return [shown / elapsed, (studio.view.stats.drawn - drawn) / elapsed, ticks / elapsed];
+}"""
+"""Play for a while; frames shown (the replay's), drawn (WorldView's) and animation frames
+(the browser's) per second."""
+
+
+def best(function: Any, repeat: int, least: float = 0.5) -> float:
+    """The fastest of at least ``repeat`` runs, and of as many as fill ``least`` seconds (a
+    query of 2 ms is timed some 250 times: the machine is shared, its noise is in ms)."""
+    times: list[float] = []
+    while len(times) < repeat or sum(times) < least:
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def bench_explain(data: Path, repeat: int) -> None:
+    from vrdemo.kb import KnowledgeBase
+
+    rows = []
+    ratios = []
+    for scenario in ("pancake", "pizza"):
+        kb = KnowledgeBase.open(data)
+        kb.consult(REPO / "rules" / f"{scenario}.dl")
+        goals = [
+            f"{scenario}_success('{e.iri}')" for e in kb.episodes.values() if e.scenario == scenario
+        ]
+        goals += [q.text for q in kb.program.queries]
+        for goal in goals:
+            kb.ask(goal)  # warm: the DuckDB connection, the files' pages
+            ask = best(lambda g=goal, kb=kb: kb.ask(g), repeat)
+            why = best(lambda g=goal, kb=kb: kb.explain(g), repeat)
+            holds = kb.explain(goal).holds
+            ratios.append(why / ask)
+            shown = goal if len(goal) < 60 else goal[:57] + "..."
+            rows.append(
+                [
+                    shown.replace("http://vrdemo.org/kb/log#", "vrlog:"),
+                    "holds" if holds else "fails",
+                    f"{1000 * ask:.1f}",
+                    f"{1000 * why:.1f}",
+                    f"{why / ask:.2f}",
+                ]
+            )
+    table(
+        f"explanations in one process: best of at least {repeat} (ms); {load()}",
+        ["goal", "", "kb.ask (peer)", "kb.explain", "explain/ask"],
+        rows,
+    )
+    print(
+        f"explain/ask: median {statistics.median(ratios):.2f}, max {max(ratios):.2f}, "
+        f"above 3: {sum(r > 3 for r in ratios)} of {len(ratios)}"
+    )
+    goal = "pancake_success(vrlog:pancake_000004)"
+    rules = str(REPO / "rules" / "pancake.dl")
+    commands = {
+        "vrdemo query --goal (peer)": ["query", rules, "--data", str(data), "--goal", goal],
+        "vrdemo why": ["why", rules, goal, "--data", str(data)],
+    }
+    timed = {}
+    for name, args in commands.items():
+        runs = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "vrdemo", *args], check=True, capture_output=True)
+            runs.append(time.perf_counter() - start)
+        timed[name] = min(runs)
+    peer = timed["vrdemo query --goal (peer)"]
+    table(
+        f"the commands, {goal}: best of {repeat} fresh processes (s); {load()}",
+        ["command", "seconds", "ratio"],
+        [[n, f"{t:.2f}", f"{t / peer:.2f}"] for n, t in timed.items()],
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--data", type=Path, default=REPO / "data" / "sample")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--play-seconds", type=float, default=5.0)
+    parser.add_argument("--only", choices=["browser", "explain"])
+    args = parser.parse_args()
+    print(f"bench/studio.py over {args.data}; {load()}")
+    if args.only in (None, "explain"):
+        bench_explain(args.data, args.repeat)
+    if args.only in (None, "browser"):
+        bench_browser(args.data, args.play_seconds)
+
+
+if __name__ == "__main__":
+    main()
