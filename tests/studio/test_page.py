@@ -100,5 +100,10 @@ def test_the_studio_replays_queries_and_explains(browser: Any, studio: WebServer
     start = page.evaluate(f"studio.state.events.find(e => e.iri === {iri!r}).start")
     shown_at = page.evaluate("studio.state.replay.times[studio.state.frame]")
     assert 0 <= start - shown_at < 1 / 30 + 1e-6  # the frame of its start
+    # The paper's figures, as panels.
+    page.click(".tabs button[data-tab=figures]")
+    page.click("[data-figure=shapes]")
+    page.wait_for_function("document.getElementById('figure').naturalWidth > 0")
+    screenshot(page, "figures")
     assert errors == []
     page.close()

@@ -14,24 +14,27 @@ and run only when an explanation is asked for, so that the engine's loop carries
 hooks and a query pays nothing for explanations it does not ask.
 
 It runs the same clauses from the same clause database (each clause's head and body as
-terms, :attr:`Predicate.heads` and :attr:`Predicate.bodies`), in Prolog's order, calling the
-same built-ins and foreign predicates, and records as it goes:
+terms, :attr:`Predicate.heads` and :attr:`Predicate.bodies`, and where it is written,
+:attr:`Predicate.places`), in Prolog's order, one level of clauses at a time: a clause's body
+goals run as the engine runs them (user predicates *by* the engine, on a copy; built-ins and
+foreign predicates here, to see their values; negations, aggregates and if-then-else in
+place), and only the goals the explanation shows are opened one level down:
 
-* for each solution, its :class:`Proof`: the goal instance proved, by which clause (with the
+* for a solution, its :class:`Proof`: the goal instance proved, by which clause (with the
   clause's bindings), and the proofs of the clause's body goals; a built-in, a foreign
   predicate (with the values it returned), an Allen relation (with the two intervals it
   compared) are leaves;
-* for each call that has no solution, its :class:`Failure`: per clause, the body goal at
-  which every attempt stopped (:class:`BodyFailure`; up to ``examples`` of those attempts, each
-  with the bindings it had, the goals proved before it and, recursively, why the goal it
-  stopped at failed), clauses that got furthest first.
+* for a goal that has no solution, its :class:`Failure`: per clause, the body goal at which
+  every attempt stopped (:class:`BodyFailure`; up to ``examples`` of those attempts, each
+  with the bindings it had and the goals proved before it, and for the first, why the goal
+  it stopped at failed, one level further down), clauses that got furthest first.
 
-Only ``depth`` levels of user predicates are expanded; a call below that depth, a library
-predicate (member/2, append/3, …) and a tabled predicate run on the fast engine and appear as
-one leaf (``how == "engine"``). So the reference interpreter's cost is bounded by what the
-explanation shows, and what lies below it runs at the engine's speed. The answers are the
-engine's (the same clauses in the same order; tested on the engine's own test programs), and
-every proof can be checked again against the program (:func:`verify`).
+Only ``depth`` levels of user predicates are opened; a call below that depth, a library
+predicate (member/2, append/3, …) and a tabled predicate are leaves the engine proved
+(``how == "engine"``). Failed side branches cost what they cost the engine; what the
+explanation shows is what runs here. The answers are the engine's (it runs the query first;
+the tests also compare the two on the engine's own test programs), and every proof can be
+checked again against the program (:func:`verify`).
 
 The logic layer knows nothing of events: a ``describe`` function (the knowledge base's) says
 what an IRI in an explanation stands for (an event's class and interval), kept in
