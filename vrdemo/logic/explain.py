@@ -50,7 +50,7 @@ from typing import Any, cast
 
 from vrdemo.logic.aggregate import Finish, aggregate_spec
 from vrdemo.logic.arith import evaluate
-from vrdemo.logic.database import CONTROL, DET, NONDET, RELATION, UNDEFINED, USER, Predicate
+from vrdemo.logic.database import CONTROL, DET, NONDET, RELATION, USER, Predicate
 from vrdemo.logic.engine import (
     LOCATED,
     OP_AGGREGATE,
@@ -374,23 +374,10 @@ class Tracer:
     def predicate_of(
         self, goal: Term, loc: Location | None
     ) -> tuple[Term, Location | None, Predicate]:
-        """The goal (its place unwrapped) and its predicate; errors as the engine's."""
-        if type(goal) is tuple and goal[0] == LOCATED and type(goal[-1]) is Location:
-            goal, loc = goal[1], goal[2]
-        goal = deref(goal)
+        """The goal (its place unwrapped, its binding followed) and its predicate, with the
+        engine's own errors for a goal that cannot be called (the engine's meta-call)."""
         self.tick(loc)
-        if type(goal) is Var:
-            raise RuleError("instantiation error", "a goal to call must be bound", loc)
-        if type(goal) is tuple:
-            name, arity = goal[0], len(goal) - 1
-        elif type(goal) is str:
-            name, arity = goal, 0
-        else:
-            what = format_term(goal)
-            raise RuleError("type error", f"a goal must be callable, found {what}", loc)
-        predicate = self.db.find(name, arity)
-        if predicate is None or predicate.kind == UNDEFINED:
-            raise RuleError("existence error", f"unknown predicate {name}/{arity}", loc)
+        predicate, goal, loc, _ = self.engine.call_term(goal, loc, None)
         return goal, loc, predicate
 
     def expands(self, predicate: Predicate, depth: int) -> bool:

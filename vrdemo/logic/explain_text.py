@@ -181,56 +181,46 @@ def failure_body(failure: Failure, indent: str) -> list[str]:
             lines.append(f"{indent}no clauses")
         return lines
     if how == "not":
-        lines.append(f"{indent}fails because this holds:")
-        lines.extend(proof_lines(detail["proof"], indent + "  "))
-        return lines
+        return titled(indent, "fails because this holds:", detail["proof"])
     if how == "if":
         condition = detail.get("condition")
         if isinstance(condition, Proof):
-            lines.append(f"{indent}the condition holds:")
-            lines.extend(proof_lines(condition, indent + "  "))
-            then = detail.get("then")
-            if isinstance(then, Failure):
-                lines.append(f"{indent}and then fails:")
-                lines.extend(failure_lines(then, indent + "  "))
-            return lines
-        if isinstance(condition, Failure):
-            lines.append(f"{indent}the condition fails:")
-            lines.extend(failure_lines(condition, indent + "  "))
-        otherwise = detail.get("else")
-        if isinstance(otherwise, Failure):
-            lines.append(f"{indent}and the else branch fails:")
-            lines.extend(failure_lines(otherwise, indent + "  "))
-        return lines
+            return titled(indent, "the condition holds:", condition) + titled(
+                indent, "and then fails:", detail.get("then")
+            )
+        return titled(indent, "the condition fails:", condition) + titled(
+            indent, "and the else branch fails:", detail.get("else")
+        )
     if how == "or":
         for branch in detail.get("branches", []):
             if isinstance(branch, Failure):
                 lines.extend(failure_lines(branch, indent))
         return lines
     if how == "aggregate":
-        inner = detail.get("failure")
-        if isinstance(inner, Failure):
-            lines.append(f"{indent}its goal has no solution:")
-            lines.extend(failure_lines(inner, indent + "  "))
-        else:
-            n = detail.get("solutions", 0)
-            result = detail.get("result")
-            value = "no result" if result is None else term_text(result)
-            lines.append(f"{indent}{n} solution{'s' if n != 1 else ''} give {cut(value)}")
-        return lines
+        if isinstance(detail.get("failure"), Failure):
+            return titled(indent, "its goal has no solution:", detail["failure"])
+        n = detail.get("solutions", 0)
+        result = detail.get("result")
+        value = "no result" if result is None else term_text(result)
+        return [f"{indent}{n} solution{'s' if n != 1 else ''} give {cut(value)}"]
     if how == "forall":
-        counterexample = detail.get("counterexample")
-        if isinstance(counterexample, Proof):
-            lines.append(f"{indent}for this one:")
-            lines.extend(proof_lines(counterexample, indent + "  "))
-        inner = detail.get("failure")
-        if isinstance(inner, Failure):
-            lines.extend(failure_lines(inner, indent + "  "))
-        return lines
+        return titled(indent, "for this one:", detail.get("counterexample")) + titled(
+            indent, "it fails:", detail.get("failure")
+        )
     reason = leaf_reason(failure)
     if reason:
         lines.append(indent + reason)
     return lines
+
+
+def titled(indent: str, title: str, part: Any) -> list[str]:
+    """A part of a failure (a proof or a failure), under a line that says what it is; none
+    when the part is missing."""
+    if isinstance(part, Proof):
+        return [f"{indent}{title}", *proof_lines(part, indent + "  ")]
+    if isinstance(part, Failure):
+        return [f"{indent}{title}", *failure_lines(part, indent + "  ")]
+    return []
 
 
 def body_lines(body: BodyFailure, indent: str) -> list[str]:
