@@ -26,7 +26,6 @@ def studio(
 ) -> None:
     """Serve the studio for a dataset: its episodes, their 3D replays and event timelines, a
     query console whose answers explain themselves, and the paper's figures."""
-    from vrdemo.dataset import DatasetError as DatasetFileError
     from vrdemo.kb import DatasetError
     from vrdemo.studio import create_studio_app
     from vrdemo.web.server import PortInUse, WebServer
@@ -45,7 +44,7 @@ def studio(
     try:
         application = create_studio_app(dataset, folder or Path("rules"))
         server = WebServer(application, host=host, port=port).start()
-    except (DatasetError, DatasetFileError) as error:
+    except DatasetError as error:
         fail(f"error: {error}")
         return
     except PortInUse as error:
