@@ -10,7 +10,8 @@ from vrdemo.cli import query, record, viz, export
 from vrdemo.cli import why
 from vrdemo.cli import check
 from vrdemo.cli import studio
+from vrdemo.cli import demonstrate
 
 # isort: on
 
-__all__ = ["app", "check", "export", "query", "record", "studio", "viz", "why"]
+__all__ = ["app", "check", "demonstrate", "export", "query", "record", "studio", "viz", "why"]

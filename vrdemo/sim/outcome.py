@@ -13,16 +13,21 @@ into COVERAGE_CELL squares (those wholly on the dough), with at least one sauce 
 it. A topping counts when it lies on the pizza (over the dough's top). Success: at most
 SAUCE_OFF_LIMIT (10%) of the poured sauce off the dough, coverage >= COVERAGE_MIN, and at least
 one of each topping on the pizza.
+
+Any other world declares its goals in its world file (`outcome:`, docs/worlds.md): an object
+standing on another's top face (upright, let go of), or the share of a particle group over a
+top face or inside a cavity, within bounds; `world_outcome` measures a world either way.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
 from vrdemo.sim.bullet import pb
-from vrdemo.sim.spec import Cylinder, shape_parts
+from vrdemo.sim.spec import Cylinder, ObjectGoal, ParticleGoal, shape_parts
 from vrdemo.sim.world import World
 
 SURFACE_BAND = 0.06
@@ -130,10 +135,74 @@ def pizza_outcome(world: World) -> dict[str, Any]:
     }
 
 
+TASK_OUTCOMES = ("pancake", "pizza")
+
+
 def measure_outcome(task: str, world: World) -> dict[str, Any]:
     """The task's outcome from the world's current (final) physics state; JSON-able."""
     if task == "pancake":
         return pancake_outcome(world)
     if task == "pizza":
         return pizza_outcome(world)
-    raise KeyError(f"unknown task {task!r}; known: ['pancake', 'pizza']")
+    raise KeyError(f"unknown task {task!r}; known: {list(TASK_OUTCOMES)}")
+
+
+def _in_cavity(world: World, name: str, positions: np.ndarray, margin: float) -> np.ndarray:
+    """Which positions lie in the object's cavity (plus `margin` around it)."""
+    cavity = world.spec.objects[name].cavity
+    assert cavity is not None  # checked by the spec
+    pos, orn = world.model_pose(name)
+    rotation = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    local = (positions - np.asarray(pos)) @ rotation - np.asarray(cavity.offset)
+    return np.all(np.abs(local) <= np.asarray(cavity.size) / 2 + margin, axis=1)
+
+
+def _object_goal(world: World, goal: ObjectGoal) -> bool:
+    position, orientation = world.model_pose(goal.object)
+    centre = np.asarray(position)[None, :]
+    on = bool(world.on_top_of(goal.on_top_of, centre, SURFACE_BAND)[0])
+    tilt = math.degrees(math.acos(max(-1.0, min(1.0, pb.getMatrixFromQuaternion(orientation)[8]))))
+    upright = goal.upright_within_deg is None or tilt <= goal.upright_within_deg
+    released = not goal.released or world.hand.holding != goal.object
+    return on and upright and released
+
+
+def _particle_share(world: World, goal: ParticleGoal) -> float:
+    positions = world.particle_positions(goal.particles)
+    if goal.on_top_of is not None:
+        hits = world.on_top_of(goal.on_top_of, positions, SURFACE_BAND)
+    else:
+        assert goal.inside is not None
+        radius = world.spec.particles[goal.particles].radius
+        hits = _in_cavity(world, goal.inside, positions, radius)
+    return float(np.count_nonzero(hits)) / max(1, len(positions))
+
+
+def declared_outcome(world: World) -> dict[str, Any]:
+    """The goals the world file declares (`outcome:`), each measured on the final state: an
+    object goal is true or false, a particle goal the share of its group (rounded to 4
+    places); success when every goal holds (a world that declares none never succeeds)."""
+    outcome: dict[str, Any] = {}
+    holds = []
+    for name, goal in world.spec.outcome.items():
+        if isinstance(goal, ObjectGoal):
+            value: bool | float = _object_goal(world, goal)
+            holds.append(bool(value))
+        else:
+            value = round(_particle_share(world, goal), 4)
+            low = goal.at_least if goal.at_least is not None else 0.0
+            high = goal.at_most if goal.at_most is not None else 1.0
+            holds.append(low <= value <= high)
+        outcome[name] = value
+    outcome["success"] = bool(holds) and all(holds)
+    return outcome
+
+
+def world_outcome(world: World) -> dict[str, Any]:
+    """The outcome of any world: its world file's declared goals, or, for the shipped tasks
+    whose measures are code (the pancake's flip, the pizza's coverage), `measure_outcome`."""
+    if world.spec.outcome:
+        return declared_outcome(world)
+    if world.spec.name in TASK_OUTCOMES:
+        return measure_outcome(world.spec.name, world)
+    return declared_outcome(world)

@@ -12,7 +12,15 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    ValidationError,
+    model_validator,
+)
 
 # The limits of a world that builds and records in finite time: every number is finite (YAML's
 # .inf and .nan are refused), and each kind of quantity has a range wide enough for any
@@ -304,14 +312,61 @@ class AssistsSpec(_Strict):
     spoon: SpoonAssistSpec | None = None
 
 
+class ObjectGoal(_Strict):
+    """The object stands on the support's top face at the end (vrdemo.sim.outcome). (Not
+    `on`: YAML reads a bare on as true.)"""
+
+    object: str
+    on_top_of: str
+    #: At most this tilt (degrees) of the object's z axis from up; None: any.
+    upright_within_deg: float | None = Field(default=None, gt=0, le=180)
+    #: The hand must have let go of it.
+    released: bool = True
+
+
+class ParticleGoal(_Strict):
+    """The share of a particle group over an object's top face (`on_top_of`) or inside its
+    cavity (`inside`) at the end, held to `at_least` and/or `at_most`."""
+
+    particles: str
+    on_top_of: str | None = None
+    inside: str | None = None
+    at_least: Share | None = None
+    at_most: Share | None = None
+
+    @model_validator(mode="after")
+    def _one_place_and_a_bound(self) -> ParticleGoal:
+        if (self.on_top_of is None) == (self.inside is None):
+            raise ValueError("give exactly one of on_top_of and inside")
+        if self.at_least is None and self.at_most is None:
+            raise ValueError("give at_least or at_most (or both)")
+        return self
+
+
+def _goal_kind(value: Any) -> str:
+    given = value if isinstance(value, dict) else vars(value)
+    return "particle-goal" if "particles" in given else "object-goal"
+
+
+Goal = Annotated[
+    Annotated[ObjectGoal, Tag("object-goal")] | Annotated[ParticleGoal, Tag("particle-goal")],
+    Discriminator(_goal_kind),
+]
+
+
 class WorldSpec(_Strict):
     name: str
+    #: What the person (or the episode's event graph) is told to do.
+    instruction: str = Field(default="", max_length=500)
     physics: PhysicsSpec = PhysicsSpec()
     table: TableSpec
     hand: HandSpec
     objects: dict[Name, ObjectSpec]
     particles: dict[Name, ParticleGroupSpec] = {}
     assists: AssistsSpec = AssistsSpec()
+    #: How the episode's outcome is measured, for a world with no task in vrdemo.sim.outcome:
+    #: named goals, all of which must hold for success.
+    outcome: dict[Name, Goal] = {}
 
     @model_validator(mode="after")
     def _references(self) -> WorldSpec:
@@ -335,7 +390,25 @@ class WorldSpec(_Strict):
                     f"particles.{name}.container: object {group.container!r} has no cavity"
                 )
         self._check_assist_references()
+        self._check_goal_references()
         return self
+
+    def _check_goal_references(self) -> None:
+        for name, goal in self.outcome.items():
+            where = f"outcome.{name}"
+            if isinstance(goal, ObjectGoal):
+                for field in ("object", "on_top_of"):
+                    if getattr(goal, field) not in self.objects:
+                        raise ValueError(f"{where}.{field}: no object {getattr(goal, field)!r}")
+                continue
+            if goal.particles not in self.particles:
+                raise ValueError(f"{where}.particles: no particle group {goal.particles!r}")
+            field = "on_top_of" if goal.on_top_of is not None else "inside"
+            holder = getattr(goal, field)
+            if holder not in self.objects:
+                raise ValueError(f"{where}.{field}: no object {holder!r}")
+            if goal.inside is not None and self.objects[goal.inside].cavity is None:
+                raise ValueError(f"{where}.inside: object {goal.inside!r} has no cavity")
 
     def _check_assist_references(self) -> None:
         for i, flow in enumerate(self.assists.flow):
@@ -422,7 +495,7 @@ def _message(error: Any) -> str:
 def _field(loc: tuple[Any, ...]) -> str:
     # Discriminated unions put the tag ("box") into the location; it is not a field the user wrote.
     # A dict key's own error ends in "[key]": the key is the field.
-    tags = ("box", "cylinder", "sphere", "compound", "[key]")
+    tags = ("box", "cylinder", "sphere", "compound", "[key]", "object-goal", "particle-goal")
     parts = [str(p) for p in loc if p not in tags]
     return ".".join(parts)
 

@@ -1,0 +1,326 @@
+"""People demonstrating: takes driven live by a device, each recorded like any episode.
+
+`demonstrate(session)` runs takes until `session.takes` are saved or the person quits. Each
+take builds its world afresh from a seed (take attempt i is seeded `episode_seed(base, i)`,
+as `vrdemo record` seeds episode i; a restart keeps the seed, a discard draws the next), lets
+the device drive the hand through `vrdemo.devices.teleop.Teleop` inside the recorder's own
+loop (`run_demonstration`), and on save measures the outcome from the physics and writes the
+episode atomically (`write_episode`) as `episode=<i>`: the same five files as a scripted
+episode, with meta.json's `demonstrator` saying who drove it and `realtime_factor` how fast
+the take ran against the wall clock. A discarded, restarted or interrupted take writes
+nothing; the takes saved before it stay as they are.
+
+`replay_episode` re-simulates a recorded episode from its seed and its commands into another
+dataset: a person's take from its actions.parquet (through the replay device), a scripted
+episode by running its script again with its recorded seed and parameters (the script
+commands every physics step, actions.parquet samples it at the frame rate).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from vrdemo.devices.base import Device, DeviceError, Take, TakeEvent
+from vrdemo.devices.pacing import Pacer
+from vrdemo.devices.replay import ReplayDevice, Targets
+from vrdemo.devices.teleop import Teleop
+from vrdemo.record.dataset import DatasetError, episode_id, episode_seed, prepare_dataset
+from vrdemo.record.episode import (
+    DEFAULT_LOG_RATE_HZ,
+    DEFAULT_PARTICLE_RATE_HZ,
+    EpisodeInfo,
+    Recording,
+    RecordSettings,
+    episode_dir,
+    episode_meta,
+    run_demonstration,
+    write_episode,
+)
+from vrdemo.record.thresholds import Thresholds
+from vrdemo.record.world_api import DemonstratorLike
+from vrdemo.sim.bullet import pb
+from vrdemo.sim.outcome import world_outcome
+from vrdemo.sim.spec import WorldSpec, load_world_spec
+from vrdemo.sim.world import World
+
+
+class UnknownWorld(ValueError):
+    pass
+
+
+def known_worlds() -> list[str]:
+    """The names of the shipped world files (worlds/*.yaml)."""
+    from vrdemo.demonstrators.base import WORLDS
+
+    return sorted(path.stem for path in WORLDS.glob("*.yaml"))
+
+
+def resolve_world(world: str) -> WorldSpec:
+    """A world name (`pancake`: worlds/pancake.yaml) or a world file's path, loaded; raises
+    UnknownWorld listing the known names, or WorldFileError for a file that does not load."""
+    from vrdemo.demonstrators.base import WORLDS
+
+    path = Path(world)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return load_world_spec(path)
+    names = known_worlds()
+    if world not in names:
+        raise UnknownWorld(
+            f"unknown world {world!r}; the worlds are: {', '.join(names)} "
+            "(or give the path of a world file)"
+        )
+    return load_world_spec(WORLDS / f"{world}.yaml")
+
+
+@dataclass(frozen=True)
+class Session:
+    spec: WorldSpec
+    out: Path
+    device: Device
+    base_seed: int = 0
+    takes: int = 1  # takes to save; 0: until the person quits
+    max_seconds: float = 120.0  # 0: no limit
+    settings: RecordSettings = field(default_factory=RecordSettings)
+    pace: bool = True
+
+    @property
+    def scenario(self) -> str:
+        return self.spec.name
+
+    @property
+    def instruction(self) -> str:
+        return self.spec.instruction or f"demonstrate in the {self.spec.name} world"
+
+
+@dataclass(frozen=True)
+class TakeReport:
+    number: int
+    seed: int
+    end: str  # "saved", "discarded", "restarted", "quit", "window closed"
+    episode: str | None  # the saved episode's id
+    sim_seconds: float
+    realtime_factor: float
+    success: bool | None
+
+
+def _free_attempt(session: Session, attempt: int) -> int:
+    """The first attempt from `attempt` on whose episode id is not taken in the dataset."""
+    while episode_dir(session.out, session.scenario, episode_id(attempt)).exists():
+        attempt += 1
+    return attempt
+
+
+def demonstrate(
+    session: Session, on_take: Callable[[TakeReport], None] | None = None
+) -> list[TakeReport]:
+    """Run takes until enough are saved or the person quits; Ctrl-C discards the take in
+    progress and propagates (the saved ones are complete on disk)."""
+    prepare_dataset(session.out, session.scenario)
+    reports: list[TakeReport] = []
+    attempt = _free_attempt(session, 0)
+    saved = 0
+    while session.takes == 0 or saved < session.takes:
+        report = _take(session, len(reports) + 1, attempt)
+        reports.append(report)
+        session.device.end(report.end if report.episode is None else f"saved as {report.episode}")
+        if on_take is not None:
+            on_take(report)
+        if report.end in ("quit", "window closed"):
+            break
+        if report.end == "saved":
+            saved += 1
+        if report.end != "restarted":
+            attempt = _free_attempt(session, attempt + 1)
+    return reports
+
+
+def _take(session: Session, number: int, attempt: int) -> TakeReport:
+    seed = episode_seed(session.base_seed, attempt)
+    world = World.build(session.spec, seed, gui=session.device.needs_gui)
+    try:
+        take = Take(world, number, seed, session.instruction, session.max_seconds)
+        session.device.begin(take)
+        control_every = session.settings.log_every(world.dt)
+        pacer = None if session.pace else Pacer(world.dt, sleep=_no_sleep)
+        teleop = Teleop(take, session.device, control_every, pacer)
+        try:
+            recording = run_demonstration(world, teleop, session.settings)
+        except pb.error:
+            if not world.gui:
+                raise
+            # The PyBullet window was closed: the take is lost, the session ends.
+            return TakeReport(number, seed, "window closed", None, world.time, 0.0, None)
+        end = teleop.ended
+        rtf = round(teleop.realtime_factor(), 4)
+        if end is not TakeEvent.SAVE:
+            how = {TakeEvent.DISCARD: "discarded", TakeEvent.RESTART: "restarted"}
+            ending = how.get(end, "quit") if end is not None else "quit"
+            return TakeReport(number, seed, ending, None, world.time, rtf, None)
+        info = EpisodeInfo(session.scenario, episode_id(attempt), attempt, seed, session.base_seed)
+        meta = _write(
+            session.out,
+            info,
+            world,
+            teleop,
+            recording,
+            session.settings,
+            teleop.provenance,
+            realtime_factor=rtf,
+        )
+        return TakeReport(
+            number,
+            seed,
+            "saved",
+            info.episode_id,
+            world.time,
+            rtf,
+            bool(meta["outcome"].get("success")),
+        )
+    finally:
+        world.close()
+
+
+def _no_sleep(seconds: float) -> None:
+    """An unpaced loop: steps as fast as the machine can."""
+
+
+def _write(
+    dataset: Path,
+    info: EpisodeInfo,
+    world: World,
+    demo: DemonstratorLike,
+    recording: Recording,
+    settings: RecordSettings,
+    demonstrator: dict[str, Any],
+    **extra: Any,
+) -> dict[str, Any]:
+    """Measure the outcome and write the episode (meta.json with who demonstrated it)."""
+    outcome = world_outcome(world)
+    meta = episode_meta(info, world, demo, recording, outcome, settings.thresholds)
+    meta["demonstrator"] = demonstrator
+    meta.update(extra)
+    write_episode(dataset, info, world, recording, meta)
+    return meta
+
+
+@dataclass(frozen=True)
+class Source:
+    """A recorded episode to replay: its folder and meta.json."""
+
+    folder: Path
+    meta: dict[str, Any]
+
+    @classmethod
+    def find(cls, dataset: Path, episode: str) -> Source:
+        """The episode `episode` (its folder id, or scenario_id) of the dataset."""
+        scenario, _, ident = episode.rpartition("_")
+        pattern = f"scenario={scenario or '*'}/episode={ident}"
+        found = sorted(dataset.glob(pattern))
+        if not found:
+            raise DatasetError(f"{dataset}: no episode {episode!r} (looked for {pattern})")
+        if len(found) > 1:
+            names = ", ".join(f"{f.parent.name.split('=')[1]}_{ident}" for f in found)
+            raise DatasetError(f"{dataset}: episode {episode!r} is ambiguous: {names}")
+        meta_path = found[0] / "meta.json"
+        try:
+            meta = json.loads(meta_path.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as error:
+            raise DatasetError(f"{meta_path}: cannot read ({error})") from None
+        return cls(found[0], meta)
+
+    def world(self) -> WorldSpec | None:
+        """The world the episode recorded in meta.json (`world`), if it has one."""
+        snapshot = self.meta.get("world")
+        if snapshot is None:
+            return None
+        try:
+            return WorldSpec.model_validate(snapshot)
+        except ValidationError as error:
+            first = error.errors()[0]
+            where = ".".join(str(p) for p in first["loc"])
+            raise DatasetError(
+                f"{self.folder / 'meta.json'}: world.{where}: {first['msg']}"
+            ) from None
+
+    @property
+    def demonstrator(self) -> dict[str, Any]:
+        scripted = {"kind": "scripted", "task": self.meta.get("scenario")}
+        return dict(self.meta.get("demonstrator") or scripted)
+
+
+def source_settings(
+    source: Source, frame_rate: float | None, particle_rate: float | None
+) -> RecordSettings:
+    """The source's own frame and particle rates and detection thresholds, unless other
+    rates are asked for."""
+    physics = source.meta.get("physics", {})
+    known = set(Thresholds.__dataclass_fields__)
+    detection = {k: v for k, v in source.meta.get("detection", {}).items() if k in known}
+    return RecordSettings(
+        log_rate_hz=frame_rate or float(physics.get("log_rate_hz", DEFAULT_LOG_RATE_HZ)),
+        particle_rate_hz=particle_rate
+        or float(physics.get("particle_log_rate_hz", DEFAULT_PARTICLE_RATE_HZ)),
+        thresholds=Thresholds(**detection),
+    )
+
+
+def replay_episode(
+    source: Source, spec: WorldSpec, out: Path, settings: RecordSettings
+) -> dict[str, Any]:
+    """Re-simulate `source` in `spec` from its seed and commands, record it into `out` under
+    the same scenario and id; returns the new meta.json."""
+    meta = source.meta
+    info = EpisodeInfo(
+        str(meta["scenario"]),
+        str(meta["episode"]),
+        int(meta["index"]),
+        int(meta["seed"]),
+        int(meta["base_seed"]),
+    )
+    if episode_dir(out, info.scenario, info.episode_id).exists():
+        raise DatasetError(
+            f"{episode_dir(out, info.scenario, info.episode_id)} exists: recorded data is "
+            "never rewritten; replay into another folder"
+        )
+    demonstrator = source.demonstrator
+    prepare_dataset(out, info.scenario)
+    world = World.build(spec, info.seed)
+    try:
+        demo = _replayer(source, world, demonstrator, info)
+        recording = run_demonstration(world, demo, settings)
+        replayed = {**demonstrator, "replay_of": str(meta.get("iri", source.folder))}
+        return _write(out, info, world, demo, recording, settings, replayed)
+    finally:
+        world.close()
+
+
+def _replayer(
+    source: Source, world: World, demonstrator: dict[str, Any], info: EpisodeInfo
+) -> DemonstratorLike:
+    if demonstrator.get("kind") == "scripted":
+        from vrdemo.demonstrators import make_demonstrator
+
+        task = str(demonstrator.get("task"))
+        params = {k: float(v) for k, v in source.meta.get("params", {}).items()}
+        return make_demonstrator(task, world, info.seed, overrides=params)
+    control_every = int(demonstrator.get("control_every_steps", 0))
+    path = source.folder / "actions.parquet"
+    targets = Targets.read(path)
+    ticks = np.arange(0, targets.last_step, max(control_every, 1))
+    if control_every <= 0 or not np.isin(ticks, targets.steps).all():
+        raise DeviceError(
+            f"{path}: not every command of the take is logged (commands every "
+            f"{control_every or '?'} steps, actions at steps {targets.steps[:3].tolist()}...): "
+            "it cannot be replayed"
+        )
+    take = Take(world, 1, info.seed, str(source.meta.get("instruction", "")), 0.0)
+    device = ReplayDevice(targets)
+    device.begin(take)
+    return Teleop(take, device, control_every, Pacer(world.dt, sleep=_no_sleep))
