@@ -3,6 +3,7 @@
 # Lengths in metres, masses in kilograms, angles in radians; object placements are relative
 # to the table-top centre. Format: docs/worlds.md.
 name: pizza
+instruction: make a pizza
 physics:
   dt: 0.008333333333333333        # 1/120 s (see docs/performance.md)
   solver_iterations: 10

@@ -85,8 +85,6 @@ class Device(Protocol):
 
     #: The name `--device` takes, written to meta.json's demonstrator.
     name: str
-    #: True if the take's world must open the PyBullet window (the keyboard device).
-    needs_gui: bool
 
     def begin(self, take: Take) -> None:
         """A take starts in `take.world` (after the previous take's `end`)."""

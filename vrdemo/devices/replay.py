@@ -103,7 +103,6 @@ class Targets:
 
 class ReplayDevice:
     name = "replay"
-    needs_gui = False
 
     def __init__(self, targets: Targets) -> None:
         self.targets = targets

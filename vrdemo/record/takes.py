@@ -45,7 +45,6 @@ from vrdemo.record.episode import (
 )
 from vrdemo.record.thresholds import Thresholds
 from vrdemo.record.world_api import DemonstratorLike
-from vrdemo.sim.bullet import pb
 from vrdemo.sim.outcome import world_outcome
 from vrdemo.sim.spec import WorldSpec, load_world_spec
 from vrdemo.sim.world import World
@@ -103,7 +102,7 @@ class Session:
 class TakeReport:
     number: int
     seed: int
-    end: str  # "saved", "discarded", "restarted", "quit", "window closed"
+    end: str  # "saved", "discarded", "restarted", "quit"
     episode: str | None  # the saved episode's id
     sim_seconds: float
     realtime_factor: float
@@ -132,7 +131,7 @@ def demonstrate(
         session.device.end(report.end if report.episode is None else f"saved as {report.episode}")
         if on_take is not None:
             on_take(report)
-        if report.end in ("quit", "window closed"):
+        if report.end == "quit":
             break
         if report.end == "saved":
             saved += 1
@@ -143,20 +142,14 @@ def demonstrate(
 
 def _take(session: Session, number: int, attempt: int) -> TakeReport:
     seed = episode_seed(session.base_seed, attempt)
-    world = World.build(session.spec, seed, gui=session.device.needs_gui)
+    world = World.build(session.spec, seed)
     try:
         take = Take(world, number, seed, session.instruction, session.max_seconds)
         session.device.begin(take)
         control_every = session.settings.log_every(world.dt)
         pacer = None if session.pace else Pacer(world.dt, sleep=_no_sleep)
         teleop = Teleop(take, session.device, control_every, pacer)
-        try:
-            recording = run_demonstration(world, teleop, session.settings)
-        except pb.error:
-            if not world.gui:
-                raise
-            # The PyBullet window was closed: the take is lost, the session ends.
-            return TakeReport(number, seed, "window closed", None, world.time, 0.0, None)
+        recording = run_demonstration(world, teleop, session.settings)
         end = teleop.ended
         rtf = round(teleop.realtime_factor(), 4)
         if end is not TakeEvent.SAVE:
@@ -293,12 +286,25 @@ def replay_episode(
     prepare_dataset(out, info.scenario)
     world = World.build(spec, info.seed)
     try:
-        demo = _replayer(source, world, demonstrator, info)
+        demo = _Until(_replayer(source, world, demonstrator, info), int(meta["steps"]))
         recording = run_demonstration(world, demo, settings)
         replayed = {**demonstrator, "replay_of": str(meta.get("iri", source.folder))}
         return _write(out, info, world, demo, recording, settings, replayed)
     finally:
         world.close()
+
+
+class _Until:
+    """A demonstrator stopped where its source episode stopped."""
+
+    def __init__(self, demo: DemonstratorLike, steps: int) -> None:
+        self.demo = demo
+        self.max_steps = min(demo.max_steps, steps)
+        self.instruction = demo.instruction
+        self.params = demo.params
+
+    def act(self) -> bool:
+        return self.demo.act()
 
 
 def _replayer(
