@@ -73,7 +73,7 @@ def test_a_hiccup_is_made_up_for() -> None:
     for step in range(240):
         pacer.wait(step)
         clock.work(0.05 if step == 60 else 0.001)  # one step of 50 ms, under MAX_LAG_S
-    assert 0.05 < MAX_LAG_S
+    assert MAX_LAG_S > 0.05
     assert pacer.late_steps == 0
     assert pacer.realtime_factor(240) == pytest.approx(1.0, rel=0.02)
 

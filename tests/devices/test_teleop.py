@@ -9,12 +9,11 @@ import pyarrow.parquet as pq
 import pytest
 from conftest import FakeDevice
 
-from vrdemo.devices.base import Control, TakeEvent
+from vrdemo.devices.base import Control, Take, TakeEvent
 from vrdemo.devices.teleop import LEASH, WORKSPACE, Teleop, advance, rotate
 from vrdemo.record.episode import RecordSettings, run_demonstration
 from vrdemo.record.takes import Session, demonstrate
 from vrdemo.sim import World, WorldSpec
-from vrdemo.devices.base import Take
 
 
 class Clock:

@@ -12,6 +12,7 @@ import typer
 from vrdemo.cli.app import app, fail, positive
 
 if TYPE_CHECKING:
+    from vrdemo.devices import Take
     from vrdemo.record.takes import TakeReport
 
 
@@ -85,10 +86,17 @@ def demonstrate(
         if report.episode:
             saved.append(report.episode)
 
+    def on_start(take: Take) -> None:
+        typer.echo(
+            f"take {take.number} (seed {take.seed}): {take.instruction} — Enter saves, "
+            "Backspace discards, r restarts, Escape quits",
+            err=True,
+        )
+
     from vrdemo.record.takes import demonstrate as run_takes
 
     try:
-        run_takes(session, on_take)
+        run_takes(session, on_take, on_start)
     except KeyboardInterrupt:
         typer.echo(
             f"interrupted: the take in progress was discarded; {len(saved)} saved in {out}",

@@ -78,23 +78,35 @@ class KeyboardDevice:
         self._held = set()
         spec = take.world.spec
         self._layout = body_layout(spec)
-        self._window.send("scene", scene_description(spec, take.instruction))
+        waiting = Status(take.number, 0.0, take.max_seconds, 1.0, 0.0, None, "running")
+        self._window.send(
+            "scene",
+            scene_description(spec, take.instruction),
+            status_lines(take.instruction, waiting),
+        )
+        # The take's clock starts once the person sees its world.
+        if not self._window.wait_until_ready():
+            self._closed = True
         self._window.send("frame", live_frame(take.world, self._layout))
         self._next_text = 0.0
 
     def read(self) -> Control:
+        """The keys since the last read: a key held at any moment since then counts as
+        held for this tick (a tap shorter than a tick still moves the hand a little)."""
         pressed: list[str] = []
         stamp = None
+        held = set(self._held)
         for message in self._window.received():
             if message[0] == "closed":
                 self._closed = True
             elif message[0] == "keys":
-                _, held, down, stamp = message
-                self._held = {self._names[k] for k in held if k in self._names}
+                _, codes, down, stamp = message
+                self._held = {self._names[k] for k in codes if k in self._names}
+                held |= self._held
                 pressed += [self._names[k] for k in down if k in self._names]
         if self._closed or not self._window.alive:
             return Control(events=frozenset({TakeEvent.QUIT}))  # the window is gone
-        return self._keys.control(self._held, pressed, stamp)
+        return self._keys.control(held, pressed, stamp)
 
     @property
     def window_closed(self) -> bool:

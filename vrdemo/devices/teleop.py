@@ -112,8 +112,10 @@ class Teleop:
         pacer: Pacer | None = None,
         clock: Callable[[], float] = time.perf_counter,
         sleep: Callable[[float], None] = time.sleep,
+        on_start: Callable[[Take], None] | None = None,
     ) -> None:
         self.take = take
+        self._on_start = on_start
         self.world = take.world
         self.device = device
         self.instruction = take.instruction
@@ -151,6 +153,8 @@ class Teleop:
         step = self.world.step_index
         if not self._started:
             self._started = True
+            if self._on_start is not None:
+                self._on_start(self.take)  # the take is live from here
             self.pacer.start(step)
         if self.ended is not None:
             return False

@@ -3,20 +3,24 @@
 The take's physics runs in DIRECT mode, as every recording does; the window is a second
 PyBullet client (GUI) in a child process that only draws: the world's bodies as visual
 shapes built from the web core's scene description (vrdemo.web.scene), moved to each pose
-frame (vrdemo.web.poses), the particles as debug points, and the instruction, the take's
-clock, the real-time factor and the keys as debug text. It reads the keyboard with
-`getKeyboardEvents` and sends the keys back.
+frame (vrdemo.web.poses), the particles as debug points (one call per group), and the
+instruction, the take's clock, the real-time factor and the keys as debug text. It reads the
+keyboard with `getKeyboardEvents` and sends the keys back.
 
 Why a process: in GUI mode every PyBullet call waits for the window's render loop, which
 with software rendering (no GPU, Xvfb) costs tens of milliseconds a frame; a physics step of
 the pancake world makes dozens of calls, so stepping the GUI client itself ran at a few
 steps a second here. Apart, the physics never waits for drawing: the window shows the
 newest frame whenever it is ready, and a slow window draws fewer frames, never slows the
-take.
+take. Within the window, moving one of a few bodies costs microseconds (a window with a
+body per particle took milliseconds a move), while debug items (text, points) wait for a
+rendered frame each: so the particles are redrawn 10 times a second, the clock's text twice,
+and the keys are read between, many times a second.
 
-Messages, each a tuple through multiprocessing queues: to the window ("scene", description),
+Messages, each a tuple through pipes: to the window ("scene", description, text lines),
 ("frame", pose frame bytes), ("text", lines), ("close",); from it ("keys", held, pressed,
-time) whenever a key goes down or up, and ("closed",) when its window was closed.
+time) whenever a key goes down or up, ("ready",) once a scene is drawn, and ("closed",)
+when its window was closed.
 """
 
 from __future__ import annotations
@@ -31,8 +35,12 @@ from typing import Any
 
 #: The window's size in pixels (software rendering costs grow with it).
 WIDTH, HEIGHT = 960, 640
+#: Seconds between two redraws of the particles (each group's redraw waits for a frame).
+POINTS_EVERY_S = 0.1
 #: Seconds between keyboard reads when nothing else is to be done.
 IDLE_S = 0.005
+#: How long a take waits for the window to draw its world before it starts.
+READY_TIMEOUT_S = 120.0
 
 
 def _visual(pb: Any, client: int, parts: list[dict[str, Any]]) -> int:
@@ -68,9 +76,15 @@ class _Window:
             pb.COV_ENABLE_SEGMENTATION_MARK_PREVIEW,
         ):
             pb.configureDebugVisualizer(flag, 0, physicsClientId=self.client)
+        # Render only when asked (`render`), not in a busy loop: the window then takes what
+        # drawing needs of the CPU, and the physics beside it the rest.
+        pb.configureDebugVisualizer(
+            pb.COV_ENABLE_SINGLE_STEP_RENDERING, 1, physicsClientId=self.client
+        )
         self.bodies: list[int | None] = []  # per scene body: its visual body (None: floor)
-        self.groups: list[tuple[int, list[float]]] = []  # particle count, colour
-        self.points: list[int | None] = []
+        self.groups: list[tuple[int, list[float]]] = []  # each particle group's count, colour
+        self.points: list[int | None] = []  # each group's debug points
+        self.next_points = 0.0
         self.texts: list[int] = []
         self.lines: list[str] = []
 
@@ -90,6 +104,7 @@ class _Window:
             )
         self.groups = [(g["count"], list(g["color"][:3])) for g in description["particles"]]
         self.points = [None] * len(self.groups)
+        self.next_points = 0.0
         self.texts, self.lines = [], []
         top = float(description["table_top"])
         # From the -y side of the table, so that the arrow keys move the hand as they point.
@@ -113,15 +128,17 @@ class _Window:
                 pb.resetBasePositionAndOrientation(
                     body, pose[:3].tolist(), pose[3:].tolist(), physicsClientId=client
                 )
+        now = time.perf_counter()
+        if now < self.next_points:
+            return
+        self.next_points = now + POINTS_EVERY_S
         start = 0
         for i, (count, colour) in enumerate(self.groups):
             points = poses.particles[start : start + count].tolist()
             start += count
-            if not points:
-                continue
             replace = {"replaceItemUniqueId": self.points[i]} if self.points[i] is not None else {}
             self.points[i] = pb.addUserDebugPoints(
-                points, [colour] * len(points), pointSize=5, physicsClientId=client, **replace
+                points, [colour] * len(points), pointSize=6, physicsClientId=client, **replace
             )
 
     def text(self, lines: list[str]) -> None:
@@ -142,6 +159,10 @@ class _Window:
             if i >= len(self.texts):
                 self.texts.append(item)
         self.lines = list(lines)
+
+    def render(self) -> None:
+        """Draw one frame (the window has no dynamic bodies: its step only renders)."""
+        self.pb.stepSimulation(physicsClientId=self.client)
 
     def keys(self) -> tuple[set[int], list[int]]:
         pb = self.pb
@@ -167,6 +188,9 @@ def run_window(inbox: Connection, outbox: Connection) -> None:
                     return
                 if message[0] == "scene":
                     window.scene(message[1])
+                    window.text(message[2])  # all lines now: only the clock changes later
+                    window.keys()  # what was pressed while the scene was built is stale
+                    outbox.send(("ready",))
                     latest.clear()
                 else:
                     latest[message[0]] = message[1]
@@ -174,6 +198,8 @@ def run_window(inbox: Connection, outbox: Connection) -> None:
                 window.frame(latest["frame"])
             if "text" in latest:
                 window.text(latest["text"])
+            if latest:
+                window.render()
             now_held, pressed = window.keys()
             if now_held != held or pressed:
                 held = now_held
@@ -240,6 +266,21 @@ class WindowProcess:
                 return  # the window is gone
             if kind == "close":
                 return
+
+    def wait_until_ready(self, timeout: float = READY_TIMEOUT_S) -> bool:
+        """Wait for the window to have drawn the last scene sent (False: it closed first)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and self.alive:
+            if self._in.poll(0.05):
+                try:
+                    message = self._in.recv()
+                except (EOFError, OSError):
+                    return False
+                if message[0] == "ready":
+                    return True
+                if message[0] == "closed":
+                    return False
+        return False
 
     def received(self) -> list[tuple[Any, ...]]:
         messages = []

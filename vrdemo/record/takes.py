@@ -117,16 +117,19 @@ def _free_attempt(session: Session, attempt: int) -> int:
 
 
 def demonstrate(
-    session: Session, on_take: Callable[[TakeReport], None] | None = None
+    session: Session,
+    on_take: Callable[[TakeReport], None] | None = None,
+    on_start: Callable[[Take], None] | None = None,
 ) -> list[TakeReport]:
     """Run takes until enough are saved or the person quits; Ctrl-C discards the take in
-    progress and propagates (the saved ones are complete on disk)."""
+    progress and propagates (the saved ones are complete on disk). `on_start` hears of each
+    take as it starts, `on_take` of each as it ends."""
     prepare_dataset(session.out, session.scenario)
     reports: list[TakeReport] = []
     attempt = _free_attempt(session, 0)
     saved = 0
     while session.takes == 0 or saved < session.takes:
-        report = _take(session, len(reports) + 1, attempt)
+        report = _take(session, len(reports) + 1, attempt, on_start)
         reports.append(report)
         session.device.end(report.end if report.episode is None else f"saved as {report.episode}")
         if on_take is not None:
@@ -140,7 +143,9 @@ def demonstrate(
     return reports
 
 
-def _take(session: Session, number: int, attempt: int) -> TakeReport:
+def _take(
+    session: Session, number: int, attempt: int, on_start: Callable[[Take], None] | None
+) -> TakeReport:
     seed = episode_seed(session.base_seed, attempt)
     world = World.build(session.spec, seed)
     try:
@@ -148,7 +153,7 @@ def _take(session: Session, number: int, attempt: int) -> TakeReport:
         session.device.begin(take)
         control_every = session.settings.log_every(world.dt)
         pacer = None if session.pace else Pacer(world.dt, sleep=_no_sleep)
-        teleop = Teleop(take, session.device, control_every, pacer)
+        teleop = Teleop(take, session.device, control_every, pacer, on_start=on_start)
         recording = run_demonstration(world, teleop, session.settings)
         end = teleop.ended
         rtf = round(teleop.realtime_factor(), 4)
