@@ -3,6 +3,8 @@ machine slows the simulated clock instead of racing to catch up."""
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import pytest
 
 from vrdemo.devices.pacing import MAX_LAG_S, Pacer
@@ -57,7 +59,7 @@ def test_a_slow_machine_slows_the_clock_and_never_races() -> None:
     pacer = Pacer(DT, clock, clock.sleep)
     cost = 2 * DT  # each step takes twice its simulated time
     starts = run(pacer, clock, 240, cost)
-    gaps = [b - a for a, b in zip(starts, starts[1:], strict=False)]
+    gaps = [b - a for a, b in pairwise(starts)]
     # every step is taken (240 of them, one dt of simulated time each), none faster than
     # the machine: no burst to catch up
     assert len(starts) == 240

@@ -78,6 +78,9 @@ def demonstrate(
         chosen = make_device(device, targets=targets, dt=spec.physics.dt, host=host, port=port)
     except (DeviceError, PortInUse) as error:
         fail(f"error: {error}")
+    url = getattr(chosen, "url", None)
+    if url:
+        typer.echo(f"open {url} in a browser to demonstrate (the take waits for it)", err=True)
     session = Session(spec, out, chosen, seed, takes, max_seconds, settings)
     saved: list[str] = []
 
