@@ -6,13 +6,13 @@ hand's target as a gizmo to drag (and turn), grip and save/discard/restart butto
 instruction and the take's clock; the keys work as in the PyBullet window while the page has
 focus. What it sends (JSON over the channel):
 
-| message | meaning |
-|---|---|
-| `{"type": "keys", "held": [...], "stamp": ms}` | the keys held now (vrdemo.devices.keys names) |
-| `{"type": "press", "key": "Enter", "stamp": ms}` | a key pressed: Enter, Backspace, r, Escape, space |
-| `{"type": "target", "position": [x, y, z], "quaternion": [x, y, z, w], "stamp": ms}` | the gizmo dragged to a pose |
-| `{"type": "grip", "value": 0..1}` | the grip button |
-| `{"type": "event", "event": "save" / "discard" / "restart" / "quit"}` | a button |
+- `{"type": "keys", "held": [...], "stamp": ms}`: the keys held now (vrdemo.devices.keys);
+- `{"type": "press", "key": "Enter", "stamp": ms}`: a key pressed (Enter, Backspace, r,
+  Escape, space);
+- `{"type": "target", "position": [x, y, z], "quaternion": [x, y, z, w], "stamp": ms}`: the
+  gizmo dragged to a pose;
+- `{"type": "grip", "value": 0..1}`: the grip button;
+- `{"type": "event", "event": "save" | "discard" | "restart" | "quit"}`: a button.
 
 `stamp` is the page's clock (milliseconds since the epoch), kept for the latency benchmark.
 With no page connected the take is paused (the physics waits) and goes on when a page comes
