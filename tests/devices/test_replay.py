@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 from conftest import RULES, WORLDS, world_spec
 
+from vrdemo.dataset import DatasetError, Demonstrator
 from vrdemo.demonstrators import make_demonstrator
 from vrdemo.devices.base import DeviceError
 from vrdemo.devices.replay import ReplayDevice, Targets
@@ -22,7 +23,13 @@ from vrdemo.record.episode import (
     run_demonstration,
     write_episode,
 )
-from vrdemo.record.takes import Session, Source, demonstrate, replay_episode, source_settings
+from vrdemo.record.takes import (
+    Session,
+    demonstrate,
+    find_episode,
+    replay_episode,
+    source_settings,
+)
 from vrdemo.sim import World, WorldSpec
 from vrdemo.sim.outcome import world_outcome
 
@@ -74,26 +81,28 @@ def test_the_replay_device_repeats_a_take_exactly(tmp_path: Path) -> None:
 
 def test_replay_of_a_take_is_byte_identical_and_rerecords_at_other_rates(tmp_path: Path) -> None:
     cup_take(tmp_path / "takes")
-    source = Source.find(tmp_path / "takes", "cup_000000")
+    source = find_episode(tmp_path / "takes", "cup_000000")
     settings = source_settings(source, None, None)
     meta = replay_episode(source, world_spec("cup"), tmp_path / "replayed", settings)
     replayed = tmp_path / "replayed" / "scenario=cup" / "episode=000000"
     assert same_files(source.folder, replayed) == dict.fromkeys(DATA_FILES, True)
-    assert meta["demonstrator"]["replay_of"] == source.meta["iri"]
-    assert meta["outcome"] == source.meta["outcome"]
+    assert meta.demonstrator.replay_of == source.meta.iri
+    assert meta.outcome == source.meta.outcome
     # at other rates: the same physics, logged more often
     faster = source_settings(source, 60.0, 30.0)
     meta = replay_episode(source, world_spec("cup"), tmp_path / "at60", faster)
-    assert meta["physics"]["log_rate_hz"] == pytest.approx(60.0)
-    assert meta["steps"] == source.meta["steps"]
-    assert meta["events"] == source.meta["events"]
-    with pytest.raises(ValueError, match="never rewritten"):
+    assert meta.physics.log_rate_hz == pytest.approx(60.0)
+    assert meta.steps == source.meta.steps
+    assert meta.events == source.meta.events
+    with pytest.raises(DatasetError, match="never rewritten"):
         replay_episode(source, world_spec("cup"), tmp_path / "replayed", settings)
 
 
 def record_scripted(dataset: Path, task: str, spec: WorldSpec, steps: int) -> Path:
     """A scripted episode of `task` in a tiny world, cut after `steps` physics steps."""
-    info = EpisodeInfo(task, "000000", 0, episode_seed(5, 0), 5)
+    info = EpisodeInfo(
+        task, "000000", 0, episode_seed(5, 0), 5, Demonstrator(kind="scripted", task=task)
+    )
     prepare_dataset(dataset, task)
     settings = RecordSettings()
     with World.build(spec, info.seed) as world:
@@ -101,7 +110,6 @@ def record_scripted(dataset: Path, task: str, spec: WorldSpec, steps: int) -> Pa
         demo.max_steps = steps
         recording = run_demonstration(world, demo, settings)
         meta = episode_meta(info, world, demo, recording, world_outcome(world), settings.thresholds)
-        meta["demonstrator"] = {"kind": "scripted", "task": task}
         return write_episode(dataset, info, world, recording, meta)
 
 
@@ -109,18 +117,19 @@ def record_scripted(dataset: Path, task: str, spec: WorldSpec, steps: int) -> Pa
 def test_replay_of_a_scripted_episode_is_byte_identical(tmp_path: Path, task: str) -> None:
     spec = world_spec(task)
     folder = record_scripted(tmp_path / "scripted", task, spec, steps=360)
-    source = Source.find(tmp_path / "scripted", f"{task}_000000")
+    source = find_episode(tmp_path / "scripted", f"{task}_000000")
     replay_episode(source, spec, tmp_path / "replayed", source_settings(source, None, None))
     replayed = tmp_path / "replayed" / f"scenario={task}" / "episode=000000"
+    assert source.meta.demonstrator.kind == "scripted"
     assert same_files(folder, replayed) == dict.fromkeys(DATA_FILES, True)
 
 
 def test_a_take_whose_commands_are_not_all_logged_is_refused(tmp_path: Path) -> None:
     cup_take(tmp_path / "takes")
-    source = Source.find(tmp_path / "takes", "000000")
+    source = find_episode(tmp_path / "takes", "000000")
     slow = source_settings(source, 10.0, None)  # frames (and actions) every 12 steps
     replay_episode(source, world_spec("cup"), tmp_path / "at10", slow)
-    thinned = Source.find(tmp_path / "at10", "cup_000000")
+    thinned = find_episode(tmp_path / "at10", "cup_000000")
     with pytest.raises(DeviceError, match="not every command of the take is logged"):
         replay_episode(thinned, world_spec("cup"), tmp_path / "again", slow)
 

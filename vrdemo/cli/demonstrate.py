@@ -55,8 +55,9 @@ def demonstrate(
     ] = None,
 ) -> None:
     """Demonstrate live in a world: each take is recorded as an episode when you save it."""
+    from vrdemo.dataset import DatasetError
     from vrdemo.devices import DeviceError, make_device
-    from vrdemo.record import DatasetError, RecordSettings
+    from vrdemo.record import RecordSettings
     from vrdemo.record.takes import Session, UnknownWorld, resolve_world
     from vrdemo.sim import WorldFileError
     from vrdemo.web.server import PortInUse
@@ -116,8 +117,13 @@ def demonstrate(
 @app.command()
 def replay(
     data: Annotated[Path, typer.Option("--data", "-d", help="The dataset of the episode.")],
-    episode: Annotated[str, typer.Option(help="Its folder id (000003) or pancake_000003.")],
+    episode: Annotated[
+        str, typer.Option(help="The episode: 000003, pancake_000003, its CURIE or IRI.")
+    ],
     out: Annotated[Path, typer.Option("--out", help="Dataset folder to record it into.")],
+    scenario: Annotated[
+        str | None, typer.Option(help="The scenario, where episode ids repeat.")
+    ] = None,
     frame_rate: Annotated[
         float | None,
         typer.Option(callback=positive, help="Frames per simulated second [the episode's]."),
@@ -128,21 +134,29 @@ def replay(
     ] = None,
 ) -> None:
     """Re-simulate an episode from its seed and its commands and record it again."""
+    from vrdemo.dataset import DatasetError
     from vrdemo.devices import DeviceError
-    from vrdemo.record import DatasetError
-    from vrdemo.record.takes import Source, replay_episode, resolve_world, source_settings
+    from vrdemo.record.takes import (
+        UnknownWorld,
+        find_episode,
+        recorded_world,
+        replay_episode,
+        resolve_world,
+        source_settings,
+    )
     from vrdemo.sim import WorldFileError
 
     if out.resolve() == data.resolve():
         raise typer.BadParameter("replay into another folder than --data", param_hint="--out")
     try:
-        source = Source.find(data, episode)
-        spec = source.world() or resolve_world(str(source.meta["scenario"]))
-        meta = replay_episode(source, spec, out, source_settings(source, frame_rate, particle_rate))
-    except (DatasetError, DeviceError, WorldFileError, OSError, KeyError) as error:
+        source = find_episode(data, episode, scenario)
+        spec = recorded_world(source) or resolve_world(source.scenario)
+        settings = source_settings(source, frame_rate, particle_rate)
+        meta = replay_episode(source, spec, out, settings)
+    except (DatasetError, DeviceError, WorldFileError, UnknownWorld, OSError) as error:
         fail(f"error: {error}")
     typer.echo(
-        f"replayed {meta['scenario']}_{meta['episode']} into {out}: {meta['steps']} steps, "
-        f"events {meta['events']}, success: {str(meta['outcome'].get('success')).lower()}",
+        f"replayed {source.name} into {out}: {meta.steps} steps, events {meta.events}, "
+        f"success: {str(meta.success).lower()}",
         err=True,
     )

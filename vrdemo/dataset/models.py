@@ -93,11 +93,16 @@ class Demonstrator(_Model):
     kind: Literal["scripted", "human"]
     task: str | None = None  # scripted: the task of vrdemo.demonstrators
     device: str | None = None  # human: the device that drove the hand
+    # human: physics steps between two commands (the frame grid: actions.parquet has them all)
+    control_every_steps: Annotated[int, Field(ge=1)] | None = None
+    replay_of: str | None = None  # re-simulated by `vrdemo replay` from this episode's IRI
 
     @model_validator(mode="after")
     def _named(self) -> Demonstrator:
         if self.kind == "scripted" and not self.task:
             raise ValueError("task: a scripted demonstrator names its task")
+        if self.kind == "human" and not self.device:
+            raise ValueError("device: a human demonstrator names its device")
         return self
 
 
@@ -144,6 +149,9 @@ class EpisodeMeta(_Model):
     # world_digest() of this meta.json's own fields but this one: meta.json cannot hold its
     # own file hash, but it can hold the hash of what it says (vrdemo check compares it).
     meta_sha256: str | None = None
+    # A live take: its simulated time over its wall time, pauses excluded (below 1 when the
+    # machine could not keep up and the simulated clock slowed down).
+    realtime_factor: Annotated[float, Field(gt=0)] | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> EpisodeMeta:

@@ -18,27 +18,24 @@ commands every physics step, actions.parquet samples it at the frame rate).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from pydantic import ValidationError
 
+from vrdemo.dataset import Dataset, DatasetError, Demonstrator, EpisodeMeta, Layout
+from vrdemo.dataset.episodes import Episode
 from vrdemo.devices.base import Device, DeviceError, Take, TakeEvent
 from vrdemo.devices.pacing import Pacer
 from vrdemo.devices.replay import ReplayDevice, Targets
 from vrdemo.devices.teleop import Teleop
-from vrdemo.record.dataset import DatasetError, episode_id, episode_seed, prepare_dataset
+from vrdemo.record.dataset import episode_id, episode_seed, prepare_dataset
 from vrdemo.record.episode import (
-    DEFAULT_LOG_RATE_HZ,
-    DEFAULT_PARTICLE_RATE_HZ,
     EpisodeInfo,
     Recording,
     RecordSettings,
-    episode_dir,
     episode_meta,
     run_demonstration,
     write_episode,
@@ -111,7 +108,8 @@ class TakeReport:
 
 def _free_attempt(session: Session, attempt: int) -> int:
     """The first attempt from `attempt` on whose episode id is not taken in the dataset."""
-    while episode_dir(session.out, session.scenario, episode_id(attempt)).exists():
+    layout = Layout(session.out)
+    while layout.episode_dir(session.scenario, episode_id(attempt)).exists():
         attempt += 1
     return attempt
 
@@ -161,17 +159,15 @@ def _take(
             how = {TakeEvent.DISCARD: "discarded", TakeEvent.RESTART: "restarted"}
             ending = how.get(end, "quit") if end is not None else "quit"
             return TakeReport(number, seed, ending, None, world.time, rtf, None)
-        info = EpisodeInfo(session.scenario, episode_id(attempt), attempt, seed, session.base_seed)
-        meta = _write(
-            session.out,
-            info,
-            world,
-            teleop,
-            recording,
-            session.settings,
-            teleop.provenance,
-            realtime_factor=rtf,
+        info = EpisodeInfo(
+            session.scenario,
+            episode_id(attempt),
+            attempt,
+            seed,
+            session.base_seed,
+            Demonstrator.model_validate(teleop.provenance),
         )
+        meta = _write(session.out, info, world, teleop, recording, session.settings, rtf)
         return TakeReport(
             number,
             seed,
@@ -179,7 +175,7 @@ def _take(
             info.episode_id,
             world.time,
             rtf,
-            bool(meta["outcome"].get("success")),
+            meta.success,
         )
     finally:
         world.close()
@@ -196,105 +192,72 @@ def _write(
     demo: DemonstratorLike,
     recording: Recording,
     settings: RecordSettings,
-    demonstrator: dict[str, Any],
-    **extra: Any,
-) -> dict[str, Any]:
-    """Measure the outcome and write the episode (meta.json with who demonstrated it)."""
+    realtime_factor: float | None = None,
+) -> EpisodeMeta:
+    """Measure the outcome and write the episode (meta.json says who demonstrated it)."""
     outcome = world_outcome(world)
     meta = episode_meta(info, world, demo, recording, outcome, settings.thresholds)
-    meta["demonstrator"] = demonstrator
-    meta.update(extra)
+    if realtime_factor is not None:
+        meta = meta.model_copy(update={"realtime_factor": realtime_factor})
     write_episode(dataset, info, world, recording, meta)
     return meta
 
 
-@dataclass(frozen=True)
-class Source:
-    """A recorded episode to replay: its folder and meta.json."""
+def find_episode(dataset: Path, name: str, scenario: str | None = None) -> Episode:
+    """An episode of a dataset by any of its names (vrdemo.dataset's resolver)."""
+    return Dataset.open(dataset).episode(name, scenario)
 
-    folder: Path
-    meta: dict[str, Any]
 
-    @classmethod
-    def find(cls, dataset: Path, episode: str) -> Source:
-        """The episode `episode` (its folder id, or scenario_id) of the dataset."""
-        scenario, _, ident = episode.rpartition("_")
-        pattern = f"scenario={scenario or '*'}/episode={ident}"
-        found = sorted(dataset.glob(pattern))
-        if not found:
-            raise DatasetError(f"{dataset}: no episode {episode!r} (looked for {pattern})")
-        if len(found) > 1:
-            names = ", ".join(f"{f.parent.name.split('=')[1]}_{ident}" for f in found)
-            raise DatasetError(f"{dataset}: episode {episode!r} is ambiguous: {names}")
-        meta_path = found[0] / "meta.json"
-        try:
-            meta = json.loads(meta_path.read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError) as error:
-            raise DatasetError(f"{meta_path}: cannot read ({error})") from None
-        return cls(found[0], meta)
-
-    def world(self) -> WorldSpec | None:
-        """The world the episode recorded in meta.json (`world`), if it has one."""
-        snapshot = self.meta.get("world")
-        if snapshot is None:
-            return None
-        try:
-            return WorldSpec.model_validate(snapshot)
-        except ValidationError as error:
-            first = error.errors()[0]
-            where = ".".join(str(p) for p in first["loc"])
-            raise DatasetError(
-                f"{self.folder / 'meta.json'}: world.{where}: {first['msg']}"
-            ) from None
-
-    @property
-    def demonstrator(self) -> dict[str, Any]:
-        scripted = {"kind": "scripted", "task": self.meta.get("scenario")}
-        return dict(self.meta.get("demonstrator") or scripted)
+def recorded_world(episode: Episode) -> WorldSpec | None:
+    """The world the episode recorded in meta.json (`world`), if it has one."""
+    snapshot = episode.meta.world
+    if snapshot is None:
+        return None
+    try:
+        return WorldSpec.model_validate(snapshot)
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise DatasetError(episode.meta_path, str(first["msg"]), f"world.{where}") from None
 
 
 def source_settings(
-    source: Source, frame_rate: float | None, particle_rate: float | None
+    episode: Episode, frame_rate: float | None, particle_rate: float | None
 ) -> RecordSettings:
-    """The source's own frame and particle rates and detection thresholds, unless other
+    """The episode's own frame and particle rates and detection thresholds, unless other
     rates are asked for."""
-    physics = source.meta.get("physics", {})
+    meta = episode.meta
     known = set(Thresholds.__dataclass_fields__)
-    detection = {k: v for k, v in source.meta.get("detection", {}).items() if k in known}
+    detection = {k: v for k, v in meta.detection.items() if k in known}
     return RecordSettings(
-        log_rate_hz=frame_rate or float(physics.get("log_rate_hz", DEFAULT_LOG_RATE_HZ)),
+        log_rate_hz=frame_rate or meta.physics.log_rate_hz,
+        # episodes that predate a particle rate logged particles with the frames
         particle_rate_hz=particle_rate
-        or float(physics.get("particle_log_rate_hz", DEFAULT_PARTICLE_RATE_HZ)),
+        or meta.physics.particle_log_rate_hz
+        or meta.physics.log_rate_hz,
         thresholds=Thresholds(**detection),
     )
 
 
 def replay_episode(
-    source: Source, spec: WorldSpec, out: Path, settings: RecordSettings
-) -> dict[str, Any]:
-    """Re-simulate `source` in `spec` from its seed and commands, record it into `out` under
+    episode: Episode, spec: WorldSpec, out: Path, settings: RecordSettings
+) -> EpisodeMeta:
+    """Re-simulate `episode` in `spec` from its seed and commands, record it into `out` under
     the same scenario and id; returns the new meta.json."""
-    meta = source.meta
-    info = EpisodeInfo(
-        str(meta["scenario"]),
-        str(meta["episode"]),
-        int(meta["index"]),
-        int(meta["seed"]),
-        int(meta["base_seed"]),
-    )
-    if episode_dir(out, info.scenario, info.episode_id).exists():
+    meta = episode.meta
+    replayed = meta.demonstrator.model_copy(update={"replay_of": meta.iri})
+    info = EpisodeInfo(meta.scenario, meta.episode, meta.index, meta.seed, meta.base_seed, replayed)
+    target = Layout(out).episode_dir(info.scenario, info.episode_id)
+    if target.exists():
         raise DatasetError(
-            f"{episode_dir(out, info.scenario, info.episode_id)} exists: recorded data is "
-            "never rewritten; replay into another folder"
+            target, "exists: recorded data is never rewritten; replay into another folder"
         )
-    demonstrator = source.demonstrator
     prepare_dataset(out, info.scenario)
     world = World.build(spec, info.seed)
     try:
-        demo = _Until(_replayer(source, world, demonstrator, info), int(meta["steps"]))
+        demo = _Until(_replayer(episode, world, info), meta.steps)
         recording = run_demonstration(world, demo, settings)
-        replayed = {**demonstrator, "replay_of": str(meta.get("iri", source.folder))}
-        return _write(out, info, world, demo, recording, settings, replayed)
+        return _write(out, info, world, demo, recording, settings)
     finally:
         world.close()
 
@@ -312,26 +275,24 @@ class _Until:
         return self.demo.act()
 
 
-def _replayer(
-    source: Source, world: World, demonstrator: dict[str, Any], info: EpisodeInfo
-) -> DemonstratorLike:
-    if demonstrator.get("kind") == "scripted":
+def _replayer(episode: Episode, world: World, info: EpisodeInfo) -> DemonstratorLike:
+    meta = episode.meta
+    if meta.demonstrator.kind == "scripted":
         from vrdemo.demonstrators import make_demonstrator
 
-        task = str(demonstrator.get("task"))
-        params = {k: float(v) for k, v in source.meta.get("params", {}).items()}
+        task = str(meta.demonstrator.task)
+        params = {k: float(v) for k, v in meta.params.items()}
         return make_demonstrator(task, world, info.seed, overrides=params)
-    control_every = int(demonstrator.get("control_every_steps", 0))
-    path = source.folder / "actions.parquet"
-    targets = Targets.read(path)
+    control_every = meta.demonstrator.control_every_steps or 0
+    targets = Targets.read(episode.actions)
     ticks = np.arange(0, targets.last_step, max(control_every, 1))
     if control_every <= 0 or not np.isin(ticks, targets.steps).all():
         raise DeviceError(
-            f"{path}: not every command of the take is logged (commands every "
+            f"{episode.actions}: not every command of the take is logged (commands every "
             f"{control_every or '?'} steps, actions at steps {targets.steps[:3].tolist()}...): "
             "it cannot be replayed"
         )
-    take = Take(world, 1, info.seed, str(source.meta.get("instruction", "")), 0.0)
+    take = Take(world, 1, info.seed, meta.instruction, 0.0)
     device = ReplayDevice(targets)
     device.begin(take)
     return Teleop(take, device, control_every, Pacer(world.dt, sleep=_no_sleep))
