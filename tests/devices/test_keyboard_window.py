@@ -60,7 +60,7 @@ def test_keys_move_the_hand_and_enter_saves(display: str, tmp_path: Path) -> Non
         window = find_window(display, "Bullet")
         # Held long enough for the window, which reads the keys between its frames, to see
         # them held on a loaded machine.
-        hold(display, window, "Right", 2.5)  # the hand's target moves along +x
+        hold(display, window, "Right", 3.0)  # the hand's target moves along +x
         hold(display, window, "a", 2.0)  # and up
         hold(display, window, "Return", 0.3)  # save
         said = wait_for_line(log, process, "saved in", timeout=90)

@@ -64,9 +64,7 @@ def demonstrate(
 
     try:
         spec = resolve_world(world)
-    except UnknownWorld as error:
-        raise typer.BadParameter(str(error), param_hint="WORLD") from None
-    except WorldFileError as error:
+    except (UnknownWorld, WorldFileError) as error:
         fail(f"error: {error}")
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")

@@ -68,6 +68,10 @@ class KeyboardDevice:
         self._take: Take | None = None
         self._layout: list[BodyRef] = []
         self._held: set[str] = set()
+        # Keys down, since when (the window's clock) and since when this side knows it; keys
+        # still owed some holding, until when.
+        self._down: dict[str, tuple[float, float]] = {}
+        self._late: dict[str, float] = {}
         self._closed = False
         self._next_text = 0.0
         self._state = ""
@@ -76,6 +80,7 @@ class KeyboardDevice:
         self._take = take
         self._keys = KeyState()
         self._held = set()
+        self._down, self._late = {}, {}
         spec = take.world.spec
         self._layout = body_layout(spec)
         waiting = Status(take.number, 0.0, take.max_seconds, 1.0, 0.0, None, "running")
@@ -92,18 +97,30 @@ class KeyboardDevice:
 
     def read(self) -> Control:
         """The keys since the last read: a key held at any moment since then counts as
-        held for this tick (a tap shorter than a tick still moves the hand a little)."""
+        held for this tick. A window that reads the keyboard seldom (a loaded machine) sees
+        a hold late or not at all; each key then counts as held for as long as the window's
+        reads say it may have been down, late rather than lost."""
         pressed: list[str] = []
         stamp = None
         held = set(self._held)
+        now = time.perf_counter()
         for message in self._window.received():
             if message[0] == "closed":
                 self._closed = True
             elif message[0] == "keys":
-                _, codes, down, stamp = message
+                _, codes, down, stamp, since = message
+                for key in (self._names[k] for k in down if k in self._names):
+                    pressed.append(key)
+                    self._down[key] = (since, now)
                 self._held = {self._names[k] for k in codes if k in self._names}
                 held |= self._held
-                pressed += [self._names[k] for k in down if k in self._names]
+                for key in [k for k in self._down if k not in self._held]:
+                    went_down, seen = self._down.pop(key)
+                    owed = (stamp - went_down) - (now - seen)  # down longer than applied
+                    if owed > 0:
+                        self._late[key] = now + owed
+        self._late = {key: until for key, until in self._late.items() if until > now}
+        held |= set(self._late)
         if self._closed or not self._window.alive:
             return Control(events=frozenset({TakeEvent.QUIT}))  # the window is gone
         return self._keys.control(held, pressed, stamp)

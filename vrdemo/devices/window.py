@@ -19,7 +19,8 @@ and the keys are read between, many times a second.
 
 Messages, each a tuple through pipes: to the window ("scene", description, text lines),
 ("frame", pose frame bytes), ("text", lines), ("close",); from it ("keys", held, pressed,
-time) whenever a key goes down or up, ("ready",) once a scene is drawn, and ("closed",)
+time, previous read's time) whenever a key goes down or up (perf_counter times, one clock
+for both processes), ("ready",) once a scene is drawn, and ("closed",)
 when its window was closed.
 """
 
@@ -165,6 +166,7 @@ class _Window:
         self.pb.stepSimulation(physicsClientId=self.client)
 
     def keys(self) -> tuple[set[int], list[int]]:
+        """Keys down now, and keys that went down since the last read."""
         pb = self.pb
         events = pb.getKeyboardEvents(physicsClientId=self.client)
         held = {k for k, s in events.items() if s & pb.KEY_IS_DOWN}
@@ -179,6 +181,7 @@ def run_window(inbox: Connection, outbox: Connection) -> None:
 
     window = _Window(pb)
     held: set[int] = set()
+    last_read = time.perf_counter()
     try:
         while True:
             latest: dict[str, Any] = {}
@@ -201,9 +204,13 @@ def run_window(inbox: Connection, outbox: Connection) -> None:
             if latest:
                 window.render()
             now_held, pressed = window.keys()
+            now = time.perf_counter()
             if now_held != held or pressed:
                 held = now_held
-                outbox.send(("keys", sorted(held), pressed, time.perf_counter()))
+                # A key that went down since the last read went down after it: a slow
+                # window tells when it could have, so that the hold is counted in full.
+                outbox.send(("keys", sorted(held), pressed, now, last_read))
+            last_read = now
             if not latest:
                 time.sleep(IDLE_S)
     except pb.error:
