@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 from browser import canvas_is_drawn
-from conftest import world_spec
+from live_helpers import world_spec
 
 from vrdemo.devices.browser import BrowserDevice
 from vrdemo.record.takes import Session, TakeReport, demonstrate

@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import RULES, WORLDS, world_spec
+from live_helpers import RULES, WORLDS, world_spec
 
 from vrdemo.dataset import DatasetError, Demonstrator
 from vrdemo.demonstrators import make_demonstrator

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from conftest import FakeDevice
+from live_helpers import FakeDevice
 
 from vrdemo.devices.base import Control, Take, TakeEvent
 from vrdemo.devices.teleop import LEASH, WORKSPACE, Teleop, advance, rotate

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import WORLDS
+from live_helpers import WORLDS
 from typer.testing import CliRunner
 
 from vrdemo.cli import app
