@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -68,11 +67,7 @@ def demonstrate(
         fail(f"error: {error}")
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
-    settings = RecordSettings()
-    if rate is not None:
-        settings = replace(settings, log_rate_hz=rate)
-    if particle_rate is not None:
-        settings = replace(settings, particle_rate_hz=particle_rate)
+    settings = RecordSettings().with_rates(rate, particle_rate)
     try:
         chosen = make_device(device, targets=targets, dt=spec.physics.dt, host=host, port=port)
     except (DeviceError, PortInUse) as error:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
@@ -47,11 +46,7 @@ def record(
         raise typer.BadParameter(str(error), param_hint="TASK") from None
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
-    settings = RecordSettings()
-    if rate is not None:
-        settings = replace(settings, log_rate_hz=rate)
-    if particle_rate is not None:
-        settings = replace(settings, particle_rate_hz=particle_rate)
+    settings = RecordSettings().with_rates(rate, particle_rate)
     results = record_dataset(scenario, out, count, seed, settings, jobs)
     try:
         summary = follow(results, count, console)

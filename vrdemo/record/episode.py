@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +43,18 @@ class RecordSettings:
     log_rate_hz: float = DEFAULT_LOG_RATE_HZ
     particle_rate_hz: float = DEFAULT_PARTICLE_RATE_HZ
     thresholds: Thresholds = field(default_factory=lambda: DEFAULT_THRESHOLDS)
+
+    def with_rates(
+        self, log_rate_hz: float | None = None, particle_rate_hz: float | None = None
+    ) -> RecordSettings:
+        """These settings with the rates that are given (a command's --rate options)."""
+        return replace(
+            self,
+            log_rate_hz=self.log_rate_hz if log_rate_hz is None else log_rate_hz,
+            particle_rate_hz=self.particle_rate_hz
+            if particle_rate_hz is None
+            else particle_rate_hz,
+        )
 
     def log_every(self, dt: float) -> int:
         """Physics steps between logged frames."""
