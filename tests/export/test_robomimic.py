@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 
 from vrdemo.export import ExportError, export_robomimic
@@ -71,8 +72,14 @@ def test_demos_name_their_source_and_match_its_frames(dataset: Path, hdf5: Path)
             assert demo.attrs["seed"] == episode.meta["seed"]
             assert demo.attrs["instruction"] == episode.meta["instruction"]
             every = episode.meta["physics"]["log_every_steps"]
-            steps = {r for r in range(0, episode.meta["steps"] + 1, every)}
-            assert demo.attrs["num_samples"] <= len(steps)
+            steps = pq.read_table(episode.frames, columns=["step"]).column("step").to_numpy()
+            on_grid = np.unique(steps[steps % every == 0])
+            assert demo.attrs["num_samples"] == len(on_grid)  # the frames of the LeRobot export
+            actions = pq.read_table(episode.folder / "actions.parquet").to_pylist()
+            logged = {r["step"]: r for r in actions}
+            first = logged[int(on_grid[0])]
+            assert demo["actions"][0][7] == first["grip"]
+            assert demo["actions"][0][:3].tolist() == pytest.approx([first[c] for c in "xyz"])
             q = demo["obs/robot0_eef_quat"][()].astype(np.float64)
             assert (np.einsum("ij,ij->i", q[1:], q[:-1]) >= 0).all()  # continuous
 
