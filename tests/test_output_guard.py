@@ -107,3 +107,15 @@ def test_plots_and_renders_do_not_write_into_the_dataset(dataset: Path) -> None:
     refused("render", *one, str(dataset / EPISODE))
     refused("render", *one, str(dataset / "a.gif"))
     assert fingerprint(dataset) == before
+
+
+@pytest.mark.parametrize("where", [".", EPISODE, "scenario=pancake", ".."])
+def test_replay_and_demonstrate_do_not_record_into_the_dataset_they_read(
+    dataset: Path, where: str
+) -> None:
+    before = fingerprint(dataset)
+    out = str(dataset / where)
+    refused("replay", "--data", str(dataset), "--episode", "pancake_000003", "--out", out)
+    targets = str(dataset / EPISODE)
+    refused("demonstrate", "pancake", "--device", "replay", "--targets", targets, "--out", out)
+    assert fingerprint(dataset) == before

@@ -86,4 +86,4 @@ def test_demonstrate_through_replay_then_replay_it(tmp_path: Path) -> None:
         "--out",
         str(tmp_path / "takes"),
     )
-    assert code == 2 and "another folder" in output
+    assert code == 2 and "is the dataset this command reads" in output

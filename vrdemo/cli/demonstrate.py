@@ -56,6 +56,7 @@ def demonstrate(
     """Demonstrate live in a world: each take is recorded as an episode when you save it."""
     from vrdemo.dataset import DatasetError
     from vrdemo.devices import DeviceError, make_device
+    from vrdemo.outputs import refuse_overlap
     from vrdemo.record import RecordSettings
     from vrdemo.record.takes import Session, UnknownWorld, resolve_world
     from vrdemo.sim import WorldFileError
@@ -67,6 +68,11 @@ def demonstrate(
         fail(f"error: {error}")
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
+    if targets is not None and targets.suffix != ".csv":  # a recorded episode's targets
+        try:
+            refuse_overlap(out, targets if targets.is_dir() else targets.parent)
+        except DatasetError as error:
+            fail(f"error: {error}")
     settings = RecordSettings().with_rates(rate, particle_rate)
     try:
         chosen = make_device(device, targets=targets, dt=spec.physics.dt, host=host, port=port)
@@ -129,6 +135,7 @@ def replay(
     """Re-simulate an episode from its seed and its commands and record it again."""
     from vrdemo.dataset import DatasetError
     from vrdemo.devices import DeviceError
+    from vrdemo.outputs import refuse_overlap
     from vrdemo.record.takes import (
         UnknownWorld,
         find_episode,
@@ -139,9 +146,8 @@ def replay(
     )
     from vrdemo.sim import WorldFileError
 
-    if out.resolve() == data.resolve():
-        raise typer.BadParameter("replay into another folder than --data", param_hint="--out")
     try:
+        refuse_overlap(out, data)
         source = find_episode(data, episode, scenario)
         spec = recorded_world(source) or resolve_world(source.scenario)
         settings = source_settings(source, frame_rate, particle_rate)
