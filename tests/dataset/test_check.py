@@ -171,6 +171,24 @@ def test_the_exports_refuse_a_flipped_page_too(recorded: Path, tmp_path: Path) -
     assert not (tmp_path / "le").exists()
 
 
+def test_readers_asked_to_verify_refuse_an_edit_only_the_hash_sees(
+    recorded: Path, tmp_path: Path
+) -> None:
+    root = copy(recorded, tmp_path / "edited")
+    events = episode(root, 1) / "events.ttl"
+    text = events.read_text()
+    events.write_text(text.replace('"make a pancake"', '"make a crepe!!"'))  # the same size
+    rules = tmp_path / "q.dl"
+    rules.write_text("?- rdf_has(Ep, knowrob:taskContext, T).\n")
+    out = tmp_path / "all.nt"
+    changed = f"error: {events}: content changed since it was recorded"
+    for args in (["query", str(rules)], ["export", "triples", "--out", str(out)]):
+        assert runner.invoke(app, [*args, "--data", str(root)]).exit_code == 0  # unnoticed
+        result = runner.invoke(app, [*args, "--data", str(root), "--verify"])
+        assert result.exit_code == 2 and result.stderr.startswith(changed), result.output
+    assert "make a crepe!!" in out.read_text()  # what the unverified export took
+
+
 @pytest.fixture
 def sample_copy(tmp_path: Path) -> Path:
     """Three pancake episodes of data/sample (recorded before stamps)."""

@@ -52,8 +52,16 @@ def export(
             "(language_persistent, language_events), which LeRobot 0.4 and 0.5 cannot read.",
         ),
     ] = False,
+    verify: Annotated[
+        bool,
+        typer.Option(
+            "--verify", help="First check the episodes' files against their recorded hashes."
+        ),
+    ] = False,
 ) -> None:
     """Export a dataset for tools that do not know vrdemo (written atomically)."""
+    from vrdemo.dataset import Dataset
+    from vrdemo.dataset.check import verify_episodes
     from vrdemo.export import (
         ExportError,
         ExportSummary,
@@ -84,6 +92,8 @@ def export(
         )
         return
     try:
+        if verify:
+            verify_episodes(Dataset.open(data).select(scenario, episode or ()))
         summary = exporters[kind](
             data, out, scenario=scenario, episodes=episode, force=force, **options
         )

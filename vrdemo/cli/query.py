@@ -30,12 +30,20 @@ def query(
         float | None, typer.Option(help="Stop a query after this many seconds.")
     ] = None,
     steps: Annotated[int | None, typer.Option(help="Stop a query after this many steps.")] = None,
+    verify: Annotated[
+        bool,
+        typer.Option("--verify", help="First check every file against its recorded hash."),
+    ] = False,
 ) -> None:
     """Run a rule file's ?- queries (or --goal) over a dataset and print the answers."""
+    from vrdemo.dataset import Dataset
+    from vrdemo.dataset.check import verify_episodes
     from vrdemo.kb import DatasetError, KnowledgeBase
 
     try:
         dataset = data if data is not None else default_dataset()
+        if verify and dataset is not None:
+            verify_episodes(Dataset.open(dataset).episodes.values())
         kb = KnowledgeBase.open(dataset) if dataset is not None else KnowledgeBase()
         kb.consult(file)
         for warning in kb.program.warnings:
