@@ -4,6 +4,7 @@ answers as `vrdemo query`), explanations, figures, and no way out of its folders
 from __future__ import annotations
 
 import json
+import shutil
 import socket
 from pathlib import Path
 
@@ -13,7 +14,10 @@ from served import RULES, SAMPLE, Client
 from typer.testing import CliRunner
 
 from vrdemo.cli import app
+from vrdemo.dataset.models import migrate_meta_2, world_digest
+from vrdemo.studio import create_studio_app
 from vrdemo.web.poses import unpack_frame
+from vrdemo.web.server import WebServer
 
 EPISODE = SAMPLE / "scenario=pancake" / "episode=000004"
 
@@ -165,3 +169,42 @@ def test_the_command_refuses_a_missing_dataset_and_a_busy_port(tmp_path: Path) -
         port = busy.getsockname()[1]
         run = CliRunner().invoke(app, ["studio", str(SAMPLE), "--port", str(port)])
     assert run.exit_code == 2 and f"port {port}" in run.stderr and "in use" in run.stderr
+
+
+def copy_episodes(tmp_path: Path, *names: str) -> Path:
+    """A dataset of a few of data/sample's pancake episodes."""
+    data = tmp_path / "data"
+    (data / "scenario=pancake").mkdir(parents=True)
+    shutil.copy(SAMPLE / "dataset.json", data / "dataset.json")
+    info = json.loads((data / "dataset.json").read_text())
+    info["scenarios"] = ["pancake"]
+    (data / "dataset.json").write_text(json.dumps(info))
+    for name in names:
+        shutil.copytree(
+            SAMPLE / "scenario=pancake" / f"episode={name}",
+            data / "scenario=pancake" / f"episode={name}",
+        )
+    return data
+
+
+def test_an_episode_that_cannot_be_replayed_says_so(tmp_path: Path) -> None:
+    data = copy_episodes(tmp_path, "000003", "000004")
+    meta_path = data / "scenario=pancake" / "episode=000004" / "meta.json"
+    meta = migrate_meta_2(json.loads(meta_path.read_text()))
+    meta["world"] = {"name": "pancake", "objects": "not a mapping"}  # recorded, but broken
+    meta["world_sha256"] = world_digest(meta["world"])
+    meta_path.write_text(json.dumps(meta))
+    with WebServer(create_studio_app(data, RULES), port=0) as server:
+        client = Client(server.url)
+        assert client.get("/api/episodes/pancake/000003/scene")[0] == 200
+        status, body = client.get("/api/episodes/pancake/000004/scene")
+        assert status == 422
+        assert "episode pancake/000004 cannot be replayed" in json.loads(body)["detail"]
+
+
+def test_a_damaged_meta_json_stops_the_studio_before_it_serves(tmp_path: Path) -> None:
+    data = copy_episodes(tmp_path, "000003")
+    meta_path = data / "scenario=pancake" / "episode=000003" / "meta.json"
+    meta_path.write_text(meta_path.read_text().replace('"seed"', '"sed"', 1))
+    run = CliRunner().invoke(app, ["studio", str(data), "--port", "0"])
+    assert run.exit_code == 2 and "meta.json" in run.stderr

@@ -32,7 +32,7 @@ from vrdemo.kb import KnowledgeBase
 from vrdemo.logic.explain import term_text
 from vrdemo.logic.terms import IRI
 from vrdemo.studio.console import Console, UnknownRules
-from vrdemo.studio.episodes import Replay, StudioData, UnknownEpisode
+from vrdemo.studio.episodes import Replay, ReplayError, StudioData, UnknownEpisode
 from vrdemo.web.server import create_app, mount_assets
 
 STATIC = Path(__file__).resolve().parent / "static"
@@ -170,6 +170,10 @@ def create_studio_app(data: Path, rules: Path) -> FastAPI:
         except VizError as error:
             return JSONResponse({"detail": str(error)}, status_code=404)
         return Response(png, media_type="image/png")
+
+    @app.exception_handler(ReplayError)
+    def unreadable_episode(_: Any, error: ReplayError) -> JSONResponse:
+        return JSONResponse({"detail": str(error)}, status_code=422)
 
     @app.exception_handler(UnknownEpisode)
     def unknown_episode(_: Any, error: UnknownEpisode) -> JSONResponse:

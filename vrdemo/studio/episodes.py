@@ -18,12 +18,13 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+from pydantic import ValidationError
 
 from vrdemo.dataset import Dataset, Episode
 from vrdemo.kb import KnowledgeBase
 from vrdemo.kb.vocabulary import RDF_TYPE
 from vrdemo.logic.terms import IRI
-from vrdemo.sim.spec import WorldSpec
+from vrdemo.sim.spec import WorldFileError, WorldSpec
 from vrdemo.viz.bodies import world_spec
 from vrdemo.web.poses import pack_frame
 from vrdemo.web.scene import body_layout, scene_description
@@ -40,6 +41,10 @@ MODEL_NAME = IRI("http://vrdemo.org/kb/vrdemo.owl#modelName")
 
 class UnknownEpisode(KeyError):
     """No episode of the dataset has this key."""
+
+
+class ReplayError(Exception):
+    """An episode whose world or tables cannot be read into a replay."""
 
 
 def episode_key(episode: Episode) -> str:
@@ -65,6 +70,8 @@ class StudioData:
         self.kb = kb
         dataset = Dataset.open(root)
         self.episodes: dict[str, Episode] = {episode_key(e): e for e in dataset.episodes.values()}
+        for episode in self.episodes.values():
+            episode.meta  # noqa: B018  read now: a bad meta.json stops the studio before it serves
 
     def episode(self, key: str) -> Episode:
         found = self.episodes.get(key)
@@ -109,7 +116,15 @@ class StudioData:
         return spec.with_particle_counts(**counts), f"worlds/{episode.scenario}.yaml"
 
     def replay(self, key: str) -> Replay:
+        """The episode's replay; a world or a table that cannot be read is a ReplayError
+        naming the episode and what is wrong (the page shows it)."""
         episode = self.episode(key)
+        try:
+            return self.build_replay(episode)
+        except (WorldFileError, ValidationError, pa.ArrowException, OSError, ValueError) as error:
+            raise ReplayError(f"episode {key} cannot be replayed: {error}") from None
+
+    def build_replay(self, episode: Episode) -> Replay:
         spec, source = self.world(episode)
         scene = scene_description(spec, episode.meta.instruction)
         layout = body_layout(spec)

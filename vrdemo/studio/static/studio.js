@@ -128,12 +128,18 @@ async function select(key, { seconds = 0 } = {}) {
     row.classList.toggle("selected", row.dataset.key === key);
   }
   const base = `/api/episodes/${key}`;
-  const [sceneResponse, framesResponse, eventsResponse] = await Promise.all([
-    api(`${base}/scene`), api(`${base}/frames`), api(`${base}/events`),
-  ]);
-  const [scene, buffer, events] = await Promise.all([
-    sceneResponse.json(), framesResponse.arrayBuffer(), eventsResponse.json(),
-  ]);
+  let scene, buffer, events;
+  try {
+    const [sceneResponse, framesResponse, eventsResponse] = await Promise.all([
+      api(`${base}/scene`), api(`${base}/frames`), api(`${base}/events`),
+    ]);
+    [scene, buffer, events] = await Promise.all([
+      sceneResponse.json(), framesResponse.arrayBuffer(), eventsResponse.json(),
+    ]);
+  } catch (error) {
+    if (state.selected === key) setStatus(`error: ${error.message || error}`);
+    return;
+  }
   if (state.selected !== key) return; // another episode was chosen meanwhile
   const frames = splitFrames(buffer);
   // Particles are logged less often than poses: each frame shows the latest logged before it.
