@@ -11,8 +11,7 @@ from typing import Any
 
 from rich.console import Console
 
-from vrdemo.logic import IRI, Compound
-from vrdemo.logic.values import shown
+from vrdemo.logic.values import plain, shown
 
 
 class OutputFormat(StrEnum):
@@ -42,17 +41,6 @@ def render(results: list[tuple[str, list[dict[str, Any]]]], output: OutputFormat
                 writer.writerow([csv_cell(row[c]) for c in columns])
         return buffer.getvalue()
     return "".join(text_table(q, rows) for q, rows in results)
-
-
-def plain(value: Any) -> Any:
-    """A JSON value: IRIs as their full text, lists element by element."""
-    if isinstance(value, IRI):
-        return value.full
-    if isinstance(value, Compound):
-        return str(value)
-    if isinstance(value, list):
-        return [plain(v) for v in value]
-    return value
 
 
 def plain_row(row: dict[str, Any]) -> dict[str, Any]:

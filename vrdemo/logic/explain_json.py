@@ -13,7 +13,7 @@ from typing import Any
 from vrdemo.logic.errors import Location
 from vrdemo.logic.explain import BodyFailure, Explanation, Failure, Proof, Stop, term_text
 from vrdemo.logic.terms import IRI, Term, deref
-from vrdemo.logic.values import Compound, to_python
+from vrdemo.logic.values import plain
 
 
 def explanation_json(explanation: Explanation) -> dict[str, Any]:
@@ -122,16 +122,3 @@ def iris(*terms: Term) -> list[str]:
         elif type(t) is tuple:
             stack.extend(reversed(t[1:]))
     return list(found)
-
-
-def plain(value: Any) -> Any:
-    """A JSON value: IRIs full, terms as their text, lists element by element."""
-    if isinstance(value, IRI):
-        return value.full
-    if isinstance(value, Compound):
-        return str(value)
-    if isinstance(value, tuple):
-        return plain(to_python(value))
-    if isinstance(value, list):
-        return [plain(v) for v in value]
-    return value

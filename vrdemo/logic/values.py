@@ -127,3 +127,17 @@ def shown(value: Any) -> str:
     if value is None:
         return "_"
     return str(value)
+
+
+def plain(value: Any) -> Any:
+    """A value of an answer as JSON: IRIs as their full text, compounds (and terms) as their
+    text, lists element by element (`vrdemo query --format json`, explanations, the studio)."""
+    if isinstance(value, IRI):
+        return value.full
+    if isinstance(value, Compound):
+        return str(value)
+    if isinstance(value, tuple):
+        return plain(to_python(value))
+    if isinstance(value, list):
+        return [plain(v) for v in value]
+    return value

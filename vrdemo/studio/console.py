@@ -19,9 +19,9 @@ from vrdemo.kb import KnowledgeBase
 from vrdemo.logic import RuleError
 from vrdemo.logic.engine import Budget
 from vrdemo.logic.explain import freeze, term_text
-from vrdemo.logic.explain_json import explanation_json, plain
+from vrdemo.logic.explain_json import explanation_json
 from vrdemo.logic.terms import IRI
-from vrdemo.logic.values import shown  # the cells of `vrdemo query`'s tables
+from vrdemo.logic.values import plain, shown  # the values and cells of `vrdemo query`
 
 QUERY_SECONDS = 60.0
 """The time budget of one query or explanation from the page."""
