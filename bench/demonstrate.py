@@ -30,7 +30,6 @@ import os
 import shutil
 import statistics
 import subprocess
-import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -130,14 +129,19 @@ def take(
         return teleop
 
 
-def latencies(teleop: Teleop, presses: list[float]) -> list[float]:
-    """For each press time, the delay to the first tick after it that moved the target."""
-    found = []
+def latencies(teleop: Teleop, presses: list[float]) -> tuple[list[float], list[float]]:
+    """For each press, the delay to the first tick after it that moved the target: from the
+    sender's call, and from the device's own time of the input (the page's keydown event;
+    the window's read of the key) where the device gives one."""
+    from_sender, from_device = [], []
     for pressed in presses:
-        later = [t for t, _, _ in teleop.trace if t >= pressed]
+        later = [(t, stamp) for t, _, stamp in teleop.trace if t >= pressed]
         if later:
-            found.append(later[0] - pressed)
-    return found
+            applied, stamp = later[0]
+            from_sender.append(applied - pressed)
+            if stamp is not None and stamp >= pressed:
+                from_device.append(applied - stamp)
+    return from_sender, from_device
 
 
 @contextmanager
@@ -167,7 +171,7 @@ def display() -> Iterator[str]:
 
 def window_arm(
     spec: WorldSpec, seconds: float, screenshot: Path | None
-) -> tuple[float, list[float]]:
+) -> tuple[float, tuple[list[float], list[float]]]:
     from vrdemo.devices.keyboard import KeyboardDevice
 
     device = KeyboardDevice()
@@ -213,7 +217,7 @@ def grab_screen(path: Path) -> None:
 
 def browser_arm(
     spec: WorldSpec, seconds: float, screenshot: Path | None
-) -> tuple[float, list[float]]:
+) -> tuple[float, tuple[list[float], list[float]]]:
     from playwright.sync_api import sync_playwright
 
     from vrdemo.devices.browser import BrowserDevice
@@ -280,18 +284,17 @@ def main() -> None:
     arms = options.arms.split(",")
     rows: dict[str, list[float]] = {arm: [] for arm in arms}
     delays: dict[str, list[float]] = {arm: [] for arm in arms}
+    device_delays: dict[str, list[float]] = {arm: [] for arm in arms}
     print(f"{options.world}, {options.seconds:g} s takes, {options.repeat} repeats; {load()}")
     with display():
         for run in range(options.repeat):
             shots = options.screenshots if run == 0 else None
             for arm in arms:
+                lags: tuple[list[float], list[float]] = ([], [])
                 if arm == "capacity":
-                    rtf, lags = (
-                        take(spec, Idle(), options.seconds, paced=False).realtime_factor(),
-                        [],
-                    )
+                    rtf = take(spec, Idle(), options.seconds, paced=False).realtime_factor()
                 elif arm == "paced":
-                    rtf, lags = take(spec, Idle(), options.seconds).realtime_factor(), []
+                    rtf = take(spec, Idle(), options.seconds).realtime_factor()
                 elif arm == "window":
                     path = shots / "demonstrate-window.png" if shots else None
                     rtf, lags = window_arm(spec, options.seconds, path)
@@ -299,21 +302,25 @@ def main() -> None:
                     path = shots / "demonstrate-browser.png" if shots else None
                     rtf, lags = browser_arm(spec, options.seconds, path)
                 rows[arm].append(rtf)
-                delays[arm] += lags
+                delays[arm] += lags[0]
+                device_delays[arm] += lags[1]
                 print(f"  run {run + 1} {arm:8s} real-time factor {rtf:5.2f}", flush=True)
     capacity = statistics.median(rows["capacity"]) if rows.get("capacity") else None
     print(
         f"\n| arm | real-time factor (median of {options.repeat}) | range | / capacity | "
-        "key to target (median) |"
+        "key to target, from the sender | from the device's input event |"
     )
-    print("|---|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|")
     for arm in arms:
         median = statistics.median(rows[arm])
         ratio = f"{median / capacity:.2f}" if capacity else "-"
         spread = f"{min(rows[arm]):.2f}-{max(rows[arm]):.2f}"
-        print(f"| {arm} | {median:.2f} | {spread} | {ratio} | {summary(delays[arm])} |")
+        print(
+            f"| {arm} | {median:.2f} | {spread} | {ratio} | {summary(delays[arm])} | "
+            f"{summary(device_delays[arm])} |"
+        )
     print(f"\n{load()} at the end")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

@@ -35,7 +35,9 @@ def wait_for_line(log: Path, process: subprocess.Popen[bytes], text: str, timeou
     raise AssertionError(f"no {text!r} in what vrdemo said: {log.read_text()!r}")
 
 
-def test_keys_move_the_hand_and_enter_saves(display: str, tmp_path: Path) -> None:
+def test_keys_move_the_hand_enter_saves_and_closing_the_window_discards(
+    display: str, tmp_path: Path
+) -> None:
     out, log = tmp_path / "takes", tmp_path / "stderr.txt"
     process = subprocess.Popen(
         [
@@ -50,6 +52,8 @@ def test_keys_move_the_hand_and_enter_saves(display: str, tmp_path: Path) -> Non
             "keyboard",
             "--max-seconds",
             "60",
+            "--takes",
+            "2",
         ],
         env={**os.environ, "DISPLAY": display},
         stdout=subprocess.DEVNULL,
@@ -63,11 +67,20 @@ def test_keys_move_the_hand_and_enter_saves(display: str, tmp_path: Path) -> Non
         hold(display, window, "Right", 3.0)  # the hand's target moves along +x
         hold(display, window, "a", 2.0)  # and up
         hold(display, window, "Return", 0.3)  # save
+        wait_for_line(log, process, "take 2", timeout=90)
+        hold(display, window, "Right", 1.0)
+        # The person closes the window during the second take: it is discarded, the session
+        # ends, the first take stays as it was.
+        subprocess.run(
+            ["xdotool", "windowkill", window], env={**os.environ, "DISPLAY": display}, check=False
+        )
         said = wait_for_line(log, process, "saved in", timeout=90)
         assert process.wait(timeout=30) == 0, said
+        assert "take 2 (seed" in said and ": quit" in said
     finally:
         if process.poll() is None:
             process.kill()
+    assert sorted(p.name for p in (out / "scenario=pancake").iterdir()) == ["episode=000000"]
     episode = out / "scenario=pancake" / "episode=000000"
     meta = json.loads((episode / "meta.json").read_text())
     assert meta["demonstrator"]["device"] == "keyboard"

@@ -100,6 +100,8 @@ class BrowserDevice:
                 self._keys.grip = min(1.0, max(0.0, float(message["value"])))
             elif kind == "event" and message.get("event") in BUTTON_EVENTS:
                 events.add(BUTTON_EVENTS[message["event"]])
+            elif kind == "disconnected":
+                self._held = set()  # a page that left holds no keys
             stamp = _perf_time(message.get("stamp")) or stamp
         control = self._keys.control(held, pressed, stamp)
         events |= control.events

@@ -17,8 +17,9 @@ import time
 from collections.abc import Callable
 
 #: A loop later than this stops catching up (a short hiccup is made up for; a slow machine
-#: is not raced against).
-MAX_LAG_S = 0.1
+#: is not raced against). A quarter second: on a loaded machine the process is descheduled
+#: for a tenth of a second now and then (bench/demonstrate.py), which a tenth lost for good.
+MAX_LAG_S = 0.25
 
 
 class Pacer:

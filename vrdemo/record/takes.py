@@ -167,7 +167,10 @@ def _take(
             session.base_seed,
             Demonstrator.model_validate(teleop.provenance),
         )
-        meta = _write(session.out, info, world, teleop, recording, session.settings, rtf)
+        # A take saved before its first step has no real-time factor.
+        meta = _write(
+            session.out, info, world, teleop, recording, session.settings, rtf if rtf > 0 else None
+        )
         return TakeReport(
             number,
             seed,

@@ -15,6 +15,10 @@ const SEND_EVERY_MS = 33; // gizmo drags are sent at most 30 times a second
 
 const element = (id) => document.getElementById(id);
 const view = new WorldView(element("view"));
+// From the -y side of the table, as the PyBullet window looks: the arrow keys move the hand
+// as they point (right: +x, up: +y, away from you).
+view.camera.position.set(0.0, -1.05, 1.55);
+view.controls.update();
 const state = { status: null, scene: null, dragging: false, lastDrag: 0, held: new Set(),
                 sent: 0, connected: false };
 
