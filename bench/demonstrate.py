@@ -249,7 +249,7 @@ def browser_arm(
                 page.keyboard.down(key)
                 time.sleep(PRESS_FOR_S)
                 page.keyboard.up(key)
-                if screenshot is not None and len(presses) == 2:
+                if screenshot is not None and len(presses) == 1:
                     page.screenshot(path=str(screenshot))
             browser.close()
     finally:

@@ -110,13 +110,13 @@ class _Window:
         top = float(description["table_top"])
         # From the -y side of the table, so that the arrow keys move the hand as they point.
         pb.resetDebugVisualizerCamera(
-            cameraDistance=1.15,
+            cameraDistance=1.0,
             cameraYaw=0.0,
-            cameraPitch=-42.0,
-            cameraTargetPosition=(0.0, 0.1, top + 0.1),
+            cameraPitch=-38.0,
+            cameraTargetPosition=(0.0, 0.08, top + 0.15),
             physicsClientId=client,
         )
-        self.text_origin = (-0.55, 0.55, top + 0.62)
+        self.text_origin = (-0.5, 0.5, top + 0.58)
         pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=client)
 
     def frame(self, message: bytes) -> None:

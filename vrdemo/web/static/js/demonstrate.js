@@ -17,7 +17,8 @@ const element = (id) => document.getElementById(id);
 const view = new WorldView(element("view"));
 // From the -y side of the table, as the PyBullet window looks: the arrow keys move the hand
 // as they point (right: +x, up: +y, away from you).
-view.camera.position.set(0.0, -1.05, 1.55);
+view.camera.position.set(0.0, -1.0, 1.45);
+view.controls.target.set(0.0, 0.08, 0.9);
 view.controls.update();
 const state = { status: null, scene: null, dragging: false, lastDrag: 0, held: new Set(),
                 sent: 0, connected: false };
