@@ -114,12 +114,14 @@ def bench_browser(data: Path, play_seconds: float) -> None:
                 timeout=60_000,
             )
             fps = page.evaluate(PLAY, seconds)
+            page.wait_for_function("studio.stats.scale === 1")
             canvas = page.evaluate("[studio.view.canvas.width, studio.view.canvas.height]")
             play_rows.append(
                 [
                     key,
                     f"{width}x{height}",
                     f"{canvas[0]}x{canvas[1]}",
+                    f"{fps[3]:g}",
                     f"{fps[0]:.1f}",
                     f"{fps[1]:.1f}",
                     f"{fps[2]:.1f}",
@@ -132,7 +134,8 @@ def bench_browser(data: Path, play_seconds: float) -> None:
             [
                 "episode",
                 "window",
-                "canvas",
+                "canvas (paused)",
+                "scale at the end",
                 "frames shown",
                 "frames drawn",
                 "animation frames (peer)",
@@ -158,8 +161,9 @@ PLAY = """async (seconds) => {
     await new Promise((done) => setTimeout(done, seconds * 1000));
     const elapsed = (performance.now() - start) / 1000;
     const shown = studio.stats.played;
+    const scale = studio.stats.scale;
     studio.pause();
-    return [shown / elapsed, (studio.view.stats.drawn - drawn) / elapsed, ticks / elapsed];
+    return [shown / elapsed, (studio.view.stats.drawn - drawn) / elapsed, ticks / elapsed, scale];
 }"""
 """Play for a while; frames shown (the replay's), drawn (WorldView's) and animation frames
 (the browser's) per second."""

@@ -18,7 +18,9 @@ const state = {
   answers: null,
   explanation: null,
 };
-const stats = { selectedAt: 0, firstFrameMs: null, played: 0, playStarted: 0, fps: 0 };
+const stats = {
+  selectedAt: 0, firstFrameMs: null, played: 0, playStarted: 0, fps: 0, scale: 1,
+};
 window.studio = { view, state, stats, select, seek, seekTime, play, pause, runQuery, explain };
 
 // -- the API ---------------------------------------------------------------------------------
@@ -204,6 +206,17 @@ function seekTime(seconds) {
   if (state.replay) seek(frameAt(seconds));
 }
 
+// While playing, a browser that cannot draw the recorded 30 frames a second (software WebGL,
+// a slow machine) draws at a lower resolution until it can; pausing draws sharp again.
+const PLAY_RATE = 30;
+const SCALES = [1, 0.7, 0.5, 0.35, 0.25];
+
+function setScale(index) {
+  stats.scale = SCALES[index];
+  view.renderer.setPixelRatio((window.devicePixelRatio || 1) * SCALES[index]);
+  view.resize();
+}
+
 function play() {
   const replay = state.replay;
   if (!replay || state.playing) return;
@@ -214,6 +227,9 @@ function play() {
   const startSim = replay.times[state.frame];
   stats.played = 0;
   stats.playStarted = startWall;
+  let scale = 0;
+  let windowStart = startWall;
+  let windowTicks = 0;
   const tick = (now) => {
     if (!state.playing || state.replay !== replay) return;
     const target = frameAt(startSim + (now - startWall) / 1000);
@@ -221,6 +237,13 @@ function play() {
       seek(target);
       stats.played += 1;
       stats.fps = (1000 * stats.played) / Math.max(1, now - stats.playStarted);
+    }
+    windowTicks += 1;
+    if (now - windowStart > 1000) { // once a second: fewer pixels if it falls behind
+      const rate = (1000 * windowTicks) / (now - windowStart);
+      if (rate < 0.8 * PLAY_RATE && scale < SCALES.length - 1) setScale((scale += 1));
+      windowStart = now;
+      windowTicks = 0;
     }
     if (target >= replay.frames.length - 1) pause();
     else requestAnimationFrame(tick);
@@ -231,6 +254,7 @@ function play() {
 function pause() {
   state.playing = false;
   $("play").textContent = "▶";
+  if (stats.scale !== 1) setScale(0);
 }
 
 // -- the timeline ----------------------------------------------------------------------------
