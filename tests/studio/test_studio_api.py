@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import json
 import shutil
+import signal
 import socket
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -208,3 +211,21 @@ def test_a_damaged_meta_json_stops_the_studio_before_it_serves(tmp_path: Path) -
     meta_path.write_text(meta_path.read_text().replace('"seed"', '"sed"', 1))
     run = CliRunner().invoke(app, ["studio", str(data), "--port", "0"])
     assert run.exit_code == 2 and "meta.json" in run.stderr
+
+
+def test_the_command_serves_until_stopped() -> None:
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vrdemo", "studio", str(SAMPLE), "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert process.stdout is not None
+        line = process.stdout.readline()  # "vrdemo studio: DATA at URL (Ctrl-C to stop)"
+        url = line.split(" at ")[1].split()[0]
+        episodes = Client(url).json("/api/episodes")
+        assert len(episodes) == 20
+    finally:
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=30) == 0
