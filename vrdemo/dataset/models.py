@@ -115,6 +115,20 @@ class FileStamp(_Model):
     rows: Annotated[int, Field(ge=0)] | None = None
 
 
+class Platform(_Model):
+    """The machine facts an episode's numbers depend on (docs/reproducibility.md; measured by
+    vrdemo.record.machine): the same seed gives the same episode where `machine`, `libm`,
+    `numpy` and `pybullet` agree; `system`, `libc` and `python` are for the reader."""
+
+    machine: str
+    system: str
+    libc: str
+    libm: str  # a digest of the C math library's results on fixed arguments
+    python: str
+    numpy: str
+    pybullet: str
+
+
 class EpisodeMeta(_Model):
     """meta.json (docs/dataset.md lists each field)."""
 
@@ -131,6 +145,7 @@ class EpisodeMeta(_Model):
     surfaces: dict[str, Surface] = {}  # absent in episodes recorded before surfaces were
     particle_groups: dict[str, ParticleGroup]
     vrdemo_version: str
+    platform: Platform | None = None  # absent in episodes recorded before it was written
     physics: Physics
     detection: dict[str, Number]
     steps: Annotated[int, Field(ge=0)]

@@ -13,7 +13,7 @@ from collections.abc import Iterator, Sequence
 
 import numpy as np
 
-from vrdemo.sim import World
+from vrdemo.sim import World, portable
 from vrdemo.sim.bullet import pb
 
 Vec = tuple[float, float, float]
@@ -50,12 +50,12 @@ def invert(a: Pose) -> Pose:
 
 
 def rotate(q: Sequence[float], v: Sequence[float] | np.ndarray) -> np.ndarray:
-    return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3) @ np.asarray(v, dtype=float)
+    return portable.matrix_vector(np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3), v)
 
 
 def slerp(a: Quat, b: Quat, s: float) -> Quat:
     qa, qb = np.asarray(a), np.asarray(b)
-    dot = float(qa @ qb)
+    dot = portable.dot(qa, qb)
     if dot < 0:
         qb, dot = -qb, -dot
     if dot > 0.9995:
@@ -63,7 +63,7 @@ def slerp(a: Quat, b: Quat, s: float) -> Quat:
     else:
         theta = math.acos(dot)
         q = (math.sin((1 - s) * theta) * qa + math.sin(s * theta) * qb) / math.sin(theta)
-    return quat(q / np.linalg.norm(q))
+    return quat(q / portable.norm(q))
 
 
 def smooth(s: float) -> float:

@@ -13,13 +13,14 @@ from vrdemo import __version__
 from vrdemo.dataset import Demonstrator, Disc, EpisodeMeta, Layout, Rectangle, dump, world_digest
 from vrdemo.dataset.atomic import atomic_folder
 from vrdemo.dataset.layout import EVENTS_FILE, META_FILE
-from vrdemo.dataset.models import ParticleGroup, Physics, Surface
+from vrdemo.dataset.models import ParticleGroup, Physics, Platform, Surface
 from vrdemo.dataset.stamps import sealed, stamp_files
 from vrdemo.dataset.vocabulary import episode_iri
 from vrdemo.record.actions import ActionLogger
 from vrdemo.record.detect import EventDetector
 from vrdemo.record.events import Event
 from vrdemo.record.frames import FrameLogger, ParticleLogger
+from vrdemo.record.machine import machine_facts
 from vrdemo.record.rdf import event_graph, write_event_graph
 from vrdemo.record.readout import Readout
 from vrdemo.record.taxonomy import tool_models
@@ -216,6 +217,8 @@ def episode_meta(
             for name, g in sorted(world.particle_groups.items())
         },
         vrdemo_version=__version__,
+        # What else the numbers depend on (docs/reproducibility.md).
+        platform=Platform(**machine_facts()),
         physics=physics_settings(world, recording),
         detection=asdict(thresholds),
         steps=recording.steps,

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from vrdemo.sim import portable
 from vrdemo.sim.bullet import pb
 from vrdemo.sim.spec import Cylinder, ObjectGoal, ParticleGoal, shape_parts
 from vrdemo.sim.world import World
@@ -41,8 +42,8 @@ def roundness(points: np.ndarray) -> float:
     """Middle over largest eigenvalue of the points' covariance (1 for a disc)."""
     if len(points) < 3:
         return 0.0
-    eigen = np.sort(np.linalg.eigvalsh(np.cov((points - points.mean(axis=0)).T)))
-    return float(eigen[1] / eigen[2]) if eigen[2] > 0 else 0.0
+    _, middle, largest = portable.symmetric_eigenvalues(portable.covariance(points))
+    return middle / largest if largest > 0 else 0.0
 
 
 def pancake_outcome(world: World) -> dict[str, Any]:
@@ -89,12 +90,13 @@ def _coverage(world: World, positions: np.ndarray) -> float:
     on = world.on_top_of("pizza_dough", positions, SURFACE_BAND)
     pos, orn = world.model_pose("pizza_dough")
     rotation = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-    local = (positions[on] - np.asarray(pos)) @ rotation - np.asarray(disc.offset)
+    local = portable.rows_times(positions[on] - np.asarray(pos), rotation) - np.asarray(disc.offset)
     n = int(2 * disc.radius // COVERAGE_CELL)
     edges = (np.arange(n + 1) - n / 2) * COVERAGE_CELL
     centres = (edges[:-1] + edges[1:]) / 2
     cx, cy = np.meshgrid(centres, centres, indexing="ij")
-    corner = np.hypot(np.abs(cx) + COVERAGE_CELL / 2, np.abs(cy) + COVERAGE_CELL / 2)
+    corner_x, corner_y = np.abs(cx) + COVERAGE_CELL / 2, np.abs(cy) + COVERAGE_CELL / 2
+    corner = np.sqrt(corner_x * corner_x + corner_y * corner_y)
     inside = corner <= disc.radius
     hits, _, _ = np.histogram2d(local[:, 0], local[:, 1], bins=[edges, edges])
     cells = int(np.count_nonzero(inside))

@@ -16,6 +16,7 @@ from itertools import chain, repeat
 
 import numpy as np
 
+from vrdemo.sim import portable
 from vrdemo.sim.bullet import pb
 from vrdemo.sim.scene import Pose
 from vrdemo.sim.spec import Cavity, ParticleGroupSpec
@@ -98,7 +99,7 @@ class ParticleGroup:
         )
         rotation = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
         members = self.fusion.members
-        rows[members, :3] = self.fusion.offsets @ rotation.T + np.asarray(pos)
+        rows[members, :3] = portable.rows_times(self.fusion.offsets, rotation.T) + np.asarray(pos)
         rows[members, 3:] = quaternion_products(np.asarray(orn), self.fusion.orientations)
         return rows
 
@@ -199,4 +200,4 @@ def spawn_group(
 
 def transform_points(points: np.ndarray, pose: Pose) -> np.ndarray:
     rotation = np.array(pb.getMatrixFromQuaternion(pose[1])).reshape(3, 3)
-    return points @ rotation.T + np.asarray(pose[0])
+    return portable.rows_times(points, rotation.T) + np.asarray(pose[0])

@@ -30,7 +30,7 @@ class TopFace:
         """Which (N, 3) object-frame points lie over the face (in the plane, at any height)."""
         dx, dy = local[:, 0] - self.centre[0], local[:, 1] - self.centre[1]
         if self.half_size is None:
-            return np.hypot(dx, dy) <= self.radius
+            return np.sqrt(dx * dx + dy * dy) <= self.radius
         return (np.abs(dx) <= self.half_size[0]) & (np.abs(dy) <= self.half_size[1])
 
     def as_json(self) -> dict[str, Any]:

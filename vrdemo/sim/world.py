@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from vrdemo.sim import portable
 from vrdemo.sim.assists import (
     FlowAssist,
     GraspAssist,
@@ -221,7 +222,7 @@ class World:
     def _to_local(self, name: str, positions: np.ndarray) -> np.ndarray:
         pos, orn = self.model_pose(name)
         rotation = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        return (positions - np.asarray(pos)) @ rotation
+        return portable.rows_times(positions - np.asarray(pos), rotation)
 
     def inside_container(self, group: str, positions: np.ndarray) -> np.ndarray:
         """Which positions lie in the cavity of the group's start container (a margin of one
