@@ -13,6 +13,7 @@ them when it stops.
 from __future__ import annotations
 
 import ctypes
+import gc
 import multiprocessing as mp
 import os
 import signal
@@ -36,6 +37,10 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _child(parent: int, send: Connection, job: Callable[[], Result]) -> None:
+    # What the parent left for its garbage collector is the parent's to collect: finalizers of
+    # C libraries' objects (Arrow's, PyBullet's) may not run in a forked copy (a test run
+    # whose parent had written episodes itself died in the child's first collection).
+    gc.freeze()
     _die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     send.send(job())
