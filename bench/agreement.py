@@ -40,7 +40,7 @@ def agreement(dataset: Path, scenario: str) -> dict[str, object]:
     matrix = {(True, True): 0, (True, False): 0, (False, True): 0, (False, False): 0}
     wrong = []
     for iri, episode in sorted(episodes.items()):
-        physics = bool(episode.meta["outcome"]["success"])
+        physics = episode.meta.success
         rules_say = iri in recognised
         matrix[(physics, rules_say)] += 1
         if physics != rules_say:

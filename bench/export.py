@@ -30,9 +30,9 @@ from pathlib import Path
 PEER = """
 import resource, sys, time, pyarrow.parquet as pq
 from pathlib import Path
-from vrdemo.kb.raw import discover_episodes
+from vrdemo.dataset import Dataset
 started, cpu0 = time.perf_counter(), time.process_time()
-for e in discover_episodes(Path(sys.argv[1])).values():
+for e in Dataset.open(Path(sys.argv[1])).episodes.values():
     if e.scenario == sys.argv[2]:
         pq.read_table(e.frames); pq.read_table(e.particles)
 seconds, cpu_seconds = time.perf_counter() - started, time.process_time() - cpu0
@@ -64,7 +64,8 @@ print(seconds, cpu_seconds, summary.bytes_written, summary.frames or summary.row
 DRAW = """
 import resource, sys, time
 from pathlib import Path
-from vrdemo.export.cameras import EpisodeScene, episode_world, parse_cameras
+from vrdemo.export.cameras import EpisodeScene, parse_cameras
+from vrdemo.viz.bodies import episode_world
 from vrdemo.export.frames import episode_frames, plan_frames
 data, scenario, ids, size = Path(sys.argv[1]), sys.argv[2], sys.argv[3].split(","), sys.argv[4]
 plan = plan_frames(data, scenario, ids)
@@ -115,16 +116,16 @@ def best(code: str, repeat: int, *args: str) -> Run:
 
 
 def episodes_of(data: Path, scenario: str) -> list[str]:
-    from vrdemo.kb.raw import discover_episodes
+    from vrdemo.dataset import Dataset
 
-    return sorted(e.id for e in discover_episodes(data).values() if e.scenario == scenario)
+    return sorted(e.id for e in Dataset.open(data).episodes.values() if e.scenario == scenario)
 
 
 def source_size(data: Path, scenario: str) -> tuple[int, float]:
     """Episodes of the scenario, and MB of their frame and particle files."""
-    from vrdemo.kb.raw import discover_episodes
+    from vrdemo.dataset import Dataset
 
-    episodes = [e for e in discover_episodes(data).values() if e.scenario == scenario]
+    episodes = [e for e in Dataset.open(data).episodes.values() if e.scenario == scenario]
     size = sum(e.frames.stat().st_size + e.particles.stat().st_size for e in episodes)
     return len(episodes), size / 1e6
 
@@ -148,10 +149,10 @@ def main() -> None:
     parser.add_argument("--camera-episodes", type=int, default=2)
     parser.add_argument("--camera-size", default="320x240")
     args = parser.parse_args()
-    from vrdemo.kb.raw import discover_episodes
+    from vrdemo.dataset import Dataset
 
     scenario = (
-        args.scenario or sorted({e.scenario for e in discover_episodes(args.data).values()})[0]
+        args.scenario or sorted({e.scenario for e in Dataset.open(args.data).episodes.values()})[0]
     )
     episodes, source_mb = source_size(args.data, scenario)
     peer = best(PEER, args.repeat, str(args.data), scenario)

@@ -252,7 +252,9 @@ def expected_flips(kb: KnowledgeBase, answers: list[dict]) -> str:
     """How many answers say flipped, and, for synthetic raw data, whether that is what the
     episodes were drawn to show."""
     flipped = sum(1 for row in answers if row["Flip"] is True)
-    drawn = [kb.episodes[row["Ep"].full].meta.get("expected") for row in answers]
+    drawn = [
+        (kb.episodes[row["Ep"].full].meta.model_extra or {}).get("expected") for row in answers
+    ]
     if any(d is None for d in drawn):
         return f"{flipped} flipped"
     agree = sum(1 for row, d in zip(answers, drawn, strict=True) if row["Flip"] == d["flipped"])

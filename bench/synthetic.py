@@ -3,11 +3,12 @@
     python bench/synthetic.py OUT_DIR -n 1000 [--seed 7]
 
 writes ``OUT_DIR/dataset.json``, ``OUT_DIR/ontology.ttl`` (the class axioms the rules need)
-and, per episode, ``scenario=pancake/episode=<id>/events.ttl`` plus a ``meta.json`` holding
-the episode IRI and the outcome the events were drawn to show (``success``, ``failure``).
-There are no Parquet files: this feeds the symbolic side (loading, rdf_has, Allen relations).
+and, per episode, ``scenario=pancake/episode=<id>/events.ttl`` plus a ``meta.json`` of the
+recorder's schema (vrdemo.dataset) whose outcome is the one the events were drawn to show
+(``success``, ``failure``) and which says ``synthetic``. There are no Parquet files: this feeds
+the symbolic side (loading, rdf_has, Allen relations); bench/synthetic_raw.py adds them.
 
-Vocabulary (DESIGN.md §5, /work/notes/sim-record-contract.md): the episode
+Vocabulary (docs/events.md): the episode
 ``vrlog:pancake_<id>`` is a ``knowrob:RobotExperiment`` with ``knowrob:startTime``,
 ``knowrob:endTime`` (``xsd:double`` seconds) and ``knowrob:taskContext``; objects are
 ``vrlog:pancake_<id>_<model>`` typed with their world class and carrying ``vrdemo:modelName``
@@ -31,10 +32,14 @@ gives the same files, and episode ``k`` is the same whatever the number of episo
 from __future__ import annotations
 
 import argparse
-import json
 import random
 import shutil
+from collections import Counter
 from pathlib import Path
+
+from vrdemo import __version__
+from vrdemo.dataset import SCHEMA_VERSION, DatasetInfo, EpisodeMeta, Layout, dump
+from vrdemo.dataset.layout import EVENTS_FILE, META_FILE
 
 FAILURES = (
     "spill",  # some batter also touches the table
@@ -44,6 +49,7 @@ FAILURES = (
     "no_spatula",  # the spatula is never grasped
 )
 SUCCESS_SHARE = 0.6
+DT = 1 / 120  # the physics step the synthetic episodes claim (meta.json physics)
 BATTER_PARTICLES = 300  # the group's size (vrdemo:particleCount of the batter)
 SPILLED_PARTICLES = 30  # a spill: a tenth of the batter, over the rules' 5% tolerance
 
@@ -192,40 +198,75 @@ def episode_turtle(
     return "\n".join([PREFIXES, episode, *objects, *body])
 
 
+def episode_meta(seed: int, index: int, failure: str | None, events: list) -> EpisodeMeta:
+    """meta.json of a synthetic episode, in the recorder's schema: the fields a recording has
+    (no world snapshot: the scene is not built from a world file), the outcome the events were
+    drawn to show, and ``synthetic``."""
+    episode_id = f"{index:06d}"
+    end = max(event[2] for event in events)
+    classes = Counter(
+        ("knowrob:" if e[0] == "GraspingSomething" else "knowrob_sim:") + e[0] for e in events
+    )
+    return EpisodeMeta.model_validate(
+        {
+            "schema_version": SCHEMA_VERSION,
+            "iri": f"http://vrdemo.org/kb/log#pancake_{episode_id}",
+            "scenario": "pancake",
+            "episode": episode_id,
+            "index": index,
+            "seed": seed * 1_000_003 + index,
+            "base_seed": seed,
+            "instruction": "make a pancake",
+            "params": {},
+            "models": {m: c for m, c in MODELS.items() if m != "batter"},
+            "particle_groups": {"batter": {"class": MODELS["batter"], "count": BATTER_PARTICLES}},
+            "vrdemo_version": __version__,
+            "physics": {
+                "dt": DT,
+                "log_every_steps": 4,
+                "log_rate_hz": 1 / (4 * DT),
+                "detect_every_steps": 12,
+                "detect_rate_hz": 1 / (12 * DT),
+                "solver": {},
+            },
+            "detection": {},
+            "steps": round(end / DT),
+            "sim_seconds": end,
+            "events": dict(sorted(classes.items())),
+            "outcome": {"success": failure is None, "failure": failure},
+            "demonstrator": {"kind": "scripted", "task": "pancake"},
+            "synthetic": True,
+        }
+    )
+
+
 def write_dataset(out: Path, episodes: int, seed: int = 7) -> list[Path]:
     """Write a synthetic dataset of ``episodes`` pancake episodes to ``out`` (replacing what
     is there); returns the episode folders."""
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    (out / "dataset.json").write_text(
-        json.dumps(
-            {
-                "name": f"synthetic-pancake-{episodes}",
-                "schema_version": 1,
-                "synthetic": True,
-                "scenarios": ["pancake"],
-                "seed": seed,
-            },
-            indent=2,
-        )
+    layout = Layout(out)
+    info = DatasetInfo.model_validate(
+        {
+            "name": f"synthetic-pancake-{episodes}",
+            "schema_version": SCHEMA_VERSION,
+            "vrdemo_version": __version__,
+            "scenarios": ["pancake"],
+            "synthetic": True,
+            "seed": seed,
+        }
     )
+    layout.info_path.write_text(dump(info))
     (out / "ontology.ttl").write_text(ONTOLOGY)
     folders = []
     for index in range(episodes):
         episode_id = f"{index:06d}"
         failure, events = episode_plan(seed, index)
-        folder = out / "scenario=pancake" / f"episode={episode_id}"
+        folder = layout.episode_dir("pancake", episode_id)
         folder.mkdir(parents=True)
-        (folder / "events.ttl").write_text(episode_turtle("pancake", episode_id, events))
-        meta = {
-            "iri": f"http://vrdemo.org/kb/log#pancake_{episode_id}",
-            "seed": seed * 1_000_003 + index,
-            "instruction": "make a pancake",
-            "synthetic": True,
-            "outcome": {"success": failure is None, "failure": failure},
-        }
-        (folder / "meta.json").write_text(json.dumps(meta, indent=2))
+        (folder / EVENTS_FILE).write_text(episode_turtle("pancake", episode_id, events))
+        (folder / META_FILE).write_text(dump(episode_meta(seed, index, failure, events)))
         folders.append(folder)
     return folders
 

@@ -3,10 +3,10 @@
     python bench/synthetic_raw.py OUT_DIR -n 50 [--particles 300] [--steps 300] [--seed 7]
 
 writes the event graphs of bench/synthetic.py and, beside each ``events.ttl``, the
-``frames.parquet`` and ``particles.parquet`` of docs/dataset.md (columns, types, rows sorted
-by step, zstd, row groups of whole steps of about 32,768 rows), for benchmarks of the
-computed predicates while no recorded dataset is at hand. Logged steps are evenly spread over
-the episode's time line.
+``frames.parquet``, ``actions.parquet`` and ``particles.parquet`` of docs/dataset.md
+(columns, types, rows sorted by step, zstd, row groups of whole steps of about 32,768 rows),
+for benchmarks of the computed predicates while no recorded dataset is at hand. Logged steps
+are evenly spread over the episode's time line.
 
 The batter is a flat elliptic disc of ``--particles`` particles on the pancake maker, with
 axes drawn per episode, jittered a little at every step. Where the events show the spatula
@@ -24,7 +24,6 @@ from a rigid model) is set to ``--particles``, and meta.json gets the recorder's
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
@@ -32,6 +31,15 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 from synthetic import BATTER_PARTICLES, MODELS, episode_plan, write_dataset
+
+from vrdemo.dataset import EpisodeMeta, dump, read_meta
+from vrdemo.dataset.layout import (
+    ACTIONS_FILE,
+    EVENTS_FILE,
+    FRAMES_FILE,
+    META_FILE,
+    PARTICLES_FILE,
+)
 
 ROW_GROUP_TARGET_ROWS = 32_768
 RIGID = {m: c for m, c in MODELS.items() if m != "batter"}
@@ -144,6 +152,15 @@ def frames_table(steps: np.ndarray, times: np.ndarray, angles: np.ndarray) -> pa
     )
 
 
+def actions_table(steps: np.ndarray, times: np.ndarray) -> pa.Table:
+    """The hand's commanded target at each step: where the hand rests, the grip open."""
+    n = len(steps)
+    x, y, z = (np.full(n, v, np.float32) for v in REST["hand"])
+    rest = {"qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0, "grip": 0.0}
+    columns = {"x": x, "y": y, "z": z} | {c: np.full(n, v, np.float32) for c, v in rest.items()}
+    return pa.table({"step": steps.astype(np.int32), "t": times.astype(np.float64), **columns})
+
+
 def write_raw_dataset(
     out: Path, episodes: int, particles: int = 300, steps: int = 300, seed: int = 7
 ) -> list[Path]:
@@ -159,19 +176,18 @@ def write_raw_dataset(
         angles = turn_angles(times, flip)
         axes = (0.06, 0.06 * float(rng.uniform(0.6, 1.0)))
         states = batter_states(rng, angles, particles, axes)
-        write_parquet(
-            particles_table(step_ids, times, states), folder / "particles.parquet", particles
-        )
+        write_parquet(particles_table(step_ids, times, states), folder / PARTICLES_FILE, particles)
         frames = frames_table(step_ids, times, angles)
-        write_parquet(frames, folder / "frames.parquet", frames.num_rows // steps)
-        meta_path = folder / "meta.json"
-        meta = json.loads(meta_path.read_text())
-        events_ttl = folder / "events.ttl"  # the group's size: that of its raw data
+        write_parquet(frames, folder / FRAMES_FILE, frames.num_rows // steps)
+        pq.write_table(actions_table(step_ids, times), folder / ACTIONS_FILE, compression="zstd")
+        events_ttl = folder / EVENTS_FILE  # the group's size: that of its raw data
         events_ttl.write_text(
             events_ttl.read_text().replace(
                 f"vrdemo:particleCount {BATTER_PARTICLES} .", f"vrdemo:particleCount {particles} ."
             )
         )
+        meta_path = folder / META_FILE
+        meta = read_meta(meta_path).model_dump(mode="json", by_alias=True, exclude_none=True)
         meta |= {
             "steps": int(step_ids[-1]),
             "sim_seconds": end,
@@ -179,7 +195,7 @@ def write_raw_dataset(
             "particle_groups": {"batter": {"class": MODELS["batter"], "count": particles}},
             "expected": {"flipped": flip is not None, "axis_ratio": axes[1] / axes[0]},
         }
-        meta_path.write_text(json.dumps(meta, indent=2))
+        meta_path.write_text(dump(EpisodeMeta.model_validate(meta)))
     return folders
 
 

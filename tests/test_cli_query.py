@@ -83,7 +83,7 @@ def test_budget_stops_a_runaway_query(tmp_path: Path) -> None:
 
 def test_info_on_a_missing_dataset(tmp_path: Path) -> None:
     code, _, err = run("info", str(tmp_path / "nothing"))
-    assert code == 2 and "not a folder" in err
+    assert code == 2 and "nothing: no such dataset folder" in err
 
 
 def test_singleton_variables_are_warned_about(tmp_path: Path) -> None:

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from hand_made import meta, write_dataset
+from hand_made import WORLD, meta, write_dataset
 
 from vrdemo.dataset import Dataset, DatasetError, EpisodeNameError, Layout
 
@@ -100,3 +100,14 @@ def test_a_schema_2_dataset_reads_its_metas_through_the_migration(tmp_path: Path
     episode = Dataset.open(layout.root).episode("pancake_000000")
     assert episode.dataset_version == 2 and episode.meta.world is None
     assert episode.meta.demonstrator.task == "pancake"
+
+
+def test_the_world_snapshot_is_checked_against_its_hash(two_scenarios: Layout) -> None:
+    path = two_scenarios.episode_dir("pancake", "000002") / "meta.json"
+    path.write_text(json.dumps(meta("pancake", "000002", world_sha256="0" * 64)))
+    dataset = Dataset.open(two_scenarios.root)
+    assert dataset.episode("pancake_000001").world == WORLD
+    episode = dataset.episode("pancake_000002")
+    assert episode.meta.world == WORLD  # read; the hash is checked where the world is used
+    with pytest.raises(DatasetError, match=r"world_sha256: does not match the world snapshot"):
+        episode.world  # noqa: B018

@@ -93,3 +93,17 @@ def test_an_episode_that_is_a_file_is_an_error(two_scenarios: Layout) -> None:
     (two_scenarios.scenario_dir("pizza") / "episode=000005").write_text("")
     with pytest.raises(DatasetError, match="not an episode folder"):
         two_scenarios.episode_folders()
+
+
+@pytest.mark.parametrize("name", ["scenario=pan.cake", "scenario="])
+def test_a_malformed_scenario_folder_is_an_error(two_scenarios: Layout, name: str) -> None:
+    (two_scenarios.root / name).mkdir()
+    with pytest.raises(DatasetError, match="not a scenario folder") as caught:
+        two_scenarios.episode_folders()
+    assert caught.value.path == two_scenarios.root / name
+
+
+def test_other_entries_beside_the_scenarios_are_allowed(two_scenarios: Layout) -> None:
+    (two_scenarios.root / "ontology.ttl").write_text("")
+    (two_scenarios.root / "notes").mkdir()
+    assert len(two_scenarios.episode_folders()) == 6

@@ -111,7 +111,6 @@ def test_bad_dataset_json_names_the_file_and_field(tmp_path: Path, text: str, me
         ({"demonstrator": {"kind": "robot"}}, "demonstrator.kind: is 'robot', expected"),
         ({"demonstrator": {"kind": "scripted"}}, "demonstrator: task: a scripted demonstrator"),
         ({"physics": {"dt": 0.01}}, "physics.log_every_steps: missing"),
-        ({"world_sha256": "0" * 64}, "world_sha256: does not match the world snapshot"),
         ({"world_sha256": None}, "world_sha256: given without world"),
         ({"iri": 3}, "iri: input should be a valid string"),
     ],

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -10,14 +11,15 @@ import time
 from pathlib import Path
 
 import pytest
+from hand_made import write_info
 from typer.testing import CliRunner
 
 import vrdemo.export.lerobot as lerobot_module
 from vrdemo.cli import app
+from vrdemo.dataset import Dataset, EpisodeNameError
 from vrdemo.dataset.atomic import TEMP_SUFFIX
 from vrdemo.export import ExportError, export_events, export_lerobot
 from vrdemo.kb import DatasetError
-from vrdemo.kb.raw import discover_episodes
 
 runner = CliRunner()
 
@@ -28,7 +30,7 @@ def copy_dataset(dataset: Path, to: Path) -> Path:
 
 
 def first(dataset: Path) -> tuple[str, str]:
-    episode = min(discover_episodes(dataset).values(), key=lambda e: (e.scenario, e.id))
+    episode = min(Dataset.open(dataset).episodes.values(), key=lambda e: (e.scenario, e.id))
     return episode.scenario, episode.id
 
 
@@ -92,14 +94,15 @@ def test_leftovers_of_a_killed_export_are_removed(dataset: Path, tmp_path: Path)
 
 def test_bad_selections_are_clear(dataset: Path, tmp_path: Path) -> None:
     scenario, _ = first(dataset)
-    with pytest.raises(ExportError, match="no episode 999999"):
+    with pytest.raises(EpisodeNameError, match="no episode 999999 in scenario"):
         export_lerobot(dataset, tmp_path / "a", scenario=scenario, episodes=["999999"])
-    with pytest.raises(ExportError, match="no scenario 'nosuch'"):
+    with pytest.raises(EpisodeNameError, match="no scenario 'nosuch'"):
         export_lerobot(dataset, tmp_path / "a", scenario="nosuch")
     with pytest.raises(DatasetError, match="no such dataset folder"):
         export_lerobot(tmp_path / "missing", tmp_path / "a")
     empty = tmp_path / "empty"
-    (empty / "scenario=pancake").mkdir(parents=True)
+    write_info(empty, ["pancake"])
+    (empty / "scenario=pancake").mkdir()
     with pytest.raises(ExportError, match="no complete episode"):
         export_events(empty, tmp_path / "a.parquet")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["empty"]
@@ -113,15 +116,21 @@ def test_two_scenarios_need_a_choice(dataset: Path, tmp_path: Path) -> None:
     # The same episode under another scenario: its IRIs renamed in meta.json and events.ttl.
     for name in ("meta.json", "events.ttl"):
         text = (other / name).read_text()
-        (other / name).write_text(text.replace(f"{scenario}_{episode_id}", f"other_{episode_id}"))
+        text = text.replace(f"{scenario}_{episode_id}", f"other_{episode_id}")
+        (other / name).write_text(text.replace(f'"scenario": "{scenario}"', '"scenario": "other"'))
+    info = json.loads((copy / "dataset.json").read_text())
+    (copy / "dataset.json").write_text(
+        json.dumps(info | {"scenarios": [*info["scenarios"], "other"]})
+    )
     with pytest.raises(ExportError, match="--scenario"):
         export_lerobot(copy, tmp_path / "out")
     export_lerobot(copy, tmp_path / "out", scenario="other")
-    summary = export_events(copy, tmp_path / "both.parquet", episodes=[episode_id])
-    holding = copy.glob(f"scenario=*/episode={episode_id}")  # data/sample has two scenarios
-    expected = {folder.parent.name.removeprefix("scenario="): 1 for folder in holding}
-    assert summary.by_scenario == expected
-    assert expected[scenario] == expected["other"] == 1
+    # An id that two scenarios have names neither: the scenario, or a fuller name, says which.
+    with pytest.raises(EpisodeNameError, match="is in several scenarios"):
+        export_events(copy, tmp_path / "both.parquet", episodes=[episode_id])
+    names = [f"{scenario}_{episode_id}", f"vrlog:other_{episode_id}"]
+    summary = export_events(copy, tmp_path / "both.parquet", episodes=names)
+    assert summary.by_scenario == {scenario: 1, "other": 1}
 
 
 def test_a_corrupt_file_is_named(dataset: Path, tmp_path: Path) -> None:
@@ -135,14 +144,15 @@ def test_a_corrupt_file_is_named(dataset: Path, tmp_path: Path) -> None:
     assert not (tmp_path / "out").exists()
 
 
-def test_a_dataset_recorded_without_targets_is_refused(dataset: Path, tmp_path: Path) -> None:
-    """A dataset of schema 1 (before the recorder logged the hand's target) has no action."""
+def test_an_episode_without_its_targets_is_refused(dataset: Path, tmp_path: Path) -> None:
+    """An episode folder without actions.parquet is incomplete (a dataset of schema 1, from
+    before the recorder logged the hand's target, is refused by its dataset.json)."""
     copy = copy_dataset(dataset, tmp_path)
     scenario, _ = first(copy)
     lacking = sorted(copy.glob(f"scenario={scenario}/episode=*/actions.parquet"))
     for path in lacking:
         path.unlink()
-    with pytest.raises(DatasetError, match="re-record") as caught:
+    with pytest.raises(DatasetError, match="missing") as caught:
         export_lerobot(copy, tmp_path / "out", scenario=scenario)
     assert caught.value.path == lacking[0]
     assert not (tmp_path / "out").exists()
@@ -161,14 +171,13 @@ def test_a_dataset_recorded_without_targets_is_refused(dataset: Path, tmp_path: 
     )
     assert result.exit_code == 2 and f"{lacking[0]}: missing" in result.output
     assert "Traceback" not in result.output
-    export_events(copy, tmp_path / "events.parquet")  # the other exports need no targets
 
 
 def test_command_exports_and_reports(dataset: Path, tmp_path: Path) -> None:
     out = tmp_path / "events.nt"
     result = runner.invoke(app, ["export", "triples", "--data", str(dataset), "--out", str(out)])
     assert result.exit_code == 0, result.output
-    assert f"{out}: {len(discover_episodes(dataset))} episodes" in result.output
+    assert f"{out}: {len(Dataset.open(dataset).episodes)} episodes" in result.output
     assert "triples" in result.output and out.is_file()
 
 

@@ -103,20 +103,20 @@ def test_the_cameras_draw_the_recorded_world(short_dataset: Path, tmp_path: Path
     """The world comes from each episode's meta.json snapshot; a broken one is named."""
     import shutil
 
+    from vrdemo.dataset import Dataset, DatasetError, world_digest
     from vrdemo.export import export_lerobot
-    from vrdemo.export.cameras import episode_world
-    from vrdemo.kb import DatasetError
-    from vrdemo.kb.raw import discover_episodes
+    from vrdemo.viz.bodies import episode_world
 
-    episode = min(discover_episodes(short_dataset).values(), key=lambda e: e.id)
-    assert isinstance(episode.meta.get("world"), dict)
-    assert set(episode_world(episode).objects) == set(episode.meta["world"]["objects"])
+    episode = min(Dataset.open(short_dataset).episodes.values(), key=lambda e: e.id)
+    assert isinstance(episode.world, dict)
+    assert set(episode_world(episode).objects) == set(episode.world["objects"])
     copy = Path(shutil.copytree(short_dataset, tmp_path / "copy"))
     meta_path = copy / episode.folder.relative_to(short_dataset) / "meta.json"
     meta = json.loads(meta_path.read_text())
     meta["world"]["objects"] = "nothing"
+    meta["world_sha256"] = world_digest(meta["world"])  # a snapshot that hashes but does not parse
     meta_path.write_text(json.dumps(meta))
-    with pytest.raises(DatasetError, match=r"meta\.json"):
+    with pytest.raises(DatasetError, match=r"meta\.json: world\.objects: "):
         export_lerobot(copy, tmp_path / "out", cameras=["scene:64x64"])
     assert not (tmp_path / "out").exists()
 

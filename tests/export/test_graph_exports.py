@@ -9,9 +9,9 @@ import pyarrow.parquet as pq
 import pytest
 from rdflib import RDF, Graph, URIRef
 
+from vrdemo.dataset import Dataset
 from vrdemo.export import ExportError, export_events, export_triples
 from vrdemo.export.events import END, MODEL_NAME, START, SUB_ACTION
-from vrdemo.kb.raw import discover_episodes
 from vrdemo.ontology import ONTOLOGY_PATH
 
 
@@ -19,7 +19,7 @@ def source_graph(dataset: Path, ontology: bool) -> Graph:
     graph = Graph()
     if ontology:
         graph.parse(ONTOLOGY_PATH, format="turtle")
-    for episode in discover_episodes(dataset).values():
+    for episode in Dataset.open(dataset).episodes.values():
         graph.parse(episode.folder / "events.ttl", format="turtle")
     return graph
 
@@ -34,7 +34,7 @@ def test_triples_reparse_to_the_sources(
     expected = source_graph(dataset, ontology=True)
     assert len(exported) == len(expected)
     assert set(exported) == set(expected)
-    assert summary.episodes == len(discover_episodes(dataset))
+    assert summary.episodes == len(Dataset.open(dataset).episodes)
 
 
 def test_triples_without_the_ontology(dataset: Path, tmp_path: Path) -> None:
@@ -54,7 +54,7 @@ def test_events_table_matches_the_event_graphs(dataset: Path, tmp_path: Path) ->
     summary = export_events(dataset, out)
     rows = pq.read_table(out).to_pylist()
     assert summary.rows == len(rows)
-    episodes = discover_episodes(dataset)
+    episodes = Dataset.open(dataset).episodes
     assert {r["episode"] for r in rows} <= set(episodes)
     for iri, episode in episodes.items():
         graph = Graph().parse(episode.folder / "events.ttl", format="turtle")
@@ -81,7 +81,7 @@ def test_events_table_matches_the_event_graphs(dataset: Path, tmp_path: Path) ->
 
 
 def test_events_of_one_episode(dataset: Path, tmp_path: Path) -> None:
-    episode = min(discover_episodes(dataset).values(), key=lambda e: (e.scenario, e.id))
+    episode = min(Dataset.open(dataset).episodes.values(), key=lambda e: (e.scenario, e.id))
     out = tmp_path / "one.parquet"
     export_events(dataset, out, scenario=episode.scenario, episodes=[episode.id])
     assert {r["episode"] for r in pq.read_table(out).to_pylist()} == {episode.iri}

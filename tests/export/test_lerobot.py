@@ -13,9 +13,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
+from vrdemo.dataset import Dataset, Episode
 from vrdemo.export import export_lerobot
 from vrdemo.export.frames import POSE
-from vrdemo.kb.raw import Episode, discover_episodes
 
 pytestmark = pytest.mark.filterwarnings("error")
 
@@ -28,7 +28,7 @@ def exported(dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def first_scenario(dataset: Path) -> str:
-    return min(e.scenario for e in discover_episodes(dataset).values())
+    return min(e.scenario for e in Dataset.open(dataset).episodes.values())
 
 
 def info_of(out: Path) -> dict[str, Any]:
@@ -41,7 +41,7 @@ def episode_rows(out: Path) -> list[dict[str, Any]]:
 
 def sources(dataset: Path, out: Path) -> list[tuple[int, Episode]]:
     """(export episode index, source episode) from the episodes' provenance columns."""
-    by_iri = discover_episodes(dataset)
+    by_iri = Dataset.open(dataset).episodes
     return [(r["episode_index"], by_iri[r["vrdemo/source_iri"]]) for r in episode_rows(out)]
 
 
@@ -85,7 +85,7 @@ def test_frames_match_the_source_episode_by_episode(dataset: Path, exported: Pat
     assert len(pairs) == info_of(exported)["total_episodes"]
     start = 0
     for index, episode in pairs:
-        every = episode.meta["physics"]["log_every_steps"]
+        every = episode.meta.physics.log_every_steps
         frames = pq.read_table(episode.frames).to_pylist()
         hand = [r for r in frames if r["model"] == "hand" and r["link"] == "base"]
         on_grid = [r for r in hand if r["step"] % every == 0]
@@ -108,7 +108,7 @@ def test_frames_match_the_source_episode_by_episode(dataset: Path, exported: Pat
         done = columns["next.done"][rows]
         assert done[-1] and not done[:-1].any()
         success = columns["next.success"][rows]
-        assert success[-1] == episode.meta["outcome"]["success"] and not success[:-1].any()
+        assert success[-1] == episode.meta.success and not success[:-1].any()
         start = rows.stop
     assert start == len(columns["index"])
 
@@ -119,7 +119,7 @@ def test_objects_and_particles_match_the_source(dataset: Path, exported: Path) -
     env_names = info["features"]["observation.environment_state"]["names"]
     slot_names = info["features"]["observation.particles_mask"]["names"]
     index, episode = sources(dataset, exported)[-1]
-    every = episode.meta["physics"]["log_every_steps"]
+    every = episode.meta.physics.log_every_steps
     rows = np.flatnonzero(columns["episode_index"] == index)
     k = len(rows) // 2
     step = k * every
@@ -169,20 +169,21 @@ def test_episodes_tasks_and_provenance(dataset: Path, exported: Path) -> None:
     frames = pq.read_table(exported / "data/chunk-000/file-000.parquet").to_pydict()
     for index, episode in sources(dataset, exported):
         row = episodes[index]
-        assert row["vrdemo/seed"] == episode.meta["seed"]
+        assert row["vrdemo/seed"] == episode.meta.seed
         assert (row["vrdemo/scenario"], row["vrdemo/source_episode"]) == (
             episode.scenario,
             episode.id,
         )
+        meta = episode.meta.model_dump(mode="json", by_alias=True, exclude_none=True)
         for key in ("params", "outcome", "physics"):
-            assert json.loads(row[f"vrdemo/{key}"]) == episode.meta[key]
-        assert row["vrdemo/success"] == episode.meta["outcome"]["success"]
-        demonstrator = episode.meta.get("demonstrator")
+            assert json.loads(row[f"vrdemo/{key}"]) == meta[key]
+        assert row["vrdemo/success"] == episode.meta.success
+        demonstrator = meta["demonstrator"]
         assert row["vrdemo/demonstrator"] == (
             demonstrator and json.dumps(demonstrator, sort_keys=True)
         )
-        assert row["tasks"] == [episode.meta["instruction"]]
-        assert episode.meta["instruction"] in tasks
+        assert row["tasks"] == [episode.meta.instruction]
+        assert episode.meta.instruction in tasks
         # Every frame names its source too (LeRobot's delete and split keep frame columns).
         rows = range(row["dataset_from_index"], row["dataset_to_index"])
         assert {frames["vrdemo.source_iri"][k] for k in rows} == {episode.iri}

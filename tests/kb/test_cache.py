@@ -9,8 +9,9 @@ from types import ModuleType
 
 import pytest
 
+from vrdemo.dataset import DatasetError
+from vrdemo.dataset.atomic import temp_name
 from vrdemo.kb.cache import CACHE_DIR, MANIFEST
-from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.rdf import RdfStore
 from vrdemo.kb.vocabulary import KNOWROB
 from vrdemo.logic.terms import IRI
@@ -115,12 +116,21 @@ def test_a_removed_episode_leaves_the_store(dataset: Path) -> None:
 
 
 def test_leftover_temporary_folders_are_not_episodes(dataset: Path) -> None:
-    partial = dataset / "scenario=pancake" / "episode=000009.vrdemo-tmp"
+    partial = dataset / "scenario=pancake" / temp_name("episode=000009")
     partial.mkdir()
     (partial / "events.ttl").write_text("this is half an episode")
-    (dataset / "scenario=pancake" / "notes.ttl").write_text("not an episode either")
     store = RdfStore.open(dataset)
     assert store.report is not None and store.report.files == 5
+
+
+@pytest.mark.parametrize("stray", ["episode=000009.vrdemo-tmp", "notes.ttl"])
+def test_a_stray_entry_of_a_scenario_folder_is_an_error(dataset: Path, stray: str) -> None:
+    # A Hive reader (DuckDB's scenario=*/episode=*) would take it for an episode.
+    path = dataset / "scenario=pancake" / stray
+    path.mkdir() if stray.startswith("episode=") else path.write_text("not an episode")
+    with pytest.raises(DatasetError, match="not an episode folder") as caught:
+        RdfStore.open(dataset)
+    assert caught.value.path == path
 
 
 def test_the_episode_files_are_never_written(dataset: Path) -> None:

@@ -10,6 +10,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from hand_made import write_actions, write_info, write_meta
 
 from vrdemo.kb import DatasetError, KnowledgeBase
 from vrdemo.kb.computed import disc_coverage, particles_flipped, roundness
@@ -96,11 +97,9 @@ def write_episode(
         }
     )
     pq.write_table(frames, folder / "frames.parquet")
-    meta = {
-        "iri": iri,
-        "outcome": {"success": True},
-    }
-    (folder / "meta.json").write_text(json.dumps(meta))
+    write_actions(folder, steps)
+    write_meta(folder, "pancake", episode_id, surfaces={})
+    write_info(root, ["pancake"])
     (folder / "events.ttl").write_text(
         f"""@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
 @prefix vrdemo: <http://vrdemo.org/kb/vrdemo.owl#> .
@@ -120,7 +119,6 @@ BOTTLE = np.random.default_rng(5).random((300, 3)) * 0.05 + np.array([0.5, 0.5, 
 def dataset(tmp_path: Path) -> tuple[Path, list[str]]:
     root = tmp_path / "data"
     root.mkdir()
-    (root / "dataset.json").write_text('{"name": "t", "schema_version": 1}')
     pancake = disc()
     shift = np.array([0.3, -0.1, 0.05])
     iris = [
@@ -324,22 +322,23 @@ def test_a_malformed_surface_names_meta_json_and_the_field(tmp_path: Path) -> No
     root.mkdir()
     iri = write_episode(root, 0, [disc(), disc()], [0, 0])
     with_surfaces(root, 0, {"pancake_maker": {"shape": "triangle", "centre": [0, 0, 0]}})
-    with pytest.raises(DatasetError, match=r"meta\.json: surfaces\.pancake_maker\.shape"):
+    with pytest.raises(DatasetError, match=r"meta\.json: surfaces\.pancake_maker: unknown kind"):
         KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
     with_surfaces(root, 0, {"pancake_maker": {"shape": "disc", "centre": [0, 0]}})
-    with pytest.raises(DatasetError, match=r"surfaces\.pancake_maker\.centre: not 3 numbers"):
+    with pytest.raises(DatasetError, match=r"surfaces\.pancake_maker\.centre\.2: missing"):
         KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
     with_surfaces(root, 0, {"pancake_maker": {"shape": "disc", "centre": [0, 0, 0]}})
     with pytest.raises(DatasetError, match=r"surfaces\.pancake_maker\.radius: missing"):
         KnowledgeBase.open(root).ask(f"particles_at('{iri}', on(batter, pancake_maker), 0, P)")
 
 
-def test_two_episodes_with_one_iri_are_an_error(dataset: tuple[Path, list[str]]) -> None:
+def test_a_meta_json_with_another_episodes_iri_is_an_error(dataset: tuple[Path, list[str]]) -> None:
     root, iris = dataset
     meta = root / "scenario=pancake" / "episode=000001" / "meta.json"
     meta.write_text(json.dumps(json.loads(meta.read_text()) | {"iri": iris[0]}))
-    with pytest.raises(DatasetError, match="is also the IRI of"):
-        KnowledgeBase.open(root)
+    episode = KnowledgeBase.open(root).episodes[iris[1]]  # the IRI is the folder's
+    with pytest.raises(DatasetError, match=r"iri: .*, but the episode's folder says"):
+        episode.meta  # noqa: B018 (read on first use)
 
 
 def test_coverage_of_a_round_support() -> None:

@@ -11,7 +11,6 @@ are bound too, and a dataset folder whose name holds glob wildcards reads its ow
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 
@@ -19,6 +18,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from hand_made import write_actions, write_info, write_meta
 from rdflib import RDF, Graph, Literal, Namespace, URIRef
 
 from vrdemo.kb import KnowledgeBase
@@ -112,7 +112,9 @@ def write_hostile_episode(root: Path) -> None:
     hand = URIRef(f"{IRI}_hand")
     graph.add((hand, VRDEMO.modelName, Literal("hand")))
     graph.serialize(folder / "events.ttl", format="turtle")
-    (folder / "meta.json").write_text(json.dumps({"iri": IRI}))
+    write_actions(folder, steps)
+    write_meta(folder, "pancake", "000000")
+    write_info(root, ["pancake"])
 
 
 @pytest.fixture(scope="module")

@@ -48,7 +48,7 @@ def test_flip_and_roundness_as_drawn(tmp_path: Path, synthetic_raw: ModuleType) 
     assert len(answers) == 8
     flips = set()
     for row in answers:
-        expected = kb.episodes[row["Ep"].full].meta["expected"]
+        expected = kb.episodes[row["Ep"].full].meta.model_extra["expected"]
         assert row["Flip"] is expected["flipped"]
         assert row["Roundness"] == pytest.approx(expected["axis_ratio"] ** 2, abs=0.08)
         flips.add(row["Flip"])

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from viz_data import LEFT_IN_BOTTLE, PANCAKES, PARTICLES
 
+from vrdemo.dataset import Episode, EpisodeNameError
 from vrdemo.kb import KnowledgeBase
-from vrdemo.kb.raw import Episode
 from vrdemo.viz import PlotRequest, SelectionError, make_plot
-from vrdemo.viz.bodies import world_spec
+from vrdemo.viz.bodies import episode_worlds
 from vrdemo.viz.plots import open_knowledge_base
 from vrdemo.viz.pouring import pour_cases
 from vrdemo.viz.render import Camera, render_episode
@@ -167,10 +167,10 @@ def test_sauce_before_and_after_with_the_spoon_path(synthetic, tmp_path):
         (
             "timeline",
             {"episode": "000042"},
-            "no episode 000042 in the dataset (there are 5: 000000 … 000003)",
+            "no episode 000042 (5 episodes; close matches: 000002",
         ),
-        ("shapes", {"episode": "10"}, "no pancake episode 10 in the dataset"),
-        ("timeline", {"episode": "0"}, "exists in several scenarios (pancake, pizza): give --sc"),
+        ("shapes", {"episode": "10"}, "no episode 10 in scenario pancake (4 episodes"),
+        ("timeline", {"episode": "0"}, "is in several scenarios (pancake, pizza): name it"),
         ("timeline", {"goal": "episode(Ep), fail"}, "the goal has no answers: episode(Ep), fail"),
         ("pour", {"goal": "X = 1"}, "the goal does not bind Ep to an episode: X = 1"),
         ("pour", {"goal": "Ep = 3"}, "the goal binds Ep to 3, not an episode"),
@@ -180,7 +180,7 @@ def test_sauce_before_and_after_with_the_spoon_path(synthetic, tmp_path):
 )
 def test_a_bad_selection_is_a_clear_error(synthetic, tmp_path, kind, options, message):
     data, _ = synthetic
-    with pytest.raises(SelectionError) as error:
+    with pytest.raises((SelectionError, EpisodeNameError)) as error:
         make_plot(PlotRequest(kind, data, tmp_path / "x.png", **options))
     assert message in str(error.value)
     assert not (tmp_path / "x.png").exists()
@@ -234,7 +234,8 @@ def test_sample_trajectory_of_the_spatula(sample, tmp_path):
 def test_sample_shapes_draw_each_class_up_to_four(sample, tmp_path):
     first_episode(sample, "pancake")
     kb = open_knowledge_base(sample, [])
-    cases, _ = pour_cases(kb, select(kb, "pancake"), world_spec("pancake"))
+    selection = select(kb, "pancake")
+    cases, _ = pour_cases(kb, selection, episode_worlds(s.episode for s in selection.chosen))
     figure, _ = plot("shapes", sample, tmp_path / "s.png")
     per_class = [sum(1 for c in cases if c.roundness_class == k) for k in range(3)]
     drawn = sum(1 for a in figure.figure.axes if a.collections)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vrdemo.viz import OutputError, SelectionError
+from vrdemo.dataset import EpisodeNameError
+from vrdemo.viz import OutputError
 from vrdemo.viz.render import Camera, render_episode
 
 SMALL = Camera(width=64, height=48)
@@ -47,7 +48,7 @@ def test_an_mp4_is_written_when_imageio_ffmpeg_is_installed(synthetic, tmp_path)
 
 def test_bad_renders_are_clear_errors(synthetic, tmp_path):
     data, _ = synthetic
-    with pytest.raises(SelectionError, match="no episode 000077"):
+    with pytest.raises(EpisodeNameError, match="no episode 000077"):
         render_episode(data, "000077", tmp_path / "e.gif", camera=SMALL)
     with pytest.raises(OutputError, match=r"not '\.avi'"):
         render_episode(data, "1", tmp_path / "e.avi", camera=SMALL)

@@ -44,7 +44,7 @@ def test_a_bad_selection_exits_2_without_a_traceback(synthetic, tmp_path):
     data, _ = synthetic
     out = str(tmp_path / "x.png")
     for args, message in [
-        (("--episode", "9"), "error: no episode 9 in the dataset"),
+        (("--episode", "9"), "data: no episode 9 (5 episodes"),
         (("--goal", "episode(Ep), fail"), "error: the goal has no answers"),
         (("--goal", "X = 1"), "error: the goal does not bind Ep"),
         (("--goal", "nope(Ep)"), "existence error: unknown predicate nope/1"),
@@ -82,13 +82,14 @@ def test_render_of_an_unknown_episode_exits_2(synthetic, tmp_path):
     code, _, err = run(
         "render", "--data", str(data), "--episode", "5", "--out", str(tmp_path / "e.gif")
     )
-    assert code == 2 and "error: no episode 5" in err
+    assert code == 2 and "data: no episode 5 (5 episodes" in err
 
 
 def test_scenario_tells_which_episode_an_id_means(synthetic, tmp_path):
     data, _ = synthetic
     args = ("plot", "timeline", "--data", str(data), "--out", str(tmp_path / "t.png"))
     code, _, err = run(*args, "--episode", "0")
-    assert code == 2 and "exists in several scenarios (pancake, pizza): give --scenario" in err
+    assert code == 2 and "is in several scenarios (pancake, pizza)" in err
+    assert "pancake_000000 or give its scenario (--scenario)" in " ".join(err.split())
     code, out, _ = run(*args, "--episode", "0", "--scenario", "pizza")
     assert code == 0 and "6 events in 6 rows" in out

@@ -15,7 +15,6 @@ Each episode has the four files of docs/dataset.md, in the recorder's vocabulary
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,7 +22,13 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+import yaml
+from hand_made import write_actions, write_info, write_meta
 
+from vrdemo.dataset import world_digest
+from vrdemo.sim.spec import WorldSpec, load_world_spec, world_spec_from
+
+REPO = Path(__file__).resolve().parents[2]
 VRLOG = "http://vrdemo.org/kb/log#"
 TIMES = np.round(np.arange(0, 121) * 0.1, 6)
 TABLE_TOP = 0.75
@@ -203,29 +208,37 @@ def write_episode(
     frames: pa.Table,
     particles: pa.Table,
     events: list[tuple],
+    world: dict,
 ) -> None:
+    """One episode, recorded (as its meta.json says) in ``world``, a resolved world file."""
     episode_id = f"{index:06d}"
     iri = f"{VRLOG}{scenario}_{episode_id}"
     folder = root / f"scenario={scenario}" / f"episode={episode_id}"
     folder.mkdir(parents=True)
     pq.write_table(frames, folder / "frames.parquet")
     pq.write_table(particles, folder / "particles.parquet")
-    meta = {
-        "iri": iri,
-        "scenario": scenario,
-        "episode": episode_id,
-        "index": index,
-        "models": objects,
-        "particle_groups": {g: {"class": c, "count": n} for g, (c, n) in groups.items()},
-        "steps": len(TIMES),
-        "sim_seconds": float(TIMES[-1]),
-        "outcome": {"success": True},
-    }
-    (folder / "meta.json").write_text(json.dumps(meta))
+    write_actions(folder, range(len(TIMES)), 0.1)
+    write_meta(
+        folder,
+        scenario,
+        episode_id,
+        models=objects,
+        surfaces={},
+        particle_groups={g: {"class": c, "count": n} for g, (c, n) in groups.items()},
+        steps=len(TIMES),
+        sim_seconds=float(TIMES[-1]),
+        world=world,
+        world_sha256=world_digest(world),
+    )
     (folder / "events.ttl").write_text(events_ttl(iri, objects, groups, events))
 
 
+def resolved(world: WorldSpec) -> dict:
+    return world.model_dump(mode="json", by_alias=True)
+
+
 def pancake_episode(root: Path, case: PancakeCase) -> None:
+    world = resolved(load_world_spec(REPO / "worlds" / "pancake.yaml"))
     objects = {
         "batter_bottle": "knowrob:Mondamin",
         "spatula": "knowrob:Spatula",
@@ -311,6 +324,7 @@ def pancake_episode(root: Path, case: PancakeCase) -> None:
                 {"knowrob_sim:inContact": ["spatula", "batter"]},
             ),
         ],
+        world,
     )
 
 
@@ -390,15 +404,14 @@ def pizza_episode(root: Path, index: int) -> None:
                 },
             ),
         ],
+        resolved(world_spec_from(yaml.safe_load(PIZZA_WORLD), "pizza.yaml")),
     )
 
 
 def write_dataset(root: Path) -> Path:
     """Four pancake episodes (PANCAKES) and one pizza episode; returns the pizza world file."""
     root.mkdir(parents=True)
-    (root / "dataset.json").write_text(
-        json.dumps({"name": "synthetic", "schema_version": 1, "scenarios": ["pancake", "pizza"]})
-    )
+    write_info(root, ["pancake", "pizza"])
     for case in PANCAKES:
         pancake_episode(root, case)
     pizza_episode(root, 0)  # the same id as a pancake episode: ids are per scenario

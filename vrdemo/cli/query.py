@@ -67,8 +67,10 @@ def query(
 
 def default_dataset() -> Path | None:
     """data/sample under the current folder, else the one shipped beside the package."""
+    from vrdemo.dataset import Layout
+
     for candidate in (Path("data/sample"), Path(__file__).resolve().parents[2] / "data/sample"):
-        if (candidate / "dataset.json").is_file():
+        if Layout(candidate).info_path.is_file():
             return candidate
     return None
 
@@ -84,11 +86,13 @@ def info(data: Annotated[Path, typer.Argument(help="A dataset folder.")]) -> Non
     except DatasetError as error:
         fail(f"error: {error}")
         return
-    by_scenario: dict[str, list[bool | None]] = {}
-    for episode in episodes:
-        outcome = episode.meta.get("outcome", {})
-        success = outcome.get("success") if isinstance(outcome, dict) else None
-        by_scenario.setdefault(episode.scenario, []).append(success)
+    by_scenario: dict[str, list[bool]] = {}
+    try:  # every meta.json is read here: a bad one is named
+        for episode in episodes:
+            by_scenario.setdefault(episode.scenario, []).append(episode.meta.success)
+    except DatasetError as error:
+        fail(f"error: {error}")
+        return
     size = sum(
         f.stat().st_size for f in data.rglob("*") if f.is_file() and ".vrdemo-cache" not in f.parts
     )

@@ -96,7 +96,7 @@ def check_dataset(root: Path, *, hashes: bool = True) -> CheckReport:
             )
         for path, episode_id in episode_folders(folder, report):
             report.episodes += 1
-            episode = Episode(scenario, episode_id, path, info.schema_version)
+            episode = Episode(scenario, episode_id, str(path), info.schema_version)
             report.problems += check_episode(episode, hashes, report)
     report.problems.sort(key=lambda problem: str(problem.path))
     report.seconds = time.perf_counter() - started

@@ -19,6 +19,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 from vrdemo.dataset.errors import DatasetError, EpisodeNameError
 from vrdemo.dataset.layout import (
@@ -30,7 +31,14 @@ from vrdemo.dataset.layout import (
     PARTICLES_FILE,
     Layout,
 )
-from vrdemo.dataset.models import SCHEMA_VERSION, DatasetInfo, EpisodeMeta, read_info, read_meta
+from vrdemo.dataset.models import (
+    SCHEMA_VERSION,
+    DatasetInfo,
+    EpisodeMeta,
+    read_info,
+    read_meta,
+    world_digest,
+)
 from vrdemo.dataset.vocabulary import VRLOG, episode_iri, episode_name
 
 CURIE_PREFIX = "vrlog:"
@@ -42,8 +50,12 @@ class Episode:
 
     scenario: str
     id: str
-    folder: Path
+    location: str  # the folder; a string, as a Path costs more to make than the listing
     dataset_version: int = SCHEMA_VERSION  # dataset.json's: the version of a meta.json without
+
+    @cached_property
+    def folder(self) -> Path:
+        return Path(self.location)
 
     @property
     def name(self) -> str:
@@ -75,6 +87,17 @@ class Episode:
         return self.folder / EVENTS_FILE
 
     @cached_property
+    def world(self) -> dict[str, Any] | None:
+        """The world snapshot of meta.json, checked against its ``world_sha256``; None when
+        the episode keeps none (schema 2, or a scene not built from a world file)."""
+        world = self.meta.world
+        if world is not None and world_digest(world) != self.meta.world_sha256:
+            raise DatasetError(
+                self.meta_path, "does not match the world snapshot (was it edited?)", "world_sha256"
+            )
+        return world
+
+    @cached_property
     def meta(self) -> EpisodeMeta:
         """meta.json, read on first use; it must name the episode its folder is."""
         meta = read_meta(self.meta_path, self.dataset_version)
@@ -98,11 +121,12 @@ class Dataset:
         self.episodes: dict[str, Episode] = {}
         self._by_name: dict[str, Episode] = {}
         for episode in episodes:
-            other = self._by_name.get(episode.name)
+            name = episode.name
+            other = self._by_name.get(name)
             if other is not None:  # pancake_x_1 and pancake/x_1 would share an IRI
                 raise DatasetError(episode.folder, f"has the IRI of {other.folder} ({episode.iri})")
-            self._by_name[episode.name] = episode
-            self.episodes[episode.iri] = episode
+            self._by_name[name] = episode
+            self.episodes[VRLOG + name] = episode
 
     @classmethod
     def open(cls, root: str | Path, files: tuple[str, ...] = EPISODE_FILES) -> Dataset:
@@ -125,7 +149,9 @@ class Dataset:
                 layout.info_path, f"does not list {scenario!r}, which has a folder", "scenarios"
             )
         return cls(
-            root, info, (Episode(f.scenario, f.id, f.folder, info.schema_version) for f in folders)
+            root,
+            info,
+            (Episode(f.scenario, f.id, f.location, info.schema_version) for f in folders),
         )
 
     @property
@@ -161,8 +187,8 @@ class Dataset:
             scenarios = ", ".join(e.scenario for e in found)
             raise EpisodeNameError(
                 self.root,
-                f"episode {name} is in several scenarios ({scenarios}): give the scenario, "
-                f"or name it {found[0].name}",
+                f"episode {name} is in several scenarios ({scenarios}): name it "
+                f"{found[0].name} or give its scenario (--scenario)",
             )
         raise EpisodeNameError(self.root, self._unknown(name, scenario, candidates))
 

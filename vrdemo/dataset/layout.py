@@ -48,13 +48,26 @@ def partition_value(key: str, name: str) -> str | None:
     return value if sep and head == key and _VALUE.fullmatch(value) else None
 
 
+def scenario_of(path: Path, is_dir: bool) -> str | None:
+    """The scenario of a folder ``scenario=<s>``; None for an entry not named so; an error for
+    one named so that breaks the rule (a Hive reader would still read it)."""
+    if not path.name.startswith(partition(SCENARIO_KEY, "")):
+        return None
+    scenario = partition_value(SCENARIO_KEY, path.name)
+    if scenario is None or not is_dir:
+        raise DatasetError(
+            path, "not a scenario folder (scenario=<name>, the name without dots or spaces)"
+        )
+    return scenario
+
+
 @dataclass(frozen=True)
 class EpisodeFolder:
-    """An episode as the layout finds it: its scenario, its id, its folder."""
+    """An episode as the layout finds it: its scenario, its id, its folder (as a string)."""
 
     scenario: str
     id: str
-    folder: Path
+    location: str
 
 
 @dataclass(frozen=True)
@@ -82,52 +95,72 @@ class Layout:
         """Whether ``root`` has a dataset.json or a scenario folder."""
         if self.info_path.is_file():
             return True
-        return any(partition_value(SCENARIO_KEY, name) for name, _ in _entries(self.root))
+        prefix = partition(SCENARIO_KEY, "")
+        return any(name.startswith(prefix) for name, _ in _entries(self.root))
 
     def scenario_dirs(self) -> list[tuple[str, Path]]:
         """The scenario folders, by name."""
         return [
             (scenario, self.root / name)
             for name, is_dir in _entries(self.root)
-            if is_dir and (scenario := partition_value(SCENARIO_KEY, name)) is not None
+            if (scenario := scenario_of(self.root / name, is_dir)) is not None
         ]
 
     def episode_folders(self, files: tuple[str, ...] = EPISODE_FILES) -> list[EpisodeFolder]:
         """Every episode folder, in scenario then id order; each must hold the ``files`` (an
         RDF-only reader asks for events.ttl alone) and, when all five are asked for, nothing
         else. Raises DatasetError naming the entry at fault."""
+        return [
+            episode
+            for scenario, _ in self.scenario_dirs()
+            for episode in self.scenario_episodes(scenario, files)
+        ]
+
+    def scenario_episodes(
+        self, scenario: str, files: tuple[str, ...] = EPISODE_FILES
+    ) -> list[EpisodeFolder]:
+        """The episode folders of one scenario folder, in id order (as episode_folders)."""
+        folder = self.scenario_dir(scenario)
+        base, exact = str(folder), files == EPISODE_FILES
         found = []
-        for scenario, folder in self.scenario_dirs():
-            for name, is_dir in _entries(folder):
-                if name.startswith("."):  # temporaries of recordings, .DS_Store and the like
-                    continue
-                episode_id = partition_value(EPISODE_KEY, name)
-                if episode_id is None or not is_dir:
-                    raise DatasetError(
-                        folder / name,
-                        "not an episode folder (episode=<id>, the id without dots or spaces); "
-                        "move it out of the dataset",
-                    )
-                path = folder / name
-                check_files(path, files, exact=files == EPISODE_FILES)
-                found.append(EpisodeFolder(scenario, episode_id, path))
+        for name, is_dir in _entries(folder):
+            if name.startswith("."):  # temporaries of recordings, .DS_Store and the like
+                continue
+            episode_id = partition_value(EPISODE_KEY, name)
+            if episode_id is None or not is_dir:
+                raise DatasetError(
+                    folder / name,
+                    "not an episode folder (episode=<id>, the id without dots or spaces); "
+                    "move it out of the dataset",
+                )
+            path = os.path.join(base, name)  # strings: this loop runs once per episode
+            check_files(path, files, exact)
+            found.append(EpisodeFolder(scenario, episode_id, path))
         return found
 
 
-def check_files(folder: Path, files: tuple[str, ...], exact: bool) -> None:
+def check_files(folder: str, files: tuple[str, ...], exact: bool) -> None:
     """An episode folder holds ``files`` (and, when ``exact``, no other visible entry)."""
-    entries = _entries(folder)
-    present = {name for name, is_dir in entries if not is_dir}
+    if not exact:  # one stat a file: the RDF loader's check, on its hot path
+        for name in files:
+            if not os.path.isfile(os.path.join(folder, name)):
+                raise DatasetError(Path(folder, name), "missing (the episode is incomplete)")
+        return
+    try:
+        with os.scandir(folder) as entries:
+            listed = [(entry.name, entry.is_file()) for entry in entries]
+    except OSError as error:
+        raise DatasetError(folder, f"cannot list: {error.strerror or error}") from None
+    present = {name for name, is_file in listed if is_file}
     for name in files:
         if name not in present:
-            raise DatasetError(folder / name, "missing (the episode is incomplete)")
-    if exact:
-        extra = [name for name, _ in entries if name not in files and not name.startswith(".")]
-        if extra:
-            raise DatasetError(
-                folder / extra[0],
-                f"not an episode file (an episode holds {', '.join(EPISODE_FILES)})",
-            )
+            raise DatasetError(Path(folder, name), "missing (the episode is incomplete)")
+    extra = sorted(name for name, _ in listed if name not in files and not name.startswith("."))
+    if extra:
+        raise DatasetError(
+            Path(folder, extra[0]),
+            f"not an episode file (an episode holds {', '.join(EPISODE_FILES)})",
+        )
 
 
 def _entries(folder: Path) -> list[tuple[str, bool]]:

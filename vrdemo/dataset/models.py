@@ -276,12 +276,7 @@ def read_meta(path: Path, dataset_version: int = SCHEMA_VERSION) -> EpisodeMeta:
         raise DatasetError(path, "missing", "schema_version")
     if not readable(version):
         raise refused_version(path, version)
-    meta = validate(EpisodeMeta, path, META_MIGRATIONS[version](data))
-    if meta.world is not None and world_digest(meta.world) != meta.world_sha256:
-        raise DatasetError(
-            path, "does not match the world snapshot (was it edited?)", "world_sha256"
-        )
-    return meta
+    return validate(EpisodeMeta, path, META_MIGRATIONS[version](data))
 
 
 def dump(model: BaseModel) -> str:

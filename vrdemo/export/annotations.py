@@ -33,7 +33,7 @@ import numpy as np
 import pyarrow as pa
 from rdflib import RDFS, Graph, URIRef
 
-from vrdemo.kb.raw import Episode
+from vrdemo.dataset import Episode
 from vrdemo.kb.vocabulary import KNOWROB
 from vrdemo.ontology import ONTOLOGY_PATH
 
@@ -98,7 +98,7 @@ def _ontology() -> Graph:
 
 def is_container(episode: Episode, model: str) -> bool:
     """Whether the model's class (meta.json ``models``) is a knowrob:Container."""
-    curie = episode.meta.get("models", {}).get(model)
+    curie = episode.meta.models.get(model)
     if not isinstance(curie, str) or ":" not in curie:
         return False
     prefix, local = curie.split(":", 1)
@@ -212,8 +212,7 @@ class Annotations:
     def __init__(self, episodes: list[Episode], reader: Callable[[Episode], list[dict[str, Any]]]):
         self.events = {e.iri: events_of(reader(e)) for e in episodes}
         self.subtasks = {
-            e.iri: subtasks(e, self.events[e.iri], float(e.meta.get("sim_seconds") or 0.0))
-            for e in episodes
+            e.iri: subtasks(e, self.events[e.iri], e.meta.sim_seconds) for e in episodes
         }
         self.labels = sorted({ev.label for evs in self.events.values() for ev in evs})
         self.texts: dict[str, int] = {}

@@ -29,17 +29,13 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
 from vrdemo.export.files import CHUNK_FILE
 from vrdemo.export.frames import HAND, EpisodeFrames, Layout
 from vrdemo.export.source import ExportError
 from vrdemo.export.stats import QUANTILES
-from vrdemo.kb.errors import DatasetError
-from vrdemo.kb.raw import Episode
 from vrdemo.sim.bullet import pb
 from vrdemo.sim.spec import WorldSpec
-from vrdemo.viz.bodies import world_spec
 from vrdemo.viz.render import Camera, Scene
 
 IMAGE_KEY = "observation.images.{name}"
@@ -199,21 +195,6 @@ class EpisodeScene:
 
     def close(self) -> None:
         self.scene.close()
-
-
-def episode_world(episode: Episode) -> WorldSpec:
-    """The world the episode was recorded in: its meta.json snapshot (schema 3), else the
-    checkout's world file of its scenario (older recordings kept none)."""
-    snapshot = episode.meta.get("world")
-    if not isinstance(snapshot, dict):
-        return world_spec(episode.scenario)
-    try:
-        return WorldSpec.model_validate(snapshot)
-    except ValidationError as error:
-        where = ".".join(str(k) for k in error.errors()[0]["loc"])
-        raise DatasetError(
-            episode.folder / "meta.json", f'field "world.{where}": not a valid world'
-        ) from None
 
 
 def require_ffmpeg() -> ModuleType:

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from vrdemo import __version__
-from vrdemo.kb.raw import Episode
+from vrdemo.dataset import Episode
 
 FRONT_MATTER = """---
 license: mit
@@ -63,7 +63,7 @@ def card_text(
     info: dict[str, Any], source: str, episodes: list[Episode], succeeded: int, log_every: int
 ) -> str:
     scenarios = Counter(e.scenario for e in episodes)
-    tasks = Counter(str(e.meta.get("instruction")) for e in episodes)
+    tasks = Counter(e.meta.instruction for e in episodes)
     failed = len(episodes) - succeeded
     lines = [
         FRONT_MATTER,
@@ -135,10 +135,7 @@ def card_text(
 
 def demonstrators(episodes: list[Episode]) -> str:
     """Who demonstrated, by meta.json's ``demonstrator`` (recordings without one: unknown)."""
-    kinds = Counter(
-        str(d.get("kind")) if isinstance(d := e.meta.get("demonstrator"), dict) else "unknown"
-        for e in episodes
-    )
+    kinds = Counter(e.meta.demonstrator.kind for e in episodes)
     names = {
         "scripted": "a scripted demonstrator",
         "human": "a person",
@@ -170,11 +167,7 @@ def outcome_table(episodes: list[Episode]) -> list[str]:
         "|---|---|---|---|",
     ]
     for scenario in sorted({e.scenario for e in episodes}):
-        outcomes = [
-            e.meta.get("outcome", {})
-            for e in episodes
-            if e.scenario == scenario and isinstance(e.meta.get("outcome"), dict)
-        ]
+        outcomes = [e.meta.outcome for e in episodes if e.scenario == scenario]
         good = sum(1 for o in outcomes if o.get("success") is True)
         numbers: dict[str, list[float]] = {}
         for outcome in outcomes:

@@ -16,29 +16,19 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from rdflib import RDF, Graph, Literal, URIRef
 
+from vrdemo.dataset import DatasetError, Episode
+from vrdemo.dataset import vocabulary as vocab
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.graphs import read_graph
 from vrdemo.export.source import ExportError, select_episodes
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.kb.errors import DatasetError
-from vrdemo.kb.raw import Episode
-from vrdemo.kb.sources import EVENTS_FILE
-from vrdemo.kb.vocabulary import KNOWROB, KNOWROB_SIM
 
-VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
-SUB_ACTION = URIRef(KNOWROB + "subAction")
-START = URIRef(KNOWROB + "startTime")
-END = URIRef(KNOWROB + "endTime")
-MODEL_NAME = URIRef(VRDEMO + "modelName")
-PARTICLE_COUNT = URIRef(VRDEMO + "particleCount")
-ROLE_ORDER = [
-    URIRef(KNOWROB + "objectActedOn"),
-    URIRef(KNOWROB + "performedBy"),
-    URIRef(KNOWROB + "particleType"),
-    URIRef(KNOWROB_SIM + "isSupported"),
-    URIRef(KNOWROB_SIM + "isSupporting"),
-    URIRef(KNOWROB_SIM + "inContact"),
-]
+SUB_ACTION = URIRef(vocab.expand(vocab.SUB_ACTION))
+START = URIRef(vocab.expand(vocab.START_TIME))
+END = URIRef(vocab.expand(vocab.END_TIME))
+MODEL_NAME = URIRef(vocab.expand(vocab.MODEL_NAME))
+PARTICLE_COUNT = URIRef(vocab.expand(vocab.PARTICLE_COUNT))
+ROLE_ORDER = [URIRef(vocab.expand(role)) for role in vocab.ROLES]
 ROWS_PER_GROUP = 65_536
 
 SCHEMA = pa.schema(
@@ -93,7 +83,7 @@ def export_events(
 
 def episode_events(episode: Episode) -> list[dict[str, Any]]:
     """The rows of one episode's event graph."""
-    path = episode.folder / EVENTS_FILE
+    path = episode.events
     graph = read_graph(path, episode.iri)
     subject = URIRef(episode.iri)
     rows = [event_row(graph, path, episode, event) for event in graph.objects(subject, SUB_ACTION)]

@@ -16,9 +16,9 @@ links and particle groups of the exported episodes:
   poses logged at or before its step;
 - ``action`` (8): the hand's commanded target at the frame, as the recorder logged it in
   actions.parquet: position, orientation and the grip command (0 open .. 1 closed), the
-  command the demonstrator gave on seeing that frame's state. An episode recorded before the
-  recorder logged targets has no actions.parquet and is refused (`check_actions`): the next
-  frame's pose is not the command, and a silent stand-in would mislabel the data.
+  command the demonstrator gave on seeing that frame's state. Every episode has one (the
+  datasets of schema 1, recorded before the recorder logged targets, are refused by
+  vrdemo.dataset): the next frame's pose is not the command.
 
 Quaternions are kept continuous: q and -q are the same rotation, and the recorder logs
 whichever PyBullet gives, so a series can flip sign from one frame to the next (components
@@ -41,15 +41,14 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from vrdemo.export.source import ExportError, meta_field, select_episodes
-from vrdemo.kb.errors import DatasetError
-from vrdemo.kb.raw import Episode, literal_paths
+from vrdemo.dataset import DatasetError, Episode
+from vrdemo.export.source import ExportError, select_episodes
+from vrdemo.kb.raw import literal_paths
 
 HAND = "hand"
 FINGERS = ("finger_left", "finger_right")
 POSE = ("x", "y", "z", "qx", "qy", "qz", "qw")
 STATE_NAMES = (*(f"{HAND}.{c}" for c in POSE), f"{HAND}.grip_opening")
-ACTIONS_FILE = "actions.parquet"
 ACTION_COLUMNS = (*POSE, "grip")  # the recorder's columns (vrdemo.record.actions)
 ACTION_NAMES = tuple(f"{HAND}.target.{c}" for c in ACTION_COLUMNS)
 
@@ -116,11 +115,8 @@ def log_every(episodes: list[Episode]) -> tuple[int, float]:
     """The log grid (steps between frames) and rate (Hz) that all episodes share."""
     grids: dict[tuple[int, float], Episode] = {}
     for episode in episodes:
-        every = meta_field(episode, "physics", "log_every_steps")
-        rate = meta_field(episode, "physics", "log_rate_hz")
-        if not isinstance(every, int) or not isinstance(rate, int | float) or every < 1:
-            raise DatasetError(episode.folder / "meta.json", 'field "physics": bad log rate')
-        grids.setdefault((every, float(rate)), episode)
+        physics = episode.meta.physics
+        grids.setdefault((physics.log_every_steps, physics.log_rate_hz), episode)
     if len(grids) > 1:
         rates = ", ".join(f"{r:g} Hz ({e.folder})" for (_, r), e in grids.items())
         raise ExportError(f"the episodes were logged at different rates: {rates}; export each")
@@ -139,7 +135,7 @@ class FramePlan:
 
 def plan_frames(data: Path, scenario: str | None, episodes: list[str] | None) -> FramePlan:
     """The selected episodes of one scenario (an export of frames has one layout), checked
-    to share a log rate and to have the hand's targets; a bad selection is an ExportError."""
+    to share a log rate; a bad selection is an ExportError."""
     selected = select_episodes(data, scenario, episodes or ())
     scenarios = sorted({e.scenario for e in selected})
     if len(scenarios) > 1:
@@ -148,27 +144,7 @@ def plan_frames(data: Path, scenario: str | None, episodes: list[str] | None) ->
             "choose one with --scenario"
         )
     every, rate = log_every(selected)
-    check_actions(selected)
     return FramePlan(selected, every, rate, read_layout(selected))
-
-
-def actions_path(episode: Episode) -> Path:
-    return episode.folder / ACTIONS_FILE
-
-
-def check_actions(episodes: list[Episode]) -> None:
-    """Every episode has the hand's logged targets (datasets recorded before vrdemo logged
-    them have none): else a DatasetError naming the first episode's missing file."""
-    missing = [e for e in episodes if not actions_path(e).is_file()]
-    if missing:
-        others = f" (and {len(missing) - 1} more episodes)" if len(missing) > 1 else ""
-        raise DatasetError(
-            actions_path(missing[0]),
-            f"missing{others}: the episode was recorded before vrdemo logged the hand's "
-            "commanded target, which the export gives as the action; re-record the dataset "
-            "into a new folder with this vrdemo (`vrdemo record`, same --seed for the same "
-            "episodes)",
-        )
 
 
 def read_table(path: Path, columns: list[str]) -> pa.Table:
@@ -250,7 +226,7 @@ def continuous_pose(poses: np.ndarray) -> np.ndarray:
 
 def _actions(episode: Episode, steps: np.ndarray) -> np.ndarray:
     """The logged target of each frame's step (actions.parquet has one row per logged step)."""
-    path = actions_path(episode)
+    path = episode.actions
     table = read_table(path, ["step", *ACTION_COLUMNS])
     logged = table.column("step").to_numpy()
     rows = np.searchsorted(logged, steps)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from rdflib import RDF, Graph, URIRef
 
-from vrdemo.kb.errors import DatasetError
+from vrdemo.dataset import DatasetError
 
 FORMATS = {".ttl": "turtle", ".nt": "nt", ".owl": "xml"}
 EXPERIMENT = URIRef("http://knowrob.org/kb/knowrob.owl#RobotExperiment")

@@ -31,6 +31,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from vrdemo.dataset import Episode
 from vrdemo.export.annotations import LANGUAGE_TYPES, Annotations, language_array
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.cameras import (
@@ -38,7 +39,6 @@ from vrdemo.export.cameras import (
     CameraVideos,
     EpisodeScene,
     ImageStats,
-    episode_world,
     parse_cameras,
     require_ffmpeg,
     video_feature,
@@ -54,11 +54,11 @@ from vrdemo.export.frames import (
     episode_frames,
     plan_frames,
 )
-from vrdemo.export.provenance import episode_success, provenance
-from vrdemo.export.source import dataset_name, meta_field
+from vrdemo.export.provenance import provenance
+from vrdemo.export.source import dataset_name
 from vrdemo.export.stats import STAT_NAMES, Stats, StatsAggregate, as_json, feature_stats
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.kb.raw import Episode
+from vrdemo.viz.bodies import episode_world
 
 CODEBASE_VERSION = "v3.0"
 ROBOT_TYPE = "vrdemo_hand"
@@ -166,7 +166,7 @@ def frame_columns(
     n = len(frames)
     done = np.zeros(n, dtype=bool)
     done[-1] = True
-    success = episode_success(episode)
+    success = episode.meta.success
     return {
         "observation.state": frames.state,
         "observation.environment_state": frames.environment,
@@ -270,8 +270,8 @@ class LeRobotWriter:
 
     def add(self, episode: Episode, frames: EpisodeFrames) -> None:
         episode_index, first = self.summary.episodes, self.summary.frames
-        success = episode_success(episode)
-        instruction = str(meta_field(episode, "instruction"))
+        success = episode.meta.success
+        instruction = episode.meta.instruction
         task_index = self.tasks.setdefault(instruction, len(self.tasks))
         columns = frame_columns(frames, episode_index, first, task_index, episode, self.annotations)
         table = to_table(columns, self.schema)  # without the columns this export leaves out

@@ -49,14 +49,13 @@ from typing import Any, TextIO
 import numpy as np
 
 from vrdemo import __version__
+from vrdemo.dataset import Episode
 from vrdemo.export.annotations import GRASP, TRANSLATION, events_of, is_container
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.events import episode_events
 from vrdemo.export.frames import read_table
-from vrdemo.export.provenance import episode_success
-from vrdemo.export.source import meta_field, select_episodes
+from vrdemo.export.source import select_episodes
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.kb.raw import Episode
 
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
 RDFS_LABEL = "http://www.w3.org/2000/01/rdf-schema#label"
@@ -163,8 +162,8 @@ def export_neem(
             write_json(folder / "meta.json", metadata(episode, len(triples), poses))
             summary.rows += len(triples)
             summary.count(episode)
-            summary.succeeded += episode_success(episode)
-            summary.failed += not episode_success(episode)
+            summary.succeeded += episode.meta.success
+            summary.failed += not episode.meta.success
             if progress is not None:
                 progress(episode)
         summary.bytes_written = sum(f.stat().st_size for f in root.rglob("*") if f.is_file())
@@ -223,9 +222,9 @@ def individual(episode: Episode, name: str) -> str:
 def narrative(episode: Episode) -> list[dict[str, Any]]:
     """The SOMA/DUL triples of the episode's events (see the module's docstring)."""
     n = Narrative(episode)
-    end = float(episode.meta.get("sim_seconds") or 0.0)
-    models: dict[str, str] = dict(episode.meta.get("models") or {})
-    groups = dict(episode.meta.get("particle_groups") or {})
+    end = episode.meta.sim_seconds
+    models = episode.meta.models
+    groups = episode.meta.particle_groups
     neem = n.base  # the episode itself: the event graph's knowrob:RobotExperiment
     n.add(neem, RDF_TYPE, SOMA + "Episode")
     # The agent is the hand, as the event graph has it (knowrob:performedBy): the body
@@ -244,15 +243,14 @@ def narrative(episode: Episode) -> list[dict[str, Any]]:
     for name, group in sorted(groups.items()):
         stuff = individual(episode, name)
         n.add(stuff, RDF_TYPE, PARTICLE_CLASS)
-        if isinstance(group, dict) and isinstance(group.get("class"), str):
-            n.add(stuff, RDF_TYPE, expand(group["class"]))
+        n.add(stuff, RDF_TYPE, expand(group.cls))
         n.add(stuff, RDFS_LABEL, name)
         n.add(neem, DUL + "includesObject", stuff)
         n.add(stuff, SOMA + "hasLocalization", n.new(SOMA + "Localization"))
     top = n.new(SOMA + "PhysicalAction")
     n.add(neem, DUL + "includesAction", top)
     task = n.new(SOMA + "PhysicalTask")
-    n.add(task, RDFS_LABEL, str(meta_field(episode, "instruction")))
+    n.add(task, RDFS_LABEL, episode.meta.instruction)
     n.add(top, DUL + "executesTask", task)
     n.interval(top, 0.0, end)
     n.role(top, agent, SOMA + "AgentRole", task)
@@ -398,17 +396,17 @@ def metadata(episode: Episode, triples: int, poses: int) -> dict[str, Any]:
     shows and searches by; ``created_at`` is left out (the recording keeps no wall clock,
     and an export is the same, byte for byte, each time)."""
     meta = episode.meta
-    instruction = str(meta_field(episode, "instruction"))
-    demonstrator = meta.get("demonstrator")
-    kind = demonstrator.get("kind") if isinstance(demonstrator, dict) else None
+    instruction = meta.instruction
+    demonstrator = meta.demonstrator.model_dump(mode="json", exclude_none=True)
+    kind = meta.demonstrator.kind
     return {
         "created_by": f"vrdemo {__version__}",
         "model_version": "SOMA 1.x (ease-crc/soma)",
         "name": f"vrdemo {episode.scenario} {episode.id}: {instruction}",
         "description": (
             f"{instruction!r} demonstrated in vrdemo's {episode.scenario} world (a simulated "
-            f"two-finger hand in PyBullet), seed {meta_field(episode, 'seed')}; "
-            f"{'succeeded' if episode_success(episode) else 'failed'} by the outcome "
+            f"two-finger hand in PyBullet), seed {meta.seed}; "
+            f"{'succeeded' if meta.success else 'failed'} by the outcome "
             "measured on its final physics state."
         ),
         "keywords": sorted(
@@ -426,10 +424,10 @@ def metadata(episode: Episode, triples: int, poses: int) -> dict[str, Any]:
         "image": None,
         "vrdemo": {
             "source_iri": episode.iri,
-            "seed": meta.get("seed"),
-            "success": episode_success(episode),
+            "seed": meta.seed,
+            "success": meta.success,
             "demonstrator": demonstrator,
-            "outcome": meta.get("outcome"),
+            "outcome": meta.outcome,
             "triples": triples,
             "tf_documents": poses,
             "time": "seconds of simulation time from the episode's start",

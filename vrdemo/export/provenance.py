@@ -6,23 +6,14 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from vrdemo.export.source import meta_field
-from vrdemo.kb.errors import DatasetError
-from vrdemo.kb.raw import Episode
-
-
-def episode_success(episode: Episode) -> bool:
-    value = meta_field(episode, "outcome", "success")
-    if not isinstance(value, bool):
-        raise DatasetError(episode.folder / "meta.json", 'field "outcome.success": not a boolean')
-    return value
+from vrdemo.dataset import Episode
 
 
 def provenance(episode: Episode) -> dict[str, Any]:
     """The source episode, its seed and outcome, the demonstrator (meta.json's
-    ``demonstrator``: human or scripted; null for recordings without one) and the rest of
-    what was recorded about it, nested values as JSON text."""
-    meta = episode.meta
+    ``demonstrator``: scripted, with its task, or human, with its device) and the rest of what
+    was recorded about it, nested values as JSON text."""
+    meta = episode.meta.model_dump(mode="json", by_alias=True, exclude_none=True)
 
     def as_json(value: object) -> str | None:
         return None if value is None else json.dumps(value, sort_keys=True)
@@ -31,13 +22,13 @@ def provenance(episode: Episode) -> dict[str, Any]:
         "source_iri": episode.iri,
         "scenario": episode.scenario,
         "source_episode": episode.id,
-        "seed": meta_field(episode, "seed"),
-        "base_seed": meta.get("base_seed"),
-        "success": episode_success(episode),
-        "demonstrator": as_json(meta.get("demonstrator")),
-        "params": as_json(meta_field(episode, "params")),
-        "outcome": as_json(meta_field(episode, "outcome")),
-        "physics": as_json(meta.get("physics")),
-        "event_counts": as_json(meta.get("events")),
-        "vrdemo_version": meta.get("vrdemo_version"),
+        "seed": meta["seed"],
+        "base_seed": meta["base_seed"],
+        "success": episode.meta.success,
+        "demonstrator": as_json(meta["demonstrator"]),
+        "params": as_json(meta["params"]),
+        "outcome": as_json(meta["outcome"]),
+        "physics": as_json(meta["physics"]),
+        "event_counts": as_json(meta["events"]),
+        "vrdemo_version": meta["vrdemo_version"],
     }

@@ -36,15 +36,16 @@ from typing import Any
 import numpy as np
 
 from vrdemo import __version__
+from vrdemo.dataset import Episode
 from vrdemo.export.annotations import ACTIONS, Annotations, active
 from vrdemo.export.atomic import atomic_output
-from vrdemo.export.cameras import CameraSpec, EpisodeScene, episode_world, parse_cameras
+from vrdemo.export.cameras import CameraSpec, EpisodeScene, parse_cameras
 from vrdemo.export.events import episode_events
 from vrdemo.export.frames import ACTION_NAMES, EpisodeFrames, Layout, episode_frames, plan_frames
-from vrdemo.export.provenance import episode_success, provenance
-from vrdemo.export.source import ExportError, meta_field
+from vrdemo.export.provenance import provenance
+from vrdemo.export.source import ExportError
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.kb.raw import Episode
+from vrdemo.viz.bodies import episode_world
 
 SUFFIXES = (".hdf5", ".h5")
 # robomimic's conventional names where they fit (robot0_eef_*), our own where they do not.
@@ -99,11 +100,11 @@ def export_robomimic(
                 write_demo(
                     group.create_group(name), episode, frames, layout, views, annotations, signals
                 )
-                outcomes["success" if episode_success(episode) else "failed"].append(name)
+                outcomes["success" if episode.meta.success else "failed"].append(name)
                 summary.count(episode)
                 summary.frames += len(frames)
-                summary.succeeded += episode_success(episode)
-                summary.failed += not episode_success(episode)
+                summary.succeeded += episode.meta.success
+                summary.failed += not episode.meta.success
                 if progress is not None:
                     progress(episode)
             group.attrs["total"] = summary.frames
@@ -132,11 +133,11 @@ def env_args(episode: Episode, rate: float, cameras: list[CameraSpec]) -> dict[s
     return {
         "env_name": f"vrdemo_{episode.scenario}",
         "type": "vrdemo",
-        "env_version": str(episode.meta.get("vrdemo_version")),
+        "env_version": episode.meta.vrdemo_version,
         "env_kwargs": {
             "scenario": episode.scenario,
             "fps": rate,
-            "physics": episode.meta.get("physics"),
+            "physics": episode.meta.physics.model_dump(mode="json", exclude_none=True),
             "cameras": [c.name for c in cameras],
         },
     }
@@ -182,10 +183,10 @@ def write_demo(
     signals: list[str],
 ) -> None:
     n = len(frames)
-    success = episode_success(episode)
+    success = episode.meta.success
     origin = provenance(episode)
     demo.attrs["num_samples"] = n
-    demo.attrs["instruction"] = str(meta_field(episode, "instruction"))
+    demo.attrs["instruction"] = episode.meta.instruction
     for key in ("source_iri", "scenario", "source_episode", "seed", "success"):
         demo.attrs[key] = origin[key]
     demo.attrs["demonstrator"] = origin["demonstrator"] or "null"

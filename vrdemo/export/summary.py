@@ -6,7 +6,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from vrdemo.kb.raw import Episode
+from vrdemo.dataset import Episode
 
 Progress = Callable[[Episode], None]
 

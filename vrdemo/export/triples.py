@@ -16,7 +16,6 @@ from vrdemo.export.atomic import atomic_output
 from vrdemo.export.graphs import read_graph
 from vrdemo.export.source import ExportError, select_episodes
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.kb.sources import EVENTS_FILE
 from vrdemo.ontology import ONTOLOGY_PATH
 
 SUFFIXES = {".nt": "nt", ".ttl": "turtle"}
@@ -43,7 +42,7 @@ def export_triples(
         if ontology:
             summary.rows += writer.add(ONTOLOGY_PATH)
         for episode in selected:
-            summary.rows += writer.add(episode.folder / EVENTS_FILE, episode.iri)
+            summary.rows += writer.add(episode.events, episode.iri)
             summary.count(episode)
             if progress is not None:
                 progress(episode)

@@ -44,8 +44,8 @@ from typing import Any
 
 import numpy as np
 
-from vrdemo.kb.errors import DatasetError
-from vrdemo.kb.raw import Episode, RawStore
+from vrdemo.dataset import Disc, Episode, Surface
+from vrdemo.kb.raw import RawStore
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.values import Compound, to_term
 from vrdemo.logic.writer import format_term
@@ -169,48 +169,20 @@ a support without one (recorded before surfaces were written, or not from a worl
 uses its bounding box: over the box, near the box's top."""
 
 
-@dataclass(frozen=True)
-class Face:
-    """A support's top face in its own frame: a disc of ``radius`` or a rectangle of
-    ``half_size``, level at ``centre``."""
-
-    centre: np.ndarray
-    radius: float | None
-    half_size: np.ndarray | None
+def support_face(episode: Episode, support: str) -> Surface | None:
+    """The top face meta.json gives for ``support`` (validated when meta.json is read), or
+    None."""
+    return episode.meta.surfaces.get(support)
 
 
-def support_face(episode: Episode, support: str) -> Face | None:
-    """The top face meta.json gives for ``support``, or None; a malformed entry is an error
-    naming the file and the field."""
-    entry = episode.meta.get("surfaces", {}).get(support)
-    if entry is None:
-        return None
-    path, where = episode.folder / "meta.json", f"surfaces.{support}"
-
-    def numbers(field: str, count: int) -> np.ndarray:
-        try:
-            return np.asarray(entry[field], dtype=float).reshape(count)
-        except KeyError:
-            raise DatasetError(path, f"{where}.{field}: missing") from None
-        except (TypeError, ValueError):
-            raise DatasetError(path, f"{where}.{field}: not {count} numbers") from None
-
-    shape = entry.get("shape") if isinstance(entry, dict) else None
-    if shape == "disc":
-        return Face(numbers("centre", 3), float(numbers("radius", 1)[0]), None)
-    if shape == "rectangle":
-        return Face(numbers("centre", 3), None, numbers("half_size", 2))
-    raise DatasetError(path, f"{where}.shape: {shape!r} is not disc or rectangle")
-
-
-def on_face(points: np.ndarray, face: Face, pose: np.ndarray | None) -> np.ndarray:
+def on_face(points: np.ndarray, face: Surface, pose: np.ndarray | None) -> np.ndarray:
     """The rows of (N, 4) id-x-y-z points that lie on a support's face, the support at
     ``pose`` (x y z qx qy qz qw; None when it is not logged: no point lies on it)."""
     if pose is None:
         return points[:0]
     local = (points[:, 1:4] - pose[:3]) @ rotation_matrix(pose[3:7])
-    dx, dy, dz = (local - face.centre).T
-    if face.half_size is None:
+    dx, dy, dz = (local - np.asarray(face.centre)).T
+    if isinstance(face, Disc):
         over = np.hypot(dx, dy) <= face.radius
     else:
         over = (np.abs(dx) <= face.half_size[0]) & (np.abs(dy) <= face.half_size[1])

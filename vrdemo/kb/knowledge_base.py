@@ -22,14 +22,15 @@ from typing import Any
 
 import numpy as np
 
+from vrdemo.dataset import DatasetError, Episode
+from vrdemo.dataset import vocabulary as vocab
+from vrdemo.dataset.vocabulary import expand
 from vrdemo.kb.computed import Computed, one_at_a_time
-from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.explain import describe
-from vrdemo.kb.raw import Episode, RawStore
+from vrdemo.kb.raw import RawStore
 from vrdemo.kb.rdf import RdfStore
 from vrdemo.kb.relations import rdf_relations
-from vrdemo.kb.sources import EVENTS_FILE
-from vrdemo.kb.vocabulary import KNOWROB, RDF_TYPE
+from vrdemo.kb.vocabulary import RDF_TYPE
 from vrdemo.logic import Answer, Program
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.explain import Explanation, explain
@@ -37,11 +38,9 @@ from vrdemo.logic.relation import Answers, Pattern, Relation
 from vrdemo.logic.terms import IRI, String, Term, register_prefix
 from vrdemo.ontology import ONTOLOGY_PATH
 
-VRDEMO = "http://vrdemo.org/kb/vrdemo.owl#"
-VRLOG = "http://vrdemo.org/kb/log#"
-MODEL_NAME = IRI(VRDEMO + "modelName")
-PARTICLE_COUNT = IRI(VRDEMO + "particleCount")
-ROBOT_EXPERIMENT = IRI(KNOWROB + "RobotExperiment")
+MODEL_NAME = IRI(expand(vocab.MODEL_NAME))
+PARTICLE_COUNT = IRI(expand(vocab.PARTICLE_COUNT))
+ROBOT_EXPERIMENT = IRI(expand(vocab.ROBOT_EXPERIMENT))
 
 
 class KnowledgeBase:
@@ -53,9 +52,9 @@ class KnowledgeBase:
         self.store = RdfStore([], np.empty((0, 3), np.int32), aliases=False)
         self.raw_store: RawStore | None = None
         self.program.interval_resolver = lambda event: self.store.interval_of(event)
-        register_prefix("vrdemo", VRDEMO)
-        register_prefix("vrlog", VRLOG)
-        self.program.prefixes.update(vrdemo=VRDEMO, vrlog=VRLOG)
+        register_prefix("vrdemo", vocab.VRDEMO)
+        register_prefix("vrlog", vocab.VRLOG)
+        self.program.prefixes.update(vrdemo=vocab.VRDEMO, vrlog=vocab.VRLOG)
         self.install_rdf()
         self.install_computed()
 
@@ -74,11 +73,11 @@ class KnowledgeBase:
         knowrob:RobotExperiment: an events.ttl copied from another episode would otherwise
         drop the episode from every answer that starts from its events."""
         experiments = set(self.store.subjects(RDF_TYPE, ROBOT_EXPERIMENT))
-        for episode in sorted(self.raw().episodes.values(), key=lambda e: e.folder):
+        for episode in self.raw().episodes.values():  # in scenario then id order
             if IRI(episode.iri) not in experiments:
                 raise DatasetError(
-                    episode.folder / EVENTS_FILE,
-                    f"no knowrob:RobotExperiment {episode.iri} (the iri of meta.json beside it):"
+                    episode.events,
+                    f"no knowrob:RobotExperiment {episode.iri} (the episode's IRI):"
                     " the event graph is another episode's or damaged",
                 )
 

@@ -18,9 +18,7 @@ read itself joins on constant steps and DuckDB skips the row groups that cannot 
 from __future__ import annotations
 
 import itertools
-import json
 import re
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,11 +26,9 @@ import duckdb
 import numpy as np
 import pyarrow as pa
 
+from vrdemo.dataset import Dataset, DatasetError, Episode
 from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
 from vrdemo.dataset.tables import FRAME_VALUE_COLUMNS, check_table
-from vrdemo.kb.errors import DatasetError
-
-EPISODE_FILES = ("meta.json", "frames.parquet", "particles.parquet", "events.ttl")
 
 NO_STEP = -1
 """The step of a request for an instant before the file's first logged step."""
@@ -45,57 +41,13 @@ READ_COLUMNS: dict[str, tuple[str, ...]] = {
 kinds of type the recorder writes) before DuckDB reads it."""
 
 
-@dataclass(frozen=True)
-class Episode:
-    """One recorded episode: its IRI, where its files are, and its meta.json."""
-
-    iri: str
-    scenario: str
-    id: str
-    folder: Path
-    meta: dict[str, Any]
-
-    @property
-    def frames(self) -> Path:
-        return self.folder / "frames.parquet"
-
-    @property
-    def particles(self) -> Path:
-        return self.folder / "particles.parquet"
-
-
-def discover_episodes(root: Path) -> dict[str, Episode]:
-    """Every complete episode of a dataset, by IRI (temporary folders are not episodes)."""
-    episodes: dict[str, Episode] = {}
-    for folder in sorted(root.glob("scenario=*/episode=*")):
-        if not folder.is_dir():
-            continue
-        for name in EPISODE_FILES:
-            if not (folder / name).is_file():
-                raise DatasetError(folder / name, "missing (the episode is incomplete)")
-        meta_path = folder / "meta.json"
-        try:
-            meta = json.loads(meta_path.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as error:
-            raise DatasetError(meta_path, f"not readable JSON: {error}") from None
-        iri = meta.get("iri") if isinstance(meta, dict) else None
-        if not isinstance(iri, str):
-            raise DatasetError(meta_path, 'field "iri": missing or not a string')
-        scenario = folder.parent.name.removeprefix("scenario=")
-        episode_id = folder.name.removeprefix("episode=")
-        if iri in episodes:
-            other = episodes[iri].folder / "meta.json"
-            raise DatasetError(meta_path, f'field "iri": {iri} is also the IRI of {other}')
-        episodes[iri] = Episode(iri, scenario, episode_id, folder, meta)
-    return episodes
-
-
 class RawStore:
-    """DuckDB over the Parquet files of a dataset's episodes."""
+    """DuckDB over the Parquet files of a dataset's episodes (vrdemo.dataset finds them)."""
 
-    def __init__(self, root: Path, episodes: dict[str, Episode]) -> None:
-        self.root = root
-        self.episodes = episodes
+    def __init__(self, dataset: Dataset) -> None:
+        self.dataset = dataset
+        self.root = dataset.root
+        self.episodes = dataset.episodes
         self.connection = duckdb.connect()
         self.round_trips = 0  # DuckDB queries run, for tests and benchmarks
         self.timelines: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # file: steps, times
@@ -103,10 +55,7 @@ class RawStore:
 
     @classmethod
     def open(cls, root: str | Path) -> RawStore:
-        path = Path(root)
-        if not path.is_dir():
-            raise DatasetError(path, "not a folder")
-        return cls(path, discover_episodes(path))
+        return cls(Dataset.open(root))
 
     def episode(self, iri: str) -> Episode | None:
         return self.episodes.get(str.__str__(iri))

@@ -36,9 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
+from vrdemo.dataset import DatasetError, Layout
 from vrdemo.kb.cache import CACHE_DIR, CachedTriples, SourceStamp, read_cache, write_cache
 from vrdemo.kb.encoding import TermEncoder
-from vrdemo.kb.errors import DatasetError
 from vrdemo.kb.sources import discover, parse_files
 from vrdemo.kb.timepoints import node_seconds
 from vrdemo.kb.triples import TripleStore
@@ -302,8 +302,7 @@ def _cache_dir(root: Path) -> tuple[Path | None, str]:
     as root ignores them)."""
     if not root.is_dir():
         return None, "off: not a folder"
-    is_dataset = (root / "dataset.json").is_file() or any(root.glob("scenario=*"))
-    if not is_dataset:
+    if not Layout(root).looks_like_dataset():
         return None, "off: not a dataset"
     if not root.stat().st_mode & 0o222:
         return None, "off: read-only folder"

@@ -1,18 +1,17 @@
 """Which files a path holds, and parsing one file into encoded triples through rdflib.
 
 A directory is walked in name order. Hidden entries (``.vrdemo-cache``, ``.git``) are skipped.
-Inside a dataset's ``scenario=<s>`` folder only ``episode=<id>`` folders are episodes (an id
-has no dot and no space, so the recorder's ``episode=….vrdemo-tmp`` folders and other
-leftovers are not), and of an episode only ``events.ttl`` is read; an episode folder without
-one is an error. Everywhere else every ``.ttl`` (Turtle), ``.nt`` (N-Triples) and ``.owl``
-(RDF/XML, DTD entities included) file is read.
+A dataset's scenario folders hold episodes, found by the layout's one rule
+(vrdemo.dataset.Layout: the recorder's temporary folders are not episodes, another entry is
+an error), and of an episode only its event graph is read; an episode folder without one is an
+error. Everywhere else every ``.ttl`` (Turtle), ``.nt`` (N-Triples) and ``.owl`` (RDF/XML,
+DTD entities included) file is read.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
-import re
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -24,12 +23,11 @@ from rdflib import BNode, Graph
 from rdflib.plugins.stores.memory import Memory
 from rdflib.term import Node
 
+from vrdemo.dataset import DatasetError, Layout
+from vrdemo.dataset.layout import EVENTS_FILE, scenario_of
 from vrdemo.kb.encoding import Key, node_key
-from vrdemo.kb.errors import DatasetError
 
 RDF_FORMATS: Final = {".ttl": "turtle", ".nt": "nt", ".owl": "xml"}
-EVENTS_FILE: Final = "events.ttl"
-_EPISODE_DIR: Final = re.compile(r"episode=[^.\s/]+")
 
 # Below this many files a process pool costs more (start-up, pickling) than it saves.
 _PARALLEL_MIN_FILES: Final = 32
@@ -52,21 +50,14 @@ def _walk(directory: Path) -> Iterator[Path]:
             continue
         path = Path(entry.path)
         if entry.is_dir():
-            if entry.name.startswith("scenario="):
-                yield from _episodes(path)
+            scenario = scenario_of(path, is_dir=True)
+            if scenario is not None:
+                episodes = Layout(directory).scenario_episodes(scenario, (EVENTS_FILE,))
+                yield from (Path(e.location, EVENTS_FILE) for e in episodes)
             else:
                 yield from _walk(path)
         elif path.suffix in RDF_FORMATS and entry.is_file():
             yield path
-
-
-def _episodes(scenario: Path) -> Iterator[Path]:
-    for entry in _sorted_entries(scenario):
-        if entry.is_dir() and _EPISODE_DIR.fullmatch(entry.name):
-            events = os.path.join(entry.path, EVENTS_FILE)
-            if not os.path.isfile(events):
-                raise DatasetError(events, "missing: every episode has an event graph")
-            yield Path(events)
 
 
 def _sorted_entries(directory: Path) -> list[os.DirEntry[str]]:

@@ -241,7 +241,7 @@ class PhysicsSpec(_Strict):
     dt: float = Field(default=1.0 / 240.0, gt=0, le=MAX_DT)
     solver_iterations: int = Field(default=10, gt=0, le=MAX_ITERATIONS)
     gravity: float = Field(default=-9.81, ge=-MAX_GRAVITY, le=MAX_GRAVITY)
-    #: contactBreakingThreshold for particles (DESIGN.md §3: the default 0.02 m costs ~10x).
+    #: contactBreakingThreshold for particles (docs/architecture.md "Physics facts": the default 0.02 m costs ~10x).
     particle_contact_threshold: Length = 0.001
 
 
@@ -547,6 +547,12 @@ def load_world_spec(path: str | Path) -> WorldSpec:
         raise WorldFileError(file, "", "nested too deeply to be a world file") from None
     except ValueError as exc:  # a value YAML cannot make, e.g. an integer of 5,000 digits
         raise WorldFileError(file, "", f"not valid YAML: {exc}") from None
+    return world_spec_from(data, file)
+
+
+def world_spec_from(data: object, file: str) -> WorldSpec:
+    """Validate a world read from ``file`` (a world file's YAML, or the world snapshot an
+    episode's meta.json keeps); raise WorldFileError naming the file and the field."""
     if not isinstance(data, dict):
         raise WorldFileError(file, "", "must be a mapping of world settings")
     if _count_values(data) > MAX_FILE_NODES:

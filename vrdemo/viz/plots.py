@@ -11,11 +11,11 @@ from pathlib import Path
 
 from vrdemo.kb import KnowledgeBase
 from vrdemo.outputs import refuse_overlap
-from vrdemo.viz.bodies import BodyPoint, world_spec
+from vrdemo.viz.bodies import BodyPoint, episode_world, episode_worlds
 from vrdemo.viz.errors import SelectionError
 from vrdemo.viz.figures import Plot, save
 from vrdemo.viz.pour import plot_pour
-from vrdemo.viz.pouring import batter, pour_cases
+from vrdemo.viz.pouring import batter_group, pour_cases
 from vrdemo.viz.sauce import SPREAD_INTERVAL, plot_sauce
 from vrdemo.viz.selection import Selected, Selection, complete, select
 from vrdemo.viz.shapes import plot_shapes
@@ -36,7 +36,7 @@ class PlotRequest:
     episode: str | None = None
     goal: str | None = None
     rules: list[Path] = field(default_factory=list)
-    world: Path | None = None  # the world file (default: worlds/<scenario>.yaml)
+    world: Path | None = None  # a world file to draw in (default: the episode's recorded world)
     model: str | None = None  # trajectory: follow this model instead of the scenario's tool
     link: str = "base"
     scenario: str | None = None  # which scenario's episode --episode names, when ids repeat
@@ -65,11 +65,11 @@ def make_plot(request: PlotRequest) -> tuple[Plot, list[Path]]:
 def draw(kb: KnowledgeBase, request: PlotRequest) -> Plot:
     scenario = SCENARIO_OF.get(request.kind, request.scenario)
     if request.kind in ("shapes", "pour"):
-        spec = world_spec("pancake", request.world)
         selection = select(kb, scenario, request.episode, request.goal)
-        cases, selection = pour_cases(kb, selection, spec)
+        worlds = episode_worlds([s.episode for s in selection.chosen], request.world)
+        cases, selection = pour_cases(kb, selection, worlds)
         plot = (
-            plot_shapes(kb, cases, batter(spec)[0])
+            plot_shapes(kb, cases, batter_group(worlds.values()))
             if request.kind == "shapes"
             else plot_pour(cases)
         )
@@ -81,7 +81,7 @@ def draw(kb: KnowledgeBase, request: PlotRequest) -> Plot:
     elif request.kind == "trajectory":
         plot = trajectory(kb, request, selected)
     else:
-        spec = world_spec(selected.episode.scenario, request.world)
+        spec = episode_world(selected.episode, request.world)
         selected = only(
             complete(
                 kb, one(selected), ("Start", "End"), SPREAD_INTERVAL, "the spoon is never grasped"
@@ -94,7 +94,7 @@ def draw(kb: KnowledgeBase, request: PlotRequest) -> Plot:
 
 def trajectory(kb: KnowledgeBase, request: PlotRequest, selected: Selected) -> Plot:
     scenario = selected.episode.scenario
-    spec = world_spec(scenario, request.world)
+    spec = episode_world(selected.episode, request.world)
     point, group = tool_and_group(spec)
     interval = TOOL_INTERVALS.get(scenario, WHOLE_EPISODE)
     if request.model is not None:

@@ -17,6 +17,7 @@ is taken as it is.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -83,10 +84,21 @@ def batter(spec: WorldSpec) -> tuple[str, BodyPoint]:
     return group, opening(spec, container)
 
 
+def batter_group(worlds: Iterable[WorldSpec]) -> str:
+    """The batter's particle group, which the episodes' worlds must agree on (a figure of many
+    episodes asks its rules about one group)."""
+    groups = sorted({batter(spec)[0] for spec in worlds})
+    if len(groups) != 1:
+        raise WorldMismatch(f"the episodes' worlds name the batter differently: {groups}")
+    return groups[0]
+
+
 def pour_cases(
-    kb: KnowledgeBase, selection: Selection, spec: WorldSpec
+    kb: KnowledgeBase, selection: Selection, worlds: Mapping[str, WorldSpec]
 ) -> tuple[list[PourCase], Selection]:
-    group, bottle_opening = batter(spec)
+    """The pour of each selected episode, the bottle's opening taken from the episode's own
+    world (``worlds`` by IRI)."""
+    group = batter_group(worlds[s.episode.iri] for s in selection.chosen)
     asked = {s.episode.iri for s in selection.chosen if given(s, ("Start", "End"))}
     selection = complete(kb, selection, ("T",), SHAPE_INSTANT, "no instant to measure")
     selection = complete(kb, selection, ("Roundness",), ROUNDNESS, f"too few {group} particles")
@@ -99,7 +111,7 @@ def pour_cases(
     reads = paths(
         kb,
         [
-            (s.episode, bottle_opening, s.number(a), s.number(b))
+            (s.episode, batter(worlds[s.episode.iri])[1], s.number(a), s.number(b))
             for s, (a, b) in zip(chosen, windows, strict=True)
         ],
     )

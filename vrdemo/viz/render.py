@@ -14,14 +14,14 @@ from pathlib import Path
 
 import numpy as np
 
-from vrdemo.kb.raw import Episode, RawStore
+from vrdemo.dataset import Episode
+from vrdemo.kb.raw import RawStore
 from vrdemo.outputs import refuse_overlap
 from vrdemo.sim.bullet import pb
 from vrdemo.sim.scene import build_object, build_table
 from vrdemo.sim.spec import WorldSpec
-from vrdemo.viz.bodies import world_spec
+from vrdemo.viz.bodies import episode_world
 from vrdemo.viz.movie import check_movie_path, write_movie
-from vrdemo.viz.selection import episode_by_id
 
 HAND_LINKS = ("base", "finger_left", "finger_right")
 HIDDEN = (0.0, 0.0, -10.0)  # where a particle without a logged position waits, out of view
@@ -56,7 +56,7 @@ def frame_times(
     episode: Episode, fps: float, start: float = 0.0, end: float | None = None
 ) -> list[float]:
     """Instants of the frames: start, start + 1/fps, ... up to the episode's end (or ``end``)."""
-    length = float(episode.meta.get("sim_seconds") or 0.0) if end is None else end
+    length = episode.meta.sim_seconds if end is None else end
     count = max(1, math.floor((length - start) * fps + 1e-9) + 1)
     return [start + k / fps for k in range(count)]
 
@@ -160,7 +160,7 @@ class Scene:
 
 def logged_poses(raw: RawStore, episode: Episode, keys: list[tuple[str, str]]) -> dict:
     """Every logged pose of the given (model, link)s over the whole episode (one query)."""
-    end = float(episode.meta.get("sim_seconds") or 1e9)
+    end = episode.meta.sim_seconds
     reads = raw.trajectories([(episode, model, link, 0.0, end) for model, link in keys])
     return {key: Timed(rows[:, 0], rows[:, 1:8]) for key, rows in zip(keys, reads, strict=True)}
 
@@ -211,7 +211,7 @@ def render_episode(
     check_movie_path(out)
     refuse_overlap(out, data)
     raw = RawStore.open(data)
-    episode = episode_by_id(list(raw.episodes.values()), episode_id, scenario)
-    spec = world_spec(episode.scenario, world)
+    episode = raw.dataset.episode(episode_id, scenario)
+    spec = episode_world(episode, world)
     frames = render_frames(raw, episode, spec, frame_times(episode, fps, start, end), camera)
     return write_movie(frames, out, fps)

@@ -1,8 +1,9 @@
 """Which episodes, and which instants of them, a figure draws.
 
-A figure draws either the episode given by its folder id (``--episode 000003``), all episodes
-of a scenario, or what a rule query selects (``--goal``): each answer must bind ``Ep`` to an
-episode, and may bind the figure's times (``T``, ``Start``, ``End``) or values (``Roundness``).
+A figure draws either the episode given by any of its names (``--episode 000003``,
+``pancake_000003``, ``vrlog:pancake_000003`` or its IRI), all episodes of a scenario, or what
+a rule query selects (``--goal``): each answer must bind ``Ep`` to an episode, and may bind
+the figure's times (``T``, ``Start``, ``End``) or values (``Roundness``).
 What the user's goal leaves unbound, the figure completes with goals of its own
 (:func:`complete`), asked for all selected episodes in one query, so that the computed
 predicates read the raw data of every episode in one batch.
@@ -14,8 +15,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from vrdemo.dataset import Episode
 from vrdemo.kb import KnowledgeBase
-from vrdemo.kb.raw import Episode
 from vrdemo.logic import IRI
 from vrdemo.viz.errors import SelectionError
 
@@ -61,26 +62,10 @@ def scenario_episodes(kb: KnowledgeBase, scenario: str | None) -> list[Episode]:
     return [e for e in kb.episodes.values() if scenario is None or e.scenario == scenario]
 
 
-def find_episode(kb: KnowledgeBase, episode_id: str, scenario: str | None) -> Episode:
-    """The episode whose folder is ``episode=<episode_id>`` (of ``scenario`` when given)."""
-    return episode_by_id(list(kb.episodes.values()), episode_id, scenario)
-
-
-def episode_by_id(episodes: list[Episode], episode_id: str, scenario: str | None) -> Episode:
-    wanted = episode_id.zfill(6) if episode_id.isdigit() else episode_id
-    candidates = [e for e in episodes if scenario is None or e.scenario == scenario]
-    found = [e for e in candidates if e.id == wanted]
-    if not found:
-        where = f"{scenario} episode" if scenario else "episode"
-        known = sorted(e.id for e in candidates)
-        listed = f" (there are {len(known)}: {known[0]} … {known[-1]})" if known else " (none)"
-        raise SelectionError(f"no {where} {episode_id} in the dataset{listed}")
-    if len(found) > 1:
-        scenarios = ", ".join(e.scenario for e in found)
-        raise SelectionError(
-            f"episode {episode_id} exists in several scenarios ({scenarios}): give --scenario"
-        )
-    return found[0]
+def find_episode(kb: KnowledgeBase, name: str, scenario: str | None) -> Episode:
+    """The episode ``name`` denotes, by any of its names (vrdemo.dataset's resolver: the
+    folder id, with ``scenario`` when ids repeat, ``pancake_000003``, the CURIE, the IRI)."""
+    return kb.raw().dataset.episode(name, scenario)
 
 
 def select(

@@ -93,9 +93,7 @@ def plot_timeline(kb: KnowledgeBase, selected: Selected) -> Plot:
     axes.invert_yaxis()
     axes.set_xlabel("simulation time (s)")
     axes.set_ylabel("event class: objects")
-    axes.set_xlim(
-        0.0, float(episode.meta.get("sim_seconds") or max((e.end for e in events), default=1))
-    )
+    axes.set_xlim(0.0, episode.meta.sim_seconds or max((e.end for e in events), default=1))
     axes.grid(axis="x", alpha=0.3)
     axes.set_title(f"Events of {episode.scenario} episode {episode.id} ({len(events)} events)")
     if events:

@@ -1,19 +1,28 @@
-"""Small datasets written by hand: the layout and meta.json without a simulation."""
+"""Datasets written by hand for tests: dataset.json, meta.json and the files the layout asks
+for, without a simulation (importable from every test folder: pyproject's pythonpath)."""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vrdemo import __version__
 from vrdemo.dataset import EPISODE_FILES, SCHEMA_VERSION, Layout, world_digest
+from vrdemo.dataset.layout import ACTIONS_FILE, META_FILE
 from vrdemo.dataset.vocabulary import episode_iri
 
 WORLD = {"name": "tiny", "objects": {"cup": {"class": "knowrob:Cup", "mass": 0.2}}}
 
 
 def meta(scenario: str, episode_id: str, version: int = SCHEMA_VERSION, **fields: Any) -> dict:
-    """A valid meta.json of ``version`` (2: as vrdemo recorded before schema 3)."""
+    """A valid meta.json of ``version`` (2: as vrdemo recorded before schema 3), with
+    ``fields`` replacing the made-up values."""
     data: dict[str, Any] = {
         "schema_version": version,
         "iri": episode_iri(scenario, episode_id),
@@ -27,7 +36,7 @@ def meta(scenario: str, episode_id: str, version: int = SCHEMA_VERSION, **fields
         "models": {"cup": "knowrob:Cup"},
         "surfaces": {"cup": {"shape": "disc", "centre": [0.0, 0.0, 0.05], "radius": 0.04}},
         "particle_groups": {"batter": {"class": "knowrob:LiquidTangibleThing", "count": 10}},
-        "vrdemo_version": "0.1.0",
+        "vrdemo_version": __version__,
         "physics": {
             "dt": 0.01,
             "log_every_steps": 4,
@@ -52,19 +61,41 @@ def meta(scenario: str, episode_id: str, version: int = SCHEMA_VERSION, **fields
     return data
 
 
+def write_info(root: Path, scenarios: Sequence[str], version: int = SCHEMA_VERSION) -> None:
+    """dataset.json of a dataset of ``scenarios``."""
+    root.mkdir(parents=True, exist_ok=True)
+    info = {"name": root.name, "schema_version": version, "vrdemo_version": __version__}
+    Layout(root).info_path.write_text(json.dumps(info | {"scenarios": sorted(scenarios)}))
+
+
+def write_meta(folder: Path, scenario: str, episode_id: str, **fields: Any) -> None:
+    (folder / META_FILE).write_text(json.dumps(meta(scenario, episode_id, **fields), indent=2))
+
+
+def write_actions(folder: Path, steps: Sequence[int], dt: float = 1.0) -> None:
+    """An actions.parquet of the recorder's columns: the hand's target at rest, grip open."""
+    steps_array = np.asarray(steps, np.int32)
+    n = len(steps_array)
+    columns = {c: np.zeros(n, np.float32) for c in ("x", "y", "z", "qx", "qy", "qz", "grip")}
+    table = pa.table(
+        {"step": steps_array, "t": steps_array * dt, **columns, "qw": np.ones(n, np.float32)}
+    )
+    pq.write_table(
+        table.select(["step", "t", "x", "y", "z", "qx", "qy", "qz", "qw", "grip"]),
+        folder / ACTIONS_FILE,
+    )
+
+
 def write_dataset(
     root: Path, episodes: list[tuple[str, str]], version: int = SCHEMA_VERSION
 ) -> Layout:
     """A dataset of the given (scenario, id) episodes; files other than meta.json are empty."""
     layout = Layout(root)
-    root.mkdir(parents=True, exist_ok=True)
-    scenarios = sorted({s for s, _ in episodes})
-    info = {"name": root.name, "schema_version": version, "vrdemo_version": "0.1.0"}
-    layout.info_path.write_text(json.dumps(info | {"scenarios": scenarios}))
+    write_info(root, {s for s, _ in episodes}, version)
     for scenario, episode_id in episodes:
         folder = layout.episode_dir(scenario, episode_id)
         folder.mkdir(parents=True)
         for name in EPISODE_FILES:
             (folder / name).write_bytes(b"")
-        (folder / "meta.json").write_text(json.dumps(meta(scenario, episode_id, version)))
+        (folder / META_FILE).write_text(json.dumps(meta(scenario, episode_id, version)))
     return layout
