@@ -1,4 +1,5 @@
-"""Every built-in of DESIGN.md §6, with its answers (and their order) and its edge cases."""
+"""Every built-in of docs/rules.md "Built-in predicates", with its answers (and their order)
+and its edge cases."""
 
 from __future__ import annotations
 

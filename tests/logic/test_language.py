@@ -1,4 +1,4 @@
-"""The constructs of the rule language (DESIGN.md §6): what a program can say and what it means."""
+"""The constructs of the rule language (docs/rules.md): what a program can say and what it means."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The recorder: drives a demonstrator in a world and writes what happens (DESIGN.md §4, §5).
+"""The recorder: drives a demonstrator in a world and writes what happens (docs/dataset.md,
+docs/events.md).
 
 `record_dataset` records many episodes into a dataset folder; `run_demonstration` and
 `write_episode` are the two halves of one episode (physics with logging and detection,

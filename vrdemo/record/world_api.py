@@ -1,4 +1,4 @@
-"""What the recorder needs of a world and a demonstrator (/work/notes/sim-record-contract.md).
+"""What the recorder needs of a world and a demonstrator (docs/architecture.md, docs/worlds.md).
 
 The recorder is written against these protocols rather than the concrete classes of
 `vrdemo.sim`, so that tests can drive it with small scenes whose physics they control.

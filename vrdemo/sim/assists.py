@@ -1,6 +1,7 @@
 """Assists: where a rigid-body engine cannot hold or carry by friction alone, a constraint does,
-but only while a physics condition holds (DESIGN.md §3). Each assist runs after every physics
-step (some check every few steps; the pour runs before it) and reads contacts and poses only.
+but only while a physics condition holds (docs/worlds.md "Assists"). Each assist runs after
+every physics step (some check every few steps; the pour runs before it) and reads contacts
+and poses only.
 
 - GraspAssist: the hand holds an object (a fixed constraint palm→object) while the grip is
   closing (grip >= min_grip) and *both* finger links touch that object. It lets go when the

@@ -1,12 +1,13 @@
 """Particle groups: batter, sauce and toppings as small spheres, one PyBullet body each.
 
-Particles do not collide with each other (DESIGN.md §3: contacts among hundreds of spheres are
-what makes PyBullet slow): every particle sits in the collision group `PARTICLE_GROUP`, a
-custom bit (not Bullet's static bit 2), and its mask leaves that bit out. They collide with
-everything else. Particles (and objects, but not the hand) may sleep when at rest, as Bullet
-lets bodies do: batter resting in a bottle on the table then costs nothing; a touch wakes it.
-A group may be *fused* (the pancake): then its particles' bodies are frozen and
-stop colliding, and their poses follow the fused body through their fixed offsets in it.
+Particles do not collide with each other (docs/architecture.md "Physics facts": contacts
+among hundreds of spheres are what makes PyBullet slow): every particle sits in the collision
+group `PARTICLE_GROUP`, a custom bit (not Bullet's static bit 2), and its mask leaves that bit
+out. They collide with everything else. Particles (and objects, but not the hand) may sleep
+when at rest, as Bullet lets bodies do: batter resting in a bottle on the table then costs
+nothing; a touch wakes it. A group may be *fused* (the pancake): then its particles' bodies
+are frozen and stop colliding, and their poses follow the fused body through their fixed
+offsets in it.
 """
 
 from __future__ import annotations

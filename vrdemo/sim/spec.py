@@ -241,7 +241,8 @@ class PhysicsSpec(_Strict):
     dt: float = Field(default=1.0 / 240.0, gt=0, le=MAX_DT)
     solver_iterations: int = Field(default=10, gt=0, le=MAX_ITERATIONS)
     gravity: float = Field(default=-9.81, ge=-MAX_GRAVITY, le=MAX_GRAVITY)
-    #: contactBreakingThreshold for particles (docs/architecture.md "Physics facts": the default 0.02 m costs ~10x).
+    #: contactBreakingThreshold for particles (docs/architecture.md "Physics facts": the
+    #: default 0.02 m costs ~10x).
     particle_contact_threshold: Length = 0.001
 
 
