@@ -11,14 +11,36 @@ from hand_made import WORLD, meta, write_dataset
 from vrdemo.dataset import Dataset, DatasetError, EpisodeNameError, Layout
 
 
-def test_open_lists_episodes_by_iri_without_reading_meta(two_scenarios: Layout) -> None:
-    (two_scenarios.episode_dir("pizza", "000001") / "meta.json").write_text("not json")
+def test_open_checks_each_meta_version_and_reads_the_rest_on_first_use(
+    two_scenarios: Layout,
+) -> None:
+    path = two_scenarios.episode_dir("pizza", "000001") / "meta.json"
+    path.write_text(json.dumps(meta("pizza", "000001", steps=-1), indent=2))
     dataset = Dataset.open(two_scenarios.root)
     assert next(iter(dataset.episodes)) == "http://vrdemo.org/kb/log#pancake_000000"
     assert dataset.scenarios == ["pancake", "pizza"]
     bad = dataset.episode("pizza_000001")
-    with pytest.raises(DatasetError, match=r"meta\.json: not valid JSON"):
+    with pytest.raises(DatasetError, match=r"meta\.json: steps: input should be greater"):
         bad.meta  # noqa: B018 (read on first use)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('{\n  "schema_version": 4,\n  "iri": "x"}', "schema_version: 4, but this vrdemo reads"),
+        ('{"iri": "x", "schema_version": 4}', "schema_version: 4, but this vrdemo reads"),
+        ("not json", "not valid JSON"),
+        ('{"iri": "x"}', "schema_version: missing"),
+    ],
+)
+def test_open_refuses_a_meta_of_another_version(
+    two_scenarios: Layout, text: str, message: str
+) -> None:
+    path = two_scenarios.episode_dir("pizza", "000001") / "meta.json"
+    path.write_text(text)
+    with pytest.raises(DatasetError) as caught:
+        Dataset.open(two_scenarios.root)
+    assert str(caught.value).startswith(f"{path}: {message}")
 
 
 @pytest.mark.parametrize(

@@ -1,10 +1,11 @@
 """A dataset's episodes: opened once, found by any of their names.
 
-:meth:`Dataset.open` reads dataset.json (its schema version checked) and lists the episode
-folders (the layout's one rule; each holds exactly its five files). It reads no meta.json:
-an episode's meta.json is read, migrated and validated the first time :attr:`Episode.meta`
-is asked for, so that opening a dataset of 50,000 episodes does not parse 50,000 world
-snapshots (docs/performance.md "Opening a dataset"). An episode's IRI is its layout's:
+:meth:`Dataset.open` reads dataset.json (its schema version checked), lists the episode
+folders (the layout's one rule; each holds exactly its five files) and checks the schema
+version each meta.json states in its first bytes. It parses no meta.json: an episode's
+meta.json is read, migrated and validated the first time :attr:`Episode.meta` is asked for,
+so that opening a dataset of 50,000 episodes does not parse 50,000 world snapshots
+(docs/performance.md "Opening a dataset"). An episode's IRI is its layout's:
 ``vrlog:<scenario>_<id>``, what the recorder writes into events.ttl and meta.json.
 
 One resolver, :meth:`Dataset.episode`, takes every name of an episode: the folder id
@@ -35,6 +36,7 @@ from vrdemo.dataset.models import (
     SCHEMA_VERSION,
     DatasetInfo,
     EpisodeMeta,
+    check_version,
     read_info,
     read_meta,
     world_digest,
@@ -148,11 +150,10 @@ class Dataset:
             raise DatasetError(
                 layout.info_path, f"does not list {scenario!r}, which has a folder", "scenarios"
             )
-        return cls(
-            root,
-            info,
-            (Episode(f.scenario, f.id, f.location, info.schema_version) for f in folders),
-        )
+        for folder in folders:
+            check_version(Path(folder.location, META_FILE), info.schema_version)
+        version = info.schema_version
+        return cls(root, info, (Episode(f.scenario, f.id, f.location, version) for f in folders))
 
     @property
     def scenarios(self) -> list[str]:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, TypeVar
@@ -277,6 +278,27 @@ def read_meta(path: Path, dataset_version: int = SCHEMA_VERSION) -> EpisodeMeta:
     if not readable(version):
         raise refused_version(path, version)
     return validate(EpisodeMeta, path, META_MIGRATIONS[version](data))
+
+
+_LEADING_VERSION = re.compile(rb'\A\s*\{\s*"schema_version"\s*:\s*(-?\d+)')
+
+
+def check_version(path: Path, dataset_version: int) -> None:
+    """Refuse a meta.json of a schema version this vrdemo does not read, from the first bytes
+    of the file, where every meta.json vrdemo writes states it: opening a dataset checks every
+    episode so without parsing (and validating) every meta.json. A file that does not start
+    so is read whole, unless it is one of schema 2, which had no version of its own."""
+    try:
+        with open(path, "rb") as file:
+            head = file.read(64)
+    except OSError as error:
+        raise DatasetError(path, f"cannot read: {error.strerror or error}") from None
+    leading = _LEADING_VERSION.match(head)
+    if leading is not None:
+        if not readable(int(leading[1])):
+            raise refused_version(path, int(leading[1]))
+    elif dataset_version >= 3:
+        read_meta(path, dataset_version)
 
 
 def dump(model: BaseModel) -> str:
