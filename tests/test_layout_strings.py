@@ -15,6 +15,8 @@ from vrdemo.dataset.layout import EPISODE_FILES, EPISODE_KEY, INFO_FILE, SCENARI
 
 PACKAGE = Path(vrdemo.__file__).parent
 LAYOUT_STRINGS = (*EPISODE_FILES, INFO_FILE, f"{SCENARIO_KEY}=", f"{EPISODE_KEY}=")
+OTHER_FORMATS = {("vrdemo/export/neem.py", "meta.json")}
+"""Files of other formats that share a name with a dataset's file (a NEEM has a meta.json)."""
 
 
 def docstrings(tree: ast.AST) -> set[int]:
@@ -46,7 +48,7 @@ def layout_strings(path: Path, root: Path = PACKAGE.parent) -> list[str]:
         for node in nodes
         if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in skip
         for text in LAYOUT_STRINGS
-        if spells(node.value, text)
+        if spells(node.value, text) and (str(path.relative_to(root)), text) not in OTHER_FORMATS
     ]
 
 
