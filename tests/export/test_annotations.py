@@ -12,7 +12,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from hand_made import write_meta
 
+from vrdemo.dataset import Dataset, Episode
 from vrdemo.export import export_lerobot
 from vrdemo.export.annotations import (
     LANGUAGE_TYPES,
@@ -22,15 +24,17 @@ from vrdemo.export.annotations import (
     subtasks,
 )
 from vrdemo.export.events import episode_events
-from vrdemo.kb.raw import Episode, discover_episodes
 
-PANCAKE = Episode(
-    iri="http://vrdemo.org/kb/log#pancake_000000",
-    scenario="pancake",
-    id="000000",
-    folder=Path("."),
-    meta={"models": {"batter_bottle": "knowrob:Mondamin", "spatula": "knowrob:Spatula"}},
-)
+MODELS = {"batter_bottle": "knowrob:Mondamin", "spatula": "knowrob:Spatula"}
+
+
+@pytest.fixture
+def pancake(tmp_path: Path) -> Episode:
+    """An episode whose meta.json names the bottle and the spatula."""
+    folder = tmp_path / "episode=000000"
+    folder.mkdir()
+    write_meta(folder, "pancake", "000000", models=MODELS)
+    return Episode("pancake", "000000", str(folder))
 
 
 def grasp(thing: str, start: float, end: float) -> Event:
@@ -41,7 +45,7 @@ def translation(source: str, start: float, end: float) -> Event:
     return Event("ParticleTranslation", (source, "batter"), start, end, f"t-{source}-{start}")
 
 
-def test_subtasks_cover_the_episode_from_its_actions() -> None:
+def test_subtasks_cover_the_episode_from_its_actions(pancake: Episode) -> None:
     events = [
         grasp("batter_bottle", 1.6, 7.6),
         translation("batter_bottle", 3.9, 5.0),
@@ -49,7 +53,7 @@ def test_subtasks_cover_the_episode_from_its_actions() -> None:
         grasp("spatula", 10.3, 16.0),
         translation("spatula", 13.2, 13.6),
     ]
-    pieces = subtasks(PANCAKE, events, 17.0)
+    pieces = subtasks(pancake, events, 17.0)
     assert [(p.start, p.end, p.text) for p in pieces] == [
         (0.0, 1.6, "reach for the batter bottle"),
         (1.6, 3.9, "grasp the batter bottle"),
@@ -65,14 +69,14 @@ def test_subtasks_cover_the_episode_from_its_actions() -> None:
     assert at.tolist() == [0, 0, 1, 2, 8, 8]
 
 
-def test_a_container_not_held_is_taken_from() -> None:
-    pieces = subtasks(PANCAKE, [translation("batter_bottle", 1.0, 2.0)], 3.0)
+def test_a_container_not_held_is_taken_from(pancake: Episode) -> None:
+    pieces = subtasks(pancake, [translation("batter_bottle", 1.0, 2.0)], 3.0)
     assert [p.text for p in pieces] == [
         "move the hand",
         "take the batter out of the batter bottle",
         "move the hand",
     ]
-    assert subtasks(PANCAKE, [], 2.0)[0].text == "move the hand"
+    assert subtasks(pancake, [], 2.0)[0].text == "move the hand"
 
 
 def test_active_columns_mark_each_event_over_its_interval() -> None:
@@ -97,7 +101,7 @@ def test_active_columns_mark_each_event_over_its_interval() -> None:
 @pytest.fixture(scope="module")
 def annotated(dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("annotated") / "export"
-    scenario = min(e.scenario for e in discover_episodes(dataset).values())
+    scenario = min(e.scenario for e in Dataset.open(dataset).episodes.values())
     export_lerobot(dataset, out, scenario=scenario, language=True)
     return out
 
@@ -112,7 +116,7 @@ def test_the_export_carries_each_episodes_events_and_subtasks(
         r["subtask_index"]: r["subtask"]
         for r in pq.read_table(annotated / "meta/subtasks.parquet").to_pylist()
     }
-    episodes = discover_episodes(dataset)
+    episodes = Dataset.open(dataset).episodes
     rows = pq.read_table(annotated / "meta/episodes/chunk-000/file-000.parquet").to_pylist()
     for row in rows:
         frames = range(row["dataset_from_index"], row["dataset_to_index"])
@@ -170,12 +174,12 @@ def test_language_columns_have_lerobots_types(annotated: Path) -> None:
 
 def test_without_language_the_export_reads_in_lerobot_0_4(dataset: Path, tmp_path: Path) -> None:
     out = tmp_path / "plain"
-    scenario = min(e.scenario for e in discover_episodes(dataset).values())
+    scenario = min(e.scenario for e in Dataset.open(dataset).episodes.values())
     export_lerobot(
         dataset,
         out,
         scenario=scenario,
-        episodes=[min(e.id for e in discover_episodes(dataset).values() if e.scenario == scenario)],
+        episodes=[min(e.id for e in Dataset.open(dataset).of_scenario(scenario))],
     )
     features = json.loads((out / "meta/info.json").read_text())["features"]
     assert "language_persistent" not in features

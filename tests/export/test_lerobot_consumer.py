@@ -20,8 +20,8 @@ from typing import Any
 
 import pytest
 
+from vrdemo.dataset import Dataset
 from vrdemo.export import export_lerobot
-from vrdemo.kb.raw import discover_episodes
 
 from .conftest import SAMPLE
 from .lerobot_schema import summary
@@ -113,8 +113,8 @@ def train(python: Path, home: Path, root: Path, out: Path) -> str:
 
 
 def shortest_episodes(count: int) -> list[str]:
-    episodes = [e for e in discover_episodes(SAMPLE).values() if e.scenario == SCENARIO]
-    return [e.id for e in sorted(episodes, key=lambda e: (e.meta["steps"], e.id))[:count]]
+    episodes = [e for e in Dataset.open(SAMPLE).episodes.values() if e.scenario == SCENARIO]
+    return [e.id for e in sorted(episodes, key=lambda e: (e.meta.steps, e.id))[:count]]
 
 
 @pytest.fixture(scope="module")

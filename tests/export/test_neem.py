@@ -16,9 +16,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from vrdemo.dataset import Dataset
 from vrdemo.export import check_neem, export_neem
 from vrdemo.export.neem import DUL, RDF_TYPE, SOMA
-from vrdemo.kb.raw import discover_episodes
 
 VALIDATION = Path(__file__).with_name("neem_validation.pl")
 
@@ -27,8 +27,8 @@ VALIDATION = Path(__file__).with_name("neem_validation.pl")
 def neems(dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("neem") / "neems"
     first = {}
-    for e in sorted(discover_episodes(dataset).values(), key=lambda e: e.id):
-        first.setdefault(e.scenario, e.id)
+    for e in sorted(Dataset.open(dataset).episodes.values(), key=lambda e: e.id):
+        first.setdefault(e.scenario, e.name)
     export_neem(dataset, out, episodes=sorted(set(first.values())))
     return out
 
@@ -56,13 +56,13 @@ def test_the_triples_are_knowrobs_interchange_format(neems: Path) -> None:
 
 
 def test_every_event_is_an_action_or_a_state_with_its_interval(dataset: Path, neems: Path) -> None:
-    episodes = discover_episodes(dataset)
+    episodes = Dataset.open(dataset).episodes
     for folder in folders(neems):
         graph = triples(folder)
         meta = json.loads((folder / "meta.json").read_text())
         episode = episodes[meta["vrdemo"]["source_iri"]]
         types = Counter(t["o"] for t in graph if t["p"] == RDF_TYPE)
-        counts = {k.split(":")[-1]: v for k, v in episode.meta["events"].items()}
+        counts = {k.split(":")[-1]: v for k, v in episode.meta.events.items()}
         actions = counts.get("GraspingSomething", 0) + counts.get("ParticleTranslation", 0)
         states = counts.get("TouchingSituation", 0) + counts.get("SupportingSituation", 0)
         assert types[SOMA + "PhysicalAction"] == actions + 1  # and the episode's whole action
@@ -128,7 +128,7 @@ def test_the_rules_find_what_is_missing(neems: Path, tmp_path: Path) -> None:
 
 
 def test_tf_documents_are_the_recorded_poses(dataset: Path, neems: Path) -> None:
-    episodes = discover_episodes(dataset)
+    episodes = Dataset.open(dataset).episodes
     for folder in folders(neems):
         meta = json.loads((folder / "meta.json").read_text())
         episode = episodes[meta["vrdemo"]["source_iri"]]
@@ -154,12 +154,12 @@ def test_tf_documents_are_the_recorded_poses(dataset: Path, neems: Path) -> None
         assert [translation[c] for c in "xyz"] == pytest.approx([row[c] for c in "xyz"])
         assert all(d["header"]["frame_id"] == "world" for d in documents)
         frames_named = {d["child_frame_id"] for d in documents}
-        for group in episode.meta["particle_groups"]:  # groups as their centroid
+        for group in episode.meta.particle_groups:  # groups as their centroid
             assert episode.iri.rsplit("#", 1)[-1] + f"_{group}" in frames_named
 
 
 def test_each_neem_carries_its_metadata(dataset: Path, neems: Path) -> None:
-    episodes = discover_episodes(dataset)
+    episodes = Dataset.open(dataset).episodes
     for folder in folders(neems):
         meta = json.loads((folder / "meta.json").read_text())
         for key in (
@@ -175,14 +175,14 @@ def test_each_neem_carries_its_metadata(dataset: Path, neems: Path) -> None:
             assert meta[key], key
         episode = episodes[meta["vrdemo"]["source_iri"]]
         assert folder.name == f"{episode.scenario}_{episode.id}"
-        assert meta["activity"]["name"] == episode.meta["instruction"]
-        assert meta["vrdemo"]["success"] == episode.meta["outcome"]["success"]
+        assert meta["activity"]["name"] == episode.meta.instruction
+        assert meta["vrdemo"]["success"] == episode.meta.success
         assert meta["vrdemo"]["triples"] == len(triples(folder))
 
 
 def test_same_dataset_same_neems(dataset: Path, neems: Path, tmp_path: Path) -> None:
     again = tmp_path / "again"
-    export_neem(dataset, again, episodes=[p.name.split("_")[-1] for p in folders(neems)])
+    export_neem(dataset, again, episodes=[p.name for p in folders(neems)])  # pancake_000000
     for path in sorted(p for p in neems.rglob("*") if p.is_file()):
         assert (again / path.relative_to(neems)).read_bytes() == path.read_bytes(), path
     assert np.array_equal(

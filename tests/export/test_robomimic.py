@@ -12,9 +12,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from vrdemo.dataset import Dataset
 from vrdemo.export import ExportError, export_robomimic
 from vrdemo.export.events import episode_events
-from vrdemo.kb.raw import discover_episodes
 
 h5py = pytest.importorskip("h5py", reason="the hdf5 extra is not installed")
 
@@ -22,7 +22,7 @@ h5py = pytest.importorskip("h5py", reason="the hdf5 extra is not installed")
 @pytest.fixture(scope="module")
 def hdf5(dataset: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("robomimic") / "demos.hdf5"
-    scenario = min(e.scenario for e in discover_episodes(dataset).values())
+    scenario = min(e.scenario for e in Dataset.open(dataset).episodes.values())
     export_robomimic(dataset, out, scenario=scenario)
     return out
 
@@ -64,18 +64,18 @@ def test_the_file_reads_as_robomimic_describes_it(hdf5: Path) -> None:
 
 
 def test_demos_name_their_source_and_match_its_frames(dataset: Path, hdf5: Path) -> None:
-    episodes = discover_episodes(dataset)
+    episodes = Dataset.open(dataset).episodes
     with h5py.File(hdf5, "r") as f:
         for name in demos(f):
             demo = f[f"data/{name}"]
             episode = episodes[demo.attrs["source_iri"]]
-            assert demo.attrs["seed"] == episode.meta["seed"]
-            assert demo.attrs["instruction"] == episode.meta["instruction"]
-            every = episode.meta["physics"]["log_every_steps"]
+            assert demo.attrs["seed"] == episode.meta.seed
+            assert demo.attrs["instruction"] == episode.meta.instruction
+            every = episode.meta.physics.log_every_steps
             steps = pq.read_table(episode.frames, columns=["step"]).column("step").to_numpy()
             on_grid = np.unique(steps[steps % every == 0])
             assert demo.attrs["num_samples"] == len(on_grid)  # the frames of the LeRobot export
-            actions = pq.read_table(episode.folder / "actions.parquet").to_pylist()
+            actions = pq.read_table(episode.actions).to_pylist()
             logged = {r["step"]: r for r in actions}
             first = logged[int(on_grid[0])]
             assert demo["actions"][0][7] == first["grip"]
@@ -87,7 +87,7 @@ def test_demos_name_their_source_and_match_its_frames(dataset: Path, hdf5: Path)
 def test_datagen_info_is_mimicgens(dataset: Path, hdf5: Path) -> None:
     """Poses as 4x4 matrices; one subtask signal per action label, 1 while the action runs,
     so that its first 1 is where the action's event starts."""
-    episodes = discover_episodes(dataset)
+    episodes = Dataset.open(dataset).episodes
     with h5py.File(hdf5, "r") as f:
         signals = json.loads(f["data"].attrs["vrdemo"])["subtask_term_signals"]
         assert signals and all(s.startswith(("Grasping", "ParticleTranslation")) for s in signals)
@@ -120,7 +120,7 @@ def test_datagen_info_is_mimicgens(dataset: Path, hdf5: Path) -> None:
 
 def test_same_dataset_same_file(dataset: Path, hdf5: Path, tmp_path: Path) -> None:
     again = tmp_path / "again.hdf5"
-    scenario = min(e.scenario for e in discover_episodes(dataset).values())
+    scenario = min(e.scenario for e in Dataset.open(dataset).episodes.values())
     export_robomimic(dataset, again, scenario=scenario)
     assert again.read_bytes() == hdf5.read_bytes()
 

@@ -171,7 +171,7 @@ def export_neem(
 
 
 def neem_name(episode: Episode) -> str:
-    return f"{episode.scenario}_{episode.id}"
+    return episode.name
 
 
 class Narrative:
