@@ -22,7 +22,7 @@ MAY_IMPORT: dict[str, set[str]] = {
     "kb": {"logic", "dataset", "ontology"},
     "demonstrators": {"sim"},
     "web": {"sim"},
-    "devices": {"sim", "web"},
+    "devices": {"sim", "web", "dataset"},
     "record": {"vrdemo", "sim", "demonstrators", "devices", "dataset", "ontology"},
     "export": {"vrdemo", "kb", "dataset", "ontology", "outputs", "viz", "sim"},
     "viz": {"kb", "logic", "sim", "dataset", "outputs"},

@@ -42,6 +42,7 @@ def make_device(
 
         return SpaceMouseDevice()
     if name == "replay":
+        from vrdemo.dataset.layout import ACTIONS_FILE
         from vrdemo.devices.replay import ReplayDevice, Targets
 
         if targets is None:
@@ -49,7 +50,7 @@ def make_device(
                 "the replay device needs --targets: an episode folder, its actions.parquet, "
                 "or a CSV script of targets"
             )
-        path = targets / "actions.parquet" if targets.is_dir() else targets
+        path = targets / ACTIONS_FILE if targets.is_dir() else targets
         return ReplayDevice(Targets.read(path, dt))
     raise DeviceError(f"unknown device {name!r}; the devices are: {', '.join(DEVICE_NAMES)}")
 

@@ -20,12 +20,12 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from pydantic import ValidationError
 
-from vrdemo.dataset import Dataset, Episode
+from vrdemo.dataset import Dataset, DatasetError, Episode
 from vrdemo.kb import KnowledgeBase
 from vrdemo.kb.vocabulary import RDF_TYPE
 from vrdemo.logic.terms import IRI
 from vrdemo.sim.spec import WorldFileError, WorldSpec
-from vrdemo.viz.bodies import world_spec
+from vrdemo.viz.bodies import episode_world
 from vrdemo.web.poses import pack_frame
 from vrdemo.web.scene import body_layout, scene_description
 
@@ -104,10 +104,9 @@ class StudioData:
     # -- the replay -------------------------------------------------------------------------
     def world(self, episode: Episode) -> tuple[WorldSpec, str]:
         """The world the episode was recorded in, and where it comes from."""
-        recorded = episode.meta.world
-        if recorded is not None:
-            return WorldSpec.model_validate(recorded), "recorded"
-        spec = world_spec(episode.scenario)
+        spec = episode_world(episode)  # the recorded world, checked, or the checkout's
+        if episode.world is not None:
+            return spec, "recorded"
         counts = {
             name: group.count
             for name, group in episode.meta.particle_groups.items()
@@ -121,7 +120,14 @@ class StudioData:
         episode = self.episode(key)
         try:
             return self.build_replay(episode)
-        except (WorldFileError, ValidationError, pa.ArrowException, OSError, ValueError) as error:
+        except (
+            DatasetError,
+            WorldFileError,
+            ValidationError,
+            pa.ArrowException,
+            OSError,
+            ValueError,
+        ) as error:
             raise ReplayError(f"episode {key} cannot be replayed: {error}") from None
 
     def build_replay(self, episode: Episode) -> Replay:
