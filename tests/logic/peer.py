@@ -149,7 +149,10 @@ def vrdemo_lines(program: Program, query: str) -> Iterator[str]:
     except BudgetExceeded:
         yield "budget exceeded"
     except RuleError as error:
-        yield f"error({error.kind.replace(' ', '_')})"
+        if error.ball is not None and error.formal is None:  # throw/1 of a term not error/2
+            yield f"error({format_term(error.ball)})"
+        else:
+            yield f"error({error.kind.replace(' ', '_')})"
 
 
 def numbered(values: list[Term]) -> str:

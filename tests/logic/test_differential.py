@@ -404,9 +404,98 @@ FACT_QUERIES = [
 ]
 
 
+# ISO's control constructs: cut (opaque in call/1 and in the condition of if-then-else,
+# transparent through ',' and ';'), once/1, ignore/1, call/N, catch/3 and throw/1, with the
+# engine's own errors caught as ISO terms.
+CONTROL = """
+t(X) :- member(X, [1, 2, 3]), X > 1, !.
+t(9).
+first([X|_], X) :- !.
+first([], none).
+in_or(X) :- ( member(X, [a, b]), ! ; X = c ).
+in_call(X) :- call((member(X, [1, 2]), !)) ; X = z.
+in_cond(X, Y) :- ( member(X, [1, 2, 3]), ! , X > 0 -> Y = yes ; Y = no ).
+in_then(X) :- ( true -> member(X, [p, q]), ! ; X = r ).
+in_then(s).
+in_not(X) :- member(X, [1, 2]), \\+ (member(Y, [1, 2]), !, Y > X).
+in_findall(L) :- findall(X, (member(X, [1, 2, 3]), !), L).
+deep_cut(X) :- a(X), !.
+deep_cut(none).
+a(X) :- member(X, [x, y]).
+max(X, Y, X) :- X >= Y, !.
+max(_, Y, Y).
+safe_div(X, Y, Z) :- catch(Z is X / Y, error(E, _), Z = E).
+guard(G, R) :- catch(G, Ball, R = caught(Ball)), ( var(R) -> R = ok ; true ).
+throws(X) :- member(X, [1, 2, 3]), X >= 2, throw(found(X)).
+retry(X) :- catch(member(X, [1, 2, 3]), _, true), X >= 2.
+inner(X) :- catch(throw(a), b, X = wrong).
+outer(X) :- catch(inner(X), a, X = right).
+rethrow(X) :- catch(throw(first), first, throw(second)) ; X = never.
+"""
+CONTROL_QUERIES = [
+    "t(X)",
+    "first([a, b], X)",
+    "first([], X)",
+    "in_or(X)",
+    "in_call(X)",
+    "in_cond(X, Y)",
+    "in_then(X)",
+    "in_not(X)",
+    "in_findall(L)",
+    "deep_cut(X)",
+    "max(3, 5, M)",
+    "max(5, 3, M)",
+    "member(X, [1, 2, 3]), !",
+    "( member(X, [1, 2, 3]), X > 1, ! ; X = 0 )",
+    "call(!), X = 1 ; X = 2",
+    "once(member(X, [a, b]))",
+    "ignore(member(X, [a, b]))",
+    "ignore(fail)",
+    "call(member, X, [a, b])",
+    "call(format_like, 1) ; true",
+    "G = member(X), call(G, [c, d])",
+    "call(plus_one, 1, Y) ; Y = none",
+    "safe_div(1, 0, Z)",
+    "safe_div(1, 0.0, Z)",
+    "safe_div(0.0, 0, Z)",
+    "safe_div(a, 1, Z)",
+    "safe_div(X, 1, Z)",
+    "safe_div(7, 2, Z)",
+    "guard(throw(oops), R)",
+    "guard(true, R)",
+    "guard(fail, R) ; R = failed",
+    "catch(throws(X), found(Y), true)",
+    "retry(X)",
+    "catch(member(X, [1, 2]), _, true), X > 1, catch(throw(late), late, true)",
+    "outer(X)",
+    "catch(rethrow(X), B, true)",
+    "catch(atom_length(X, 3), error(E, _), true)",
+    "catch(atom_length(abc, foo), error(E, _), true)",
+    "catch(atom_length(f(x), N), error(E, _), true)",
+    "catch(call((fail, 1)), error(E, _), true)",
+    "catch(call(1), error(E, _), true)",
+    "catch(call(_), error(E, _), true)",
+    "catch(undefined_here, error(existence_error(procedure, _), _), true)",
+    "catch(X is foo + 1, error(E, _), true)",
+    "catch(X is 1 + a, error(E, _), true)",
+    "catch(X is 5 mod 0, error(E, _), true)",
+    "catch(X is 2.5 mod 2, error(E, _), true)",
+    "catch(throw(_), error(E, _), true)",
+    "catch(msort(x, L), error(E, _), true)",
+    "catch(length(L, -1), error(E, _), true)",
+    "catch(length(L, a), error(E, _), true)",
+    "catch(throw(f(X)), f(Y), true)",
+    "X = 1, catch(throw(X), B, true)",
+    "catch((X = 1, throw(t)), t, true)",
+    "throw(ball)",
+    "catch(throw(ball), other, true)",
+]
+
+
 @pytest.mark.parametrize(
     ("program", "queries"),
     [
+        pytest.param(CONTROL, CONTROL_QUERIES, id="control-cut-catch"),
         pytest.param(LISTS, LIST_QUERIES, id="lists"),
         pytest.param(NEGATION, NEGATION_QUERIES, id="negation-if-then-else"),
         pytest.param(COLLECT, COLLECT_QUERIES, id="findall-aggregate_all"),

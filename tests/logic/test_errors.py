@@ -291,7 +291,7 @@ def test_run_time_errors_in_rules(text: str, query: str, headline: str) -> None:
         ("X is foo + 1", "type error: foo/0 is not an arithmetic function"),
         ("X is f(1)", "type error: f/1 is not an arithmetic function"),
         ('X is "abc" + 1', 'type error: expected a number, found "abc"'),
-        ("X is 2.5 mod 2", "type error: mod: expected integer, found 2.5"),
+        ("X is 2.5 mod 2", "type error: mod: expected an integer, found 2.5"),
         ("X is 1 / 0", "evaluation error: division by zero"),
         ("X is 5 mod 0", "evaluation error: division by zero"),
         ("X = rdf:type, Y is X + 1", "type error: expected a number, found rdf:type"),
@@ -310,7 +310,10 @@ def test_run_time_errors_in_rules(text: str, query: str, headline: str) -> None:
             "instantiation error: aggregate_all/3: the specification must be bound",
         ),
         ("atom_length(X, Y)", "instantiation error: atom_length/2: the text must be bound"),
-        ("X = 1, call((true, X))", "type error: a goal must be callable, found 1"),
+        (
+            "X = 1, call((true, X))",
+            "type error: a goal must be callable, found 1 in (true,1)",
+        ),
     ],
 )
 def test_run_time_errors_in_queries(query: str, headline: str) -> None:

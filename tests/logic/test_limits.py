@@ -24,7 +24,9 @@ def test_step_budget_stops_a_runaway_query(query: str) -> None:
     with pytest.raises(BudgetExceeded) as info:
         program.ask(query, steps=50_000)
     assert info.value.kind == "resource error"
-    assert info.value.message == "the query ran past its budget of 50000 steps"
+    assert info.value.message == (
+        "the query ran past its budget of 50000 steps (raise it with steps=…)"
+    )
     assert info.value.file == "loops.dl"  # where the query was when it ran out
 
 
@@ -33,7 +35,9 @@ def test_time_budget_stops_a_runaway_query() -> None:
     started = time.monotonic()
     with pytest.raises(BudgetExceeded) as info:
         program.ask("nat(X), X < 0", seconds=0.3)
-    assert info.value.message == "the query ran past its time budget of 0.3 s"
+    assert info.value.message == (
+        "the query ran past its time budget of 0.3 s (raise it with seconds=…)"
+    )
     assert time.monotonic() - started < 30  # it stopped (not a timing assertion: no hang)
 
 
@@ -104,13 +108,10 @@ def test_deeply_nested_terms_unify_and_compare() -> None:
     assert Program.from_text(DEEP).ask(query) == [{}]
 
 
-def test_copying_a_deeply_nested_term_is_a_rule_error() -> None:
-    # findall copies its template recursively: a clear error, not a RecursionError.
-    with pytest.raises(RuleError) as info:
-        Program.from_text(DEEP).ask("deep(100000, _X), findall(_X, true, _)")
-    assert info.value.headline() == (
-        "<query>:1:19: resource error: a term is nested too deeply to handle"  # at findall
-    )
+def test_copying_a_deeply_nested_term() -> None:
+    # findall copies its template: without recursion, however deep it is.
+    query = "deep(100000, _X), findall(_X, true, [_Y]), _X == _Y, copy_term(_X, _Z), _Z = _X"
+    assert Program.from_text(DEEP).ask(query) == [{}]
 
 
 def test_writing_a_deeply_nested_answer_is_a_rule_error() -> None:

@@ -267,7 +267,9 @@ def test_a_step_budget_stops_a_runaway_fixpoint() -> None:
     for _ in range(2):  # the half-made tables were not kept
         with pytest.raises(BudgetExceeded) as info:
             program.ask("nat(X), X < 0", steps=50_000)
-        assert info.value.message == "the query ran past its budget of 50000 steps"
+        assert info.value.message == (
+            "the query ran past its budget of 50000 steps (raise it with steps=…)"
+        )
     assert program.ask("X = 1") == [{"X": 1}]
 
 
@@ -275,7 +277,9 @@ def test_a_time_budget_stops_a_runaway_fixpoint() -> None:
     program = Program.from_text(NAT, "nat.dl")
     with pytest.raises(BudgetExceeded) as info:
         program.ask("nat(X), X < 0", seconds=0.3)
-    assert info.value.message == "the query ran past its time budget of 0.3 s"
+    assert info.value.message == (
+        "the query ran past its time budget of 0.3 s (raise it with seconds=…)"
+    )
 
 
 def test_a_budget_stops_a_big_join_of_facts() -> None:

@@ -13,6 +13,7 @@ from vrdemo.logic.arith import evaluate
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.order import compare, sort_key
 from vrdemo.logic.terms import CONS, NIL, Term, Var
+from vrdemo.logic.variants import variant_key
 from vrdemo.logic.writer import format_term
 
 Finish = Callable[[list[Term]], Term | None]
@@ -93,3 +94,27 @@ def sum_of(items: list[Term]) -> Term:
     for item in items:
         total = total + evaluate(item)
     return total
+
+
+def bags(as_set: bool) -> Finish:
+    """The finish of bagof/3 (``as_set`` False) and setof/3 over ``Witness-Template``
+    pairs: the list of ``Witness-Templates`` groups, one per distinct witness (up to
+    variable renaming), in the standard order of the witnesses, as SWI-Prolog gives them;
+    a group's templates in the order found, or sorted without duplicates for setof/3.
+    No solutions: no group, and bagof/setof fail."""
+
+    def finish(items: list[Term]) -> Term | None:
+        if not items:
+            return None
+        ordered = sorted(items, key=lambda pair: sort_key(pair[1]))  # stable: found order kept
+        groups: list[tuple[Term, list[Term]]] = []
+        last_key: object = None
+        for _, witness, template in ordered:
+            key = variant_key(witness)
+            if not groups or key != last_key:
+                groups.append((witness, []))
+                last_key = key
+            groups[-1][1].append(template)
+        return to_list([("-", w, to_list(sorted_unique(ts) if as_set else ts)) for w, ts in groups])
+
+    return finish

@@ -1,10 +1,23 @@
 """Arithmetic: evaluating expressions for ``is/2`` and the comparison built-ins.
 
-Integers are unbounded, as in SWI-Prolog; ``/`` of two integers is an integer when exact and
-a float otherwise; ``//`` truncates toward zero; ``mod`` takes the sign of the divisor and
-``rem`` that of the dividend. Errors are ISO's: an unbound operand is an instantiation error,
-an atom that is not a known constant is ``type_error(evaluable, Name/0)``, division by zero
-is an evaluation error.
+Integers are unbounded, as in SWI-Prolog, up to a size limit (below); ``/`` of two integers
+is an integer when exact and a float otherwise; ``//`` truncates toward zero; ``mod`` takes
+the sign of the divisor and ``rem`` that of the dividend; ``[X]`` and a one-character
+string evaluate as the character's code, as in SWI-Prolog.
+
+Errors are ISO's, with SWI-Prolog's terms: an unbound operand is an instantiation error; an
+atom or a compound that is no function is ``type_error(evaluable, Name/Arity)``; an integer
+operation on a float is ``type_error(integer, F)``; division by zero is
+``evaluation_error(zero_divisor)``; a float result that overflows (or is infinite) is
+``evaluation_error(float_overflow)``, one that is undefined (NaN, ``sqrt(-1)``, ``asin(2)``)
+``evaluation_error(undefined)``; ``msb(0)`` is ``domain_error(not_less_than_one, 0)``.
+
+Size: an integer result of more decimal digits than the running query allows (100,000 by
+default; ``Budget(digits=…)``) is ``resource_error(integer_size)``, raised before the result
+is computed, so that ``2 ** (2 ** 40)`` stops at once instead of taking hours and all the
+memory. :func:`enter` sets the limit while a query runs (the engine does it around each run
+of its loop). Expressions are evaluated by an explicit stack: ``1 + 1 + … + 1`` 100,000
+terms long does not use Python's stack.
 """
 
 from __future__ import annotations
@@ -13,27 +26,68 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-from vrdemo.logic.errors import PrologError, evaluation_error, instantiation_error
-from vrdemo.logic.terms import Term, Var
-from vrdemo.logic.writer import format_term
+from vrdemo.logic.errors import (
+    PrologError,
+    domain_error,
+    evaluation_error,
+    instantiation_error,
+    resource_error,
+    type_error,
+)
+from vrdemo.logic.terms import CONS, NIL, String, Term, Var
 
 Number = int | float
+
+BITS_PER_DIGIT = math.log2(10)
+
+
+class IntegerLimit:
+    """The integer size a query allows: ``digits`` decimal digits (None: no limit) and the
+    hint that says how to raise it, for the error."""
+
+    __slots__ = ("bits", "digits", "hint")
+
+    def __init__(self, digits: int | None, hint: str = "") -> None:
+        self.digits = digits
+        self.bits = math.inf if digits is None else int(digits * BITS_PER_DIGIT) + 1
+        self.hint = hint
+
+    def check(self, op: str, bits: float) -> None:
+        """Raise the resource error when a result of about ``bits`` bits is too big."""
+        if bits > self.bits:
+            digits = int(bits / BITS_PER_DIGIT)
+            hint = f" ({self.hint})" if self.hint else ""
+            raise resource_error(
+                "integer_size",
+                f"{op}: the result would have about {digits} digits, more than the limit of"
+                f" {self.digits}{hint}",
+            )
+
+
+LIMIT = IntegerLimit(100_000)
+"""The integer size limit of the running query (the default outside one)."""
+
+
+def enter(limit: IntegerLimit) -> IntegerLimit:
+    """Make ``limit`` the running one; returns the one it replaces (to enter again after)."""
+    global LIMIT
+    outer, LIMIT = LIMIT, limit
+    return outer
 
 
 def int_div(a: Number, b: Number) -> int:
     check_ints("//", a, b)
     if b == 0:
-        raise evaluation_error("division by zero")
+        raise zero_divisor()
     q = abs(a) // abs(b)
     return int(q if (a >= 0) == (b >= 0) else -q)
 
 
 def divide(a: Number, b: Number) -> Number:
     if b == 0:
-        if type(a) is int and type(b) is int:
-            raise evaluation_error("division by zero")
-        if type(b) is int or b == 0:
-            raise evaluation_error("division by zero")
+        if a == 0 and (type(a) is float or type(b) is float):
+            raise evaluation_error("0/0 is undefined", "undefined")
+        raise zero_divisor()
     if type(a) is int and type(b) is int:
         q, r = divmod(a, b)
         return q if r == 0 else a / b
@@ -43,47 +97,80 @@ def divide(a: Number, b: Number) -> Number:
 def modulo(a: Number, b: Number) -> int:
     check_ints("mod", a, b)
     if b == 0:
-        raise evaluation_error("division by zero")
+        raise zero_divisor()
     return int(a % b)
 
 
 def remainder(a: Number, b: Number) -> int:
     check_ints("rem", a, b)
     if b == 0:
-        raise evaluation_error("division by zero")
+        raise zero_divisor()
     return int(a - b * int_div(a, b))
+
+
+def multiply(a: Number, b: Number) -> Number:
+    if type(a) is int and type(b) is int:
+        LIMIT.check("*", a.bit_length() + b.bit_length() - 1)
+    return a * b
 
 
 def power(a: Number, b: Number) -> Number:
     if type(a) is int and type(b) is int:
         if b >= 0:
+            if a in (0, 1, -1):
+                return a**b
+            LIMIT.check("**", (a.bit_length() - 1) * b + 1)
             return a**b
         if a in (1, -1):
             return a**b
         if a == 0:
-            raise evaluation_error("zero to a negative power")
+            raise zero_divisor()
         return float(a) ** b
-    try:
-        result = float(a) ** b
-    except ZeroDivisionError:
-        raise evaluation_error("zero to a negative power") from None
+    if a == 0 and b < 0:
+        raise zero_divisor()
+    result = float(a) ** b
     if isinstance(result, complex):
-        raise evaluation_error("undefined: negative base to a fractional power")
+        raise evaluation_error(f"{a} ** {b} is undefined", "undefined")
     return result
+
+
+def shift_left(a: Number, b: Number) -> int:
+    check_ints("<<", a, b)
+    if b < 0:
+        return a >> -b  # type: ignore[operator]
+    if a != 0:
+        LIMIT.check("<<", a.bit_length() + b)  # type: ignore[union-attr]
+    return a << b  # type: ignore[operator]
+
+
+def shift_right(a: Number, b: Number) -> int:
+    check_ints(">>", a, b)
+    if b < 0:
+        return shift_left(a, -b)
+    return a >> b  # type: ignore[operator]
 
 
 def check_ints(op: str, *values: Number) -> None:
     for v in values:
         if type(v) is not int:
-            raise PrologError("type error", f"{op}: expected integer, found {format_term(v)}")
+            raise type_error("integer", v, op)
+
+
+def zero_divisor() -> PrologError:
+    return evaluation_error("division by zero", "zero_divisor")
 
 
 def checked(name: str, f: Callable[[float], float]) -> Callable[[Number], float]:
+    """A float function whose domain errors are ISO's: an infinite argument (``sin(inf)``)
+    or a pole (``log(0)``) overflows, anything else outside the domain is undefined."""
+
     def g(x: Number) -> float:
         try:
             return f(x)
-        except (ValueError, OverflowError):
-            raise evaluation_error(f"{name}({format_term(x)}) is undefined") from None
+        except ValueError:
+            if x == 0 or (type(x) is float and math.isinf(x)):
+                raise evaluation_error(f"{name}({x}) overflows", "float_overflow") from None
+            raise evaluation_error(f"{name}({x}) is undefined", "undefined") from None
 
     return g
 
@@ -93,7 +180,7 @@ def to_int(name: str, f: Callable[[float], Any]) -> Callable[[Number], int]:
         if type(x) is int:
             return x
         if math.isinf(x) or math.isnan(x):
-            raise evaluation_error(f"{name}({format_term(x)}) is undefined")
+            raise evaluation_error(f"{name}({x}) is undefined", "undefined")
         return int(f(x))
 
     return g
@@ -105,7 +192,7 @@ def sign(x: Number) -> Number:
     return math.copysign(1.0, x) if x != 0 else 0.0
 
 
-def shift(op: str, f: Callable[[int, int], int]) -> Callable[[Number, Number], int]:
+def bitwise(op: str, f: Callable[[int, int], int]) -> Callable[[Number, Number], int]:
     def g(a: Number, b: Number) -> int:
         check_ints(op, a, b)
         return f(a, b)  # type: ignore[arg-type]
@@ -113,10 +200,26 @@ def shift(op: str, f: Callable[[int, int], int]) -> Callable[[Number, Number], i
     return g
 
 
+def msb(x: Number) -> int:
+    check_ints("msb", x)
+    if x < 1:
+        raise domain_error("not_less_than_one", x, f"msb({x}): the argument must be at least 1")
+    return int(x).bit_length() - 1
+
+
+def complement(x: Number) -> int:
+    check_ints("\\", x)
+    return ~x  # type: ignore[operator]
+
+
+def to_float(x: Number) -> float:
+    return float(x)
+
+
 BINARY: dict[str, Callable[[Any, Any], Number]] = {
     "+": lambda a, b: a + b,
     "-": lambda a, b: a - b,
-    "*": lambda a, b: a * b,
+    "*": multiply,
     "/": divide,
     "//": int_div,
     "mod": modulo,
@@ -127,11 +230,11 @@ BINARY: dict[str, Callable[[Any, Any], Number]] = {
     "^": power,
     "atan2": lambda a, b: math.atan2(a, b),
     "atan": lambda a, b: math.atan2(a, b),
-    ">>": shift(">>", lambda a, b: a >> b),
-    "<<": shift("<<", lambda a, b: a << b),
-    "/\\": shift("/\\", lambda a, b: a & b),
-    "\\/": shift("\\/", lambda a, b: a | b),
-    "xor": shift("xor", lambda a, b: a ^ b),
+    ">>": shift_right,
+    "<<": shift_left,
+    "/\\": bitwise("/\\", lambda a, b: a & b),
+    "\\/": bitwise("\\/", lambda a, b: a | b),
+    "xor": bitwise("xor", lambda a, b: a ^ b),
     "copysign": lambda a, b: math.copysign(a, b),
 }
 UNARY: dict[str, Callable[[Any], Number]] = {
@@ -140,16 +243,16 @@ UNARY: dict[str, Callable[[Any], Number]] = {
     "abs": abs,
     "sign": sign,
     "sqrt": checked("sqrt", math.sqrt),
-    "sin": math.sin,
-    "cos": math.cos,
-    "tan": math.tan,
+    "sin": checked("sin", math.sin),
+    "cos": checked("cos", math.cos),
+    "tan": checked("tan", math.tan),
     "asin": checked("asin", math.asin),
     "acos": checked("acos", math.acos),
     "atan": math.atan,
     "exp": checked("exp", math.exp),
     "log": checked("log", math.log),
     "log2": checked("log2", math.log2),
-    "float": float,
+    "float": to_float,
     "integer": to_int(
         "integer", lambda x: math.floor(x + 0.5) if x >= 0 else -math.floor(-x + 0.5)
     ),
@@ -159,8 +262,8 @@ UNARY: dict[str, Callable[[Any], Number]] = {
     "round": to_int("round", lambda x: math.floor(x + 0.5) if x >= 0 else -math.floor(-x + 0.5)),
     "ceiling": to_int("ceiling", math.ceil),
     "floor": to_int("floor", math.floor),
-    "\\": lambda a: ~a,
-    "msb": lambda a: a.bit_length() - 1,
+    "\\": complement,
+    "msb": msb,
 }
 CONSTANTS: dict[str, Number] = {
     "pi": math.pi,
@@ -182,42 +285,97 @@ def evaluate(term: Term) -> Number:
     tt = type(term)
     if tt is int or tt is float:
         return term
-    if tt is tuple:
-        name = term[0]
-        if len(term) == 3:
-            f2 = BINARY.get(name)
+    if tt is tuple and len(term) == 3:  # the most frequent: an operator over two numbers
+        a, b = term[1], term[2]
+        while type(a) is Var and a.ref is not None:
+            a = a.ref
+        while type(b) is Var and b.ref is not None:
+            b = b.ref
+        ta, tb = type(a), type(b)
+        if (ta is int or ta is float) and (tb is int or tb is float):
+            f2 = BINARY.get(term[0])
             if f2 is not None:
-                return guard(name, f2, evaluate(term[1]), evaluate(term[2]))
-        elif len(term) == 2:
-            f1 = UNARY.get(name)
-            if f1 is not None:
-                return guard1(name, f1, evaluate(term[1]))
-        raise PrologError("type error", f"{name}/{len(term) - 1} is not an arithmetic function")
-    if tt is str:
-        value = CONSTANTS.get(term)
-        if value is not None:
-            return value
-        if term == "[]":
-            raise PrologError("type error", "[] is not an arithmetic function")
-        raise PrologError("type error", f"{term}/0 is not an arithmetic function")
-    raise PrologError("type error", f"expected a number, found {format_term(term)}")
+                return apply(term[0], f2, a, b)
+    return evaluate_tree(term)
 
 
-def guard(name: str, f: Callable[[Any, Any], Number], a: Number, b: Number) -> Number:
+def evaluate_tree(term: Term) -> Number:
+    """:func:`evaluate` of any expression, by an explicit stack (post order)."""
+    values: list[Number] = []
+    tasks: list[tuple[bool, Any]] = [(False, term)]
+    while tasks:
+        ready, t = tasks.pop()
+        if ready:  # t is (name, function, arity): its operands are on the value stack
+            name, f, arity = t
+            if arity == 2:
+                b = values.pop()
+                values.append(apply(name, f, values.pop(), b))
+            else:
+                values.append(apply(name, f, values.pop()))
+            continue
+        while type(t) is Var:
+            if t.ref is None:
+                raise instantiation_error("an arithmetic operand")
+            t = t.ref
+        tt = type(t)
+        if tt is int or tt is float:
+            values.append(t)
+        elif tt is tuple:
+            name, arity = t[0], len(t) - 1
+            if name == CONS and arity == 2 and t[2] == NIL and type(t[2]) is str:
+                tasks.append((False, t[1]))  # [X] evaluates as X
+                continue
+            table = BINARY if arity == 2 else UNARY if arity == 1 else None
+            f = table.get(name) if table is not None else None
+            if f is None:
+                raise not_evaluable(name, arity)
+            tasks.append((True, (name, f, arity)))
+            for i in range(arity, 0, -1):
+                tasks.append((False, t[i]))
+        elif tt is String and len(t) == 1:
+            values.append(ord(t))
+        elif tt is str:
+            value = CONSTANTS.get(t)
+            if value is None:
+                raise not_evaluable(t, 0)
+            values.append(value)
+        else:
+            from vrdemo.logic.writer import format_term
+
+            raise PrologError(
+                "type error",
+                f"expected a number, found {format_term(t)}",
+                ("type_error", "evaluable", t),
+            )
+    return values[0]
+
+
+def not_evaluable(name: str, arity: int) -> PrologError:
+    shown = "[]" if name == NIL else name
+    return PrologError(
+        "type error",
+        f"{shown}/{arity} is not an arithmetic function",
+        ("type_error", "evaluable", ("/", name, arity)),
+    )
+
+
+def apply(name: str, f: Callable[..., Number], *args: Number) -> Number:
+    """``f(*args)`` with Python's errors made ISO's, and its result checked: an infinite
+    float is an overflow, NaN undefined (the constants ``inf`` and ``nan`` are not results),
+    an integer past the size limit a resource error."""
     try:
-        return f(a, b)
+        result = f(*args)
     except ZeroDivisionError:
-        raise evaluation_error("division by zero") from None
+        raise zero_divisor() from None
     except OverflowError:
-        raise evaluation_error(f"{name}: float overflow") from None
-    except TypeError:
-        raise PrologError("type error", f"{name}: expected integer operands") from None
-
-
-def guard1(name: str, f: Callable[[Any], Number], a: Number) -> Number:
-    if name in ("\\", "msb") and type(a) is not int:
-        raise PrologError("type error", f"{name}: expected integer, found {format_term(a)}")
-    try:
-        return f(a)
-    except OverflowError:
-        raise evaluation_error(f"{name}: float overflow") from None
+        raise evaluation_error(f"{name}: float overflow", "float_overflow") from None
+    except ValueError:
+        raise evaluation_error(f"{name} is undefined here", "undefined") from None
+    if type(result) is float:
+        if math.isinf(result):
+            raise evaluation_error(f"{name}: float overflow", "float_overflow")
+        if math.isnan(result):
+            raise evaluation_error(f"{name}: the result is undefined", "undefined")
+    elif type(result) is int and result.bit_length() > LIMIT.bits:
+        LIMIT.check(name, result.bit_length())
+    return result

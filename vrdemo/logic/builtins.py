@@ -15,10 +15,11 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 from vrdemo.logic.arith import evaluate
-from vrdemo.logic.errors import PrologError, instantiation_error
+from vrdemo.logic.errors import PrologError, domain_error, instantiation_error, type_error
 from vrdemo.logic.order import compare, sort_key
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref, is_ground
 from vrdemo.logic.unify import undo, unify
+from vrdemo.logic.variants import copy_term
 from vrdemo.logic.writer import format_term
 
 Det = Callable[[Any, list[Var]], bool]
@@ -74,6 +75,11 @@ order_test("@>=", lambda c: c >= 0)
 def compare_(goal: Any, trail: list[Var]) -> bool:
     c = compare(goal[2], goal[3])
     return unify(goal[1], "<" if c < 0 else ">" if c > 0 else "=", trail)
+
+
+@det("copy_term", 2)
+def copy_term_(goal: Any, trail: list[Var]) -> bool:
+    return unify(goal[2], copy_term(goal[1]), trail)
 
 
 # -- arithmetic ---------------------------------------------------------------------------
@@ -142,7 +148,11 @@ def proper_list(t: Term, where: str) -> list[Term]:
         t = deref(t)
         if type(t) is Var or partial_list(t):
             raise instantiation_error(f"{where}: the list")
-        raise PrologError("type error", f"{where}: expected a list, found {format_term(t)}")
+        raise PrologError(
+            "type error",
+            f"{where}: expected a list, found {format_term(t)}",
+            ("type_error", "list", t),
+        )
     return items
 
 
@@ -192,9 +202,9 @@ list_extreme("min_list", False)
 def length(goal: Any, trail: list[Var]) -> Iterator[bool]:
     n = deref(goal[2])
     if type(n) is not Var and type(n) is not int:
-        raise PrologError("type error", f"length/2: expected an integer, found {format_term(n)}")
+        raise type_error("integer", n, "length/2")
     if type(n) is int and n < 0:
-        raise PrologError("domain error", "length/2: the length must not be negative")
+        raise domain_error("not_less_than_zero", n, "length/2: the length must not be negative")
     count, t = 0, deref(goal[1])
     while type(t) is tuple and len(t) == 3 and t[0] == CONS:
         count += 1
@@ -225,19 +235,17 @@ def between(goal: Any, trail: list[Var]) -> Iterator[bool]:
         if type(value) is Var:
             raise instantiation_error(f"between/3: {what}")
     if type(low) is not int:
-        raise PrologError("type error", f"between/3: expected an integer, found {format_term(low)}")
+        raise type_error("integer", low, "between/3")
     if high in ("inf", "infinite"):
         high = float("inf")
     elif type(high) is not int:
-        raise PrologError(
-            "type error", f"between/3: expected an integer, found {format_term(high)}"
-        )
+        raise type_error("integer", high, "between/3")
     if type(x) is int:
         if low <= x <= high:
             yield True
         return
     if type(x) is not Var:
-        raise PrologError("type error", f"between/3: expected an integer, found {format_term(x)}")
+        raise type_error("integer", x, "between/3")
     value = low
     while value <= high:
         mark = len(trail)
@@ -309,6 +317,9 @@ nth1(I, L, E) :- '$nth'(I, L, E, 1).
 
 @det("$type_error", 2)
 def raise_type_error(goal: Any, trail: list[Var]) -> bool:
+    expected, culprit = deref(goal[1]), deref(goal[2])
     raise PrologError(
-        "type error", f"expected {deref(goal[1])}, found {format_term(deref(goal[2]))}"
+        "type error",
+        f"expected {expected}, found {format_term(culprit)}",
+        ("type_error", expected, culprit),
     )

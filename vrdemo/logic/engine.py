@@ -15,19 +15,30 @@ caller's continuation, so deterministic recursion runs in constant frame space.
 
 Control constructs are choice points too: if-then-else and negation remember the height of
 the choice stack and cut back to it; findall/aggregate_all collect solutions until their
-goal fails back to a marker choice point. Tabled predicates whose program is Datalog are
-evaluated set-at-a-time (:mod:`vrdemo.logic.seminaive`); the others are evaluated here, top
-down (see :meth:`Engine.call_tabled`). Either way a complete table's answers are read back by
-a choice point (:meth:`Engine.next_answer`).
+goal fails back to a marker choice point. The cut is ISO's: a clause is called with the
+height of the choice stack (its cut barrier), and ``!`` cuts back to it; a meta-call
+(``call/1``, the condition of if-then-else, ``\\+``, findall/3, catch/3) is opaque to
+cut, its own barrier put into the goal's cuts when it is called (:func:`with_cut_barrier`);
+``,`` and ``;`` are transparent. ``catch/3`` is a choice point that the handler of an error
+looks for (:meth:`Engine.recover`); it is active while its goal runs, a binding on the trail
+marking its exit, so that backtracking into the goal makes it active again.
+
+Tabled predicates whose program is Datalog are evaluated set-at-a-time
+(:mod:`vrdemo.logic.seminaive`); the others are evaluated here, top down (see
+:meth:`Engine.call_tabled`). Either way a complete table's answers are read back by a choice
+point (:meth:`Engine.next_answer`).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Iterator
 from typing import Any
 
-from vrdemo.logic.aggregate import aggregate_spec
+from vrdemo.logic import arith
+from vrdemo.logic.aggregate import aggregate_spec, bags
+from vrdemo.logic.compiler import LOCATED, with_cut_barrier
 from vrdemo.logic.database import (
     CONTROL,
     DET,
@@ -38,15 +49,21 @@ from vrdemo.logic.database import (
     USER,
     Database,
 )
-from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
+from vrdemo.logic.errors import (
+    BudgetExceeded,
+    Location,
+    PrologError,
+    RuleError,
+    kind_of,
+)
 from vrdemo.logic.seminaive import SetTables
-from vrdemo.logic.terms import CONS, IRI, NIL, Term, Var, deref
+from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
 from vrdemo.logic.unify import undo, unify
-from vrdemo.logic.variants import is_plain, resolve, variant_key, variant_of
+from vrdemo.logic.variants import copy_term, is_plain, resolve, variant_key, variant_of
 from vrdemo.logic.writer import format_term
 
 # Choice point kinds: the first element of each choice point tuple.
-CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS = range(6)
+CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_CATCH = range(7)
 
 # Control opcodes (Predicate.opcode of CONTROL predicates).
 (
@@ -64,22 +81,56 @@ CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS = range(6)
     OP_CUT_FAIL,
     OP_COLLECT,
     OP_ADD_ANSWER,
-) = range(14)
-
-LOCATED = "$at"
-"""The functor of ``(LOCATED, Goal, Location)``: a goal inside a control construct of a
-clause body (``;``, ``->``, ``\\+``, findall/3, …) with the place it is written, so that an
-error in it points at it and not at the construct (see :meth:`Engine.call_term`)."""
+    OP_CALL_HERE,
+    OP_CALL_N,
+    OP_ONCE,
+    OP_IGNORE,
+    OP_CATCH,
+    OP_EXIT_CATCH,
+    OP_THROW,
+    OP_BAGOF,
+    OP_CARET,
+) = range(23)
 
 CHECK_EVERY = 4096  # steps between budget checks (and trail trimming)
 
+DEFAULT_DIGITS = 100_000
+"""The default bound on an integer's size, in decimal digits: a result past it is a resource
+error before it is computed (``X is 2 ** (2 ** 40)`` would take hours and all memory)."""
+
 
 class Budget:
-    """Limits for one query: at most ``steps`` inferences, at most ``seconds`` of wall time."""
+    """Limits for one query: at most ``steps`` inferences, at most ``seconds`` of wall time,
+    integers of at most ``digits`` decimal digits (None: no limit; ``digits`` defaults to
+    :data:`DEFAULT_DIGITS`). ``hint`` says how a user raises them (``--steps``), for the
+    error that reports one exceeded."""
 
-    def __init__(self, steps: int | None = None, seconds: float | None = None) -> None:
+    def __init__(
+        self,
+        steps: int | None = None,
+        seconds: float | None = None,
+        digits: int | None = DEFAULT_DIGITS,
+        hint: Callable[[str], str] | None = None,
+    ) -> None:
+        if steps is not None and (type(steps) is not int or steps < 1):
+            raise ValueError(f"a step budget must be a whole number of at least 1, not {steps}")
+        if seconds is not None and not (
+            isinstance(seconds, int | float) and math.isfinite(seconds) and seconds > 0
+        ):
+            raise ValueError(f"a time budget must be a number of seconds above 0, not {seconds}")
+        if digits is not None and (type(digits) is not int or digits < 1):
+            raise ValueError(f"an integer size limit must be at least 1 digit, not {digits}")
         self.steps = steps
         self.seconds = seconds
+        self.digits = digits
+        self.hint = hint
+
+    def raise_with(self, limit: str) -> str:
+        """How to raise a limit (``steps``, ``seconds``, ``digits``): the API's keyword,
+        unless the caller said otherwise (the CLI names its option)."""
+        if self.hint is not None:
+            return self.hint(limit)
+        return f"raise it with {limit}=…"
 
 
 class Table:
@@ -128,6 +179,7 @@ class Engine:
         self.passes = 0  # leader passes begun: a waiting table is refilled once in each
         self.control = {f"{n}/{a}": database.get(n, a) for n, a in CONTROL_PREDICATES}
         self.call_predicate = self.control["call/1"]
+        self.call_here = self.control["$call/1"]  # a goal called in place: transparent to cut
         self.sets = SetTables(database.find)  # Datalog-shaped tabled predicates
         # The running query's budget, deadline, steps and place, while a tabled call is
         # evaluated set-at-a-time; and the work that evaluation did (counted as steps).
@@ -152,125 +204,184 @@ class Engine:
         check_at = CHECK_EVERY
         deadline = None if budget.seconds is None else time.monotonic() + budget.seconds
         loc: Location | None = None
-        while True:
-            try:
-                # --- forward: run the first frame -------------------------------------------
-                while cont is not None:
-                    predicate, goal, loc, cont = cont
-                    kind = predicate.kind
-                    steps += 1
-                    if steps >= check_at:
-                        check_at = steps + CHECK_EVERY
-                        self.check_budget(budget, steps, deadline, loc)
-                        if not chps:
-                            trail.clear()  # nothing can undo these bindings any more
-                    if kind is USER:
-                        clauses = predicate.select(goal)
-                        n = len(clauses)
-                        if n == 1:
-                            cont = clauses[0](goal, loc, cont, trail)
+        predicate: Any = None
+        limit = arith.IntegerLimit(budget.digits, budget.raise_with("digits"))
+        outer = arith.enter(limit)  # this query's integer size limit, while it runs
+        try:
+            while True:
+                try:
+                    # --- forward: run the first frame -------------------------------------
+                    while cont is not None:
+                        predicate, goal, loc, cont = cont
+                        kind = predicate.kind
+                        steps += 1
+                        if steps >= check_at:
+                            check_at = steps + CHECK_EVERY
+                            self.check_budget(budget, steps, deadline, loc)
+                            if not chps:
+                                trail.clear()  # nothing can undo these bindings any more
+                        if kind is USER:
+                            clauses = predicate.select(goal)
+                            n = len(clauses)
+                            if n == 1:
+                                cont = clauses[0](goal, loc, cont, trail, chps)
+                                if cont is False:
+                                    break
+                                continue
+                            if n == 0:
+                                break
+                            cont = self.try_clauses(clauses, goal, loc, cont, trail, chps)
                             if cont is False:
                                 break
                             continue
-                        if n == 0:
-                            break
-                        cont = self.try_clauses(clauses, goal, loc, cont, trail, chps)
-                        if cont is False:
-                            break
-                        continue
-                    if kind is DET:
-                        if not predicate.function(goal, trail):
-                            break
-                        continue
-                    if kind is CONTROL:
-                        op = predicate.opcode
-                        if op is OP_COLLECT:  # the end of a collection's inner loop
-                            goal[1].append(copy_term(goal[2]))
-                            break
-                        cont = self.run_control(op, goal, loc, cont, trail, chps)
-                        if cont is False:
-                            break
-                        continue
-                    if kind is NONDET or kind is RELATION:  # a relation: relation.solve_goal
-                        mark = len(trail)
-                        answers = predicate.function(goal, trail)
-                        if next(answers, False) is False:
-                            undo(trail, mark)
-                            break
-                        chps.append((CP_ITER, mark, answers, cont))
-                        continue
-                    if kind is TABLED:
-                        self.limits = (budget, deadline, steps, loc)
-                        cont = self.call_tabled(predicate, goal, loc, cont, trail, chps)
-                        steps += self.work
-                        self.work = 0
-                        if cont is False:
-                            break
-                        continue
-                    raise self.unknown(predicate.name, predicate.arity, loc)
-                else:
-                    yield None
-                # --- backward: resume the newest choice point ------------------------------
-                cont = False
-                while cont is False:
-                    if not chps:
-                        return
-                    steps += 1
-                    if steps >= check_at:
-                        check_at = steps + CHECK_EVERY
-                        self.check_budget(budget, steps, deadline, loc)
-                    cp = chps[-1]
-                    if cp[0] is not CP_ANSWERS:
-                        cont = self.resume(chps, trail)
-                        continue
-                    # The most frequent: a table reader's next ground answer, when nothing
-                    # but the last answer's bindings of the call's variables is on the trail
-                    # above its mark: binding them again is undoing them (else next_answer).
-                    table = cp[2]
-                    i = cp[5]
-                    variables = cp[3]
-                    if (
-                        len(trail) == cp[1] + len(variables)
-                        and i < len(table.answers)
-                        and not table.open_answers
-                    ):
-                        values = table.answers[i]
-                        n = len(variables)
-                        if n == 1:
-                            variables[0].ref = values[0]
-                        elif n == 2:
-                            var, other = variables
-                            var.ref, other.ref = values
-                        else:
-                            for var, value in zip(variables, values, strict=False):
-                                var.ref = value
-                        cp[5] = i + 1  # type: ignore[index]
-                        cont = cp[4]
+                        if kind is DET:
+                            if not predicate.function(goal, trail):
+                                break
+                            continue
+                        if kind is CONTROL:
+                            op = predicate.opcode
+                            if op is OP_COLLECT:  # the end of a collection's inner loop
+                                goal[1].append(copy_term(goal[2]))
+                                break
+                            cont = self.run_control(op, goal, loc, cont, trail, chps)
+                            if cont is False:
+                                break
+                            continue
+                        if kind is NONDET or kind is RELATION:  # relation.solve_goal
+                            mark = len(trail)
+                            answers = predicate.function(goal, trail)
+                            if next(answers, False) is False:
+                                undo(trail, mark)
+                                break
+                            chps.append((CP_ITER, mark, answers, cont))
+                            continue
+                        if kind is TABLED:
+                            self.limits = (budget, deadline, steps, loc)
+                            cont = self.call_tabled(predicate, goal, loc, cont, trail, chps)
+                            steps += self.work
+                            self.work = 0
+                            if cont is False:
+                                break
+                            continue
+                        raise self.unknown(predicate.name, predicate.arity, loc)
                     else:
-                        cont = self.next_answer(cp, chps, trail)  # type: ignore[arg-type]
-            except PrologError as error:
-                raise RuleError(error.kind, error.message, loc) from None
-            except RecursionError:
-                raise RuleError(
-                    "resource error", "a term is nested too deeply to handle", loc
-                ) from None
+                        arith.enter(outer)
+                        yield None
+                        arith.enter(limit)
+                    # --- backward: resume the newest choice point --------------------------
+                    cont = False
+                    while cont is False:
+                        if not chps:
+                            return
+                        steps += 1
+                        if steps >= check_at:
+                            check_at = steps + CHECK_EVERY
+                            self.check_budget(budget, steps, deadline, loc)
+                        cp = chps[-1]
+                        if cp[0] is not CP_ANSWERS:
+                            cont = self.resume(chps, trail)
+                            continue
+                        # The most frequent: a table reader's next ground answer, when
+                        # nothing but the last answer's bindings of the call's variables is
+                        # on the trail above its mark: binding them again is undoing them.
+                        table = cp[2]
+                        i = cp[5]
+                        variables = cp[3]
+                        if (
+                            len(trail) == cp[1] + len(variables)
+                            and i < len(table.answers)
+                            and not table.open_answers
+                        ):
+                            values = table.answers[i]
+                            n = len(variables)
+                            if n == 1:
+                                variables[0].ref = values[0]
+                            elif n == 2:
+                                var, other = variables
+                                var.ref, other.ref = values
+                            else:
+                                for var, value in zip(variables, values, strict=False):
+                                    var.ref = value
+                            cp[5] = i + 1  # type: ignore[index]
+                            cont = cp[4]
+                        else:
+                            cont = self.next_answer(cp, chps, trail)  # type: ignore[arg-type]
+                except BudgetExceeded:
+                    raise
+                except PrologError as error:
+                    context = (
+                        ("/", predicate.name, predicate.arity) if predicate is not None else Var()
+                    )
+                    ball = ("error", error.formal, ("context", context, String(error.message)))
+                    uncaught = RuleError(error.kind, error.message, loc, error.formal)
+                    cont = self.recover(ball, uncaught, trail, chps)
+                except Thrown as thrown:
+                    cont = self.recover(thrown.ball, uncaught_ball(thrown.ball, loc), trail, chps)
+                except RuleError as error:
+                    if error.formal is None:
+                        raise
+                    ball = ("error", error.formal, ("context", Var(), String(error.message)))
+                    cont = self.recover(ball, error, trail, chps)
+                except RecursionError:
+                    raise RuleError(
+                        "resource error", "a term is nested too deeply to handle", loc
+                    ) from None
+                except MemoryError:
+                    del chps[:], trail[:]  # free what the query held before reporting it
+                    cont = None
+                    raise RuleError(
+                        "resource error", "the query ran out of memory", loc, "resource_error"
+                    ) from None
+        finally:
+            arith.enter(outer)
+
+    def recover(
+        self, ball: Term, uncaught: RuleError, trail: list[Var], chps: list[tuple[Any, ...]]
+    ) -> Any:
+        """After an error: the recovery of the newest active catch/3 whose catcher unifies
+        with the ball, with the choice points and bindings made since that catch/3 undone;
+        ``uncaught`` if no catch/3 takes it. A catch/3 whose goal started a tabled
+        evaluation still running does not: the tables' state would be lost with it."""
+        ball = copy_term(ball)  # before bindings are undone: they are part of the ball
+        i = len(chps)
+        while i:
+            i -= 1
+            cp = chps[i]
+            if cp[0] is CP_TABLE_PASS:
+                break
+            if cp[0] is not CP_CATCH or cp[5].ref is not None:
+                continue
+            undo(trail, cp[1])
+            del chps[i:]
+            mark = len(trail)
+            if unify(cp[2], ball, trail):
+                return self.call_opaque(cp[3], cp[6], cp[4], chps)
+            undo(trail, mark)
+        raise uncaught
 
     def check_budget(
         self, budget: Budget, steps: int, deadline: float | None, loc: Location | None
     ) -> None:
         if budget.steps is not None and steps > budget.steps:
             raise BudgetExceeded(
-                "resource error", f"the query ran past its budget of {budget.steps} steps", loc
+                "resource error",
+                f"the query ran past its budget of {budget.steps} steps"
+                f" ({budget.raise_with('steps')})",
+                loc,
+                "resource_error",
             )
         if deadline is not None and time.monotonic() > deadline:
             raise BudgetExceeded(
                 "resource error",
-                f"the query ran past its time budget of {budget.seconds:g} s",
+                f"the query ran past its time budget of {budget.seconds:g} s"
+                f" ({budget.raise_with('seconds')})",
                 loc,
+                "resource_error",
             )
 
     def unknown(self, name: str, arity: int, loc: Location | None) -> RuleError:
-        return RuleError("existence error", f"unknown predicate {name}/{arity}", loc)
+        formal = ("existence_error", "procedure", ("/", name, arity))
+        return RuleError("existence error", f"unknown predicate {name}/{arity}", loc, formal)
 
     # -- backtracking -----------------------------------------------------------------------
     def resume(self, chps: list[tuple[Any, ...]], trail: list[Var]) -> Any:
@@ -279,19 +390,18 @@ class Engine:
         kind = cp[0]
         undo(trail, cp[1])
         if kind is CP_CLAUSES:
+            # Off the stack while a clause runs: its cut barrier is the height without it.
+            chps.pop()
             _, mark, goal, loc, cont, clauses, i = cp
             n = len(clauses)
             while i < n:
-                result = clauses[i](goal, loc, cont, trail)
+                result = clauses[i](goal, loc, cont, trail, chps)
                 i += 1
                 if result is not False:
                     if i < n:
-                        chps[-1] = (CP_CLAUSES, mark, goal, loc, cont, clauses, i)
-                    else:
-                        chps.pop()
+                        chps.append((CP_CLAUSES, mark, goal, loc, cont, clauses, i))
                     return result
                 undo(trail, mark)
-            chps.pop()
             return False
         if kind is CP_ITER:
             if next(cp[2], False) is False:
@@ -308,10 +418,13 @@ class Engine:
             try:
                 value = finish(results)
             except PrologError as error:  # at the aggregate's call, not the goal's last frame
-                raise RuleError(error.kind, error.message, loc) from None
+                raise RuleError(error.kind, error.message, loc, error.formal) from None
             if value is None or not unify(target, value, trail):
                 return False
             return cont
+        if kind is CP_CATCH:
+            chps.pop()
+            return False
         if kind is CP_TABLE_PASS:
             chps.pop()
             return self.end_pass(cp, trail, chps)
@@ -331,26 +444,28 @@ class Engine:
         if op == OP_ADD_ANSWER:
             self.add_answer(goal[1], goal[2])
             return False
-        if op == OP_CALL:
+        if op == OP_CALL_HERE:
             return self.call_term(goal[1], loc, cont)
         if op == OP_AND:
             return self.call_term(goal[1], loc, self.call_later(goal[2], loc, cont))
+        if op == OP_CUT_TO:
+            del chps[goal[1] :]
+            return cont
         if op == OP_OR:
             left = deref(goal[1])
             if type(left) is tuple and len(left) == 3 and left[0] == "->":
                 return self.if_then_else(left[1], left[2], goal[2], loc, cont, trail, chps)
             chps.append((CP_RESUME, len(trail), self.call_later(goal[2], loc, cont)))
             return self.call_term(left, loc, cont)
+        if op == OP_CALL:
+            return self.call_opaque(goal[1], loc, cont, chps)
         if op == OP_IF_THEN:
             return self.if_then_else(goal[1], goal[2], "fail", loc, cont, trail, chps)
         if op == OP_NOT:
             height = len(chps)
             chps.append((CP_RESUME, len(trail), cont))
             fail_after = (self.control["$cut_fail/1"], ("$cut_fail", height), loc, None)
-            return self.call_term(goal[1], loc, fail_after)
-        if op == OP_CUT_TO:
-            del chps[goal[1] :]
-            return cont
+            return self.call_opaque(goal[1], loc, fail_after, chps)
         if op == OP_CUT_FAIL:
             del chps[goal[1] :]
             return False
@@ -366,6 +481,36 @@ class Engine:
         if op == OP_FORALL:
             # forall(C, A) is \+ (C, \+ A)
             return self.call_term(("\\+", (",", goal[1], ("\\+", goal[2]))), loc, cont)
+        if op == OP_ONCE:
+            return self.if_then_else(goal[1], "true", "fail", loc, cont, trail, chps)
+        if op == OP_IGNORE:
+            return self.if_then_else(goal[1], "true", "true", loc, cont, trail, chps)
+        if op == OP_CALL_N:
+            return self.call_opaque(added_arguments(goal), loc, cont, chps)
+        if op == OP_CATCH:
+            exited = Var("$exited")
+            chps.append((CP_CATCH, len(trail), goal[2], goal[3], cont, exited, loc))
+            exit_frame = (self.control["$exit_catch/1"], ("$exit_catch", exited), loc, cont)
+            return self.call_opaque(goal[1], loc, exit_frame, chps)
+        if op == OP_EXIT_CATCH:
+            top = chps[-1]
+            if top[0] is CP_CATCH and top[5] is goal[1]:
+                chps.pop()  # the goal left no choice point: the catch/3 is over
+            else:  # until backtracking into the goal undoes this binding
+                goal[1].ref = "exited"
+                trail.append(goal[1])
+            return cont
+        if op == OP_THROW:
+            ball = deref(goal[1])
+            if type(ball) is Var:
+                raise PrologError(
+                    "instantiation error", "throw/1: the ball must be bound", "instantiation_error"
+                )
+            raise Thrown(copy_term(ball))
+        if op == OP_BAGOF:
+            return self.bagof(goal, loc, cont, trail, chps)
+        if op == OP_CARET:  # V^G outside bagof/setof: G
+            return self.call_opaque(goal[2], loc, cont, chps)
         raise AssertionError(f"unknown control opcode {op}")
 
     def if_then_else(
@@ -382,7 +527,7 @@ class Engine:
         chps.append((CP_RESUME, len(trail), self.call_later(otherwise, loc, cont)))
         then_cont = self.call_later(then, loc, cont)
         commit = (self.control["$cut_to/1"], ("$cut_to", height), loc, then_cont)
-        return self.call_term(condition, loc, commit)
+        return self.call_opaque(condition, loc, commit, chps)
 
     def collect(
         self,
@@ -400,11 +545,32 @@ class Engine:
         results: list[Term] = []
         chps.append((CP_COLLECT, len(trail), results, finish, target, cont, loc))
         gather = (self.control["$collect/2"], ("$collect", results, template), loc, None)
-        return self.call_term(goal, loc, gather)
+        return self.call_opaque(goal, loc, gather, chps)
+
+    def bagof(
+        self, goal: Any, loc: Location | None, cont: Any, trail: list[Var], chps: list[Any]
+    ) -> Any:
+        """bagof/3 and setof/3: the solutions are collected as ``Witness-Template`` pairs,
+        the witness being the goal's free variables (neither in the template nor bound by
+        ``^``); each group of solutions with the same witness is then one answer (see
+        :func:`vrdemo.logic.aggregate.bags`), enumerated by member/2."""
+        _, template, inner, result = goal
+        witness, inner = free_variables(template, inner)
+        groups = Var("Groups")
+        member = self.db.get("member", 2)
+        pick = (member, ("member", ("-", witness, result), groups), loc, cont)
+        finish = bags(goal[0] == "setof")
+        pair = ("-", witness, template)
+        return self.collect(pair, inner, finish, groups, loc, pick, trail, chps)
 
     def call_later(self, term: Term, loc: Location | None, cont: Any) -> Any:
-        """A frame that calls ``term`` when it is reached (not before: it may be unbound now)."""
-        return (self.call_predicate, ("call", term), loc, cont)
+        """A frame that calls ``term`` when it is reached (not before: it may be unbound
+        now), in place: transparent to cut (a branch of ``;``, the rest of a ``,``)."""
+        return (self.call_here, ("$call", term), loc, cont)
+
+    def call_opaque(self, term: Term, loc: Location | None, cont: Any, chps: list[Any]) -> Any:
+        """The frame that calls a goal as call/1 does: a cut in it cuts to here."""
+        return self.call_term(with_cut_barrier(term, len(chps)), loc, cont)
 
     def call_term(self, term: Term, loc: Location | None, cont: Any) -> Any:
         """The frame that calls a goal given as a term (the meta-call). A goal written inside
@@ -413,7 +579,12 @@ class Engine:
             term, loc = term[1], term[2]
         while type(term) is Var:
             if term.ref is None:
-                raise RuleError("instantiation error", "a goal to call must be bound", loc)
+                raise RuleError(
+                    "instantiation error",
+                    "a goal to call must be bound",
+                    loc,
+                    "instantiation_error",
+                )
             term = term.ref
         if type(term) is tuple:
             name, arity = term[0], len(term) - 1
@@ -421,7 +592,8 @@ class Engine:
             name, arity = term, 0
         else:
             what = format_term(term)
-            raise RuleError("type error", f"a goal must be callable, found {what}", loc)
+            formal = ("type_error", "callable", term)
+            raise RuleError("type error", f"a goal must be callable, found {what}", loc, formal)
         predicate = self.db.find(name, arity)
         if predicate is None or predicate.kind == UNDEFINED:
             raise self.unknown(name, arity, loc)
@@ -519,7 +691,7 @@ class Engine:
         n = len(clauses)
         i = 0
         while i < n:
-            result = clauses[i](goal, loc, cont, trail)
+            result = clauses[i](goal, loc, cont, trail, chps)
             i += 1
             if result is not False:
                 if i < n:
@@ -634,36 +806,86 @@ class Engine:
 
 
 # -- terms helpers used by the engine -------------------------------------------------------
-def copy_term(term: Term) -> Term:
-    """A copy with bindings resolved; unbound variables become fresh ones (shared alike)."""
-    while type(term) is Var and term.ref is not None:
-        term = term.ref
-    if type(term) is not tuple and type(term) is not Var:
-        return term  # a constant: nothing to copy
-    mapping: dict[Var, Var] = {}
+class Thrown(Exception):
+    """A ball thrown by throw/1, on its way to a catch/3 (or to the user, uncaught)."""
 
-    def copy(t: Term) -> Term:
+    def __init__(self, ball: Term) -> None:
+        super().__init__()
+        self.ball = ball
+
+
+def uncaught_ball(ball: Term, loc: Location | None) -> RuleError:
+    """The error a thrown ball is when no catch/3 takes it: ``error(Formal, Context)`` is
+    reported as its class of error, anything else as an unhandled exception."""
+    ball = deref(ball)
+    if type(ball) is tuple and ball[0] == "error" and len(ball) == 3:
+        formal = deref(ball[1])
+        context = deref(ball[2])
+        message = format_term(formal)
+        if type(context) is tuple and len(context) == 3 and type(deref(context[2])) is String:
+            message = str.__str__(deref(context[2]))
+        return RuleError(kind_of(formal), message, loc, formal, ball)
+    return RuleError("unhandled exception", format_term(ball), loc, None, ball)
+
+
+def added_arguments(goal: Any) -> Term:
+    """The goal of ``call(G, A1, …, An)``: G with the arguments added."""
+    inner = deref(goal[1])
+    if type(inner) is tuple and inner[0] != LOCATED:
+        return (*inner, *goal[2:])
+    if type(inner) is str:
+        return (inner, *goal[2:])
+    if type(inner) is Var:
+        raise PrologError(
+            "instantiation error", "call/N: the goal must be bound", "instantiation_error"
+        )
+    what = format_term(inner)
+    raise PrologError(
+        "type error",
+        f"call/N: expected a callable, found {what}",
+        ("type_error", "callable", inner),
+    )
+
+
+def free_variables(template: Term, goal: Term) -> tuple[Term, Term]:
+    """The witness of bagof/setof (``v(V1, …)`` of the goal's variables that are neither in
+    the template nor bound by ``V^``, in order of appearance) and the goal without ``^``."""
+    bound: set[Var] = set(variables_in(template))
+    inner = deref(goal)
+    where = None
+    while True:
+        if type(inner) is tuple and inner[0] == LOCATED and len(inner) == 3:
+            where = inner[2]
+            inner = deref(inner[1])
+        elif type(inner) is tuple and inner[0] == "^" and len(inner) == 3:
+            bound.update(variables_in(inner[1]))
+            inner = deref(inner[2])
+        else:
+            break
+    free = [v for v in variables_in(inner) if v not in bound]
+    witness = ("v", *free) if free else "v"
+    return witness, inner if where is None else (LOCATED, inner, where)
+
+
+def variables_in(term: Term) -> list[Var]:
+    """The distinct unbound variables of a term, in order of first appearance (each bound
+    variable followed once: shared and cyclic terms are walked in linear time)."""
+    found: dict[Var, None] = {}
+    seen: set[int] = set()
+    stack = [term]
+    while stack:
+        t = stack.pop()
         while type(t) is Var:
             if t.ref is None:
-                fresh = mapping.get(t)
-                if fresh is None:
-                    fresh = mapping[t] = Var(t.name)
-                return fresh
+                found[t] = None
+                break
+            if id(t) in seen:
+                break
+            seen.add(id(t))
             t = t.ref
-        if type(t) is not tuple:
-            return t
-        if t[0] != CONS or len(t) != 3:
-            return (t[0], *[copy(a) for a in t[1:]])
-        items: list[Term] = []  # a list: walk its cells in a loop, not by recursion
-        while type(t) is tuple and t[0] == CONS and len(t) == 3:
-            items.append(copy(t[1]))
-            t = deref(t[2])
-        tail = copy(t)
-        for item in reversed(items):
-            tail = (CONS, item, tail)
-        return tail
-
-    return copy(term)
+        if type(t) is tuple:
+            stack.extend(reversed(t[1:]))
+    return list(found)
 
 
 def list_of(items: list[Term]) -> Term:
@@ -690,6 +912,17 @@ CONTROL_PREDICATES = [
     ("$cut_fail", 1),
     ("$collect", 2),
     ("$add_answer", 2),
+    ("$call", 1),
+    *[("call", n) for n in range(2, 9)],
+    ("!", 0),
+    ("once", 1),
+    ("ignore", 1),
+    ("catch", 3),
+    ("$exit_catch", 1),
+    ("throw", 1),
+    ("bagof", 3),
+    ("setof", 3),
+    ("^", 2),
 ]
 CONTROL_OPCODES = {
     "true/0": OP_TRUE,
@@ -708,6 +941,17 @@ CONTROL_OPCODES = {
     "$cut_fail/1": OP_CUT_FAIL,
     "$collect/2": OP_COLLECT,
     "$add_answer/2": OP_ADD_ANSWER,
+    "$call/1": OP_CALL_HERE,
+    **{f"call/{n}": OP_CALL_N for n in range(2, 9)},
+    "!/0": OP_TRUE,  # a cut is compiled into its clause ($cut_to); call(!) is true
+    "once/1": OP_ONCE,
+    "ignore/1": OP_IGNORE,
+    "catch/3": OP_CATCH,
+    "$exit_catch/1": OP_EXIT_CATCH,
+    "throw/1": OP_THROW,
+    "bagof/3": OP_BAGOF,
+    "setof/3": OP_BAGOF,
+    "^/2": OP_CARET,
 }
 
 

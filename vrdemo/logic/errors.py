@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 from bisect import bisect_right
+from typing import Any
 
 
 class Source:
@@ -105,13 +106,24 @@ class RuleError(Exception):
     """A mistake in a rule program or a query: syntax, unknown predicate, type, instantiation.
 
     ``kind`` is the short class of error (``syntax error``, ``existence error``, …);
-    ``message`` says what; ``location`` says where, when known.
+    ``message`` says what; ``location`` says where, when known. ``formal`` is ISO's error term
+    for it (``type_error(integer, foo)``; None for mistakes in the program text), and
+    ``ball`` the term an uncaught ``throw/1`` threw (None for the engine's own errors).
     """
 
-    def __init__(self, kind: str, message: str, location: Location | None = None) -> None:
+    def __init__(
+        self,
+        kind: str,
+        message: str,
+        location: Location | None = None,
+        formal: Any = None,
+        ball: Any = None,
+    ) -> None:
         self.kind = kind
         self.message = message
         self.location = location
+        self.formal = formal
+        self.ball = ball
         super().__init__(self.render())
 
     @property
@@ -143,29 +155,95 @@ class RuleError(Exception):
 
 
 class BudgetExceeded(RuleError):
-    """A query ran past its step or time budget."""
+    """A query ran past one of its budgets (steps, time, integer size). ``catch/3`` does not
+    catch it: a rule cannot keep a runaway query running."""
+
+
+# ISO's error terms by functor, with their arities: a PrologError made from a kind alone
+# gets the term of its class with unbound arguments (``type_error(_, _)``), so that catch/3
+# can still tell the classes apart.
+FORMAL_ARITY = {
+    "instantiation_error": 0,
+    "uninstantiation_error": 1,
+    "type_error": 2,
+    "domain_error": 2,
+    "existence_error": 2,
+    "permission_error": 3,
+    "representation_error": 1,
+    "evaluation_error": 1,
+    "resource_error": 1,
+    "syntax_error": 1,
+    "system_error": 1,
+}
 
 
 class PrologError(Exception):
-    """An ISO-style error raised by a built-in; ``term`` is the error's formal term.
+    """An ISO error raised by a built-in: ``kind`` (``type error``), the human ``message``
+    and ``formal``, ISO's error term (``type_error(integer, foo)``, as a term).
 
-    ``message`` is the human text. The engine attaches the call site and re-raises it as a
-    :class:`RuleError`.
+    The engine attaches the call site and re-raises it as a :class:`RuleError`, unless a
+    ``catch/3`` catches it as ``error(Formal, Context)``.
     """
 
-    def __init__(self, kind: str, message: str) -> None:
+    def __init__(self, kind: str, message: str, formal: Any = None) -> None:
         self.kind = kind
         self.message = message
+        self.formal = formal if formal is not None else formal_of_kind(kind)
         super().__init__(message)
 
 
+def formal_of_kind(kind: str) -> Any:
+    """The error term of a class of error, its arguments unknown (fresh variables)."""
+    from vrdemo.logic.terms import Var
+
+    name = kind.replace(" ", "_")
+    arity = FORMAL_ARITY.get(name)
+    if arity is None:
+        return ("system_error", kind)
+    return name if arity == 0 else (name, *[Var("_") for _ in range(arity)])
+
+
+def kind_of(formal: Any) -> str:
+    """The class of an error term, as errors are headed: ``type_error(…)`` is a type error."""
+    name = formal[0] if type(formal) is tuple else formal
+    return str(name).replace("_", " ")
+
+
 def instantiation_error(what: str) -> PrologError:
-    return PrologError("instantiation error", f"{what} must be bound")
+    return PrologError("instantiation error", f"{what} must be bound", "instantiation_error")
 
 
-def type_error(expected: str, culprit: str, where: str) -> PrologError:
-    return PrologError("type error", f"{where}: expected {expected}, found {culprit}")
+def type_error(expected: str, culprit: Any, where: str) -> PrologError:
+    """``type_error(Expected, Culprit)``: ``culprit`` is the offending term."""
+    from vrdemo.logic.writer import format_term
+
+    return PrologError(
+        "type error",
+        f"{where}: expected {readable(expected)}, found {format_term(culprit)}",
+        ("type_error", expected, culprit),
+    )
 
 
-def evaluation_error(message: str) -> PrologError:
-    return PrologError("evaluation error", message)
+def readable(expected: str) -> str:
+    """A type of ISO's type errors as a message says it: ``integer`` as "an integer"."""
+    words = expected.replace("_", " ")
+    if expected in ("text", "acyclic_term"):
+        return words
+    return ("an " if words[0] in "aeiou" else "a ") + words
+
+
+def domain_error(domain: str, culprit: Any, message: str) -> PrologError:
+    return PrologError("domain error", message, ("domain_error", domain, culprit))
+
+
+def evaluation_error(message: str, error: str = "undefined") -> PrologError:
+    """``evaluation_error(Error)``: ``zero_divisor``, ``undefined``, ``float_overflow``, …"""
+    return PrologError("evaluation error", message, ("evaluation_error", error))
+
+
+def representation_error(what: str, message: str) -> PrologError:
+    return PrologError("representation error", message, ("representation_error", what))
+
+
+def resource_error(what: str, message: str) -> PrologError:
+    return PrologError("resource error", message, ("resource_error", what))

@@ -28,9 +28,17 @@ def rank(t: Term) -> int:
     return 3  # atoms and IRIs
 
 
+RATIONAL_AFTER = 50_000
+"""Pairs of compounds one comparison takes on before it remembers them: two cyclic terms
+(``X = f(X), Y = f(Y), X == Y``) would otherwise be compared round their cycles for ever.
+A pair met again is being compared already, further up, and counts as equal here."""
+
+
 def compare(a: Term, b: Term) -> int:
     """-1, 0 or 1 as ``a`` comes before, equals or comes after ``b`` in the standard order."""
     stack = [(a, b)]
+    compounds = 0
+    seen: set[tuple[int, int]] | None = None
     while stack:
         a, b = stack.pop()
         a, b = deref(a), deref(b)
@@ -52,6 +60,14 @@ def compare(a: Term, b: Term) -> int:
                 return -1 if len(a) < len(b) else 1
             if a[0] != b[0]:
                 return -1 if a[0] < b[0] else 1
+            compounds += 1
+            if compounds > RATIONAL_AFTER:
+                if seen is None:
+                    seen = set()
+                pair = (id(a), id(b))
+                if pair in seen:
+                    continue
+                seen.add(pair)
             stack.extend(reversed(list(zip(a[1:], b[1:], strict=True))))
             continue
         sa, sb = str.__str__(a), str.__str__(b)

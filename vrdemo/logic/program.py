@@ -54,6 +54,12 @@ META_ARGUMENTS = {
     ("findall", 3): (2,),
     ("aggregate_all", 3): (2,),
     ("forall", 2): (1, 2),
+    ("once", 1): (1,),
+    ("ignore", 1): (1,),
+    ("catch", 3): (1, 3),
+    ("bagof", 3): (2,),
+    ("setof", 3): (2,),
+    ("^", 2): (2,),
 }
 
 
@@ -80,6 +86,7 @@ class Program:
         self.interval_resolver: temporal.Resolver = temporal.no_events
         self.builtin_names: set[tuple[str, int]] = set()
         self.included: set[Path] = set()
+        self.cutting: set[Predicate] = set()  # predicates with a cut in a clause
         self.warnings: list[RuleError] = []  # things worth a look that are not errors
         self.install_builtins()
 
@@ -169,12 +176,22 @@ class Program:
                         f"cannot table built-in predicate {predicate.indicator}",
                         node.loc,
                     )
+                if predicate in self.cutting:
+                    self.check_cut_allowed(predicate, node.loc, tabling=True)
                 predicate.kind = TABLED
         elif node.name == "include" and len(node.args) == 1:
             self.include(node.args[0], node.loc, file, including)
         else:
             arity = len(node.args)
             raise RuleError("syntax error", f"unknown directive {node.name}/{arity}", node.loc)
+
+    def check_cut_allowed(self, predicate: Predicate, loc: Location, tabling: bool = False) -> None:
+        """A tabled predicate's clauses cannot cut: a table is filled with all the answers
+        of its clauses, and a cut would leave it incomplete."""
+        if tabling or predicate.kind == TABLED:
+            raise RuleError(
+                "permission error", f"a tabled predicate cannot cut: {predicate.indicator}", loc
+            )
 
     def indicator(self, spec: Node, loc: Location) -> Predicate:
         if (
@@ -257,6 +274,9 @@ class Program:
         else:
             compiler = ClauseCompiler(self.db.get)
             clause = compiler.compile(head, body, f"{name}/{arity}")
+            if compiler.cuts:
+                self.check_cut_allowed(predicate, head_node.loc)
+                self.cutting.add(predicate)
         predicate.add_clause(clause, head[1:] if arity else (), tuple(body), head_node.loc)
         if predicate.defined_at is None:
             predicate.defined_at = head_node.loc
@@ -300,12 +320,22 @@ class Program:
         return (self.term(node, variables) if library else self.goal(node, variables)), node.loc
 
     def record_calls(self, node: Node, calls: list[tuple[Predicate, Location | None]]) -> None:
-        if not isinstance(node, Struct):
-            return
-        key = (node.name, len(node.args))
-        calls.append((self.db.get(*key), node.loc))
-        for i in META_ARGUMENTS.get(key, ()):
-            self.record_calls(node.args[i - 1], calls)
+        """The predicates a goal calls, with where: its own and those of the goals inside
+        its control constructs. The goal of catch/3 is not looked into: it may call an
+        unknown predicate on purpose, to catch the existence error."""
+        stack = [node]
+        while stack:
+            node = stack.pop()
+            if not isinstance(node, Struct):
+                continue
+            key = (node.name, len(node.args))
+            calls.append((self.db.get(*key), node.loc))
+            positions = META_ARGUMENTS.get(key, ())
+            stack.extend(
+                node.args[i - 1]
+                for i in reversed(positions)
+                if not (key == ("catch", 3) and i == 1)
+            )
 
     def goal(self, node: Node, variables: dict[str, Var]) -> Term:
         """The term of a goal: as :meth:`term`, but each goal written inside a control

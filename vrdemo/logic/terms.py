@@ -122,12 +122,19 @@ def deref(term: Term) -> Term:
 
 
 def is_ground(term: Term) -> bool:
-    """Whether a term has no unbound variable (bindings followed)."""
+    """Whether a term has no unbound variable (bindings followed). Each bound variable's
+    value is looked at once, so shared and cyclic terms are walked in linear time."""
     stack = [term]
+    seen: set[int] = set()
     while stack:
-        t = deref(stack.pop())
-        if type(t) is Var:
-            return False
+        t = stack.pop()
+        while type(t) is Var:
+            if t.ref is None:
+                return False
+            if id(t) in seen:
+                break
+            seen.add(id(t))
+            t = t.ref
         if type(t) is tuple:
             stack.extend(t[1:])
     return True

@@ -1,5 +1,11 @@
 """Unification, apart from proving (as in PAIP): one function, iterative, no occurs check.
 
+Without an occurs check, terms can be cyclic (``X = f(X)``), and unifying two of them
+(``X = f(X), Y = f(Y), X = Y``) would go round their cycles for ever. So, past
+:data:`RATIONAL_AFTER` pairs of compounds, unification remembers the pairs it has taken on
+and does not take one on twice (unification of rational trees, as SWI-Prolog's): a
+pair met again is being unified already, further up. Small unifications never pay for it.
+
 Bindings go on the trail so the engine can undo them when it backtracks. Constants unify
 when they have the same type and value: ``1`` and ``1.0`` do not unify, nor an atom and a
 string of the same text, as in SWI-Prolog. An IRI is an atom whose text is the full IRI (as in
@@ -11,11 +17,16 @@ from __future__ import annotations
 
 from vrdemo.logic.terms import IRI, Term, Var
 
+RATIONAL_AFTER = 50_000
+"""Pairs of compounds one unification takes on before it starts remembering them."""
+
 
 def unify(a: Term, b: Term, trail: list[Var]) -> bool:
     """Make ``a`` and ``b`` equal by binding variables; False (bindings left for undo) if not."""
     stack = [a, b]
     pop, push = stack.pop, stack.append
+    compounds = 0
+    seen: set[tuple[int, int]] | None = None
     while stack:
         b = pop()
         a = pop()
@@ -49,6 +60,14 @@ def unify(a: Term, b: Term, trail: list[Var]) -> bool:
             n = len(a)
             if n != len(b) or a[0] != b[0]:
                 return False
+            compounds += 1
+            if compounds > RATIONAL_AFTER:
+                if seen is None:
+                    seen = set()
+                pair = (id(a), id(b))
+                if pair in seen:
+                    continue
+                seen.add(pair)
             for i in range(n - 1, 0, -1):
                 push(a[i])
                 push(b[i])

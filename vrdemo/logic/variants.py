@@ -1,18 +1,158 @@
-"""Variant keys: hashable keys that are equal for two terms exactly when the terms are the
-same up to the renaming of their variables (tabling looks tables up by them).
+"""Walking whole terms: copies (``copy_term/2``, findall's templates, tabled answers) and
+variant keys (tabling looks tables up by them).
 
-Python would take ``1`` and ``1.0`` for one key, and an atom and a string of the same text:
-those constants are tagged in a key, so that the keys are as exact as unification.
+Each walker has a fast path for the terms the engine meets all the time (small, shallow,
+acyclic): a plain recursion over a few thousand nodes at most. A term past that (deep,
+big, shared or cyclic) is walked again by :func:`rebuild`, an explicit-stack walk that never
+recurses in Python, visits each shared subterm once (``X1 = f(X0, X0), X2 = f(X1, X1), …``
+is linear, not exponential) and ties a cyclic term's copy into the same cycle
+(``X = f(X), copy_term(X, Y)`` gives ``Y = f(Y)``), as SWI-Prolog copies them.
+
+Variant keys: two terms get equal keys exactly when they are the same up to the renaming
+of their variables. Python would take ``1`` and ``1.0`` for one key, and an atom and a
+string of the same text: those constants are tagged in a key, so that the keys are as
+exact as unification. A cyclic term has no variant key (tabling one is a type error).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from vrdemo.logic.errors import PrologError
 from vrdemo.logic.terms import IRI, Term, Var
 
 VARIABLE = object()  # marks a variable in a variant key
 TAGGED = object()  # marks a constant of a type Python would confuse with another
+
+FAST_NODES = 600
+"""How much the fast recursive walks take (the arities of the compounds they visit, plus
+one each) before they hand the term to the careful walk: well under Python's recursion
+limit however the term is shaped, and small enough that a shared term cannot make them
+exponential."""
+
+
+class TooBig(Exception):
+    """The fast path's signal that a term needs the careful walk."""
+
+
+def copy_term(term: Term) -> Term:
+    """A copy with bindings resolved; unbound variables become fresh ones (shared alike)."""
+    while type(term) is Var and term.ref is not None:
+        term = term.ref
+    if type(term) is not tuple and type(term) is not Var:
+        return term  # a constant: nothing to copy
+    try:
+        return copy_small(term, {}, [FAST_NODES])
+    except TooBig:
+        return rebuild(term, fresh=True)
+
+
+def copy_small(t: Term, mapping: dict[Var, Var], budget: list[int]) -> Term:
+    while type(t) is Var:
+        if t.ref is None:
+            fresh = mapping.get(t)
+            if fresh is None:
+                fresh = mapping[t] = Var(t.name)
+            return fresh
+        t = t.ref
+    if type(t) is not tuple:
+        return t
+    budget[0] -= len(t)
+    if budget[0] < 0:
+        raise TooBig
+    return (t[0], *[copy_small(a, mapping, budget) for a in t[1:]])
+
+
+def resolve(term: Term) -> Term:
+    """The term with every bound variable replaced by its value (unbound ones stay)."""
+    while type(term) is Var:
+        if term.ref is None:
+            return term
+        term = term.ref
+    if type(term) is not tuple:
+        return term
+    try:
+        return resolve_small(term, [FAST_NODES])
+    except TooBig:
+        return rebuild(term, fresh=False)
+
+
+def resolve_small(t: Term, budget: list[int]) -> Term:
+    while type(t) is Var:
+        if t.ref is None:
+            return t
+        t = t.ref
+    if type(t) is not tuple:
+        return t
+    budget[0] -= len(t)
+    if budget[0] < 0:
+        raise TooBig
+    return (t[0], *[resolve_small(a, budget) for a in t[1:]])
+
+
+def rebuild(term: Term, fresh: bool) -> Term:
+    """``term`` rebuilt without bound variables, by an explicit stack: unbound variables
+    renamed apart (``fresh``) or kept. Each shared subterm (the same tuple, or the same
+    bound variable) is rebuilt once; a bound variable met again inside its own value closes
+    a cycle, and the copy gets a variable bound to the copied cycle in its place."""
+    renamed: dict[Var, Var] = {}
+    done: dict[int, Term] = {}  # id of a tuple or a bound variable -> its rebuilt term
+    open_knots: dict[int, Var | None] = {}  # bound variables being rebuilt -> placeholder
+    values: list[Term] = []
+    # Tasks: (0, term) rebuild a term; (1, tuple) assemble it from its arguments' values;
+    # (2, var) finish a bound variable (tie its placeholder, if a cycle came back to it).
+    tasks: list[tuple[int, Any]] = [(0, term)]
+    pop, push, give = tasks.pop, tasks.append, values.append
+    while tasks:
+        op, t = pop()
+        if op == 0:
+            tt = type(t)
+            if tt is Var:
+                if t.ref is None:
+                    if fresh:
+                        new = renamed.get(t)
+                        if new is None:
+                            new = renamed[t] = Var(t.name)
+                        give(new)
+                    else:
+                        give(t)
+                    continue
+                key = id(t)
+                known = done.get(key)
+                if known is not None:
+                    give(known)
+                elif key in open_knots:  # a cycle: stand for the value by a variable
+                    knot = open_knots[key]
+                    if knot is None:
+                        knot = open_knots[key] = Var(t.name)
+                    give(knot)
+                else:
+                    open_knots[key] = None
+                    push((2, t))
+                    push((0, t.ref))
+            elif tt is tuple:
+                known = done.get(id(t))
+                if known is not None:
+                    give(known)
+                    continue
+                push((1, t))
+                for i in range(len(t) - 1, 0, -1):
+                    push((0, t[i]))
+            else:
+                give(t)
+        elif op == 1:
+            n = len(t) - 1
+            built = (t[0], *values[len(values) - n :])
+            del values[len(values) - n :]
+            done[id(t)] = built
+            give(built)
+        else:
+            knot = open_knots.pop(id(t))
+            if knot is not None:
+                knot.ref = values[-1]
+                values[-1] = knot
+            done[id(t)] = values[-1]
+    return values[0]
 
 
 def variant_of(term: Term) -> tuple[Any, tuple[Var, ...]]:
@@ -24,38 +164,104 @@ def variant_of(term: Term) -> tuple[Any, tuple[Var, ...]]:
     name (no variable, no tag) is the ground term itself.
     """
     numbering: dict[Var, int] = {}
+    try:
+        return key_small(term, numbering, [FAST_NODES]), tuple(numbering)
+    except TooBig:
+        numbering.clear()
+        return key_large(term, numbering), tuple(numbering)
 
-    def key(t: Term) -> Any:
-        while type(t) is Var:
-            if t.ref is None:
-                n = numbering.get(t)
-                if n is None:
-                    n = numbering[t] = len(numbering)
-                return (VARIABLE, n)
+
+def key_small(t: Term, numbering: dict[Var, int], budget: list[int]) -> Any:
+    while type(t) is Var:
+        if t.ref is None:
+            n = numbering.get(t)
+            if n is None:
+                n = numbering[t] = len(numbering)
+            return (VARIABLE, n)
+        t = t.ref
+    tt = type(t)
+    if tt is tuple:
+        budget[0] -= len(t)
+        if budget[0] < 0:
+            raise TooBig
+        return (t[0], *[key_small(a, numbering, budget) for a in t[1:]])
+    if tt is str or tt is int or tt is IRI:  # an IRI is an atom
+        return t
+    return (TAGGED, tt.__name__, t)
+
+
+def key_large(term: Term, numbering: dict[Var, int]) -> Any:
+    """:func:`key_small` by an explicit stack, for big or deep terms (a cyclic one is a type
+    error: it has no finite key)."""
+    if is_cyclic(term):
+        raise PrologError(
+            "type error",
+            "a cyclic term cannot be tabled or compared as a variant",
+            ("type_error", "acyclic_term", "cyclic"),
+        )
+    values: list[Any] = []
+    tasks: list[tuple[int, Any]] = [(0, term)]
+    while tasks:
+        op, t = tasks.pop()
+        if op == 1:
+            n = len(t) - 1
+            built = (t[0], *values[len(values) - n :])
+            del values[len(values) - n :]
+            values.append(built)
+            continue
+        while type(t) is Var and t.ref is not None:
             t = t.ref
         tt = type(t)
-        if tt is tuple:
-            return tuple([t[0], *[key(a) for a in t[1:]]])
-        if tt is str or tt is int or tt is IRI:  # an IRI is an atom
-            return t
-        return (TAGGED, tt.__name__, t)
-
-    return key(term), tuple(numbering)
+        if tt is Var:
+            number = numbering.get(t)
+            if number is None:
+                number = numbering[t] = len(numbering)
+            values.append((VARIABLE, number))
+        elif tt is tuple:
+            tasks.append((1, t))
+            for i in range(len(t) - 1, 0, -1):
+                tasks.append((0, t[i]))
+        elif tt is str or tt is int or tt is IRI:
+            values.append(t)
+        else:
+            values.append((TAGGED, tt.__name__, t))
+    return values[0]
 
 
 def variant_key(term: Term) -> Any:
     return variant_of(term)[0]
 
 
-def resolve(term: Term) -> Term:
-    """The term with every bound variable replaced by its value (unbound ones stay)."""
-    while type(term) is Var:
-        if term.ref is None:
-            return term
-        term = term.ref
-    if type(term) is tuple:
-        return (term[0], *[resolve(a) for a in term[1:]])
-    return term
+def is_cyclic(term: Term) -> bool:
+    """Whether following bindings from ``term`` can come back to where it started (a
+    rational tree such as ``X = f(X)``): a subterm met again inside itself."""
+    on_path: set[int] = set()
+    finished: set[int] = set()
+    tasks: list[tuple[bool, Any]] = [(False, term)]
+    while tasks:
+        leaving, t = tasks.pop()
+        if leaving:
+            on_path.discard(id(t))
+            finished.add(id(t))
+            continue
+        tt = type(t)
+        if tt is Var:
+            if t.ref is None:
+                continue
+            children: Any = (t.ref,)
+        elif tt is tuple:
+            children = t[1:]
+        else:
+            continue
+        key = id(t)
+        if key in on_path:
+            return True
+        if key in finished:
+            continue
+        on_path.add(key)
+        tasks.append((True, t))
+        tasks.extend((False, c) for c in reversed(children))
+    return False
 
 
 def is_plain(key: Any) -> bool:
