@@ -256,15 +256,17 @@ def between(goal: Any, trail: list[Var]) -> Iterator[bool]:
 
 
 # -- atoms and strings --------------------------------------------------------------------
-def text_of(t: Term, where: str) -> str:
+def text_of(t: Term, where: str, expected: str = "atomic") -> str:
+    """The text of an atom, a string or a number (as written); ``expected`` names the type
+    of the type error for anything else, as SWI-Prolog names it for that predicate."""
     t = deref(t)
     if type(t) is Var:
         raise instantiation_error(f"{where}: the text")
     if type(t) in (str, String, IRI):
         return str.__str__(t)
     if type(t) in (int, float):
-        return str(t)
-    raise PrologError("type error", f"{where}: expected text, found {format_term(t)}")
+        return format_term(t)
+    raise type_error(expected, t, where)
 
 
 @det("atom_string", 2)
@@ -284,7 +286,11 @@ def atom_concat(goal: Any, trail: list[Var]) -> bool:
 
 @det("atom_length", 2)
 def atom_length(goal: Any, trail: list[Var]) -> bool:
-    return unify(goal[2], len(text_of(goal[1], "atom_length/2")), trail)
+    text = text_of(goal[1], "atom_length/2", "text")
+    n = deref(goal[2])
+    if type(n) is not Var and type(n) is not int:
+        raise type_error("integer", n, "atom_length/2")
+    return unify(n, len(text), trail)
 
 
 LIBRARY = r"""
