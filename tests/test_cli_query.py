@@ -93,3 +93,97 @@ def test_singleton_variables_are_warned_about(tmp_path: Path) -> None:
     assert code == 0
     assert f"{path}:1:3: warning: singleton variable Ep in p/1" in err
     assert f"{path}:1:12: warning: singleton variable EP in p/1" in err
+
+
+# -- answers are data, not markup; budgets have defaults a user can raise (issue 13) ----------
+@pytest.mark.parametrize(
+    ("goal", "shown"),
+    [
+        ("X = [spatula, hand]", "[spatula, hand]"),
+        ("X = '[/x]'", "[/x]"),
+        ("X = '[bold]b[/bold]'", "[bold]b[/bold]"),
+        ("X = f('[/x]'), Y = '[/x]'", "f('[/x]')"),
+    ],
+)
+def test_answers_are_shown_as_they_are(rules: Path, goal: str, shown: str) -> None:
+    code, out, err = run("query", str(rules), "-g", goal)
+    assert code == 0, err
+    assert shown in out
+    assert f"?- {goal}" in out  # the heading is not read as markup either
+
+
+def test_a_huge_atom_is_printed_whole(rules: Path) -> None:
+    code, out, err = run("query", str(rules), "-g", "atom_length(X, 1000000) ; true")
+    assert code == 2  # atom_length/2 of an unbound atom: an instantiation error
+    big = "x" * 1_000_000
+    path = rules.parent / "big.dl"
+    path.write_text(f"big('{big}').\n")
+    code, out, err = run("query", str(path), "-g", "big(X)")
+    assert code == 0, err
+    assert f"X = {big}\n" in out
+
+
+def test_a_lone_surrogate_is_printed_escaped() -> None:
+    # The reader refuses one (\\xD800\\ is no character), but data can hold one.
+    from vrdemo.cli.output import OutputFormat, render
+
+    results = [("t(X)", [{"X": "a\ud800b"}])]
+    assert "a\\xD800\\b" in render(results, OutputFormat.table)
+    assert render(results, OutputFormat.csv) == "X\na\\xD800\\b\n"
+    render(results, OutputFormat.table).encode("utf-8")  # printable
+
+
+def test_a_cyclic_answer_is_printed_as_swi_prolog_prints_it(rules: Path) -> None:
+    code, out, err = run("query", str(rules), "-g", "X = [a|X]")
+    assert code == 0, err
+    assert "@(S_1,[S_1=[a|S_1]])" in out
+
+
+def test_a_programs_prefixes_are_its_own(tmp_path: Path) -> None:
+    one, two = tmp_path / "one.dl", tmp_path / "two.dl"
+    one.write_text(":- prefix(ex, 'http://one.org/#').\nt(ex:a).\n")
+    two.write_text(":- prefix(ex, 'http://two.org/#').\nt(ex:a).\n")
+    _, out_one, _ = run("query", str(one), "-g", "t(X)")
+    _, out_two, _ = run("query", str(two), "-g", "t(X)")
+    assert "ex:a" in out_one and "ex:a" in out_two  # before, the first program's prefix won
+    from vrdemo.logic import IRI
+
+    assert str(IRI("http://two.org/#a")) == "http://two.org/#a"  # not registered globally
+
+
+@pytest.mark.parametrize(
+    "option",
+    [
+        ["--steps", "0"],
+        ["--steps", "-5"],
+        ["--timeout", "-1"],
+        ["--timeout", "nan"],
+        ["--timeout", "inf"],
+        ["--max-digits", "0"],
+    ],
+)
+def test_bad_budgets_are_refused(rules: Path, option: list[str]) -> None:
+    code, out, err = run("query", str(rules), "-g", "true", *option)
+    assert code == 2 and out == ""
+    assert "Invalid value" in err and option[0] in err
+
+
+def test_a_default_budget_stops_a_runaway_query_and_says_how_to_raise_it(tmp_path: Path) -> None:
+    path = tmp_path / "loop.dl"
+    path.write_text("p :- p.\n")
+    from vrdemo.cli import query as query_module
+
+    original = query_module.DEFAULT_STEPS
+    code, _, err = run("query", str(path), "-g", "p", "--steps", "50000")
+    assert code == 2
+    assert "ran past its budget of 50000 steps (raise it with --steps)" in err
+    assert original == 20_000_000
+
+
+def test_big_integers_stop_at_the_digit_limit(rules: Path) -> None:
+    code, _, err = run("query", str(rules), "-g", "X is 2 ** (2 ** 40)", "--steps", "1000")
+    assert code == 2
+    assert "more than the limit of 100000 (raise it with --max-digits)" in err
+    code, out, err = run("query", str(rules), "-g", "X is 10 ** 5000, Y is X + 1", "-f", "json")
+    assert code == 0, err
+    assert f'"Y": 1{"0" * 4999}1' in out

@@ -143,7 +143,11 @@ def test_syntax_error_carries_file_line_and_column() -> None:
 
 def test_missing_final_period_is_reported_at_the_end() -> None:
     error = load_error("p(a)\n")
-    assert error.headline() == "rules/x.dl:2:1: syntax error: operator expected, found end of file"
+    assert error.headline() == "rules/x.dl:1:5: syntax error: operator expected, found end of file"
+    # where SWI-Prolog reports it, right after the last token, with the line and a caret
+    assert str(load_error("p(a).\np(b)\n\n")) == (
+        "rules/x.dl:2:5: syntax error: operator expected, found end of file\np(b)\n    ^"
+    )
 
 
 @pytest.mark.parametrize(
@@ -460,3 +464,66 @@ def test_errors_are_rule_errors_not_python_exceptions() -> None:
     for query in ["X is 1 +", "X = f(", "'unclosed", "p(X) :- q", "X is 10.0 ** 400"]:
         with pytest.raises(RuleError):
             program.ask(query)
+
+
+# -- the reader, as SWI-Prolog reads (issue 13) ---------------------------------------------
+@pytest.mark.parametrize(
+    ("query", "value"),
+    [
+        ("X = '\\x41\\'", "A"),  # ISO's hexadecimal escape, closed by a backslash
+        ("X = '\\141\\'", "a"),  # octal
+        ("X = 'a\\x41b'", "a\u041b"),  # the closing backslash is optional
+        ('X = "\\x41\\"', "A"),
+        ("X = 0'\\\n", 10),  # 0' then a backslash and a newline: the newline's code
+        ("X = " + "7" * 5000 + ", Y is X mod 10", None),  # past Python's 4,300-digit guard
+    ],
+)
+def test_escapes_and_literals(query: str, value: object) -> None:
+    (answer,) = Program.from_text("").ask(query)
+    if value is not None:
+        assert answer["X"] == value
+    else:
+        assert answer["Y"] == 7
+
+
+def test_univ_parses() -> None:
+    assert Program.from_text("").ask("f(a) =.. L") == [{"L": ["f", "a"]}]
+
+
+@pytest.mark.parametrize(
+    ("text", "headline"),
+    [
+        ("p('\\x110000\\').", "1:4: syntax error: \\x110000\\ is not the code of a character"),
+        ("p('\\xD800\\').", "1:4: syntax error: \\xD800\\ is not the code of a character"),
+        ("?- .", "1:1: syntax error: a query needs a goal after '?-'"),
+        (":- .", "1:1: syntax error: a directive needs a goal after ':-'"),
+        (":- table foo/(-1).", "1:4: syntax error: table: the arity must be 0 or more, not -1"),
+        (
+            "p(" + "1" * 100_001 + ").",
+            "1:3: syntax error: an integer of 100001 digits, more than 100000",
+        ),
+        ("p(0'ab).", "1:6: syntax error: expected ')', found 'b'"),
+    ],
+)
+def test_reader_errors(text: str, headline: str) -> None:
+    assert load_error(text, "x.dl").headline() == "x.dl:" + headline
+
+
+def test_a_file_that_is_not_utf8_is_a_located_error(tmp_path: pytest.TempPathFactory) -> None:
+    from pathlib import Path
+
+    folder = Path(str(tmp_path))
+    (folder / "latin1.dl").write_bytes(b"p(a).\np('caf\xe9').\n")
+    (folder / "main.dl").write_text(":- include('latin1.dl').\n")
+    (folder / "bom.dl").write_bytes(b"\xff\xfe")
+    for name, where in (
+        ("latin1.dl", "latin1.dl:2:7"),
+        ("main.dl", "latin1.dl:2:7"),
+        ("bom.dl", "bom.dl:1:1"),
+    ):
+        with pytest.raises(RuleError) as info:
+            Program.from_file(folder / name)
+        assert info.value.headline().endswith(
+            f"{where}: syntax error: the file is not UTF-8 text"
+            f" (byte 0x{'e9' if 'latin' in where else 'ff'})"
+        )

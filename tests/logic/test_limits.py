@@ -114,7 +114,60 @@ def test_copying_a_deeply_nested_term() -> None:
     assert Program.from_text(DEEP).ask(query) == [{}]
 
 
-def test_writing_a_deeply_nested_answer_is_a_rule_error() -> None:
+def test_a_deeply_nested_answer() -> None:
+    (answer,) = Program.from_text(DEEP).ask("deep(100000, X)")
+    text = str(answer["X"])  # converted and written without recursion
+    assert text.startswith("f(f(") and text.endswith("(z)" + ")" * 99_999)
+
+
+def test_cyclic_terms_unify_compare_and_print_as_swi_prolog_writes_them() -> None:
+    program = Program.from_text("")
+    query = "X = f(X), Y = f(Y), X = Y, X == Y, copy_term(X, Z), Z == X, Z = f(f(Z))"
+    (answer,) = program.ask(query)
+    assert str(answer["X"]) == str(answer["Y"]) == "@(S_1,[S_1=f(S_1)])"
+    (answer,) = program.ask("X = [a|X]")
+    assert str(answer["X"]) == "@(S_1,[S_1=[a|S_1]])"
     with pytest.raises(RuleError) as info:
-        Program.from_text(DEEP).ask("deep(100000, X)")
-    assert str(info.value) == "resource error: a term is nested too deeply to convert"
+        program.ask("X = [a|X], length(X, N)")
+    assert info.value.kind == "type error"
+
+
+# -- deep text: the parser, the clause compiler and the walkers never recurse in Python --------
+# (20,000 deep in the default run, 100,000 in the slow one: both far past Python's stack)
+@pytest.fixture(params=[20_000, pytest.param(100_000, marks=pytest.mark.slow)])
+def depth(request: pytest.FixtureRequest) -> int:
+    return int(request.param)
+
+
+def test_deeply_nested_compound_in_a_rule(depth: int) -> None:
+    deep = "f(" * depth + "a" + ")" * depth
+    program = Program.from_text(f"p(X) :- X = {deep}.\nq :- p(X), p(Y), X == Y, X = Y.\n")
+    assert program.ask("q") == [{}]
+
+
+def test_deeply_nested_parentheses(depth: int) -> None:
+    program = Program.from_text("p :- " + "(" * depth + "true" + ")" * depth + ".\n")
+    assert program.ask("p") == [{}]
+
+
+def test_a_long_chain_of_prefix_operators(depth: int) -> None:
+    program = Program.from_text("p(X) :- X = " + "- " * depth + "a.\n")
+    assert len(program.ask("p(X), X = -(Y)")) == 1
+
+
+def test_a_body_of_many_goals(depth: int) -> None:
+    program = Program.from_text("p :- " + ", ".join(["true"] * depth) + ".\n")
+    assert program.ask("p") == [{}]
+
+
+def test_a_long_arithmetic_expression(depth: int) -> None:
+    program = Program.from_text("p(X) :- X is " + " + ".join(["1"] * depth) + ".\n")
+    assert program.ask("p(X)") == [{"X": depth}]
+
+
+def test_a_long_list_literal_with_a_variable(depth: int) -> None:
+    items = ", ".join(["X"] * (depth + 1))
+    program = Program.from_text(f"p(X, L) :- L = [{items}].\n")
+    assert program.ask("p(a, L), length(L, N), last(L, E)", steps=10 * depth) == [
+        {"L": ["a"] * (depth + 1), "N": depth + 1, "E": "a"}
+    ]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated
 
@@ -10,6 +11,24 @@ import typer
 from vrdemo.cli.app import app, fail
 from vrdemo.cli.output import OutputFormat, render
 from vrdemo.logic import RuleError
+from vrdemo.logic.engine import DEFAULT_DIGITS, Budget
+
+DEFAULT_STEPS = 20_000_000
+"""The CLI's default step budget: about half a minute of inferences, and a bound on the
+memory a runaway query can take (a frame or two per step)."""
+DEFAULT_TIMEOUT = 600.0
+OPTIONS = {"steps": "--steps", "seconds": "--timeout", "digits": "--max-digits"}
+
+
+def option_hint(limit: str) -> str:
+    return f"raise it with {OPTIONS[limit]}"
+
+
+def finite_positive(value: float) -> float:
+    """A typer callback: a number of seconds, finite and above zero (not nan)."""
+    if not (math.isfinite(value) and value > 0):
+        raise typer.BadParameter(f"must be a number of seconds above 0, not {value}")
+    return value
 
 
 @app.command()
@@ -27,9 +46,15 @@ def query(
         OutputFormat.table
     ),
     timeout: Annotated[
-        float | None, typer.Option(help="Stop a query after this many seconds.")
-    ] = None,
-    steps: Annotated[int | None, typer.Option(help="Stop a query after this many steps.")] = None,
+        float,
+        typer.Option(help="Stop a query after this many seconds.", callback=finite_positive),
+    ] = DEFAULT_TIMEOUT,
+    steps: Annotated[
+        int, typer.Option(help="Stop a query after this many steps.", min=1)
+    ] = DEFAULT_STEPS,
+    max_digits: Annotated[
+        int, typer.Option(help="The largest integer a query may make, in digits.", min=1)
+    ] = DEFAULT_DIGITS,
     verify: Annotated[
         bool,
         typer.Option("--verify", help="First check every file against its recorded hash."),
@@ -40,6 +65,7 @@ def query(
     from vrdemo.dataset.check import verify_episodes
     from vrdemo.kb import DatasetError, KnowledgeBase
 
+    budget = Budget(steps, timeout, max_digits, hint=option_hint)
     try:
         dataset = data if data is not None else default_dataset()
         if verify and dataset is not None:
@@ -49,20 +75,24 @@ def query(
         for warning in kb.program.warnings:
             typer.echo(warning.render(), err=True)
         if goal is not None:
-            results = [(goal, kb.ask(goal, steps=steps, seconds=timeout))]
+            results = [(goal, kb.ask(goal, budget=budget))]
         else:
             program = kb.program
             results = [
-                (q.text, program.run_goal(q.goal, q.location, steps=steps, seconds=timeout))
+                (q.text, program.run_goal(q.goal, q.location, budget=budget))
                 for q in program.queries
             ]
+        text = render(results, output, kb.program.namespaces)
     except RuleError as error:
         fail(error.render())
         return
     except DatasetError as error:
         fail(f"error: {error}")
         return
-    typer.echo(render(results, output), nl=False)
+    except MemoryError:
+        fail("resource error: the query ran out of memory (try a smaller --steps budget)")
+        return
+    typer.echo(text, nl=False)
 
 
 def default_dataset() -> Path | None:

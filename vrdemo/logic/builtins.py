@@ -15,7 +15,15 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 from vrdemo.logic.arith import evaluate
-from vrdemo.logic.errors import PrologError, domain_error, instantiation_error, type_error
+from vrdemo.logic.errors import (
+    PrologError,
+    RuleError,
+    domain_error,
+    instantiation_error,
+    representation_error,
+    resource_error,
+    type_error,
+)
 from vrdemo.logic.order import compare, sort_key
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref, is_ground
 from vrdemo.logic.unify import undo, unify
@@ -73,8 +81,14 @@ order_test("@>=", lambda c: c >= 0)
 
 @det("compare", 3)
 def compare_(goal: Any, trail: list[Var]) -> bool:
+    order = deref(goal[1])
+    if type(order) is not Var:
+        if not is_atom(order):
+            raise type_error("atom", order, "compare/3")
+        if order not in ("<", "=", ">"):
+            raise domain_error("order", order, f"compare/3: {format_term(order)} is no order")
     c = compare(goal[2], goal[3])
-    return unify(goal[1], "<" if c < 0 else ">" if c > 0 else "=", trail)
+    return unify(order, "<" if c < 0 else ">" if c > 0 else "=", trail)
 
 
 @det("copy_term", 2)
@@ -125,14 +139,28 @@ type_test("ground", lambda t: is_ground(t))
 
 
 # -- lists --------------------------------------------------------------------------------
-def list_items(t: Term) -> list[Term] | None:
-    """The elements of a proper list, or None when ``t`` is not one."""
+def list_cells(t: Term) -> tuple[list[Term], Term]:
+    """The elements of a list up to its tail, and the tail (``[]`` for a proper list, a
+    variable for a partial one, anything else otherwise). A cyclic list (``L = [a|L]``)
+    has the cell where it cycles as its tail (Brent's cycle finding: a cell remembered at
+    each power of two is met again)."""
     items: list[Term] = []
     t = deref(t)
+    mark, next_mark = None, 1
     while type(t) is tuple and len(t) == 3 and t[0] == CONS:
         items.append(t[1])
         t = deref(t[2])
-    return items if t == NIL and type(t) is str else None
+        if t is mark:
+            return items, t
+        if len(items) == next_mark:
+            mark, next_mark = t, 2 * next_mark
+    return items, t
+
+
+def list_items(t: Term) -> list[Term] | None:
+    """The elements of a proper list, or None when ``t`` is not one."""
+    items, tail = list_cells(t)
+    return items if tail == NIL and type(tail) is str else None
 
 
 def to_list(items: list[Term], tail: Term = NIL) -> Term:
@@ -157,10 +185,7 @@ def proper_list(t: Term, where: str) -> list[Term]:
 
 
 def partial_list(t: Term) -> bool:
-    t = deref(t)
-    while type(t) is tuple and len(t) == 3 and t[0] == CONS:
-        t = deref(t[2])
-    return type(t) is Var
+    return type(list_cells(t)[1]) is Var
 
 
 @det("msort", 2)
@@ -205,10 +230,10 @@ def length(goal: Any, trail: list[Var]) -> Iterator[bool]:
         raise type_error("integer", n, "length/2")
     if type(n) is int and n < 0:
         raise domain_error("not_less_than_zero", n, "length/2: the length must not be negative")
-    count, t = 0, deref(goal[1])
-    while type(t) is tuple and len(t) == 3 and t[0] == CONS:
-        count += 1
-        t = deref(t[2])
+    items, t = list_cells(goal[1])
+    count = len(items)
+    if type(t) is tuple:  # a cyclic list
+        raise type_error("list", goal[1], "length/2")
     if type(t) is not Var:
         if t == NIL and type(t) is str and unify(n, count, trail):
             yield True
@@ -217,14 +242,16 @@ def length(goal: Any, trail: list[Var]) -> Iterator[bool]:
         if n >= count and unify(t, to_list([Var() for _ in range(n - count)]), trail):
             yield True
         return
+    # Both open: lists of growing length, as SWI-Prolog does; each one cell longer than
+    # the last, made in constant time (the cells of the last were unbound on backtracking).
+    fresh: Term = NIL
     extra = 0
-    while True:  # both open: lists of growing length, as SWI-Prolog does
+    while True:
         mark = len(trail)
-        if unify(t, to_list([Var() for _ in range(extra)]), trail) and unify(
-            n, count + extra, trail
-        ):
+        if unify(t, fresh, trail) and unify(n, count + extra, trail):
             yield True
         undo(trail, mark)
+        fresh = (CONS, Var(), fresh)
         extra += 1
 
 
@@ -277,11 +304,20 @@ def atom_string(goal: Any, trail: list[Var]) -> bool:
     return unify(a, text_of(goal[2], "atom_string/2"), trail)
 
 
-@det("atom_concat", 3)
-def atom_concat(goal: Any, trail: list[Var]) -> bool:
-    left = text_of(goal[1], "atom_concat/3")
-    right = text_of(goal[2], "atom_concat/3")
-    return unify(goal[3], left + right, trail)
+@nondet("atom_concat", 3)
+def atom_concat(goal: Any, trail: list[Var]) -> Iterator[bool]:
+    left, right = deref(goal[1]), deref(goal[2])
+    if type(left) is not Var and type(right) is not Var:
+        whole = text_of(left, "atom_concat/3") + text_of(right, "atom_concat/3")
+        if unify(goal[3], whole, trail):
+            yield True
+        return
+    whole = text_of(goal[3], "atom_concat/3")  # split it, every way
+    for i in range(len(whole) + 1):
+        mark = len(trail)
+        if unify(left, whole[:i], trail) and unify(right, whole[i:], trail):
+            yield True
+        undo(trail, mark)
 
 
 @det("atom_length", 2)
@@ -291,6 +327,363 @@ def atom_length(goal: Any, trail: list[Var]) -> bool:
     if type(n) is not Var and type(n) is not int:
         raise type_error("integer", n, "atom_length/2")
     return unify(n, len(text), trail)
+
+
+@det("atom_codes", 2)
+def atom_codes(goal: Any, trail: list[Var]) -> bool:
+    return text_and_list(goal, trail, "atom_codes/2", codes_of, text_of_codes, str)
+
+
+@det("atom_chars", 2)
+def atom_chars(goal: Any, trail: list[Var]) -> bool:
+    return text_and_list(goal, trail, "atom_chars/2", chars_of, text_of_chars, str)
+
+
+@det("number_codes", 2)
+def number_codes(goal: Any, trail: list[Var]) -> bool:
+    return text_and_list(goal, trail, "number_codes/2", codes_of, text_of_codes, number_of)
+
+
+@det("number_chars", 2)
+def number_chars(goal: Any, trail: list[Var]) -> bool:
+    return text_and_list(goal, trail, "number_chars/2", chars_of, text_of_chars, number_of)
+
+
+def text_and_list(
+    goal: Any,
+    trail: list[Var],
+    where: str,
+    as_list: Callable[[str], Term],
+    from_list: Callable[[Term, str], str | None],
+    make: Callable[[str], Term],
+) -> bool:
+    """atom_codes/2 and its kin: the text of the first argument as a list, or the list as
+    text made into an atom or a number (``make``)."""
+    value = deref(goal[1])
+    if type(value) is not Var and make is number_of and type(value) not in (int, float):
+        raise type_error("number", value, where)
+    if type(value) is not Var and (make is not number_of or list_items(goal[2]) is None):
+        return unify(goal[2], as_list(text_of(value, where)), trail)
+    text = from_list(goal[2], where)
+    if text is None:
+        raise instantiation_error(f"{where}: the list")
+    return unify(value, make(text), trail)
+
+
+def codes_of(text: str) -> Term:
+    return to_list([ord(c) for c in text])
+
+
+def chars_of(text: str) -> Term:
+    return to_list(list(text))
+
+
+def text_of_codes(t: Term, where: str) -> str | None:
+    """The text of a list of character codes (None: a partial list)."""
+    items, tail = list_cells(t)
+    if type(tail) is Var:
+        return None
+    if not (tail == NIL and type(tail) is str):
+        raise type_error("list", t, where)
+    out = []
+    for item in items:
+        code = deref(item)
+        if type(code) is Var:
+            return None
+        out.append(character(code, where))
+    return "".join(out)
+
+
+def text_of_chars(t: Term, where: str) -> str | None:
+    """The text of a list of one-character atoms (None: a partial list)."""
+    items, tail = list_cells(t)
+    if type(tail) is Var:
+        return None
+    if not (tail == NIL and type(tail) is str):
+        raise type_error("list", t, where)
+    out = []
+    for item in items:
+        char = deref(item)
+        if type(char) is Var:
+            return None
+        if not (is_atom(char) and len(char) == 1):
+            raise type_error("character", char, where)
+        out.append(str.__str__(char))
+    return "".join(out)
+
+
+def character(code: Term, where: str) -> str:
+    """The character of a code, or ISO's error: a code is an integer naming a Unicode
+    scalar value (not a surrogate)."""
+    if type(code) is not int:
+        raise type_error("integer", code, where)
+    if not (0 <= code <= 0x10FFFF) or 0xD800 <= code <= 0xDFFF:
+        raise representation_error(
+            "character_code", f"{where}: {code} is not the code of a character"
+        )
+    return chr(code)
+
+
+@det("char_code", 2)
+def char_code(goal: Any, trail: list[Var]) -> bool:
+    char = deref(goal[1])
+    if type(char) is not Var:
+        if not (is_atom(char) and len(char) == 1):
+            raise type_error("character", char, "char_code/2")
+        return unify(goal[2], ord(char), trail)
+    code = deref(goal[2])
+    if type(code) is Var:
+        raise instantiation_error("char_code/2: the character or its code")
+    return unify(char, character(code, "char_code/2"), trail)
+
+
+def number_of(text: str) -> Term:
+    """The number a text reads as (layout before it and a sign allowed, as SWI-Prolog
+    reads it), or ISO's syntax error."""
+    number = parse_number(text)
+    if number is None:
+        raise PrologError(
+            "syntax error",
+            f"not a number: {format_term(text)}",
+            ("syntax_error", "illegal_number"),
+        )
+    return number
+
+
+def parse_number(text: str) -> int | float | None:
+    from vrdemo.logic.parser import Parser
+
+    body = text.lstrip()
+    sign = 1
+    if body[:1] in ("-", "+"):
+        sign = -1 if body[0] == "-" else 1
+        body = body[1:]
+    if not body[:1].isdigit():
+        return None
+    try:
+        node = Parser(body, "<number>", {}).parse_query()
+    except RuleError:
+        return None
+    if not isinstance(node, int | float) or isinstance(node, bool) or body != body.rstrip():
+        return None
+    return sign * node
+
+
+@det("atom_number", 2)
+def atom_number(goal: Any, trail: list[Var]) -> bool:
+    atom = deref(goal[1])
+    if type(atom) is Var:
+        number = deref(goal[2])
+        if type(number) is Var:
+            raise instantiation_error("atom_number/2: the atom or the number")
+        if type(number) not in (int, float):
+            raise type_error("number", number, "atom_number/2")
+        return unify(atom, format_term(number), trail)
+    value = parse_number(text_of(atom, "atom_number/2"))
+    return value is not None and unify(goal[2], value, trail)
+
+
+@nondet("sub_atom", 5)
+def sub_atom(goal: Any, trail: list[Var]) -> Iterator[bool]:
+    """sub_atom(+Atom, ?Before, ?Length, ?After, ?Sub), in SWI-Prolog's order: by Before,
+    then by Length (a known Sub: only where it occurs)."""
+    text = text_of(goal[1], "sub_atom/5")
+    n = len(text)
+    bounds = []
+    for i in (2, 3, 4):
+        value = deref(goal[i])
+        if type(value) is not Var and type(value) is not int:
+            raise type_error("integer", value, "sub_atom/5")
+        bounds.append(value if type(value) is int else None)
+    before, length, after = bounds
+    sub = deref(goal[5])
+    if type(sub) is not Var:
+        part = text_of(sub, "sub_atom/5")
+        starts: Iterator[int] = (i for i in range(n - len(part) + 1) if text.startswith(part, i))
+        spans = ((b, len(part)) for b in starts)
+    elif before is not None:
+        lengths = [length] if length is not None else range(n - before + 1)
+        spans = ((before, k) for k in lengths)
+    elif length is not None:
+        spans = ((b, length) for b in range(n - length + 1))
+    elif after is not None:
+        spans = ((b, n - after - b) for b in range(n - after + 1))
+    else:
+        spans = ((b, k) for b in range(n + 1) for k in range(n - b + 1))
+    for b, k in spans:
+        if b < 0 or k < 0 or b + k > n:
+            continue
+        mark = len(trail)
+        if (
+            unify(goal[2], b, trail)
+            and unify(goal[3], k, trail)
+            and unify(goal[4], n - b - k, trail)
+            and unify(goal[5], text[b : b + k], trail)
+        ):
+            yield True
+        undo(trail, mark)
+
+
+@det("atomic_list_concat", 2)
+def atomic_list_concat2(goal: Any, trail: list[Var]) -> bool:
+    parts = [
+        text_of(x, "atomic_list_concat/2") for x in proper_list(goal[1], "atomic_list_concat/2")
+    ]
+    return unify(goal[2], "".join(parts), trail)
+
+
+@det("atomic_list_concat", 3)
+def atomic_list_concat3(goal: Any, trail: list[Var]) -> bool:
+    """Join a list of atomics with a separator; or, when the list is not known, split the
+    atom at each separator (which must not be empty), as SWI-Prolog does."""
+    where = "atomic_list_concat/3"
+    separator = text_of(goal[2], where)
+    items = list_items(goal[1])
+    if items is not None and all(type(deref(x)) is not Var for x in items):
+        return unify(goal[3], separator.join(text_of(x, where) for x in items), trail)
+    whole = deref(goal[3])
+    if type(whole) is Var:
+        raise instantiation_error(f"{where}: the list or the atom")
+    if separator == "":
+        raise domain_error("non_empty_atom", goal[2], f"{where}: the separator must not be empty")
+    return unify(goal[1], to_list(text_of(whole, where).split(separator)), trail)
+
+
+@det("sort", 4)
+def sort4(goal: Any, trail: list[Var]) -> bool:
+    """sort(+Key, +Order, +List, -Sorted): by the Key-th argument (0: the whole term), in
+    Order @< or @> (duplicates removed) or @=< or @>= (kept); stable."""
+    where = "sort/4"
+    key, order = deref(goal[1]), deref(goal[2])
+    if type(key) is Var or type(order) is Var:
+        raise instantiation_error(f"{where}: the key and the order")
+    if type(key) is not int:
+        raise type_error("integer", key, where)
+    if key < 0:
+        raise domain_error("not_less_than_zero", key, f"{where}: the key must be 0 or more")
+    if order not in ("@<", "@>", "@=<", "@>="):
+        raise domain_error("order", order, f"{where}: {format_term(order)} is no order")
+    items = proper_list(goal[3], where)
+
+    def part(item: Term) -> Term:
+        if key == 0:
+            return item
+        t = deref(item)
+        if type(t) is not tuple or len(t) <= key:
+            raise type_error("compound", t, where)
+        return t[key]
+
+    keys = [part(item) for item in items]
+    ordered = sorted(range(len(items)), key=lambda i: sort_key(keys[i]), reverse=order[1] == ">")
+    if order in ("@<", "@>"):
+        unique: list[int] = []
+        for i in ordered:
+            if not unique or compare(keys[unique[-1]], keys[i]) != 0:
+                unique.append(i)
+        ordered = unique
+    return unify(goal[4], to_list([items[i] for i in ordered]), trail)
+
+
+@det("succ", 2)
+def succ(goal: Any, trail: list[Var]) -> bool:
+    low, high = deref(goal[1]), deref(goal[2])
+    for value in (low, high):
+        if type(value) is not Var and type(value) is not int:
+            raise type_error("integer", value, "succ/2")
+        if type(value) is int and value < 0:
+            raise type_error("not_less_than_zero", value, "succ/2")
+    if type(low) is int:
+        return unify(high, low + 1, trail)
+    if type(high) is int:
+        return high > 0 and unify(low, high - 1, trail)
+    raise instantiation_error("succ/2: one of its arguments")
+
+
+# -- terms --------------------------------------------------------------------------------
+MAX_ARITY = 1_000_000
+"""The largest compound functor/3 and =../2 make (a bound before memory runs out)."""
+
+
+@det("functor", 3)
+def functor(goal: Any, trail: list[Var]) -> bool:
+    t = deref(goal[1])
+    if type(t) is tuple:
+        return unify(goal[2], t[0], trail) and unify(goal[3], len(t) - 1, trail)
+    if type(t) is not Var:
+        return unify(goal[2], t, trail) and unify(goal[3], 0, trail)
+    name, arity = deref(goal[2]), deref(goal[3])
+    if type(name) is Var or type(arity) is Var:
+        raise instantiation_error("functor/3: the name and the arity")
+    if type(arity) is not int:
+        raise type_error("integer", arity, "functor/3")
+    if arity < 0:
+        raise domain_error("not_less_than_zero", arity, "functor/3: the arity must be 0 or more")
+    if arity == 0:
+        if type(name) is tuple:
+            raise type_error("atomic", name, "functor/3")
+        return unify(t, name, trail)
+    if type(name) is tuple:
+        raise type_error("atomic", name, "functor/3")
+    if not is_atom(name) and name != NIL:
+        raise type_error("atom", name, "functor/3")
+    check_arity(arity, "functor/3")
+    return unify(t, (str.__str__(name), *[Var() for _ in range(arity)]), trail)
+
+
+def check_arity(arity: int, where: str) -> None:
+    if arity > MAX_ARITY:
+        raise resource_error(
+            "max_arity", f"{where}: a compound of {arity} arguments, more than {MAX_ARITY}"
+        )
+
+
+@nondet("arg", 3)
+def arg(goal: Any, trail: list[Var]) -> Iterator[bool]:
+    n, t = deref(goal[1]), deref(goal[2])
+    if type(t) is Var:
+        raise instantiation_error("arg/3: the term")
+    if type(t) is not tuple:
+        raise type_error("compound", t, "arg/3")
+    if type(n) is int:
+        if 1 <= n < len(t) and unify(goal[3], t[n], trail):
+            yield True
+        return
+    if type(n) is not Var:
+        raise type_error("integer", n, "arg/3")
+    for i in range(1, len(t)):
+        mark = len(trail)
+        if unify(n, i, trail) and unify(goal[3], t[i], trail):
+            yield True
+        undo(trail, mark)
+
+
+@det("=..", 2)
+def univ(goal: Any, trail: list[Var]) -> bool:
+    t = deref(goal[1])
+    if type(t) is tuple:
+        return unify(goal[2], to_list([t[0], *t[1:]]), trail)
+    if type(t) is not Var:
+        return unify(goal[2], to_list([t]), trail)
+    items, tail = list_cells(goal[2])
+    if type(tail) is Var or not items:
+        if type(tail) is Var:
+            raise instantiation_error("=../2: the list")
+        raise domain_error("non_empty_list", NIL, "=../2: the list must not be empty")
+    if not (tail == NIL and type(tail) is str):
+        raise type_error("list", goal[2], "=../2")
+    head = deref(items[0])
+    if type(head) is Var:
+        raise instantiation_error("=../2: the name")
+    if len(items) == 1:
+        if type(head) is tuple:
+            raise type_error("atomic", head, "=../2")
+        return unify(t, head, trail)
+    if type(head) is tuple:
+        raise type_error("atomic", head, "=../2")
+    if not is_atom(head) and head != NIL:
+        raise type_error("atom", head, "=../2")
+    check_arity(len(items) - 1, "=../2")
+    return unify(t, (str.__str__(head), *items[1:]), trail)
 
 
 LIBRARY = r"""

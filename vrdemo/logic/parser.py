@@ -23,12 +23,12 @@ mostly such facts, and reading them token by token was most of their loading tim
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Generator, Iterator
 from dataclasses import dataclass
 from typing import Any
 
 from vrdemo.logic.errors import Location, RuleError, Source
-from vrdemo.logic.terms import CONS, IRI, String, Term
+from vrdemo.logic.terms import CONS, DIGITS_AT_ONCE, IRI, String, Term, integer_of
 
 
 @dataclass(slots=True)
@@ -112,9 +112,9 @@ TOKEN_RE = re.compile(
     | (?P<punct>[()\[\]{},|])
     | (?P<var>[A-Z_][A-Za-z0-9_]*)
     | (?P<float>\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)
-    | (?P<int>0'(?:\\.|''|[^\\])|0x[0-9a-fA-F]+|0o[0-7]+|0b[01]+|\d+)
-    | (?P<qatom>'(?:[^'\\\n]|\\.|'')*')
-    | (?P<string>"(?:[^"\\\n]|\\.|"")*")
+    | (?P<int>0'(?:\\x[0-9a-fA-F]+\\?|\\[0-7]+\\?|\\.|''|[^\\])|0x[0-9a-fA-F]+|0o[0-7]+|0b[01]+|\d+)
+    | (?P<qatom>'(?:[^'\\\n]|\\x[0-9a-fA-F]+\\?|\\[0-7]+\\?|\\.|'')*')
+    | (?P<string>"(?:[^"\\\n]|\\x[0-9a-fA-F]+\\?|\\[0-7]+\\?|\\.|"")*")
     | (?P<solo>[!;])
     | (?P<end>\.(?=\s|%|\Z))
     | (?P<symbol>[+\-*/\\^<>=~:.?@#&$]+)
@@ -186,6 +186,16 @@ ESCAPES = {
 }
 
 
+NUMERIC_ESCAPE = re.compile(r"x([0-9a-fA-F]+)\\?|([0-7]+)\\?")
+"""ISO's numeric escapes, after the backslash: hexadecimal ``\\x41\\`` and octal ``\\141\\``
+(the closing backslash optional, as SWI-Prolog reads them)."""
+OCTAL = "01234567"
+OCTAL_OR_END = ("0", "1", "2", "3", "4", "5", "6", "7", "\\")
+
+MAX_LITERAL_DIGITS = 100_000
+"""The longest integer literal read (decimal digits): the default size limit of arithmetic."""
+
+
 @dataclass(slots=True)
 class Token:
     kind: str  # name, qatom, var, int, float, string, punct, end, eof
@@ -242,8 +252,10 @@ class Lexer:
                     return tokens, end
             else:
                 append(self.make_token(kind, text[start:end], start, end, layout))
-        last = tokens[-1].start + len(tokens[-1].text) if tokens else pos
-        tokens.append(Token("eof", "", None, len(text), last < len(text) or not tokens))
+        # The end of the text, placed right after the last token (where a missing '.'
+        # belongs, as SWI-Prolog reports it), not after the layout that follows it.
+        last = tokens[-1].start + len(tokens[-1].text) if tokens else len(text)
+        tokens.append(Token("eof", "", None, last, last < len(text) or not tokens))
         return tokens, len(text)
 
     def make_token(self, kind: str, raw: str, start: int, end: int, layout: bool) -> Token:
@@ -262,7 +274,8 @@ class Lexer:
         elif kind == "symbol":
             if raw.startswith("/*"):  # a comment without its */
                 raise self.error(start, "unterminated block comment")
-            if raw[-1] == "." and len(raw) > 1 and (end == len(text) or text[end].isspace()):
+            glued_end = raw[-1] == "." and len(raw) > 1 and raw not in INFIX and raw not in PREFIX
+            if glued_end and (end == len(text) or text[end].isspace()):
                 raise self.error(end - 1, "put a space between an operator and the end '.'")
             kind = "name"
         elif kind == "solo":
@@ -279,10 +292,28 @@ class Lexer:
             body = raw[2:]
             if body == "''":
                 return ord("'")
-            return ord(self.unquote(body, "'", start) if body.startswith("\\") else body)
+            if body == "\\\n":  # as SWI-Prolog reads it: the code of the newline
+                return ord("\n")
+            char = self.unquote(body, "'", start) if body.startswith("\\") else body
+            if len(char) != 1:
+                raise self.error(start, f"0'{body}: expected one character")
+            return ord(char)
         if raw[:2] in ("0x", "0o", "0b"):
             return int(raw[2:], {"0x": 16, "0o": 8, "0b": 2}[raw[:2]])
-        return int(raw)
+        if len(raw) > MAX_LITERAL_DIGITS:
+            raise self.error(
+                start, f"an integer of {len(raw)} digits, more than {MAX_LITERAL_DIGITS}"
+            )
+        return integer_of(raw)
+
+    def code_point(self, escape: re.Match[str], offset: int) -> str:
+        """The character of a numeric escape (``\\x41\\``, ``\\141\\``): a Unicode scalar
+        value, not a surrogate (which no text can be written in)."""
+        hexadecimal = escape.group(1) is not None
+        code = int(escape.group(1) if hexadecimal else escape.group(2), 16 if hexadecimal else 8)
+        if code > 0x10FFFF or 0xD800 <= code <= 0xDFFF:
+            raise self.error(offset, f"\\{escape.group(0)} is not the code of a character")
+        return chr(code)
 
     def unquote(self, body: str, quote: str, start: int) -> str:
         if "\\" not in body and quote not in body:
@@ -296,15 +327,15 @@ class Lexer:
                 i += 2
             elif ch == "\\":
                 esc = body[i + 1 : i + 2]
-                if esc in ESCAPES:
+                if esc in ESCAPES and not (esc == "0" and body[i + 2 : i + 3] in OCTAL_OR_END):
                     out.append(ESCAPES[esc])
                     i += 2
-                elif esc == "x":
-                    m = re.match(r"x([0-9a-fA-F]+)\\?", body[i + 1 :])
+                elif esc == "x" or esc in OCTAL:
+                    m = NUMERIC_ESCAPE.match(body, i + 1)
                     if not m:
                         raise self.error(start + i + 1, "bad \\x escape")
-                    out.append(chr(int(m.group(1), 16)))
-                    i += 1 + m.end()
+                    out.append(self.code_point(m, start + i + 1))
+                    i = m.end()
                 elif esc == "\n":
                     i += 2
                 else:
@@ -313,6 +344,11 @@ class Lexer:
                 out.append(ch)
                 i += 1
         return "".join(out)
+
+
+ARGUMENT = (1200, "", True)  # the request for an argument or a list element (',' ends it)
+NESTED = (1200, "", False)  # the request for a term in parentheses or braces
+ENDS_ARGUMENT = (",", ")", "]", "|")
 
 
 class Parser:
@@ -324,7 +360,6 @@ class Parser:
         self.tokens: list[Token] = []
         self.pos = 0
         self.prefixes = prefixes
-        self.in_argument = False  # parsing an argument or list element: ',' and '|' end it
 
     # -- token access -----------------------------------------------------------------------
     @property
@@ -395,10 +430,12 @@ class Parser:
         return GroundFact(match.group(1), tuple(args), self.lexer.location(match.start()))
 
     def constant(self, match: re.Match[str]) -> Term | None:
-        """The term of a constant matched by ``_CONSTANT`` (None: an unknown IRI prefix)."""
+        """The term of a constant matched by ``_CONSTANT`` (None: an unknown IRI prefix, or
+        an integer too long for the fast path)."""
         kind = match.lastgroup
         if kind == "int":
-            return int(match.group(kind))
+            digits = match.group(kind)  # a long one: the general path, with its size limit
+            return int(digits) if len(digits) <= DIGITS_AT_ONCE else None
         if kind == "atom" or kind == "qatom":
             return match.group(kind)
         if kind == "string":
@@ -484,154 +521,194 @@ class Parser:
         return term
 
     # -- terms ------------------------------------------------------------------------------
-    def parse(self, max_priority: int, within: str = "") -> Node:
+    # Terms nest as deep as the text does (f(f(f(…))), a conjunction of 100,000 goals, a
+    # chain of prefix operators), so the parser does not recurse in Python: each term being
+    # read is a generator that yields a request for each subterm it needs (its priority
+    # limit, the place that sets it, whether ',' and '|' end it) and is sent the subterm
+    # back; :meth:`parse` runs them on an explicit stack.
+    def parse(self, max_priority: int, within: str = "", in_argument: bool = False) -> Node:
         """A term of priority at most ``max_priority``; ``within`` names the place that sets
-        the limit (the argument of which operator), for the error when a term exceeds it."""
-        left, left_priority = self.parse_primary(max_priority, within)
-        return self.parse_infix(left, left_priority, max_priority)
-
-    def parse_argument(self) -> Node:
-        """An argument or a list element. ISO reads these at priority 999; SWI-Prolog also
-        takes a term of a higher priority, such as ``f(a ; b)`` or ``[a :- b]``, with ','
-        and '|' ending it, and so does this parser (``f(a ; b, c)`` has two arguments)."""
-        outer, self.in_argument = self.in_argument, True
+        the limit (the argument of which operator), for the error when a term exceeds it;
+        ``in_argument``: an argument or a list element, which ',' and '|' end."""
+        stack = [self.term(max_priority, within, in_argument)]
+        value: Any = None
         try:
-            return self.parse(1200)
+            while True:
+                try:
+                    request = stack[-1].send(value)
+                except StopIteration as done:
+                    stack.pop()
+                    if not stack:
+                        return done.value
+                    value = done.value
+                    continue
+                stack.append(self.term(*request))
+                value = None
         finally:
-            self.in_argument = outer
+            for open_term in stack:
+                open_term.close()
 
-    def parse_nested(self) -> Node:
-        """A term in parentheses or braces: ',' is an operator again."""
-        outer, self.in_argument = self.in_argument, False
-        try:
-            return self.parse(1200)
-        finally:
-            self.in_argument = outer
-
-    def parse_infix(self, left: Node, left_priority: int, max_priority: int) -> Node:
-        while True:
+    def term(
+        self, max_priority: int, within: str, in_argument: bool
+    ) -> Generator[tuple[int, str, bool], Node, Node]:
+        """One term: its primary part, then the infix operators that follow (see parse)."""
+        token = self.advance()
+        kind = token.kind
+        priority = 0
+        left: Node
+        if kind == "int" or kind == "float" or kind == "string":
+            left = token.value  # type: ignore[assignment]
+        elif kind == "var":
+            left = VarNode(token.text, self.loc(token))
+        elif kind == "name" or kind == "qatom":
+            name = str(token.value)
+            quoted = kind == "qatom"
+            nxt = self.peek
+            if token.functional:
+                self.advance()  # "("
+                args = []
+                while True:
+                    arg = self.simple()
+                    if arg is None:
+                        arg = yield ARGUMENT
+                    args.append(arg)
+                    if self.peek.kind != "punct" or self.peek.text != ",":
+                        break
+                    self.advance()
+                self.expect(")")
+                left = Struct(name, tuple(args), self.loc(token), quoted)
+            elif (
+                name == "-"
+                and not quoted
+                and nxt.kind in ("int", "float")
+                and not nxt.layout_before
+            ):
+                self.advance()
+                left = -nxt.value  # type: ignore[operator]
+            elif not quoted and name in PREFIX and not self.starts_infix_or_end(nxt):
+                priority, op_kind = PREFIX[name]
+                if priority > max_priority:  # ``X = \+a``: '=' takes at most 699 on its right
+                    raise self.error(
+                        token,
+                        f"operator priority clash: '{name}' ({op_kind} {priority}) cannot be"
+                        f" {within} (at most {max_priority}); add parentheses",
+                    )
+                arg_max = priority if op_kind == "fy" else priority - 1
+                arg = yield (arg_max, f"the argument of '{name}'", in_argument)
+                left = Struct(name, (arg,), self.loc(token))
+            else:
+                left = self.name_term(name, token, quoted)
+                if not quoted:
+                    priority = INFIX.get(name, PREFIX.get(name, (0, "")))[0]
+                    priority = priority if priority <= max_priority else 0
+        elif kind == "punct":
+            text = token.text
+            if text == "(":
+                left = yield NESTED
+                self.expect(")")
+            elif text == "[":
+                if self.peek.text == "]" and self.peek.kind == "punct":
+                    self.advance()
+                    left = self.name_term("[]", token, quoted=False)
+                else:
+                    left = yield from self.list_items(token)
+            elif text == "{":
+                if self.peek.text == "}" and self.peek.kind == "punct":
+                    self.advance()
+                    left = Struct("{}", (), self.loc(token))
+                else:
+                    inner = yield NESTED
+                    self.expect("}")
+                    left = Struct("{}", (inner,), self.loc(token))
+            else:
+                raise self.error(token, f"unexpected {describe(token)}")
+        elif kind == "end":
+            raise self.error(token, "unexpected end of clause")
+        else:
+            raise self.error(token, "unexpected end of file")
+        while True:  # infix operators
             token = self.peek
-            name = token.text if token.kind in ("name", "punct") else None
-            if name is None or name not in INFIX:
+            name = token.text if token.kind in ("name", "punct") else ""
+            if name not in INFIX:
                 return left
-            if self.in_argument and name in (",", "|"):
+            if in_argument and name in (",", "|"):
                 return left
             if token.kind == "punct" and name not in (",", "|"):
                 return left
-            priority, kind = INFIX[name]
-            if priority > max_priority:
+            op_priority, op_kind = INFIX[name]
+            if op_priority > max_priority:
                 return left
-            left_max = priority if kind == "yfx" else priority - 1
-            right_max = priority if kind == "xfy" else priority - 1
-            if left_priority > left_max:
+            left_max = op_priority if op_kind == "yfx" else op_priority - 1
+            right_max = op_priority if op_kind == "xfy" else op_priority - 1
+            if priority > left_max:
                 # No enclosing term can take this operator either: their priority is at
                 # least this one's, so ``X = a = b`` and ``2 ** 3 ** 4`` are mistakes.
                 raise self.error(
                     token,
-                    f"operator priority clash: '{name}' ({kind} {priority}) cannot take a"
-                    f" left argument of priority {left_priority}; add parentheses",
+                    f"operator priority clash: '{name}' ({op_kind} {op_priority}) cannot take"
+                    f" a left argument of priority {priority}; add parentheses",
                 )
             self.advance()
-            right = self.parse(right_max, f"the right argument of '{name}'")
-            if name == "|":
-                name = ";"
-            left = self.combine(name, left, right, token)
-            left_priority = priority
+            right = yield (right_max, f"the right argument of '{name}'", in_argument)
+            left = self.combine(";" if name == "|" else name, left, right, token)
+            priority = op_priority
+
+    def list_items(self, start: Token) -> Generator[tuple[int, str, bool], Node, Node]:
+        items = []
+        while True:
+            item = self.simple()
+            if item is None:
+                item = yield ARGUMENT
+            items.append(item)
+            if self.peek.kind != "punct" or self.peek.text != ",":
+                break
+            self.advance()
+        tail: Node = Struct("[]", (), self.loc(start))
+        if self.peek.kind == "punct" and self.peek.text == "|":
+            self.advance()
+            given = self.simple()
+            tail = (yield ARGUMENT) if given is None else given
+        self.expect("]")
+        for item in reversed(items):
+            tail = Struct("[|]", (item, tail), self.loc(start))
+        return tail
+
+    def simple(self) -> Node | None:
+        """An argument or list element that is one token (a variable, a number, a string, a
+        plain atom) followed by what ends it, read at once; None for anything else (the
+        general path). Most arguments are such, and need no generator of their own."""
+        token = self.tokens[self.pos]
+        after = self.tokens[self.pos + 1] if self.pos + 1 < len(self.tokens) else token
+        if after.kind != "punct" or after.text not in ENDS_ARGUMENT:
+            return None
+        kind = token.kind
+        if kind == "var":
+            self.pos += 1
+            return VarNode(token.text, self.loc(token))
+        if kind == "int" or kind == "float" or kind == "string":
+            self.pos += 1
+            return token.value  # type: ignore[return-value]
+        if kind == "qatom" or (
+            kind == "name" and token.text not in PREFIX and token.text not in INFIX
+        ):
+            self.pos += 1
+            return self.name_term(str(token.value), token, kind == "qatom")
+        return None
 
     def combine(self, name: str, left: Node, right: Node, token: Token) -> Node:
         if name == ":" and isinstance(left, Struct) and not left.args:
-            iri = self.iri(left, right, token)
+            iri = self.iri(left, right)
             if iri is not None:
                 return iri
         return Struct(name, (left, right), self.loc(token))
 
-    def iri(self, prefix: Struct, local: Node, token: Token) -> IRI | None:
+    def iri(self, prefix: Struct, local: Node) -> IRI | None:
         if not (isinstance(local, Struct) and not local.args):
             return None
         namespace = self.prefixes.get(prefix.name)
         if namespace is None:
             raise RuleError("syntax error", f"unknown prefix '{prefix.name}'", prefix.loc)
         return IRI(namespace + local.name)
-
-    def parse_primary(self, max_priority: int, within: str) -> tuple[Node, int]:
-        token = self.advance()
-        kind = token.kind
-        if kind == "int" or kind == "float":
-            return token.value, 0  # type: ignore[return-value]
-        if kind == "string":
-            return token.value, 0  # type: ignore[return-value]
-        if kind == "var":
-            return VarNode(token.text, self.loc(token)), 0
-        if kind == "punct":
-            return self.parse_punct(token), 0
-        if kind in ("name", "qatom"):
-            return self.parse_name(token, max_priority, within)
-        if kind == "end":
-            raise self.error(token, "unexpected end of clause")
-        raise self.error(token, "unexpected end of file")
-
-    def parse_punct(self, token: Token) -> Node:
-        text = token.text
-        if text == "(":
-            inner = self.parse_nested()
-            self.expect(")")
-            return inner
-        if text == "[":
-            if self.peek.text == "]" and self.peek.kind == "punct":
-                self.advance()
-                return self.name_term("[]", token, quoted=False)
-            return self.parse_list(token)
-        if text == "{":
-            if self.peek.text == "}" and self.peek.kind == "punct":
-                self.advance()
-                return Struct("{}", (), self.loc(token))
-            inner = self.parse_nested()
-            self.expect("}")
-            return Struct("{}", (inner,), self.loc(token))
-        raise self.error(token, f"unexpected {describe(token)}")
-
-    def parse_list(self, start: Token) -> Node:
-        items = [self.parse_argument()]
-        while self.peek.kind == "punct" and self.peek.text == ",":
-            self.advance()
-            items.append(self.parse_argument())
-        tail: Node = Struct("[]", (), self.loc(start))
-        if self.peek.kind == "punct" and self.peek.text == "|":
-            self.advance()
-            tail = self.parse_argument()
-        self.expect("]")
-        for item in reversed(items):
-            tail = Struct("[|]", (item, tail), self.loc(start))
-        return tail
-
-    def parse_name(self, token: Token, max_priority: int, within: str) -> tuple[Node, int]:
-        name = str(token.value)
-        quoted = token.kind == "qatom"
-        if token.functional:
-            self.advance()  # "("
-            args = [self.parse_argument()]
-            while self.peek.kind == "punct" and self.peek.text == ",":
-                self.advance()
-                args.append(self.parse_argument())
-            self.expect(")")
-            return Struct(name, tuple(args), self.loc(token), quoted), 0
-        nxt = self.peek
-        if name == "-" and not quoted and nxt.kind in ("int", "float") and not nxt.layout_before:
-            self.advance()
-            return -nxt.value, 0  # type: ignore[operator]
-        if not quoted and name in PREFIX and not self.starts_infix_or_end(nxt):
-            priority, kind = PREFIX[name]
-            if priority > max_priority:  # e.g. ``X = \+a``: '=' takes at most 699 on its right
-                raise self.error(
-                    token,
-                    f"operator priority clash: '{name}' ({kind} {priority}) cannot be"
-                    f" {within} (at most {max_priority}); add parentheses",
-                )
-            arg_max = priority if kind == "fy" else priority - 1
-            arg = self.parse(arg_max, f"the argument of '{name}'")
-            return Struct(name, (arg,), self.loc(token)), priority
-        priority = INFIX.get(name, PREFIX.get(name, (0, "")))[0] if not quoted else 0
-        return self.name_term(name, token, quoted), priority if priority <= max_priority else 0
 
     def starts_infix_or_end(self, token: Token) -> bool:
         """After a prefix operator: is this token the end of its operand (so the op is an atom)?"""

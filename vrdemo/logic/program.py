@@ -34,7 +34,7 @@ from vrdemo.logic.engine import LOCATED, Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.relation import ForeignRelation, Relation
-from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, is_ground, register_prefix
+from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, is_ground
 from vrdemo.logic.values import to_python, to_term
 from vrdemo.logic.writer import format_term
 
@@ -63,6 +63,9 @@ META_ARGUMENTS = {
 }
 
 
+TERM, GOAL, LOCATED_GOAL = range(3)  # how Program.build reads a syntax tree
+
+
 @dataclass(frozen=True)
 class Query:
     """A ``?- Goal.`` of a rule file: its text and where it stands."""
@@ -79,7 +82,8 @@ class Program:
         self.db = Database()
         install_control(self.db)
         self.engine = Engine(self.db)
-        self.prefixes: dict[str, str] = dict(BUILTIN_PREFIXES)
+        self.prefixes: dict[str, str] = dict(BUILTIN_PREFIXES)  # prefix -> namespace
+        self.namespaces: dict[str, str] = {}  # namespace -> prefix, of its declarations
         self.queries: list[Query] = []
         self.calls: dict[Predicate, list[tuple[Predicate, Location | None]]] = {}
         self.foreign: dict[Predicate, Relation] = {}  # the registered predicates
@@ -127,11 +131,11 @@ class Program:
         ``:- include`` of it (common.dl, consulted before pancake.dl) adds nothing again."""
         path = Path(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            data = path.read_bytes()
         except OSError as error:
             raise RuleError("error", f"cannot read {path}: {error.strerror}") from None
         self.included.add(path.resolve())
-        self.consult_text(text, str(path))
+        self.consult_text(rule_text(data, str(path)), str(path))
 
     def consult_text(
         self, text: str, name: str = "<string>", library: bool = False, _including: tuple = ()
@@ -146,6 +150,9 @@ class Program:
             self.engine.clear_tables()
 
     def add_node(self, node: Node, text: str, file: str, library: bool, including: tuple) -> None:
+        if isinstance(node, Struct) and node.name in (":-", "?-") and not node.args:
+            what = "a query" if node.name == "?-" else "a directive"
+            raise RuleError("syntax error", f"{what} needs a goal after '{node.name}'", node.loc)
         if isinstance(node, Struct) and node.name == ":-" and len(node.args) == 1:
             self.directive(node.args[0], node.loc, file, including)
         elif isinstance(node, Struct) and node.name == "?-" and len(node.args) == 1:
@@ -166,7 +173,7 @@ class Program:
             if not (isinstance(namespace, Struct) and not namespace.args):
                 raise RuleError("syntax error", "prefix/2: the IRI must be a quoted atom", node.loc)
             self.prefixes[prefix.name] = namespace.name
-            register_prefix(prefix.name, namespace.name)
+            self.namespaces.setdefault(namespace.name, prefix.name)
         elif node.name == "table" and len(node.args) == 1:
             for spec in conjuncts(node.args[0]):
                 predicate = self.indicator(spec, node.loc)
@@ -201,6 +208,10 @@ class Program:
             and not spec.args[0].args
             and type(spec.args[1]) is int
         ):
+            if spec.args[1] < 0:
+                raise RuleError(
+                    "syntax error", f"table: the arity must be 0 or more, not {spec.args[1]}", loc
+                )
             return self.db.get(spec.args[0].name, spec.args[1])
         raise RuleError("syntax error", "table: expected Name/Arity", loc)
 
@@ -219,12 +230,13 @@ class Program:
             return
         self.included.add(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            data = path.read_bytes()
         except OSError as error:
             raise RuleError(
                 "error", f"include/1: cannot read {node.name}: {error.strerror}", loc
             ) from None
         shown = str(Path(file).parent / node.name) if not file.startswith("<") else node.name
+        text = rule_text(data, shown)
         self.consult_text(
             text, shown, _including=(*including, str(Path(file).resolve()), str(path))
         )
@@ -342,39 +354,46 @@ class Program:
         construct (an argument of META_ARGUMENTS) is wrapped as ``(LOCATED, goal, where)``,
         which the engine unwraps when it calls it, to report an error in it at its place.
         ``,``, ``;`` and ``->`` stay bare: the engine looks into them (``;`` for ``->``)."""
-        if not isinstance(node, Struct):
-            return self.term(node, variables)
-        positions = META_ARGUMENTS.get((node.name, len(node.args)))
-        if positions is None or (node.name == "call" and isinstance(node.args[0], VarNode)):
-            return self.term(node, variables)  # call(G) is where G is called from
-        args = [
-            self.located_goal(arg, variables) if i in positions else self.term(arg, variables)
-            for i, arg in enumerate(node.args, start=1)
-        ]
-        return (node.name, *args)
-
-    def located_goal(self, node: Node, variables: dict[str, Var]) -> Term:
-        term = self.goal(node, variables)
-        if isinstance(node, Struct) and node.name in (",", ";", "->") and len(node.args) == 2:
-            return term
-        if isinstance(node, Struct | VarNode):
-            return (LOCATED, term, node.loc)
-        return term  # a number or a string: the engine's type error names the construct
+        return self.build(node, variables, GOAL)
 
     def term(self, node: Node, variables: dict[str, Var]) -> Term:
         """The engine term for a syntax tree; variables by name, ``_`` always fresh."""
-        if isinstance(node, VarNode):
-            if node.name == "_":
-                return Var("_")
-            var = variables.get(node.name)
-            if var is None:
-                var = variables[node.name] = Var(node.name)
-            return var
-        if isinstance(node, Struct):
-            if not node.args:
-                return node.name
-            return (node.name, *[self.term(arg, variables) for arg in node.args])
-        return node
+        return self.build(node, variables, TERM)
+
+    def build(self, root: Node, variables: dict[str, Var], mode: int) -> Term:
+        """:meth:`term` or :meth:`goal` of a syntax tree, by an explicit stack (post
+        order): a tree is as deep as its text, and a text can nest 100,000 deep."""
+        values: list[Term] = []
+        tasks: list[tuple[bool, Node, int]] = [(False, root, mode)]
+        while tasks:
+            assemble, node, mode = tasks.pop()
+            if assemble:
+                assert isinstance(node, Struct)
+                n = len(node.args)
+                term: Term = (node.name, *values[len(values) - n :])
+                del values[len(values) - n :]
+                if mode == LOCATED_GOAL and not (node.name in (",", ";", "->") and n == 2):
+                    term = (LOCATED, term, node.loc)
+                values.append(term)
+            elif isinstance(node, VarNode):
+                known = variables.get(node.name) if node.name != "_" else None
+                var = known if known is not None else Var(node.name)
+                if known is None and node.name != "_":
+                    variables[node.name] = var
+                values.append((LOCATED, var, node.loc) if mode == LOCATED_GOAL else var)
+            elif isinstance(node, Struct) and not node.args:
+                values.append((LOCATED, node.name, node.loc) if mode == LOCATED_GOAL else node.name)
+            elif isinstance(node, Struct):
+                positions = META_ARGUMENTS.get((node.name, len(node.args))) if mode else None
+                if node.name == "call" and isinstance(node.args[0], VarNode):
+                    positions = None  # call(G) is where G is called from
+                tasks.append((True, node, mode))
+                for i in range(len(node.args), 0, -1):
+                    inner = LOCATED_GOAL if positions is not None and i in positions else TERM
+                    tasks.append((False, node.args[i - 1], inner))
+            else:
+                values.append(node)  # a number or a string: the engine's type error names it
+        return values[0]
 
     # -- facts and foreign predicates --------------------------------------------------------
     def add_fact(self, name: str, *args: Any) -> None:
@@ -439,14 +458,25 @@ class Program:
 
     # -- asking -----------------------------------------------------------------------------
     def solve(
-        self, query: str, *, steps: int | None = None, seconds: float | None = None
+        self,
+        query: str,
+        *,
+        steps: int | None = None,
+        seconds: float | None = None,
+        budget: Budget | None = None,
     ) -> Iterator[Answer]:
-        """The answers of a query, lazily, one dict of variable name to value each."""
+        """The answers of a query, lazily, one dict of variable name to value each. Its
+        limits: ``steps`` and ``seconds``, or a whole :class:`Budget`."""
         goal, names, loc = self.prepare(query)
-        return self.answers(goal, names, loc, Budget(steps, seconds))
+        return self.answers(goal, names, loc, budget or Budget(steps, seconds))
 
     def ask(
-        self, query: str, *, steps: int | None = None, seconds: float | None = None
+        self,
+        query: str,
+        *,
+        steps: int | None = None,
+        seconds: float | None = None,
+        budget: Budget | None = None,
     ) -> list[Answer]:
         """All answers of a query (any goal text, as at a Prolog prompt).
 
@@ -456,7 +486,7 @@ class Program:
         so the order and the values are exactly those of running one call at a time).
         """
         goal, names, loc = self.prepare(query)
-        return self.ask_goal(goal, names, loc, Budget(steps, seconds))
+        return self.ask_goal(goal, names, loc, budget or Budget(steps, seconds))
 
     def ask_goal(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
@@ -509,12 +539,13 @@ class Program:
         *,
         steps: int | None = None,
         seconds: float | None = None,
+        budget: Budget | None = None,
     ) -> list[Answer]:
         """All answers of a parsed query of a rule file (see :attr:`queries`)."""
         variables: dict[str, Var] = {}
         term = self.goal(goal, variables)
         self.check_defined(goal, loc)
-        return self.ask_goal(term, variables, loc, Budget(steps, seconds))
+        return self.ask_goal(term, variables, loc, budget or Budget(steps, seconds))
 
     def answers(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
@@ -584,6 +615,22 @@ class Program:
         if type(goal) is str:
             return self.db.find(goal, 0)
         return None
+
+
+def rule_text(data: bytes, name: str) -> str:
+    """The text of a rule file, which must be UTF-8: else a syntax error at the first byte
+    that is not (its line and column counted in the text before it)."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        before = data[: error.start].decode("utf-8")
+        line = before.count("\n") + 1
+        column = len(before) - (before.rfind("\n") + 1) + 1
+        where = Location(name, line, column, before + "\n")
+        byte = data[error.start]
+        raise RuleError(
+            "syntax error", f"the file is not UTF-8 text (byte 0x{byte:02x})", where
+        ) from None
 
 
 def variables_of(term: Term) -> list[Var]:

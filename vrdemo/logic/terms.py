@@ -51,20 +51,27 @@ class IRI(str):
     __slots__ = ()
 
     prefixes: ClassVar[dict[str, str]] = {}
-    """Namespace → prefix, for display only. Filled by :func:`register_prefix`."""
+    """Namespace → prefix, for display only: the built-in prefixes and those of the system's
+    own vocabularies (:func:`register_prefix`), the same for every program. A program's
+    ``:- prefix`` declarations are its own (``Program.namespaces``), passed to the printers
+    that print its answers."""
 
     @property
     def full(self) -> str:
         """The full IRI text."""
         return str.__str__(self)
 
-    def curie(self) -> str | None:
-        """``prefix:Local`` when a registered namespace covers this IRI, else None."""
+    def curie(self, namespaces: dict[str, str] | None = None) -> str | None:
+        """``prefix:Local`` when a namespace of ``namespaces`` (namespace → prefix), or one
+        known to every program, covers this IRI; else None."""
         text = str.__str__(self)
         cut = max(text.rfind("#"), text.rfind("/")) + 1
         if cut <= 0:
             return None
-        prefix = IRI.prefixes.get(text[:cut])
+        namespace = text[:cut]
+        prefix = namespaces.get(namespace) if namespaces else None
+        if prefix is None:
+            prefix = IRI.prefixes.get(namespace)
         return None if prefix is None else f"{prefix}:{text[cut:]}"
 
     def __str__(self) -> str:
@@ -90,7 +97,9 @@ BUILTIN_PREFIXES: dict[str, str] = {
 
 
 def register_prefix(prefix: str, namespace: str) -> None:
-    """Make IRIs under ``namespace`` print as ``prefix:Local`` (first registration wins)."""
+    """Make IRIs under ``namespace`` print as ``prefix:Local`` in every program: for the
+    system's own vocabularies (the knowledge base's), not for a program's declarations
+    (first registration wins)."""
     IRI.prefixes.setdefault(namespace, prefix)
 
 
@@ -138,3 +147,28 @@ def is_ground(term: Term) -> bool:
         if type(t) is tuple:
             stack.extend(t[1:])
     return True
+
+
+DIGITS_AT_ONCE = 4000
+"""Python converts integers of at most 4,300 digits to and from text (its guard against
+quadratic conversions); longer ones are converted in halves, here."""
+
+
+def integer_text(n: int) -> str:
+    """The decimal text of an integer of any size (Python's ``str`` refuses past 4,300
+    digits): split at a power of ten, each half converted on its own."""
+    if n < 0:
+        return "-" + integer_text(-n)
+    if n.bit_length() <= DIGITS_AT_ONCE * 3:  # 3 bits a digit is less than log2(10)
+        return str(n)
+    half = int(n.bit_length() * 0.30103) // 2
+    high, low = divmod(n, 10**half)
+    return integer_text(high) + integer_text(low).rjust(half, "0")
+
+
+def integer_of(digits: str) -> int:
+    """The integer of a text of decimal digits, of any length (see :func:`integer_text`)."""
+    if len(digits) <= DIGITS_AT_ONCE:
+        return int(digits)
+    half = len(digits) // 2
+    return integer_of(digits[:-half]) * 10**half + integer_of(digits[-half:])

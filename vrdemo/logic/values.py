@@ -16,10 +16,11 @@ other compound            :class:`Compound` (prints as the term's text)
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
-from vrdemo.logic.errors import RuleError
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
+from vrdemo.logic.variants import factorized, is_cyclic
 from vrdemo.logic.writer import format_term
 
 TRUE = ("@", "true")
@@ -46,46 +47,117 @@ class Compound(tuple):
     def __str__(self) -> str:
         return format_term(to_term(self))
 
+    def text(self, namespaces: dict[str, str] | None = None) -> str:
+        """The term's text, IRIs under ``namespaces`` (a program's) as CURIEs."""
+        return format_term(to_term(self), namespaces=namespaces)
+
     def __repr__(self) -> str:
         return f"Compound({self.name!r}, {self.args!r})"
 
 
 def to_python(term: Term) -> Any:
-    """The plain Python value of a term (see the table above)."""
+    """The plain Python value of a term (see the table above). A cyclic term (``X = [a|X]``)
+    has none: it comes as the compound ``@(S_1, [S_1 = [a|S_1]])``, as SWI-Prolog writes it
+    (:func:`vrdemo.logic.variants.factorized`)."""
     try:
         return python_value(term)
-    except RecursionError:  # compounds convert argument by argument (lists in a loop)
-        raise RuleError("resource error", "a term is nested too deeply to convert") from None
+    except Cyclic:
+        template, knots = factorized(term)
+        bindings = [Compound("=", (python_value(n), python_value(v))) for n, v in knots]
+        return Compound("@", (python_value(template), bindings))
+
+
+class Cyclic(Exception):
+    """A term converted so far that it may be cyclic, and is."""
+
+
+CHECK_CYCLES_AFTER = 100_000  # compounds converted before the term is checked for cycles
 
 
 def python_value(term: Term) -> Any:
-    term = deref(term)
-    tt = type(term)
-    if tt is int or tt is float or tt is IRI:
-        return term
-    if tt is str:
-        return [] if term == NIL else term
-    if tt is String:
-        return str.__str__(term)
-    if tt is Var:
-        return None
-    if term == TRUE:
-        return True
-    if term == FALSE:
-        return False
-    if term[0] == CONS and len(term) == 3:
-        items: list[Any] = []
-        t = term
-        while type(t) is tuple and t[0] == CONS and len(t) == 3:
-            items.append(python_value(t[1]))
-            t = deref(t[2])
-        if type(t) is str and t == NIL:
-            return items
-    return Compound(term[0], tuple(python_value(a) for a in term[1:]))
+    """:func:`to_python` of an acyclic term, by an explicit stack (a term can be as deep
+    as memory allows); raises :class:`Cyclic` for a cyclic one."""
+    values: list[Any] = []
+    tasks: list[tuple[int, Any]] = [(0, term)]
+    compounds = 0
+    while tasks:
+        op, t = tasks.pop()
+        if op == 1:  # a compound: its arguments' values are on the stack
+            n = len(t) - 1
+            args = tuple(values[len(values) - n :])
+            del values[len(values) - n :]
+            values.append(Compound(t[0], args))
+            continue
+        if op == 2:  # a proper list of ``t`` items
+            items = values[len(values) - t :] if t else []
+            del values[len(values) - t :]
+            values.append(items)
+            continue
+        t = deref(t)
+        tt = type(t)
+        if tt is int or tt is float or tt is IRI:
+            values.append(t)
+        elif tt is str:
+            values.append([] if t == NIL else t)
+        elif tt is String:
+            values.append(str.__str__(t))
+        elif tt is Var:
+            values.append(None)
+        elif t == TRUE:
+            values.append(True)
+        elif t == FALSE:
+            values.append(False)
+        else:
+            compounds += 1
+            if compounds == CHECK_CYCLES_AFTER and is_cyclic(term):
+                raise Cyclic
+            if t[0] == CONS and len(t) == 3:
+                cells: list[Term] = []
+                cell = t
+                while type(cell) is tuple and cell[0] == CONS and len(cell) == 3:
+                    cells.append(cell[1])
+                    cell = deref(cell[2])
+                    if len(cells) == CHECK_CYCLES_AFTER and is_cyclic(term):
+                        raise Cyclic
+                if type(cell) is str and cell == NIL:
+                    tasks.append((2, len(cells)))
+                    tasks.extend((0, item) for item in reversed(cells))
+                    continue
+            tasks.append((1, t))
+            tasks.extend((0, a) for a in reversed(t[1:]))
+    return values[0]
 
 
 def to_term(value: Any) -> Term:
-    """The term for a Python value: the inverse of :func:`to_python` where it has one."""
+    """The term for a Python value: the inverse of :func:`to_python` where it has one
+    (by an explicit stack: a value can nest as deep as a term)."""
+    terms: list[Term] = []
+    tasks: list[tuple[int, Any]] = [(0, value)]
+    while tasks:
+        op, v = tasks.pop()
+        if op == 1:  # a compound's arguments are on the stack
+            name, n = v
+            args = terms[len(terms) - n :]
+            del terms[len(terms) - n :]
+            terms.append((name, *args))
+        elif op == 2:  # a list's items are on the stack
+            result: Term = NIL
+            for _ in range(v):
+                result = (CONS, terms.pop(), result)
+            terms.append(result)
+        elif isinstance(v, Compound):
+            tasks.append((1, (v.name, len(v) - 1)))
+            tasks.extend((0, a) for a in reversed(v[1:]))
+        elif isinstance(v, list | tuple):
+            tasks.append((2, len(v)))
+            tasks.extend((0, item) for item in reversed(v))
+        else:
+            terms.append(constant_term(v))
+    return terms[0]
+
+
+def constant_term(value: Any) -> Term:
+    """The term of a Python value that is not a list or a compound."""
     if value is True:
         return TRUE
     if value is False:
@@ -94,19 +166,12 @@ def to_term(value: Any) -> Term:
         return Var()
     if isinstance(value, IRI | String) or type(value) in (int, float, str):
         return value
-    if isinstance(value, Compound):
-        return (value.name, *[to_term(a) for a in value.args])
     if isinstance(value, str):
         return str(value)
     if isinstance(value, int | float):  # numpy scalars and the like
         return int(value) if isinstance(value, int) else float(value)
     if hasattr(value, "item") and callable(value.item):
-        return to_term(value.item())
-    if isinstance(value, list | tuple):
-        result: Term = NIL
-        for item in reversed(value):
-            result = (CONS, to_term(item), result)
-        return result
+        return constant_term(value.item())
     raise TypeError(f"no term for a Python value of type {type(value).__name__}")
 
 
@@ -117,16 +182,31 @@ def hashable(value: Any) -> Any:
     return (type(value).__name__, value)
 
 
-def shown(value: Any) -> str:
+def shown(value: Any, namespaces: dict[str, str] | None = None) -> str:
     """A value of an answer as a table shows it (`vrdemo query`, the studio's console): IRIs
-    as CURIEs, floats rounded for reading, lists element by element, unbound as ``_``."""
+    as CURIEs (``namespaces``: a program's own prefixes), floats rounded for reading, lists
+    element by element, unbound as ``_``; a lone surrogate escaped (:func:`printable`)."""
     if isinstance(value, float):
         return f"{value:.4g}"
     if isinstance(value, list):
-        return "[" + ", ".join(shown(v) for v in value) + "]"
+        return "[" + ", ".join(shown(v, namespaces) for v in value) + "]"
     if value is None:
         return "_"
-    return str(value)
+    if isinstance(value, IRI):
+        return printable(value.curie(namespaces) or value.full)
+    if isinstance(value, Compound):
+        return printable(value.text(namespaces))
+    return printable(str(value))
+
+
+SURROGATE = re.compile(r"[\ud800-\udfff]")
+
+
+def printable(text: str) -> str:
+    """``text`` with each lone surrogate escaped (``\\xD800\\``): no encoding can print one."""
+    if SURROGATE.search(text) is None:
+        return text
+    return SURROGATE.sub(lambda m: f"\\x{ord(m.group()):X}\\", text)
 
 
 def plain(value: Any) -> Any:

@@ -90,14 +90,23 @@ def resolve_small(t: Term, budget: list[int]) -> Term:
     return (t[0], *[resolve_small(a, budget) for a in t[1:]])
 
 
-def rebuild(term: Term, fresh: bool) -> Term:
+def factorized(term: Term) -> tuple[Term, list[tuple[Term, Term]]]:
+    """A cyclic term as acyclic parts, the way SWI-Prolog writes one: the term with each
+    place where a cycle closes as ``'$VAR'('S_1')``, … and the bindings ``S_i = Value``
+    (``X = [a|X]`` is ``S_1`` with ``S_1 = [a|S_1]``). An acyclic term has no bindings."""
+    knots: list[tuple[Term, Term]] = []
+    return rebuild(term, fresh=False, knots=knots), knots
+
+
+def rebuild(term: Term, fresh: bool, knots: list[tuple[Term, Term]] | None = None) -> Term:
     """``term`` rebuilt without bound variables, by an explicit stack: unbound variables
     renamed apart (``fresh``) or kept. Each shared subterm (the same tuple, or the same
     bound variable) is rebuilt once; a bound variable met again inside its own value closes
-    a cycle, and the copy gets a variable bound to the copied cycle in its place."""
+    a cycle, and the copy gets a variable bound to the copied cycle in its place (or, given
+    ``knots``, the name ``'$VAR'('S_n')``, its value added to them: :func:`factorized`)."""
     renamed: dict[Var, Var] = {}
     done: dict[int, Term] = {}  # id of a tuple or a bound variable -> its rebuilt term
-    open_knots: dict[int, Var | None] = {}  # bound variables being rebuilt -> placeholder
+    open_knots: dict[int, Any] = {}  # bound variables being rebuilt -> placeholder
     values: list[Term] = []
     # Tasks: (0, term) rebuild a term; (1, tuple) assemble it from its arguments' values;
     # (2, var) finish a bound variable (tie its placeholder, if a cycle came back to it).
@@ -124,7 +133,12 @@ def rebuild(term: Term, fresh: bool) -> Term:
                 elif key in open_knots:  # a cycle: stand for the value by a variable
                     knot = open_knots[key]
                     if knot is None:
-                        knot = open_knots[key] = Var(t.name)
+                        if knots is None:
+                            knot = Var(t.name)
+                        else:
+                            knots.append((("$VAR", f"S_{len(knots) + 1}"), None))
+                            knot = knots[-1][0]
+                        open_knots[key] = knot
                     give(knot)
                 else:
                     open_knots[key] = None
@@ -148,8 +162,12 @@ def rebuild(term: Term, fresh: bool) -> Term:
             give(built)
         else:
             knot = open_knots.pop(id(t))
-            if knot is not None:
+            if type(knot) is Var:
                 knot.ref = values[-1]
+                values[-1] = knot
+            elif knot is not None and knots is not None:
+                at = next(i for i, (name, _) in enumerate(knots) if name is knot)
+                knots[at] = (knot, values[-1])
                 values[-1] = knot
             done[id(t)] = values[-1]
     return values[0]

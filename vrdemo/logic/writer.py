@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Generator
+from typing import Any
 
-from vrdemo.logic.errors import RuleError
 from vrdemo.logic.parser import INFIX, PREFIX
-from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
+from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref, integer_text
+from vrdemo.logic.variants import factorized, is_cyclic
 
 PLAIN_ATOM = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
 SYMBOL_ATOM = re.compile(r"[+\-*/\\^<>=~:.?@#&$]+\Z")
@@ -20,8 +22,40 @@ OPERATOR_ATOMS = (set(INFIX) | set(PREFIX)) - {"@"}  # '@' is vrdemo's, not SWI'
 def quote_atom(name: str) -> str:
     if PLAIN_ATOM.match(name) or (SYMBOL_ATOM.match(name) and name != ".") or name in SOLO:
         return name if name != "," else "','"
-    body = name.replace("\\", "\\\\").replace("'", "\\'").replace("\n", "\\n").replace("\t", "\\t")
-    return f"'{body}'"
+    return quote_text(name, "'")
+
+
+ESCAPED = {
+    "\\": "\\\\",
+    "\n": "\\n",
+    "\t": "\\t",
+    "\r": "\\r",
+    "\a": "\\a",
+    "\b": "\\b",
+    "\f": "\\f",
+    "\v": "\\v",
+    "\0": "\\0\\",
+}
+NEEDS_ESCAPE = re.compile(r"[\\'\"\x00-\x1f\x7f\ud800-\udfff]")
+
+
+def quote_text(text: str, quote: str) -> str:
+    """``text`` in quotes, escaped as SWI-Prolog's writeq escapes it: the quote, the
+    backslash, control characters (``\\n``, or ``\\x1B\\``) and lone surrogates, which
+    no output encoding takes (``\\xD800\\``), so that the text reads back as it is."""
+    if not NEEDS_ESCAPE.search(text):
+        return f"{quote}{text}{quote}"
+    out = []
+    for ch in text:
+        if ch == quote:
+            out.append("\\" + ch)
+        elif ch in ESCAPED:
+            out.append(ESCAPED[ch])
+        elif ch < " " or ch == "\x7f" or "\ud800" <= ch <= "\udfff":
+            out.append(f"\\x{ord(ch):X}\\")
+        else:
+            out.append(ch)
+    return quote + "".join(out) + quote
 
 
 def format_float(x: float) -> str:
@@ -56,52 +90,114 @@ def shortest_digits(x: float) -> tuple[str, int]:
     return digits.rstrip("0") or "0", point
 
 
-def format_term(term: Term, names: dict[Var, str] | None = None) -> str:
-    """The term as text, with operators in operator notation and atoms quoted as needed."""
+def format_term(
+    term: Term, names: dict[Var, str] | None = None, namespaces: dict[str, str] | None = None
+) -> str:
+    """The term as text, with operators in operator notation and atoms quoted as needed;
+    ``names`` for variables, ``namespaces`` (namespace → prefix) a program's prefixes.
+
+    Any term: a deep one is written by an explicit stack (each compound a generator that
+    asks for its arguments' text), and a cyclic one the way SWI-Prolog writes it,
+    ``@(S_1,[S_1=[a|S_1]])`` for ``X = [a|X]`` (:func:`vrdemo.logic.variants.factorized`).
+    """
     try:
-        return Writer(names or {}).write(term, 1200)
-    except RecursionError:  # the writer recurses on arguments (lists are written in a loop)
-        raise RuleError("resource error", "a term is nested too deeply to write") from None
+        return Writer(names or {}, namespaces).text(term)
+    except Cyclic:
+        pass
+    template, knots = factorized(term)
+    bindings: Term = NIL
+    for name, value in reversed(knots):
+        bindings = (CONS, ("=", name, value), bindings)
+    return Writer(names or {}, namespaces).text(("@", template, bindings))
+
+
+class Cyclic(Exception):
+    """The writer met a term too big to be sure it is acyclic, and it is not."""
+
+
+CHECK_CYCLES_AFTER = 100_000
+"""Compounds written before the writer checks that the term is not cyclic (a cyclic term
+would be written for ever)."""
+
+Request = tuple[Term, int]
 
 
 class Writer:
-    def __init__(self, names: dict[Var, str]) -> None:
+    def __init__(self, names: dict[Var, str], namespaces: dict[str, str] | None = None) -> None:
         self.names = names
+        self.namespaces = namespaces
+        self.compounds = 0
+        self.root: Term = None
 
-    def write(self, t: Term, max_priority: int) -> str:
+    def count(self) -> None:
+        """One more compound written; past :data:`CHECK_CYCLES_AFTER`, make sure once that
+        the term is not cyclic."""
+        self.compounds += 1
+        if self.compounds == CHECK_CYCLES_AFTER and is_cyclic(self.root):
+            raise Cyclic
+
+    def text(self, term: Term) -> str:
+        """``term`` written at priority 1200: each compound is a generator that yields a
+        request (subterm, priority) for each argument's text and is sent the text back."""
+        self.root = term
+        first = self.write(term, 1200)
+        if isinstance(first, str):
+            return first
+        stack: list[Generator[Request, str, str]] = [first]
+        value: Any = None
+        while True:
+            try:
+                request = stack[-1].send(value)
+            except StopIteration as done:
+                stack.pop()
+                if not stack:
+                    return str(done.value)
+                value = done.value
+                continue
+            sub = self.write(*request)
+            if isinstance(sub, str):
+                value = sub
+                continue
+            self.count()
+            stack.append(sub)
+            value = None
+
+    def write(self, t: Term, max_priority: int) -> str | Generator[Request, str, str]:
+        """The text of a constant or a variable, or the generator that writes a compound."""
         t = deref(t)
         tt = type(t)
         if tt is Var:
             return self.names.get(t) or f"_G{id(t) % 100000}"
         if tt is int:
-            return str(t)
+            return integer_text(t)
         if tt is float:
             return format_float(t)
         if tt is String:
-            body = str.__str__(t).replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-            return f'"{body}"'
+            return quote_text(str.__str__(t), '"')
         if tt is IRI:
-            curie = t.curie()
+            curie = t.curie(self.namespaces)
             if curie is not None:
                 prefix, local = curie.split(":", 1)
                 return f"{prefix}:{quote_atom(local)}"
             return quote_atom(t.full)
         if tt is str:
             return quote_atom(t)
+        if t[0] == "$VAR" and len(t) == 2 and type(deref(t[1])) in (int, str):
+            return variable_name(deref(t[1]))
         return self.compound(t, max_priority)
 
-    def compound(self, t: tuple, max_priority: int) -> str:
+    def compound(self, t: tuple, max_priority: int) -> Generator[Request, str, str]:
         name, args = t[0], t[1:]
         if name == CONS and len(args) == 2:
-            return self.list(t)
+            return (yield from self.list(t))
         if name == "{}" and len(args) == 1:
-            return "{" + self.write(args[0], 1200) + "}"
+            return "{" + (yield (args[0], 1200)) + "}"
         if len(args) == 2 and name in INFIX:
             priority, kind = INFIX[name]
             left_max = priority if kind == "yfx" else priority - 1
             right_max = priority if kind == "xfy" else priority - 1
-            left = self.operand(args[0], left_max)
-            right = self.operand(args[1], right_max)
+            left = yield from self.operand(args[0], left_max)
+            right = yield from self.operand(args[1], right_max)
             op = quote_atom(name) if name != "," else ","
             if name.isalpha():
                 text = f"{left} {op} {right}"
@@ -112,7 +208,7 @@ class Writer:
         if len(args) == 1 and name in PREFIX and name not in ("table",):
             priority, kind = PREFIX[name]
             arg_max = priority if kind == "fy" else priority - 1
-            arg = self.operand(args[0], arg_max)
+            arg = yield from self.operand(args[0], arg_max)
             # A space where the two would read back as one token or as name(args).
             first = arg[:1]
             glued = first != "" and (first in SYMBOL_CHARS or first == "(" or first.isdigit())
@@ -121,25 +217,35 @@ class Writer:
                 sep = " "
             text = f"{quote_atom(name)}{sep}{arg}"
             return f"({text})" if priority > max_priority else text
-        inner = ",".join(self.write(a, 999) for a in args)
-        return f"{quote_atom(name)}({inner})"
+        parts = []
+        for a in args:
+            parts.append((yield (a, 999)))
+        return f"{quote_atom(name)}({','.join(parts)})"
 
-    def operand(self, t: Term, max_priority: int) -> str:
+    def operand(self, t: Term, max_priority: int) -> Generator[Request, str, str]:
         """An operator's argument: an atom that is itself an operator goes in parentheses, as
         SWI-Prolog writes it (``- (-)``, ``a=(\\+)``), so that it reads back as an atom."""
         t = deref(t)
         if type(t) is str and t in OPERATOR_ATOMS:
             return f"({quote_atom(t)})"
-        return self.write(t, max_priority)
+        return (yield (t, max_priority))
 
-    def list(self, t: Term) -> str:
+    def list(self, t: Term) -> Generator[Request, str, str]:
         items: list[str] = []
         while True:
             t = deref(t)
             if type(t) is tuple and len(t) == 3 and t[0] == CONS:
-                items.append(self.write(t[1], 999))
+                items.append((yield (t[1], 999)))
                 t = t[2]
+                self.count()
                 continue
             break
-        tail = "" if (type(t) is str and t == NIL) else "|" + self.write(t, 999)
+        tail = "" if (type(t) is str and t == NIL) else "|" + (yield (t, 999))
         return "[" + ",".join(items) + tail + "]"
+
+
+def variable_name(n: int | str) -> str:
+    """The name ``'$VAR'(N)`` is written as (SWI-Prolog's numbervars): A, …, Z, A1, …"""
+    if type(n) is str:
+        return n
+    return chr(ord("A") + n % 26) + (str(n // 26) if n >= 26 else "")  # type: ignore[operator]
