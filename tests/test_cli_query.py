@@ -187,3 +187,32 @@ def test_big_integers_stop_at_the_digit_limit(rules: Path) -> None:
     code, out, err = run("query", str(rules), "-g", "X is 10 ** 5000, Y is X + 1", "-f", "json")
     assert code == 0, err
     assert f'"Y": 1{"0" * 4999}1' in out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "goal",
+    [
+        "q",  # q :- q, true. grows its continuation until memory runs out
+        "findall(X, between(1, 100000000, X), L), length(L, N)",
+        "X = [a|X], length(X, N)",
+    ],
+)
+def test_out_of_memory_is_a_clean_resource_error(tmp_path: Path, goal: str) -> None:
+    """Under ``ulimit -v 3000000`` (3 GB of address space), as in issue 13."""
+    import resource
+    import subprocess
+    import sys
+
+    path = tmp_path / "q.dl"
+    path.write_text("q :- q, true.\n")
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (3_000_000 * 1024, 3_000_000 * 1024))
+
+    command = [sys.executable, "-m", "vrdemo", "query", str(path), "-g", goal]
+    command += ["--steps", "1000000000", "--timeout", "120"]
+    done = subprocess.run(command, capture_output=True, text=True, preexec_fn=limit, timeout=300)
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr
+    assert "resource error" in done.stderr or "type error" in done.stderr

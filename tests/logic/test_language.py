@@ -198,8 +198,17 @@ def test_declared_prefix() -> None:
     text = ":- prefix(ex, 'http://example.org/kitchen#').\nthing(ex:'Bowl'). thing(ex:pan)."
     answers = values(text, "thing(X)")
     assert answers == ["http://example.org/kitchen#Bowl", "http://example.org/kitchen#pan"]
-    assert [str(a) for a in answers] == ["ex:Bowl", "ex:pan"]
     assert ask(text, "thing(ex:'Bowl')") == [{}]  # the prefix is known in queries too
+    # The program's own: its printers use it, and no other program sees it.
+    program = Program.from_text(text)
+    assert [a.curie(program.namespaces) for a in answers] == ["ex:Bowl", "ex:pan"]
+    assert [str(a) for a in answers] == [
+        "http://example.org/kitchen#Bowl",
+        "http://example.org/kitchen#pan",
+    ]
+    other = Program.from_text(":- prefix(ex, 'http://example.org/other#').\nt(ex:a).")
+    assert other.ask("t(X)")[0]["X"].curie(other.namespaces) == "ex:a"
+    assert answers[0].curie(other.namespaces) is None
 
 
 def test_an_iri_is_the_atom_of_its_full_text() -> None:

@@ -20,7 +20,6 @@ from vrdemo.logic.errors import (
     RuleError,
     domain_error,
     instantiation_error,
-    representation_error,
     resource_error,
     type_error,
 )
@@ -363,7 +362,7 @@ def text_and_list(
     if type(value) is not Var and make is number_of and type(value) not in (int, float):
         raise type_error("number", value, where)
     if type(value) is not Var and (make is not number_of or list_items(goal[2]) is None):
-        return unify(goal[2], as_list(text_of(value, where)), trail)
+        return unify(goal[2], as_list(text_of(value, where, "atom")), trail)
     text = from_list(goal[2], where)
     if text is None:
         raise instantiation_error(f"{where}: the list")
@@ -379,23 +378,11 @@ def chars_of(text: str) -> Term:
 
 
 def text_of_codes(t: Term, where: str) -> str | None:
-    """The text of a list of character codes (None: a partial list)."""
-    items, tail = list_cells(t)
-    if type(tail) is Var:
-        return None
-    if not (tail == NIL and type(tail) is str):
-        raise type_error("list", t, where)
-    out = []
-    for item in items:
-        code = deref(item)
-        if type(code) is Var:
-            return None
-        out.append(character(code, where))
-    return "".join(out)
-
-
-def text_of_chars(t: Term, where: str) -> str | None:
-    """The text of a list of one-character atoms (None: a partial list)."""
+    """The text of a list of characters (None: a partial list). As SWI-Prolog reads one,
+    each item may be a code or a one-character atom, and a string stands for its text."""
+    t = deref(t)
+    if type(t) is String:
+        return str.__str__(t)
     items, tail = list_cells(t)
     if type(tail) is Var:
         return None
@@ -406,21 +393,21 @@ def text_of_chars(t: Term, where: str) -> str | None:
         char = deref(item)
         if type(char) is Var:
             return None
-        if not (is_atom(char) and len(char) == 1):
-            raise type_error("character", char, where)
-        out.append(str.__str__(char))
+        if is_atom(char) and len(char) == 1:
+            out.append(str.__str__(char))
+        else:
+            out.append(character(char, where))
     return "".join(out)
 
 
+text_of_chars = text_of_codes  # the same lists, as SWI-Prolog takes them
+
+
 def character(code: Term, where: str) -> str:
-    """The character of a code, or ISO's error: a code is an integer naming a Unicode
-    scalar value (not a surrogate)."""
-    if type(code) is not int:
-        raise type_error("integer", code, where)
-    if not (0 <= code <= 0x10FFFF) or 0xD800 <= code <= 0xDFFF:
-        raise representation_error(
-            "character_code", f"{where}: {code} is not the code of a character"
-        )
+    """The character of a code, or the type error SWI-Prolog gives: a code is an integer
+    naming a Unicode scalar value (not a surrogate)."""
+    if type(code) is not int or not (0 <= code <= 0x10FFFF) or 0xD800 <= code <= 0xDFFF:
+        raise type_error("character_code", code, where)
     return chr(code)
 
 
@@ -526,9 +513,8 @@ def sub_atom(goal: Any, trail: list[Var]) -> Iterator[bool]:
 
 @det("atomic_list_concat", 2)
 def atomic_list_concat2(goal: Any, trail: list[Var]) -> bool:
-    parts = [
-        text_of(x, "atomic_list_concat/2") for x in proper_list(goal[1], "atomic_list_concat/2")
-    ]
+    where = "atomic_list_concat/2"
+    parts = [text_of(x, where, "text") for x in proper_list(goal[1], where)]
     return unify(goal[2], "".join(parts), trail)
 
 
@@ -540,7 +526,7 @@ def atomic_list_concat3(goal: Any, trail: list[Var]) -> bool:
     separator = text_of(goal[2], where)
     items = list_items(goal[1])
     if items is not None and all(type(deref(x)) is not Var for x in items):
-        return unify(goal[3], separator.join(text_of(x, where) for x in items), trail)
+        return unify(goal[3], separator.join(text_of(x, where, "text") for x in items), trail)
     whole = deref(goal[3])
     if type(whole) is Var:
         raise instantiation_error(f"{where}: the list or the atom")
@@ -558,7 +544,7 @@ def sort4(goal: Any, trail: list[Var]) -> bool:
     if type(key) is Var or type(order) is Var:
         raise instantiation_error(f"{where}: the key and the order")
     if type(key) is not int:
-        raise type_error("integer", key, where)
+        raise type_error("compound", key, where)  # as SWI-Prolog names it
     if key < 0:
         raise domain_error("not_less_than_zero", key, f"{where}: the key must be 0 or more")
     if order not in ("@<", "@>", "@=<", "@>="):
@@ -569,8 +555,14 @@ def sort4(goal: Any, trail: list[Var]) -> bool:
         if key == 0:
             return item
         t = deref(item)
-        if type(t) is not tuple or len(t) <= key:
+        if type(t) is not tuple:
             raise type_error("compound", t, where)
+        if len(t) <= key:
+            raise PrologError(
+                "existence error",
+                f"{where}: {format_term(t)} has no argument {key}",
+                ("existence_error", "argument", key, t),
+            )
         return t[key]
 
     keys = [part(item) for item in items]
@@ -591,7 +583,7 @@ def succ(goal: Any, trail: list[Var]) -> bool:
         if type(value) is not Var and type(value) is not int:
             raise type_error("integer", value, "succ/2")
         if type(value) is int and value < 0:
-            raise type_error("not_less_than_zero", value, "succ/2")
+            raise domain_error("not_less_than_zero", value, "succ/2: must be 0 or more")
     if type(low) is int:
         return unify(high, low + 1, trail)
     if type(high) is int:
@@ -678,8 +670,6 @@ def univ(goal: Any, trail: list[Var]) -> bool:
         if type(head) is tuple:
             raise type_error("atomic", head, "=../2")
         return unify(t, head, trail)
-    if type(head) is tuple:
-        raise type_error("atomic", head, "=../2")
     if not is_atom(head) and head != NIL:
         raise type_error("atom", head, "=../2")
     check_arity(len(items) - 1, "=../2")

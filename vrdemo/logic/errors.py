@@ -167,7 +167,7 @@ FORMAL_ARITY = {
     "uninstantiation_error": 1,
     "type_error": 2,
     "domain_error": 2,
-    "existence_error": 2,
+    "existence_error": 2,  # SWI-Prolog also has existence_error(argument, N, Term)
     "permission_error": 3,
     "representation_error": 1,
     "evaluation_error": 1,
