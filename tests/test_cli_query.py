@@ -216,3 +216,9 @@ def test_out_of_memory_is_a_clean_resource_error(tmp_path: Path, goal: str) -> N
     assert done.returncode == 2, done.stderr
     assert "Traceback" not in done.stderr
     assert "resource error" in done.stderr or "type error" in done.stderr
+
+
+def test_the_default_budgets_are_shown_in_the_help() -> None:
+    code, out, _ = run("query", "--help")
+    assert code == 0
+    assert "20000000" in out and "600" in out and "100000" in out

@@ -171,3 +171,44 @@ def test_a_long_list_literal_with_a_variable(depth: int) -> None:
     assert program.ask("p(a, L), length(L, N), last(L, E)", steps=10 * depth) == [
         {"L": ["a"] * (depth + 1), "N": depth + 1, "E": "a"}
     ]
+
+
+def test_terms_the_engine_built_compare_and_sort_however_deep() -> None:
+    program = Program.from_text(DEEP)
+    query = "deep(100000, A), deep(100000, B), A == B, msort([A, A], [C|_]), C == A"
+    assert len(program.ask(query)) == 1
+
+
+@pytest.mark.parametrize("expression", ["2 ** (2 ** 40)", "1 << (1 << 40)", "7 ^ 10 ** 9"])
+def test_huge_integers_are_refused_before_they_are_computed(expression: str) -> None:
+    with pytest.raises(RuleError) as info:
+        Program.from_text("").ask(f"X is {expression}", steps=1000)
+    assert info.value.kind == "resource error"
+    assert "more than the limit of 100000" in info.value.message
+    catch = f"catch(X is {expression}, error(resource_error(R), _), true)"
+    assert Program.from_text("").ask(catch) == [{"X": None, "R": "integer_size"}]
+
+
+def test_the_integer_limit_can_be_raised() -> None:
+    from vrdemo.logic.engine import Budget
+
+    program = Program.from_text("")
+    with pytest.raises(RuleError):
+        program.ask("X is 10 ** 200000, Y is X mod 7")
+    assert program.ask("X is 10 ** 200000 mod 7", budget=Budget(digits=300_000)) == [{"X": 2}]
+
+
+def test_length_enumerates_in_constant_time_per_answer() -> None:
+    # Each longer list used to be built anew: 200,000 steps were hours of work.
+    with pytest.raises(BudgetExceeded):
+        Program.from_text("").ask("length(L, N), fail", steps=200_000)
+
+
+def test_a_time_budget_holds_when_steps_are_slow() -> None:
+    # Each step writes a 50,000-digit integer: checking the clock every 4,096 steps would
+    # overrun a 1 s budget by minutes; the checks come as often as the steps are slow.
+    program = Program.from_text("")
+    started = time.monotonic()
+    with pytest.raises(BudgetExceeded):
+        program.ask("between(1, inf, _), X is 10 ** 50000, atom_length(X, _), fail", seconds=1)
+    assert time.monotonic() - started < 60  # it stopped (not a timing assertion: no hang)

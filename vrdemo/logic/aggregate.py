@@ -8,11 +8,13 @@ function turns the copies into the result (or None, to fail: max and min of no s
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import cmp_to_key
 
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.order import compare, sort_key
-from vrdemo.logic.terms import CONS, NIL, Term, Var
+from vrdemo.logic.terms import CONS, NIL, Term, Var, variables_in
+from vrdemo.logic.unify import unify
 from vrdemo.logic.variants import variant_key
 from vrdemo.logic.writer import format_term
 
@@ -26,10 +28,12 @@ def to_list(items: list[Term]) -> Term:
     return result
 
 
-def sorted_unique(items: list[Term]) -> list[Term]:
+def sorted_unique(items: list[Term], ages: dict[Var, int] | None = None) -> list[Term]:
+    """``items`` in standard order without duplicates (variables by ``ages``, if given)."""
     out: list[Term] = []
-    for item in sorted(items, key=sort_key):
-        if not out or compare(out[-1], item) != 0:
+    key = sort_key if ages is None else cmp_to_key(lambda x, y: compare(x, y, ages))
+    for item in sorted(items, key=key):
+        if not out or compare(out[-1], item, ages) != 0:
             out.append(item)
     return out
 
@@ -106,7 +110,17 @@ def bags(as_set: bool) -> Finish:
     def finish(items: list[Term]) -> Term | None:
         if not items:
             return None
-        ordered = sorted(items, key=lambda pair: sort_key(pair[1]))  # stable: found order kept
+        # Stable: the order found is kept among equal witnesses, and a witness's variables
+        # sort by age (order of appearance), as SWI-Prolog's keysort sorts them.
+        ages: dict[Var, int] = {}
+        for pair in items:
+            for var in variables_in(pair[1]):
+                ages.setdefault(var, len(ages))
+
+        def by_witness(x: Term, y: Term) -> int:
+            return compare(x[1], y[1], ages)
+
+        ordered = sorted(items, key=cmp_to_key(by_witness))
         groups: list[tuple[Term, list[Term]]] = []
         last_key: object = None
         for _, witness, template in ordered:
@@ -114,7 +128,11 @@ def bags(as_set: bool) -> Finish:
             if not groups or key != last_key:
                 groups.append((witness, []))
                 last_key = key
+            else:  # one group, one witness: its free variables are the same variables
+                unify(groups[-1][0], witness, [])
             groups[-1][1].append(template)
-        return to_list([("-", w, to_list(sorted_unique(ts) if as_set else ts)) for w, ts in groups])
+        return to_list(
+            [("-", w, to_list(sorted_unique(ts, ages) if as_set else ts)) for w, ts in groups]
+        )
 
     return finish

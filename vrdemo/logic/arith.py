@@ -109,7 +109,7 @@ def remainder(a: Number, b: Number) -> int:
 
 
 def multiply(a: Number, b: Number) -> Number:
-    if type(a) is int and type(b) is int:
+    if (a > BIG or a < -BIG or b > BIG or b < -BIG) and type(a) is int and type(b) is int:
         LIMIT.check("*", a.bit_length() + b.bit_length() - 1)
     return a * b
 
@@ -277,26 +277,56 @@ CONSTANTS: dict[str, Number] = {
 
 
 def evaluate(term: Term) -> Number:
-    """The value of an arithmetic expression."""
-    while type(term) is Var:
-        if term.ref is None:
-            raise instantiation_error("an arithmetic operand")
+    """The value of an arithmetic expression: shallow ones (nearly all) by a plain
+    recursion (:func:`evaluate_shallow`), deeper ones by :func:`evaluate_tree`, which uses
+    no Python stack."""
+    while type(term) is Var and term.ref is not None:
         term = term.ref
-    tt = type(term)
-    if tt is int or tt is float:
+    if type(term) is int or type(term) is float:
         return term
-    if tt is tuple and len(term) == 3:  # the most frequent: an operator over two numbers
-        a, b = term[1], term[2]
-        while type(a) is Var and a.ref is not None:
-            a = a.ref
-        while type(b) is Var and b.ref is not None:
-            b = b.ref
-        ta, tb = type(a), type(b)
-        if (ta is int or ta is float) and (tb is int or tb is float):
-            f2 = BINARY.get(term[0])
+    try:
+        return evaluate_shallow(term, SHALLOW)
+    except TooDeep:
+        return evaluate_tree(term)
+
+
+SHALLOW = 64  # the nesting :func:`evaluate_shallow` takes before it hands over
+
+
+class TooDeep(Exception):
+    """An expression nested past :data:`SHALLOW`: evaluated again by explicit stack."""
+
+
+def evaluate_shallow(t: Term, room: int) -> Number:
+    while type(t) is Var:
+        if t.ref is None:
+            raise instantiation_error("an arithmetic operand")
+        t = t.ref
+    tt = type(t)
+    if tt is int or tt is float:
+        return t
+    if tt is tuple:
+        if room == 0:
+            raise TooDeep
+        n = len(t)
+        if n == 3:
+            f2 = BINARY.get(t[0])
             if f2 is not None:
-                return apply(term[0], f2, a, b)
-    return evaluate_tree(term)
+                a, b = t[1], t[2]  # numbers are evaluated here, without a call
+                while type(a) is Var and a.ref is not None:
+                    a = a.ref
+                if type(a) is not int and type(a) is not float:
+                    a = evaluate_shallow(a, room - 1)
+                while type(b) is Var and b.ref is not None:
+                    b = b.ref
+                if type(b) is not int and type(b) is not float:
+                    b = evaluate_shallow(b, room - 1)
+                return apply(t[0], f2, a, b)
+        elif n == 2:
+            f1 = UNARY.get(t[0])
+            if f1 is not None:
+                return apply(t[0], f1, evaluate_shallow(t[1], room - 1))
+    return evaluate_tree(t)  # a constant, a list, a string, or the error it is
 
 
 def evaluate_tree(term: Term) -> Number:
@@ -359,23 +389,30 @@ def not_evaluable(name: str, arity: int) -> PrologError:
     )
 
 
-def apply(name: str, f: Callable[..., Number], *args: Number) -> Number:
-    """``f(*args)`` with Python's errors made ISO's, and its result checked: an infinite
-    float is an overflow, NaN undefined (the constants ``inf`` and ``nan`` are not results),
-    an integer past the size limit a resource error."""
+BIG = 1 << 4096  # operands past this one have the size of their product checked
+
+
+def apply(name: str, f: Callable[..., Number], a: Number, b: Number | None = None) -> Number:
+    """``f(a)`` or ``f(a, b)`` with Python's errors made ISO's, and a float result checked
+    to be finite (:func:`not_finite`). Integer results are not checked here: the functions
+    that can make one much larger than their operands (``*``, ``**``, ``^``, ``<<``) check
+    its size before they compute it; ``+`` and ``-`` add at most a bit a step."""
     try:
-        result = f(*args)
+        result = f(a) if b is None else f(a, b)
     except ZeroDivisionError:
         raise zero_divisor() from None
     except OverflowError:
         raise evaluation_error(f"{name}: float overflow", "float_overflow") from None
     except ValueError:
         raise evaluation_error(f"{name} is undefined here", "undefined") from None
-    if type(result) is float:
-        if math.isinf(result):
-            raise evaluation_error(f"{name}: float overflow", "float_overflow")
-        if math.isnan(result):
-            raise evaluation_error(f"{name}: the result is undefined", "undefined")
-    elif type(result) is int and result.bit_length() > LIMIT.bits:
-        LIMIT.check(name, result.bit_length())
+    if type(result) is float and result - result != 0:  # inf or nan: x - x is 0.0 else
+        raise not_finite(name, result)
     return result
+
+
+def not_finite(name: str, result: float) -> PrologError:
+    """An infinite float result is an overflow, NaN undefined (the constants ``inf`` and
+    ``nan`` are not results)."""
+    if math.isnan(result):
+        return evaluation_error(f"{name}: the result is undefined", "undefined")
+    return evaluation_error(f"{name}: float overflow", "float_overflow")

@@ -26,7 +26,7 @@ from vrdemo.logic.errors import (
 from vrdemo.logic.order import compare, sort_key
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref, is_ground
 from vrdemo.logic.unify import undo, unify
-from vrdemo.logic.variants import copy_term
+from vrdemo.logic.variants import copy_term, variant_key
 from vrdemo.logic.writer import format_term
 
 Det = Callable[[Any, list[Var]], bool]
@@ -76,6 +76,17 @@ order_test("@<", lambda c: c < 0)
 order_test("@>", lambda c: c > 0)
 order_test("@=<", lambda c: c <= 0)
 order_test("@>=", lambda c: c >= 0)
+
+
+@det("=@=", 2)
+def variant(goal: Any, trail: list[Var]) -> bool:
+    """``A =@= B``: A and B are the same up to the renaming of their variables."""
+    return variant_key(goal[1]) == variant_key(goal[2])
+
+
+@det("\\=@=", 2)
+def not_variant(goal: Any, trail: list[Var]) -> bool:
+    return variant_key(goal[1]) != variant_key(goal[2])
 
 
 @det("compare", 3)
@@ -254,6 +265,13 @@ def length(goal: Any, trail: list[Var]) -> Iterator[bool]:
         extra += 1
 
 
+@nondet("repeat", 0)
+def repeat(goal: Any, trail: list[Var]) -> Iterator[bool]:
+    """Succeeds again on every backtrack (stopped by a cut, or by the query's budget)."""
+    while True:
+        yield True
+
+
 @nondet("between", 3)
 def between(goal: Any, trail: list[Var]) -> Iterator[bool]:
     low, high, x = deref(goal[1]), deref(goal[2]), deref(goal[3])
@@ -345,7 +363,7 @@ def number_codes(goal: Any, trail: list[Var]) -> bool:
 
 @det("number_chars", 2)
 def number_chars(goal: Any, trail: list[Var]) -> bool:
-    return text_and_list(goal, trail, "number_chars/2", chars_of, text_of_chars, number_of)
+    return text_and_list(goal, trail, "number_chars/2", chars_of, text_of_number_chars, number_of)
 
 
 def text_and_list(
@@ -395,12 +413,23 @@ def text_of_codes(t: Term, where: str) -> str | None:
             return None
         if is_atom(char) and len(char) == 1:
             out.append(str.__str__(char))
-        else:
+        elif type(char) is int or is_atom(char):
             out.append(character(char, where))
+        else:
+            raise type_error("character", char, where)
     return "".join(out)
 
 
 text_of_chars = text_of_codes  # the same lists, as SWI-Prolog takes them
+
+
+def text_of_number_chars(t: Term, where: str) -> str | None:
+    """The text of a list of one-character atoms only (number_chars/2, as SWI-Prolog)."""
+    for item in list_cells(t)[0]:
+        char = deref(item)
+        if type(char) is not Var and not (is_atom(char) and len(char) == 1):
+            raise type_error("character", char, where)
+    return text_of_codes(t, where)
 
 
 def character(code: Term, where: str) -> str:
@@ -413,12 +442,13 @@ def character(code: Term, where: str) -> str:
 
 @det("char_code", 2)
 def char_code(goal: Any, trail: list[Var]) -> bool:
-    char = deref(goal[1])
+    char, code = deref(goal[1]), deref(goal[2])
+    if type(code) is not Var and type(code) is not int:
+        raise type_error("integer", code, "char_code/2")
     if type(char) is not Var:
         if not (is_atom(char) and len(char) == 1):
             raise type_error("character", char, "char_code/2")
-        return unify(goal[2], ord(char), trail)
-    code = deref(goal[2])
+        return unify(code, ord(char), trail)
     if type(code) is Var:
         raise instantiation_error("char_code/2: the character or its code")
     return unify(char, character(code, "char_code/2"), trail)
@@ -474,7 +504,7 @@ def atom_number(goal: Any, trail: list[Var]) -> bool:
 def sub_atom(goal: Any, trail: list[Var]) -> Iterator[bool]:
     """sub_atom(+Atom, ?Before, ?Length, ?After, ?Sub), in SWI-Prolog's order: by Before,
     then by Length (a known Sub: only where it occurs)."""
-    text = text_of(goal[1], "sub_atom/5")
+    text = text_of(goal[1], "sub_atom/5", "atom")
     n = len(text)
     bounds = []
     for i in (2, 3, 4):
@@ -637,6 +667,8 @@ def arg(goal: Any, trail: list[Var]) -> Iterator[bool]:
     if type(t) is not tuple:
         raise type_error("compound", t, "arg/3")
     if type(n) is int:
+        if n < 0:
+            raise domain_error("not_less_than_zero", n, "arg/3: the position must be 0 or more")
         if 1 <= n < len(t) and unify(goal[3], t[n], trail):
             yield True
         return

@@ -57,7 +57,7 @@ from vrdemo.logic.errors import (
     kind_of,
 )
 from vrdemo.logic.seminaive import SetTables
-from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref
+from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref, variables_in
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.variants import copy_term, is_plain, resolve, variant_key, variant_of
 from vrdemo.logic.writer import format_term
@@ -92,11 +92,25 @@ CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_CATCH 
     OP_CARET,
 ) = range(23)
 
-CHECK_EVERY = 4096  # steps between budget checks (and trail trimming)
+CHECK_EVERY = 4096  # steps between budget checks (and trail trimming), at most
+CHECK_SECONDS = 0.05
+"""The time aimed at between two budget checks: steps are counted, and when they run slow
+(big arithmetic, long sorts) the checks come after fewer of them, down to every step, so
+that a time budget is kept to about one step's time (:func:`next_interval`)."""
 
 DEFAULT_DIGITS = 100_000
 """The default bound on an integer's size, in decimal digits: a result past it is a resource
 error before it is computed (``X is 2 ** (2 ** 40)`` would take hours and all memory)."""
+
+
+def next_interval(interval: int, elapsed: float) -> int:
+    """The steps until the next budget check, from the last interval and the time it took:
+    about :data:`CHECK_SECONDS` of steps, at least 1, at most :data:`CHECK_EVERY`, and at
+    most twice the last (a burst of fast steps does not undo the pace at once)."""
+    if elapsed <= 0:
+        return min(CHECK_EVERY, interval * 2)
+    paced = int(interval * CHECK_SECONDS / elapsed)
+    return max(1, min(CHECK_EVERY, interval * 2, paced))
 
 
 class Budget:
@@ -201,8 +215,9 @@ class Engine:
         trail: list[Var] = []
         chps: list[tuple[Any, ...]] = []
         steps = 0
-        check_at = CHECK_EVERY
-        deadline = None if budget.seconds is None else time.monotonic() + budget.seconds
+        check_at = interval = 16  # the first checks come early, then the pace sets them
+        checked = time.monotonic()
+        deadline = None if budget.seconds is None else checked + budget.seconds
         loc: Location | None = None
         predicate: Any = None
         limit = arith.IntegerLimit(budget.digits, budget.raise_with("digits"))
@@ -216,7 +231,9 @@ class Engine:
                         kind = predicate.kind
                         steps += 1
                         if steps >= check_at:
-                            check_at = steps + CHECK_EVERY
+                            now = time.monotonic()
+                            interval = next_interval(interval, now - checked)
+                            check_at, checked = steps + interval, now
                             self.check_budget(budget, steps, deadline, loc)
                             if not chps:
                                 trail.clear()  # nothing can undo these bindings any more
@@ -275,7 +292,9 @@ class Engine:
                             return
                         steps += 1
                         if steps >= check_at:
-                            check_at = steps + CHECK_EVERY
+                            now = time.monotonic()
+                            interval = next_interval(interval, now - checked)
+                            check_at, checked = steps + interval, now
                             self.check_budget(budget, steps, deadline, loc)
                         cp = chps[-1]
                         if cp[0] is not CP_ANSWERS:
@@ -493,7 +512,7 @@ class Engine:
             exit_frame = (self.control["$exit_catch/1"], ("$exit_catch", exited), loc, cont)
             return self.call_opaque(goal[1], loc, exit_frame, chps)
         if op == OP_EXIT_CATCH:
-            top = chps[-1]
+            top = chps[-1] if chps else (None,)
             if top[0] is CP_CATCH and top[5] is goal[1]:
                 chps.pop()  # the goal left no choice point: the catch/3 is over
             else:  # until backtracking into the goal undoes this binding
@@ -865,27 +884,6 @@ def free_variables(template: Term, goal: Term) -> tuple[Term, Term]:
     free = [v for v in variables_in(inner) if v not in bound]
     witness = ("v", *free) if free else "v"
     return witness, inner if where is None else (LOCATED, inner, where)
-
-
-def variables_in(term: Term) -> list[Var]:
-    """The distinct unbound variables of a term, in order of first appearance (each bound
-    variable followed once: shared and cyclic terms are walked in linear time)."""
-    found: dict[Var, None] = {}
-    seen: set[int] = set()
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        while type(t) is Var:
-            if t.ref is None:
-                found[t] = None
-                break
-            if id(t) in seen:
-                break
-            seen.add(id(t))
-            t = t.ref
-        if type(t) is tuple:
-            stack.extend(reversed(t[1:]))
-    return list(found)
 
 
 def list_of(items: list[Term]) -> Term:

@@ -34,8 +34,10 @@ RATIONAL_AFTER = 50_000
 A pair met again is being compared already, further up, and counts as equal here."""
 
 
-def compare(a: Term, b: Term) -> int:
-    """-1, 0 or 1 as ``a`` comes before, equals or comes after ``b`` in the standard order."""
+def compare(a: Term, b: Term, ages: dict[Var, int] | None = None) -> int:
+    """-1, 0 or 1 as ``a`` comes before, equals or comes after ``b`` in the standard order.
+    Variables compare by address; or, given ``ages``, by age (SWI-Prolog's variables sort
+    by age: bagof/3 relies on it)."""
     stack = [(a, b)]
     compounds = 0
     seen: set[tuple[int, int]] | None = None
@@ -48,6 +50,8 @@ def compare(a: Term, b: Term) -> int:
         if ra != rb:
             return -1 if ra < rb else 1
         if ra == 0:
+            if ages is not None and a in ages and b in ages:
+                return -1 if ages[a] < ages[b] else 1
             return -1 if id(a) < id(b) else 1
         if ra == 1:
             if a != b:

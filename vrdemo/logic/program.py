@@ -552,7 +552,13 @@ class Program:
     ) -> Iterator[Answer]:
         shown = {name: var for name, var in names.items() if not name.startswith("_")}
         for _ in self.engine.solve(goal, loc, budget):
-            yield {name: to_python(var) for name, var in shown.items()}
+            try:
+                answer = {name: to_python(var) for name, var in shown.items()}
+            except MemoryError:  # an answer too big to convert: the engine's own error
+                raise RuleError(
+                    "resource error", "an answer ran out of memory", loc, "resource_error"
+                ) from None
+            yield answer
 
     def prepare(self, query: str) -> tuple[Term, dict[str, Var], Location]:
         parser = Parser(query, "<query>", self.prefixes)

@@ -172,3 +172,24 @@ def integer_of(digits: str) -> int:
         return int(digits)
     half = len(digits) // 2
     return integer_of(digits[:-half]) * 10**half + integer_of(digits[-half:])
+
+
+def variables_in(term: Term) -> list[Var]:
+    """The distinct unbound variables of a term, in order of first appearance (each bound
+    variable followed once: shared and cyclic terms are walked in linear time)."""
+    found: dict[Var, None] = {}
+    seen: set[int] = set()
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        while type(t) is Var:
+            if t.ref is None:
+                found[t] = None
+                break
+            if id(t) in seen:
+                break
+            seen.add(id(t))
+            t = t.ref
+        if type(t) is tuple:
+            stack.extend(reversed(t[1:]))
+    return list(found)
