@@ -109,9 +109,12 @@ def remainder(a: Number, b: Number) -> int:
 
 
 def multiply(a: Number, b: Number) -> Number:
-    if (a > BIG or a < -BIG or b > BIG or b < -BIG) and type(a) is int and type(b) is int:
-        LIMIT.check("*", a.bit_length() + b.bit_length() - 1)
-    return a * b
+    # Checked after: the operands are within the limit, so their product costs little to
+    # compute (unlike a power or a shift, checked before).
+    product = a * b
+    if (product > BIG or product < -BIG) and type(product) is int:
+        LIMIT.check("*", product.bit_length())
+    return product
 
 
 def power(a: Number, b: Number) -> Number:
@@ -279,12 +282,26 @@ CONSTANTS: dict[str, Number] = {
 def evaluate(term: Term) -> Number:
     """The value of an arithmetic expression: shallow ones (nearly all) by a plain
     recursion (:func:`evaluate_shallow`), deeper ones by :func:`evaluate_tree`, which uses
-    no Python stack."""
+    no Python stack. The most frequent, an operator over numbers, here at once."""
     while type(term) is Var and term.ref is not None:
         term = term.ref
-    if type(term) is int or type(term) is float:
+    tt = type(term)
+    if tt is int or tt is float:
         return term
     try:
+        if tt is tuple and len(term) == 3:
+            f2 = BINARY.get(term[0])
+            if f2 is not None:
+                a, b = term[1], term[2]
+                while type(a) is Var and a.ref is not None:
+                    a = a.ref
+                if type(a) is not int and type(a) is not float:
+                    a = evaluate_shallow(a, SHALLOW)
+                while type(b) is Var and b.ref is not None:
+                    b = b.ref
+                if type(b) is not int and type(b) is not float:
+                    b = evaluate_shallow(b, SHALLOW)
+                return apply2(term[0], f2, a, b)
         return evaluate_shallow(term, SHALLOW)
     except TooDeep:
         return evaluate_tree(term)
@@ -321,11 +338,11 @@ def evaluate_shallow(t: Term, room: int) -> Number:
                     b = b.ref
                 if type(b) is not int and type(b) is not float:
                     b = evaluate_shallow(b, room - 1)
-                return apply(t[0], f2, a, b)
+                return apply2(t[0], f2, a, b)
         elif n == 2:
             f1 = UNARY.get(t[0])
             if f1 is not None:
-                return apply(t[0], f1, evaluate_shallow(t[1], room - 1))
+                return apply1(t[0], f1, evaluate_shallow(t[1], room - 1))
     return evaluate_tree(t)  # a constant, a list, a string, or the error it is
 
 
@@ -339,9 +356,9 @@ def evaluate_tree(term: Term) -> Number:
             name, f, arity = t
             if arity == 2:
                 b = values.pop()
-                values.append(apply(name, f, values.pop(), b))
+                values.append(apply2(name, f, values.pop(), b))
             else:
-                values.append(apply(name, f, values.pop()))
+                values.append(apply1(name, f, values.pop()))
             continue
         while type(t) is Var:
             if t.ref is None:
@@ -392,22 +409,37 @@ def not_evaluable(name: str, arity: int) -> PrologError:
 BIG = 1 << 4096  # operands past this one have the size of their product checked
 
 
-def apply(name: str, f: Callable[..., Number], a: Number, b: Number | None = None) -> Number:
-    """``f(a)`` or ``f(a, b)`` with Python's errors made ISO's, and a float result checked
-    to be finite (:func:`not_finite`). Integer results are not checked here: the functions
-    that can make one much larger than their operands (``*``, ``**``, ``^``, ``<<``) check
-    its size before they compute it; ``+`` and ``-`` add at most a bit a step."""
+def apply2(name: str, f: Callable[[Any, Any], Number], a: Number, b: Number) -> Number:
+    """``f(a, b)`` with Python's errors made ISO's (:func:`iso_error`), a float result
+    checked to be finite (:func:`not_finite`). Integer results are not checked here: ``**``,
+    ``^`` and ``<<``, which can make one far larger than their operands, check its size
+    before they compute it, ``*`` after; ``+`` and ``-`` add at most a bit a step."""
     try:
-        result = f(a) if b is None else f(a, b)
-    except ZeroDivisionError:
-        raise zero_divisor() from None
-    except OverflowError:
-        raise evaluation_error(f"{name}: float overflow", "float_overflow") from None
-    except ValueError:
-        raise evaluation_error(f"{name} is undefined here", "undefined") from None
+        result = f(a, b)
+    except (ZeroDivisionError, OverflowError, ValueError) as error:
+        raise iso_error(name, error) from None
     if type(result) is float and result - result != 0:  # inf or nan: x - x is 0.0 else
         raise not_finite(name, result)
     return result
+
+
+def apply1(name: str, f: Callable[[Any], Number], a: Number) -> Number:
+    """:func:`apply2` of a function of one argument."""
+    try:
+        result = f(a)
+    except (ZeroDivisionError, OverflowError, ValueError) as error:
+        raise iso_error(name, error) from None
+    if type(result) is float and result - result != 0:
+        raise not_finite(name, result)
+    return result
+
+
+def iso_error(name: str, error: Exception) -> PrologError:
+    if isinstance(error, ZeroDivisionError):
+        return zero_divisor()
+    if isinstance(error, OverflowError):
+        return evaluation_error(f"{name}: float overflow", "float_overflow")
+    return evaluation_error(f"{name} is undefined here", "undefined")
 
 
 def not_finite(name: str, result: float) -> PrologError:
