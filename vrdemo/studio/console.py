@@ -87,7 +87,7 @@ class Console:
             "answers": [
                 {
                     "values": {k: plain(v) for k, v in answer.items()},
-                    "text": {k: shown(v) for k, v in answer.items()},
+                    "text": {k: shown(v, program.namespaces) for k, v in answer.items()},
                     "instance": instance,
                     "episode": self.episode_of(answer),
                 }
