@@ -76,7 +76,10 @@ intAndFloatAreDifferent :- 1.0 \== 1.
 SWI_MAIN = r"""
 :- initialization(main).
 main :-
-    forall(c(N, _, [G, E]), (verdict(G, E, V) -> format("~w ~q~n", [N, V]) ; format("~w broken~n", [N]))),
+    forall(c(N, _, [G, E]),
+           (   verdict(G, E, V) -> format("~w ~q~n", [N, V])
+           ;   format("~w broken~n", [N])
+           )),
     halt.
 """
 
