@@ -149,7 +149,8 @@ def demonstrators(episodes: list[Episode]) -> str:
 
 
 def particle_identity(info: dict[str, Any]) -> str:
-    slots = info["features"]["observation.particles_mask"]["names"]
+    mask = info["features"].get("observation.particles_mask")
+    slots = mask["names"] if mask else []
     if not slots:
         return "- The episodes have no particles."
     example = slots[min(17, len(slots) - 1)]

@@ -108,7 +108,7 @@ def features(
     def scalar(dtype: str) -> dict[str, Any]:
         return {"dtype": dtype, "shape": [1], "names": None}
 
-    return {
+    feats = {
         "observation.state": vector("float32", list(STATE_NAMES)),
         "observation.environment_state": vector("float32", layout.environment_names),
         "observation.particles": vector("float32", layout.particle_names),
@@ -131,6 +131,9 @@ def features(
             else {}
         ),
     }
+    # A world without particles (or without other objects) has vectors of no values, which
+    # LeRobot cannot hold (a fixed-size list needs a size of at least one): they are left out.
+    return {name: feature for name, feature in feats.items() if feature["shape"] != [0]}
 
 
 ARROW_TYPES = {
