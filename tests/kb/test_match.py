@@ -7,13 +7,14 @@ from pathlib import Path
 
 import pytest
 from rdflib import BNode, Graph
+from rdflib_keys import node_key
 
-from vrdemo.kb.encoding import KIND_ATOM, KIND_FLOAT, KIND_INT, KIND_IRI, KIND_STRING, node_key
+from vrdemo.kb.encoding import KIND_ATOM, KIND_FLOAT, KIND_INT, KIND_IRI, KIND_STRING
 from vrdemo.kb.rdf import RdfStore
-from vrdemo.kb.sources import RDF_FORMATS
 from vrdemo.logic.terms import IRI, String, Term
 
 KNOWROB_FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "knowrob"
+RDFLIB_FORMATS = {".ttl": "turtle", ".nt": "nt", ".owl": "xml"}
 DECODE = {KIND_IRI: IRI, KIND_STRING: String, KIND_ATOM: str, KIND_INT: int, KIND_FLOAT: float}
 
 
@@ -28,7 +29,7 @@ def brute_force(files: list[Path]) -> list[tuple[Term, Term, Term]]:
     triples = []
     for path in files:
         graph = Graph()
-        graph.parse(path, format=RDF_FORMATS[path.suffix])
+        graph.parse(path, format=RDFLIB_FORMATS[path.suffix])
         for triple in graph:
             if any(isinstance(node, BNode) for node in triple):
                 continue

@@ -9,8 +9,9 @@ from types import ModuleType
 
 import pytest
 from rdflib import Literal, URIRef
+from rdflib_keys import literal_key
 
-from vrdemo.kb.encoding import KIND_ATOM, KIND_FLOAT, KIND_INT, KIND_IRI, KIND_STRING, literal_key
+from vrdemo.kb.encoding import KIND_ATOM, KIND_FLOAT, KIND_INT, KIND_IRI, KIND_STRING
 from vrdemo.kb.rdf import RdfStore
 from vrdemo.kb.sources import discover
 from vrdemo.kb.vocabulary import KNOWROB, KNOWROB_SIM, RDF_TYPE, XSD

@@ -26,8 +26,6 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from rdflib import BNode, Literal, URIRef
-from rdflib.term import Node
 
 from vrdemo.kb.vocabulary import XSD
 from vrdemo.logic.terms import IRI, String, Term
@@ -42,22 +40,21 @@ Key = tuple[int, str | int | float]
 """A term as (kind, value): the dictionary key, distinct for IRI 'x', String 'x', 1 and 1.0."""
 
 _INTEGER_TYPES: Final = frozenset(
-    URIRef(XSD + name)
+    XSD + name
     for name in (
         *("integer", "int", "long", "short", "byte"),
         *("nonNegativeInteger", "positiveInteger", "negativeInteger", "nonPositiveInteger"),
         *("unsignedLong", "unsignedInt", "unsignedShort", "unsignedByte"),
     )
 )
-_FLOAT_TYPES: Final = frozenset(URIRef(XSD + name) for name in ("double", "float", "decimal"))
-_BOOLEAN: Final = URIRef(XSD + "boolean")
+_FLOAT_TYPES: Final = frozenset(XSD + name for name in ("double", "float", "decimal"))
+_BOOLEAN: Final = XSD + "boolean"
 _BOOLEAN_ATOMS: Final = {"true": "true", "1": "true", "false": "false", "0": "false"}
 
 
-def literal_key(literal: Literal) -> Key:
-    """The key of a literal, decoded as the module docstring says."""
-    lexical = str(literal)
-    datatype = literal.datatype
+def lexical_key(lexical: str, datatype: str | None) -> Key:
+    """The key of a literal given by its lexical form and its datatype IRI (None, or
+    ``xsd:string``/``rdf:langString`` for a plain literal)."""
     if datatype is None:
         return (KIND_STRING, lexical)
     try:
@@ -73,23 +70,6 @@ def literal_key(literal: Literal) -> Key:
         atom = _BOOLEAN_ATOMS.get(lexical.strip())
         return (KIND_STRING, lexical) if atom is None else (KIND_ATOM, atom)
     return (KIND_STRING, lexical)
-
-
-def node_key(node: Node, blank_names: dict[BNode, str], blank_tag: str) -> Key:
-    """The key of any rdflib node; blank nodes are named ``_:<blank_tag>_<n>`` in order of
-    first appearance, so the same file always gives the same names."""
-    if type(node) is URIRef:
-        return (KIND_IRI, str(node))
-    if isinstance(node, Literal):
-        return literal_key(node)
-    if isinstance(node, BNode):
-        name = blank_names.get(node)
-        if name is None:
-            name = blank_names[node] = f"_:{blank_tag}_{len(blank_names)}"
-        return (KIND_IRI, name)
-    if isinstance(node, URIRef):
-        return (KIND_IRI, str(node))
-    raise TypeError(f"unsupported RDF node {node!r}")
 
 
 @dataclass(frozen=True)

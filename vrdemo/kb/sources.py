@@ -1,4 +1,4 @@
-"""Which files a path holds, and parsing one file into encoded triples through rdflib.
+"""Which files a path holds, and parsing one file into encoded triples with pyoxigraph.
 
 A directory is walked in name order. Hidden entries (``.vrdemo-cache``, ``.git``) are skipped.
 A dataset's scenario folders hold episodes, found by the layout's one rule
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -19,15 +20,17 @@ from pathlib import Path
 from typing import Final
 
 import numpy as np
-from rdflib import BNode, Graph
-from rdflib.plugins.stores.memory import Memory
-from rdflib.term import Node
+import pyoxigraph as ox
 
 from vrdemo.dataset import DatasetError, Layout
 from vrdemo.dataset.layout import EVENTS_FILE, scenario_of
-from vrdemo.kb.encoding import Key, node_key
+from vrdemo.kb.encoding import KIND_IRI, Key, lexical_key
 
-RDF_FORMATS: Final = {".ttl": "turtle", ".nt": "nt", ".owl": "xml"}
+RDF_FORMATS: Final = {
+    ".ttl": ox.RdfFormat.TURTLE,
+    ".nt": ox.RdfFormat.N_TRIPLES,
+    ".owl": ox.RdfFormat.RDF_XML,
+}
 
 # Below this many files a process pool costs more (start-up, pickling) than it saves.
 _PARALLEL_MIN_FILES: Final = 32
@@ -77,27 +80,46 @@ class ParsedFile:
 
 
 def parse_file(path: Path) -> ParsedFile:
-    """Parse one RDF file; any failure is a :class:`DatasetError` naming the file."""
+    """Parse one RDF file with pyoxigraph; any failure is a :class:`DatasetError` naming the
+    file. Triples are kept in document order, each once."""
     rdf_format = RDF_FORMATS.get(path.suffix)
     if rdf_format is None:
         raise DatasetError(path, f"not an RDF file (expected {', '.join(RDF_FORMATS)})")
     try:
-        if path.stat().st_size == 0:
-            raise DatasetError(path, "empty file")
-        recorder = _RecordingStore()
-        _Sink(store=recorder, bind_namespaces="none").parse(str(path), format=rdf_format)
-    except DatasetError:
-        raise
+        data = path.read_bytes()
     except OSError as error:
         raise DatasetError(path, f"cannot read: {error.strerror or error}") from None
-    except Exception as error:  # rdflib raises many kinds; each means this file is bad
+    if not data:
+        raise DatasetError(path, "empty file")
+    if rdf_format is ox.RdfFormat.RDF_XML:
+        data = double_quoted_entities(data)
+    blank_tag = hashlib.sha1(str(path).encode()).hexdigest()[:8]
+    try:
+        triples = ox.parse(data, rdf_format, base_iri=path.resolve().as_uri())
+        return _encode_triples(triples, blank_tag)
+    except SyntaxError as error:  # pyoxigraph's parse errors, with the line and column
         message = f"not valid {_FORMAT_NAMES[rdf_format]}: {_one_line(error)}"
         raise DatasetError(path, message) from None
-    blank_tag = hashlib.sha1(str(path).encode()).hexdigest()[:8]
-    return _encode_triples(dict.fromkeys(recorder.added), blank_tag)
 
 
-_FORMAT_NAMES: Final = {"turtle": "Turtle", "nt": "N-Triples", "xml": "RDF/XML"}
+_FORMAT_NAMES: Final = {
+    ox.RdfFormat.TURTLE: "Turtle",
+    ox.RdfFormat.N_TRIPLES: "N-Triples",
+    ox.RdfFormat.RDF_XML: "RDF/XML",
+}
+
+_SINGLE_QUOTED_ENTITY: Final = re.compile(rb"(<!ENTITY\s+[^\s'\"<>]+\s+)'([^'\"<>]*)'(\s*>)")
+
+
+def double_quoted_entities(data: bytes) -> bytes:
+    """The document with the entity declarations of its DTD written in double quotes:
+    XML allows ``<!ENTITY rdf 'http://…'>`` (KnowRob's exp1.owl has it), pyoxigraph's parser
+    takes only ``"…"``. Only the internal subset before the root element is touched."""
+    end = data.find(b"]>")
+    if end < 0 or data.find(b"<!ENTITY", 0, end) < 0:
+        return data
+    head = _SINGLE_QUOTED_ENTITY.sub(rb'\1"\2"\3', data[:end])
+    return head + data[end:]
 
 
 def _one_line(error: Exception) -> str:
@@ -105,40 +127,34 @@ def _one_line(error: Exception) -> str:
     return (text[:300] + " …") if len(text) > 300 else (text or type(error).__name__)
 
 
-class _RecordingStore(Memory):
-    """Keeps the parser's triples in document order (an rdflib graph iterates in hash order,
-    which changes with the process's hash seed), without building the graph's indexes."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.added: list[tuple[Node, Node, Node]] = []
-
-    def add(self, triple: tuple[Node, Node, Node], context: object, quoted: bool = False) -> None:
-        self.added.append(triple)
-
-
-class _Sink(Graph):
-    """A graph that ignores the file's prefix bindings (a tenth of rdflib's parse time for a
-    small file): the store keeps full IRIs, and prefixes for display are the engine's."""
-
-    def bind(self, *args: object, **kwargs: object) -> None:
-        pass
-
-
-def _encode_triples(triples: Iterable[tuple[Node, Node, Node]], blank_tag: str) -> ParsedFile:
+def _encode_triples(triples: Iterable[ox.Triple], blank_tag: str) -> ParsedFile:
+    """Each distinct term once in ``keys`` (in order of first appearance), each distinct
+    triple once (at its first appearance), as ids."""
     local: dict[object, int] = {}
     keys: list[Key] = []
-    blank_names: dict[BNode, str] = {}
+    blanks = 0
+    seen: set[tuple[int, int, int]] = set()
     flat: list[int] = []
     for triple in triples:
+        ids = []
         for node in triple:
             term_id = local.get(node)
             if term_id is None:
                 term_id = local[node] = len(keys)
-                keys.append(node_key(node, blank_names, blank_tag))
-            flat.append(term_id)
-    triples = np.array(flat, dtype=np.int32).reshape(-1, 3)
-    return ParsedFile(keys, triples)
+                kind = type(node)
+                if kind is ox.NamedNode:
+                    keys.append((KIND_IRI, node.value))
+                elif kind is ox.Literal:
+                    keys.append(lexical_key(node.value, node.datatype.value))
+                else:  # a blank node: named by its first appearance in the file
+                    keys.append((KIND_IRI, f"_:{blank_tag}_{blanks}"))
+                    blanks += 1
+            ids.append(term_id)
+        row = (ids[0], ids[1], ids[2])
+        if row not in seen:
+            seen.add(row)
+            flat.extend(row)
+    return ParsedFile(keys, np.array(flat, dtype=np.int32).reshape(-1, 3))
 
 
 def parse_files(paths: Sequence[Path], jobs: int | None = None) -> list[ParsedFile]:
