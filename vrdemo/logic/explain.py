@@ -48,22 +48,32 @@ from collections.abc import Callable, Generator, Iterator
 from dataclasses import dataclass, field
 from typing import Any, cast
 
-from vrdemo.logic.aggregate import Finish, aggregate_spec
+from vrdemo.logic.aggregate import Finish, aggregate_spec, bags
 from vrdemo.logic.arith import evaluate
+from vrdemo.logic.builtins import list_items
+from vrdemo.logic.compiler import LOCATED, with_cut_barrier, without_places
 from vrdemo.logic.database import CONTROL, DET, NONDET, RELATION, USER, Predicate
 from vrdemo.logic.engine import (
-    LOCATED,
     OP_AGGREGATE,
     OP_AND,
+    OP_BAGOF,
     OP_CALL,
+    OP_CALL_N,
+    OP_CARET,
+    OP_CATCH,
+    OP_FAIL,
     OP_FINDALL,
     OP_FORALL,
     OP_IF_THEN,
+    OP_IGNORE,
     OP_NOT,
+    OP_ONCE,
     OP_OR,
+    OP_TRUE,
     Budget,
     Engine,
-    copy_term,
+    added_arguments,
+    free_variables,
     list_of,
 )
 from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
@@ -73,6 +83,7 @@ from vrdemo.logic.temporal import RELATIONS, interval_of
 from vrdemo.logic.terms import CONS, IRI, Term, Var, deref
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.values import to_python
+from vrdemo.logic.variants import copy_term, variant_key
 from vrdemo.logic.writer import format_term
 
 DEFAULT_DEPTH = 8
@@ -87,6 +98,9 @@ SOLUTIONS = 5
 COMPARISONS = {"<", ">", "=<", ">=", "=:=", "=\\="}
 ALLEN = {name: test for short, (long, test) in RELATIONS.items() for name in (short, long)}
 CHECK_EVERY = 256  # calls between checks of the time budget
+TRANSPARENT = (OP_AND, OP_OR, OP_IF_THEN)
+"""Control constructs that a cut runs through (``,``, ``;``, ``->``): run in place at any
+depth when they hold a cut of the clause they are in."""
 BELOW = "below"
 """The detail key of a leaf the explanation does not open (below the depth, a library or a
 tabled predicate): proved, or failed, by the engine."""
@@ -156,6 +170,7 @@ class BodyFailure:
     attempts: int
     stops: list[Stop]
     elsewhere: dict[int, int]
+    cut: bool = False  # a cut in the body fired: no other clause was tried after it
 
 
 @dataclass
@@ -290,7 +305,7 @@ class BodyRecord:
     """Where the attempts of one body stop, while it runs: counts per goal, and copies of the
     attempts at the furthest goal reached so far (a nearer one drops them)."""
 
-    __slots__ = ("clause", "counts", "furthest", "goals", "owner", "stops")
+    __slots__ = ("clause", "counts", "cut", "furthest", "goals", "owner", "stops")
 
     def __init__(self, clause: Location | None, goals: int, owner: str | None = None) -> None:
         self.clause = clause
@@ -299,11 +314,28 @@ class BodyRecord:
         self.furthest = -1
         self.counts: dict[int, int] = {}
         self.stops: list[Stop] = []
+        self.cut = False
 
     def result(self) -> BodyFailure:
         elsewhere = {i: n for i, n in sorted(self.counts.items()) if i != self.furthest}
         attempts = self.counts.get(self.furthest, 0)
-        return BodyFailure(self.clause, self.goals, self.furthest, attempts, self.stops, elsewhere)
+        return BodyFailure(
+            self.clause, self.goals, self.furthest, attempts, self.stops, elsewhere, self.cut
+        )
+
+
+class Cut:
+    """The cut barrier of one call of a predicate (or of a goal called as call/1 calls
+    it). ``!`` is true once; when backtracking comes back into it, it sets ``fired``, and
+    every construct between it and its barrier (the clause's body, a ``,``, a ``;``, the
+    branch of an if-then-else, the predicate's remaining clauses) stops instead of trying
+    its alternatives: they were made before the cut, and the engine's ``'$cut_to'`` would
+    have removed them."""
+
+    __slots__ = ("fired",)
+
+    def __init__(self) -> None:
+        self.fired = False
 
 
 class Tracer:
@@ -390,30 +422,29 @@ class Tracer:
         )
 
     # -- one goal, as the engine runs it ----------------------------------------------------
-    def run(self, goal: Term, loc: Location | None, out: Outcome, depth: int = 0) -> Solutions:
+    def run(
+        self, goal: Term, loc: Location | None, out: Outcome, depth: int, cut: Cut
+    ) -> Solutions:
         """The solutions of one goal, in the engine's order, each as a proof whose bindings
         are in place while it is yielded: built-ins, foreign predicates and Allen relations
-        with what they compared or returned; with ``depth`` above 0, negations, aggregates,
-        conjunctions and if-then-else with their parts (run the same way, and their
-        conditions examined); anything else (``how == "engine"``) run by the engine, to be
-        opened later. No solution: ``out.failure`` says what this level knows of why."""
+        with what they compared or returned; with ``depth`` above 0, the control constructs
+        with their parts (run the same way, conditions examined); anything else (``how ==
+        "engine"``) run by the engine, to be opened later. ``cut`` is the barrier of the
+        clause the goal is in: a ``!`` run here, or in a ``,``, ``;`` or ``->`` run here,
+        cuts to it (such a construct is run here at any depth). No solution:
+        ``out.failure`` says what this level knows of why."""
         goal, loc, predicate = self.predicate_of(goal, loc)
         kind = predicate.kind
-        if kind == CONTROL and depth > 0:
+        if kind == CONTROL:
+            if goal == "!":
+                return self.run_cut(loc, cut)
             op = predicate.opcode
-            if op == OP_CALL:
-                return self.run(goal[1], loc, out, depth)
-            if op == OP_NOT:
-                return self.run_not(goal, loc, out, depth)
-            if op in (OP_FINDALL, OP_AGGREGATE):
-                return self.run_aggregate(op, goal, loc, out, depth)
-            if op == OP_AND:
-                return self.run_and(goal, loc, out, depth)
-            if op == OP_IF_THEN:
-                return self.run_if(goal, goal[1], goal[2], None, loc, out, depth)
-            left = deref(goal[1]) if op == OP_OR else None
-            if type(left) is tuple and len(left) == 3 and left[0] == "->":
-                return self.run_if(goal, left[1], left[2], goal[2], loc, out, depth)
+            if op in (OP_TRUE, OP_FAIL):
+                return self.run_constant(goal, op == OP_TRUE, loc, out)
+            if depth > 0 or (op in TRANSPARENT and cuts_in_place(goal)):
+                found = self.run_control(op, goal, loc, out, depth, cut)
+                if found is not None:
+                    return found
         if kind == DET:
             return self.run_det(predicate, goal, loc, out)
         if isinstance(predicate.relation, ForeignRelation) and "-" in predicate.relation.mode:
@@ -421,6 +452,58 @@ class Tracer:
         if kind in (NONDET, RELATION):
             return self.run_nondet(predicate, goal, loc, out)
         return self.run_engine(goal, loc, out)
+
+    def run_control(
+        self, op: int, goal: Term, loc: Location | None, out: Outcome, depth: int, cut: Cut
+    ) -> Solutions | None:
+        """A control construct run in place, as the engine runs it (engine.py's
+        ``run_control``); None for one left to the engine (true/0, throw/1, …)."""
+        if op == OP_AND:
+            return self.run_and(goal, loc, out, depth, cut)
+        if op == OP_OR:
+            left = deref(goal[1])
+            if type(left) is tuple and len(left) == 3 and left[0] == "->":
+                return self.run_if(goal, left[1], left[2], goal[2], loc, out, depth, cut)
+            return self.run_or(goal, loc, out, depth, cut)
+        if op == OP_IF_THEN:
+            return self.run_if(goal, goal[1], goal[2], None, loc, out, depth, cut)
+        if op == OP_ONCE:
+            return self.run_if(goal, goal[1], "true", None, loc, out, depth, cut)
+        if op == OP_IGNORE:
+            return self.run_if(goal, goal[1], "true", "true", loc, out, depth, cut)
+        if op == OP_CALL:
+            return self.run_call(goal, goal[1], loc, out, depth)
+        if op == OP_CALL_N:
+            try:
+                called = added_arguments(goal)
+            except PrologError as error:
+                raise located(error, loc) from None
+            return self.run_call(goal, called, loc, out, depth)
+        if op == OP_CARET:  # V^G outside bagof/setof: G
+            return self.run_call(goal, goal[2], loc, out, depth)
+        if op == OP_NOT:
+            return self.run_not(goal, loc, out, depth)
+        if op in (OP_FINDALL, OP_AGGREGATE):
+            return self.run_aggregate(op, goal, loc, out, depth)
+        if op == OP_BAGOF:
+            return self.run_bagof(goal, loc, out, depth)
+        if op == OP_CATCH:
+            return self.run_catch(goal, loc, out, depth)
+        return None
+
+    def run_constant(
+        self, goal: Term, holds: bool, loc: Location | None, out: Outcome
+    ) -> Solutions:
+        """true/0, fail/0 and false/0."""
+        if holds:
+            yield Proof(goal, "builtin", loc)
+        else:
+            out.failure = Failure(goal, "builtin", loc)
+
+    def run_cut(self, loc: Location | None, cut: Cut) -> Solutions:
+        """``!``: true once; backtracking into it fires the cut (see :class:`Cut`)."""
+        yield Proof("!", "cut", loc)
+        cut.fired = True
 
     def run_det(
         self, predicate: Predicate, goal: Term, loc: Location | None, out: Outcome
@@ -431,7 +514,7 @@ class Tracer:
         try:
             holds = predicate.function(goal, trail)
         except PrologError as error:
-            raise RuleError(error.kind, error.message, loc) from None
+            raise located(error, loc) from None
         name = predicate.name
         how = "allen" if name in ALLEN and predicate.arity == 2 else "builtin"
         detail = self.allen_detail(goal) if how == "allen" else comparison_detail(goal, name)
@@ -467,7 +550,7 @@ class Tracer:
             try:
                 more = next(answers, False)
             except PrologError as error:
-                raise RuleError(error.kind, error.message, loc) from None
+                raise located(error, loc) from None
             if more is False:
                 break
             found = True
@@ -500,7 +583,7 @@ class Tracer:
             try:
                 more = next(answers, False)
             except PrologError as error:
-                raise RuleError(error.kind, error.message, loc) from None
+                raise located(error, loc) from None
             if more is False:
                 break
             values = {relation.argument_name(i - 1): to_python(probe[i]) for i in outputs}
@@ -546,15 +629,18 @@ class Tracer:
         record: BodyRecord | None,
         bindings: dict[str, Var],
         depth: int,
+        cut: Cut,
     ) -> Iterator[list[Proof]]:
         """The solutions of a conjunction, left to right, as lists of leaf proofs (one per
-        goal); each attempt that stops is noted in ``record``. A loop over a stack of
-        generators, not recursion (a body may be long)."""
+        goal); each attempt that stops is noted in ``record``. Backtracking into a cut of
+        the body ends it (``cut.fired``). A loop over a stack of generators, not recursion
+        (a body may be long)."""
         n = len(body)
+        mark = len(self.trail)
         leaves: list[Proof | None] = [None] * n
         outs = [Outcome()]
         goal, at = body[0]
-        generators = [self.run(goal, at, outs[0], depth)]
+        generators = [self.run(goal, at, outs[0], depth, cut)]
         found = [False]
         i = 0
         while i >= 0:
@@ -566,6 +652,11 @@ class Tracer:
                 outs.pop()
                 found.pop()
                 i -= 1
+                if cut.fired:  # the goals before the cut (and their choices) are cut away
+                    for generator in reversed(generators):
+                        generator.close()
+                    undo(self.trail, mark)  # what a closed generator left bound
+                    return
                 continue
             found[i] = True
             leaves[i] = leaf
@@ -576,7 +667,7 @@ class Tracer:
             goal, at = body[i]
             outs.append(Outcome())
             found.append(False)
-            generators.append(self.run(goal, at, outs[i], depth))
+            generators.append(self.run(goal, at, outs[i], depth, cut))
 
     def note_stop(
         self,
@@ -608,23 +699,61 @@ class Tracer:
         record.stops.append(stop)
 
     # -- control constructs, run in place --------------------------------------------------
+    def opaque(self, goal: Term, loc: Location | None) -> Term:
+        """A goal called as call/1 calls it (its own cut barrier): each part of its ``,``,
+        ``;`` and ``->`` must be callable, ISO's type error before anything runs (the
+        engine's check, :func:`with_cut_barrier`)."""
+        try:
+            with_cut_barrier(goal, 0)
+        except PrologError as error:
+            raise located(error, loc) from None
+        return goal
+
+    def run_call(
+        self, goal: Term, called: Term, loc: Location | None, out: Outcome, depth: int
+    ) -> Solutions:
+        """call/1, call/N and ``V^G``: the goal called, opaque to cut."""
+        for leaf in self.run(self.opaque(called, loc), loc, out, depth, Cut()):
+            yield Proof(goal, "call", loc, children=[leaf])
+
     def run_not(self, goal: Term, loc: Location | None, out: Outcome, depth: int) -> Solutions:
         """``\\+ G``: G examined (its proof, or why it fails: either is the explanation)."""
-        found = self.examine(goal[1], loc, depth)
+        found = self.examine(self.opaque(goal[1], loc), loc, depth)
         if isinstance(found, Failure):
             yield Proof(goal, "not", loc, detail={"failure": found})
         else:
             out.failure = Failure(freeze(goal), "not", loc, detail={"proof": found})
 
-    def run_and(self, goal: Term, loc: Location | None, out: Outcome, depth: int) -> Solutions:
+    def run_and(
+        self, goal: Term, loc: Location | None, out: Outcome, depth: int, cut: Cut
+    ) -> Solutions:
         body = [(g, loc) for g in conjunction(goal)]
         record = BodyRecord(None, len(body))
         found = False
-        for leaves in self.run_body(body, record, {}, depth):
+        for leaves in self.run_body(body, record, {}, depth, cut):
             found = True
             yield Proof(goal, "and", loc, children=leaves)
         if not found:
             out.failure = Failure(freeze(goal), "and", loc, [record.result()])
+
+    def run_or(
+        self, goal: Term, loc: Location | None, out: Outcome, depth: int, cut: Cut
+    ) -> Solutions:
+        """``A ; B``: A's solutions, then B's, unless a cut in A fired."""
+        found = False
+        branches: list[Failure] = []
+        for branch in (goal[1], goal[2]):
+            inner = Outcome()
+            tried = False
+            for leaf in self.run(branch, loc, inner, depth, cut):
+                found = tried = True
+                yield Proof(goal, "or", loc, children=[leaf])
+            if not tried:
+                branches.append(inner.failure or Failure(freeze(branch), "engine", loc))
+            if cut.fired:
+                break
+        if not found:
+            out.failure = Failure(freeze(goal), "or", loc, detail={"branches": branches})
 
     def run_if(
         self,
@@ -635,22 +764,24 @@ class Tracer:
         loc: Location | None,
         out: Outcome,
         depth: int,
+        cut: Cut,
     ) -> Solutions:
-        """``Condition -> Then ; Else``: the condition examined (its first proof commits to
-        Then, with that proof's bindings), then the branch's solutions."""
-        checked = self.examine(condition, loc, depth)
+        """``Condition -> Then ; Else`` (and once/1, ignore/1): the condition examined,
+        opaque to cut (its first proof commits to Then, with that proof's bindings), then
+        the branch's solutions (a cut in the branch is the clause's)."""
+        checked = self.examine(self.opaque(condition, loc), loc, depth)
         trail = self.trail
         mark = len(trail)
         detail: dict[str, Any]
         if isinstance(checked, Proof):
-            unify(strip(condition), checked.goal, trail)  # the condition's first solution
+            unify(without_places(condition), checked.goal, trail)  # its first solution
             branch, detail = then, {"branch": "then"}
         else:
             branch, detail = otherwise, {"branch": "else", "condition": checked}
         found = False
         inner = Outcome()
         if branch is not None:
-            for leaf in self.run(branch, loc, inner, depth):
+            for leaf in self.run(branch, loc, inner, depth, cut):
                 found = True
                 children = [checked, leaf] if isinstance(checked, Proof) else [leaf]
                 yield Proof(goal, "if", loc, children=children, detail=detail)
@@ -662,28 +793,35 @@ class Tracer:
             out.failure = Failure(freeze(goal), "if", loc, detail=parts)
         undo(trail, mark)
 
+    def collected(
+        self, template: Term, goal: Term, loc: Location | None, depth: int
+    ) -> tuple[list[Term], list[Proof]]:
+        """A copy of ``template`` for every solution of ``goal`` (opaque to cut), and the
+        proofs of the first few solutions (opened only if the proof is taken)."""
+        copies: list[Term] = []
+        shown: list[Proof] = []
+        for leaf in self.run(self.opaque(goal, loc), loc, Outcome(), depth, Cut()):
+            copies.append(copy_term(template))
+            if len(shown) < self.solutions:
+                shown.append(freeze_proof(leaf))
+        return copies, shown
+
     def run_aggregate(
         self, op: int, goal: Term, loc: Location | None, out: Outcome, depth: int
     ) -> Solutions:
-        """findall/3 and aggregate_all/3: every solution of the goal, the first few kept
-        (opened only if the proof is taken)."""
+        """findall/3 and aggregate_all/3: every solution of the goal, the first few kept."""
         if op == OP_FINDALL:
             template, finish = goal[1], cast(Finish, list_of)
         else:
             try:
                 template, finish = aggregate_spec(goal[1])
             except PrologError as error:
-                raise RuleError(error.kind, error.message, loc) from None
-        copies: list[Term] = []
-        shown: list[Proof] = []
-        for leaf in self.run(goal[2], loc, Outcome(), depth):
-            copies.append(copy_term(template))
-            if len(shown) < self.solutions:
-                shown.append(freeze_proof(leaf))
+                raise located(error, loc) from None
+        copies, shown = self.collected(template, goal[2], loc, depth)
         try:
             value = finish(copies)
         except PrologError as error:
-            raise RuleError(error.kind, error.message, loc) from None
+            raise located(error, loc) from None
         detail: dict[str, Any] = {"solutions": len(copies), "result": value}
         trail = self.trail
         mark = len(trail)
@@ -695,20 +833,101 @@ class Tracer:
             out.failure = Failure(freeze(goal), "aggregate", loc, detail=detail)
         undo(trail, mark)
 
-    # -- one level down: a proof or a failure -----------------------------------------------
+    def run_bagof(self, goal: Term, loc: Location | None, out: Outcome, depth: int) -> Solutions:
+        """bagof/3 and setof/3: the solutions as ``Witness-Template`` pairs, grouped by
+        witness (the goal's free variables), one answer per group, as the engine groups
+        them (:func:`free_variables`, :func:`bags`)."""
+        witness, inner = free_variables(goal[1], goal[2])
+        pair = ("-", witness, goal[1])
+        copies, shown = self.collected(pair, inner, loc, depth)
+        try:
+            value = bags(goal[0] == "setof")(copies)
+        except PrologError as error:
+            raise located(error, loc) from None
+        detail: dict[str, Any] = {"solutions": len(copies), "result": value}
+        trail = self.trail
+        found = False
+        groups = list_items(value) if value is not None else None
+        for group in groups or []:
+            mark = len(trail)
+            if unify(("-", witness, goal[3]), group, trail):
+                found = True
+                yield Proof(goal, "aggregate", loc, children=shown, detail=detail)
+            undo(trail, mark)
+        if not found:
+            if not copies:
+                detail["failure"] = Failure(freeze(inner), "engine", loc)  # explained later
+            out.failure = Failure(freeze(goal), "aggregate", loc, detail=detail)
+
+    def run_catch(self, goal: Term, loc: Location | None, out: Outcome, depth: int) -> Solutions:
+        """catch/3: the goal's solutions, run here (opaque to cut). When the goal raises,
+        the rest is the engine's: the whole catch/3 is run by it from the bindings it was
+        called with, past the solutions already given (the ball, the catcher's match and
+        the recovery are exactly the engine's)."""
+        trail = self.trail
+        mark = len(trail)
+        given = 0
+        inner = Outcome()
+        try:
+            for leaf in self.run(self.opaque(goal[1], loc), loc, inner, depth, Cut()):
+                given += 1
+                yield Proof(goal, "catch", loc, children=[leaf])
+        except BudgetExceeded:
+            raise
+        except RuleError as error:
+            raised = error
+        else:
+            if not given:
+                why = inner.failure or Failure(freeze(goal[1]), "engine", loc)
+                out.failure = Failure(freeze(goal), "catch", loc, detail={"failure": why})
+            return
+        undo(trail, mark)
+        caught = {"raised": raised.headline()}
+        recovered = Outcome()
+        for n, _ in enumerate(self.run_engine(goal, loc, recovered)):
+            if n >= given:
+                given += 1
+                yield Proof(goal, "catch", loc, detail=caught)
+        if not given:
+            out.failure = Failure(freeze(goal), "catch", loc, detail=caught)
+
+    # -- one level down: proofs and failures -----------------------------------------------
+    def replay(self, goal: Term, loc: Location | None, instances: list[Term]) -> list[Proof]:
+        """The proofs of a query's answers (``instances``, the engine's, in its order): the
+        query traced again, its n-th solution the proof of the n-th answer. Were the two to
+        part (the tests say they do not), each answer left would have its instance proved
+        alone, or stay a leaf (a goal that does not prove again alone, as with var/1)."""
+        proofs: list[Proof] = []
+        mark = len(self.trail)
+        solutions = self.traced(goal, loc, self.depth, Outcome())
+        try:
+            for instance in instances:
+                proof = next(solutions, None)
+                if proof is None or variant_key(proof.goal) != variant_key(instance):
+                    break
+                proofs.append(proof)
+        finally:
+            solutions.close()
+            undo(self.trail, mark)
+        for instance in instances[len(proofs) :]:
+            proofs.append(self.prove(instance, loc, self.depth) or Proof(instance, "engine", loc))
+        return proofs
+
     def examine(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
         """The first proof of a goal, or why it has none, ``depth`` levels of clauses down.
         The goal's variables are bound only while this runs: the result is a copy."""
         mark = len(self.trail)
+        out = Outcome()
+        solutions = self.traced(goal, loc, depth, out)
         try:
-            goal, loc, predicate = self.predicate_of(goal, loc)
-            if predicate.kind == CONTROL and predicate.opcode == OP_FORALL:
-                return self.examine_forall(goal, loc, depth)
-            if self.expands(predicate, depth):
-                return self.examine_clauses(predicate, goal, loc, depth)
-            return self.examine_run(goal, loc, depth)
+            proof = next(solutions, None)
         finally:
+            solutions.close()
             undo(self.trail, mark)
+        if proof is not None:
+            return proof
+        assert out.failure is not None
+        return out.failure
 
     def prove(self, goal: Term, loc: Location | None, depth: int) -> Proof | None:
         found = self.examine(goal, loc, depth)
@@ -721,23 +940,38 @@ class Tracer:
         # It holds when run alone: a goal whose truth depends on how bound it is (var/1).
         return Failure(found.goal, "engine", loc, detail={"holds alone": True, BELOW: True})
 
-    def examine_run(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
+    def traced(self, goal: Term, loc: Location | None, depth: int, out: Outcome) -> Solutions:
+        """The solutions of a goal called as call/1 calls it, in the engine's order, each
+        with its proof (a copy) opened ``depth`` levels of clauses down; the goal's bindings
+        in place while each is yielded. None: ``out.failure`` says why."""
+        goal, loc, predicate = self.predicate_of(goal, loc)
+        if predicate.kind == CONTROL and predicate.opcode == OP_FORALL:
+            found = self.examine_forall(goal, loc, depth)
+            if isinstance(found, Proof):
+                yield found
+            else:
+                out.failure = found
+        elif self.expands(predicate, depth):
+            yield from self.traced_clauses(predicate, goal, loc, depth, out)
+        else:
+            yield from self.traced_run(goal, loc, depth, out)
+
+    def traced_run(self, goal: Term, loc: Location | None, depth: int, out: Outcome) -> Solutions:
         """A goal whose clauses are not opened here: a built-in, a control construct (run in
         place, its parts opened), or one the engine proves (below the depth, a library or a
         tabled predicate: not opened at all)."""
-        out = Outcome()
-        solutions = self.run(goal, loc, out, depth)
-        first = next(solutions, None)
-        if first is None:
-            failure = out.failure or Failure(freeze(goal), "engine", loc)
+        inner = Outcome()
+        found = False
+        for first in self.run(goal, loc, inner, depth, Cut()):
+            found = True
+            if first.how == "engine":
+                first.detail[BELOW] = True
+            yield self.opened(first, depth)
+        if not found:
+            failure = inner.failure or Failure(freeze(goal), "engine", loc)
             if failure.how == "engine":
                 failure.detail[BELOW] = True
-            return self.explained(failure, depth)
-        if first.how == "engine":
-            first.detail[BELOW] = True
-        proof = self.opened(first, depth)
-        solutions.close()
-        return proof
+            out.failure = self.explained(failure, depth)
 
     def candidates(self, predicate: Predicate, goal: Term) -> list[int]:
         """The clauses the engine would try, by position (through its first-argument index)."""
@@ -762,16 +996,20 @@ class Tracer:
         bindings = {v.name: fresh for v, fresh in mapping.items() if shown_name(v.name)}
         return body, bindings
 
-    def examine_clauses(
-        self, predicate: Predicate, goal: Term, loc: Location | None, depth: int
-    ) -> Proof | Failure:
-        """The clauses in order: the first whose body has a solution gives the proof (each
-        of its goals opened one level down); when none has, each clause's stops."""
+    def traced_clauses(
+        self, predicate: Predicate, goal: Term, loc: Location | None, depth: int, out: Outcome
+    ) -> Solutions:
+        """The clauses in order, each body's solutions a proof (each of its goals opened
+        one level down); a cut that fires ends the clauses. When none has a solution,
+        ``out.failure`` holds each clause's stops."""
         trail = self.trail
         candidates = self.candidates(predicate, goal)
         unmatched = len(predicate.clauses) - len(candidates)
         bodies: list[BodyFailure] = []
-        for index in candidates:
+        cut = Cut()  # the call's cut barrier: one for all its clauses
+        found = False
+        skipped = 0
+        for n, index in enumerate(candidates):
             mark = len(trail)
             renamed = self.clause(predicate, index, goal)
             if renamed is None:
@@ -781,19 +1019,25 @@ class Tracer:
             body, bindings = renamed
             place = predicate.places[index]
             record = BodyRecord(place, len(body), predicate.indicator)
-            solutions = self.run_body(body, record, bindings, depth - 1) if body else iter([[]])
-            leaves = next(solutions, None)
-            if leaves is not None:
+            solutions = self.run_body(body, record, bindings, depth - 1, cut) if body else [[]]
+            for leaves in solutions:
+                found = True
                 children = [self.opened(leaf, depth - 1) for leaf in leaves]
-                proof = frozen_root(Proof(goal, "clause", loc, place, bindings, children))
-                undo(trail, mark)
-                return proof
-            bodies.append(record.result())
+                yield frozen_root(Proof(goal, "clause", loc, place, bindings, children))
             undo(trail, mark)
+            if not found:
+                record.cut = cut.fired
+                bodies.append(record.result())
+            if cut.fired:
+                skipped = len(candidates) - n - 1
+                break
+        if found:
+            return
         for result in bodies:
             self.explain_stops(result, depth - 1)
         bodies.sort(key=lambda b: -b.furthest)  # stable: clause order among equals
-        return Failure(freeze(goal), "clause", loc, bodies, unmatched)
+        detail = {"cut off": skipped} if skipped else {}
+        out.failure = Failure(freeze(goal), "clause", loc, bodies, unmatched, detail)
 
     def opened(self, leaf: Proof, depth: int) -> Proof:
         """The proof of one goal of the solution taken, as a copy: a goal the engine proved
@@ -824,6 +1068,8 @@ class Tracer:
         for key in ("condition", "then", "else", "failure"):
             if isinstance(detail.get(key), Failure):
                 detail[key] = self.explained(detail[key], depth)
+        if "branches" in detail:
+            detail["branches"] = [self.explained(b, depth) for b in detail["branches"]]
         for body in failure.bodies:
             self.explain_stops(body, depth)
         return failure
@@ -838,13 +1084,15 @@ class Tracer:
         stop.why = self.explained(why, depth)
 
     def examine_forall(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
-        """forall(C, A) fails on the first solution of C for which A fails."""
+        """forall(C, A) fails on the first solution of C for which A fails (the engine's
+        ``\\+ (C, \\+ A)``)."""
         checked = 0
-        for condition in self.run(goal[1], loc, Outcome(), depth):
-            tries = self.run(goal[2], loc, Outcome())
+        condition = self.opaque(goal[1], loc)
+        for found in self.run(condition, loc, Outcome(), depth, Cut()):
+            tries = self.run(self.opaque(goal[2], loc), loc, Outcome(), 0, Cut())
             if next(tries, None) is None:
                 detail = {
-                    "counterexample": self.opened(condition, depth),
+                    "counterexample": self.opened(found, depth),
                     "failure": self.why_not(freeze(goal[2]), loc, depth),
                 }
                 return Failure(freeze(goal), "forall", loc, detail=detail)
@@ -940,6 +1188,17 @@ def strip(term: Term) -> Term:
     return term
 
 
+def cuts_in_place(goal: Term) -> bool:
+    """Whether a goal holds a ``!`` that cuts the clause it is in (through ``,``, ``;`` and
+    the branches of ``->``), as the compiler finds it."""
+    return with_cut_barrier(goal, 0, check=False) is not goal
+
+
+def located(error: PrologError, loc: Location | None) -> RuleError:
+    """A built-in's error at the goal's place, as the engine reports it uncaught."""
+    return RuleError(error.kind, error.message, loc, error.formal)
+
+
 def shallow(proof: Proof, mapping: dict[Var, Var]) -> Proof:
     """A proof's root as it stands now, without its children (the goals before a stop)."""
     return Proof(
@@ -1012,7 +1271,7 @@ def explain(
         answers: list[dict[str, Any]] = []
         instances: list[Term] = []
         more = False
-        found = tracer.run(goal, loc, Outcome())  # the answers, as the engine gives them
+        found = tracer.run(goal, loc, Outcome(), 0, Cut())  # the answers, the engine's
         try:
             for _ in found:
                 if len(answers) == proofs:
@@ -1027,12 +1286,7 @@ def explain(
             return Explanation(query, answers, [], None, depth, more)
         if not answers:
             return Explanation(query, [], [], tracer.why_not(freeze(goal), loc, depth), depth)
-        # An answer whose instance does not prove again (var/1 and the like) stays a leaf.
-        explained = [
-            tracer.prove(instance, loc, depth) or Proof(instance, "engine", loc)
-            for instance in instances
-        ]
-        return Explanation(query, answers, explained, None, depth, more)
+        return Explanation(query, answers, tracer.replay(goal, loc, instances), None, depth, more)
 
     explanation = program.batched(goal, loc, run)
     if describe is not None:
