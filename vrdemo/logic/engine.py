@@ -199,6 +199,7 @@ class Engine:
         # evaluated set-at-a-time; and the work that evaluation did (counted as steps).
         self.limits: tuple[Budget, float | None, int, Location | None] = (Budget(), None, 0, None)
         self.work = 0
+        self.spent = 0  # the steps of the runs ended so far (explanations count them)
 
     # -- entry ------------------------------------------------------------------------------
     def solve(
@@ -353,6 +354,7 @@ class Engine:
                     ) from None
         finally:
             arith.enter(outer)
+            self.spent += steps
 
     def recover(
         self, ball: Term, uncaught: RuleError, trail: list[Var], chps: list[tuple[Any, ...]]
