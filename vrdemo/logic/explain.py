@@ -48,10 +48,11 @@ from collections.abc import Callable, Generator, Iterator
 from dataclasses import dataclass, field
 from typing import Any, cast
 
+from vrdemo.logic import arith
 from vrdemo.logic.aggregate import Finish, aggregate_spec, bags
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.builtins import list_items
-from vrdemo.logic.compiler import LOCATED, with_cut_barrier, without_places
+from vrdemo.logic.compiler import LOCATED, with_cut_barrier
 from vrdemo.logic.database import CONTROL, DET, NONDET, RELATION, USER, Predicate
 from vrdemo.logic.engine import (
     OP_AGGREGATE,
@@ -376,32 +377,40 @@ class Tracer:
 
     # -- budgets ----------------------------------------------------------------------------
     def tick(self, loc: Location | None) -> None:
-        """A goal run: counted against the step budget; the clock read now and then."""
+        """A goal run here: counted against the step budget, with the steps of the engine's
+        runs that have ended; the clock read now and then."""
         self.steps += 1
+        self.check(loc, self.steps % CHECK_EVERY == 0)
+
+    def check(self, loc: Location | None, clock: bool) -> None:
+        """The explanation's budgets: past one, its error (the budget the caller gave, also
+        when an engine run stopped at what remained of it)."""
         budget = self.budget
-        if budget.steps is not None and self.steps > budget.steps:
+        if budget.steps is not None and self.steps + self.engine.spent > budget.steps:
             raise BudgetExceeded(
                 "resource error",
-                f"the explanation ran past its budget of {budget.steps} steps",
+                f"the explanation ran past its budget of {budget.steps} steps"
+                f" ({budget.raise_with('steps')})",
                 loc,
+                "resource_error",
             )
-        if (
-            self.deadline is not None
-            and self.steps % CHECK_EVERY == 0
-            and time.monotonic() > self.deadline
-        ):
+        if clock and self.deadline is not None and time.monotonic() > self.deadline:
             raise BudgetExceeded(
                 "resource error",
-                f"the explanation ran past its time budget of {budget.seconds:g} s",
+                f"the explanation ran past its time budget of {budget.seconds:g} s"
+                f" ({budget.raise_with('seconds')})",
                 loc,
+                "resource_error",
             )
 
     def remaining(self) -> Budget:
         """The budget left, for a goal the engine runs."""
         budget = self.budget
-        steps = None if budget.steps is None else max(1, budget.steps - self.steps)
+        steps = budget.steps
+        if steps is not None:
+            steps = max(1, steps - self.steps - self.engine.spent)
         seconds = None if self.deadline is None else max(1e-3, self.deadline - time.monotonic())
-        return Budget(steps, seconds)
+        return Budget(steps, seconds, budget.digits, budget.hint)
 
     def predicate_of(
         self, goal: Term, loc: Location | None
@@ -618,6 +627,9 @@ class Tracer:
                     found = True
                     yield Proof(goal, "engine", loc)
                 undo(trail, mark)
+        except BudgetExceeded as error:
+            self.check(error.location, clock=True)
+            raise
         finally:
             solutions.close()
         if not found:
@@ -774,7 +786,7 @@ class Tracer:
         mark = len(trail)
         detail: dict[str, Any]
         if isinstance(checked, Proof):
-            unify(without_places(condition), checked.goal, trail)  # its first solution
+            rebind(condition, checked.goal, trail)  # the condition's first solution
             branch, detail = then, {"branch": "then"}
         else:
             branch, detail = otherwise, {"branch": "else", "condition": checked}
@@ -882,12 +894,12 @@ class Tracer:
                 out.failure = Failure(freeze(goal), "catch", loc, detail={"failure": why})
             return
         undo(trail, mark)
-        caught = {"raised": raised.headline()}
-        recovered = Outcome()
-        for n, _ in enumerate(self.run_engine(goal, loc, recovered)):
-            if n >= given:
+        caught = {"raised": f"{raised.kind}: {raised.message}"}
+        for n, _ in enumerate(self.run_engine(goal, loc, Outcome())):
+            if n >= given:  # the recovery's instance is opened later, as a goal's
                 given += 1
-                yield Proof(goal, "catch", loc, detail=caught)
+                recovery = Proof(goal[3], "engine", loc)
+                yield Proof(goal, "catch", loc, children=[recovery], detail=caught)
         if not given:
             out.failure = Failure(freeze(goal), "catch", loc, detail=caught)
 
@@ -1181,11 +1193,13 @@ def frozen_root(proof: Proof) -> Proof:
     return proof
 
 
-def strip(term: Term) -> Term:
-    """A goal without the place of a control construct's part (LOCATED)."""
-    if type(term) is tuple and term[0] == LOCATED and type(term[-1]) is Location:
-        return term[1]
-    return term
+def rebind(term: Term, instance: Term, trail: list[Var]) -> bool:
+    """Bind the variables of ``term`` as ``instance`` (a copy of it at a solution, without
+    the places of its control constructs' parts) has them."""
+    mapping: dict[Var, Var] = {}
+    if not unify(freeze(term, mapping), instance, trail):
+        return False
+    return all(unify(var, copy, trail) for var, copy in mapping.items())
 
 
 def cuts_in_place(goal: Term) -> bool:
@@ -1252,22 +1266,33 @@ def explain(
     solutions: int = SOLUTIONS,
     steps: int | None = None,
     seconds: float | None = None,
+    budget: Budget | None = None,
     describe: Describe | None = None,
 ) -> Explanation:
     """Explain a query: the proofs of its first ``proofs`` answers, or why it has none.
 
     ``depth`` user predicates are expanded below the query; ``examples`` attempts are kept
-    per failed clause and ``solutions`` proofs per aggregate. ``steps`` and ``seconds`` bound
-    the run as they bound :meth:`Program.ask` (a goal below the depth, run by the engine, has
-    the budget that remains). ``describe`` says what an IRI stands for (the knowledge base's
-    events and objects). Calls to batched foreign predicates are answered in batches, as
-    :meth:`Program.ask` answers them.
+    per failed clause and ``solutions`` proofs per aggregate. ``steps`` and ``seconds`` (or
+    a ``budget``, with its integer size limit) bound the whole explanation as they bound
+    :meth:`Program.ask`: the goals run here and the steps of the engine's runs count, and
+    a goal the engine runs has what remains. ``describe`` says what an IRI stands for (the
+    knowledge base's events and objects). Calls to batched foreign predicates are answered
+    in batches, as :meth:`Program.ask` answers them.
     """
     goal, names, loc = program.prepare(query)
     shown = {name: var for name, var in names.items() if shown_name(name)}
+    limits = budget or Budget(steps, seconds)
 
     def run() -> Explanation:
-        tracer = Tracer(program, depth, examples, solutions, Budget(steps, seconds))
+        tracer = Tracer(program, depth, examples, solutions, limits)
+        # The integer size limit of the arithmetic run here (the engine's runs enter it too).
+        outer = arith.enter(arith.IntegerLimit(limits.digits, limits.raise_with("digits")))
+        try:
+            return traced(tracer)
+        finally:
+            arith.enter(outer)
+
+    def traced(tracer: Tracer) -> Explanation:
         answers: list[dict[str, Any]] = []
         instances: list[Term] = []
         more = False

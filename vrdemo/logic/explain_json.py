@@ -65,6 +65,7 @@ def body_json(body: BodyFailure) -> dict[str, Any]:
         "furthest": body.furthest,
         "attempts": body.attempts,
         "elsewhere": {str(i): n for i, n in body.elsewhere.items()},
+        "cut": body.cut,
         "stops": [stop_json(s) for s in body.stops],
     }
 

@@ -112,7 +112,7 @@ def shown_children(proof: Proof) -> list[Proof]:
     their parts in their place, guarding built-ins are left out."""
     out: list[Proof] = []
     for child in proof.children:
-        if child.how in ("and", "or", "if"):
+        if child.how in ("and", "or", "if", "call") or (child.how == "catch" and not child.detail):
             out.extend(shown_children(child))
         elif not quiet(child):
             out.append(child)
@@ -153,6 +153,8 @@ def proof_label(proof: Proof, tree: bool = False) -> str:
         return f"{text}   (no proof of it{why})"
     if how == "forall":
         return f"{text}   (holds for all {detail.get('solutions', 0)})"
+    if how == "catch" and "raised" in detail:
+        return f"{text}   (its goal raised {cut(detail['raised'], 80)}, then recovered)"
     if how == "engine" and tree:
         return f"{text}   (not expanded)"
     return text
@@ -177,6 +179,9 @@ def failure_body(failure: Failure, indent: str) -> list[str]:
         if failure.unmatched:
             n = failure.unmatched
             lines.append(f"{indent}{n} clause{'s' if n != 1 else ''}: the head does not match")
+        if detail.get("cut off"):
+            n = detail["cut off"]
+            lines.append(f"{indent}{n} clause{'s' if n != 1 else ''} after it not tried: cut")
         if how == "clause" and not failure.bodies and not failure.unmatched:
             lines.append(f"{indent}no clauses")
         return lines
@@ -207,6 +212,10 @@ def failure_body(failure: Failure, indent: str) -> list[str]:
         return titled(indent, "for this one:", detail.get("counterexample")) + titled(
             indent, "it fails:", detail.get("failure")
         )
+    if how == "catch":
+        if "raised" in detail:
+            return [f"{indent}its goal raised {cut(detail['raised'], 80)}: the recovery fails"]
+        return titled(indent, "its goal fails:", detail.get("failure"))
     reason = leaf_reason(failure)
     if reason:
         lines.append(indent + reason)
@@ -235,13 +244,16 @@ def body_lines(body: BodyFailure, indent: str) -> list[str]:
     if body.elsewhere:
         earlier = ", ".join(f"{c} at goal {i + 1}" for i, c in body.elsewhere.items())
         head += f"; earlier: {earlier}"
+    if body.cut:
+        head += "; after its cut"
     lines = [head + ")"]
     for k, stop in enumerate(body.stops):
         if k == 0:
             lines.extend(stop_lines(stop, indent + "  "))
         else:
             values = bindings_text(stop.bindings)
-            lines.append(f"{indent}  also with {values}: ✗ {cut(stop.goal_text)}")
+            also = f"also with {values}" if values else "also"
+            lines.append(f"{indent}  {also}: ✗ {cut(stop.goal_text)}")
     return lines
 
 
