@@ -52,3 +52,45 @@ def test_bad_input_is_an_error_that_says_where(tmp_path: Path) -> None:
     assert code == 2 and "error:" in err
     code, _, err = run("why", PANCAKE, "pancake_success(Ep)", "--data", SAMPLE, "--depth", "-1")
     assert code == 2
+
+
+def test_why_takes_the_options_of_query_with_their_defaults() -> None:
+    """One definition of the shared options (vrdemo/cli/options.py): the same names, help
+    and defaults in both commands."""
+    import typer.main
+
+    command = typer.main.get_command(app)
+    ctx = command.make_context("vrdemo", ["why", "--help"], resilient_parsing=True)
+    shared = {"data", "timeout", "steps", "max_digits", "output", "file"}
+
+    def params(name: str) -> dict[str, tuple]:
+        sub = command.get_command(ctx, name)  # type: ignore[attr-defined]
+        return {
+            p.name: (tuple(p.opts), p.help if hasattr(p, "help") else None, p.default)
+            for p in sub.params
+            if p.name in shared
+        }
+
+    query, why = params("query"), params("why")
+    assert set(query) == set(why) == shared
+    for name in shared - {"output"}:
+        assert query[name] == why[name], name
+    assert query["output"][:2] == why["output"][:2]  # each its own formats
+    code, out, _ = run("why", "--help")
+    assert code == 0 and "20000000" in out and "600" in out and "100000" in out
+
+
+def test_why_keeps_its_budgets_and_says_how_to_raise_them(tmp_path: Path) -> None:
+    path = tmp_path / "loop.dl"
+    path.write_text("p :- p.\nq(X) :- X is 2 ** (2 ** 40).\nr :- s, s, s.\ns :- p.\n")
+    code, _, err = run("why", str(path), "p", "--steps", "50000")
+    assert code == 2 and "budget of 50000 steps (raise it with --steps)" in err
+    code, _, err = run("why", str(path), "r", "--steps", "50000", "--depth", "2")
+    assert code == 2 and "budget of 50000 steps (raise it with --steps)" in err
+    code, _, err = run("why", str(path), "q(X)", "--max-digits", "1000")
+    assert code == 2 and "more than the limit of 1000 (raise it with --max-digits)" in err
+    code, _, err = run("why", str(path), "p", "--timeout", "0.2", "--steps", "1000000000")
+    assert code == 2 and "time budget of 0.2 s (raise it with --timeout)" in err
+    for option in (["--steps", "0"], ["--timeout", "nan"], ["--max-digits", "0"]):
+        code, out, err = run("why", str(path), "p", *option)
+        assert code == 2 and out == "" and "Invalid value" in err

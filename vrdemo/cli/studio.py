@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from vrdemo.cli.app import app, fail
-from vrdemo.cli.query import default_dataset
+from vrdemo.cli.options import default_dataset
 
 
 @app.command()
