@@ -81,10 +81,10 @@ from vrdemo.logic.errors import BudgetExceeded, Location, PrologError, RuleError
 from vrdemo.logic.program import Program
 from vrdemo.logic.relation import ForeignRelation
 from vrdemo.logic.temporal import RELATIONS, interval_of
-from vrdemo.logic.terms import CONS, IRI, Term, Var, deref
+from vrdemo.logic.terms import CONS, IRI, Term, Var, deref, is_ground
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.values import to_python
-from vrdemo.logic.variants import copy_term, variant_key
+from vrdemo.logic.variants import copy_term
 from vrdemo.logic.writer import format_term
 
 DEFAULT_DEPTH = 8
@@ -374,6 +374,9 @@ class Tracer:
         self.trail: list[Var] = []
         self.steps = 0
         self.positions: dict[Predicate, dict[int, int]] = {}
+        self.batched = [
+            r for r in program.foreign.values() if isinstance(r, ForeignRelation) and r.batched
+        ]
 
     # -- budgets ----------------------------------------------------------------------------
     def tick(self, loc: Location | None) -> None:
@@ -402,6 +405,13 @@ class Tracer:
                 loc,
                 "resource_error",
             )
+
+    def check_misses(self) -> None:
+        """Calls of batched foreign predicates met that a batch will answer: this round of
+        :meth:`Program.batched` gives no explanation (:class:`Waiting`); the engine gathers
+        the round's calls, and the next round is explained with their values known."""
+        if any(relation.misses for relation in self.batched):
+            raise Waiting
 
     def remaining(self) -> Budget:
         """The budget left, for a goal the engine runs."""
@@ -609,24 +619,33 @@ class Tracer:
                 yield Proof(goal, "foreign", loc, detail=detail)
             undo(trail, inner)
         undo(trail, mark)
+        self.check_misses()
         if not found:
             out.failure = Failure(freeze(goal), "foreign", loc, detail={"returned": returned})
 
     def run_engine(self, goal: Term, loc: Location | None, out: Outcome) -> Solutions:
         """A goal run by the fast engine, on a copy (its bindings are the engine's own);
-        each solution is copied back."""
-        copy = copy_term(goal)
+        each solution is copied back. A ground goal, which nothing binds, is run as it is
+        (most goals that open a proof: instances proved one level down)."""
+        ground = is_ground(goal)
+        copy = goal if ground else copy_term(goal)
         trail = self.trail
         found = False
         solutions = cast(Solved, self.engine.solve(copy, loc, self.remaining()))
         try:
             for _ in solutions:
+                self.check_misses()
+                if ground:
+                    found = True
+                    yield Proof(goal, "engine", loc)
+                    continue
                 value = copy_term(copy)
                 mark = len(trail)
                 if unify(goal, value, trail):
                     found = True
                     yield Proof(goal, "engine", loc)
                 undo(trail, mark)
+            self.check_misses()
         except BudgetExceeded as error:
             self.check(error.location, clock=True)
             raise
@@ -904,27 +923,6 @@ class Tracer:
             out.failure = Failure(freeze(goal), "catch", loc, detail=caught)
 
     # -- one level down: proofs and failures -----------------------------------------------
-    def replay(self, goal: Term, loc: Location | None, instances: list[Term]) -> list[Proof]:
-        """The proofs of a query's answers (``instances``, the engine's, in its order): the
-        query traced again, its n-th solution the proof of the n-th answer. Were the two to
-        part (the tests say they do not), each answer left would have its instance proved
-        alone, or stay a leaf (a goal that does not prove again alone, as with var/1)."""
-        proofs: list[Proof] = []
-        mark = len(self.trail)
-        solutions = self.traced(goal, loc, self.depth, Outcome())
-        try:
-            for instance in instances:
-                proof = next(solutions, None)
-                if proof is None or variant_key(proof.goal) != variant_key(instance):
-                    break
-                proofs.append(proof)
-        finally:
-            solutions.close()
-            undo(self.trail, mark)
-        for instance in instances[len(proofs) :]:
-            proofs.append(self.prove(instance, loc, self.depth) or Proof(instance, "engine", loc))
-        return proofs
-
     def examine(self, goal: Term, loc: Location | None, depth: int) -> Proof | Failure:
         """The first proof of a goal, or why it has none, ``depth`` levels of clauses down.
         The goal's variables are bound only while this runs: the result is a copy."""
@@ -1294,24 +1292,28 @@ def explain(
 
     def traced(tracer: Tracer) -> Explanation:
         answers: list[dict[str, Any]] = []
-        instances: list[Term] = []
+        found: list[Proof] = []
         more = False
-        found = tracer.run(goal, loc, Outcome(), 0, Cut())  # the answers, the engine's
+        out = Outcome()
+        solutions = tracer.traced(goal, loc, depth, out)
         try:
-            for _ in found:
-                if len(answers) == proofs:
+            for proof in solutions:
+                if len(found) == proofs:
                     more = True
                     break
                 answers.append({name: to_python(var) for name, var in shown.items()})
-                instances.append(freeze(goal))
-        finally:
-            found.close()
+                found.append(proof)
+        except Waiting:  # computed values to come in a batch: gather this round's calls
             undo(tracer.trail, 0)
-        if waiting(program):  # computed values to come in a batch: explain with them
-            return Explanation(query, answers, [], None, depth, more)
-        if not answers:
-            return Explanation(query, [], [], tracer.why_not(freeze(goal), loc, depth), depth)
-        return Explanation(query, answers, tracer.replay(goal, loc, instances), None, depth, more)
+            gather = cast(Solved, tracer.engine.solve(copy_term(goal), loc, tracer.remaining()))
+            for _ in zip(gather, range(proofs + 1), strict=False):
+                pass  # as many answers as the explanation looks for
+            gather.close()
+            return Explanation(query, [], [], None, depth)
+        finally:
+            solutions.close()
+            undo(tracer.trail, 0)
+        return Explanation(query, answers, found, out.failure, depth, more)
 
     explanation = program.batched(goal, loc, run)
     if describe is not None:
@@ -1322,11 +1324,9 @@ def explain(
     return explanation
 
 
-def waiting(program: Program) -> bool:
-    """Whether this run met calls of batched foreign predicates that a batch will answer
-    (Program.batched runs it again then): the cheap engine pass comes first, and the
-    explanation is worked out once their values are known."""
-    return any(isinstance(r, ForeignRelation) and r.misses for r in program.foreign.values())
+class Waiting(Exception):
+    """The explanation met a call of a batched foreign predicate that a batch will answer
+    (:meth:`Program.batched` runs it again then, :meth:`Tracer.check_misses`)."""
 
 
 def iris_of(explanation: Explanation) -> list[IRI]:
