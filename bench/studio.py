@@ -15,8 +15,9 @@ against the browser's own animation-frame rate on the same page (its ceiling her
 software WebGL).
 
 Table 3, explanations: ``kb.explain(goal)`` against ``kb.ask(goal)`` of the same goal in the
-same process, the best of ``--repeat`` each, for every episode's success goal of the shipped
-rules and for each rule file's ``?-`` query; and the two commands, ``vrdemo why`` against
+same process, the best of ``--repeat`` each (wall clock and the process's CPU time), for
+every episode's success goal of the shipped rules and for each rule file's ``?-`` query;
+and the two commands, ``vrdemo why`` against
 ``vrdemo query --goal``, for rules/pancake.dl's failed episode 4 (each in a fresh process).
 Goal: ``why`` within 3 times its query.
 """
@@ -169,22 +170,27 @@ PLAY = """async (seconds) => {
 (the browser's) per second."""
 
 
-def best(function: Any, repeat: int, least: float = 0.5) -> float:
+def best(function: Any, repeat: int, least: float = 0.5) -> tuple[float, float]:
     """The fastest of at least ``repeat`` runs, and of as many as fill ``least`` seconds (a
-    query of 2 ms is timed some 250 times: the machine is shared, its noise is in ms)."""
-    times: list[float] = []
-    while len(times) < repeat or sum(times) < least:
-        start = time.perf_counter()
+    query of 2 ms is timed some 250 times: the machine is shared, its noise is in ms): the
+    wall-clock time and the process's CPU time (less noisy when the machine's other work
+    takes the CPUs from it; DuckDB's threads count in it too)."""
+    walls: list[float] = []
+    cpus: list[float] = []
+    while len(walls) < repeat or sum(walls) < least:
+        start, cpu = time.perf_counter(), time.process_time()
         function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
+    return min(walls), min(cpus)
 
 
 def bench_explain(data: Path, repeat: int) -> None:
     from vrdemo.kb import KnowledgeBase
 
     rows = []
-    ratios = []
+    ratios: list[float] = []
+    cpu_ratios: list[float] = []
     for scenario in ("pancake", "pizza"):
         kb = KnowledgeBase.open(data)
         kb.consult(REPO / "rules" / f"{scenario}.dl")
@@ -194,10 +200,11 @@ def bench_explain(data: Path, repeat: int) -> None:
         goals += [q.text for q in kb.program.queries]
         for goal in goals:
             kb.ask(goal)  # warm: the DuckDB connection, the files' pages
-            ask = best(lambda g=goal, kb=kb: kb.ask(g), repeat)
-            why = best(lambda g=goal, kb=kb: kb.explain(g), repeat)
+            ask, ask_cpu = best(lambda g=goal, kb=kb: kb.ask(g), repeat)
+            why, why_cpu = best(lambda g=goal, kb=kb: kb.explain(g), repeat)
             holds = kb.explain(goal).holds
             ratios.append(why / ask)
+            cpu_ratios.append(why_cpu / ask_cpu)
             shown = goal if len(goal) < 60 else goal[:57] + "..."
             rows.append(
                 [
@@ -206,17 +213,21 @@ def bench_explain(data: Path, repeat: int) -> None:
                     f"{1000 * ask:.1f}",
                     f"{1000 * why:.1f}",
                     f"{why / ask:.2f}",
+                    f"{1000 * ask_cpu:.1f}",
+                    f"{1000 * why_cpu:.1f}",
+                    f"{why_cpu / ask_cpu:.2f}",
                 ]
             )
     table(
         f"explanations in one process: best of at least {repeat} (ms); {load()}",
-        ["goal", "", "kb.ask (peer)", "kb.explain", "explain/ask"],
+        ["goal", "", "kb.ask (peer)", "kb.explain", "ratio", "ask CPU", "explain CPU", "ratio"],
         rows,
     )
-    print(
-        f"explain/ask: median {statistics.median(ratios):.2f}, max {max(ratios):.2f}, "
-        f"above 3: {sum(r > 3 for r in ratios)} of {len(ratios)}"
-    )
+    for name, found in (("wall clock", ratios), ("CPU time", cpu_ratios)):
+        print(
+            f"explain/ask, {name}: median {statistics.median(found):.2f}, max {max(found):.2f},"
+            f" above 3: {sum(r > 3 for r in found)} of {len(found)}"
+        )
     goal = "pancake_success(vrlog:pancake_000004)"
     rules = str(REPO / "rules" / "pancake.dl")
     commands = {
