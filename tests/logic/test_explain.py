@@ -1,74 +1,14 @@
-"""Explanations (vrdemo.logic.explain): the reference interpreter gives the engine's answers,
-its proofs check against the program, and a failure names the goal each attempt stopped at."""
+"""Explanations (vrdemo.logic.explain): what a proof and a failure show (the goal each attempt
+stopped at, with its values), budgets and errors. That the answers and proofs are the
+engine's: test_explain_differential.py."""
 
 from __future__ import annotations
 
 import pytest
-import test_differential as corpus
-from peer import MAX_SOLUTIONS
 
 from vrdemo.logic import BudgetExceeded, Program, RuleError
-from vrdemo.logic.engine import Budget
 from vrdemo.logic.explain import Explanation, Failure, Proof, explain, verify
 from vrdemo.logic.explain_json import explanation_json
-
-CORPUS = [
-    (corpus.LISTS, corpus.LIST_QUERIES),
-    (corpus.NEGATION, corpus.NEGATION_QUERIES),
-    (corpus.COLLECT, corpus.COLLECT_QUERIES),
-    ("", corpus.ARITHMETIC_QUERIES),
-    ("", corpus.EQUALITY_QUERIES),
-    ("", corpus.TYPE_QUERIES),
-    (corpus.RECURSION, corpus.RECURSION_QUERIES),
-    (corpus.TABLING, corpus.TABLING_QUERIES),
-    (corpus.TEXT, corpus.TEXT_QUERIES),
-    (corpus.FACTS, corpus.FACT_QUERIES),
-]
-
-
-def engine_answers(program: Program, query: str) -> list[dict] | str:
-    """The engine's answers (at most MAX_SOLUTIONS), or the kind of error it raised."""
-    goal, names, loc = program.prepare(query)
-    out = []
-    try:
-        for answer in program.answers(goal, names, loc, Budget(steps=200_000, seconds=5)):
-            out.append(answer)
-            if len(out) == MAX_SOLUTIONS:
-                break
-    except BudgetExceeded:
-        return "budget"
-    except RuleError as error:
-        return error.kind
-    return out
-
-
-@pytest.mark.parametrize("depth", [0, 1, 8])
-@pytest.mark.parametrize(("text", "queries"), CORPUS)
-def test_the_answers_are_the_engines_and_every_proof_checks(
-    text: str, queries: list[str], depth: int
-) -> None:
-    program = Program.from_text(text, "case.pl")
-    for query in queries:
-        expected = engine_answers(program, query)
-        if expected == "budget":
-            continue  # a query without end: nothing to compare
-        try:
-            explanation = explain(
-                program, query, depth=depth, proofs=MAX_SOLUTIONS, steps=200_000, seconds=5
-            )
-        except BudgetExceeded:
-            continue
-        except RuleError as error:
-            assert error.kind == expected, query
-            continue
-        assert explanation.answers == expected[: len(explanation.answers)], query
-        assert len(explanation.answers) == len(expected) or explanation.more, query
-        assert len(explanation.proofs) == len(explanation.answers)
-        for proof in explanation.proofs:
-            assert verify(program, proof) is None, (query, proof)
-        assert explanation.holds == bool(expected)
-        assert (explanation.failure is None) == explanation.holds
-
 
 RULES = """
 big(X) :- size(X, S), S > 10.

@@ -8,6 +8,7 @@ engine's."""
 
 from __future__ import annotations
 
+from itertools import islice
 from typing import Any
 
 import pytest
@@ -90,6 +91,13 @@ def traced_solutions(program: Program, query: str, depth: int) -> Solutions:
     return found
 
 
+def engine_answers(program: Program, query: str) -> list[dict[str, Any]]:
+    """The engine's answers, as :meth:`Program.ask` gives them."""
+    goal, names, loc = program.prepare(query)
+    budget = Budget(steps=STEPS, seconds=5)
+    return list(islice(program.answers(goal, names, loc, budget), MAX_SOLUTIONS))
+
+
 def shown(solutions: Solutions) -> Any:
     return solutions if isinstance(solutions, str) else [text for _, text in solutions]
 
@@ -118,6 +126,8 @@ def agree(program: Program, query: str, depth: int, alone: bool = True) -> None:
     except RuleError as error:
         assert error.kind == engine_solutions(program, query, MAX_SOLUTIONS + 1), query
         return
+    assert explanation.answers == engine_answers(program, query)[: len(explanation.answers)]
+    assert len(explanation.answers) == len(expected) or explanation.more, query
     assert [variant_key(p.goal) for p in explanation.proofs] == keys(expected)[
         : len(explanation.proofs)
     ], query
