@@ -39,9 +39,8 @@ from vrdemo.dataset.check import CheckReport, check_dataset, check_episode, chec
 from vrdemo.dataset.episodes import Dataset
 from vrdemo.dataset.models import dump
 from vrdemo.dataset.stamps import file_sha256, sealed, stamp_files
-from vrdemo.dataset.tables import SCHEMAS, check_table
+from vrdemo.dataset.tables import READ_COLUMNS, SCHEMAS, check_table
 from vrdemo.kb import KnowledgeBase
-from vrdemo.kb.raw import READ_COLUMNS
 
 
 def best(run: Callable[[], object], repeat: int = 3) -> float:

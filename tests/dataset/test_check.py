@@ -167,7 +167,7 @@ def test_the_exports_refuse_a_flipped_page_too(recorded: Path, tmp_path: Path) -
     flip(frames)
     with pytest.raises(DatasetError) as raised:
         export_lerobot(root, tmp_path / "le", scenario="pancake")
-    assert str(raised.value).startswith(f"{frames}: cannot be read: ")
+    assert str(raised.value).startswith(f"{frames}: a page does not read: ")
     assert not (tmp_path / "le").exists()
 
 

@@ -68,6 +68,7 @@ def query(
 @app.command()
 def info(data: Annotated[Path, typer.Argument(help="A dataset folder.")]) -> None:
     """What a dataset holds: episodes per scenario, their outcomes, its size."""
+    from vrdemo.dataset.tables import check_episode_tables
     from vrdemo.kb import DatasetError
     from vrdemo.kb.raw import RawStore
 
@@ -77,9 +78,10 @@ def info(data: Annotated[Path, typer.Argument(help="A dataset folder.")]) -> Non
         fail(f"error: {error}")
         return
     by_scenario: dict[str, list[bool]] = {}
-    try:  # every meta.json is read here: a bad one is named
+    try:  # every meta.json is read here, and every table's stamp and footer: a bad one is named
         for episode in episodes:
             by_scenario.setdefault(episode.scenario, []).append(episode.meta.success)
+            check_episode_tables(episode)
     except DatasetError as error:
         fail(f"error: {error}")
         return

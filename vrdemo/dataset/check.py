@@ -34,7 +34,6 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 from rdflib import RDF, Graph, URIRef
 
 from vrdemo.dataset.episodes import Episode
@@ -49,7 +48,7 @@ from vrdemo.dataset.layout import (
     Layout,
     partition_value,
 )
-from vrdemo.dataset.models import EpisodeMeta, FileStamp, read_info
+from vrdemo.dataset.models import EpisodeMeta, read_info
 from vrdemo.dataset.stamps import (
     STAMPED_FILES,
     TABLES,
@@ -58,7 +57,7 @@ from vrdemo.dataset.stamps import (
     check_size,
     check_stamped_names,
 )
-from vrdemo.dataset.tables import check_table
+from vrdemo.dataset.tables import check_table, expected_rows, read_pages
 from vrdemo.dataset.vocabulary import ROBOT_EXPERIMENT, SUB_ACTION, expand
 
 
@@ -194,24 +193,10 @@ def check_episode(episode: Episode, hashes: bool, report: CheckReport) -> list[D
     return problems
 
 
-def expected_rows(name: str, stamp: FileStamp | None, meta: EpisodeMeta) -> int | None:
-    """The rows a table must have: its stamp's, else none is known (except that a world
-    without particles has a particles table without rows)."""
-    if stamp is not None:
-        return stamp.rows
-    if name == PARTICLES_FILE and not meta.particle_groups:
-        return 0
-    return None
-
-
 def read_whole(path: Path, rows: int | None) -> pa.Table:
     """A table's footer checked, then every page read, CRCs verified where written."""
     check_table(path, rows)
-    try:
-        return pq.read_table(path, page_checksum_verification=True)
-    except (OSError, pa.ArrowException) as error:
-        reason = " ".join(str(error).split()) or type(error).__name__
-        raise DatasetError(path, f"a page does not read: {reason}") from None
+    return read_pages(path)
 
 
 def check_events(path: Path, iri: str, meta: EpisodeMeta) -> None:

@@ -10,15 +10,18 @@ column of another kind or not the rows meta.json recorded is a DatasetError nami
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Final
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from vrdemo.dataset.episodes import Episode
 from vrdemo.dataset.errors import DatasetError
 from vrdemo.dataset.layout import ACTIONS_FILE, FRAMES_FILE, PARTICLES_FILE
+from vrdemo.dataset.models import EpisodeMeta, FileStamp
+from vrdemo.dataset.stamps import check_size
 
 POSE_COLUMNS: Final = ("x", "y", "z", "qx", "qy", "qz", "qw")
 AABB_COLUMNS: Final = (
@@ -48,6 +51,14 @@ SCHEMAS: Final = {
 """Each table's columns, in the order written: ``step`` (int32) and ``t`` (float64) first,
 labels as int32-keyed dictionaries of strings, values as float32."""
 
+READ_COLUMNS: Final = {
+    FRAMES_FILE: ("step", "t", "model", "link", *FRAME_VALUE_COLUMNS),
+    PARTICLES_FILE: ("step", "t", "group", "particle", "x", "y", "z"),
+    ACTIONS_FILE: ("step", *ACTION_COLUMNS),
+}
+"""The columns the readers need of each table (the raw store, the exports, the studio): a
+table is read only once its footer has them, of the kinds of type the recorder writes."""
+
 PAGE_CHECKSUMS: Final = True
 """The recorder writes a CRC-32 into every page header (about 100 bytes a file): a reader that
 verifies them (pyarrow's ``page_checksum_verification``, as ``vrdemo check`` and the exports
@@ -63,9 +74,10 @@ def check_table(path: Path, rows: int | None = None, columns: Iterable[str] | No
     try:
         metadata = pq.ParquetFile(path).metadata
         schema = metadata.schema.to_arrow_schema()
+    except PermissionError:
+        raise DatasetError(path, "cannot read: Permission denied") from None
     except (OSError, pa.ArrowException) as error:
-        reason = " ".join(str(error).split()) or type(error).__name__
-        raise DatasetError(path, f"not a readable Parquet file: {reason}") from None
+        raise DatasetError(path, f"not a readable Parquet file: {reason(error)}") from None
     expected = SCHEMAS[path.name]
     exact = columns is None
     for name in expected.names if columns is None else columns:
@@ -95,3 +107,54 @@ def kind(type_: pa.DataType) -> str:
     if pa.types.is_floating(type_):
         return "number"
     return "text" if pa.types.is_string(type_) or pa.types.is_large_string(type_) else str(type_)
+
+
+def reason(error: Exception) -> str:
+    """An Arrow error's message on one line."""
+    return " ".join(str(error).split()) or type(error).__name__
+
+
+def expected_rows(name: str, stamp: FileStamp | None, meta: EpisodeMeta) -> int | None:
+    """The rows a table must have: its stamp's, else none is known (except that a world
+    without particles has a particles table without rows)."""
+    if stamp is not None:
+        return stamp.rows
+    if name == PARTICLES_FILE and not meta.particle_groups:
+        return 0
+    return None
+
+
+def check_episode_table(episode: Episode, name: str, columns: Iterable[str] | None = None) -> int:
+    """The check every reader makes of an episode's table before it reads it, a stat and the
+    footer (well under a millisecond): the size meta.json's stamp records, the ``columns`` it
+    reads (all, exactly, when None) of the recorder's kinds, and the stamped rows (else at
+    least one). Raises the DatasetError ``vrdemo check`` gives; returns the rows."""
+    meta = episode.meta
+    stamp = meta.files.get(name) if meta.files is not None else None
+    path = episode.folder / name
+    check_size(path, stamp)
+    return check_table(path, expected_rows(name, stamp, meta), columns)
+
+
+def check_episode_tables(episode: Episode) -> None:
+    """:func:`check_episode_table` of the episode's three tables, for the columns the readers
+    need (:data:`READ_COLUMNS`): what ``vrdemo info`` checks of every episode."""
+    for name, columns in READ_COLUMNS.items():
+        check_episode_table(episode, name, columns)
+
+
+def read_episode_table(episode: Episode, name: str, columns: Sequence[str]) -> pa.Table:
+    """``columns`` of an episode's table, after :func:`check_episode_table`, every page's CRC
+    verified where the recorder wrote one (:data:`PAGE_CHECKSUMS`)."""
+    check_episode_table(episode, name, columns)
+    return read_pages(episode.folder / name, columns)
+
+
+def read_pages(path: Path, columns: Sequence[str] | None = None) -> pa.Table:
+    """Every page of a table's ``columns`` (all when None) decoded, CRCs verified."""
+    try:
+        return pq.read_table(path, columns=columns, page_checksum_verification=True)
+    except PermissionError:
+        raise DatasetError(path, "cannot read: Permission denied") from None
+    except (OSError, pa.ArrowException) as error:
+        raise DatasetError(path, f"a page does not read: {reason(error)}") from None

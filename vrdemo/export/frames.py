@@ -39,9 +39,10 @@ from pathlib import Path
 import duckdb
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 
 from vrdemo.dataset import DatasetError, Episode
+from vrdemo.dataset.layout import ACTIONS_FILE, FRAMES_FILE, PARTICLES_FILE
+from vrdemo.dataset.tables import READ_COLUMNS, check_episode_table, read_episode_table
 from vrdemo.export.source import ExportError, select_episodes
 from vrdemo.kb.raw import literal_paths
 
@@ -84,6 +85,9 @@ class Layout:
 
 def read_layout(episodes: list[Episode]) -> Layout:
     """The models and particle slots of the exported episodes (two columns of each file)."""
+    for episode in episodes:  # their stamps and footers first, as every reader checks them
+        for name in (FRAMES_FILE, PARTICLES_FILE):
+            check_episode_table(episode, name, READ_COLUMNS[name])
     frames = [str(e.frames) for e in episodes]
     particles = [str(e.particles) for e in episodes]
     connection = duckdb.connect()
@@ -147,13 +151,11 @@ def plan_frames(data: Path, scenario: str | None, episodes: list[str] | None) ->
     return FramePlan(selected, every, rate, read_layout(selected))
 
 
-def read_table(path: Path, columns: list[str]) -> pa.Table:
-    """Columns of a table, every page's CRC verified where the recorder wrote one (a flipped
+def read_table(episode: Episode, name: str, columns: list[str]) -> pa.Table:
+    """Columns of an episode's table, checked as every reader checks it (vrdemo.dataset.tables:
+    its stamp, its footer), every page's CRC verified where the recorder wrote one (a flipped
     byte in a page would otherwise be exported as another value)."""
-    try:
-        return pq.read_table(path, columns=columns, page_checksum_verification=True)
-    except (OSError, pa.ArrowException) as error:
-        raise DatasetError(path, f"cannot be read: {error}") from None
+    return read_episode_table(episode, name, columns)
 
 
 @dataclass
@@ -171,7 +173,7 @@ class EpisodeFrames:
 
 
 def episode_frames(episode: Episode, layout: Layout, log_every: int) -> EpisodeFrames:
-    table = read_table(episode.frames, ["step", "t", "model", "link", *POSE])
+    table = read_table(episode, FRAMES_FILE, ["step", "t", "model", "link", *POSE])
     steps_all = table.column("step").to_numpy()
     on_grid = steps_all % log_every == 0
     steps = np.unique(steps_all[on_grid])
@@ -227,7 +229,7 @@ def continuous_pose(poses: np.ndarray) -> np.ndarray:
 def _actions(episode: Episode, steps: np.ndarray) -> np.ndarray:
     """The logged target of each frame's step (actions.parquet has one row per logged step)."""
     path = episode.actions
-    table = read_table(path, ["step", *ACTION_COLUMNS])
+    table = read_table(episode, ACTIONS_FILE, ["step", *ACTION_COLUMNS])
     logged = table.column("step").to_numpy()
     rows = np.searchsorted(logged, steps)
     found = (rows < len(logged)) & (logged[np.minimum(rows, len(logged) - 1)] == steps)
@@ -247,7 +249,7 @@ def _particles(
     positions = np.zeros((len(steps), layout.slots, 3), dtype=np.float32)
     mask = np.zeros((len(steps), layout.slots), dtype=np.float32)
     if layout.slots:
-        table = read_table(episode.particles, ["step", "group", "particle", "x", "y", "z"])
+        table = read_table(episode, PARTICLES_FILE, ["step", "group", "particle", "x", "y", "z"])
         step = table.column("step").to_numpy()
         logged = np.unique(step)
         slot = _mapped(table.column("group"), layout.group_offsets())

@@ -27,18 +27,10 @@ import numpy as np
 import pyarrow as pa
 
 from vrdemo.dataset import Dataset, DatasetError, Episode
-from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
-from vrdemo.dataset.tables import FRAME_VALUE_COLUMNS, check_table
+from vrdemo.dataset.tables import READ_COLUMNS, check_episode_table
 
 NO_STEP = -1
 """The step of a request for an instant before the file's first logged step."""
-
-READ_COLUMNS: dict[str, tuple[str, ...]] = {
-    FRAMES_FILE: ("step", "t", "model", "link", *FRAME_VALUE_COLUMNS),
-    PARTICLES_FILE: ("step", "t", "group", "particle", "x", "y", "z"),
-}
-"""The columns the store reads of each table: a file's footer is checked for them (of the
-kinds of type the recorder writes) before DuckDB reads it."""
 
 
 class RawStore:
@@ -51,7 +43,8 @@ class RawStore:
         self.connection = duckdb.connect()
         self.round_trips = 0  # DuckDB queries run, for tests and benchmarks
         self.timelines: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # file: steps, times
-        self.checked: set[str] = set()  # files whose footer has been checked
+        self.folders: dict[Path, Episode] | None = None  # by folder, made on first need
+        self.checked: set[str] = set()  # files whose size and footer have been checked
 
     @classmethod
     def open(cls, root: str | Path) -> RawStore:
@@ -59,6 +52,12 @@ class RawStore:
 
     def episode(self, iri: str) -> Episode | None:
         return self.episodes.get(str.__str__(iri))
+
+    def in_folder(self, folder: Path) -> Episode:
+        """The episode whose files are in ``folder`` (every file the store reads is one's)."""
+        if self.folders is None:
+            self.folders = {e.folder: e for e in self.episodes.values()}
+        return self.folders[folder]
 
     # -- particles ------------------------------------------------------------------------
     def particles_at(self, requests: list[tuple[Episode, str, float]]) -> list[np.ndarray]:
@@ -188,9 +187,10 @@ class RawStore:
         )
         files = sorted({r[0] for r in requests})
         for file in files:
-            if file not in self.checked:
+            if file not in self.checked:  # its stamp and footer, before DuckDB reads it
                 path = Path(file)
-                check_table(path, columns=READ_COLUMNS[path.name])
+                episode = self.in_folder(path.parent)
+                check_episode_table(episode, path.name, READ_COLUMNS[path.name])
                 self.checked.add(file)
         self.round_trips += 1
         cursor = self.connection.cursor()

@@ -17,10 +17,11 @@ from typing import Any
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 from pydantic import ValidationError
 
 from vrdemo.dataset import Dataset, DatasetError, Episode
+from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
+from vrdemo.dataset.tables import read_episode_table
 from vrdemo.kb import KnowledgeBase
 from vrdemo.kb.vocabulary import RDF_TYPE
 from vrdemo.logic.terms import IRI
@@ -135,8 +136,8 @@ class StudioData:
         scene = scene_description(spec, episode.meta.instruction)
         layout = body_layout(spec)
         slots = {(ref.model, ref.link): i for i, ref in enumerate(layout)}
-        frames = pq.read_table(
-            episode.frames, columns=["step", "t", "model", "link", *LINK_COLUMNS]
+        frames = read_episode_table(
+            episode, FRAMES_FILE, ["step", "t", "model", "link", *LINK_COLUMNS]
         )
         steps = frames.column("step").to_numpy()
         times = frames.column("t").to_numpy()
@@ -169,8 +170,8 @@ class StudioData:
         after them: particles are logged on frame steps)."""
         if not spec.particles:
             return {}
-        table = pq.read_table(
-            episode.particles, columns=["step", "group", "particle", *PARTICLE_COLUMNS]
+        table = read_episode_table(
+            episode, PARTICLES_FILE, ["step", "group", "particle", *PARTICLE_COLUMNS]
         )
         if table.num_rows == 0:
             return {}
