@@ -39,7 +39,7 @@ from vrdemo.dataset.check import CheckReport, check_dataset, check_episode, chec
 from vrdemo.dataset.episodes import Dataset
 from vrdemo.dataset.models import dump
 from vrdemo.dataset.stamps import file_sha256, sealed, stamp_files
-from vrdemo.dataset.tables import READ_COLUMNS, SCHEMAS, check_table
+from vrdemo.dataset.tables import READ_COLUMNS, SCHEMAS, check_episode_tables, check_table
 from vrdemo.kb import KnowledgeBase
 
 
@@ -86,6 +86,28 @@ def whole_check(data: Path) -> None:
     print("|---|---:|---:|")
     for name, seconds in rows:
         print(f"| {name} | {seconds / episodes * 1e3:.1f} | {seconds / plain:.2f} |")
+    print()
+
+
+def info_reads(data: Path, tables: bool) -> None:
+    """What vrdemo info reads of every episode: its meta.json, and with ``tables`` every
+    table checked as info checks it (check_episode_tables)."""
+    for episode in Dataset.open(data).episodes.values():
+        episode.meta  # noqa: B018  read, validated
+        if tables:
+            check_episode_tables(episode)
+
+
+def info(data: Path) -> None:
+    episodes = len(Dataset.open(data).episodes)
+    meta = best(lambda: info_reads(data, tables=False), 7)
+    checked = best(lambda: info_reads(data, tables=True), 7)
+    print(f"## vrdemo info's reads, {episodes} episodes")
+    print("| what | ms per episode | ratio |")
+    print("|---|---:|---:|")
+    print(f"| every meta.json read (peer) | {meta / episodes * 1e3:.2f} | 1.00 |")
+    what = "and its tables checked (stamped: sizes; else footers)"
+    print(f"| {what} | {checked / episodes * 1e3:.2f} | {checked / meta:.2f} |")
     print()
 
 
@@ -206,6 +228,7 @@ def main() -> None:
     try:
         data = stamped_copy(args.data, work)
         whole_check(data)
+        info(data)
         parts(data)
         flips(data, args.flips, args.seed)
     finally:

@@ -137,10 +137,16 @@ def check_episode_table(episode: Episode, name: str, columns: Iterable[str] | No
 
 
 def check_episode_tables(episode: Episode) -> None:
-    """:func:`check_episode_table` of the episode's three tables, for the columns the readers
-    need (:data:`READ_COLUMNS`): what ``vrdemo info`` checks of every episode."""
+    """What ``vrdemo info`` checks of every episode's tables, at the cost of a ``stat`` each
+    where meta.json stamps them: their sizes (a truncated or rewritten table has another);
+    an episode without stamps has its footers checked instead (:func:`check_episode_table`,
+    for the columns the readers need), several times a meta.json's parse."""
+    files = episode.meta.files
     for name, columns in READ_COLUMNS.items():
-        check_episode_table(episode, name, columns)
+        if files is not None:
+            check_size(episode.folder / name, files[name])
+        else:
+            check_episode_table(episode, name, columns)
 
 
 def read_episode_table(episode: Episode, name: str, columns: Sequence[str]) -> pa.Table:
