@@ -130,8 +130,8 @@ def test_every_broken_file_of_a_recorded_copy_is_named(recorded: Path, tmp_path:
     ]
     code, lines, _ = check(root, "--no-hashes")  # then the graph's own content names it
     assert lines[1] == (
-        f"{second / 'events.ttl'}: describes the episodes {IRI}000000, not {IRI}000001 "
-        "(the iri of meta.json beside it)"
+        f"{second / 'events.ttl'}: no knowrob:RobotExperiment {IRI}000001 (the iri of "
+        "meta.json beside it): the event graph is another episode's or damaged"
     )
 
 

@@ -209,11 +209,11 @@ def check_events(path: Path, iri: str, meta: EpisodeMeta) -> None:
         reason = " ".join(str(error).split())[:300] or type(error).__name__
         raise DatasetError(path, f"not valid Turtle: {reason}") from None
     experiments = sorted(str(s) for s in graph.subjects(RDF.type, URIRef(expand(ROBOT_EXPERIMENT))))
-    if experiments != [iri]:
-        found = ", ".join(experiments) or "none"
-        raise DatasetError(
-            path, f"describes the episodes {found}, not {iri} (the iri of meta.json beside it)"
-        )
+    if iri not in experiments:
+        raise foreign_graph(path, iri)
+    if len(experiments) > 1:
+        others = ", ".join(e for e in experiments if e != iri)
+        raise DatasetError(path, f"describes other episodes too: {others}")
     counts = Counter(
         str(cls)
         for event in graph.objects(URIRef(iri), URIRef(expand(SUB_ACTION)))
@@ -224,6 +224,16 @@ def check_events(path: Path, iri: str, meta: EpisodeMeta) -> None:
             raise DatasetError(
                 path, f"{counts[expand(curie)]} events of {curie}, meta.json counts {count}"
             )
+
+
+def foreign_graph(path: Path, iri: str) -> DatasetError:
+    """The error of an event graph that does not type its episode's IRI as a
+    knowrob:RobotExperiment, in the words every reader of event graphs uses."""
+    return DatasetError(
+        path,
+        f"no knowrob:RobotExperiment {iri} (the iri of meta.json beside it): the event graph "
+        "is another episode's or damaged",
+    )
 
 
 def check_grid(path: Path, table: pa.Table, meta: EpisodeMeta) -> None:

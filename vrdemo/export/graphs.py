@@ -8,6 +8,7 @@ from pathlib import Path
 from rdflib import RDF, Graph, URIRef
 
 from vrdemo.dataset import DatasetError
+from vrdemo.dataset.check import foreign_graph
 
 FORMATS = {".ttl": "turtle", ".nt": "nt", ".owl": "xml"}
 EXPERIMENT = URIRef("http://knowrob.org/kb/knowrob.owl#RobotExperiment")
@@ -30,9 +31,5 @@ def read_graph(path: Path, experiment: str | None = None) -> Graph:
         text = " ".join(str(error).split())[:300] or type(error).__name__
         raise DatasetError(path, f"not valid RDF: {text}") from None
     if experiment is not None and (URIRef(experiment), RDF.type, EXPERIMENT) not in graph:
-        raise DatasetError(
-            path,
-            f"no knowrob:RobotExperiment {experiment} (the iri of meta.json beside it):"
-            " the event graph is another episode's or damaged",
-        )
+        raise foreign_graph(path, experiment)
     return graph

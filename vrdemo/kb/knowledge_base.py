@@ -24,6 +24,7 @@ import numpy as np
 
 from vrdemo.dataset import DatasetError, Episode
 from vrdemo.dataset import vocabulary as vocab
+from vrdemo.dataset.check import foreign_graph
 from vrdemo.dataset.vocabulary import expand
 from vrdemo.kb.computed import Computed, one_at_a_time
 from vrdemo.kb.explain import describe
@@ -75,11 +76,7 @@ class KnowledgeBase:
         experiments = set(self.store.subjects(RDF_TYPE, ROBOT_EXPERIMENT))
         for episode in self.raw().episodes.values():  # in scenario then id order
             if IRI(episode.iri) not in experiments:
-                raise DatasetError(
-                    episode.events,
-                    f"no knowrob:RobotExperiment {episode.iri} (the episode's IRI):"
-                    " the event graph is another episode's or damaged",
-                )
+                raise foreign_graph(episode.events, episode.iri)
 
     # -- set-up ---------------------------------------------------------------------------
     def load_experiments(self, path: str | Path) -> None:
