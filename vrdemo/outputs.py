@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from vrdemo.dataset.atomic import temp_name
 from vrdemo.dataset.errors import DatasetError
 
 
@@ -32,3 +33,20 @@ def refuse_overlap(out: Path, dataset: Path) -> None:
     raise DatasetError(
         out, f"{why} ({dataset}); write the output outside it (--force does not change this)"
     )
+
+
+def write_denied(out: Path) -> str | None:
+    """Why nothing can be written at ``out``, or None: a file is tried in the nearest existing
+    folder that would hold it (``out`` itself when it is a folder), made and removed at once,
+    before the command reads anything (permission bits alone do not say what root, an ACL or
+    a read-only mount allow)."""
+    folder = out.absolute()
+    while not folder.is_dir() and folder != folder.parent:
+        folder = folder.parent
+    probe = folder / temp_name("write-probe")
+    try:
+        probe.touch(exist_ok=False)
+        probe.unlink()
+    except OSError as error:
+        return error.strerror or str(error)
+    return None

@@ -14,6 +14,7 @@ from types import ModuleType
 import numpy as np
 from PIL import Image
 
+from vrdemo.outputs import write_denied
 from vrdemo.viz.errors import OutputError
 
 MOVIE_SUFFIXES = (".gif", ".mp4")
@@ -51,6 +52,8 @@ def check_movie_path(out: Path) -> str:
         require_ffmpeg(out)
     if not suffix and out.exists() and not out.is_dir():
         raise OutputError(f"{out}: exists and is not a folder")
+    if (denied := write_denied(out)) is not None:
+        raise OutputError(f"{out}: cannot be written: {denied}")
     return suffix
 
 

@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from vrdemo.kb import KnowledgeBase
-from vrdemo.outputs import refuse_overlap
+from vrdemo.outputs import refuse_overlap, write_denied
 from vrdemo.viz.bodies import BodyPoint, episode_world, episode_worlds
-from vrdemo.viz.errors import SelectionError
+from vrdemo.viz.errors import OutputError, SelectionError
 from vrdemo.viz.figures import Plot, save
 from vrdemo.viz.pour import plot_pour
 from vrdemo.viz.pouring import batter_group, pour_cases
@@ -57,6 +57,8 @@ def make_plot(request: PlotRequest) -> tuple[Plot, list[Path]]:
     if request.kind not in KINDS:
         raise SelectionError(f"unknown plot {request.kind!r}; the plots are {', '.join(KINDS)}")
     refuse_overlap(request.out, request.data)
+    if (denied := write_denied(request.out)) is not None:
+        raise OutputError(f"{request.out}: cannot be written: {denied}")
     kb = open_knowledge_base(request.data, request.rules)
     plot = draw(kb, request)
     return plot, save(plot, request.out)
