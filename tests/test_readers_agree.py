@@ -1,0 +1,106 @@
+"""A damaged episode file meets every command: each that reads the file stops with the line
+`vrdemo check` prints for it (the same DatasetError, in the same words), never a traceback,
+and never an answer or an export that leaves the episode out; the others go on.
+
+One damage at a time, in a copy of two episodes of data/sample: tables with a column missing,
+without rows, truncated; an event graph copied from the other episode; and, in a copy given
+the file stamps the recorder writes now, a table whose size is not its stamp's.
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from every_command import every_command
+
+from vrdemo.dataset import Dataset, dump
+from vrdemo.dataset.check import check_dataset
+from vrdemo.dataset.stamps import sealed, stamp_files
+
+SAMPLE = Path(__file__).resolve().parents[1] / "data" / "sample"
+EPISODE = "scenario=pancake/episode=000001"
+OTHER = "scenario=pizza/episode=000000"
+
+TABLE_READERS = ("info", "query-raw", "lerobot", "robomimic", "neem", "shapes", "render", "frames")
+READERS = {
+    "frames.parquet": (*TABLE_READERS, "studio", "check"),
+    "particles.parquet": (*TABLE_READERS, "studio", "check"),
+    "actions.parquet": ("info", "lerobot", "robomimic", "check"),
+    "events.ttl": ("query", "query-raw", "events", "triples", "lerobot", "robomimic", "neem",
+                   "timeline", "shapes", "studio", "check"),
+}  # fmt: skip
+"""Which commands read each file of an episode (tests/every_command.py names them)."""
+
+
+def rewrite(change: Callable[[pa.Table], pa.Table]) -> Callable[[Path], None]:
+    return lambda path: pq.write_table(change(pq.read_table(path)), path)
+
+
+def truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+def append(path: Path) -> None:
+    path.write_bytes(path.read_bytes() + b"\0" * 64)
+
+
+def copy_other(path: Path) -> None:
+    shutil.copy(path.parents[2] / OTHER / path.name, path)
+
+
+DAMAGES = {
+    "frames-without-qw": ("frames.parquet", rewrite(lambda t: t.drop(["qw"])), False),
+    "frames-without-rows": ("frames.parquet", rewrite(lambda t: t.slice(0, 0)), False),
+    "particles-truncated": ("particles.parquet", truncate, False),
+    "actions-without-grip": ("actions.parquet", rewrite(lambda t: t.drop(["grip"])), False),
+    "events-of-another-episode": ("events.ttl", copy_other, False),
+    "frames-longer-than-stamped": ("frames.parquet", append, True),
+}
+
+
+@pytest.fixture
+def dataset(tmp_path: Path, request: pytest.FixtureRequest) -> Path:
+    """A pancake and a pizza episode of data/sample; stamped when the damage asks for it."""
+    if not (SAMPLE / "dataset.json").is_file():
+        pytest.skip("data/sample is not in this checkout")
+    root = tmp_path / "D"
+    for episode in (EPISODE, OTHER):
+        shutil.copytree(SAMPLE / episode, root / episode)
+    shutil.copy(SAMPLE / "dataset.json", root)
+    if request.param:
+        for episode in Dataset.open(root).episodes.values():
+            meta = episode.meta.model_copy(update={"files": stamp_files(episode.folder)})
+            episode.meta_path.write_text(dump(sealed(meta)), encoding="utf-8")
+    assert check_dataset(root).problems == []
+    return root
+
+
+@pytest.mark.parametrize(
+    "name, dataset",
+    [(name, stamped) for name, (_, _, stamped) in DAMAGES.items()],
+    indirect=["dataset"],
+)
+def test_every_reader_of_a_damaged_file_says_what_vrdemo_check_says(
+    name: str, dataset: Path, tmp_path: Path
+) -> None:
+    file, damage, _ = DAMAGES[name]
+    path = dataset / EPISODE / file
+    damage(path)
+    [problem] = check_dataset(dataset).problems
+    assert problem.path == path
+    said = str(problem)
+    scratch = tmp_path / "out"
+    scratch.mkdir()
+    wrong = []
+    for command, (code, output, exception) in every_command(dataset, scratch, scratch).items():
+        reads = command in READERS[file]
+        if exception is not None or (reads and (code not in (1, 2) or said not in output)):
+            wrong.append((command, code, exception, output[-400:]))
+        elif not reads and code != 0:
+            wrong.append((command, code, "does not read the file, but stopped", output[-400:]))
+    assert wrong == [], f"vrdemo check: {said}\n" + "\n".join(map(str, wrong))
