@@ -73,7 +73,14 @@ def test_a_forced_lerobot_export_never_replaces_its_own_dataset(
 
 
 @pytest.mark.parametrize(
-    "kind, name", [("triples", "all.ttl"), ("events", "events.parquet"), ("lerobot", "le")]
+    "kind, name",
+    [
+        ("triples", "all.ttl"),
+        ("events", "events.parquet"),
+        ("lerobot", "le"),
+        ("robomimic", "demo.hdf5"),
+        ("neem", "neems"),
+    ],
 )
 def test_no_export_writes_a_file_into_the_dataset(dataset: Path, kind: str, name: str) -> None:
     before = fingerprint(dataset)
