@@ -89,25 +89,20 @@ def whole_check(data: Path) -> None:
     print()
 
 
-def info_reads(data: Path, tables: bool) -> None:
-    """What vrdemo info reads of every episode: its meta.json, and with ``tables`` every
-    table checked as info checks it (check_episode_tables)."""
-    for episode in Dataset.open(data).episodes.values():
-        episode.meta  # noqa: B018  read, validated
-        if tables:
-            check_episode_tables(episode)
-
-
 def info(data: Path) -> None:
-    episodes = len(Dataset.open(data).episodes)
-    meta = best(lambda: info_reads(data, tables=False), 7)
-    checked = best(lambda: info_reads(data, tables=True), 7)
-    print(f"## vrdemo info's reads, {episodes} episodes")
+    """What vrdemo info reads of every episode: its meta.json (the peer), then its tables
+    checked as info checks them (check_episode_tables: sizes where stamped, else footers)."""
+    episodes = list(Dataset.open(data).episodes.values())
+    stamped = sum(e.meta.files is not None for e in episodes)
+    meta = best(lambda: [e.meta for e in Dataset.open(data).episodes.values()], 7)
+    tables = best(lambda: [check_episode_tables(e) for e in episodes], 7)
+    print(f"## vrdemo info's reads, {len(episodes)} episodes ({stamped} stamped)")
     print("| what | ms per episode | ratio |")
     print("|---|---:|---:|")
-    print(f"| every meta.json read (peer) | {meta / episodes * 1e3:.2f} | 1.00 |")
-    what = "and its tables checked (stamped: sizes; else footers)"
-    print(f"| {what} | {checked / episodes * 1e3:.2f} | {checked / meta:.2f} |")
+    print(
+        f"| dataset opened, every meta.json read (peer) | {meta / len(episodes) * 1e3:.3f} | 1.00 |"
+    )
+    print(f"| its tables checked | {tables / len(episodes) * 1e3:.3f} | {tables / meta:.3f} |")
     print()
 
 
@@ -229,6 +224,7 @@ def main() -> None:
         data = stamped_copy(args.data, work)
         whole_check(data)
         info(data)
+        info(args.data)
         parts(data)
         flips(data, args.flips, args.seed)
     finally:
