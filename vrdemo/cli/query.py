@@ -78,7 +78,7 @@ def info(data: Annotated[Path, typer.Argument(help="A dataset folder.")]) -> Non
         fail(f"error: {error}")
         return
     by_scenario: dict[str, list[bool]] = {}
-    try:  # every meta.json is read here, and every table's stamp and footer: a bad one is named
+    try:  # every meta.json and every table is checked here: a bad one is named
         for episode in episodes:
             by_scenario.setdefault(episode.scenario, []).append(episode.meta.success)
             check_episode_tables(episode)

@@ -151,13 +151,6 @@ def plan_frames(data: Path, scenario: str | None, episodes: list[str] | None) ->
     return FramePlan(selected, every, rate, read_layout(selected))
 
 
-def read_table(episode: Episode, name: str, columns: list[str]) -> pa.Table:
-    """Columns of an episode's table, checked as every reader checks it (vrdemo.dataset.tables:
-    its stamp, its footer), every page's CRC verified where the recorder wrote one (a flipped
-    byte in a page would otherwise be exported as another value)."""
-    return read_episode_table(episode, name, columns)
-
-
 @dataclass
 class EpisodeFrames:
     timestamp: np.ndarray  # (n,) seconds
@@ -173,7 +166,7 @@ class EpisodeFrames:
 
 
 def episode_frames(episode: Episode, layout: Layout, log_every: int) -> EpisodeFrames:
-    table = read_table(episode, FRAMES_FILE, ["step", "t", "model", "link", *POSE])
+    table = read_episode_table(episode, FRAMES_FILE, ["step", "t", "model", "link", *POSE])
     steps_all = table.column("step").to_numpy()
     on_grid = steps_all % log_every == 0
     steps = np.unique(steps_all[on_grid])
@@ -229,7 +222,7 @@ def continuous_pose(poses: np.ndarray) -> np.ndarray:
 def _actions(episode: Episode, steps: np.ndarray) -> np.ndarray:
     """The logged target of each frame's step (actions.parquet has one row per logged step)."""
     path = episode.actions
-    table = read_table(episode, ACTIONS_FILE, ["step", *ACTION_COLUMNS])
+    table = read_episode_table(episode, ACTIONS_FILE, ["step", *ACTION_COLUMNS])
     logged = table.column("step").to_numpy()
     rows = np.searchsorted(logged, steps)
     found = (rows < len(logged)) & (logged[np.minimum(rows, len(logged) - 1)] == steps)
@@ -249,7 +242,9 @@ def _particles(
     positions = np.zeros((len(steps), layout.slots, 3), dtype=np.float32)
     mask = np.zeros((len(steps), layout.slots), dtype=np.float32)
     if layout.slots:
-        table = read_table(episode, PARTICLES_FILE, ["step", "group", "particle", "x", "y", "z"])
+        table = read_episode_table(
+            episode, PARTICLES_FILE, ["step", "group", "particle", "x", "y", "z"]
+        )
         step = table.column("step").to_numpy()
         logged = np.unique(step)
         slot = _mapped(table.column("group"), layout.group_offsets())

@@ -51,10 +51,10 @@ import numpy as np
 from vrdemo import __version__
 from vrdemo.dataset import Episode
 from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
+from vrdemo.dataset.tables import read_episode_table
 from vrdemo.export.annotations import GRASP, TRANSLATION, events_of, is_container
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.events import episode_events
-from vrdemo.export.frames import read_table
 from vrdemo.export.source import select_episodes
 from vrdemo.export.summary import ExportSummary, Progress
 
@@ -359,7 +359,7 @@ def frame_name(episode: Episode, model: str, link: str) -> str:
 def write_tf(stream: TextIO, episode: Episode) -> int:
     """Every logged pose of every model link (frames.parquet) and the centroid of every
     particle group at each particle step (particles.parquet), in time order; the count."""
-    table = read_table(
+    table = read_episode_table(
         episode, FRAMES_FILE, ["step", "t", "model", "link", "x", "y", "z", "qx", "qy", "qz", "qw"]
     )
     documents: list[tuple[float, str, np.ndarray]] = []
@@ -371,7 +371,7 @@ def write_tf(stream: TextIO, episode: Episode) -> int:
     )
     for k in range(len(times)):
         documents.append((float(times[k]), frame_name(episode, model[k], link[k]), poses[k]))
-    particles = read_table(episode, PARTICLES_FILE, ["t", "group", "x", "y", "z"])
+    particles = read_episode_table(episode, PARTICLES_FILE, ["t", "group", "x", "y", "z"])
     if particles.num_rows:
         groups = np.array(particles.column("group").to_pylist(), dtype=object)
         pt = particles.column("t").to_numpy()
