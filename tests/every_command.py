@@ -3,6 +3,7 @@ ask all of them the same question (tests/test_permissions.py, tests/test_readers
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 from typer.testing import CliRunner
@@ -67,7 +68,15 @@ def studio(root: Path) -> Outcome:
     return 0, "", None
 
 
-def every_command(root: Path, scratch: Path, out: Path) -> dict[str, Outcome]:
-    """Every command's outcome over the dataset at ``root``, the studio's too."""
-    outcomes = {name: run(args) for name, args in commands(root, scratch, out).items()}
-    return outcomes | {"studio": studio(root)}
+def every_command(
+    root: Path, scratch: Path, out: Path, skip: Iterable[str] = ()
+) -> dict[str, Outcome]:
+    """Every command's outcome over the dataset at ``root``, the studio's too (``studio``),
+    but those named in ``skip``."""
+    skipped = set(skip)
+    outcomes = {
+        name: run(args)
+        for name, args in commands(root, scratch, out).items()
+        if name not in skipped
+    }
+    return outcomes if "studio" in skipped else outcomes | {"studio": studio(root)}

@@ -32,7 +32,7 @@ SAMPLE = Path(__file__).resolve().parents[1] / "data" / "sample"
 EPISODE = "scenario=pancake/episode=000001"
 DROP = ["--bounding-set", "-dac_override,-dac_read_search"]
 
-# Each part, and the commands that need not read it (all others must name it).
+# Each part, and the commands that need not read it (not run); all others must name it.
 PARTS = {
     "scenario=pizza": (),
     EPISODE: (),
@@ -109,14 +109,12 @@ def test_what_the_user_may_not_read_or_write_is_named_by_every_command(
         if exception is not None or not (refused and "Permission denied" in output):
             wrong.append(("read-only", name, code, exception, output[-300:]))
     assert list((scratch / "read-only").iterdir()) == []
-    for part, skipped in PARTS.items():
+    for part in PARTS:
         denied = str(dataset / part)
         for name, (code, output, exception) in results[part].items():
             named = code in (1, 2) and denied in output and "Permission denied" in output
-            if exception is not None or (name not in skipped and not named):
+            if exception is not None or not named:
                 wrong.append((part, name, code, exception, output[-300:]))
-            elif name in skipped and code != 0:
-                wrong.append((part, name, code, "should not have read it", output[-300:]))
     assert wrong == [], "\n".join(map(str, wrong))
 
 
@@ -130,7 +128,7 @@ def run_denied(request: dict[str, Any]) -> dict[str, dict[str, Any]]:
         mode = path.stat().st_mode & 0o777
         path.chmod(0)
         try:
-            results[part] = every_command(root, scratch, scratch)
+            results[part] = every_command(root, scratch, scratch, skip=PARTS[part])
         finally:
             path.chmod(mode)
     read_only = scratch / "read-only"

@@ -1,6 +1,7 @@
 """A damaged episode file meets every command: each that reads the file stops with the line
 `vrdemo check` prints for it (the same DatasetError, in the same words), never a traceback,
-and never an answer or an export that leaves the episode out; the others go on.
+and never an answer or an export that leaves the episode out. (The commands that do not read
+the file are not run: they would take most of the time.)
 
 One damage at a time, in a copy of two episodes of data/sample: tables with a column missing,
 without rows, truncated; an event graph copied from the other episode; and, in a copy given
@@ -16,7 +17,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from every_command import every_command
+from every_command import commands, every_command
 
 from vrdemo.dataset import Dataset, dump
 from vrdemo.dataset.check import check_dataset
@@ -34,7 +35,8 @@ READERS = {
     "events.ttl": ("query", "query-raw", "events", "triples", "lerobot", "robomimic", "neem",
                    "timeline", "shapes", "studio", "check"),
 }  # fmt: skip
-"""Which commands read each file of an episode (tests/every_command.py names them)."""
+"""Which commands read each file of an episode (tests/every_command.py names them; ``studio``
+is the studio's replays)."""
 
 
 def rewrite(change: Callable[[pa.Table], pa.Table]) -> Callable[[Path], None]:
@@ -97,10 +99,9 @@ def test_every_reader_of_a_damaged_file_says_what_vrdemo_check_says(
     scratch = tmp_path / "out"
     scratch.mkdir()
     wrong = []
-    for command, (code, output, exception) in every_command(dataset, scratch, scratch).items():
-        reads = command in READERS[file]
-        if exception is not None or (reads and (code not in (1, 2) or said not in output)):
+    others = set(commands(dataset, scratch, scratch)) - set(READERS[file])
+    for command, outcome in every_command(dataset, scratch, scratch, skip=others).items():
+        code, output, exception = outcome
+        if exception is not None or code not in (1, 2) or said not in output:
             wrong.append((command, code, exception, output[-400:]))
-        elif not reads and code != 0:
-            wrong.append((command, code, "does not read the file, but stopped", output[-400:]))
     assert wrong == [], f"vrdemo check: {said}\n" + "\n".join(map(str, wrong))

@@ -230,8 +230,8 @@ def test_every_broken_file_of_an_unstamped_copy_is_named(sample_copy: Path) -> N
     assert "3 episodes have no file stamps" in summary  # the fourth's meta.json is broken
 
 
-def test_a_doubled_particle_and_a_lost_row_are_named(sample_copy: Path) -> None:
-    e0, e1 = episode(sample_copy, 0), episode(sample_copy, 1)
+def test_a_doubled_particle_a_lost_row_and_a_lost_model_are_named(sample_copy: Path) -> None:
+    e0, e1, e2 = episode(sample_copy, 0), episode(sample_copy, 1), episode(sample_copy, 2)
 
     def doubled(table: pa.Table) -> pa.Table:
         particle = table["particle"].to_numpy().copy()
@@ -240,11 +240,14 @@ def test_a_doubled_particle_and_a_lost_row_are_named(sample_copy: Path) -> None:
 
     rewrite(e0 / "particles.parquet", doubled)
     rewrite(e1 / "frames.parquet", lambda t: t.slice(1))  # step 0 loses a link's row
+    # every step loses the spatula's rows: the grid holds, the models do not
+    rewrite(e2 / "frames.parquet", lambda t: t.filter(pa.compute.not_equal(t["model"], "spatula")))
     code, lines, _ = check(sample_copy)
     assert code == 1
     assert lines == [
         f"{e0 / 'particles.parquet'}: a particle appears twice in one step",
         f"{e1 / 'frames.parquet'}: step 0 has 7 rows, others 8",
+        f"{e2 / 'frames.parquet'}: model spatula not logged (meta.json lists it)",
     ]
 
 

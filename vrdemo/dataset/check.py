@@ -18,7 +18,8 @@ file of the dataset:
 6. the step grids: frames and actions on the same steps, 0, every ``log_every_steps``-th and
    the final one (meta.json's ``steps``); particles on 0, every
    ``particle_log_every_steps``-th and the final one; rows sorted by step, ``t`` = step × dt,
-   every frame step the same rows, every particle step each group's count of particles.
+   every frame step the same rows, every particle step each group's count of particles;
+   the frames log exactly meta.json's models.
 
 A dataset-wide fault (no dataset.json, a folder that cannot be listed) is reported like a file's.
 """
@@ -34,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 from rdflib import RDF, Graph, URIRef
 
 from vrdemo.dataset.episodes import Episode
@@ -180,6 +182,8 @@ def check_episode(episode: Episode, hashes: bool, report: CheckReport) -> list[D
             if name in TABLES:
                 table = read_whole(path, expected_rows(name, stamp, meta))
                 check_grid(path, table, meta)
+                if name == FRAMES_FILE:
+                    check_models(path, table, meta)
                 tables[name] = table
             else:
                 check_events(path, episode.iri, meta)
@@ -264,6 +268,17 @@ def check_grid(path: Path, table: pa.Table, meta: EpisodeMeta) -> None:
         raise DatasetError(path, f"step {int(logged[np.argmax(per_step)])} has more than one row")
     if path.name == PARTICLES_FILE:
         check_particle_counts(path, table, groups, len(logged))
+
+
+def check_models(path: Path, table: pa.Table, meta: EpisodeMeta) -> None:
+    """frames.parquet logs exactly the models meta.json lists (the recorder logs every link of
+    every model of the world): a model's rows removed at every step keep the step grid."""
+    logged = set(pc.unique(table.column("model")).to_pylist())
+    missing, extra = sorted(set(meta.models) - logged), sorted(logged - set(meta.models))
+    if missing:
+        raise DatasetError(path, f"model {missing[0]} not logged (meta.json lists it)")
+    if extra:
+        raise DatasetError(path, f"model {extra[0]} logged, but meta.json does not list it")
 
 
 def same_steps(path: Path, actions: pa.Table, frames: pa.Table) -> None:
