@@ -3,14 +3,31 @@ ask all of them the same question (tests/test_permissions.py, tests/test_readers
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Iterable
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
+
+SAMPLE = Path(__file__).resolve().parents[1] / "data" / "sample"
+EPISODE = "scenario=pancake/episode=000001"
+OTHER = "scenario=pizza/episode=000000"
 
 Outcome = tuple[int, str, str | None]
 """A command's exit code, its output, and the name of an exception it ended with that is no
 clean exit (None when it ended cleanly)."""
+
+
+def sample_dataset(root: Path) -> Path:
+    """The dataset the commands are run over: EPISODE (pancake 000001, which they name) and
+    OTHER (pizza 000000) of data/sample, copied to ``root``."""
+    if not (SAMPLE / "dataset.json").is_file():
+        pytest.skip("data/sample is not in this checkout")
+    for episode in (EPISODE, OTHER):
+        shutil.copytree(SAMPLE / episode, root / episode)
+    shutil.copy(SAMPLE / "dataset.json", root)
+    return root
 
 
 def commands(root: Path, scratch: Path, out: Path) -> dict[str, list[str]]:

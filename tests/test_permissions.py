@@ -26,10 +26,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from every_command import commands, every_command, run
+from every_command import EPISODE, commands, every_command, run, sample_dataset
 
-SAMPLE = Path(__file__).resolve().parents[1] / "data" / "sample"
-EPISODE = "scenario=pancake/episode=000001"
 DROP = ["--bounding-set", "-dac_override,-dac_read_search"]
 
 # Each part, and the commands that need not read it (not run); all others must name it.
@@ -75,14 +73,7 @@ def stopped(prefix: list[str], tmp_path: Path) -> bool:
 
 @pytest.fixture
 def dataset(tmp_path: Path) -> Path:
-    """A pancake and a pizza episode of data/sample."""
-    if not (SAMPLE / "dataset.json").is_file():
-        pytest.skip("data/sample is not in this checkout")
-    root = tmp_path / "D"
-    for episode in (EPISODE, "scenario=pizza/episode=000000"):
-        shutil.copytree(SAMPLE / episode, root / episode)
-    shutil.copy(SAMPLE / "dataset.json", root)
-    return root
+    return sample_dataset(tmp_path / "D")
 
 
 def test_what_the_user_may_not_read_or_write_is_named_by_every_command(

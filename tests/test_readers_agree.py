@@ -17,15 +17,11 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from every_command import commands, every_command
+from every_command import EPISODE, OTHER, commands, every_command, sample_dataset
 
 from vrdemo.dataset import Dataset, dump
 from vrdemo.dataset.check import check_dataset
 from vrdemo.dataset.stamps import sealed, stamp_files
-
-SAMPLE = Path(__file__).resolve().parents[1] / "data" / "sample"
-EPISODE = "scenario=pancake/episode=000001"
-OTHER = "scenario=pizza/episode=000000"
 
 TABLE_READERS = ("info", "query-raw", "lerobot", "robomimic", "neem", "shapes", "render", "frames")
 READERS = {
@@ -67,13 +63,8 @@ DAMAGES = {
 
 @pytest.fixture
 def dataset(tmp_path: Path, request: pytest.FixtureRequest) -> Path:
-    """A pancake and a pizza episode of data/sample; stamped when the damage asks for it."""
-    if not (SAMPLE / "dataset.json").is_file():
-        pytest.skip("data/sample is not in this checkout")
-    root = tmp_path / "D"
-    for episode in (EPISODE, OTHER):
-        shutil.copytree(SAMPLE / episode, root / episode)
-    shutil.copy(SAMPLE / "dataset.json", root)
+    """tests/every_command.py's dataset; stamped when the damage asks for it."""
+    root = sample_dataset(tmp_path / "D")
     if request.param:
         for episode in Dataset.open(root).episodes.values():
             meta = episode.meta.model_copy(update={"files": stamp_files(episode.folder)})
@@ -99,7 +90,7 @@ def test_every_reader_of_a_damaged_file_says_what_vrdemo_check_says(
     scratch = tmp_path / "out"
     scratch.mkdir()
     wrong = []
-    others = set(commands(dataset, scratch, scratch)) - set(READERS[file])
+    others = {*commands(dataset, scratch, scratch), "studio"} - set(READERS[file])
     for command, outcome in every_command(dataset, scratch, scratch, skip=others).items():
         code, output, exception = outcome
         if exception is not None or code not in (1, 2) or said not in output:
