@@ -17,8 +17,10 @@ It runs the same clauses from the same clause database (each clause's head and b
 terms, :attr:`Predicate.heads` and :attr:`Predicate.bodies`, and where it is written,
 :attr:`Predicate.places`), in Prolog's order, one level of clauses at a time: a clause's body
 goals run as the engine runs them (user predicates *by* the engine, on a copy; built-ins and
-foreign predicates here, to see their values; negations, aggregates and if-then-else in
-place), and only the goals the explanation shows are opened one level down:
+foreign predicates here, to see their values; the control constructs in place, with ISO's
+semantics as the engine has them: a cut by a barrier per call, :class:`Cut`; catch/3 handing
+a raised error to the engine), and only the goals the explanation shows are opened one
+level down:
 
 * for a solution, its :class:`Proof`: the goal instance proved, by which clause (with the
   clause's bindings), and the proofs of the clause's body goals; a built-in, a foreign
@@ -32,9 +34,10 @@ place), and only the goals the explanation shows are opened one level down:
 Only ``depth`` levels of user predicates are opened; a call below that depth, a library
 predicate (member/2, append/3, …) and a tabled predicate are leaves the engine proved
 (``how == "engine"``). Failed side branches cost what they cost the engine; what the
-explanation shows is what runs here. The answers are the engine's (it runs the query first;
-the tests also compare the two on the engine's own test programs), and every proof can be
-checked again against the program (:func:`verify`).
+explanation shows is what runs here. The query is run this way too: its solutions are the
+answers, in the engine's order (tests/logic/test_explain_differential.py compares the two
+on the engine's test programs and on generated ones), and every proof can be checked again
+against the program (:func:`verify`).
 
 The logic layer knows nothing of events: a ``describe`` function (the knowledge base's) says
 what an IRI in an explanation stands for (an event's class and interval), kept in
