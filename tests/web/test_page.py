@@ -48,7 +48,7 @@ def test_view_draws_the_world_and_follows_frames(browser: Any) -> None:
             "(x) => Math.abs(window.vrdemo.view.body('hand').position.x - x) < 1e-4",
             arg=world.hand.pose()[0][0],
         )
-        clouds = page.evaluate("window.vrdemo.view.clouds.map((c) => c.count)")
+        clouds = page.evaluate("window.vrdemo.view.clouds.map((c) => c.geometry.drawRange.count)")
         assert clouds == [5, 5, 10]  # champignon, cheese, sauce: by name
         assert errors == []
         page.close()
