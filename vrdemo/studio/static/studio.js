@@ -235,6 +235,7 @@ function play() {
     const target = frameAt(startSim + (now - startWall) / 1000);
     if (target !== state.frame) {
       seek(target);
+      view.render(); // in this animation frame, not the next
       stats.played += 1;
       stats.fps = (1000 * stats.played) / Math.max(1, now - stats.playStarted);
     }
@@ -315,22 +316,21 @@ function renderTimeline() {
     bar.addEventListener("click", () => { pause(); seekTime(event.start); });
     root.append(bar);
   }
-  const cursor = svg("line", { class: "cursor", y1: 0, y2: height + 4 });
-  cursor.id = "timeline-cursor";
-  root.append(cursor);
-  root.dataset.span = span;
-  root.dataset.width = width;
+  cursorScale = { span, width, height: height + 4 };
+  $("timeline-cursor").style.height = `${height + 4}px`;
+  $("timeline-cursor").hidden = false;
   moveCursor(replay.times[state.frame] || 0);
 }
 
+// The cursor is an element of its own above the timeline, moved by a transform: the browser
+// moves its layer without painting the timeline again (30 times a second while playing).
+let cursorScale = null;
+
 function moveCursor(seconds) {
-  const root = $("timeline-svg");
-  const cursor = $("timeline-cursor");
-  if (!cursor) return;
-  const width = Number(root.dataset.width);
-  const at = LABELS + ((width - LABELS - 8) * seconds) / Number(root.dataset.span);
-  cursor.setAttribute("x1", at);
-  cursor.setAttribute("x2", at);
+  if (!cursorScale) return;
+  const { span, width } = cursorScale;
+  const at = LABELS + ((width - LABELS - 8) * seconds) / span;
+  $("timeline-cursor").style.transform = `translateX(${at.toFixed(1)}px)`;
 }
 
 // -- the console -----------------------------------------------------------------------------
