@@ -12,6 +12,7 @@ const state = {
   replay: null, // {key, frames, times, particlesOf, duration}
   frame: 0,
   playing: false,
+  adaptive: true, // the drawing scale follows the browser's pace while playing
   events: [],
   marked: new Set(), // event IRIs the open explanation names
   rules: [],
@@ -207,13 +208,18 @@ function seekTime(seconds) {
 }
 
 // While playing, a browser that cannot draw the recorded 30 frames a second (software WebGL,
-// a slow machine) draws at a lower resolution until it can; pausing draws sharp again.
+// a slow or busy machine) draws at a lower resolution, a step a second until it keeps up, and
+// sharper again, a step every two seconds, while it has time to spare (animation frames at
+// nearly twice the recorded rate: a step up doubles the pixels). Pausing draws sharp again.
+// WorldView draws one pixel per CSS pixel; the steps divide that.
 const PLAY_RATE = 30;
 const SCALES = [1, 0.7, 0.5, 0.35, 0.25];
+const BEHIND = 0.8 * PLAY_RATE; // animation frames a second below which a step down
+const SPARE = 1.8 * PLAY_RATE; // and above which, two seconds running, a step up
 
 function setScale(index) {
   stats.scale = SCALES[index];
-  view.renderer.setPixelRatio((window.devicePixelRatio || 1) * SCALES[index]);
+  view.renderer.setPixelRatio(SCALES[index]);
   view.resize();
 }
 
@@ -228,6 +234,7 @@ function play() {
   stats.played = 0;
   stats.playStarted = startWall;
   let scale = 0;
+  let spare = 0; // seconds running with time to spare
   let windowStart = startWall;
   let windowTicks = 0;
   const tick = (now) => {
@@ -240,9 +247,11 @@ function play() {
       stats.fps = (1000 * stats.played) / Math.max(1, now - stats.playStarted);
     }
     windowTicks += 1;
-    if (now - windowStart > 1000) { // once a second: fewer pixels if it falls behind
+    if (state.adaptive && now - windowStart > 1000) { // once a second
       const rate = (1000 * windowTicks) / (now - windowStart);
-      if (rate < 0.8 * PLAY_RATE && scale < SCALES.length - 1) setScale((scale += 1));
+      spare = rate > SPARE ? spare + 1 : 0;
+      if (rate < BEHIND && scale < SCALES.length - 1) setScale((scale += 1));
+      else if (spare >= 2 && scale > 0) { setScale((scale -= 1)); spare = 0; }
       windowStart = now;
       windowTicks = 0;
     }
