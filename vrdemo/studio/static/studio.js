@@ -282,6 +282,10 @@ function laneColour(i) {
   return `hsl(${(i * 67) % 360} 55% 55%)`;
 }
 
+// The cursor is an element of its own above the timeline, moved by a transform: the browser
+// moves its layer without painting the timeline again (30 times a second while playing).
+let cursorScale = null; // {span, width} of the drawn timeline
+
 function renderTimeline() {
   const root = $("timeline-svg");
   root.replaceChildren();
@@ -325,15 +329,11 @@ function renderTimeline() {
     bar.addEventListener("click", () => { pause(); seekTime(event.start); });
     root.append(bar);
   }
-  cursorScale = { span, width, height: height + 4 };
+  cursorScale = { span, width };
   $("timeline-cursor").style.height = `${height + 4}px`;
   $("timeline-cursor").hidden = false;
   moveCursor(replay.times[state.frame] || 0);
 }
-
-// The cursor is an element of its own above the timeline, moved by a transform: the browser
-// moves its layer without painting the timeline again (30 times a second while playing).
-let cursorScale = null;
 
 function moveCursor(seconds) {
   if (!cursorScale) return;
