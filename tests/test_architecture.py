@@ -3,6 +3,7 @@
 Every ``import vrdemo.<package>`` (at any depth, also inside functions) of every module is
 checked against the table. A package missing from the table is not checked; one that is in
 it may import only what its row names (``vrdemo`` itself is the version and the public API).
+A row may also be a module of vrdemo's top level (``recorded_world``).
 """
 
 from __future__ import annotations
@@ -24,10 +25,17 @@ MAY_IMPORT: dict[str, set[str]] = {
     "web": {"sim"},
     "devices": {"sim", "web", "dataset"},
     "record": {"vrdemo", "sim", "demonstrators", "devices", "dataset", "ontology"},
-    "export": {"vrdemo", "kb", "dataset", "ontology", "outputs", "viz", "sim"},
-    "viz": {"kb", "logic", "sim", "dataset", "outputs"},
-    "studio": {"kb", "logic", "sim", "dataset", "viz", "web"},
+    "recorded_world": {"sim", "dataset"},
+    "export": {"vrdemo", "kb", "dataset", "ontology", "outputs", "viz", "sim", "recorded_world"},
+    "viz": {"kb", "logic", "sim", "dataset", "outputs", "recorded_world"},
+    "studio": {"kb", "logic", "sim", "dataset", "viz", "web", "recorded_world"},
 }
+
+
+def modules(package: str) -> list[Path]:
+    """The modules of a package of vrdemo, or the one module of that name."""
+    single = PACKAGE / f"{package}.py"
+    return [single] if single.is_file() else sorted((PACKAGE / package).rglob("*.py"))
 
 
 def imported_packages(path: Path) -> set[str]:
@@ -50,7 +58,7 @@ def imported_packages(path: Path) -> set[str]:
 def test_each_package_imports_only_the_layers_below_it() -> None:
     broken = []
     for package, allowed in MAY_IMPORT.items():
-        for module in sorted((PACKAGE / package).rglob("*.py")):
+        for module in modules(package):
             wrong = imported_packages(module) - allowed - {package}
             if wrong:
                 broken.append(f"{module.relative_to(PACKAGE.parent)} imports {sorted(wrong)}")
@@ -58,4 +66,7 @@ def test_each_package_imports_only_the_layers_below_it() -> None:
 
 
 def test_the_table_names_real_packages() -> None:
-    assert all((PACKAGE / package / "__init__.py").is_file() for package in MAY_IMPORT)
+    assert all(
+        (PACKAGE / package / "__init__.py").is_file() or (PACKAGE / f"{package}.py").is_file()
+        for package in MAY_IMPORT
+    )

@@ -105,7 +105,7 @@ def test_the_cameras_draw_the_recorded_world(short_dataset: Path, tmp_path: Path
 
     from vrdemo.dataset import Dataset, DatasetError, world_digest
     from vrdemo.export import export_lerobot
-    from vrdemo.viz.bodies import episode_world
+    from vrdemo.recorded_world import episode_world
 
     episode = min(Dataset.open(short_dataset).episodes.values(), key=lambda e: e.id)
     assert isinstance(episode.world, dict)

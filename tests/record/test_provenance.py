@@ -14,9 +14,9 @@ from vrdemo import __version__
 from vrdemo.dataset import Dataset, Demonstrator, world_digest
 from vrdemo.record import RecordSettings, record_dataset
 from vrdemo.record.episode import EpisodeInfo, episode_meta
+from vrdemo.recorded_world import episode_world
 from vrdemo.sim import World, load_world_spec
 from vrdemo.sim.spec import WorldSpec
-from vrdemo.viz.bodies import episode_world
 
 WORLDS = Path(__file__).resolve().parents[2] / "worlds"
 PANCAKE = load_world_spec(WORLDS / "pancake.yaml")

@@ -10,8 +10,8 @@ from viz_data import LEFT_IN_BOTTLE, PANCAKES, PARTICLES
 
 from vrdemo.dataset import Episode, EpisodeNameError
 from vrdemo.kb import KnowledgeBase
+from vrdemo.recorded_world import episode_worlds
 from vrdemo.viz import PlotRequest, SelectionError, make_plot
-from vrdemo.viz.bodies import episode_worlds
 from vrdemo.viz.plots import open_knowledge_base
 from vrdemo.viz.pouring import pour_cases
 from vrdemo.viz.render import Camera, render_episode
@@ -56,7 +56,7 @@ def test_timeline_shades_the_interval_a_goal_binds(synthetic, tmp_path):
     )
     (axes,) = figure.figure.axes
     assert "selected interval" in [t.get_text() for t in axes.get_legend().get_texts()]
-    assert "the goal selects 4 episodes; drawing the first, 000000" in figure.notes
+    assert "the goal selects 4 episodes; drawing the first, pancake_000000" in figure.notes
 
 
 def test_trajectory_draws_the_path_arrows_and_particles(synthetic, tmp_path):

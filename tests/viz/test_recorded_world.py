@@ -12,7 +12,7 @@ import numpy as np
 import yaml
 from PIL import Image
 
-import vrdemo.viz.bodies as bodies
+import vrdemo.recorded_world as recorded_world
 from vrdemo.viz.render import Camera, render_episode
 
 REPO = Path(__file__).resolve().parents[2]
@@ -34,7 +34,7 @@ def test_a_render_after_the_world_file_changed_draws_the_recorded_world(
     world["table"]["color"] = [1.0, 0.0, 0.0, 1.0]
     world["table"]["size"][0] *= 3
     (folder / "pancake.yaml").write_text(yaml.safe_dump(world))
-    monkeypatch.setattr(bodies, "WORLDS", folder)
+    monkeypatch.setattr(recorded_world, "WORLDS", folder)
     after = pixels(render_episode(data, "pancake_000001", tmp_path / "b", camera=SMALL, end=0.0))
     assert np.array_equal(before, after)
     assert "note:" not in capsys.readouterr().err

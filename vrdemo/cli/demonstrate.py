@@ -136,23 +136,17 @@ def replay(
     from vrdemo.dataset import DatasetError
     from vrdemo.devices import DeviceError
     from vrdemo.outputs import refuse_overlap
-    from vrdemo.record.takes import (
-        UnknownWorld,
-        find_episode,
-        recorded_world,
-        replay_episode,
-        resolve_world,
-        source_settings,
-    )
+    from vrdemo.record.takes import find_episode, replay_episode, source_settings
+    from vrdemo.recorded_world import episode_world
     from vrdemo.sim import WorldFileError
 
     try:
         refuse_overlap(out, data)
         source = find_episode(data, episode, scenario)
-        spec = recorded_world(source) or resolve_world(source.scenario)
+        spec = episode_world(source)  # the recorded world, never the checkout's (schema 2 aside)
         settings = source_settings(source, frame_rate, particle_rate)
         meta = replay_episode(source, spec, out, settings)
-    except (DatasetError, DeviceError, WorldFileError, UnknownWorld, OSError) as error:
+    except (DatasetError, DeviceError, WorldFileError, OSError) as error:
         fail(f"error: {error}")
     typer.echo(
         f"replayed {source.name} into {out}: {meta.steps} steps, events {meta.events}, "

@@ -58,7 +58,7 @@ from vrdemo.export.provenance import provenance
 from vrdemo.export.source import dataset_name
 from vrdemo.export.stats import STAT_NAMES, Stats, StatsAggregate, as_json, feature_stats
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.viz.bodies import episode_world
+from vrdemo.recorded_world import episode_world
 
 CODEBASE_VERSION = "v3.0"
 ROBOT_TYPE = "vrdemo_hand"

@@ -45,7 +45,7 @@ from vrdemo.export.frames import ACTION_NAMES, EpisodeFrames, Layout, episode_fr
 from vrdemo.export.provenance import provenance
 from vrdemo.export.source import ExportError
 from vrdemo.export.summary import ExportSummary, Progress
-from vrdemo.viz.bodies import episode_world
+from vrdemo.recorded_world import episode_world
 
 SUFFIXES = (".hdf5", ".h5")
 # robomimic's conventional names where they fit (robot0_eef_*), our own where they do not.

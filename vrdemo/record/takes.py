@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydantic import ValidationError
 
 from vrdemo.dataset import Dataset, DatasetError, Demonstrator, EpisodeMeta, Layout
 from vrdemo.dataset.episodes import Episode
@@ -211,19 +210,6 @@ def find_episode(dataset: Path, name: str, scenario: str | None = None) -> Episo
     return Dataset.open(dataset).episode(name, scenario)
 
 
-def recorded_world(episode: Episode) -> WorldSpec | None:
-    """The world the episode recorded in meta.json (`world`), if it has one."""
-    snapshot = episode.meta.world
-    if snapshot is None:
-        return None
-    try:
-        return WorldSpec.model_validate(snapshot)
-    except ValidationError as error:
-        first = error.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        raise DatasetError(episode.meta_path, str(first["msg"]), f"world.{where}") from None
-
-
 def source_settings(
     episode: Episode, frame_rate: float | None, particle_rate: float | None
 ) -> RecordSettings:
@@ -245,8 +231,9 @@ def source_settings(
 def replay_episode(
     episode: Episode, spec: WorldSpec, out: Path, settings: RecordSettings
 ) -> EpisodeMeta:
-    """Re-simulate `episode` in `spec` from its seed and commands, record it into `out` under
-    the same scenario and id; returns the new meta.json."""
+    """Re-simulate `episode` in `spec` (the world it was recorded in:
+    `vrdemo.recorded_world.episode_world`) from its seed and commands, record it into `out`
+    under the same scenario and id; returns the new meta.json."""
     meta = episode.meta
     replayed = meta.demonstrator.model_copy(update={"replay_of": meta.iri})
     info = EpisodeInfo(meta.scenario, meta.episode, meta.index, meta.seed, meta.base_seed, replayed)

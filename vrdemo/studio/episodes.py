@@ -2,8 +2,10 @@
 
 Everything is read from the dataset's own files: the episodes and their meta.json through
 vrdemo.dataset, the frames and particles with pyarrow, the events through the knowledge
-base's graphs. An episode is named by its key ``scenario/id``, looked up among the episodes
-found, never joined into a path. The replay draws the world the episode recorded (meta.json's
+base's graphs. An episode is named by its key ``scenario/id`` or by any of its names
+(vrdemo.dataset's resolver: the folder id with its scenario, ``pancake_000003``, the CURIE
+``vrlog:pancake_000003``, the IRI), looked up among the episodes found, never joined into a
+path. The replay draws the world the episode recorded (meta.json's
 ``world``); an episode recorded before episodes carried their world is drawn in its
 scenario's world file of this checkout, and says so.
 """
@@ -19,14 +21,14 @@ import numpy as np
 import pyarrow as pa
 from pydantic import ValidationError
 
-from vrdemo.dataset import Dataset, DatasetError, Episode
+from vrdemo.dataset import Dataset, DatasetError, Episode, EpisodeNameError
 from vrdemo.dataset.layout import FRAMES_FILE, PARTICLES_FILE
 from vrdemo.dataset.tables import read_episode_table
 from vrdemo.kb import KnowledgeBase
 from vrdemo.kb.vocabulary import RDF_TYPE
 from vrdemo.logic.terms import IRI
+from vrdemo.recorded_world import episode_world
 from vrdemo.sim.spec import WorldFileError, WorldSpec
-from vrdemo.viz.bodies import episode_world
 from vrdemo.web.poses import pack_frame
 from vrdemo.web.scene import body_layout, scene_description
 
@@ -40,8 +42,9 @@ PARTICLE_TYPE = IRI(KNOWROB + "particleType")
 MODEL_NAME = IRI("http://vrdemo.org/kb/vrdemo.owl#modelName")
 
 
-class UnknownEpisode(KeyError):
-    """No episode of the dataset has this key."""
+class UnknownEpisode(LookupError):
+    """No episode of the dataset has this name (the message lists close matches), or more
+    than one has it."""
 
 
 class ReplayError(Exception):
@@ -69,16 +72,22 @@ class StudioData:
     def __init__(self, root: Path, kb: KnowledgeBase) -> None:
         self.root = root
         self.kb = kb
-        dataset = Dataset.open(root)
-        self.episodes: dict[str, Episode] = {episode_key(e): e for e in dataset.episodes.values()}
+        self.dataset = Dataset.open(root)
+        self.episodes: dict[str, Episode] = {
+            episode_key(e): e for e in self.dataset.episodes.values()
+        }
         for episode in self.episodes.values():
             episode.meta  # noqa: B018  read now: a bad meta.json stops the studio before it serves
 
-    def episode(self, key: str) -> Episode:
-        found = self.episodes.get(key)
-        if found is None:
-            raise UnknownEpisode(key)
-        return found
+    def episode(self, name: str, scenario: str | None = None) -> Episode:
+        """The episode ``name`` denotes: its key ``scenario/id``, or any of its names."""
+        found = self.episodes.get(name) if scenario is None else None
+        if found is not None:
+            return found
+        try:
+            return self.dataset.episode(name, scenario)
+        except EpisodeNameError as error:
+            raise UnknownEpisode(error.message) from None
 
     # -- the list ---------------------------------------------------------------------------
     def listing(self) -> list[dict[str, Any]]:
@@ -116,9 +125,9 @@ class StudioData:
         return spec.with_particle_counts(**counts), f"worlds/{episode.scenario}.yaml"
 
     def replay(self, key: str) -> Replay:
-        """The episode's replay; a world or a table that cannot be read is a ReplayError
-        naming the episode and what is wrong (the page shows it)."""
-        episode = self.episode(key)
+        """The replay of the episode of ``key``; a world or a table that cannot be read is a
+        ReplayError naming the episode and what is wrong (the page shows it)."""
+        episode = self.episodes[key]
         try:
             return self.build_replay(episode)
         except (

@@ -1,7 +1,7 @@
 """Points of bodies over time: the bottle's opening, the spatula's blade, the spoon's head.
 
 The raw data log each body's frame pose; the world the episode was recorded in (its meta.json
-keeps it: :func:`episode_worlds`) says where on the body a point of interest sits (a
+keeps it: vrdemo.recorded_world) says where on the body a point of interest sits (a
 container's ``opening``, a tool's part). A :class:`BodyPoint` names such a point and the body
 axis to draw with it; :func:`paths` reads the poses of many of them in one batched raw-store
 query and moves the point and the axis into the world.
@@ -9,26 +9,15 @@ query and moves the point and the axis into the world.
 
 from __future__ import annotations
 
-import sys
-from collections.abc import Iterable
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from vrdemo.dataset import DatasetError, Episode
+from vrdemo.dataset import Episode
 from vrdemo.kb import KnowledgeBase
-from vrdemo.sim.spec import (
-    WorldFileError,
-    WorldSpec,
-    load_world_spec,
-    shape_parts,
-    world_spec_from,
-)
+from vrdemo.sim.spec import WorldSpec, shape_parts
 from vrdemo.viz.errors import WorldMismatch
 
-WORLDS = Path(__file__).resolve().parents[2] / "worlds"
 UP = (0.0, 0.0, 1.0)
 
 
@@ -90,52 +79,6 @@ def paths(
             )
         )
     return result
-
-
-def episode_worlds(
-    episodes: Iterable[Episode], override: Path | None = None
-) -> dict[str, WorldSpec]:
-    """The world each episode was recorded in, by IRI: the snapshot its meta.json keeps
-    (checked against its hash; one that does not parse is a DatasetError naming meta.json and
-    the field), else, for an episode recorded before snapshots (schema 2), the checkout's
-    ``worlds/<scenario>.yaml``, with a note on stderr that it may not be the recorded world.
-    ``override`` (``--world FILE``) draws every episode in that world file instead."""
-    if override is not None:
-        spec = load_world_spec(override)
-        return {e.iri: spec for e in episodes}
-    parsed: dict[str, WorldSpec] = {}  # by hash, or by the checkout's file
-    found = {}
-    for episode in episodes:
-        snapshot = episode.world
-        if snapshot is not None:
-            key = str(episode.meta.world_sha256)
-            if key not in parsed:
-                parsed[key] = recorded_world(episode, snapshot)
-        else:
-            key = str(WORLDS / f"{episode.scenario}.yaml")
-            if key not in parsed:
-                parsed[key] = load_world_spec(key)
-                print(
-                    f"note: {episode.meta_path} keeps no world snapshot (episodes of schema 2 "
-                    f"have none): drawing this checkout's {key}, which may differ from the "
-                    "world it was recorded in",
-                    file=sys.stderr,
-                )
-        found[episode.iri] = parsed[key]
-    return found
-
-
-def episode_world(episode: Episode, override: Path | None = None) -> WorldSpec:
-    """The world one episode was recorded in (as episode_worlds)."""
-    return episode_worlds([episode], override)[episode.iri]
-
-
-def recorded_world(episode: Episode, snapshot: dict[str, Any]) -> WorldSpec:
-    try:
-        return world_spec_from(snapshot, str(episode.meta_path))
-    except WorldFileError as error:
-        field = ".".join(part for part in ("world", error.field) if part)
-        raise DatasetError(episode.meta_path, error.message, field) from None
 
 
 def model_of_class(spec: WorldSpec, cls: str) -> str:

@@ -11,7 +11,8 @@ from pathlib import Path
 
 from vrdemo.kb import KnowledgeBase
 from vrdemo.outputs import refuse_overlap, write_denied
-from vrdemo.viz.bodies import BodyPoint, episode_world, episode_worlds
+from vrdemo.recorded_world import episode_world, episode_worlds
+from vrdemo.viz.bodies import BodyPoint
 from vrdemo.viz.errors import OutputError, SelectionError
 from vrdemo.viz.figures import Plot, save
 from vrdemo.viz.pour import plot_pour
@@ -119,7 +120,7 @@ def one_episode(
     notes = []
     if len(chosen) > 1:
         notes.append(
-            f"the goal selects {len(chosen)} episodes; drawing the first, {chosen[0].episode.id}"
+            f"the goal selects {len(chosen)} episodes; drawing the first, {chosen[0].episode.name}"
         )
     return chosen[0], notes
 

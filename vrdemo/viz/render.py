@@ -17,10 +17,10 @@ import numpy as np
 from vrdemo.dataset import Episode
 from vrdemo.kb.raw import RawStore
 from vrdemo.outputs import refuse_overlap
+from vrdemo.recorded_world import episode_world
 from vrdemo.sim.bullet import pb
 from vrdemo.sim.scene import build_object, build_table
 from vrdemo.sim.spec import WorldSpec
-from vrdemo.viz.bodies import episode_world
 from vrdemo.viz.movie import check_movie_path, write_movie
 
 HAND_LINKS = ("base", "finger_left", "finger_right")
