@@ -202,9 +202,11 @@ def test_unbound_input_unknown_episode_and_model(dataset: tuple[Path, list[str]]
     kb = KnowledgeBase.open(root)
     with pytest.raises(RuleError, match=r"pancake_roundness/4: T \(argument 3\) must be bound"):
         kb.ask(f"pancake_roundness('{iris[0]}', batter, T, R)")
-    with pytest.raises(RuleError, match="no episode 'nowhere' in the dataset"):
+    with pytest.raises(
+        RuleError, match=r"pancake_roundness/4: no episode nowhere \(\d+ episodes; "
+    ):
         kb.ask("pancake_roundness(nowhere, batter, 0, R)")
-    with pytest.raises(RuleError, match="episode 000000 has no model 'flour'"):
+    with pytest.raises(RuleError, match="episode pancake_000000 has no model 'flour'"):
         kb.ask(f"pancake_roundness('{iris[0]}', flour, 0, R)")
     with pytest.raises(RuleError, match="spatula is not a particle group"):
         kb.ask(f"pancake_roundness('{iris[0]}', spatula, 0, R)")

@@ -163,7 +163,9 @@ def test_a_hostile_episode_or_unknown_name_is_an_existence_error(
 ) -> None:
     with pytest.raises(RuleError, match="existence error: pose_at/4: no episode"):
         kb.ask(f"pose_at({atom(attempt)}, hand, 1, P)")
-    with pytest.raises(RuleError, match="existence error: pose_at/4: episode 000000 has no model"):
+    with pytest.raises(
+        RuleError, match="existence error: pose_at/4: episode pancake_000000 has no model"
+    ):
         kb.ask(f"pose_at('{IRI}', {atom(attempt + ' not here')}, 1, P)")
     assert kb.ask(f"link_trajectory('{IRI}', hand, {atom(attempt + ' no link')}, 0, 1, P)") == [
         {"P": []}

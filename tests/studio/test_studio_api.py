@@ -86,6 +86,41 @@ def test_the_event_timeline(client: Client) -> None:
     assert len(events) == sum(meta["events"].values())
 
 
+EPISODE_NAMES = [
+    "pancake/000004",
+    "000004?scenario=pancake",
+    "4?scenario=pancake",
+    "pancake_000004",
+    "vrlog:pancake_000004",
+    "http://vrdemo.org/kb/log%23pancake_000004",
+    "http%3A%2F%2Fvrdemo.org%2Fkb%2Flog%23pancake_000004",
+]
+
+
+def test_every_name_of_an_episode_reaches_it(client: Client) -> None:
+    expected = client.json("/api/episodes/pancake/000004/events")
+    for name in EPISODE_NAMES:
+        path, _, query = name.partition("?")
+        tail = f"?{query}" if query else ""
+        assert client.json(f"/api/episodes/{path}/events{tail}") == expected, name
+        scene = client.json(f"/api/episodes/{path}/scene{tail}")
+        assert scene["scene"]["instruction"] == "make a pancake", name
+    status, png = client.get("/api/figures/sauce.png?episode=vrlog:pizza_000001")
+    assert status == 200 and png.startswith(b"\x89PNG")
+
+
+def test_an_unknown_or_ambiguous_name_is_a_404_that_says_why(client: Client) -> None:
+    status, body = client.get("/api/episodes/pancake_00004/events")
+    detail = json.loads(body)["detail"]
+    assert status == 404 and "no episode pancake_00004" in detail, detail
+    assert "close matches: pancake_000004" in detail
+    status, body = client.get("/api/episodes/000004/events")
+    detail = json.loads(body)["detail"]
+    assert status == 404 and "several scenarios (pancake, pizza)" in detail, detail
+    status, body = client.get("/api/figures/sauce.png?episode=pizza_999")
+    assert status == 404 and "no episode pizza_999" in json.loads(body)["detail"]
+
+
 def test_the_console_gives_the_answers_of_vrdemo_query(client: Client) -> None:
     for rules, goal in (
         ("pancake.dl", "pancake_success(Ep), pancake_quality(Ep, Roundness)"),

@@ -28,7 +28,7 @@ def test_completion_keeps_what_the_goal_bound_and_skips_what_it_cannot_bind(synt
         ("000002", 1.0),  # bound by the user's goal: not asked again
         ("000003", 5.0),
     ]
-    assert done.notes() == ["episode 000001 not drawn: no T here"]
+    assert done.notes() == ["episode pancake_000001 not drawn: no T here"]
     with pytest.raises(SelectionError, match="nothing to draw: no T in every selected episode"):
         complete(kb, select(kb, "pancake"), ("T",), "fail, T = 1", "no T")
 

@@ -90,6 +90,6 @@ def test_scenario_tells_which_episode_an_id_means(synthetic, tmp_path):
     args = ("plot", "timeline", "--data", str(data), "--out", str(tmp_path / "t.png"))
     code, _, err = run(*args, "--episode", "0")
     assert code == 2 and "is in several scenarios (pancake, pizza)" in err
-    assert "pancake_000000 or give its scenario (--scenario)" in " ".join(err.split())
+    assert "pancake_000000 or give its scenario" in " ".join(err.split())
     code, out, _ = run(*args, "--episode", "0", "--scenario", "pizza")
     assert code == 0 and "6 events in 6 rows" in out

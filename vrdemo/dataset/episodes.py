@@ -168,12 +168,7 @@ class Dataset:
 
     def episode(self, name: str, scenario: str | None = None) -> Episode:
         """The episode that ``name`` denotes (any of its names; see the module's doc)."""
-        text = name.strip()
-        if text.startswith("<") and text.endswith(">"):
-            text = text[1:-1]
-        local = text.removeprefix(VRLOG) if text.startswith(VRLOG) else None
-        if local is None and text.startswith(CURIE_PREFIX):
-            local = text.removeprefix(CURIE_PREFIX)
+        text, local = _local_name(name)
         if local is None and text in self._by_name:
             local = text
         candidates = self.of_scenario(scenario)
@@ -189,7 +184,7 @@ class Dataset:
             raise EpisodeNameError(
                 self.root,
                 f"episode {name} is in several scenarios ({scenarios}): name it "
-                f"{found[0].name} or give its scenario (--scenario)",
+                f"{found[0].name} or give its scenario",
             )
         raise EpisodeNameError(self.root, self._unknown(name, scenario, candidates))
 
@@ -197,11 +192,12 @@ class Dataset:
         where = f" in scenario {scenario}" if scenario else ""
         if not candidates:
             return f"no episode {name}{where}: the dataset has none"
-        other = self._by_name.get(name.strip().removeprefix(CURIE_PREFIX))
+        text, local = _local_name(name)
+        other = self._by_name.get(local or text)
         if scenario is not None and other is not None:
             return f"no episode {name}{where}: it is an episode of scenario {other.scenario}"
         words = [e.name for e in candidates] + sorted({e.id for e in candidates})
-        close = difflib.get_close_matches(name.strip().removeprefix(CURIE_PREFIX), words, n=5)
+        close = difflib.get_close_matches(local or text, words, n=5)
         first, last = candidates[0].name, candidates[-1].name
         hint = f"close matches: {', '.join(close)}" if close else f"there are {first} … {last}"
         return f"no episode {name}{where} ({len(candidates)} episodes; {hint})"
@@ -215,3 +211,15 @@ class Dataset:
             picked = {self.episode(name, scenario).iri for name in wanted}
             chosen = [e for e in chosen if e.iri in picked]
         return chosen
+
+
+def _local_name(name: str) -> tuple[str, str | None]:
+    """A name as given (stripped, without the angle brackets of an IRI) and, for the IRI or
+    the CURIE of an episode, its local name (``pancake_000003``)."""
+    text = name.strip()
+    if text.startswith("<") and text.endswith(">"):
+        text = text[1:-1]
+    for prefix in (VRLOG, CURIE_PREFIX):
+        if text.startswith(prefix):
+            return text, text.removeprefix(prefix)
+    return text, None

@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from vrdemo.dataset import Disc, Episode, Surface
+from vrdemo.dataset import Disc, Episode, EpisodeNameError, Surface
 from vrdemo.kb.raw import RawStore
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.values import Compound, to_term
@@ -212,10 +212,20 @@ class Computed:
         self.names = names  # (episode, model argument) -> [(raw name, is a particle group)]
 
     def episode(self, where: str, value: Any) -> Episode:
-        found = self.raw().episode(atom_argument(value, where, "Ep"))
-        if found is None:
-            raise PrologError("existence error", f"{where}: no episode {value!r} in the dataset")
-        return found
+        """The episode ``Ep`` denotes: its IRI (what rdf_has gives), or any other of its
+        names (``pancake_000003``, vrdemo.dataset's resolver); an unknown one is an
+        existence error listing close matches."""
+        raw = self.raw()
+        name = atom_argument(value, where, "Ep")
+        found = raw.episode(name)
+        if found is not None:
+            return found
+        text = str.__str__(name)
+        try:
+            return raw.dataset.episode(text)
+        except EpisodeNameError as error:
+            message = error.message.replace(text, shown(value), 1)  # as the rule wrote it
+            raise PrologError("existence error", f"{where}: {message}") from None
 
     def target(self, where: str, ep: Any, model: Any) -> Target:
         what = model_argument(model, where)
@@ -235,7 +245,7 @@ class Computed:
         found = self.names(episode, model)
         if not found:
             raise PrologError(
-                "existence error", f"{where}: episode {episode.id} has no model {model!r}"
+                "existence error", f"{where}: episode {episode.name} has no model {model!r}"
             )
         if len({name for name, _ in found}) > 1:
             names = ", ".join(sorted({name for name, _ in found}))

@@ -118,7 +118,14 @@ class KnowledgeBase:
 
     @property
     def episodes(self) -> dict[str, Episode]:
+        """The dataset's episodes, by IRI."""
         return self.raw().episodes
+
+    def episode(self, name: str, scenario: str | None = None) -> Episode:
+        """The episode ``name`` denotes: its folder id (with ``scenario`` when ids repeat),
+        ``pancake_000003``, the CURIE or the IRI an answer gives (vrdemo.dataset's resolver);
+        an unknown name is an EpisodeNameError listing close matches."""
+        return self.raw().dataset.episode(str.__str__(name), scenario)
 
     # -- RDF predicates --------------------------------------------------------------------
     def install_rdf(self) -> None:

@@ -3,17 +3,20 @@
     GET  /                                   the page (vrdemo/studio/static/index.html)
     GET  /studio/…, /static/…                the studio's assets, the web core's (three.js)
     GET  /api/episodes                       every episode: scenario, demonstrator, outcome
-    GET  /api/episodes/{scenario}/{id}/scene  the recorded world as a scene description
-    GET  /api/episodes/{scenario}/{id}/frames its pose frames, one binary blob (vrdemo.web.poses)
-    GET  /api/episodes/{scenario}/{id}/events its event timeline
+    GET  /api/episodes/{episode}/scene       the recorded world as a scene description
+    GET  /api/episodes/{episode}/frames      its pose frames, one binary blob (vrdemo.web.poses)
+    GET  /api/episodes/{episode}/events      its event timeline
     GET  /api/rules                          the rule files the console offers
     POST /api/query    {"rules": [...], "goal": "..."}   the answers (or the error and caret)
     POST /api/explain  {"rules": [...], "goal": "..."}   the explanation (vrdemo.logic.explain)
-    GET  /api/figures/{kind}.png[?episode=scenario/id]  shapes, pour or sauce (vrdemo.viz)
+    GET  /api/figures/{kind}.png[?episode=…]  shapes, pour or sauce (vrdemo.viz)
 
-An episode is named by its scenario and id and looked up among the episodes found: nothing a
-request says becomes a path. Files are served only from the two asset folders (Starlette's
-StaticFiles refuses paths that leave them).
+``{episode}`` is the key the listing gives (``pancake/000003``) or any name of the episode:
+``pancake_000003``, the CURIE ``vrlog:pancake_000003``, the IRI (its ``#`` written ``%23``),
+or the folder id with ``?scenario=`` where ids repeat; an unknown name is a 404 listing close
+matches. It is looked up among the episodes found: nothing a request says becomes a path.
+Files are served only from the two asset folders (Starlette's StaticFiles refuses paths that
+leave them).
 """
 
 from __future__ import annotations
@@ -32,7 +35,13 @@ from vrdemo.kb import KnowledgeBase
 from vrdemo.logic.explain import term_text
 from vrdemo.logic.terms import IRI
 from vrdemo.studio.console import Console, UnknownRules
-from vrdemo.studio.episodes import Replay, ReplayError, StudioData, UnknownEpisode
+from vrdemo.studio.episodes import (
+    Replay,
+    ReplayError,
+    StudioData,
+    UnknownEpisode,
+    episode_key,
+)
 from vrdemo.web.server import create_app, mount_assets
 
 STATIC = Path(__file__).resolve().parent / "static"
@@ -119,25 +128,22 @@ def create_studio_app(data: Path, rules: Path) -> FastAPI:
             row["why"] = studio.why(row["key"]) if row["success"] is False else None
         return out
 
-    def episode_key(scenario: str, episode: str) -> str:
-        key = f"{scenario}/{episode}"
-        if key not in studio.data.episodes:
-            raise HTTPException(404, f"no episode {key} in {studio.data.root}")
-        return key
+    def key(episode: str, scenario: str | None) -> str:
+        return episode_key(studio.data.episode(episode, scenario))
 
-    @app.get("/api/episodes/{scenario}/{episode}/scene")
-    def scene(scenario: str, episode: str) -> dict[str, Any]:
-        replay = studio.replay(episode_key(scenario, episode))
+    @app.get("/api/episodes/{episode:path}/scene")
+    def scene(episode: str, scenario: str | None = None) -> dict[str, Any]:
+        replay = studio.replay(key(episode, scenario))
         return {"scene": replay.scene, "frames": replay.count, "world": replay.world}
 
-    @app.get("/api/episodes/{scenario}/{episode}/frames")
-    def frames(scenario: str, episode: str) -> Response:
-        replay = studio.replay(episode_key(scenario, episode))
+    @app.get("/api/episodes/{episode:path}/frames")
+    def frames(episode: str, scenario: str | None = None) -> Response:
+        replay = studio.replay(key(episode, scenario))
         return Response(replay.frames, media_type="application/octet-stream")
 
-    @app.get("/api/episodes/{scenario}/{episode}/events")
-    def events(scenario: str, episode: str) -> list[dict[str, Any]]:
-        return studio.data.events(episode_key(scenario, episode))
+    @app.get("/api/episodes/{episode:path}/events")
+    def events(episode: str, scenario: str | None = None) -> list[dict[str, Any]]:
+        return studio.data.events(key(episode, scenario))
 
     @app.get("/api/rules")
     def rules_offered() -> dict[str, Any]:
@@ -158,15 +164,13 @@ def create_studio_app(data: Path, rules: Path) -> FastAPI:
             raise HTTPException(400, str(error)) from None
 
     @app.get("/api/figures/{kind}.png")
-    def figure(kind: str, episode: str | None = None) -> Response:
+    def figure(kind: str, episode: str | None = None, scenario: str | None = None) -> Response:
         from vrdemo.viz import VizError
 
         if kind not in FIGURES:
             raise HTTPException(404, f"no figure {kind!r}; the figures are {', '.join(FIGURES)}")
-        if episode is not None and episode not in studio.data.episodes:
-            raise HTTPException(404, f"no episode {episode}")
         try:
-            png = studio.figure(kind, episode)
+            png = studio.figure(kind, None if episode is None else key(episode, scenario))
         except VizError as error:
             return JSONResponse({"detail": str(error)}, status_code=404)
         return Response(png, media_type="image/png")
@@ -177,6 +181,6 @@ def create_studio_app(data: Path, rules: Path) -> FastAPI:
 
     @app.exception_handler(UnknownEpisode)
     def unknown_episode(_: Any, error: UnknownEpisode) -> JSONResponse:
-        return JSONResponse({"detail": f"no episode {error}"}, status_code=404)
+        return JSONResponse({"detail": str(error)}, status_code=404)
 
     return app

@@ -42,7 +42,7 @@ class Selection:
     skipped: list[tuple[Episode, str]] = field(default_factory=list)
 
     def notes(self) -> list[str]:
-        return [f"episode {e.id} not drawn: {why}" for e, why in self.skipped]
+        return [f"episode {e.name} not drawn: {why}" for e, why in self.skipped]
 
 
 def constant(value: Any) -> str:
@@ -62,12 +62,6 @@ def scenario_episodes(kb: KnowledgeBase, scenario: str | None) -> list[Episode]:
     return [e for e in kb.episodes.values() if scenario is None or e.scenario == scenario]
 
 
-def find_episode(kb: KnowledgeBase, name: str, scenario: str | None) -> Episode:
-    """The episode ``name`` denotes, by any of its names (vrdemo.dataset's resolver: the
-    folder id, with ``scenario`` when ids repeat, ``pancake_000003``, the CURIE, the IRI)."""
-    return kb.raw().dataset.episode(name, scenario)
-
-
 def select(
     kb: KnowledgeBase,
     scenario: str | None,
@@ -76,7 +70,7 @@ def select(
 ) -> Selection:
     """The episodes a figure draws: the one given, those the goal selects (the first answer for
     each, in answer order), else all of the scenario's."""
-    episode = find_episode(kb, episode_id, scenario) if episode_id is not None else None
+    episode = kb.episode(episode_id, scenario) if episode_id is not None else None
     if goal is None:
         episodes = [episode] if episode is not None else scenario_episodes(kb, scenario)
         if not episodes:
@@ -135,7 +129,7 @@ def complete(
     if not kept:
         raise SelectionError(
             f"nothing to draw: {why} in every selected episode "
-            f"({', '.join(e.id for e, _ in [*selection.skipped, *skipped])})"
+            f"({', '.join(e.name for e, _ in [*selection.skipped, *skipped])})"
         )
     return Selection(kept, [*selection.skipped, *skipped])
 
