@@ -21,8 +21,9 @@ def check(
     """Verify a dataset: files, stamps and hashes, tables, event graphs, step grids. Each bad
     file is printed as FILE: WHAT; the exit code is 1 when there is one."""
     from vrdemo.dataset.check import check_dataset
+    from vrdemo.recorded_world import snapshot_spec
 
-    report = check_dataset(data, hashes=hashes)
+    report = check_dataset(data, hashes=hashes, world=snapshot_spec)
     for problem in report.problems:
         typer.echo(str(problem))
     size = report.bytes_hashed / 1e6

@@ -5,8 +5,9 @@ the check goes on with the next file and the next episode, so that one run names
 file of the dataset:
 
 1. the folder holds exactly the five files (the layout's rule, vrdemo.dataset.layout);
-2. meta.json reads and validates (vrdemo.dataset.models), names the episode its folder is, and
-   its fields are those its ``meta_sha256`` was taken of;
+2. meta.json reads and validates (vrdemo.dataset.models), names the episode its folder is,
+   its world snapshot matches its ``world_sha256`` (and, for `vrdemo check`, parses as a
+   world file), and its fields are those its ``meta_sha256`` was taken of;
 3. the stamps: each data file's size and, with ``hashes``, its SHA-256 are those meta.json's
    ``files`` records (vrdemo.dataset.stamps; an episode recorded before vrdemo stamped its
    files has none: it is counted as unstamped, not as bad);
@@ -29,9 +30,10 @@ from __future__ import annotations
 import os
 import time
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -76,14 +78,21 @@ class CheckReport:
     problems: list[DatasetError] = field(default_factory=list)
 
 
-def check_dataset(root: Path, *, hashes: bool = True) -> CheckReport:
-    """Check every episode of the dataset at ``root`` (see the module's doc)."""
+WorldCheck = Callable[[Episode, dict[str, Any]], object]
+"""Validates an episode's world snapshot as a world file (vrdemo.recorded_world, which this
+package may not import), raising DatasetError naming meta.json and the field."""
+
+
+def check_dataset(
+    root: Path, *, hashes: bool = True, world: WorldCheck | None = None
+) -> CheckReport:
+    """Check every episode of the dataset at ``root`` (see the module's doc); ``world``, when
+    given, also parses each world snapshot."""
     started = time.perf_counter()
     report = CheckReport(root)
     layout = Layout(root)
     try:
-        if not root.is_dir():
-            raise DatasetError(root, "no such dataset folder")
+        layout.check_root()
         info = read_info(layout.info_path)
         scenarios = layout.scenario_dirs()
     except DatasetError as error:
@@ -98,7 +107,7 @@ def check_dataset(root: Path, *, hashes: bool = True) -> CheckReport:
         for path, episode_id in episode_folders(folder, report):
             report.episodes += 1
             episode = Episode(scenario, episode_id, str(path), info.schema_version)
-            report.problems += check_episode(episode, hashes, report)
+            report.problems += check_episode(episode, hashes, report, world)
     report.problems.sort(key=lambda problem: str(problem.path))
     report.seconds = time.perf_counter() - started
     return report
@@ -137,7 +146,9 @@ def episode_folders(scenario: Path, report: CheckReport) -> list[tuple[Path, str
     return found
 
 
-def check_episode(episode: Episode, hashes: bool, report: CheckReport) -> list[DatasetError]:
+def check_episode(
+    episode: Episode, hashes: bool, report: CheckReport, world: WorldCheck | None = None
+) -> list[DatasetError]:
     """The problems of one episode, at most one per file."""
     folder = episode.folder
     try:
@@ -165,6 +176,12 @@ def check_episode(episode: Episode, hashes: bool, report: CheckReport) -> list[D
             check_stamped_names(episode.meta_path, meta.files)
     except DatasetError as error:
         return [*problems, error]
+    try:  # the data files are checked whatever the world
+        snapshot = episode.world  # checked against its world_sha256
+        if snapshot is not None and world is not None:
+            world(episode, snapshot)
+    except DatasetError as error:
+        problems.append(error)
     if meta.files is None:
         report.unstamped += 1
     tables: dict[str, pa.Table] = {}

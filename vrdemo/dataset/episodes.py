@@ -136,14 +136,7 @@ class Dataset:
         by default, and nothing else). Raises DatasetError naming the file at fault."""
         root = Path(root)
         layout = Layout(root)
-        if not root.is_dir():
-            raise DatasetError(root, "not a folder" if root.exists() else "no such dataset folder")
-        if not layout.info_path.is_file():
-            if layout.looks_like_dataset():
-                raise DatasetError(layout.info_path, "missing (every dataset has one)")
-            raise DatasetError(
-                root, "not a vrdemo dataset (no dataset.json, no scenario=<name> folders)"
-            )
+        layout.check_root()
         info = read_info(layout.info_path)
         folders = layout.episode_folders(files)
         for scenario in sorted({f.scenario for f in folders} - set(info.scenarios)):

@@ -91,6 +91,18 @@ class Layout:
         would also find the recorder's temporary folders)."""
         return str(self.root / partition(SCENARIO_KEY, "*") / partition(EPISODE_KEY, "*") / file)
 
+    def check_root(self) -> None:
+        """Raise DatasetError unless ``root`` is a dataset's folder with its dataset.json."""
+        if not self.root.is_dir():
+            where = "not a folder" if self.root.exists() else "no such dataset folder"
+            raise DatasetError(self.root, where)
+        if not self.info_path.is_file():
+            if self.looks_like_dataset():
+                raise DatasetError(self.info_path, "missing (every dataset has one)")
+            raise DatasetError(
+                self.root, "not a vrdemo dataset (no dataset.json, no scenario=<name> folders)"
+            )
+
     def looks_like_dataset(self) -> bool:
         """Whether ``root`` has a dataset.json or a scenario folder."""
         if self.info_path.is_file():
