@@ -9,7 +9,9 @@ from pathlib import Path
 
 import pytest
 from live_helpers import RULES, WORLDS, world_spec
+from typer.testing import CliRunner
 
+from vrdemo.cli import app
 from vrdemo.dataset import DatasetError, Demonstrator
 from vrdemo.demonstrators import make_demonstrator
 from vrdemo.devices.base import DeviceError
@@ -30,7 +32,7 @@ from vrdemo.record.takes import (
     replay_episode,
     source_settings,
 )
-from vrdemo.sim import World, WorldSpec
+from vrdemo.sim import World, WorldSpec, load_world_spec
 from vrdemo.sim.outcome import world_outcome
 
 DATA_FILES = ("actions.parquet", "events.ttl", "frames.parquet", "particles.parquet")
@@ -145,3 +147,41 @@ def test_targets_scripts_are_checked(tmp_path: Path) -> None:
     script.write_text("step,x,y,z,qx,qy,qz,qw,grip\n4,0,0,1,0,0,0,1,0\n")
     with pytest.raises(DeviceError, match="the first target must be at step 0"):
         Targets.read(script)
+
+
+def test_replay_re_simulates_the_recorded_world_not_the_checkouts(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import vrdemo.demonstrators.base
+    import vrdemo.recorded_world
+    from vrdemo.cli.demonstrate import other_world
+
+    folder = cup_take(tmp_path / "takes")
+    changed = tmp_path / "worlds"
+    changed.mkdir()
+    text = (WORLDS / "cup.yaml").read_text()
+    assert "mass: 0.2" in text
+    (changed / "cup.yaml").write_text(text.replace("mass: 0.2", "mass: 0.9"))
+    for module in (vrdemo.recorded_world, vrdemo.demonstrators.base):
+        monkeypatch.setattr(module, "WORLDS", changed)
+    code = CliRunner().invoke(
+        app,
+        [
+            "replay",
+            "-d",
+            str(tmp_path / "takes"),
+            "--episode",
+            "cup_000000",
+            "--out",
+            str(tmp_path / "again"),
+        ],
+    )
+    assert code.exit_code == 0, code.output
+    again = tmp_path / "again" / "scenario=cup" / "episode=000000"
+    assert same_files(folder, again) == dict.fromkeys(DATA_FILES, True)
+    recorded = json.loads((folder / "meta.json").read_text())
+    assert json.loads((again / "meta.json").read_text())["world"] == recorded["world"]
+    # demonstrating with a recorded take's commands in another world says so
+    assert other_world(folder, world_spec("cup")) is None
+    note = other_world(folder, load_world_spec(changed / "cup.yaml"))
+    assert note is not None and "recorded in another world than 'cup'" in note

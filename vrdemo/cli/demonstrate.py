@@ -13,6 +13,7 @@ from vrdemo.cli.app import app, fail, positive
 if TYPE_CHECKING:
     from vrdemo.devices import Take
     from vrdemo.record.takes import TakeReport
+    from vrdemo.sim import WorldSpec
 
 
 def _report(report: TakeReport) -> None:
@@ -22,6 +23,25 @@ def _report(report: TakeReport) -> None:
         f"take {report.number} (seed {report.seed}): {what} — {report.sim_seconds:.1f} s "
         f"simulated at {report.realtime_factor:.2f}x real time{success}",
         err=True,
+    )
+
+
+def other_world(folder: Path, spec: WorldSpec) -> str | None:
+    """A note when the episode whose commands a take replays was recorded in another world
+    than the one demonstrated in (the take is a new episode of that world)."""
+    from vrdemo.dataset import read_meta, world_digest
+    from vrdemo.dataset.layout import META_FILE
+
+    meta_path = folder / META_FILE
+    if not meta_path.is_file():  # a bare actions.parquet
+        return None
+    meta = read_meta(meta_path, dataset_version=2)  # a meta.json without its version is of 2
+    if meta.world_sha256 == world_digest(spec.model_dump(mode="json", by_alias=True)):
+        return None
+    return (
+        f"note: {meta_path} was recorded in another world than {spec.name!r} as given here: "
+        "the take drives its commands in the world given; `vrdemo replay` re-simulates an "
+        "episode in its recorded world"
     )
 
 
@@ -71,8 +91,11 @@ def demonstrate(
     if targets is not None and targets.suffix != ".csv":  # a recorded episode's targets
         try:
             refuse_overlap(out, targets if targets.is_dir() else targets.parent)
+            note = other_world(targets if targets.is_dir() else targets.parent, spec)
         except DatasetError as error:
             fail(f"error: {error}")
+        if note:
+            typer.echo(note, err=True)
     settings = RecordSettings().with_rates(rate, particle_rate)
     try:
         chosen = make_device(device, targets=targets, dt=spec.physics.dt, host=host, port=port)
