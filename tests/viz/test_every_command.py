@@ -1,8 +1,12 @@
-"""Every command that reads a dataset (query, info, plot, render, export) takes every name of
-an episode, and meets a bad dataset with one line naming the file and what is wrong.
+"""Every command that reads a dataset (query, why, info, plot, render, export, replay, studio,
+check) meets a bad dataset with one line naming the file and what is wrong; plot, render and
+export take every name of an episode (tests/test_episode_names.py runs every command that
+takes an episode with every name).
 
 Here because the synthetic dataset of viz_data.py serves all of them: its episodes have raw
-data, event graphs and recorded worlds (docs/dataset.md).
+data, event graphs and recorded worlds (docs/dataset.md). `vrdemo replay` meets each fault
+before it simulates anything; `vrdemo check` names every bad file (the synthetic episodes'
+step grids are not a recorder's, so it names more) and exits with 1.
 """
 
 from __future__ import annotations
@@ -86,7 +90,15 @@ def commands(data: Path, out: Path) -> dict[str, list[str]]:
             "0",
         ],
         "export": ["export", "events", "--data", str(data), "--out", str(out / "e.parquet")],
+        "why": ["why", str(out / "none.dl"), "true", "--data", str(data)],
+        "replay": ["replay", "--data", str(data), "--episode", EPISODE, "--out", str(out / "r")],
+        "studio": ["studio", str(data), "--port", "0", "--rules", str(out)],
+        "check": ["check", str(data)],
     }
+
+
+READS_WORLD = {"plot", "render", "replay", "check"}
+EXIT_CODE = {"check": 1}  # check names every fault; the others stop at the first
 
 
 def folder(data: Path) -> Path:
@@ -121,12 +133,14 @@ def extra_file(data: Path) -> tuple[Path, str]:
 
 
 def dataset_version(data: Path) -> tuple[Path, str]:
+    """A dataset of schema 1, which had no actions.parquet: refused, not migrated."""
     path = data / "dataset.json"
-    path.write_text(json.dumps(json.loads(path.read_text()) | {"schema_version": 7}))
-    return path, "schema_version: 7, but this vrdemo reads schema 3"
+    path.write_text(json.dumps(json.loads(path.read_text()) | {"schema_version": 1}))
+    return path, "schema_version: 1, but this vrdemo reads schema 3 (and 2 through a migration)"
 
 
 def meta_version(data: Path) -> tuple[Path, str]:
+    """An episode of a later vrdemo's schema."""
     path = edit_meta(data, lambda meta: meta.update(schema_version=7))
     return path, "schema_version: 7, but this vrdemo reads schema 3"
 
@@ -149,17 +163,25 @@ WORLD_FAULTS = [bad_world, edited_world]  # only the commands that draw the worl
 
 
 @pytest.mark.parametrize("fault", DATASET_FAULTS + WORLD_FAULTS, ids=lambda f: f.__name__)
-@pytest.mark.parametrize("command", ["query", "info", "plot", "render", "export"])
-def test_a_bad_dataset_is_one_line_naming_the_file(synthetic, tmp_path, fault, command):
-    if fault in WORLD_FAULTS and command not in ("plot", "render"):
-        pytest.skip(f"{command} does not read the world")
+@pytest.mark.parametrize("command", list(commands(Path(), Path())))
+def test_a_bad_dataset_is_one_line_naming_the_file(
+    synthetic, tmp_path, monkeypatch, fault, command
+):
+    if fault in WORLD_FAULTS and command not in READS_WORLD:
+        pytest.skip(f"{command} does not read the world (the studio: tests/studio)")
     data = Path(
         shutil.copytree(synthetic[0], tmp_path / "data", ignore=shutil.ignore_patterns(".*"))
     )
     (tmp_path / "none.dl").write_text("")
     path, message = fault(data)
+
+    def serving(_: float) -> None:  # a studio that serves a bad dataset stops at once
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("vrdemo.cli.studio.time.sleep", serving)
     code, output = run(*commands(data, tmp_path)[command])
-    flat = " ".join(output.split())
-    assert code == 2, output
-    assert f"{path}: {message}" in flat, output
+    lines = [" ".join(line.split()) for line in output.splitlines()]
+    assert code == EXIT_CODE.get(command, 2), output
+    assert any(f"{path}: {message}" in line for line in lines), output
     assert "Traceback" not in output
+    assert not (tmp_path / "r").exists()
