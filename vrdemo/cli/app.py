@@ -6,6 +6,10 @@ import typer
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
 
+EPISODE_NAMES = "000003 (with --scenario where ids repeat), pancake_000003, its CURIE or IRI"
+EPISODE_HELP = f"The episode: {EPISODE_NAMES}."
+SCENARIO_HELP = "The scenario of --episode, where episode ids repeat across scenarios."
+
 
 @app.callback()
 def main() -> None:

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from vrdemo.cli.app import app, fail, positive
+from vrdemo.cli.app import EPISODE_HELP, SCENARIO_HELP, app, fail, positive
 
 if TYPE_CHECKING:
     from vrdemo.devices import Take
@@ -139,13 +139,9 @@ def demonstrate(
 @app.command()
 def replay(
     data: Annotated[Path, typer.Option("--data", "-d", help="The dataset of the episode.")],
-    episode: Annotated[
-        str, typer.Option(help="The episode: 000003, pancake_000003, its CURIE or IRI.")
-    ],
+    episode: Annotated[str, typer.Option(help=EPISODE_HELP)],
     out: Annotated[Path, typer.Option("--out", help="Dataset folder to record it into.")],
-    scenario: Annotated[
-        str | None, typer.Option(help="The scenario, where episode ids repeat.")
-    ] = None,
+    scenario: Annotated[str | None, typer.Option(help=SCENARIO_HELP)] = None,
     frame_rate: Annotated[
         float | None,
         typer.Option(callback=positive, help="Frames per simulated second [the episode's]."),

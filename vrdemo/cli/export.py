@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from vrdemo.cli.app import app, fail
+from vrdemo.cli.app import EPISODE_NAMES, app, fail
 
 
 class ExportKind(StrEnum):
@@ -34,7 +34,8 @@ def export(
         str | None, typer.Option("--scenario", help="Only this scenario's episodes.")
     ] = None,
     episode: Annotated[
-        list[str] | None, typer.Option("--episode", help="Only these episode ids (repeatable).")
+        list[str] | None,
+        typer.Option("--episode", help=f"Only this episode (repeatable): {EPISODE_NAMES}."),
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing OUT.")] = False,
     cameras: Annotated[

@@ -8,8 +8,10 @@ from typing import Annotated
 
 import typer
 
-from vrdemo.cli.app import app, fail, positive
+from vrdemo.cli.app import EPISODE_HELP, SCENARIO_HELP, app, fail, positive
 from vrdemo.logic import RuleError
+
+WORLD_HELP = "Draw in this world file (default: the world the episode was recorded in)."
 
 
 class PlotKind(StrEnum):
@@ -25,9 +27,7 @@ def plot(
     kind: Annotated[PlotKind, typer.Argument(help="The figure to draw.")],
     data: Annotated[Path, typer.Option("--data", "-d", help="Dataset folder.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="FILE.png (an SVG is written beside)")],
-    episode: Annotated[
-        str | None, typer.Option("--episode", "-e", help="Episode folder id, e.g. 000003.")
-    ] = None,
+    episode: Annotated[str | None, typer.Option("--episode", "-e", help=EPISODE_HELP)] = None,
     goal: Annotated[
         str | None,
         typer.Option("--goal", "-g", help="Draw what this goal selects (binds Ep; T, Start, End)."),
@@ -35,16 +35,12 @@ def plot(
     rules: Annotated[
         list[Path] | None, typer.Option("--rules", help="More rule files for --goal.")
     ] = None,
-    world: Annotated[
-        Path | None, typer.Option(help="World file (default: worlds/<scenario>.yaml).")
-    ] = None,
+    world: Annotated[Path | None, typer.Option(help=WORLD_HELP)] = None,
     model: Annotated[
         str | None, typer.Option(help="trajectory: this model instead of the scenario's tool.")
     ] = None,
     link: Annotated[str, typer.Option(help="trajectory: the model's link.")] = "base",
-    scenario: Annotated[
-        str | None, typer.Option(help="The scenario of --episode, when ids repeat across them.")
-    ] = None,
+    scenario: Annotated[str | None, typer.Option(help=SCENARIO_HELP)] = None,
 ) -> None:
     """Draw a figure of a dataset: timeline, trajectory, shapes, pour or sauce."""
     from vrdemo.kb import DatasetError
@@ -70,7 +66,7 @@ def plot(
 @app.command(name="render")
 def render_command(
     data: Annotated[Path, typer.Option("--data", "-d", help="Dataset folder.")],
-    episode: Annotated[str, typer.Option("--episode", "-e", help="Episode folder id.")],
+    episode: Annotated[str, typer.Option("--episode", "-e", help=EPISODE_HELP)],
     out: Annotated[Path, typer.Option("--out", "-o", help="FILE.gif, FILE.mp4 or a folder.")],
     fps: Annotated[float, typer.Option(callback=positive, help="Frames per second.")] = 10.0,
     width: Annotated[int, typer.Option(min=16, help="Frame width (pixels).")] = 320,
@@ -79,12 +75,8 @@ def render_command(
     end: Annotated[
         float | None, typer.Option(help="Stop at this simulated second (default: the end).")
     ] = None,
-    world: Annotated[
-        Path | None, typer.Option(help="World file (default: worlds/<scenario>.yaml).")
-    ] = None,
-    scenario: Annotated[
-        str | None, typer.Option(help="The scenario of --episode, when ids repeat across them.")
-    ] = None,
+    world: Annotated[Path | None, typer.Option(help=WORLD_HELP)] = None,
+    scenario: Annotated[str | None, typer.Option(help=SCENARIO_HELP)] = None,
 ) -> None:
     """Render an episode from its logged poses (PyBullet TinyRenderer, no display)."""
     from vrdemo.kb import DatasetError
