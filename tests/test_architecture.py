@@ -3,7 +3,7 @@
 Every ``import vrdemo.<package>`` (at any depth, also inside functions) of every module is
 checked against the table. A package missing from the table is not checked; one that is in
 it may import only what its row names (``vrdemo`` itself is the version and the public API).
-A row may also be a module of vrdemo's top level (``recorded_world``).
+A row may also be a module of vrdemo's top level (``outputs``, ``recorded_world``).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ MAY_IMPORT: dict[str, set[str]] = {
     "web": {"sim"},
     "devices": {"sim", "web", "dataset"},
     "record": {"vrdemo", "sim", "demonstrators", "devices", "dataset", "ontology"},
+    "outputs": {"dataset"},
     "recorded_world": {"sim", "dataset"},
     "export": {"vrdemo", "kb", "dataset", "ontology", "outputs", "viz", "sim", "recorded_world"},
     "viz": {"kb", "logic", "sim", "dataset", "outputs", "recorded_world"},
