@@ -71,3 +71,23 @@ def test_the_table_names_real_packages() -> None:
         (PACKAGE / package / "__init__.py").is_file() or (PACKAGE / f"{package}.py").is_file()
         for package in MAY_IMPORT
     )
+
+
+def test_the_code_cites_only_documents_the_repository_has() -> None:
+    """The code once cited sections of a design document the repository does not have; what
+    was true of it is in docs/architecture.md (and each stage's docs/ page)."""
+    root = PACKAGE.parent
+    missing = "DESIGN" + ".md"
+    texts = [root / "README.md"] + [
+        path
+        for folder in ("vrdemo", "tests", "bench", "docs", "rules", "worlds", ".ci")
+        for path in sorted((root / folder).rglob("*"))
+        if path.is_file() and path.suffix in {".py", ".md", ".dl", ".yaml", ".sh", ""}
+    ]
+    cited = [
+        f"{path.relative_to(root)}:{number}"
+        for path in texts
+        for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1)
+        if missing in line
+    ]
+    assert not cited, cited
