@@ -11,20 +11,17 @@ re-simulate them.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import pyarrow.parquet as pq
 import pytest
 import typer
+from short_task import record_short
 from typer.testing import CliRunner
 
 from vrdemo.cli import app
 from vrdemo.cli.export import ExportKind
 from vrdemo.kb import KnowledgeBase
-from vrdemo.record import RecordSettings, record_dataset, task_scenario
-from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
 STEPS = 120  # one simulated second at dt = 1/120 s
 IRI = "http://vrdemo.org/kb/log#pizza_000000"
@@ -38,27 +35,11 @@ NAMES = {
 }
 
 
-@dataclass(frozen=True)
-class Short:
-    """A task's scenario whose demonstrations stop after STEPS physics steps."""
-
-    name: str
-
-    def build(self, seed: int) -> tuple[WorldLike, DemonstratorLike]:
-        world, demo = task_scenario(self.name).build(seed)
-        demo.max_steps = STEPS  # type: ignore[misc]
-        return world, demo
-
-    def outcome(self, world: WorldLike) -> dict[str, Any]:
-        return task_scenario(self.name).outcome(world)
-
-
 @pytest.fixture(scope="module")
 def data(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("names") / "data"
     for task in ("pancake", "pizza"):
-        results = list(record_dataset(Short(task), root, 1, 3, RecordSettings(), jobs=1))
-        assert not [r.error for r in results if r.error]
+        record_short(root, task, STEPS, 1, 3)
     return root
 
 

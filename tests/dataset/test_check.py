@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import json
 import shutil
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from short_task import record_short
 from typer.testing import CliRunner
 
 from vrdemo.cli import app
@@ -24,35 +24,16 @@ from vrdemo.dataset.check import check_dataset
 from vrdemo.dataset.errors import DatasetError
 from vrdemo.dataset.stamps import STAMPED_FILES, file_sha256
 from vrdemo.export import export_lerobot
-from vrdemo.record import RecordSettings, record_dataset, task_scenario
-from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
 SAMPLE = Path(__file__).resolve().parents[2] / "data" / "sample"
 IRI = "http://vrdemo.org/kb/log#pancake_"
 runner = CliRunner()
 
 
-@dataclass(frozen=True)
-class Short:
-    """The pancake task cut to its first 60 physics steps (half a simulated second)."""
-
-    name: str = "pancake"
-
-    def build(self, seed: int) -> tuple[WorldLike, DemonstratorLike]:
-        world, demo = task_scenario(self.name).build(seed)
-        demo.max_steps = 60  # type: ignore[misc]
-        return world, demo
-
-    def outcome(self, world: WorldLike) -> dict[str, Any]:
-        return task_scenario(self.name).outcome(world)
-
-
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    root = tmp_path_factory.mktemp("check") / "recorded"
-    results = list(record_dataset(Short(), root, 3, 5, RecordSettings(), jobs=1))
-    assert not [r.error for r in results if r.error]
-    return root
+    # the pancake task cut to its first 60 physics steps (half a simulated second)
+    return record_short(tmp_path_factory.mktemp("check") / "recorded", "pancake", 60, 3, 5)
 
 
 def copy(source: Path, to: Path) -> Path:

@@ -3,55 +3,32 @@ pancake episodes recorded once per test session (real physics, cut short)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import pytest
+from short_task import record_short
 
 from vrdemo.export import export_lerobot
-from vrdemo.record import RecordSettings, record_dataset, task_scenario
-from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
 SAMPLE = Path(__file__).resolve().parents[2] / "data" / "sample"
 SHORT_STEPS = 150  # 1.25 simulated seconds at dt = 1/120 s
-
-
-@dataclass(frozen=True)
-class ShortScenario:
-    """A task's scenario whose demonstrations stop after SHORT_STEPS physics steps."""
-
-    name: str
-
-    def build(self, seed: int) -> tuple[WorldLike, DemonstratorLike]:
-        world, demo = task_scenario(self.name).build(seed)
-        demo.max_steps = SHORT_STEPS  # type: ignore[misc]
-        return world, demo
-
-    def outcome(self, world: WorldLike) -> dict[str, Any]:
-        return task_scenario(self.name).outcome(world)
-
-
-def record_short(root: Path, episodes: int) -> Path:
-    results = list(
-        record_dataset(ShortScenario("pancake"), root, episodes, 11, RecordSettings(), jobs=1)
-    )
-    errors = [r.error for r in results if r.error]
-    assert not errors, errors
-    return root
 
 
 @pytest.fixture(scope="session")
 def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if (SAMPLE / "dataset.json").is_file():
         return SAMPLE
-    return record_short(tmp_path_factory.mktemp("export-source") / "short", 3)
+    return record_short(
+        tmp_path_factory.mktemp("export-source") / "short", "pancake", SHORT_STEPS, 3, 11
+    )
 
 
 @pytest.fixture(scope="session")
 def short_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Two short pancake episodes (SHORT_STEPS each), for exports that cost per frame."""
-    return record_short(tmp_path_factory.mktemp("export-short") / "short", 2)
+    return record_short(
+        tmp_path_factory.mktemp("export-short") / "short", "pancake", SHORT_STEPS, 2, 11
+    )
 
 
 CAMERA_SIZE = (64, 64)
