@@ -203,3 +203,47 @@ def test_the_knowledge_base_takes_every_name(data: Path) -> None:
     assert answer["P"] == kb.ask(f"pose_at('{IRI}', hand, 0.5, P)")[0]["P"]
     with pytest.raises(Exception, match=r"pose_at/4: no episode pizza_00000 \(2 episodes; close"):
         kb.ask("pose_at(pizza_00000, hand, 0.5, P)")
+
+
+def as_schema_2(data: Path, to: Path) -> Path:
+    """A copy of ``data`` as vrdemo recorded it before schema 3: meta.json without its version,
+    its demonstrator and its world (the files' stamps, which schema 2 did not have either)."""
+    import json
+    import shutil
+
+    copy = Path(shutil.copytree(data, to, ignore=shutil.ignore_patterns(".*")))
+    info = json.loads((copy / "dataset.json").read_text())
+    (copy / "dataset.json").write_text(json.dumps(info | {"schema_version": 2}))
+    for path in copy.glob("scenario=*/episode=*/meta.json"):
+        meta = json.loads(path.read_text())
+        for key in ("schema_version", "demonstrator", "world", "world_sha256", "files"):
+            meta.pop(key, None)
+        meta.pop("meta_sha256", None)
+        path.write_text(json.dumps(meta, indent=2))
+    return copy
+
+
+def test_a_schema_2_dataset_reads_through_the_migration(data: Path, tmp_path: Path) -> None:
+    """Every command reads a dataset of schema 2; those that rebuild the scene use the
+    checkout's world file of the scenario, and say so; a replay of it is the episode."""
+    old = as_schema_2(data, tmp_path / "old")
+    (tmp_path / "rules.dl").write_text("")
+    code, output = run(["query", str(tmp_path / "rules.dl"), "-d", str(old), "-g", "true"])
+    assert code == 0, output
+    trajectory = ["plot", "trajectory", "-d", str(old), "-o", str(tmp_path / "t.png")]
+    code, output = run([*trajectory, "-e", "pizza_000000", "-g", "Start = 0.0, End = 0.9"])
+    assert code == 0 and "keeps no world snapshot (episodes of schema 2" in output, output
+    for command in ("plot", "render", "replay", "export events"):
+        recipe, suffix, check = RECIPES[command]
+        out = tmp_path / command
+        code, output = run(recipe(old, out, ["vrlog:pizza_000000"]))
+        assert code == 0, output
+        check(Path(f"{out}{suffix}"))
+        if command in ("render", "replay"):
+            assert "keeps no world snapshot (episodes of schema 2" in output, command
+    replayed = tmp_path / "replay" / "scenario=pizza" / "episode=000000"
+    source = old / "scenario=pizza" / "episode=000000"
+    for name in ("frames.parquet", "actions.parquet", "particles.parquet", "events.ttl"):
+        assert (replayed / name).read_bytes() == (source / name).read_bytes(), name
+    code, output = run(["check", str(old)])
+    assert code == 0, output
