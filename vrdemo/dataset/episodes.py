@@ -164,6 +164,9 @@ class Dataset:
         text, local = _local_name(name)
         if local is None and text in self._by_name:
             local = text
+        named = self._by_name.get(local) if local is not None else None
+        if named is not None and scenario in (None, named.scenario):
+            return named  # one lookup: computed predicates resolve names per call
         candidates = self.of_scenario(scenario)
         if local is not None:
             found = [e for e in candidates if e.name == local]
