@@ -24,13 +24,24 @@ per world:
 - RTF: simulated seconds per CPU second of the recorded runs (one core);
 - bytes/sim s: bytes written per simulated second.
 
+With `--executor pool|ray` it measures instead how fast whole recordings go: `record_dataset`
+of the same episodes (pancake, base seed `--seed`) into a fresh dataset, by the local process
+pool (`--jobs`) or by Ray tasks (`--ray`, a Ray started here with as many CPUs as workers), with
+1 and 2 workers, in episodes per minute of wall time (this is parallelism, so wall time: the
+load of other processes shows, and the load average is printed). `ray` measures the pool too,
+as its peer in the same run; arms alternate, repeated `--repeat` times, the fastest kept. Ray's
+start and its workers' first import are left out (a warm-up round); every arm's episodes are
+checked to be the pool's, byte for byte.
+
     .venv/bin/python bench/record.py [--episodes 3] [--repeat 5] [--seed 0] [--rate 60]
         [--particle-rate 30] [--detect-rate 20]
+    .venv/bin/python bench/record.py --executor ray [--episodes 6] [--repeat 2]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import tempfile
 import time
@@ -39,7 +50,14 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from vrdemo.record import DEFAULT_THRESHOLDS, RecordSettings, TaskScenario, episode_seed, run_bare
+from vrdemo.record import (
+    DEFAULT_THRESHOLDS,
+    RecordSettings,
+    TaskScenario,
+    episode_seed,
+    record_dataset,
+    run_bare,
+)
 from vrdemo.record.dataset import episode_id
 from vrdemo.record.episode import (
     DEFAULT_LOG_RATE_HZ,
@@ -49,6 +67,7 @@ from vrdemo.record.episode import (
     run_demonstration,
     write_episode,
 )
+from vrdemo.record.executors import Executor, LocalProcesses, RayCluster
 from vrdemo.record.scenarios import task_names
 from vrdemo.record.world_api import DemonstratorLike, WorldLike
 
@@ -139,6 +158,67 @@ def recorded_run(
     )
 
 
+def timed_recording(executor: Executor, episodes: int, seed: int, out: Path) -> float:
+    """Wall seconds to record `episodes` pancake episodes into the fresh folder `out`."""
+    began = time.perf_counter()
+    results = list(
+        record_dataset(TaskScenario("pancake"), out, episodes, seed, RecordSettings(),
+                       executor=executor)
+    )  # fmt: skip
+    spent = time.perf_counter() - began
+    if errors := [r.error for r in results if r.error]:
+        raise RuntimeError(f"episodes failed: {errors}")
+    return spent
+
+
+def episode_bytes(dataset: Path) -> dict[str, bytes]:
+    return {
+        str(f.relative_to(dataset)): f.read_bytes()
+        for f in sorted(dataset.glob("scenario=*/episode=*/*"))
+    }
+
+
+def throughput(kind: str, episodes: int, seed: int, repeat: int) -> None:
+    """Episodes per minute of `record_dataset` with 1 and 2 workers (see the module doc)."""
+    arms: list[tuple[str, int]] = [("pool", 1), ("pool", 2)]
+    if kind == "ray":
+        import ray
+
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+        arms += [("ray", 1), ("ray", 2)]
+    print("load average at the start: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
+    best: dict[tuple[str, int], float] = {}
+    reference: dict[str, bytes] | None = None
+    with tempfile.TemporaryDirectory() as temp:
+        if kind == "ray":  # Ray's workers start and import vrdemo.sim: not part of the rate
+            timed_recording(RayCluster(workers=2), 2, seed + 1, Path(temp) / "warm-up")
+        for round_ in range(repeat):
+            order = arms if round_ % 2 == 0 else arms[::-1]
+            for name, workers in order:
+                out = Path(temp) / f"{name}-{workers}-{round_}"
+                runner: Executor = (
+                    LocalProcesses(workers) if name == "pool" else RayCluster(workers=workers)
+                )
+                spent = timed_recording(runner, episodes, seed, out)
+                best[(name, workers)] = min(best.get((name, workers), spent), spent)
+                files = episode_bytes(out)
+                if reference is None:
+                    reference = files
+                elif files != reference:
+                    raise RuntimeError(f"{name} with {workers} workers recorded other episodes")
+                shutil.rmtree(out)
+    print("load average at the end: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
+    print(f"\nrecording {episodes} pancake episodes, fastest of {repeat}, wall time")
+    print("| executor | workers | wall s | episodes/min | vs 1 worker | vs pool |")
+    print("|---|---|---|---|---|---|")
+    for name, workers in arms:
+        spent = best[(name, workers)]
+        rate = 60.0 * episodes / spent
+        scaling = best[(name, 1)] / spent
+        peer = best[("pool", workers)] / spent
+        print(f"| {name} | {workers} | {spent:.1f} | {rate:.2f} | {scaling:.2f}x | {peer:.2f} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=3)
@@ -151,7 +231,13 @@ def main() -> None:
     parser.add_argument(
         "--detect-rate", type=float, default=DEFAULT_THRESHOLDS.detect_rate_hz, help="(Hz)"
     )
+    parser.add_argument(
+        "--executor", choices=("pool", "ray"), help="measure whole recordings' throughput"
+    )
     args = parser.parse_args()
+    if args.executor is not None:
+        throughput(args.executor, args.episodes, args.seed, args.repeat)
+        return
     thresholds = replace(DEFAULT_THRESHOLDS, detect_rate_hz=args.detect_rate)
     settings = RecordSettings(args.rate, args.particle_rate, thresholds)
     rows = []

@@ -17,7 +17,26 @@ def record(
     count: Annotated[int, typer.Option("-n", "--count", min=1, help="episodes 0..N-1")],
     out: Annotated[Path, typer.Option("--out", help="dataset folder (created if missing)")],
     seed: Annotated[int, typer.Option("--seed", min=0, help="base seed of the episodes")] = 0,
-    jobs: Annotated[int, typer.Option("--jobs", min=1, help="parallel processes")] = 1,
+    jobs: Annotated[
+        int | None,
+        typer.Option(
+            "--jobs", min=1, help="parallel processes [1]; with --ray, episodes in flight"
+        ),
+    ] = None,
+    ray: Annotated[
+        bool,
+        typer.Option(
+            "--ray",
+            help="episodes as Ray tasks: a Ray started here, or RAY_ADDRESS's cluster "
+            "(pip install -e '.[ray]')",
+        ),
+    ] = False,
+    ray_address: Annotated[
+        str | None,
+        typer.Option(
+            "--ray-address", help="the Ray cluster to run the episodes on (implies --ray)"
+        ),
+    ] = None,
     rate: Annotated[
         float | None,
         typer.Option("--rate", callback=positive, help="frames per simulated second [30]"),
@@ -37,6 +56,7 @@ def record(
         record_dataset,
         task_scenario,
     )
+    from vrdemo.record.executors import Executor, LocalProcesses, RayCluster, RayUnavailable
     from vrdemo.record.report import follow, print_summary
 
     console = Console(stderr=True)
@@ -47,7 +67,15 @@ def record(
     if out.exists() and not out.is_dir():
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
     settings = RecordSettings().with_rates(rate, particle_rate)
-    results = record_dataset(scenario, out, count, seed, settings, jobs)
+    executor: Executor = LocalProcesses(jobs or 1)
+    if ray or ray_address is not None:
+        executor = RayCluster(ray_address, jobs)
+        try:
+            executor.connect()  # before the dataset is touched
+        except RayUnavailable as error:
+            console.print(f"[red]error:[/red] {error}")
+            raise typer.Exit(2) from None
+    results = record_dataset(scenario, out, count, seed, settings, executor=executor)
     try:
         summary = follow(results, count, console)
     except (DatasetError, OSError) as error:  # a dataset folder we cannot continue or write

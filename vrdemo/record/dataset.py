@@ -3,16 +3,16 @@
 Episode i of a run with base seed S is named `f"{i:06d}"` and seeded by `episode_seed(S, i)`,
 so `-n 10` then `-n 20` records the same first ten. An episode folder exists only when it
 is complete (vrdemo.record.episode.write_episode); re-running skips complete episodes and
-removes temporary folders that dead recordings left behind. Every episode runs in its own
-child process (vrdemo.record.isolation): a crash in PyBullet costs that episode only.
+removes temporary folders that dead recordings left behind. The episodes run on an executor
+(vrdemo.record.executors): local child processes (`--jobs`), where a crash in PyBullet costs
+that episode only, or the tasks of a Ray cluster (`--ray`).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +29,8 @@ from vrdemo.record.episode import (
     run_demonstration,
     write_episode,
 )
-from vrdemo.record.isolation import run_isolated
+from vrdemo.record.executors import EpisodeJob, Executor, LocalProcesses
+from vrdemo.record.machine import machine_facts
 from vrdemo.record.scenarios import Scenario
 
 
@@ -154,38 +155,16 @@ def record_dataset(
     base_seed: int,
     settings: RecordSettings,
     jobs: int = 1,
+    executor: Executor | None = None,
 ) -> Iterator[EpisodeResult]:
-    """Record episodes 0..count-1 (skipping complete ones), yielding each result as it ends."""
+    """Record episodes 0..count-1 (skipping complete ones), yielding each result as it ends;
+    the episodes run on `executor` (default: `jobs` local processes)."""
+    dataset = dataset.resolve()  # the same folder for every worker, whatever its directory
     prepare_dataset(dataset, scenario.name)
     todo = [i for i in range(count) if not check_episode(dataset, scenario.name, i, base_seed)]
     for i in range(count):
         if i not in todo:
             yield EpisodeResult(scenario.name, episode_id(i), True, None, 0.0, 0.0)
-    yield from run_isolated(
-        (
-            (
-                partial(record_one, scenario, dataset, i, base_seed, settings),
-                _crashed(scenario, i, base_seed),
-            )
-            for i in todo
-        ),
-        jobs,
-    )
-
-
-def _crashed(
-    scenario: Scenario, index: int, base_seed: int
-) -> Callable[[int | None], EpisodeResult]:
-    """The result of an episode whose process died (a fault in PyBullet, or killed)."""
-
-    def result(exit_code: int | None) -> EpisodeResult:
-        how = (
-            f"signal {-exit_code}"
-            if exit_code is not None and exit_code < 0
-            else f"exit code {exit_code}"
-        )
-        seed = episode_seed(base_seed, index)
-        message = f"the episode's process died ({how}) recording seed {seed} (index {index})"
-        return EpisodeResult(scenario.name, episode_id(index), False, None, 0.0, 0.0, message)
-
-    return result
+    machine_facts()  # measured once here, inherited by the forked episodes
+    runner = executor if executor is not None else LocalProcesses(jobs)
+    yield from runner.run([EpisodeJob(scenario, dataset, i, base_seed, settings) for i in todo])

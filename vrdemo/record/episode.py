@@ -268,3 +268,19 @@ def write_episode(
         stamped = sealed(meta.model_copy(update={"files": stamp_files(temp)}))  # written last
         (temp / META_FILE).write_text(dump(stamped), encoding="utf-8")
     return final
+
+
+def install_episode(
+    dataset: Path, scenario: str, episode_id: str, files: Mapping[str, bytes]
+) -> Path:
+    """Put an episode recorded elsewhere (its files' bytes) into place, atomically as
+    `write_episode` does; an episode already complete here is kept as it is."""
+    final = Layout(dataset).episode_dir(scenario, episode_id)
+    if final.exists():
+        return final
+    with atomic_folder(final) as temp:
+        for name, data in files.items():
+            if Path(name).name != name or name.startswith("."):
+                raise ValueError(f"episode {episode_id}: not a file name: {name!r}")
+            (temp / name).write_bytes(data)
+    return final
