@@ -24,6 +24,7 @@ import pybullet as p
 from vrdemo.sim.surface import TopFace
 
 DT = 1.0 / 240.0
+BULLET_CONTACT_BREAKING = 0.02  # Bullet's default
 TABLE_TOP = 0.0
 
 
@@ -180,7 +181,12 @@ HAND_ON_BLOCK = (0.0, 0.0, BLOCK_HALF * 2 + 0.045)
 def build_scene(kind: str, seed: int = 0, tilt_deg: float = 150.0) -> FakeWorld:
     client = p.connect(p.DIRECT)
     p.setGravity(0, 0, -9.81, physicsClientId=client)
-    p.setPhysicsEngineParameter(fixedTimeStep=DT, physicsClientId=client)
+    # PyBullet's contact breaking threshold is one for the whole process (Bullet's
+    # gContactBreakingThreshold), whichever client set it last: set, never inherited from a
+    # world built before in the same process (a test's, or a Ray worker's previous episode).
+    p.setPhysicsEngineParameter(
+        fixedTimeStep=DT, contactBreakingThreshold=BULLET_CONTACT_BREAKING, physicsClientId=client
+    )
     rng = np.random.default_rng(seed)
     table = _box(client, (0.6, 0.6, 0.02), (0, 0, TABLE_TOP - 0.02))
     # The fingers' inner faces touch the block's sides (0.2 mm overlap) when closed.

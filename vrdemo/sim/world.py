@@ -93,6 +93,8 @@ class World:
         pb.setPhysicsEngineParameter(
             fixedTimeStep=physics.dt,
             numSolverIterations=physics.solver_iterations,
+            # One value for the whole process in PyBullet (the last client's): set by every
+            # world, so that a process recording many (a Ray worker) gives each its own.
             contactBreakingThreshold=physics.particle_contact_threshold,
             deterministicOverlappingPairs=1,
             physicsClientId=self.client,
