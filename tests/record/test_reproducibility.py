@@ -7,6 +7,7 @@
   AVX-512 kernel of a dot product made data/sample's episodes).
 - The limit: the C math library. Its other variant (glibc's, for CPUs without FMA) changes
   the episode, and the `libm` fact in meta.json tells the two apart.
+- Why a replay carries no state snapshots: PyBullet's restore does not continue the run.
 """
 
 from __future__ import annotations
@@ -22,9 +23,12 @@ from typing import Any
 
 import numpy as np
 import pytest
-from short_episode import CASES, first_difference, record_short
+from short_episode import BASE_SEED, CASES, first_difference, record_short
 
+from vrdemo.record import TaskScenario, episode_seed
 from vrdemo.record.machine import REQUIRED, differences, machine_facts
+from vrdemo.sim.bullet import pb
+from vrdemo.sim.digest import state_digest
 
 FIXTURE = Path(__file__).parents[1] / "fixtures" / "reproducibility" / "elsewhere.json"
 HERE = Path(__file__).parent
@@ -147,3 +151,25 @@ def test_machine_facts_name_what_differs() -> None:
         f"libm: not recorded → {here['libm']}",
         f"pybullet: 3.2.6 → {here['pybullet']}",
     ]
+
+
+def test_a_restored_pybullet_state_does_not_continue_the_run_it_was_saved_from() -> None:
+    # Why a replay re-simulates from the seed or the take's commands and carries no state
+    # snapshots (docs/reproducibility.md): PyBullet's own saveState/restoreState, in the same
+    # process, gives another next step than the run it saved (its solver's warm start and the
+    # contact manifolds are not part of the state). Should this ever fail, snapshots would be
+    # worth carrying.
+    scenario = TaskScenario("pancake")
+    world, demo = scenario.build(episode_seed(BASE_SEED, 0))
+    try:
+        for _ in range(240):  # the hand on its way, the bottle and the pan resting on the table
+            demo.act()
+            world.step()
+        saved = pb.saveState(physicsClientId=world.client)
+        pb.stepSimulation(physicsClientId=world.client)
+        continued = state_digest(world.client)
+        pb.restoreState(stateId=saved, physicsClientId=world.client)
+        pb.stepSimulation(physicsClientId=world.client)
+        assert state_digest(world.client) != continued
+    finally:
+        world.close()
