@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -34,6 +35,8 @@ COUNT, SEED, STEPS = 4, 3, 480
 FILES = {"frames.parquet", "particles.parquet", "actions.parquet", "events.ttl", "meta.json"}
 #: Seconds for Ray to start or to end what it ran (generous: the machine may be loaded).
 RAY_WAIT_S = 180
+#: The cluster's object store (Ray's default is 30 % of the memory): episodes of a few MB pass.
+OBJECT_STORE_BYTES = 200_000_000
 
 # A driver: joins the cluster at ADDRESS (or starts a Ray of two CPUs here when it is "-"),
 # then records into each folder given as OUT=MODE: "shared" (tasks write in place),
@@ -124,10 +127,13 @@ def cluster() -> Iterator[Cluster]:
         pytest.skip("the cluster's processes are found (and ended) through /proc")
     port = _free_port()
     temp = tempfile.mkdtemp(prefix="vrray-")  # short: Ray's socket paths must fit 107 bytes
-    ray = Path(sys.executable).with_name("ray")
+    ray = Path(sys.executable).with_name("ray")  # the venv's, else the one on PATH
+    if not ray.exists():
+        ray = Path(shutil.which("ray") or "ray")
     start = [str(ray), "start", "--head", "--block", "--num-cpus", "2", "--port", str(port),
              "--node-ip-address", "127.0.0.1", "--temp-dir", temp,
-             "--include-dashboard", "false", "--disable-usage-stats"]  # fmt: skip
+             "--include-dashboard", "false", "--disable-usage-stats",
+             "--object-store-memory", str(OBJECT_STORE_BYTES)]  # fmt: skip
     head = subprocess.Popen(
         start,
         env=_env(),  # the cluster's workers import fake_scenes, as every node imports vrdemo
