@@ -38,10 +38,11 @@ RAY_WAIT_S = 180
 #: The cluster's object store (Ray's default is 30 % of the memory): episodes of a few MB pass.
 OBJECT_STORE_BYTES = 200_000_000
 
-# A driver: joins the cluster at ADDRESS (or starts a Ray of two CPUs here when it is "-"),
-# then records into each folder given as OUT=MODE: "shared" (tasks write in place),
-# "streamed" (every task sends its files back, as on a node without the shared storage) or
-# "crashing" (two episodes; the first, of an odd seed, dies of a segfault).
+# A driver: joins the cluster at ADDRESS (when it is "-": the cluster of RAY_ADDRESS, else a
+# Ray of two CPUs started here), then records into each folder given as OUT=MODE: "shared"
+# (tasks write in place), "streamed" (every task sends its files back, as on a node without
+# the shared storage) or "crashing" (two episodes; the first, of an odd seed, dies of a
+# segfault).
 DRIVER = """
 import sys
 sys.path.insert(0, {here!r})
@@ -168,8 +169,13 @@ def _driver(address: str | None, **outs: Path) -> tuple[list[str], dict[str, str
     return [sys.executable, "-c", script, address or "-", *folders], env
 
 
-def _run_driver(address: str | None, **outs: Path) -> list[list[str]]:
+def _run_driver(
+    address: str | None, ray_address: str | None = None, **outs: Path
+) -> list[list[str]]:
+    """Run a driver to its end; `ray_address`: RAY_ADDRESS in its environment."""
     command, env = _driver(address, **outs)
+    if ray_address is not None:
+        env["RAY_ADDRESS"] = ray_address
     done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr[-3000:]
     return [line.split(maxsplit=3) for line in done.stdout.splitlines()]
@@ -242,7 +248,8 @@ def test_a_driver_killed_mid_run_leaves_whole_episodes_and_a_restart_completes_t
     assert 1 <= len(left_behind) < COUNT
     for name, files in left_behind.items():  # what is there is whole, and the pool's episode
         assert files == pool_episodes[name], name
-    lines = _run_driver(cluster.address, shared=out)
+    # The same command again, the cluster named by RAY_ADDRESS this time.
+    lines = _run_driver(None, ray_address=cluster.address, shared=out)
     skipped = [line[1] for line in lines if line[2] == "True"]
     assert sorted(skipped) == sorted(name.removeprefix("episode=") for name in left_behind)
     _assert_the_pools(out, pool_episodes)

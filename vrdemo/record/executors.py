@@ -120,13 +120,14 @@ class RayCluster:
         ray = _import_ray()
         if ray.is_initialized():
             return False
-        where = self.address or os.environ.get("RAY_ADDRESS") or "this machine"
-        if self.address or os.environ.get("RAY_ADDRESS"):
-            _check_reachable(where)  # Ray itself would retry for ever
+        cluster = self.address or os.environ.get("RAY_ADDRESS")
+        if cluster:
+            _check_reachable(cluster)  # Ray itself would retry for ever
+        where = cluster or "this machine"
         try:
             ray.init(
                 address=self.address,
-                num_cpus=self.workers if self.address is None else None,
+                num_cpus=None if cluster else self.workers,  # a cluster has its own CPUs
                 include_dashboard=False,
                 log_to_driver=False,
                 configure_logging=False,
