@@ -31,7 +31,10 @@ pool (`--jobs`) or by Ray tasks (`--ray`, a Ray started here with as many CPUs a
 load of other processes shows, and the load average is printed). `ray` measures the pool too,
 as its peer in the same run; arms alternate, repeated `--repeat` times, the fastest kept. Ray's
 start and its workers' first import are left out (a warm-up round); every arm's episodes are
-checked to be the pool's, byte for byte.
+checked to be the pool's, byte for byte. Beside the wall time, the CPU seconds an episode
+cost (this process, the pool's children, Ray's daemons and workers: all the work the
+recording made the machine do), which the load of other processes disturbs far less: the
+executor's own overhead, where wall time under load measures mostly the load.
 
     .venv/bin/python bench/record.py [--episodes 3] [--repeat 5] [--seed 0] [--rate 60]
         [--particle-rate 30] [--detect-rate 20]
@@ -42,6 +45,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import tempfile
 import time
@@ -158,17 +162,57 @@ def recorded_run(
     )
 
 
-def timed_recording(executor: Executor, episodes: int, seed: int, out: Path) -> float:
-    """Wall seconds to record `episodes` pancake episodes into the fresh folder `out`."""
-    began = time.perf_counter()
+def tree_cpu_seconds() -> float:
+    """CPU seconds of this process, of its children that ended (the pool's), and of the
+    processes under it that still run (Ray's: its daemons and workers)."""
+    ended = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + ended.ru_utime + ended.ru_stime + _live_descendants_cpu()
+
+
+def _live_descendants_cpu() -> float:
+    parents: dict[int, tuple[int, float]] = {}
+    tick = os.sysconf("SC_CLK_TCK")
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # ended meanwhile
+            continue
+        # After the command: state, ppid, ... utime and stime are fields 14 and 15 of stat.
+        parents[int(stat.parent.name)] = (
+            int(fields[1]),
+            (int(fields[11]) + int(fields[12])) / tick,
+        )
+    total, frontier, seen = 0.0, [os.getpid()], set()
+    while frontier:
+        parent = frontier.pop()
+        for pid, (ppid, cpu) in parents.items():
+            if ppid == parent and pid not in seen:
+                seen.add(pid)
+                total += cpu
+                frontier.append(pid)
+    return total
+
+
+def _autogroup() -> bool:
+    """Whether the scheduler shares the CPU between sessions (sched_autogroup_enabled)."""
+    try:
+        return Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
+    except OSError:
+        return False
+
+
+def timed_recording(executor: Executor, episodes: int, seed: int, out: Path) -> tuple[float, float]:
+    """Wall and CPU seconds (tree_cpu_seconds) to record `episodes` pancake episodes into the
+    fresh folder `out`."""
+    began, began_cpu = time.perf_counter(), tree_cpu_seconds()
     results = list(
         record_dataset(TaskScenario("pancake"), out, episodes, seed, RecordSettings(),
                        executor=executor)
     )  # fmt: skip
-    spent = time.perf_counter() - began
+    spent, spent_cpu = time.perf_counter() - began, tree_cpu_seconds() - began_cpu
     if errors := [r.error for r in results if r.error]:
         raise RuntimeError(f"episodes failed: {errors}")
-    return spent
+    return spent, spent_cpu
 
 
 def episode_bytes(dataset: Path) -> dict[str, bytes]:
@@ -187,7 +231,11 @@ def throughput(kind: str, episodes: int, seed: int, repeat: int) -> None:
         ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
         arms += [("ray", 1), ("ray", 2)]
     print("load average at the start: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
+    if _autogroup():
+        print("Linux autogroup is on: the CPU is shared between sessions, not processes; while")
+        print("other sessions are busy, 2 workers get no more CPU than 1 (compare CPU s/episode)")
     best: dict[tuple[str, int], float] = {}
+    best_cpu: dict[tuple[str, int], float] = {}
     reference: dict[str, bytes] | None = None
     with tempfile.TemporaryDirectory() as temp:
         if kind == "ray":  # Ray's workers start and import vrdemo.sim: not part of the rate
@@ -199,8 +247,11 @@ def throughput(kind: str, episodes: int, seed: int, repeat: int) -> None:
                 runner: Executor = (
                     LocalProcesses(workers) if name == "pool" else RayCluster(workers=workers)
                 )
-                spent = timed_recording(runner, episodes, seed, out)
+                spent, cpu = timed_recording(runner, episodes, seed, out)
                 best[(name, workers)] = min(best.get((name, workers), spent), spent)
+                best_cpu[(name, workers)] = min(best_cpu.get((name, workers), cpu), cpu)
+                load = os.getloadavg()[0]
+                print(f"{name} {workers}: {spent:.1f} s wall, {cpu:.1f} s CPU, load {load:.1f}")
                 files = episode_bytes(out)
                 if reference is None:
                     reference = files
@@ -208,15 +259,18 @@ def throughput(kind: str, episodes: int, seed: int, repeat: int) -> None:
                     raise RuntimeError(f"{name} with {workers} workers recorded other episodes")
                 shutil.rmtree(out)
     print("load average at the end: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
-    print(f"\nrecording {episodes} pancake episodes, fastest of {repeat}, wall time")
-    print("| executor | workers | wall s | episodes/min | vs 1 worker | vs pool |")
-    print("|---|---|---|---|---|---|")
+    print(f"\nrecording {episodes} pancake episodes, fastest of {repeat}")
+    print("| executor | workers | wall s | episodes/min | vs 1 worker | vs pool "
+          "| CPU s/episode | CPU vs pool |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
     for name, workers in arms:
-        spent = best[(name, workers)]
+        spent, cpu = best[(name, workers)], best_cpu[(name, workers)] / episodes
         rate = 60.0 * episodes / spent
         scaling = best[(name, 1)] / spent
         peer = best[("pool", workers)] / spent
-        print(f"| {name} | {workers} | {spent:.1f} | {rate:.2f} | {scaling:.2f}x | {peer:.2f} |")
+        cpu_peer = cpu / (best_cpu[("pool", workers)] / episodes)
+        print(f"| {name} | {workers} | {spent:.1f} | {rate:.2f} | {scaling:.2f}x | {peer:.2f} "
+              f"| {cpu:.2f} | {cpu_peer:.2f} |")  # fmt: skip
 
 
 def main() -> None:
