@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -53,10 +54,12 @@ def test_out_that_is_a_file_is_refused(tmp_path: Path) -> None:
 
 @needs_tasks
 def test_dataset_of_another_version_is_refused(tmp_path: Path) -> None:
-    (tmp_path / "dataset.json").write_text(json.dumps({"vrdemo_version": "0.0.0"}))
-    code, output = _run(task_names()[0], "-n", "1", "--out", str(tmp_path))
+    out = tmp_path / "d[run]"  # named as it is, not read as console markup
+    out.mkdir()
+    (out / "dataset.json").write_text(json.dumps({"vrdemo_version": "0.0.0"}))
+    code, output = _run(task_names()[0], "-n", "1", "--out", str(out))
     assert code == 2
-    assert "dataset.json" in output and "vrdemo_version" in output
+    assert f"{out / 'dataset.json'}" in output.replace("\n", "") and "vrdemo_version" in output
 
 
 @needs_tasks
@@ -92,3 +95,13 @@ def test_an_episode_whose_meta_is_not_json_is_an_error(tmp_path: Path) -> None:
     code, output = _run(task, "-n", "1", "--out", str(tmp_path))
     assert code == 2 and "meta.json: not valid JSON" in " ".join(output.split()), output
     assert "Traceback" not in output
+
+
+def test_ray_without_ray_installed_says_how_to_install_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` fails, as without the extra
+    code, output = _run("pancake", "-n", "1", "--out", str(tmp_path / "d"), "--ray")
+    assert code == 2
+    assert "--ray needs Ray, an optional extra: pip install -e '.[ray]'" in output
+    assert not (tmp_path / "d").exists()  # nothing was written

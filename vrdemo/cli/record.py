@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from vrdemo.cli.app import app, positive
 
@@ -73,13 +74,13 @@ def record(
         try:
             executor.connect()  # before the dataset is touched
         except RayUnavailable as error:
-            console.print(f"[red]error:[/red] {error}")
+            console.print(f"[red]error:[/red] {escape(str(error))}")
             raise typer.Exit(2) from None
     results = record_dataset(scenario, out, count, seed, settings, executor=executor)
     try:
         summary = follow(results, count, console)
     except (DatasetError, OSError) as error:  # a dataset folder we cannot continue or write
-        console.print(f"[red]error:[/red] {error}")
+        console.print(f"[red]error:[/red] {escape(str(error))}")
         raise typer.Exit(2) from None
     except KeyboardInterrupt:
         console.print("interrupted: complete episodes are kept; run the same command to go on")

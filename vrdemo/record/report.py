@@ -7,6 +7,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -69,4 +70,4 @@ def print_summary(summary: Summary, scenario: str, console: Console) -> None:
     )
     console.print(table)
     for line in summary.errors:
-        console.print(f"[red]error[/red] {line}")
+        console.print(f"[red]error[/red] {escape(line)}")  # a message is not markup
