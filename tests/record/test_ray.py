@@ -224,32 +224,53 @@ def test_ray_on_two_cpus_records_the_episodes_of_jobs_2_byte_for_byte(
         _assert_the_pools(out, pool_episodes)
 
 
+# Ray's agents (no part in recording) outlive a killed driver that started Ray for a minute.
+AGENTS = ("ray::DashboardAgent", "ray::RuntimeEnvAgent")
+
+
+@pytest.mark.parametrize(
+    "ray_of", ["a cluster", pytest.param("the driver", marks=pytest.mark.slow)]
+)  # slow: a Ray started twice more
 def test_a_driver_killed_mid_run_leaves_whole_episodes_and_a_restart_completes_them(
-    cluster: Cluster, pool_episodes: dict[str, dict[str, bytes]], tmp_path: Path
+    ray_of: str,
+    pool_episodes: dict[str, dict[str, bytes]],
+    tmp_path: Path,
+    request: pytest.FixtureRequest,
 ) -> None:
+    cluster: Cluster | None = request.getfixturevalue("cluster") if ray_of == "a cluster" else None
     out = tmp_path / "ray"
-    command, env = _driver(cluster.address, shared=out)
+    command, env = _driver(cluster.address if cluster else None, shared=out)
     driver = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, text=True)
     assert driver.stdout is not None
     first = driver.stdout.readline()  # one episode is done, others are in flight
     assert first, "the driver ended before any episode"
+    started_here = _descendants(driver.pid)  # a Ray the driver started runs under it
     driver.send_signal(signal.SIGKILL)
     driver.wait(timeout=60)
-    # The cluster ends the tasks of a driver that is gone: no episode runs any more.
+    # Ray ends the tasks of a driver that is gone (a cluster that stays, or the Ray the
+    # driver started, all of it but its agents): no episode runs any more.
     deadline = time.monotonic() + RAY_WAIT_S
-    while time.monotonic() < deadline:
-        running = _descendants(cluster.head).values()
-        if not [command for command in running if command.startswith("ray::_ray_episode")]:
-            break
-        time.sleep(0.5)
-    else:
-        pytest.fail("the killed driver's tasks still run")
+    try:
+        while time.monotonic() < deadline:
+            if cluster is not None:
+                running = _descendants(cluster.head).values()
+                left = [command for command in running if command.startswith("ray::_ray_episode")]
+            else:
+                running = _still_running(started_here).values()
+                left = [command for command in running if not command.startswith(AGENTS)]
+            if not left:
+                break
+            time.sleep(0.5)
+        else:
+            pytest.fail(f"the killed driver's tasks still run: {left}")
+    finally:
+        _end(started_here)
     left_behind = _episodes(out)
     assert 1 <= len(left_behind) < COUNT
     for name, files in left_behind.items():  # what is there is whole, and the pool's episode
         assert files == pool_episodes[name], name
-    # The same command again, the cluster named by RAY_ADDRESS this time.
-    lines = _run_driver(None, ray_address=cluster.address, shared=out)
+    # The same command again (a cluster named by RAY_ADDRESS this time).
+    lines = _run_driver(None, ray_address=cluster.address if cluster else None, shared=out)
     skipped = [line[1] for line in lines if line[2] == "True"]
     assert sorted(skipped) == sorted(name.removeprefix("episode=") for name in left_behind)
     _assert_the_pools(out, pool_episodes)
