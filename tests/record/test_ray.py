@@ -95,6 +95,10 @@ def _command(pid: int) -> str:
         return ""
 
 
+def _nice(pid: int) -> int:
+    return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[16])
+
+
 def _still_running(processes: dict[int, str]) -> dict[int, str]:
     return {pid: cmd for pid, cmd in processes.items() if cmd and _command(pid) == cmd}
 
@@ -245,6 +249,9 @@ def test_a_driver_killed_mid_run_leaves_whole_episodes_and_a_restart_completes_t
     first = driver.stdout.readline()  # one episode is done, others are in flight
     assert first, "the driver ended before any episode"
     started_here = _descendants(driver.pid)  # a Ray the driver started runs under it
+    if cluster is None:  # its episodes at the driver's priority (Ray's default: nice 15)
+        tasks = [pid for pid, command in started_here.items() if command.startswith("ray::_ray")]
+        assert tasks and {_nice(pid) for pid in tasks} == {_nice(driver.pid)}
     driver.send_signal(signal.SIGKILL)
     driver.wait(timeout=60)
     # Ray ends the tasks of a driver that is gone (a cluster that stays, or the Ray the

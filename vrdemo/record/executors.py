@@ -42,6 +42,8 @@ from vrdemo.record.scenarios import Scenario
 if TYPE_CHECKING:
     from vrdemo.record.dataset import EpisodeResult
 
+#: A Ray started here: its workers at the driver's priority (Ray's own default is nice 15).
+WORKER_NICENESS = {"worker_niceness": 0}
 #: Attempts after the first for a task whose worker died (not for an episode that failed:
 #: that is an error result, reported).
 RAY_RETRIES = 2
@@ -124,13 +126,16 @@ class RayCluster:
         if cluster:
             _check_reachable(cluster)  # Ray itself would retry for ever
         where = cluster or "this machine"
+        # Ray's workers run at nice 15 by default, below everything else on the machine: a
+        # Ray started here runs its episodes at this process's priority, as the pool does.
+        here = {} if cluster else {"num_cpus": self.workers, "_system_config": WORKER_NICENESS}
         try:
             ray.init(
                 address=self.address,
-                num_cpus=None if cluster else self.workers,  # a cluster has its own CPUs
                 include_dashboard=False,
                 log_to_driver=False,
                 configure_logging=False,
+                **here,
             )
         except ConnectionError as error:
             raise RayUnavailable(f"no Ray cluster to use at {where}: {error}") from None
