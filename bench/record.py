@@ -193,14 +193,6 @@ def _live_descendants_cpu() -> float:
     return total
 
 
-def _autogroup() -> bool:
-    """Whether the scheduler shares the CPU between sessions (sched_autogroup_enabled)."""
-    try:
-        return Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
-    except OSError:
-        return False
-
-
 def timed_recording(executor: Executor, episodes: int, seed: int, out: Path) -> tuple[float, float]:
     """Wall and CPU seconds (tree_cpu_seconds) to record `episodes` pancake episodes into the
     fresh folder `out`."""
@@ -231,9 +223,6 @@ def throughput(kind: str, episodes: int, seed: int, repeat: int) -> None:
         ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
         arms += [("ray", 1), ("ray", 2)]
     print("load average at the start: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
-    if _autogroup():
-        print("Linux autogroup is on: the CPU is shared between sessions, not processes; while")
-        print("other sessions are busy, 2 workers get no more CPU than 1 (compare CPU s/episode)")
     best: dict[tuple[str, int], float] = {}
     best_cpu: dict[tuple[str, int], float] = {}
     reference: dict[str, bytes] | None = None
