@@ -204,6 +204,17 @@ def test_length_enumerates_in_constant_time_per_answer() -> None:
         Program.from_text("").ask("length(L, N), fail", steps=200_000)
 
 
+def test_answers_are_charged_to_the_step_budget() -> None:
+    # Each answer of length(L, N) is made in a step but is one cell longer than the last:
+    # 200,000 steps were 200,000 answers and 2e10 cells to convert (a hang, then no memory).
+    answers = Program.from_text("").solve("length(L, N)", steps=5_000)
+    got = []
+    with pytest.raises(BudgetExceeded):
+        got.extend(answers)
+    assert 50 < len(got) < 200  # about the square root of twice the budget
+    assert got[-1]["N"] == len(got) - 1
+
+
 def test_a_time_budget_holds_when_steps_are_slow() -> None:
     # Each step writes a 50,000-digit integer: checking the clock every 4,096 steps would
     # overrun a 1 s budget by minutes; the checks come as often as the steps are slow.

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator
 from typing import Any
 
 from vrdemo.logic import arith
@@ -204,15 +204,16 @@ class Engine:
     # -- entry ------------------------------------------------------------------------------
     def solve(
         self, goal: Term, loc: Location | None = None, budget: Budget | None = None
-    ) -> Iterator[None]:
-        """Prove ``goal``; yields once per solution, with the goal's variables bound."""
+    ) -> Generator[None, int | None, None]:
+        """Prove ``goal``; yields once per solution, with the goal's variables bound. The
+        caller may send the steps its own work on a solution took, charged to ``budget``."""
         start = (self.call_predicate, ("call", goal), loc, None)
         try:
             yield from self.run(start, budget or Budget())
         finally:
             self.abandon_incomplete_tables()
 
-    def run(self, cont: Any, budget: Budget) -> Iterator[None]:
+    def run(self, cont: Any, budget: Budget) -> Generator[None, int | None, None]:
         trail: list[Var] = []
         chps: list[tuple[Any, ...]] = []
         steps = 0
@@ -284,8 +285,10 @@ class Engine:
                         raise self.unknown(predicate.name, predicate.arity, loc)
                     else:
                         arith.enter(outer)
-                        yield None
+                        charge = yield None  # the steps the caller's work on it cost
                         arith.enter(limit)
+                        if charge:
+                            steps += charge
                     # --- backward: resume the newest choice point --------------------------
                     cont = False
                     while cont is False:

@@ -35,7 +35,7 @@ from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.relation import ForeignRelation, Relation
 from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, is_ground
-from vrdemo.logic.values import to_python, to_term
+from vrdemo.logic.values import converted, to_term
 from vrdemo.logic.writer import format_term
 
 Answer = dict[str, Any]
@@ -550,15 +550,31 @@ class Program:
     def answers(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
     ) -> Iterator[Answer]:
+        """The answers of a goal, each converted to Python values; the conversion is charged
+        to the budget as steps (one a compound or a list cell), so that answers that grow
+        faster than the steps making them (``length(L, N)``) are bounded too."""
         shown = {name: var for name, var in names.items() if not name.startswith("_")}
-        for _ in self.engine.solve(goal, loc, budget):
-            try:
-                answer = {name: to_python(var) for name, var in shown.items()}
-            except MemoryError:  # an answer too big to convert: the engine's own error
-                raise RuleError(
-                    "resource error", "an answer ran out of memory", loc, "resource_error"
-                ) from None
-            yield answer
+        solutions = self.engine.solve(goal, loc, budget)
+        work: int | None = None
+        try:
+            while True:
+                try:
+                    solutions.send(work)
+                except StopIteration:
+                    return
+                answer = {}
+                work = 0
+                try:
+                    for name, var in shown.items():
+                        answer[name], size = converted(var)
+                        work += size
+                except MemoryError:  # an answer too big to convert: the engine's own error
+                    raise RuleError(
+                        "resource error", "an answer ran out of memory", loc, "resource_error"
+                    ) from None
+                yield answer
+        finally:
+            solutions.close()
 
     def prepare(self, query: str) -> tuple[Term, dict[str, Var], Location]:
         parser = Parser(query, "<query>", self.prefixes)

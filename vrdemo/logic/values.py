@@ -59,12 +59,24 @@ def to_python(term: Term) -> Any:
     """The plain Python value of a term (see the table above). A cyclic term (``X = [a|X]``)
     has none: it comes as the compound ``@(S_1, [S_1 = [a|S_1]])``, as SWI-Prolog writes it
     (:func:`vrdemo.logic.variants.factorized`)."""
+    return converted(term)[0]
+
+
+def converted(term: Term) -> tuple[Any, int]:
+    """:func:`to_python` of a term, and the work that took: the compounds and list cells
+    converted, which a query's step budget is charged with (an answer can be far bigger
+    than the steps that made it: ``length(L, N)`` makes each one cell longer in a step)."""
     try:
         return python_value(term)
     except Cyclic:
         template, knots = factorized(term)
-        bindings = [Compound("=", (python_value(n), python_value(v))) for n, v in knots]
-        return Compound("@", (python_value(template), bindings))
+        value, work = python_value(template)
+        bindings = []
+        for knot, binding in knots:
+            (name, _), (cycle, size) = python_value(knot), python_value(binding)
+            bindings.append(Compound("=", (name, cycle)))
+            work += size + 1
+        return Compound("@", (value, bindings)), work
 
 
 class Cyclic(Exception):
@@ -74,12 +86,13 @@ class Cyclic(Exception):
 CHECK_CYCLES_AFTER = 100_000  # compounds converted before the term is checked for cycles
 
 
-def python_value(term: Term) -> Any:
-    """:func:`to_python` of an acyclic term, by an explicit stack (a term can be as deep
+def python_value(term: Term) -> tuple[Any, int]:
+    """:func:`converted` of an acyclic term, by an explicit stack (a term can be as deep
     as memory allows); raises :class:`Cyclic` for a cyclic one."""
     values: list[Any] = []
     tasks: list[tuple[int, Any]] = [(0, term)]
     compounds = 0
+    work = 0  # list cells past the first of each list (counted in ``compounds``)
     while tasks:
         op, t = tasks.pop()
         if op == 1:  # a compound: its arguments' values are on the stack
@@ -120,12 +133,13 @@ def python_value(term: Term) -> Any:
                     if len(cells) == CHECK_CYCLES_AFTER and is_cyclic(term):
                         raise Cyclic
                 if type(cell) is str and cell == NIL:
+                    work += len(cells) - 1
                     tasks.append((2, len(cells)))
                     tasks.extend((0, item) for item in reversed(cells))
                     continue
             tasks.append((1, t))
             tasks.extend((0, a) for a in reversed(t[1:]))
-    return values[0]
+    return values[0], compounds + work
 
 
 def to_term(value: Any) -> Term:
