@@ -8,6 +8,7 @@ import pytest
 from answers import shown
 
 from vrdemo.logic import IRI, Program, RuleError
+from vrdemo.logic.terms import String, iris_of
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
 KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
@@ -217,6 +218,14 @@ def test_an_iri_is_the_atom_of_its_full_text() -> None:
     assert ask(text, f"t('{RDF}type')") == [{}]
     assert ask(text, "t(X), atom(X)") == [{"X": RDF + "type"}]
     assert ask(text, "t(type)") == []
+
+
+def test_an_iri_made_from_an_iri_keeps_its_full_text() -> None:
+    # str() of an IRI is its CURIE, which str's constructor used to take.
+    spatula = values("t(knowrob:'Spatula').", "t(X)")[0]
+    for made in (IRI(spatula), IRI(String(KNOWROB + "Spatula")), *iris_of([KNOWROB + "Spatula"])):
+        assert type(made) is IRI and made.full == KNOWROB + "Spatula" and made == spatula
+        assert str(made) == "knowrob:Spatula"
 
 
 def test_iris_written_plain_and_quoted_are_equal() -> None:

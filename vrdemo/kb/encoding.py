@@ -28,7 +28,7 @@ from typing import Final
 import numpy as np
 
 from vrdemo.kb.vocabulary import XSD
-from vrdemo.logic.terms import IRI, String, Term
+from vrdemo.logic.terms import String, Term, iris_of
 
 KIND_IRI: Final = 0
 KIND_STRING: Final = 1
@@ -89,7 +89,7 @@ class TermTable:
 
     def decode(self) -> list[Term]:
         """The decoded terms, indexed by id."""
-        terms: list[Term] = list(map(IRI, self.iris))
+        terms: list[Term] = iris_of(self.iris)
         terms.extend(map(String, self.strings))
         terms.extend(self.atoms)
         terms.extend(self.ints.tolist())

@@ -22,6 +22,8 @@ resetting ``ref`` to ``None``.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from functools import partial
 from typing import Any, ClassVar
 
 Term = Any
@@ -49,6 +51,13 @@ class IRI(str):
     """
 
     __slots__ = ()
+
+    def __new__(cls, text: str = "") -> IRI:
+        # str() of an IRI is its CURIE, and str's constructor takes str() of a str subclass:
+        # an IRI made from an IRI (or a String) takes the full text instead.
+        if type(text) is not str and isinstance(text, str):
+            text = str.__str__(text)
+        return str.__new__(cls, text)
 
     prefixes: ClassVar[dict[str, str]] = {}
     """Namespace → prefix, for display only: the built-in prefixes and those of the system's
@@ -80,6 +89,12 @@ class IRI(str):
 
     def __repr__(self) -> str:
         return f"IRI({str.__repr__(str.__str__(self))})"
+
+
+def iris_of(texts: Iterable[str]) -> list[IRI]:
+    """The IRIs of plain texts, made by str's own constructor (as fast as ``str``; IRI()
+    first looks at what it was given): for decoding many at once."""
+    return list(map(partial(str.__new__, IRI), texts))
 
 
 NAME_TYPES = (IRI, str)
