@@ -346,6 +346,10 @@ TEXT_QUERIES = [
     "X = 'a-b'",
     "X = [], Y = '{}', Z = ';'",
     "X = f('A', b, \"C\")",
+    # Written so as to read back (Neumerkel's syntax table): '/*' would start a comment.
+    "X = ['/*', '/**', '*/', '//*', '\\0\\', '\\x1F\\']",
+    "X = {}(1), Y = {}, Z = {a, b}",
+    "X = '$VAR'(x), Y = '$VAR'(1), Z = '$VAR'('Foo')",
 ]
 
 # Operator priorities: what both read, and what both reject as a priority clash.

@@ -221,6 +221,12 @@ def test_unknown_predicate_is_reported_even_if_the_call_would_not_be_reached() -
     assert error.headline() == "rules/x.dl:2:9: existence error: unknown predicate typo/1"
 
 
+def test_an_unknown_predicate_found_before_the_query_runs_has_its_iso_term() -> None:
+    with pytest.raises(RuleError) as info:
+        Program.from_text("p :- foo.").ask("p")
+    assert info.value.formal == ("existence_error", "procedure", ("/", "foo", 0))
+
+
 def test_unknown_predicate_in_the_query() -> None:
     error = query_error("p(X), zz(X)", "p(1).")
     assert str(error) == (

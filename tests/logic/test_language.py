@@ -228,6 +228,13 @@ def test_an_iri_made_from_an_iri_keeps_its_full_text() -> None:
         assert str(made) == "knowrob:Spatula"
 
 
+def test_only_a_natural_number_or_a_variable_name_writes_var_terms_as_variables() -> None:
+    from vrdemo.logic.writer import format_term
+
+    assert format_term(("f", ("$VAR", 0), ("$VAR", 27), ("$VAR", "Foo"))) == "f(A,B1,Foo)"
+    assert format_term(("f", ("$VAR", -1), ("$VAR", "x"))) == "f('$VAR'(-1),'$VAR'(x))"
+
+
 def test_iris_written_plain_and_quoted_are_equal() -> None:
     assert ask("t(knowrob:'spatula').", "t(knowrob:spatula)") == [{}]
 

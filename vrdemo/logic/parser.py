@@ -111,6 +111,7 @@ TOKEN_RE = re.compile(
     (?:\s++|%[^\n]*+|/\*.*?\*/)*+
     (?:
       (?P<name>[a-z][A-Za-z0-9_]*)
+    | (?P<curly>\{\}(?=\())
     | (?P<punct>[()\[\]{},|])
     | (?P<var>[A-Z_][A-Za-z0-9_]*)
     | (?P<float>\d+\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)
@@ -280,7 +281,7 @@ class Lexer:
             if glued_end and (end == len(text) or text[end].isspace()):
                 raise self.error(end - 1, "put a space between an operator and the end '.'")
             kind = "name"
-        elif kind == "solo":
+        elif kind == "solo" or kind == "curly":  # ``{}(X)`` is the compound of ``{X}``
             kind = "name"
         elif kind == "bad":
             if raw in "'\"":

@@ -599,9 +599,7 @@ class Program:
                 continue
             seen.add(predicate)
             if predicate.kind == UNDEFINED:
-                raise RuleError(
-                    "existence error", f"unknown predicate {predicate.indicator}", where or loc
-                )
+                raise self.engine.unknown(predicate.name, predicate.arity, where or loc)
             calls.extend(self.calls.get(predicate, ()))
 
     def reachable(self, goal: Term) -> set[Predicate]:

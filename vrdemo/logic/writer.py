@@ -20,7 +20,11 @@ OPERATOR_ATOMS = (set(INFIX) | set(PREFIX)) - {"@"}  # '@' is vrdemo's, not SWI'
 
 
 def quote_atom(name: str) -> str:
-    if PLAIN_ATOM.match(name) or (SYMBOL_ATOM.match(name) and name != ".") or name in SOLO:
+    if (
+        PLAIN_ATOM.match(name)
+        or (SYMBOL_ATOM.match(name) and name != "." and not name.startswith("/*"))
+        or name in SOLO
+    ):
         return name if name != "," else "','"
     return quote_text(name, "'")
 
@@ -34,7 +38,6 @@ ESCAPED = {
     "\b": "\\b",
     "\f": "\\f",
     "\v": "\\v",
-    "\0": "\\0\\",
 }
 NEEDS_ESCAPE = re.compile(r"[\\'\"\x00-\x1f\x7f\ud800-\udfff]")
 
@@ -182,8 +185,8 @@ class Writer:
             return quote_atom(t.full)
         if tt is str:
             return quote_atom(t)
-        if t[0] == "$VAR" and len(t) == 2 and type(deref(t[1])) in (int, str):
-            return variable_name(deref(t[1]))
+        if t[0] == "$VAR" and len(t) == 2 and is_variable_number(n := deref(t[1])):
+            return variable_name(n)
         return self.compound(t, max_priority)
 
     def compound(self, t: tuple, max_priority: int) -> Generator[Request, str, str]:
@@ -242,6 +245,15 @@ class Writer:
             break
         tail = "" if (type(t) is str and t == NIL) else "|" + (yield (t, 999))
         return "[" + ",".join(items) + tail + "]"
+
+
+VARIABLE_NAME = re.compile(r"[A-Z_][A-Za-z0-9_]*\Z")
+
+
+def is_variable_number(n: Term) -> bool:
+    """Whether ``'$VAR'(N)`` is written as a variable: N a natural number (ISO), or an atom
+    that is a variable's name (SWI-Prolog's); ``'$VAR'(x)`` and ``'$VAR'(-1)`` are not."""
+    return (type(n) is int and n >= 0) or (type(n) is str and VARIABLE_NAME.match(n) is not None)
 
 
 def variable_name(n: int | str) -> str:
