@@ -546,6 +546,16 @@ ISO_BUILTINS_QUERIES = [
     "atom_chars('', L)",
     "catch(atom_chars(A, [xy]), error(E, _), true)",
     "catch(atom_chars(A, [1]), error(E, _), true)",
+    # A list of all codes or all characters; the first item says which (the INRIA suite's
+    # atom_codes(A, [0'i, 0's, o]) and number_codes(A, [0'1, 0'2, '3']) are type errors).
+    "catch(atom_codes(A, [0'i, 0's, o]), error(E, _), true)",
+    "catch(atom_codes(A, [i, 0's]), error(E, _), true)",
+    "catch(atom_chars(A, [0'i, s]), error(E, _), true)",
+    "catch(atom_codes(A, [foo]), error(E, _), true)",
+    "catch(atom_chars(A, [a, -1]), error(E, _), true)",
+    "catch(number_codes(N, [0'1, 0'2, '3']), error(E, _), true)",
+    "atom_codes(A, [i, s]), atom_chars(B, [0'i, 0's])",
+    "number_chars(N, [0'1, 0'2]), number_codes(M, ['3', '4'])",
     "char_code(a, C)",
     "char_code(C, 0'z)",
     "catch(char_code(ab, C), error(E, _), true)",

@@ -353,7 +353,7 @@ def atom_codes(goal: Any, trail: list[Var]) -> bool:
 
 @det("atom_chars", 2)
 def atom_chars(goal: Any, trail: list[Var]) -> bool:
-    return text_and_list(goal, trail, "atom_chars/2", chars_of, text_of_chars, str)
+    return text_and_list(goal, trail, "atom_chars/2", chars_of, text_of_codes, str)
 
 
 @det("number_codes", 2)
@@ -363,7 +363,7 @@ def number_codes(goal: Any, trail: list[Var]) -> bool:
 
 @det("number_chars", 2)
 def number_chars(goal: Any, trail: list[Var]) -> bool:
-    return text_and_list(goal, trail, "number_chars/2", chars_of, text_of_number_chars, number_of)
+    return text_and_list(goal, trail, "number_chars/2", chars_of, text_of_codes, number_of)
 
 
 def text_and_list(
@@ -397,7 +397,8 @@ def chars_of(text: str) -> Term:
 
 def text_of_codes(t: Term, where: str) -> str | None:
     """The text of a list of characters (None: a partial list). As SWI-Prolog reads one,
-    each item may be a code or a one-character atom, and a string stands for its text."""
+    the items are all codes or all one-character atoms (the first says which: another
+    item is a type error), and a string stands for its text."""
     t = deref(t)
     if type(t) is String:
         return str.__str__(t)
@@ -407,29 +408,21 @@ def text_of_codes(t: Term, where: str) -> str | None:
     if not (tail == NIL and type(tail) is str):
         raise type_error("list", t, where)
     out = []
+    codes: bool | None = None
     for item in items:
         char = deref(item)
         if type(char) is Var:
             return None
-        if is_atom(char) and len(char) == 1:
-            out.append(str.__str__(char))
-        elif type(char) is int or is_atom(char):
+        is_char = is_atom(char) and len(char) == 1
+        if codes is None:
+            codes = not is_char
+        if codes and not is_char:
             out.append(character(char, where))
+        elif is_char and not codes:
+            out.append(str.__str__(char))
         else:
-            raise type_error("character", char, where)
+            raise type_error("character_code" if codes else "character", char, where)
     return "".join(out)
-
-
-text_of_chars = text_of_codes  # the same lists, as SWI-Prolog takes them
-
-
-def text_of_number_chars(t: Term, where: str) -> str | None:
-    """The text of a list of one-character atoms only (number_chars/2, as SWI-Prolog)."""
-    for item in list_cells(t)[0]:
-        char = deref(item)
-        if type(char) is not Var and not (is_atom(char) and len(char) == 1):
-            raise type_error("character", char, where)
-    return text_of_codes(t, where)
 
 
 def character(code: Term, where: str) -> str:
