@@ -114,3 +114,21 @@ def test_the_finest_cell_allowed_and_an_infinite_one_answer(kb) -> None:
     assert 0 < fine["C"] < 0.01  # 200 points over about 3.3 million cells
     [none] = base.ask(f"X is inf, coverage('{iri}', on(batter, pancake_maker), 0, X, C)")
     assert none["C"] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("goal", "formal"),
+    [
+        ("pose_at(EP, 5, 1.0, P)", "type_error(atom, 5)"),
+        ("pose_at(EP, spatula, f(x), P)", "type_error(number, f(x))"),
+        ("particle_count(5, batter, 1.0, N)", "type_error(atom, 5)"),
+        ("pose_at(nowhere, spatula, 1.0, P)", "existence_error(episode, nowhere)"),
+    ],
+)
+def test_a_rule_guards_a_computed_predicate_with_catch(kb, goal: str, formal: str) -> None:
+    # Through kb.ask, which answers computed predicates in batches outside the engine: a bad
+    # call's error used to escape catch/3 from there (and its type and culprit were unbound).
+    base, iri = kb
+    guarded = f"catch({goal.replace('EP', repr(iri))}, error(F, _), true), F = {formal}"
+    assert len(base.ask(guarded, steps=100_000)) == 1
+    assert len(list(base.program.solve(guarded, steps=100_000))) == 1

@@ -225,7 +225,11 @@ class Computed:
             return raw.dataset.episode(text)
         except EpisodeNameError as error:
             message = error.message.replace(text, shown(value), 1)  # as the rule wrote it
-            raise PrologError("existence error", f"{where}: {message}") from None
+            raise PrologError(
+                "existence error",
+                f"{where}: {message}",
+                ("existence_error", "episode", to_term(value)),
+            ) from None
 
     def target(self, where: str, ep: Any, model: Any) -> Target:
         what = model_argument(model, where)
@@ -461,7 +465,9 @@ def atom_argument(value: Any, where: str, argument: str) -> str:
     """A name argument (an atom or an IRI: an episode, a link), else a type error."""
     if not isinstance(value, str):
         raise PrologError(
-            "type error", f"{where}: {argument} must be an atom, found {shown(value)}"
+            "type error",
+            f"{where}: {argument} must be an atom, found {shown(value)}",
+            ("type_error", "atom", to_term(value)),
         )
     return value
 
@@ -473,13 +479,16 @@ def model_argument(value: Any, where: str) -> str | tuple[str, str]:
         if isinstance(group, str) and isinstance(support, str):
             return group, support
         raise PrologError(
-            "type error", f"{where}: on(Group, Support) takes two names, found {shown(value)}"
+            "type error",
+            f"{where}: on(Group, Support) takes two names, found {shown(value)}",
+            ("type_error", "atom", to_term(group if not isinstance(group, str) else support)),
         )
     if isinstance(value, str):
         return value
     raise PrologError(
         "type error",
         f"{where}: the model must be an atom or on(Group, Support), found {shown(value)}",
+        ("type_error", "atom", to_term(value)),
     )
 
 
@@ -487,7 +496,11 @@ def real(value: Any, where: str, argument: str, what: str) -> float:
     """A number argument as a float: an integer beyond the float range is an infinity (it is
     later, or earlier, than every step; longer than every support), NaN is no value at all."""
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise PrologError("type error", f"{where}: {argument} must be {what}, found {shown(value)}")
+        raise PrologError(
+            "type error",
+            f"{where}: {argument} must be {what}, found {shown(value)}",
+            ("type_error", "number", to_term(value)),
+        )
     try:
         number = float(value)
     except OverflowError:

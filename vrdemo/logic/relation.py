@@ -290,7 +290,7 @@ class ForeignRelation(Relation):
         self.required = tuple(m == "+" for m in mode)
         # While Program.ask answers a query's calls in rounds: the answers known so far, by
         # call, and the calls met that are not known yet (the next round's batch).
-        self.cache: dict[Any, list[Sequence[Any]]] | None = None
+        self.cache: dict[Any, list[Sequence[Any]] | PrologError] | None = None
         self.misses: dict[Any, tuple[Any, ...]] = {}
 
     def supports(self, pattern: Pattern) -> bool:
@@ -318,6 +318,8 @@ class ForeignRelation(Relation):
         if known is None:
             self.misses[call] = args
             return NOTHING
+        if isinstance(known, PrologError):
+            raise known  # at the call, where a catch/3 around it sees it
         return self.answers(pattern, key, known)
 
     def lookup_batch(self, pattern: Pattern, keys: Sequence[tuple[Term, ...]]) -> list[Answers]:
@@ -330,10 +332,22 @@ class ForeignRelation(Relation):
         """Answer the calls gathered in this round with one batch (Program.ask)."""
         assert self.cache is not None and self.batch is not None
         calls = list(self.misses)
-        results = self.batch([self.misses[c] for c in calls])
+        try:
+            results: Sequence[Iterable[Sequence[Any]] | PrologError]
+            results = [list(found) for found in self.batch([self.misses[c] for c in calls])]
+        except PrologError:  # a bad call spoils its batch: each alone, its error kept
+            results = [self.alone(self.misses[c]) for c in calls]
         for call, found in zip(calls, results, strict=True):
-            self.cache[call] = list(found)
+            self.cache[call] = found if isinstance(found, PrologError) else list(found)
         self.misses = {}
+
+    def alone(self, args: tuple[Any, ...]) -> list[Sequence[Any]] | PrologError:
+        """The answers of one call, or its error: raised when the query meets the call
+        again, in the engine, so that a catch/3 around the call can catch it."""
+        try:
+            return list(self.function(*args))
+        except PrologError as error:
+            return error
 
     def answers(
         self, pattern: Pattern, key: tuple[Term, ...], found: Iterable[Sequence[Any]]
