@@ -117,21 +117,26 @@ def vrdemo_verdicts(found: list[tuple[int, str, str]]) -> dict[int, str]:
 
 
 def swi_verdicts(found: list[tuple[int, str, str]]) -> dict[int, str]:
+    text = HARNESS + "\n".join(clause for _, _, clause in found) + "\n" + SWI_MAIN
+    return swi_lines(text)
+
+
+def swi_lines(program: str) -> dict[int, str]:
+    """Run a Prolog program in SWI-Prolog; its ``N rest`` output lines, by N (none without
+    swipl). Also bench/syntax.py's."""
     swipl = shutil.which("swipl")
     if swipl is None:
         return {}
     with tempfile.TemporaryDirectory() as folder:
-        program = Path(folder) / "cases.pl"
-        program.write_text(HARNESS + "\n".join(clause for _, _, clause in found) + "\n" + SWI_MAIN)
-        done = subprocess.run(
-            [swipl, "-q", str(program)], capture_output=True, text=True, timeout=600
-        )
-    verdicts = {}
+        path = Path(folder) / "cases.pl"
+        path.write_text(program)
+        done = subprocess.run([swipl, "-q", str(path)], capture_output=True, text=True, timeout=600)
+    found: dict[int, str] = {}
     for line in done.stdout.splitlines():
-        number, _, verdict = line.partition(" ")
+        number, _, rest = line.partition(" ")
         if number.isdigit():
-            verdicts[int(number)] = verdict
-    return verdicts
+            found[int(number)] = rest
+    return found
 
 
 def main() -> None:

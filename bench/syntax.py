@@ -20,10 +20,9 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import shutil
-import subprocess
-import tempfile
 from pathlib import Path
+
+from conformity import swi_lines  # bench scripts are not a package
 
 from vrdemo.logic import Program, RuleError
 from vrdemo.logic.engine import Budget
@@ -122,22 +121,9 @@ outcome(Text, O) :-
 
 
 def swi_outcomes(found: list[dict[str, str]]) -> dict[str, str]:
-    swipl = shutil.which("swipl")
-    if swipl is None:
-        return {}
-    with tempfile.TemporaryDirectory() as folder:
-        program = Path(folder) / "cases.pl"
-        facts = "".join(f"case({i}, {json.dumps(c['input'])}).\n" for i, c in enumerate(found))
-        program.write_text(":- use_module(library(time)).\n" + SWI_DRIVER + facts)
-        done = subprocess.run(
-            [swipl, "-q", str(program)], capture_output=True, text=True, timeout=600
-        )
-    outcomes = {}
-    for line in done.stdout.splitlines():
-        number, _, outcome = line.partition(" ")
-        if number.isdigit():
-            outcomes[found[int(number)]["n"]] = unquoted(outcome)
-    return outcomes
+    facts = "".join(f"case({i}, {json.dumps(c['input'])}).\n" for i, c in enumerate(found))
+    lines = swi_lines(":- use_module(library(time)).\n" + SWI_DRIVER + facts)
+    return {found[i]["n"]: unquoted(outcome) for i, outcome in lines.items()}
 
 
 def unquoted(written: str) -> str:
