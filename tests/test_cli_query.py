@@ -112,6 +112,20 @@ def test_answers_are_shown_as_they_are(rules: Path, goal: str, shown: str) -> No
     assert f"?- {goal}" in out  # the heading is not read as markup either
 
 
+@pytest.mark.parametrize(
+    ("goal", "shown"),
+    [
+        ("C = f(X, Y, X)", "f(X,Y,X)"),  # was f(_G43552,_G43600,_G43648): three variables
+        ("copy_term(f(X, Y, X), C)", "f(_G1,_G2,_G1)"),
+        ("C = g(A, [A, B]), D = h(B)", "h(B)"),
+    ],
+)
+def test_an_answers_shared_variables_are_printed_shared(rules: Path, goal: str, shown: str) -> None:
+    code, out, err = run("query", str(rules), "-g", goal, "-f", "json")
+    assert code == 0, err
+    assert f'"{shown}"' in out
+
+
 def test_a_huge_atom_is_printed_whole(rules: Path) -> None:
     code, out, err = run("query", str(rules), "-g", "atom_length(X, 1000000) ; true")
     assert code == 2  # atom_length/2 of an unbound atom: an instantiation error

@@ -228,6 +228,19 @@ def test_an_iri_made_from_an_iri_keeps_its_full_text() -> None:
         assert str(made) == "knowrob:Spatula"
 
 
+def test_unnamed_variables_are_written_in_order_and_apart() -> None:
+    from vrdemo.logic.terms import Var
+    from vrdemo.logic.writer import format_term
+
+    # Named _G<id mod 100000> before: two variables could print as one.
+    x, y = Var(), Var()
+    assert format_term(("f", x, y, x)) == "f(_G1,_G2,_G1)"
+    answer = Program.from_text("").ask("C = f(X, Y, X), copy_term(C, D)")[0]
+    c, d = answer["C"], answer["D"]
+    assert c.args[0] is c.args[2] and c.args[0] is not c.args[1]
+    assert (str(c), str(d)) == ("f(X,Y,X)", "f(_G1,_G2,_G1)")
+
+
 def test_only_a_natural_number_or_a_variable_name_writes_var_terms_as_variables() -> None:
     from vrdemo.logic.writer import format_term
 

@@ -8,7 +8,7 @@ program.ask("path(a, Y)")          # [{'Y': 'b'}, ...]
 from vrdemo.logic.errors import BudgetExceeded, Location, RuleError
 from vrdemo.logic.program import Answer, Program, Query
 from vrdemo.logic.terms import IRI, String
-from vrdemo.logic.values import Compound
+from vrdemo.logic.values import Compound, Unbound
 
 __all__ = [
     "IRI",
@@ -20,4 +20,5 @@ __all__ = [
     "Query",
     "RuleError",
     "String",
+    "Unbound",
 ]

@@ -34,8 +34,8 @@ from vrdemo.logic.engine import LOCATED, Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.relation import ForeignRelation, Relation
-from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, is_ground
-from vrdemo.logic.values import converted, to_term
+from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, deref, is_ground
+from vrdemo.logic.values import Unbound, converted, to_term
 from vrdemo.logic.writer import format_term
 
 Answer = dict[str, Any]
@@ -564,9 +564,12 @@ class Program:
                     return
                 answer = {}
                 work = 0
+                variables = {
+                    v: Unbound(n) for n, var in shown.items() if type(v := deref(var)) is Var
+                }
                 try:
                     for name, var in shown.items():
-                        answer[name], size = converted(var)
+                        answer[name], size = converted(var, variables)
                         work += size
                 except MemoryError:  # an answer too big to convert: the engine's own error
                     raise RuleError(

@@ -9,7 +9,7 @@ atom, string              str
 IRI                       :class:`~vrdemo.logic.terms.IRI` (a str)
 proper list               list
 ``@true``, ``@false``     True, False
-unbound variable          None
+unbound variable          None; inside a compound of an answer, its :class:`Unbound`
 other compound            :class:`Compound` (prints as the term's text)
 ========================  ==========================================
 """
@@ -45,14 +45,31 @@ class Compound(tuple):
         return tuple(self[1:])
 
     def __str__(self) -> str:
-        return format_term(to_term(self))
+        return self.text()
 
     def text(self, namespaces: dict[str, str] | None = None) -> str:
         """The term's text, IRIs under ``namespaces`` (a program's) as CURIEs."""
-        return format_term(to_term(self), namespaces=namespaces)
+        term, names = term_and_names(self)
+        return format_term(term, names, namespaces)
 
     def __repr__(self) -> str:
         return f"Compound({self.name!r}, {self.args!r})"
+
+
+class Unbound:
+    """An unbound variable inside a compound of an answer: the same object wherever the same
+    variable occurs in the answer, named after the query's variable when it is one (else
+    ``_G1``, ``_G2``, …), so that ``C = f(X, Y, X)`` is written ``f(X,Y,X)`` and
+    ``copy_term(f(X, Y, X), C)`` ``f(_G1,_G2,_G1)``. An unbound variable that is not inside a
+    compound is None."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __repr__(self) -> str:
+        return f"Unbound({self.name!r})"
 
 
 def to_python(term: Term) -> Any:
@@ -62,18 +79,20 @@ def to_python(term: Term) -> Any:
     return converted(term)[0]
 
 
-def converted(term: Term) -> tuple[Any, int]:
+def converted(term: Term, variables: dict[Var, Unbound] | None = None) -> tuple[Any, int]:
     """:func:`to_python` of a term, and the work that took: the compounds and list cells
     converted, which a query's step budget is charged with (an answer can be far bigger
-    than the steps that made it: ``length(L, N)`` makes each one cell longer in a step)."""
+    than the steps that made it: ``length(L, N)`` makes each one cell longer in a step).
+    With ``variables`` (an answer's, shared by its values), an unbound variable inside a
+    compound becomes its :class:`Unbound`, added there if it is new."""
     try:
-        return python_value(term)
+        return python_value(term, variables)
     except Cyclic:
         template, knots = factorized(term)
-        value, work = python_value(template)
+        value, work = python_value(template, variables)
         bindings = []
         for knot, binding in knots:
-            (name, _), (cycle, size) = python_value(knot), python_value(binding)
+            (name, _), (cycle, size) = python_value(knot), python_value(binding, variables)
             bindings.append(Compound("=", (name, cycle)))
             work += size + 1
         return Compound("@", (value, bindings)), work
@@ -86,11 +105,13 @@ class Cyclic(Exception):
 CHECK_CYCLES_AFTER = 100_000  # compounds converted before the term is checked for cycles
 
 
-def python_value(term: Term) -> tuple[Any, int]:
+def python_value(term: Term, variables: dict[Var, Unbound] | None = None) -> tuple[Any, int]:
     """:func:`converted` of an acyclic term, by an explicit stack (a term can be as deep
     as memory allows); raises :class:`Cyclic` for a cyclic one."""
     values: list[Any] = []
-    tasks: list[tuple[int, Any]] = [(0, term)]
+    tasks: list[tuple[int, Any]] = [(0, term)]  # 0: a term to convert, 3: one in a compound
+    inner = 0 if variables is None else 3
+    named = 0 if variables is None else sum(u.name.startswith("_G") for u in variables.values())
     compounds = 0
     work = 0  # list cells past the first of each list (counted in ``compounds``)
     while tasks:
@@ -115,7 +136,14 @@ def python_value(term: Term) -> tuple[Any, int]:
         elif tt is String:
             values.append(str.__str__(t))
         elif tt is Var:
-            values.append(None)
+            if op == 3 and variables is not None:
+                unbound = variables.get(t)
+                if unbound is None:
+                    named += 1
+                    unbound = variables[t] = Unbound(f"_G{named}")
+                values.append(unbound)
+            else:
+                values.append(None)
         elif t == TRUE:
             values.append(True)
         elif t == FALSE:
@@ -135,16 +163,23 @@ def python_value(term: Term) -> tuple[Any, int]:
                 if type(cell) is str and cell == NIL:
                     work += len(cells) - 1
                     tasks.append((2, len(cells)))
-                    tasks.extend((0, item) for item in reversed(cells))
+                    tasks.extend((op, item) for item in reversed(cells))
                     continue
             tasks.append((1, t))
-            tasks.extend((0, a) for a in reversed(t[1:]))
+            tasks.extend((inner, a) for a in reversed(t[1:]))
     return values[0], compounds + work
 
 
 def to_term(value: Any) -> Term:
     """The term for a Python value: the inverse of :func:`to_python` where it has one
     (by an explicit stack: a value can nest as deep as a term)."""
+    return term_and_names(value)[0]
+
+
+def term_and_names(value: Any) -> tuple[Term, dict[Var, str]]:
+    """:func:`to_term`, and the names of the variables made for its :class:`Unbound` values
+    (one variable for each, wherever it occurs)."""
+    made: dict[Unbound, Var] = {}
     terms: list[Term] = []
     tasks: list[tuple[int, Any]] = [(0, value)]
     while tasks:
@@ -165,9 +200,14 @@ def to_term(value: Any) -> Term:
         elif isinstance(v, list | tuple):
             tasks.append((2, len(v)))
             tasks.extend((0, item) for item in reversed(v))
+        elif isinstance(v, Unbound):
+            var = made.get(v)
+            if var is None:
+                var = made[v] = Var(v.name)
+            terms.append(var)
         else:
             terms.append(constant_term(v))
-    return terms[0]
+    return terms[0], {var: unbound.name for unbound, var in made.items()}
 
 
 def constant_term(value: Any) -> Term:

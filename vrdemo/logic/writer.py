@@ -127,7 +127,8 @@ Request = tuple[Term, int]
 
 class Writer:
     def __init__(self, names: dict[Var, str], namespaces: dict[str, str] | None = None) -> None:
-        self.names = names
+        self.names = dict(names)  # and the names given here to the other variables
+        self.unnamed = 0
         self.namespaces = namespaces
         self.compounds = 0
         self.root: Term = None
@@ -170,7 +171,11 @@ class Writer:
         t = deref(t)
         tt = type(t)
         if tt is Var:
-            return self.names.get(t) or f"_G{id(t) % 100000}"
+            name = self.names.get(t)
+            if name is None:  # _G1, _G2, … in order: the same for the same variable, only
+                self.unnamed += 1
+                name = self.names[t] = f"_G{self.unnamed}"
+            return name
         if tt is int:
             return integer_text(t)
         if tt is float:
