@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from answers import shown
 
-from vrdemo.logic import IRI, Program, RuleError
+from vrdemo.logic import IRI, Compound, Program, RuleError
 from vrdemo.logic.terms import String, iris_of
 
 RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
@@ -238,6 +238,7 @@ def test_unnamed_variables_are_written_in_order_and_apart() -> None:
     answer = Program.from_text("").ask("C = f(X, Y, X), copy_term(C, D)")[0]
     c, d = answer["C"], answer["D"]
     assert c.args[0] is c.args[2] and c.args[0] is not c.args[1]
+    assert c == Compound("f", (None, None, None))  # any unbound variable equals any other
     assert (str(c), str(d)) == ("f(X,Y,X)", "f(_G1,_G2,_G1)")
 
 

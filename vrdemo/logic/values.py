@@ -61,12 +61,19 @@ class Unbound:
     variable occurs in the answer, named after the query's variable when it is one (else
     ``_G1``, ``_G2``, …), so that ``C = f(X, Y, X)`` is written ``f(X,Y,X)`` and
     ``copy_term(f(X, Y, X), C)`` ``f(_G1,_G2,_G1)``. An unbound variable that is not inside a
-    compound is None."""
+    compound is None. Like None, and as answers compared before there were Unbounds, any
+    unbound variable equals any other (``is`` tells them apart)."""
 
     __slots__ = ("name",)
 
     def __init__(self, name: str) -> None:
         self.name = name
+
+    def __eq__(self, other: object) -> bool:
+        return other is None or isinstance(other, Unbound)
+
+    def __hash__(self) -> int:
+        return hash(None)
 
     def __repr__(self) -> str:
         return f"Unbound({self.name!r})"
@@ -179,7 +186,7 @@ def to_term(value: Any) -> Term:
 def term_and_names(value: Any) -> tuple[Term, dict[Var, str]]:
     """:func:`to_term`, and the names of the variables made for its :class:`Unbound` values
     (one variable for each, wherever it occurs)."""
-    made: dict[Unbound, Var] = {}
+    made: dict[int, tuple[Unbound, Var]] = {}  # by identity: all Unbounds are equal
     terms: list[Term] = []
     tasks: list[tuple[int, Any]] = [(0, value)]
     while tasks:
@@ -201,13 +208,13 @@ def term_and_names(value: Any) -> tuple[Term, dict[Var, str]]:
             tasks.append((2, len(v)))
             tasks.extend((0, item) for item in reversed(v))
         elif isinstance(v, Unbound):
-            var = made.get(v)
-            if var is None:
-                var = made[v] = Var(v.name)
-            terms.append(var)
+            known = made.get(id(v))
+            if known is None:
+                known = made[id(v)] = (v, Var(v.name))
+            terms.append(known[1])
         else:
             terms.append(constant_term(v))
-    return terms[0], {var: unbound.name for unbound, var in made.items()}
+    return terms[0], {var: unbound.name for unbound, var in made.values()}
 
 
 def constant_term(value: Any) -> Term:
