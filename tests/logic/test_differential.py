@@ -556,6 +556,8 @@ ISO_BUILTINS_QUERIES = [
     "catch(number_codes(N, [0'1, 0'2, '3']), error(E, _), true)",
     "atom_codes(A, [i, s]), atom_chars(B, [0'i, 0's])",
     "number_chars(N, [0'1, 0'2]), number_codes(M, ['3', '4'])",
+    "atom_codes(is, [i, s]), atom_chars(is, [0'i, 0's]), number_chars(12, [0'1, 0'2])",
+    "atom_codes(abc, [0'a, X, 0'c]), atom_chars(abc, [a|T])",
     "char_code(a, C)",
     "char_code(C, 0'z)",
     "catch(char_code(ab, C), error(E, _), true)",

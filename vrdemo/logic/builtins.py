@@ -380,11 +380,19 @@ def text_and_list(
     if type(value) is not Var and make is number_of and type(value) not in (int, float):
         raise type_error("number", value, where)
     if type(value) is not Var and (make is not number_of or list_items(goal[2]) is None):
-        return unify(goal[2], as_list(text_of(value, where, "atom")), trail)
-    text = from_list(goal[2], where)
-    if text is None:
+        text = text_of(value, where, "atom")
+        if list_items(goal[2]) is not None:  # both known: either kind of list, as in SWI
+            try:
+                listed = from_list(goal[2], where)
+            except PrologError:
+                listed = None
+            if listed is not None:
+                return listed == text
+        return unify(goal[2], as_list(text), trail)
+    made = from_list(goal[2], where)
+    if made is None:
         raise instantiation_error(f"{where}: the list")
-    return unify(value, make(text), trail)
+    return unify(value, make(made), trail)
 
 
 def codes_of(text: str) -> Term:
