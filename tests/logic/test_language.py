@@ -134,7 +134,7 @@ def test_lists_and_their_syntax() -> None:
     assert values(text, "e(X)") == [[]]
     assert values(text, "X = [a|[b|[c|[]]]]") == [["a", "b", "c"]]
     (partial,) = values(text, "X = [a, b|T]")
-    assert isinstance(partial, str) and partial.startswith("[a,b|_")  # not a proper list
+    assert partial == "[a,b|T]"  # not a proper list: its text, the tail named as the query names it
     (compound,) = Program.from_text(text).ask("X = [a|T]")
     assert compound["X"].name == "[|]"  # a partial list is a compound value
     assert values(text, "X = [[1], [], [a, [b]]]") == [[[1], [], ["a", ["b"]]]]
