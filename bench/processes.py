@@ -14,10 +14,10 @@ import sys
 from pathlib import Path
 
 
-def measure_in_child(script: str, dataset: Path) -> dict:
-    """Run `python SCRIPT --measure DATASET` and return the JSON it prints."""
+def measure_in_child(script: str, dataset: Path, extra: list[str] | None = None) -> dict:
+    """Run `python SCRIPT --measure DATASET [EXTRA...]` and return the JSON it prints."""
     out = subprocess.run(
-        [sys.executable, script, "--measure", str(dataset)],
+        [sys.executable, script, "--measure", str(dataset), *(extra or [])],
         check=True,
         capture_output=True,
         text=True,

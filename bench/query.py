@@ -55,79 +55,141 @@ if TYPE_CHECKING:
 
 RULES = BENCH / "rules" / "recognised.dl"
 SWI_PRELUDE = BENCH / "rules" / "swi_prelude.pl"
-GOAL = "findall(Ep, recognised(Ep), Eps)"
 MODEL = "knowrob:'LiquidTangibleThing'"
 COMPUTED_GOAL = (  # bench_pancake/1: the pancake episodes with raw data, added as facts
     f"bench_pancake(Ep), episode_end(Ep, End), check_model_flip(Ep, {MODEL}, 0.0, End, Flip), "
     f"pancake_roundness(Ep, {MODEL}, End, Roundness)"
 )
 
+SHAPES = BENCH / "rules" / "shapes.dl"
+SHAPE_GOALS = {  # name -> (template, goal): each asked as findall(Template, Goal, L)
+    "spatula_after_bottle": ("Ep", "spatula_after_bottle(Ep)"),
+    "never_slid": ("Ep", "never_slid(Ep)"),
+    "contacts": ("Ep-N-P", "contacts(Ep, N, P)"),
+    "overlapping": ("Ep-N", "overlapping(Ep, N)"),
+    "first_grasp": ("Ep-F-O", "first_grasp(Ep, F, O)"),
+}
+RECOGNISED = {"recognised": ("Ep", "recognised(Ep)")}
+
 SWI_RUNNER = r"""
 :- initialization(main, main).
 
 main :-
-    current_prolog_flag(argv, [Prelude, Rules, ListFile, AnswerFile]),
+    current_prolog_flag(argv, [Prelude, Rules, ListFile, GoalFile, AnswerDir]),
     consult(Prelude),
     style_check(-singleton),  % the rule files name variables for the reader
     consult(Rules),
     read_file_to_string(ListFile, Text, []),
     split_string(Text, "\n", "", Lines0),
     exclude(==(""), Lines0, Lines),
+    read_file_to_terms(GoalFile, Goals, []),
     rdf_set_cache_options([enabled(false)]),
     get_time(T0), statistics(cputime, C0),
     forall(member(F, Lines), rdf_load(F, [silent(true)])),
-    get_time(T1),
-    findall(Ep, recognised(Ep), Eps),
-    get_time(T2), statistics(cputime, C2),
+    get_time(T1), statistics(cputime, C1),
+    findall(Name-Time-Cpu, (member(goal(Name, Template, Goal), Goals),
+                            ask(Name, Template, Goal, AnswerDir, Time, Cpu)), Times),
     rdf_statistics(triples(N)),
-    setup_call_cleanup(open(AnswerFile, write, Out),
-                       forall(member(E, Eps), format(Out, "~w~n", [E])),
-                       close(Out)),
-    Load is T1 - T0, Query is T2 - T1, Cpu is C2 - C0,
-    format("{\"load\": ~w, \"query\": ~w, \"cpu\": ~w, \"triples\": ~w}~n",
-           [Load, Query, Cpu, N]).
+    Load is T1 - T0, LoadCpu is C1 - C0,
+    format("{\"load\": ~w, \"load_cpu\": ~w, \"triples\": ~w, \"queries\": {", [Load, LoadCpu, N]),
+    forall(nth1(I, Times, Name-Time-Cpu),
+           ( I > 1 -> format(", \"~w\": [~w, ~w]", [Name, Time, Cpu])
+           ; format("\"~w\": [~w, ~w]", [Name, Time, Cpu]) )),
+    format("}}~n").
+
+ask(Name, Template, Goal, AnswerDir, Time, Cpu) :-
+    get_time(T0), statistics(cputime, C0),
+    findall(Template, Goal, Answers),
+    get_time(T1), statistics(cputime, C1),
+    Time is T1 - T0, Cpu is C1 - C0,
+    atomic_list_concat([AnswerDir, '/', Name, '.txt'], File),
+    setup_call_cleanup(open(File, write, Out),
+                       forall(member(A, Answers), format(Out, "~w~n", [A])),
+                       close(Out)).
 """
 
 
-# -- table 1: vrdemo and SWI-Prolog over synthetic event graphs ---------------------------
-def measure_vrdemo(dataset: Path) -> dict[str, object]:
-    """In this process: open, consult, ask; the times and the answers."""
+# -- vrdemo and SWI-Prolog over synthetic event graphs ------------------------------------
+def swi_text(value: object) -> str:
+    """A Python answer written as SWI-Prolog's ``format("~w")`` writes the term."""
+    from vrdemo.logic import IRI, Compound
+
+    if isinstance(value, IRI):
+        return value.full
+    if isinstance(value, list):
+        return "[" + ",".join(swi_text(v) for v in value) + "]"
+    if isinstance(value, Compound) and value.name == "-" and len(value.args) == 2:
+        return f"{swi_text(value.args[0])}-{swi_text(value.args[1])}"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
+def measure_vrdemo(dataset: Path, rules: Path, goals: dict[str, tuple[str, str]]) -> dict:
+    """In this process: open, consult, ask each goal; the times and the answers."""
     from vrdemo.kb import KnowledgeBase
 
     kb = KnowledgeBase()
     started, started_cpu = time.perf_counter(), time.process_time()
     kb.load_experiments(dataset)
     loaded, loaded_cpu = time.perf_counter(), time.process_time()
-    kb.consult(RULES)
-    consulted, consulted_cpu = time.perf_counter(), time.process_time()
-    [answer] = kb.ask(GOAL)
-    asked, asked_cpu = time.perf_counter(), time.process_time()
+    kb.consult(rules)
+    queries, answers = {}, {}
+    for name, (template, goal) in goals.items():
+        asked, asked_cpu = time.perf_counter(), time.process_time()
+        [answer] = kb.ask(f"findall({template}, ({goal}), L)")
+        queries[name] = [time.perf_counter() - asked, time.process_time() - asked_cpu]
+        answers[name] = [swi_text(a) for a in answer["L"]]
     report = kb.store.report
     assert report is not None
     return {
         "load": loaded - started,
-        "query": asked - consulted,
-        "cpu": loaded_cpu - started_cpu + asked_cpu - consulted_cpu,
+        "load_cpu": loaded_cpu - started_cpu,
+        "queries": queries,
         "cache": report.cache,
         "triples": report.source_triples,
-        "answers": [iri.full for iri in answer["Eps"]],
+        "answers": answers,
     }
 
 
-def run_swipl(files: list[Path], work: Path) -> dict:
+def measure_vrdemo_child(dataset: Path, rules: Path, goals: dict[str, tuple[str, str]]) -> dict:
+    return measure_in_child(__file__, dataset, [str(rules), json.dumps(goals)])
+
+
+def run_swipl(
+    files: list[Path], work: Path, rules: Path, goals: dict[str, tuple[str, str]]
+) -> dict:
     runner = work / "swi_query.pl"
     runner.write_text(SWI_RUNNER)
     listing = write_listing(files, work)
-    answers = work / "swi_answers.txt"
+    goal_file = work / "goals.pl"
+    goal_file.write_text(
+        "".join(
+            f"goal({name}, {template}, ({goal})).\n" for name, (template, goal) in goals.items()
+        )
+    )
+    answer_dir = work / "swi-answers"
+    answer_dir.mkdir(exist_ok=True)
     out = subprocess.run(
-        ["swipl", str(runner), "--", str(SWI_PRELUDE), str(RULES), str(listing), str(answers)],
+        [
+            "swipl",
+            str(runner),
+            "--",
+            str(SWI_PRELUDE),
+            str(rules),
+            str(listing),
+            str(goal_file),
+            str(answer_dir),
+        ],
         capture_output=True,
         text=True,
     )
     if out.returncode != 0 or out.stderr.strip():  # a warning may mean a rule did not load
         sys.exit(f"SWI-Prolog failed (exit {out.returncode}):\n{out.stderr}{out.stdout}")
     result = json.loads(out.stdout.strip().splitlines()[-1])
-    result["answers"] = answers.read_text().split()
+    result["answers"] = {
+        name: (answer_dir / f"{name}.txt").read_text().splitlines() for name in goals
+    }
     return result
 
 
@@ -141,18 +203,20 @@ def expected_successes(dataset: Path) -> set[str]:
     return found
 
 
-def compare(n: int, vrdemo: list[dict], swi: list[dict]) -> None:
-    """Every run of both engines must recognise the same set of episodes."""
-    reference = set(vrdemo[0]["answers"])
-    for run in [*vrdemo, *swi]:
-        if set(run["answers"]) != reference:
-            extra = sorted(set(run["answers"]) - reference)[:5]
-            missing = sorted(reference - set(run["answers"]))[:5]
-            sys.exit(
-                f"{n} episodes: the answers differ: vrdemo's first run recognises "
-                f"{len(reference)}, another run {len(run['answers'])} "
-                f"(only there: {extra}; missing there: {missing})"
-            )
+def compare(n: int, runs: list[dict]) -> None:
+    """Every run of both engines must give the same answers to every goal (as multisets: the
+    engines agree on the order too, but triples stated twice may be listed apart)."""
+    reference = runs[0]["answers"]
+    for run in runs[1:]:
+        for name, answers in reference.items():
+            if sorted(run["answers"][name]) != sorted(answers):
+                extra = sorted(set(run["answers"][name]) - set(answers))[:3]
+                missing = sorted(set(answers) - set(run["answers"][name]))[:3]
+                sys.exit(
+                    f"{n} episodes, {name}: the answers differ: {len(answers)} against "
+                    f"{len(run['answers'][name])} (only in the second: {extra}; missing there: "
+                    f"{missing})"
+                )
 
 
 def symbolic(sizes: list[int], work: Path, seed: int) -> None:
@@ -166,42 +230,121 @@ def symbolic(sizes: list[int], work: Path, seed: int) -> None:
         write_dataset(dataset, n, seed)
         files = [*discover(dataset), ONTOLOGY_PATH]  # what load_experiments reads, in order
         shutil.rmtree(dataset / CACHE_DIR, ignore_errors=True)
-        first = measure_in_child(__file__, dataset)
+        first = measure_vrdemo_child(dataset, RULES, RECOGNISED)
         cached, swi = [], []
         for _ in range(2):  # interleaved, so that a busy spell of the machine hits both
-            cached.append(measure_in_child(__file__, dataset))
-            swi.append(run_swipl(files, work))
-        cached.append(measure_in_child(__file__, dataset))
+            cached.append(measure_vrdemo_child(dataset, RULES, RECOGNISED))
+            swi.append(run_swipl(files, work, RULES, RECOGNISED))
+        cached.append(measure_vrdemo_child(dataset, RULES, RECOGNISED))
         assert first["cache"] == "written", first["cache"]
         assert all(run["cache"] == "reused" for run in cached), [r["cache"] for r in cached]
-        compare(n, [first, *cached], swi)
+        compare(n, [first, *cached, *swi])
         expected = expected_successes(dataset)
-        best = min(cached, key=lambda r: r["load"] + r["query"])
-        best_swi = min(swi, key=lambda r: r["load"] + r["query"])
-        print_symbolic_row(n, first, best, best_swi, expected)
+        best = min(cached, key=lambda r: r["queries"]["recognised"][0])
+        best_swi = min(swi, key=lambda r: r["queries"]["recognised"][0])
+        print_symbolic_row(n, first, best, best_swi, expected, min(r["load"] for r in swi))
 
 
 SYMBOLIC_HEADER = (
     "| episodes | triples | recognised (= drawn to succeed) "
-    "| vrdemo first open | vrdemo cached open | vrdemo query | vrdemo load + query "
-    "| SWI rdf_load | SWI query | SWI load + query | vrdemo / SWI | vrdemo / SWI, CPU time |\n"
+    "| vrdemo first open | SWI rdf_load | first open / rdf_load "
+    "| vrdemo cached open | vrdemo query | SWI query | query: vrdemo / SWI "
+    "| query CPU: vrdemo / SWI | load + query: vrdemo cached / SWI |\n"
     "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
 
 
-def print_symbolic_row(n: int, first: dict, cached: dict, swi: dict, expected: set[str]) -> None:
-    answers = set(cached["answers"])
+def print_symbolic_row(
+    n: int, first: dict, cached: dict, swi: dict, expected: set[str], swi_load: float
+) -> None:
+    answers = set(cached["answers"]["recognised"])
     agree = "=" if answers == expected else f"≠ {len(expected)}"
-    ours = cached["load"] + cached["query"]
-    theirs = swi["load"] + swi["query"]
+    ours, ours_cpu = cached["queries"]["recognised"]
+    theirs, theirs_cpu = swi["queries"]["recognised"]
     triples = f"{first['triples']:,}" + ("" if first["triples"] == swi["triples"] else " ≠ SWI")
+    total = (cached["load"] + ours) / (swi["load"] + theirs)
     print(
         f"| {n:,} | {triples} | {len(answers):,} {agree} "
-        f"| {first['load']:.3f} s | {cached['load']:.3f} s | {cached['query']:.3f} s "
-        f"| **{ours:.3f} s** | {swi['load']:.3f} s | {swi['query']:.3f} s | **{theirs:.3f} s** "
-        f"| {ours / theirs:.2f} | {cached['cpu'] / swi['cpu']:.2f} |",
+        f"| {first['load']:.3f} s | {swi_load:.3f} s | {first['load'] / swi_load:.2f} "
+        f"| {cached['load']:.3f} s | **{ours:.3f} s** | **{theirs:.3f} s** "
+        f"| **{ours / theirs:.2f}** | {ours_cpu / theirs_cpu:.2f} | {total:.2f} |",
         flush=True,
     )
+
+
+def shapes(sizes: list[int], work: Path, seed: int) -> None:
+    """Other recognition rule shapes over the same datasets (cached open)."""
+    from vrdemo.kb.sources import discover
+    from vrdemo.ontology import ONTOLOGY_PATH
+
+    print(SHAPES_HEADER)
+    for n in sizes:
+        dataset = work / f"pancake-{n}"
+        if not dataset.exists():
+            write_dataset(dataset, n, seed)
+        files = [*discover(dataset), ONTOLOGY_PATH]
+        ours = [measure_vrdemo_child(dataset, SHAPES, SHAPE_GOALS) for _ in range(2)]
+        theirs = [run_swipl(files, work, SHAPES, SHAPE_GOALS) for _ in range(2)]
+        compare(n, [*ours, *theirs])
+        for name in SHAPE_GOALS:
+            a = min(run["queries"][name][0] for run in ours)
+            b = min(run["queries"][name][0] for run in theirs)
+            count = len(ours[0]["answers"][name])
+            print(
+                f"| {n:,} | {name} | {count:,} | {a:.3f} s | {b:.3f} s | **{a / b:.2f}** |",
+                flush=True,
+            )
+
+
+SHAPES_HEADER = (
+    "| episodes | rule (bench/rules/shapes.dl) | answers | vrdemo query | SWI query "
+    "| vrdemo / SWI |\n|---:|---|---:|---:|---:|---:|"
+)
+
+
+def knowrob_style(sizes: list[int], work: Path, seed: int) -> None:
+    """The recognition over a folder of KnowRob-style logs: one Turtle file of all the
+    episodes and the ontology, loaded with load_experiments (no cache: not a dataset)."""
+    from vrdemo.kb.sources import discover
+    from vrdemo.ontology import ONTOLOGY_PATH
+
+    print(KNOWROB_HEADER)
+    for n in sizes:
+        dataset = work / f"pancake-{n}"
+        if not dataset.exists():
+            write_dataset(dataset, n, seed)
+        folder = work / f"knowrob-{n}"
+        folder.mkdir(exist_ok=True)
+        episodes = sorted(dataset.glob("scenario=*/episode=*/events.ttl"))
+        with (folder / "episodes.ttl").open("w") as out:
+            for events in episodes:
+                out.write(events.read_text())
+        shutil.copy(dataset / "ontology.ttl", folder / "ontology.ttl")
+        files = [*discover(folder), ONTOLOGY_PATH]
+        ours, theirs = [], []
+        for _ in range(2):
+            ours.append(measure_vrdemo_child(folder, RULES, RECOGNISED))
+            theirs.append(run_swipl(files, work, RULES, RECOGNISED))
+        assert all(run["cache"].startswith("off") for run in ours), ours[0]["cache"]
+        compare(n, [*ours, *theirs])
+        best = min(ours, key=lambda r: r["load"] + r["queries"]["recognised"][0])
+        best_swi = min(theirs, key=lambda r: r["load"] + r["queries"]["recognised"][0])
+        a_load, a_query = best["load"], best["queries"]["recognised"][0]
+        b_load, b_query = best_swi["load"], best_swi["queries"]["recognised"][0]
+        print(
+            f"| {n:,} | {best['triples']:,} | {len(best['answers']['recognised']):,} "
+            f"| {a_load:.3f} s | {a_query:.3f} s | **{a_load + a_query:.3f} s** "
+            f"| {b_load:.3f} s | {b_query:.3f} s | **{b_load + b_query:.3f} s** "
+            f"| **{(a_load + a_query) / (b_load + b_query):.2f}** |",
+            flush=True,
+        )
+
+
+KNOWROB_HEADER = (
+    "| episodes | triples | recognised | vrdemo load (parse) | vrdemo query "
+    "| vrdemo load + query | SWI rdf_load | SWI query | SWI load + query | vrdemo / SWI |\n"
+    "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+)
 
 
 # -- table 2: computed predicates, batched against one call at a time ---------------------
@@ -291,21 +434,32 @@ def main() -> None:
     parser.add_argument("--raw-episodes", type=int, default=50)
     parser.add_argument("--particles", type=int, default=300)
     parser.add_argument("--steps", type=int, default=300)
-    parser.add_argument("--only", choices=("symbolic", "computed"), default=None)
-    parser.add_argument("--measure", type=Path, help=argparse.SUPPRESS)
+    parser.add_argument("--shape-episodes", type=int, nargs="*", default=[1000, 5000])
+    parser.add_argument("--knowrob-episodes", type=int, nargs="*", default=[1000, 2000])
+    parser.add_argument(
+        "--only", choices=("symbolic", "shapes", "knowrob", "computed"), default=None
+    )
+    parser.add_argument("--measure", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.measure is not None:
-        print(json.dumps(measure_vrdemo(args.measure)))
+        folder, rules, goals = args.measure
+        print(json.dumps(measure_vrdemo(Path(folder), Path(rules), json.loads(goals))))
         return
     print(machine_line())
     print("load average at the start: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
     work = args.work or Path(tempfile.mkdtemp(prefix="vrdemo-bench-query-"))
     work.mkdir(parents=True, exist_ok=True)
     try:
-        if args.only != "computed":
+        if args.only in (None, "symbolic"):
             print("\nThe symbolic pancake recognition over synthetic event graphs\n")
             symbolic(args.episodes, work, args.seed)
-        if args.only != "symbolic":
+        if args.only in (None, "shapes") and args.shape_episodes:
+            print("\nOther rule shapes over the same datasets\n")
+            shapes(args.shape_episodes, work, args.seed)
+        if args.only in (None, "knowrob") and args.knowrob_episodes:
+            print("\nThe recognition over KnowRob-style folders (one Turtle file, no cache)\n")
+            knowrob_style(args.knowrob_episodes, work, args.seed)
+        if args.only in (None, "computed"):
             data = args.data
             sample = BENCH.parent / "data" / "sample"
             if data is None and not args.synthetic and has_raw_pancakes(sample):

@@ -42,6 +42,13 @@ def query(
         bool,
         typer.Option("--verify", help="First check every file against its recorded hash."),
     ] = False,
+    explain_plan: Annotated[
+        bool,
+        typer.Option(
+            "--explain-plan",
+            help="Say which evaluator runs each query and predicate, and why; run nothing.",
+        ),
+    ] = False,
 ) -> None:
     """Run a rule file's ?- queries (or --goal) over a dataset and print the answers."""
     from vrdemo.dataset import Dataset
@@ -53,6 +60,15 @@ def query(
         if verify and dataset is not None:
             verify_episodes(Dataset.open(dataset).episodes.values())
         kb = open_rules(file, dataset)
+        if explain_plan:
+            program = kb.program
+            plans = (
+                [program.explain(goal)]
+                if goal is not None
+                else [program.explain_query(q) for q in program.queries]
+            )
+            typer.echo("\n\n".join(plans))
+            return
         if goal is not None:
             results = [(goal, kb.ask(goal, budget=budget))]
         else:

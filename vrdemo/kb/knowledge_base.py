@@ -89,6 +89,7 @@ class KnowledgeBase:
         self.store = RdfStore.open(first, extra=[*rest, ONTOLOGY_PATH])
         for relation in self.rdf_relations:
             relation.use(self.store)
+        self.program.changed()  # plans made over the old store's indexes are made again
 
     def connect_to_db(self, path: str | Path) -> None:
         """Use the raw data (Parquet frames and particles) of the dataset at ``path``."""

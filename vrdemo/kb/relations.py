@@ -25,6 +25,7 @@ from vrdemo.logic.relation import (
     NOTHING,
     Answers,
     GoalSolver,
+    Index,
     Pattern,
     Prober,
     Relation,
@@ -35,6 +36,7 @@ from vrdemo.logic.terms import IRI, NAME_TYPES, Term, Var, deref
 Rows = dict[Any, Answers]
 
 ONE: Answers = ((),)  # the answer of a lookup with every argument bound, when it holds
+SUBJECT_TYPES = frozenset({IRI, str})  # what a subject can equal (an atom is an IRI's twin)
 
 
 def column(values: tuple[Term, ...]) -> tuple[tuple[Term, ...], ...]:
@@ -88,16 +90,14 @@ class RdfHas(StoreRelation):
         """Subject → its objects under ``p`` as 1-tuples."""
         rows = self.subject_rows.get(p)
         if rows is None:
-            index = self.store.subject_index(p)
-            rows = self.subject_rows[p] = {s: column(o) for s, o in index.items()}
+            rows = self.subject_rows[p] = dict(self.store.subject_rows(p))
         return rows
 
     def by_object(self, p: Term) -> Rows:
         """object_key(object) → its subjects under ``p`` as 1-tuples."""
         rows = self.object_rows.get(p)
         if rows is None:
-            index = self.store.object_index(p)
-            rows = self.object_rows[p] = {k: column(s) for k, s in index.items()}
+            rows = self.object_rows[p] = dict(self.store.object_rows(p))
         return rows
 
     def objects(self, key: tuple[Term, ...]) -> Answers:
@@ -128,6 +128,21 @@ class RdfHas(StoreRelation):
             tuple(v for v, bound in zip(triple, pattern, strict=True) if not bound)
             for triple in self.store.match(s, p, o)
         )
+
+    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Index | None:
+        """With the predicate given: subject → objects, or subject → ``((),)`` for a
+        membership test with the object given too."""
+        if 1 in fixed and 0 not in fixed and pattern[0] and pattern[1]:
+            if not pattern[2]:
+                return self.by_subject(fixed[1]), SUBJECT_TYPES
+            if 2 in fixed:
+                p, o = fixed[1], fixed[2]
+                members = self.kept(
+                    ("members", p, object_key(o)),
+                    lambda: dict.fromkeys(self.store.subjects(p, o), ONE),
+                )
+                return members, SUBJECT_TYPES
+        return None
 
     def solver(self) -> GoalSolver:
         """The top-down engine's rdf_has: the store's look-ups straight (the hot path of a
@@ -190,8 +205,11 @@ class RdfHas(StoreRelation):
         count = store.count(p)
         if count == 0:
             return 0.0
-        if bound_s and bound_o:
-            return 1.0
+        if bound_s and bound_o:  # a membership test: the share of subjects it keeps
+            subjects = max(1, len(store.subject_index(p)))
+            if 2 in fixed:
+                return len(store.subjects(p, fixed[2])) / subjects
+            return min(1.0, count / subjects / max(1, len(store.object_index(p))))
         if bound_s:
             if 0 in fixed:
                 return float(len(store.objects(fixed[0], p)))

@@ -131,6 +131,23 @@ class TripleStore:
 
     # -- for relations (vrdemo.kb.relations) ------------------------------------------------
 
+    def subject_rows(self, p: Term) -> dict[IRI, tuple[tuple[Term], ...]]:
+        """Subject → its objects under ``p`` as 1-tuples, in load order (a relation's
+        answers; built in one pass, not kept)."""
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        if span is None:
+            return {}
+        keys, groups = self._group(self._s, self._o, span, rows=True)
+        return dict(zip(keys, groups, strict=True))
+
+    def object_rows(self, p: Term) -> dict[Any, tuple[tuple[IRI], ...]]:
+        """:func:`object_key` of an object → its subjects under ``p`` as 1-tuples."""
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        if span is None:
+            return {}
+        keys, groups = self._group(self._o, self._s, span, rows=True)
+        return {object_key(k): g for k, g in zip(keys, groups, strict=True)}
+
     def subject_index(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
         """Subject → its objects under ``p``, in load order (the index :meth:`objects` reads)."""
         index = self._by_subject.get(p)
@@ -179,9 +196,10 @@ class TripleStore:
         return found
 
     def _group(
-        self, key_ids: np.ndarray, value_ids: np.ndarray, span: tuple[int, int]
+        self, key_ids: np.ndarray, value_ids: np.ndarray, span: tuple[int, int], rows: bool = False
     ) -> tuple[tuple[Term, ...], list[tuple[Term, ...]]]:
-        """Within ``span``, the distinct keys and, for each, its values in load order."""
+        """Within ``span``, the distinct keys and, for each, its values in load order (as
+        1-tuples with ``rows``)."""
         start, end = span
         keys_in_span = key_ids[start:end]
         order = np.argsort(keys_in_span, kind="stable")
@@ -189,6 +207,8 @@ class TripleStore:
         cuts = (np.flatnonzero(sorted_keys[1:] != sorted_keys[:-1]) + 1).tolist()
         bounds = [0, *cuts, len(sorted_keys)]
         values = _decode(self._terms, value_ids[start:end][order])
+        if rows:
+            values = tuple(zip(values))
         keys = _decode(self._terms, sorted_keys[bounds[:-1]])
         return keys, [values[a:b] for a, b in itertools.pairwise(bounds)]
 

@@ -59,6 +59,7 @@ class Predicate:
         "opcode",
         "places",
         "relation",
+        "setwise",
     )
 
     def __init__(self, name: str, arity: int) -> None:
@@ -76,6 +77,7 @@ class Predicate:
         self.defined_at: Location | None = None
         self.relation: Relation | None = None  # the relation of a RELATION predicate
         self.fact_relation: FactRelation | None = None  # its facts as a relation, once made
+        self.setwise: Any = None  # the set-at-a-time evaluator, when it may take the calls
 
     @property
     def indicator(self) -> str:

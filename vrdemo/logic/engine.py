@@ -92,6 +92,10 @@ CP_CLAUSES, CP_RESUME, CP_ITER, CP_COLLECT, CP_TABLE_PASS, CP_ANSWERS, CP_CATCH 
     OP_CARET,
 ) = range(23)
 
+DECLINED = object()
+"""What :meth:`Engine.call_setwise` returns for a call the set-at-a-time evaluator leaves to
+the clauses (a continuation may be None: the end of the query)."""
+
 CHECK_EVERY = 4096  # steps between budget checks (and trail trimming), at most
 CHECK_SECONDS = 0.05
 """The time aimed at between two budget checks: steps are counted, and when they run slow
@@ -240,6 +244,16 @@ class Engine:
                             if not chps:
                                 trail.clear()  # nothing can undo these bindings any more
                         if kind is USER:
+                            if predicate.setwise is not None:  # set-at-a-time, if it takes it
+                                self.limits = (budget, deadline, steps, loc)
+                                found = self.call_setwise(predicate, goal, cont, trail, chps)
+                                if found is not DECLINED:
+                                    steps += self.work
+                                    self.work = 0
+                                    if found is False:
+                                        break
+                                    cont = found
+                                    continue
                             clauses = predicate.select(goal)
                             n = len(clauses)
                             if n == 1:
@@ -667,6 +681,27 @@ class Engine:
         table.filled = self.passes
         self.table_stack.append(table)
         return self.start_pass(predicate, table, goal, variables, loc, cont, trail, chps)
+
+    def call_setwise(
+        self, predicate: Any, goal: Any, cont: Any, trail: list[Var], chps: list[tuple[Any, ...]]
+    ) -> Any:
+        """A user predicate's call answered set-at-a-time (:mod:`vrdemo.logic.setwise`): its
+        answers read back like a table's (the continuation, or False); :data:`DECLINED`
+        when that evaluator does not take it, or meets an error (the clauses then run)."""
+        try:
+            found = predicate.setwise.answers(predicate, goal, self.check_work)
+        except BudgetExceeded:
+            raise
+        except (PrologError, RuleError):  # the clauses run top-down decide (Program.ask_setwise)
+            return DECLINED
+        if found is None:
+            return DECLINED
+        answers, self.work = found
+        if not answers:
+            return False
+        args = goal[1:] if type(goal) is tuple else ()
+        variables = tuple(v for v in map(deref, args) if type(v) is Var)
+        return self.answers_from(Table.of(answers), variables, cont, trail, chps)
 
     def check_work(self, work: int) -> None:
         """The budget check of a set-at-a-time evaluation that has read ``work`` tuples."""

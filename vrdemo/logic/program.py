@@ -13,12 +13,13 @@ it on the engine.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from vrdemo.logic import builtins, temporal
+from vrdemo.logic import arith, builtins, temporal
 from vrdemo.logic.compiler import ClauseCompiler, fact_clause
 from vrdemo.logic.database import (
     CONTROL,
@@ -34,8 +35,9 @@ from vrdemo.logic.engine import LOCATED, Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.relation import ForeignRelation, Relation
+from vrdemo.logic.setwise import Setwise
 from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, deref, is_ground
-from vrdemo.logic.values import Unbound, converted, to_term
+from vrdemo.logic.values import Unbound, converted, to_python, to_term
 from vrdemo.logic.writer import format_term
 
 Answer = dict[str, Any]
@@ -82,10 +84,11 @@ class Program:
         self.db = Database()
         install_control(self.db)
         self.engine = Engine(self.db)
+        self.calls: dict[Predicate, list[tuple[Predicate, Location | None]]] = {}
+        self.setwise = Setwise(self.engine, self.calls, lambda: self.interval_resolver)
         self.prefixes: dict[str, str] = dict(BUILTIN_PREFIXES)  # prefix -> namespace
         self.namespaces: dict[str, str] = {}  # namespace -> prefix, of its declarations
         self.queries: list[Query] = []
-        self.calls: dict[Predicate, list[tuple[Predicate, Location | None]]] = {}
         self.foreign: dict[Predicate, Relation] = {}  # the registered predicates
         self.interval_resolver: temporal.Resolver = temporal.no_events
         self.builtin_names: set[tuple[str, int]] = set()
@@ -147,7 +150,7 @@ class Program:
             else:
                 self.add_node(node, text[start:end], name, library, _including)
         if not library:
-            self.engine.clear_tables()
+            self.changed()
 
     def add_node(self, node: Node, text: str, file: str, library: bool, including: tuple) -> None:
         if isinstance(node, Struct) and node.name in (":-", "?-") and not node.args:
@@ -415,7 +418,7 @@ class Program:
                 else ClauseCompiler(self.db.get).compile((name, *terms), [], name)
             )
             predicate.add_clause(clause, terms)
-        self.engine.clear_tables()
+        self.changed()
 
     def register(
         self,
@@ -455,6 +458,12 @@ class Program:
         predicate.relation = relation
         predicate.function = relation.solver()
         self.builtin_names.add((name, arity))
+        self.changed()
+
+    def changed(self) -> None:
+        """Clauses or predicates were added: tables and set-at-a-time plans are made again."""
+        self.engine.clear_tables()
+        self.setwise.reset()
 
     # -- asking -----------------------------------------------------------------------------
     def solve(
@@ -491,6 +500,9 @@ class Program:
     def ask_goal(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
     ) -> list[Answer]:
+        found, budget = self.ask_setwise(goal, names, loc, budget)
+        if found is not None:
+            return found
         return self.batched(goal, loc, lambda: list(self.answers(goal, names, loc, budget)))
 
     def batched(self, goal: Term, loc: Location | None, run: Callable[[], Run]) -> Run:
@@ -532,6 +544,59 @@ class Program:
                 relation.cache = None
                 relation.misses = {}
 
+    def ask_setwise(
+        self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
+    ) -> tuple[list[Answer] | None, Budget]:
+        """All answers of a query evaluated set-at-a-time, or None when it is not for that
+        evaluator (:mod:`vrdemo.logic.setwise`): the same answers, in the same order, as the
+        engine's, with every computed predicate's calls gathered in one batch per goal; and
+        the budget left for the top-down engine (the time not spent here).
+
+        An error (the step budget run out included) gives None too: the top-down engine then
+        runs the query and decides. Set-at-a-time, a negation or a condition is evaluated for all
+        its answers where the engine stops at the first, and the rows of a batch are met in
+        another order than the engine's, so an error met here may not be the engine's, or
+        may be one the engine never meets; the engine's is the answer."""
+        self.setwise.prepare()
+        deadline = None if budget.seconds is None else time.monotonic() + budget.seconds
+
+        def check(work: int) -> None:
+            self.engine.check_budget(budget, work, deadline, loc)
+
+        outer = arith.enter(arith.IntegerLimit(budget.digits, budget.raise_with("digits")))
+        try:
+            rows = self.setwise.query(goal, names, check)
+        except (PrologError, RuleError, RecursionError):
+            rows = None
+        finally:
+            arith.enter(outer)
+        if rows is None:
+            if deadline is None:
+                return None, budget
+            left = deadline - time.monotonic()
+            if left <= 0:
+                self.engine.check_budget(budget, 0, deadline, loc)  # raises: time is up
+            return None, Budget(budget.steps, left, budget.digits, budget.hint)
+        shown = [(name, var) for name, var in names.items() if not name.startswith("_")]
+        return [{name: to_python(row.get(var, var)) for name, var in shown} for row in rows], budget
+
+    def explain(self, query: str) -> str:
+        """Which evaluator runs a query and each predicate it reaches, and why (the text of
+        ``vrdemo query --explain-plan``)."""
+        goal, names, _ = self.prepare(query)
+        return self.explain_goal(goal, names)
+
+    def explain_query(self, query: Query) -> str:
+        """:meth:`explain` of a ``?-`` query of a rule file."""
+        variables: dict[str, Var] = {}
+        goal = self.goal(query.goal, variables)
+        self.check_defined(query.goal, query.location)
+        return self.explain_goal(goal, variables)
+
+    def explain_goal(self, goal: Term, names: dict[str, Var]) -> str:
+        self.setwise.prepare()
+        return self.setwise.explain(goal, names, self.reachable(goal))
+
     def run_goal(
         self,
         goal: Node,
@@ -554,6 +619,7 @@ class Program:
         to the budget as steps (one a compound or a list cell), so that answers that grow
         faster than the steps making them (``length(L, N)``) are bounded too."""
         shown = {name: var for name, var in names.items() if not name.startswith("_")}
+        self.setwise.prepare()
         solutions = self.engine.solve(goal, loc, budget)
         work: int | None = None
         try:

@@ -56,6 +56,11 @@ GoalSolver = Callable[[Any, list[Var]], Iterator[bool]]
 """The top-down engine's call of a relation: ``solve(goal, trail)`` binds the goal's
 arguments to each answer in turn (an iterator; the engine undoes the trail between)."""
 
+Index = tuple[Mapping[Any, Answers], frozenset[type]]
+"""A ready mapping from a probe key (as :data:`Prober` takes it) to answers, exact for keys
+of the given types (a key of another type goes to the prober): an evaluator may look it up
+directly instead of calling the prober."""
+
 NOTHING: Answers = ()
 
 
@@ -74,6 +79,10 @@ class Relation:
     """Whether a lookup only reads (answers depend on the key alone and nothing changes):
     an evaluator may then reorder, repeat or share lookups. An impure relation (a goal that
     loads files) runs where it is written."""
+    may_raise = False
+    """Whether a lookup may raise an error for some keys (a Python function, a computed
+    predicate): an evaluator keeps such a call where the rule has it, so that it is asked
+    exactly the keys the rule's order asks."""
     batched = False
     """Whether :meth:`lookup_batch` is cheaper than its keys' lookups one by one (a DuckDB
     query for all of them): evaluators then gather a query's keys before asking."""
@@ -123,6 +132,11 @@ class Relation:
         """What the top-down engine calls to answer a goal of this relation (see
         :func:`goal_solver`; a relation may give a faster one of the same answers)."""
         return goal_solver(self)
+
+    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Index | None:
+        """A ready mapping for the pattern and ``fixed`` values (see :data:`Index`), or None
+        when the relation has none (then :meth:`prober` is the way)."""
+        return None
 
     def unsupported(self, pattern: Pattern) -> PrologError:
         """The error of a call whose bound arguments no supported pattern covers."""
@@ -235,22 +249,37 @@ class FactRelation(Relation):
     def estimate(self, pattern: Pattern, fixed: Mapping[int, Term] | None = None) -> float:
         if not any(pattern):
             return float(len(self.rows))
-        index = self.index(pattern)
-        return len(self.rows) / max(1, len(index))
+        return len(self.rows) / max(1, len(self.table(pattern)))
 
-    def index(self, pattern: Pattern) -> dict[Any, list[tuple[Term, ...]]]:
+    def table(self, pattern: Pattern) -> dict[Any, list[tuple[Term, ...]]]:
+        """The answers by key for a pattern, built on first use."""
         found = self.indexes.get(pattern)
         if found is None:
             found = self.indexes[pattern] = {}
             bound = [i for i, b in enumerate(pattern) if b]
             free = [i for i, b in enumerate(pattern) if not b]
             for row in self.rows:
-                key = exact_key(tuple(row[i] for i in bound))
+                key = fact_key(tuple(row[i] for i in bound))
                 found.setdefault(key, []).append(tuple(row[i] for i in free))
         return found
 
     def lookup(self, pattern: Pattern, key: tuple[Term, ...]) -> Answers:
-        return self.index(pattern).get(exact_key(key), NOTHING)
+        return self.table(pattern).get(fact_key(key), NOTHING)
+
+    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Index | None:
+        if sum(pattern) == 1 and not fixed:  # one value: it is its own key when plain
+            return self.table(pattern), PLAIN_TYPES
+        return None
+
+
+PLAIN_TYPES = frozenset({str, int, IRI})  # values that are their own keys
+
+
+def fact_key(values: tuple[Term, ...]) -> Any:
+    """The key of a fact index: one value as itself when plain, else :func:`exact_key`."""
+    if len(values) == 1 and values[0].__class__ in PLAIN_TYPES:
+        return values[0]
+    return exact_key(values)
 
 
 def exact_key(values: tuple[Term, ...]) -> Any:
@@ -287,6 +316,7 @@ class ForeignRelation(Relation):
         self.argument_names = tuple(names) if names else ()
         self.batch = batch
         self.batched = batch is not None
+        self.may_raise = True
         self.required = tuple(m == "+" for m in mode)
         # While Program.ask answers a query's calls in rounds: the answers known so far, by
         # call, and the calls met that are not known yet (the next round's batch).

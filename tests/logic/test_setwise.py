@@ -1,0 +1,337 @@
+"""The set-at-a-time evaluator gives the top-down engine's answers, in the same order.
+
+Every query is asked twice: by ``Program.ask`` (set-at-a-time where the analysis takes it) and
+by the top-down engine alone (the reference). Generated programs (hypothesis) cover joins,
+comparisons, negation, aggregates, if-then-else and disjunction over generated facts.
+"""
+
+from __future__ import annotations
+
+import linecache
+import traceback
+from collections.abc import Sequence
+from typing import Any
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from vrdemo.logic import Program, RuleError
+
+
+def top_down(program: Program, query: str) -> list[dict[str, Any]]:
+    """The answers of the top-down engine alone (no call handed to the set-at-a-time
+    evaluator: its marks are cleared, and made again by the next ``ask``)."""
+    program.setwise.reset()
+    goal, names, loc = program.prepare(query)
+    shown = {name: var for name, var in names.items() if not name.startswith("_")}
+    from vrdemo.logic.values import to_python
+
+    return [
+        {name: to_python(var) for name, var in shown.items()}
+        for _ in program.engine.solve(goal, loc)
+    ]
+
+
+def setwise(program: Program, query: str) -> list[dict[str, Any]]:
+    goal, names, loc = program.prepare(query)
+    from vrdemo.logic.engine import Budget
+
+    found, _ = program.ask_setwise(goal, names, loc, Budget())
+    assert found is not None, program.explain(query)
+    return found
+
+
+FACTS = """
+edge(a, b). edge(b, c). edge(a, c). edge(c, d). edge(d, a). edge(b, b).
+label(a, 1). label(b, 2). label(c, 2). label(d, 3.0). label(e, "s").
+start(a, 0.5, 2). start(b, 1, 4). start(c, 3, 5). start(d, 6, 7).
+"""
+
+RULES = (
+    FACTS
+    + """
+two(X, Z) :- edge(X, Y), edge(Y, Z).
+loopy(X) :- edge(X, X).
+weight(X, W) :- label(X, L), W is L * 2.
+heavy(X) :- weight(X, W), W > 3.
+no_out(X) :- label(X, _), \\+ edge(X, _).
+out_count(X, N) :- label(X, _), aggregate_all(count, edge(X, _), N).
+out_sum(X, S) :- label(X, _), aggregate_all(sum(L), (edge(X, Y), label(Y, L)), S).
+out_bag(X, B) :- label(X, _), aggregate_all(bag(Y), edge(X, Y), B).
+out_set(X, B) :- label(X, _), aggregate_all(set(Y-L), (edge(X, Y), label(Y, L)), B).
+out_max(X, M) :- label(X, _), aggregate_all(max(L), (edge(X, Y), label(Y, L)), M).
+out_witness(X, M) :- label(X, _), aggregate_all(max(L, Y), (edge(X, Y), label(Y, L)), M).
+firsts(X, L) :- label(X, _), findall(Y, two(X, Y), L).
+first_next(X, Y) :- label(X, _), ( edge(X, Y) -> true ; Y = none ).
+either(X, Y) :- ( edge(X, Y) ; label(X, Y) ).
+kind(X, K) :- label(X, L), ( integer(L) -> K = int ; float(L) -> K = float ; K = other ).
+all_labelled(X) :- label(X, _), forall(edge(X, Y), label(Y, _)).
+before_next(X, Y) :- edge(X, Y), start(X, S1, E1), start(Y, S2, _), E1 < S2, S1 < E1.
+during_list(X, Y) :- start(X, A, B), start(Y, C, D), during([A, B], [C, D]).
+pair(X-Y) :- edge(X, Y).
+size(X, N) :- firsts(X, L), length(L, N).
+member_of(X, Y) :- firsts(X, L), member(Y, L).
+"""
+)
+
+QUERIES = [
+    "two(X, Z)",
+    "two(a, Z)",
+    "two(X, c)",
+    "loopy(X)",
+    "weight(X, W)",
+    "heavy(X)",
+    "no_out(X)",
+    "out_count(X, N)",
+    "out_sum(X, S)",
+    "out_bag(X, B)",
+    "out_set(X, B)",
+    "out_max(X, M)",
+    "out_witness(X, M)",
+    "firsts(X, L)",
+    "first_next(X, Y)",
+    "either(X, Y)",
+    "kind(X, K)",
+    "all_labelled(X)",
+    "before_next(X, Y)",
+    "during_list(X, Y)",
+    "pair(P)",
+    "pair(a-Y)",
+    "size(X, N)",
+    "member_of(X, Y)",
+    "edge(X, Y), \\+ edge(Y, X)",
+    "findall(X-Y, (edge(X, Y), X @< Y), L)",
+    "aggregate_all(count, two(_, _), N)",
+    "label(X, L), L =:= 2",
+    "label(X, L), L == 2",
+    'label(X, "s")',
+    "label(X, 3)",
+    "label(X, 3.0)",
+]
+
+
+def outcome(run: Any) -> Any:
+    """The answers, or the error raised (its kind and message: the places may differ when
+    the set-at-a-time evaluator meets a bad row before the top-down engine does)."""
+    try:
+        return run()
+    except RuleError as error:
+        return ("error", error.kind, error.message)
+
+
+@pytest.mark.parametrize("query", QUERIES)
+def test_the_answers_of_the_top_down_engine_in_its_order(query: str) -> None:
+    program = Program.from_text(RULES)
+    expected = outcome(lambda: top_down(program, query))
+    assert outcome(lambda: setwise(program, query)) == expected
+    assert outcome(lambda: program.ask(query)) == expected
+
+
+def test_a_recursive_predicate_is_left_to_the_top_down_engine() -> None:
+    program = Program.from_text(
+        FACTS + "path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), path(Z, Y)."
+    )
+    text = program.explain("path(a, Y)")
+    assert "path/2: top-down: recursive" in text
+    # (edge/2 has a cycle: only a budget stops the engine, and the same budget stops it)
+    with pytest.raises(RuleError, match="budget of 5000 steps"):
+        program.ask("path(a, Y), Y == d", steps=5000)
+
+
+def test_computed_predicates_are_asked_once_per_goal_with_every_key() -> None:
+    batches: list[list[tuple[Any, ...]]] = []
+
+    def double(calls: list[tuple[Any, ...]]) -> Sequence[Sequence[tuple[Any, ...]]]:
+        batches.append(list(calls))
+        return [[(x, 2 * x)] for x, _ in calls]
+
+    program = Program.from_text(
+        FACTS + "doubled(X, D) :- label(X, L), integer(L), double(L, D).\n"
+        "both(X, D) :- doubled(X, D), double(D, _)."
+    )
+    program.register("double", lambda x, y: double([(x, y)])[0], "+-", batch=double)
+    assert program.ask("both(X, D)") == [
+        {"X": "a", "D": 2},
+        {"X": "b", "D": 4},
+        {"X": "c", "D": 4},
+    ]
+    # each distinct key once in the query: double(2, _) is known from the first batch
+    assert batches == [[(1, None), (2, None)], [(4, None)]]
+
+
+def test_a_body_is_reordered_only_where_order_cannot_show() -> None:
+    program = Program.from_text(
+        FACTS + "big(X) :- label(X, _), edge(_, Y), label(Y, _), edge(X, Y).\n"
+        "has_big(X) :- label(X, _), ( big(X) -> true ; fail )."
+    )
+    text = program.explain("has_big(X)")
+    # Under the if-then-else's condition (it binds nothing used after it), edge(X, Y) with
+    # X bound is looked up before the scan of every edge.
+    condition = text[text.index("if big(X)") :]
+    assert condition.index("edge(X,Y)") < condition.index("edge(_")
+    assert program.ask("has_big(X)") == top_down(program, "has_big(X)")
+    # An ordered context keeps the written order.
+    ordered = program.explain("findall(X, big(X), L)")
+    assert "in the written order" in ordered
+
+
+def test_an_error_names_the_goal_that_raised_it() -> None:
+    program = Program.from_text(FACTS + "bad(X, W) :- label(X, L),\n    W is L + foo.", "x.dl")
+    with pytest.raises(RuleError, match=r"x.dl:6:7: type error"):
+        program.ask("bad(X, W)")
+
+
+def test_the_generated_code_shows_the_rule_it_came_from() -> None:
+    program = Program.from_text(FACTS + "w(X, W) :- label(X, L), W is L * 2.")
+    assert program.ask("w(a, W)") == [{"W": 2}]
+    goal, names, _ = program.prepare("w(a, W)")
+    program.setwise.prepare()
+    plan, _ = program.setwise.query_plan(goal, names)
+    sources = [p.source for p in [plan]]
+    assert "# ?-: w(a,W)" in sources[0]
+    assert "W is L*2" in sources[0]
+    filename = plan.run.__code__.co_filename
+    assert linecache.getlines(filename)[0].startswith("def run(")
+    # a traceback through it shows the lines
+    try:
+        plan.run(None, {}, lambda work: None)  # type: ignore[arg-type]
+    except TypeError:
+        assert "for i, ()" in traceback.format_exc() or "OUT = " in traceback.format_exc()
+
+
+def test_explain_plan_names_the_evaluator_of_every_predicate() -> None:
+    program = Program.from_text(
+        RULES + "path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), path(Z, Y).\n"
+        "reach(X, Y) :- label(X, _), path(X, Y)."
+    )
+    text = program.explain("two(X, Z), reach(X, _)")
+    assert text.startswith("query two(X,Z),reach(X,_")
+    assert "top-down" in text.splitlines()[0]
+    assert "path/2: top-down: recursive" in text
+    assert "reach/2: top-down: in reach(X,Y) :- label(X,_), path(X,Y). calls path/2" in text
+    text = program.explain("out_count(X, N)")
+    assert "set-at-a-time" in text.splitlines()[0]
+    assert "out_count/2: inlined" in text
+
+
+# -- generated programs --------------------------------------------------------------------
+NODES = ["a", "b", "c", "d"]
+fact_rows = st.lists(st.tuples(st.sampled_from(NODES), st.sampled_from(NODES)), max_size=10)
+numbers = st.lists(st.tuples(st.sampled_from(NODES), st.integers(0, 4)), max_size=6)
+
+GOALS = [
+    "e(X, Y)",
+    "e(Y, Z)",
+    "e(X, Z)",
+    "e(Z, X)",
+    "n(X, N)",
+    "n(Y, M)",
+    "n(Z, N)",
+    "X \\== Y",
+    "X == Z",
+    "N < M",
+    "N >= 2",
+    "\\+ e(Y, X)",
+    "\\+ n(Y, _)",
+    "aggregate_all(count, e(X, _), C)",
+    "aggregate_all(sum(K), n(_, K), S)",
+    "( e(Y, X) -> true ; Z = none )",
+    "( n(X, N) ; n(Y, N) )",
+    "findall(W, e(X, W), L)",
+    "Y = b",
+    "K2 is N + 1",
+]
+
+
+@st.composite
+def programs(draw: Any) -> tuple[str, str]:
+    edges = draw(fact_rows)
+    weights = draw(numbers)
+    facts = "".join(f"e({x}, {y}).\n" for x, y in edges) + "".join(
+        f"n({x}, {v}).\n" for x, v in weights
+    )
+    facts += "e(zz, zz).\nn(zz, 0).\n"  # every predicate defined
+    body = draw(st.lists(st.sampled_from(GOALS), min_size=1, max_size=5))
+    head_vars = draw(st.sampled_from(["X", "X, Y", "Y, Z", "X, N"]))
+    rule = f"r({head_vars}) :- e(X, Y), {', '.join(body)}.\n"
+    return facts + rule, f"r({head_vars})"
+
+
+@given(programs())
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_generated_rule_bodies_give_the_answers_of_the_top_down_engine(
+    case: tuple[str, str],
+) -> None:
+    text, query = case
+    program = Program.from_text(text)
+    expected = outcome(lambda: top_down(program, query))
+    assert outcome(lambda: program.ask(query)) == expected
+    assert outcome(lambda: list(program.solve(query))) == expected  # called by the engine
+
+
+# -- generated programs over generated RDF graphs ---------------------------------------------
+SUBJECTS = ["a", "b", "c", "d"]
+triple_rows = st.lists(
+    st.tuples(st.sampled_from(SUBJECTS), st.sampled_from(["p", "q"]), st.sampled_from(SUBJECTS)),
+    max_size=12,
+)
+typings = st.lists(st.tuples(st.sampled_from(SUBJECTS), st.sampled_from(["C", "D"])), max_size=5)
+weights = st.lists(st.tuples(st.sampled_from(SUBJECTS), st.integers(0, 3)), max_size=5)
+
+RDF_GOALS = [
+    "rdf_has(Y, x:p, Z)",
+    "rdf_has(X, x:q, Z)",
+    "rdf_has(Z, x:p, X)",
+    "rdf_has(Y, x:w, N)",
+    "rdf_has(Z, x:w, M)",
+    "rdfs_individual_of(Y, x:Top)",
+    "rdfs_individual_of(Z, x:D)",
+    "\\+ rdf_has(Y, x:q, X)",
+    "\\+ rdfs_individual_of(Y, x:C)",
+    "Y \\== Z",
+    "N < M",
+    "aggregate_all(count, rdf_has(Y, x:p, _), C)",
+    "aggregate_all(max(W), rdf_has(_, x:w, W), Top)",
+    "aggregate_all(bag(V), rdf_has(X, x:p, V), B)",
+    "findall(V, (rdf_has(Y, _, V), rdfs_individual_of(V, x:C)), L)",
+    "( rdf_has(Y, x:q, Z) -> true ; Z = none )",
+    "( rdf_has(Y, x:p, Z) ; rdf_has(Z, x:q, Y) )",
+]
+
+
+@st.composite
+def graph_programs(draw: Any) -> tuple[str, str, str]:
+    lines = [
+        "@prefix x: <http://x.org/#> .",
+        "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .",
+    ]
+    lines += ["x:C rdfs:subClassOf x:Top .", "x:D rdfs:subClassOf x:C ."]
+    lines += [f"x:{s} x:{p} x:{o} ." for s, p, o in draw(triple_rows)]
+    lines += [f"x:{s} a x:{c} ." for s, c in draw(typings)]
+    lines += [f"x:{s} x:w {v} ." for s, v in draw(weights)]
+    body = draw(st.lists(st.sampled_from(RDF_GOALS), min_size=1, max_size=5))
+    head = draw(st.sampled_from(["X", "X, Y", "Y, Z", "X, N"]))
+    rules = (
+        f":- prefix(x, 'http://x.org/#').\nr({head}) :- rdf_has(X, x:p, Y), {', '.join(body)}.\n"
+    )
+    return "\n".join(lines) + "\n", rules, f"r({head})"
+
+
+@given(graph_programs())
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_generated_rule_bodies_over_generated_graphs(
+    tmp_path_factory: pytest.TempPathFactory, case: tuple[str, str, str]
+) -> None:
+    from vrdemo.kb import KnowledgeBase
+
+    graph, rules, query = case
+    path = tmp_path_factory.mktemp("graph") / "graph.ttl"
+    path.write_text(graph)
+    kb = KnowledgeBase()
+    kb.load_experiments(path)
+    kb.program.consult_text(rules, "r.dl")
+    program = kb.program
+    expected = outcome(lambda: top_down(program, query))
+    assert outcome(lambda: program.ask(query)) == expected
+    assert outcome(lambda: list(program.solve(query))) == expected

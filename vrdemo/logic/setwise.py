@@ -1,0 +1,1184 @@
+"""Rule bodies evaluated set-at-a-time: a predicate's clauses compiled to joins over batches.
+
+The top-down engine proves one goal at a time. For the rules recognition is made of — joins
+of relations (facts, ``rdf_has``, computed predicates), comparisons and arithmetic on bound
+values, negation, aggregates, if-then-else — this evaluator runs each predicate once for a
+whole *batch* of calls instead: a call pattern (which arguments are bound) and a list of
+keys (their values) go in; for each key, its answers come out. Inside a clause the goals are
+nested loops over relation look-ups; a call of another predicate, a negation, an aggregate or
+a computed predicate gathers the distinct keys of all the rows that reach it and asks once for
+all of them (so a query over 5,000 episodes makes one DuckDB query per computed predicate, and
+each predicate runs once per distinct key). Each predicate and pattern is generated as one
+Python function whose source carries the clauses it came from (registered in ``linecache``, so
+a traceback shows the rule; :meth:`PredicatePlan.source` prints it).
+
+**The same answers as the top-down engine.** The goals of a clause run left to right and each
+look-up gives its answers in the relation's order, so a call's answers come out in Prolog's
+order, each as often as Prolog finds it: ``findall/3``, ``aggregate_all(bag(…))``,
+``(C -> T ; E)`` (which takes C's first answer) give the same results. Only where the order
+cannot show — under ``\\+``, in the condition of an if-then-else that binds nothing used after
+it, in ``aggregate_all(count, …)`` and ``aggregate_all(set(…), …)`` — are the goals of a clause
+reordered: by the relations' estimates of how many answers each look-up gives for what is bound
+then, cheapest first (a comparison as soon as its variables are bound). Goals that may raise an
+error (arithmetic, computed predicates) are never moved across other goals.
+
+**Which predicates.** :meth:`Planner.plan` decides, per predicate and call pattern, and says
+why not when it cannot (``vrdemo query --explain-plan`` prints it). A clause may use:
+
+- calls of relations (facts, the KB's RDF predicates, registered Python predicates), of
+  tabled predicates that are Datalog (:mod:`vrdemo.logic.seminaive`), and of other predicates
+  this evaluator takes (a single-clause one is inlined, its body joined with the caller's);
+- comparisons (``<`` … ``@>=``, ``==``, ``\\==``), ``=`` and ``\\=``, ``is``, the Allen
+  relations, type tests, ``atom_length/2``, ``sum_list/2`` and the other deterministic
+  built-ins on bound values; ``between/3``, ``length/2`` with a list, and ``member/2``,
+  ``last/2``, ``append/3``, ``nth0/3``, ``nth1/3``, ``reverse/2`` on bound lists;
+- ``\\+ G``, ``(C -> T ; E)``, ``(C -> T)``, ``(A ; B)``, ``findall/3``, ``aggregate_all/3``,
+  ``forall/2``, whose goals are again of this list.
+
+Every variable a goal needs bound (a comparison's, an input of a computed predicate) must be
+bound by the goals before it, and every head variable by the end of the clause. Recursion
+(through any path of calls) and anything else — ``call/1`` of a variable, cut, side effects —
+is left to the top-down engine. Values in the rows are ground terms.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import suppress
+from functools import partial
+from itertools import count
+from typing import Any
+
+from vrdemo.logic.aggregate import aggregate_spec
+from vrdemo.logic.compiler import LOCATED
+from vrdemo.logic.database import DET, NONDET, RELATION, TABLED, USER, Database, Predicate
+from vrdemo.logic.errors import Location, PrologError
+from vrdemo.logic.relation import Relation, weaker
+from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
+from vrdemo.logic.terms import CONS, NAME_TYPES, NIL, Term, Var, is_ground
+from vrdemo.logic.unify import unify
+from vrdemo.logic.variants import resolve, variant_of
+from vrdemo.logic.writer import format_term
+
+Pattern = tuple[bool, ...]
+Check = Callable[[int], None]
+
+NO_RAISE_TESTS = {"==", "\\==", "@<", "@>", "@=<", "@>=", "=", "\\="}
+"""Comparisons that never raise on ground values: they may move to where their variables are
+bound first."""
+
+ARITHMETIC_TESTS = {"<", ">", "=<", ">=", "=:=", "=\\="}
+TYPE_TESTS = {"atom", "atomic", "callable", "compound", "float", "ground", "integer"}
+TYPE_TESTS |= {"is_list", "nonvar", "number", "string", "var"}
+ALLEN_TESTS = {short: test for short, (_, test) in ALLEN_RELATIONS.items()}
+ALLEN_TESTS |= {long: test for long, test in ALLEN_RELATIONS.values()}
+ALLEN = set(ALLEN_TESTS)
+
+FUNCTIONS: dict[tuple[str, int], tuple[int, ...]] = {
+    ("atom_length", 2): (1,),
+    ("atom_string", 2): (1,),
+    ("atom_concat", 3): (2,),
+    ("sum_list", 2): (1,),
+    ("max_list", 2): (1,),
+    ("min_list", 2): (1,),
+    ("msort", 2): (1,),
+    ("sort", 2): (1,),
+    ("compare", 3): (0,),
+}
+"""Deterministic built-ins that bind outputs (their positions) from bound inputs."""
+
+GENERATORS: dict[tuple[str, int], tuple[int, ...]] = {
+    ("between", 3): (2,),
+    ("length", 2): (1,),
+    ("member", 2): (0,),
+    ("last", 2): (1,),
+    ("append", 3): (2,),
+    ("nth0", 3): (2,),
+    ("nth1", 3): (2,),
+    ("reverse", 2): (1,),
+}
+"""Built-ins and library predicates that give ground outputs (their positions) for bound
+inputs (all the other arguments), run by the top-down engine row by row."""
+
+
+class NotSetwise(Exception):
+    """Why a predicate (or a call pattern of it) is left to the top-down engine."""
+
+
+# -- terms of a plan ----------------------------------------------------------------------
+def unlocated(goal: Term) -> tuple[Term, Location | None]:
+    if type(goal) is tuple and goal[0] == LOCATED and len(goal) == 3:
+        return goal[1], goal[2]
+    return goal, None
+
+
+def variables(term: Term | list[Term]) -> list[Var]:
+    """The variables of a term or a list of terms (clause terms: never bound), in order."""
+    found: dict[Var, None] = {}
+    stack = list(reversed(term)) if type(term) is list else [term]
+    while stack:
+        t = stack.pop()
+        if type(t) is Var:
+            found[t] = None
+        elif type(t) is tuple:
+            stack.extend(reversed(t[1:]))
+    return list(found)
+
+
+def rename(term: Term, mapping: dict[Var, Var]) -> Term:
+    """A copy with fresh variables (shared alike), for inlining a clause."""
+    if type(term) is Var:
+        fresh = mapping.get(term)
+        if fresh is None:
+            fresh = mapping[term] = Var(term.name)
+        return fresh
+    if type(term) is tuple:
+        return (term[0], *[rename(a, mapping) for a in term[1:]])
+    return term
+
+
+def goal_text(goal: Term) -> str:
+    """A goal as written (one line), without the places of the goals inside it."""
+    term = bare_goal(goal)
+    names = {v: v.name for v in variables(term)}  # each _ shown as _
+    return " ".join(format_term(term, names).split())
+
+
+def located(goal: Term, loc: Location | None) -> Term:
+    """A body goal with its place (an error in it is reported there)."""
+    if loc is None or (type(goal) is tuple and goal[0] == LOCATED):
+        return goal
+    return (LOCATED, goal, loc)
+
+
+def bare_goal(term: Term) -> Term:
+    """The term without its LOCATED wrappers."""
+    if type(term) is tuple:
+        if term[0] == LOCATED and len(term) == 3 and type(term[2]) is Location:
+            return bare_goal(term[1])
+        return (term[0], *[bare_goal(a) for a in term[1:]])
+    return term
+
+
+# -- plans ----------------------------------------------------------------------------------
+class Step:
+    """One goal of a clause plan: what it is, its arguments, where it is written."""
+
+    __slots__ = ("args", "cost", "data", "goal", "kind", "loc", "raises")
+
+    def __init__(
+        self,
+        kind: str,
+        goal: Term,
+        loc: Location | None,
+        args: tuple[Term, ...] = (),
+        data: Any = None,
+        cost: float = 1.0,
+        raises: bool = True,
+    ) -> None:
+        self.kind = kind  # lookup, batch, call, not, aggregate, test, is, unify, det, gen, fail
+        self.goal = goal
+        self.loc = loc
+        self.args = args
+        self.data = data
+        self.cost = cost  # answers per row it is estimated to give (a test: its share kept)
+        self.raises = raises
+
+    def binds(self, bound: set[Var]) -> list[Var]:
+        """The variables this step binds, given those bound before it."""
+        if self.kind in ("not", "test", "fail"):
+            return []
+        return [v for v in variables(list(self.args)) if v not in bound]
+
+    def __repr__(self) -> str:
+        return f"<{self.kind} {goal_text(self.goal)}>"
+
+
+class ClausePlan:
+    """A clause for one call pattern: head arguments and the steps of its body, in order."""
+
+    def __init__(self, head: tuple[Term, ...], steps: list[Step], text: str) -> None:
+        self.head = head
+        self.steps = steps
+        self.text = text
+
+
+class PredicatePlan:
+    """A predicate (or an anonymous goal: a negation's, an aggregate's) for one call pattern:
+    its clause plans, or for an if-then-else its three parts; and its generated function
+    ``run(keys, memo, check) -> [answers of each key]``."""
+
+    ids = count()
+
+    def __init__(self, name: str, pattern: Pattern, ordered: bool) -> None:
+        self.id = next(self.ids)
+        self.name = name
+        self.pattern = pattern
+        self.ordered = ordered
+        self.clauses: list[ClausePlan] = []
+        self.choice: tuple[PredicatePlan, PredicatePlan, PredicatePlan | None] | None = None
+        self.estimate = 1.0
+        self.run: Callable[[list[tuple[Term, ...]], dict[int, Any], Check], list[list[Any]]]
+        self.run = no_run
+        self.source = ""
+        self.inlined: set[Predicate] = set()  # the predicates whose bodies were joined in
+
+    @property
+    def label(self) -> str:
+        shown = "".join("b" if bound else "f" for bound in self.pattern)
+        return f"{self.name} ({shown})"
+
+
+def no_run(keys: list[tuple[Term, ...]], memo: dict[int, Any], check: Check) -> list[list[Any]]:
+    return [[] for _ in keys]
+
+
+class LazyRun:
+    """A plan's ``run`` until it is first called: then its function is generated."""
+
+    __slots__ = ("plan", "planner")
+
+    def __init__(self, plan: PredicatePlan, planner: Planner) -> None:
+        self.plan = plan
+        self.planner = planner
+
+    def __call__(
+        self, keys: list[tuple[Term, ...]], memo: dict[Any, Any], check: Check
+    ) -> list[list[Any]]:
+        compile_plan(self.plan, self.planner)
+        return self.plan.run(keys, memo, check)
+
+
+# -- analysis -------------------------------------------------------------------------------
+class Planner:
+    """Plans predicates for call patterns (remembered until the program changes)."""
+
+    def __init__(
+        self,
+        database: Database,
+        sets: Any,
+        solve: Callable[..., Iterator[None]],
+        interval: Callable[[], Callable[[Term], tuple[float, float] | None]],
+    ) -> None:
+        self.db = database
+        self.interval = interval  # the program's interval resolver (Allen relations on events)
+        self.sets = sets  # the engine's seminaive.SetTables, for tabled Datalog predicates
+        self.solve = solve  # the engine's top-down solve, for library predicates row by row
+        self.plans: dict[tuple[Predicate, Pattern, bool], PredicatePlan | NotSetwise] = {}
+        self.stack: list[Predicate] = []
+        self.inlining: list[set[Predicate]] = []  # per plan being made: what it inlined
+
+    def clear(self) -> None:
+        self.plans.clear()
+
+    # -- predicates ------------------------------------------------------------------------
+    def plan(self, predicate: Predicate, pattern: Pattern, ordered: bool = True) -> PredicatePlan:
+        """The plan of a user predicate for a call pattern; raises :class:`NotSetwise`."""
+        key = (predicate, pattern, ordered)
+        known = self.plans.get(key)
+        if isinstance(known, PredicatePlan):
+            return known
+        if known is not None:
+            raise known
+        try:
+            plan = self.make(predicate, pattern, ordered)
+        except NotSetwise as why:
+            self.plans[key] = why
+            raise
+        self.plans[key] = plan
+        return plan
+
+    def make(self, predicate: Predicate, pattern: Pattern, ordered: bool) -> PredicatePlan:
+        if predicate.kind != USER:
+            raise NotSetwise(f"{predicate.indicator} is not defined by clauses")
+        if predicate in self.stack:
+            path = " -> ".join(p.indicator for p in self.stack[self.stack.index(predicate) :])
+            raise NotSetwise(f"recursive ({path} -> {predicate.indicator})")
+        if is_library(predicate):
+            raise NotSetwise("a library predicate")
+        self.stack.append(predicate)
+        self.inlining.append(set())
+        try:
+            plan = PredicatePlan(predicate.indicator, pattern, ordered)
+            for head, body in predicate.clause_terms():
+                args = head[1:] if type(head) is tuple else ()
+                text = format_clause(head, body)
+                goals = [located(goal, where) for goal, where in body]
+                plan.clauses.append(self.clause(args, goals, pattern, ordered, text))
+        finally:
+            self.stack.pop()
+            inlined = self.inlining.pop()
+        plan.inlined = inlined
+        self.finish(plan)
+        return plan
+
+    def anonymous_plan(
+        self,
+        kind: str,
+        inputs: list[Var],
+        outputs: list[Var],
+        bodies: list[list[Term]],
+        ordered: bool,
+        goal: Term,
+    ) -> PredicatePlan:
+        """The plan of a goal inside a construct: ``'$kind'(inputs…, outputs…) :- body.``
+        for each body (a disjunction has several)."""
+        head = tuple(inputs) + tuple(outputs)
+        pattern = tuple([True] * len(inputs) + [False] * len(outputs))
+        plan = PredicatePlan(f"{kind} {goal_text(goal)}", pattern, ordered)
+        self.inlining.append(set())
+        try:
+            for body in bodies:
+                text = f"{kind}: {' , '.join(goal_text(g) for g in body) or 'true'}"
+                plan.clauses.append(self.clause(head, body, pattern, ordered, text))
+        finally:
+            plan.inlined = self.inlining.pop()
+        self.finish(plan)
+        return plan
+
+    def finish(self, plan: PredicatePlan) -> None:
+        estimate = 0.0
+        for clause in plan.clauses:
+            product = 1.0
+            for step in clause.steps:
+                product *= step.cost
+            estimate += product
+        plan.estimate = max(estimate, 0.01)
+        plan.run = LazyRun(plan, self)  # compiled when first run (trial plans never are)
+
+    # -- clauses ---------------------------------------------------------------------------
+    def clause(
+        self,
+        head: tuple[Term, ...],
+        goals: list[Term],
+        pattern: Pattern,
+        ordered: bool,
+        text: str,
+    ) -> ClausePlan:
+        bound: set[Var] = set()
+        steps: list[Step] = []
+        for arg, given in zip(head, pattern, strict=True):
+            if given:
+                if type(arg) is Var and arg not in bound:
+                    bound.add(arg)
+                elif type(arg) is tuple and not is_ground(arg):
+                    raise NotSetwise(f"head argument {format_term(arg)} is a term with variables")
+        goals = self.flatten(goals)
+        try:
+            steps = self.order(goals, bound, ordered, set(variables(list(head))))
+        except NotSetwise as why:
+            if str(why).startswith("in "):
+                raise
+            raise NotSetwise(f"in {text} {why}") from None
+        for arg, given in zip(head, pattern, strict=True):
+            if not given and not set(variables(arg)) <= bound:
+                missing = ", ".join(v.name for v in variables(arg) if v not in bound)
+                raise NotSetwise(f"head variable {missing} is not bound by the body")
+        return ClausePlan(head, steps, text)
+
+    def flatten(self, goals: list[Term]) -> list[Term]:
+        """Conjunctions split, ``true`` dropped, single-clause predicates inlined."""
+        out: list[Term] = []
+        todo = list(reversed(goals))
+        while todo:
+            goal = todo.pop()
+            bare, loc = unlocated(goal)
+            if type(bare) is tuple and bare[0] == "," and len(bare) == 3:
+                todo.append(bare[2])
+                todo.append(bare[1])
+                continue
+            if bare == "true":
+                continue
+            inlined = self.inline(bare, loc)
+            if inlined is not None:
+                out.extend(inlined)  # flat already
+                continue
+            out.append(goal)
+        return out
+
+    def inline(self, goal: Term, loc: Location | None) -> list[Term] | None:
+        """The body of a single-clause user predicate called by ``goal``, with fresh
+        variables, its head arguments put in (or matched by ``=`` goals); None when the
+        callee is not such a predicate."""
+        name, args = functor(goal)
+        if name is None:
+            return None
+        callee = self.db.find(name, len(args))
+        if (
+            callee is None
+            or callee.kind != USER
+            or len(callee.clauses) != 1
+            or is_library(callee)
+            or not callee.bodies[0]
+            or callee in self.stack
+        ):
+            return None
+        head, body = callee.clause_terms()[0]
+        mapping: dict[Var, Var] = {}
+        renamed = rename(head, mapping)
+        formals = renamed[1:] if type(renamed) is tuple else ()
+        goals = [located(rename(g, mapping), where) for g, where in body]
+        given: dict[Var, Term] = {}
+        matches: list[Term] = []
+        for formal, actual in zip(formals, args, strict=True):
+            if (
+                type(formal) is Var
+                and formal not in given
+                and (type(actual) is Var or not variables(actual))
+            ):
+                given[formal] = actual  # a variable or a constant: put in as it is
+            else:
+                matches.append((LOCATED, ("=", formal, actual), loc))
+        if self.inlining:
+            self.inlining[-1].add(callee)
+        self.stack.append(callee)
+        try:
+            return self.flatten([replace(g, given) for g in [*matches, *goals]])
+        finally:
+            self.stack.pop()
+
+    # -- ordering --------------------------------------------------------------------------
+    def order(
+        self, goals: list[Term], bound: set[Var], ordered: bool, tail: set[Var]
+    ) -> list[Step]:
+        """The steps of a body, ``bound`` updated with what they bind. In an ordered context
+        as written; else each run of goals that raise nothing is reordered by estimated
+        answers, cheapest first, a comparison as soon as its variables are bound."""
+        steps: list[Step] = []
+        pending: list[Term] = []  # unifications waiting for one side to be bound
+        i = 0
+        while i < len(goals):
+            run: list[Term] = []
+            while not ordered and i < len(goals) and self.movable(goals[i]):
+                run.append(goals[i])
+                i += 1
+            if run:
+                steps.extend(self.greedy(run, bound, ordered, tail | set(variables(goals[i:]))))
+                continue
+            goal = goals[i]
+            i += 1
+            if is_unification(goal) and not self.either_side_bound(goal, bound):
+                # Unification raises nothing and binds no more than it is given: it may wait
+                # until a side is bound (a head's X-Y built after the body binds X and Y).
+                pending.append(goal)
+                continue
+            step = self.step(goal, bound, ordered, tail | set(variables(goals[i:])))
+            bound.update(step.binds(bound))
+            steps.append(step)
+            while ready := [g for g in pending if self.either_side_bound(g, bound)]:
+                for goal in ready:
+                    pending.remove(goal)
+                    step = self.step(goal, bound, ordered, tail)
+                    bound.update(step.binds(bound))
+                    steps.append(step)
+        if pending:
+            self.step(pending[0], bound, ordered, tail)  # raises: says which and why
+        return steps
+
+    def either_side_bound(self, goal: Term, bound: set[Var]) -> bool:
+        _, (left, right) = functor(unlocated(goal)[0])
+        return set(variables(left)) <= bound or set(variables(right)) <= bound
+
+    def movable(self, goal: Term) -> bool:
+        """Whether a goal may move within its clause: a look-up in a relation that raises
+        nothing, a comparison that raises nothing, an Allen relation between events."""
+        bare, _ = unlocated(goal)
+        name, args = functor(bare)
+        if name is None:
+            return False
+        if name in NO_RAISE_TESTS and len(args) == 2:
+            return True
+        predicate = self.db.find(name, len(args))
+        if predicate is None:
+            return False
+        if predicate.kind == RELATION:
+            relation = predicate.relation
+            return (
+                relation is not None
+                and relation.pure
+                and not relation.batched
+                and not relation.may_raise
+            )
+        if name in ALLEN and predicate.kind == DET and len(args) == 2:
+            return all(type(a) is not tuple for a in args)  # events, not [Start, End] lists
+        return predicate.kind == USER and predicate.is_facts()
+
+    def greedy(self, run: list[Term], bound: set[Var], ordered: bool, tail: set[Var]) -> list[Step]:
+        steps: list[Step] = []
+        left = list(run)
+        while left:
+            best: tuple[float, int, Step] | None = None
+            for k, goal in enumerate(left):
+                try:
+                    step = self.step(goal, set(bound), ordered, set())
+                except NotSetwise:
+                    continue  # not yet: too little bound
+                if step.kind == "test":
+                    best = (-1.0, k, step)  # a test whose variables are bound: at once
+                    break
+                if best is None or step.cost < best[0]:
+                    best = (step.cost, k, step)
+            if best is None:  # nothing can run: the first as written (it says why)
+                best = (0.0, 0, self.step(left[0], bound, ordered, set()))
+            _, k, step = best
+            del left[k]
+            steps.append(step)
+            bound.update(step.binds(bound))
+        return steps
+
+    # -- one goal --------------------------------------------------------------------------
+    def step(self, goal: Term, bound: set[Var], ordered: bool, later: set[Var]) -> Step:
+        """One goal as a step, given what is bound before it and what is used after it."""
+        bare, loc = unlocated(goal)
+        name, args = functor(bare)
+        if name is None:
+            raise NotSetwise(f"{goal_text(bare)} is not a goal that can be planned")
+        key = (name, len(args))
+        if key in (("fail", 0), ("false", 0)):
+            return Step("fail", bare, loc, (), None, 0.0, False)
+        if key in (("\\+", 1), ("not", 1)):
+            return self.negation(bare, args[0], loc, bound)
+        if key == ("forall", 2):
+            inner = ("\\+", (",", args[0], ("\\+", args[1])))
+            return self.negation(bare, inner[1], loc, bound)
+        if key == (";", 2) or key == ("->", 2):
+            return self.construct(bare, loc, bound, ordered, later)
+        if key == ("findall", 3):
+            return self.collect(bare, loc, bound, args[0], args[1], args[2], None)
+        if key == ("aggregate_all", 3):
+            spec = args[0]
+            if type(spec) is Var or not is_ground_spec(spec):
+                raise NotSetwise("aggregate_all/3 with a specification not written out")
+            return self.collect(bare, loc, bound, spec, args[1], args[2], spec)
+        predicate = self.db.find(name, len(args))
+        if predicate is None:
+            raise NotSetwise(f"unknown predicate {name}/{len(args)}")
+        if key == ("is", 2):
+            return self.arithmetic(bare, loc, args, bound)
+        if key == ("=", 2):
+            return self.unification(bare, loc, args, bound)
+        if key == ("\\=", 2) or (predicate.kind == DET and name in NO_RAISE_TESTS):
+            return self.test(bare, loc, args, bound, predicate, raises=False)
+        if predicate.kind == DET and (name in ARITHMETIC_TESTS or name in TYPE_TESTS):
+            return self.test(bare, loc, args, bound, predicate, raises=name in ARITHMETIC_TESTS)
+        if predicate.kind == DET and key in FUNCTIONS:
+            return self.function(bare, loc, args, bound, predicate, FUNCTIONS[key])
+        if key in GENERATORS and (predicate.kind == NONDET or is_library(predicate)):
+            return self.generator(bare, loc, args, bound, predicate, GENERATORS[key])
+        if predicate.kind == DET and len(args) == 2 and name in ALLEN:
+            # the Allen relations (and other two-argument tests on bound values)
+            return self.test(bare, loc, args, bound, predicate, raises=True)
+        if predicate.kind == RELATION:
+            return self.relation(bare, loc, args, bound, predicate)
+        if predicate.kind == TABLED:
+            return self.tabled(bare, loc, args, bound, predicate)
+        if predicate.kind == USER:
+            if predicate.is_facts():
+                return self.relation(bare, loc, args, bound, predicate)
+            return self.call(bare, loc, args, bound, predicate, ordered)
+        raise NotSetwise(f"{predicate.indicator} is not a goal this evaluator runs")
+
+    def bound_pattern(self, args: Sequence[Term], bound: set[Var]) -> Pattern:
+        return tuple(set(variables(a)) <= bound for a in args)
+
+    def relation(
+        self,
+        goal: Term,
+        loc: Location | None,
+        args: tuple[Term, ...],
+        bound: set[Var],
+        predicate: Predicate,
+    ) -> Step:
+        relation = predicate.relation if predicate.kind == RELATION else predicate.facts()
+        assert relation is not None
+        if not relation.pure:
+            raise NotSetwise(f"{predicate.indicator} is not a pure relation")
+        pattern = self.bound_pattern(args, bound)
+        chosen = weaker(relation, pattern)
+        if chosen is None:
+            raise NotSetwise(f"{predicate.indicator} is called with too little bound")
+        fixed = {i: a for i, a in enumerate(args) if chosen[i] and not variables(a)}
+        cost = relation.estimate(chosen, fixed)
+        kind = "batch" if relation.batched else "lookup"
+        data = (relation, args, bound.copy(), chosen, fixed)
+        return Step(kind, goal, loc, args, data, cost, relation.may_raise)
+
+    def tabled(
+        self,
+        goal: Term,
+        loc: Location | None,
+        args: tuple[Term, ...],
+        bound: set[Var],
+        predicate: Predicate,
+    ) -> Step:
+        pattern = self.bound_pattern(args, bound)
+        if not all(p or type(a) is Var for a, p in zip(args, pattern, strict=True)):
+            raise NotSetwise(f"{predicate.indicator} (tabled) is called with a term with variables")
+        if self.sets.plan(predicate, pattern) is None:
+            raise NotSetwise(f"{predicate.indicator} is tabled and not Datalog")
+        return Step(
+            "batch",
+            goal,
+            loc,
+            args,
+            (TabledRelation(predicate, self.sets), args, bound.copy(), pattern, {}),
+            10.0,
+            True,
+        )
+
+    def call(
+        self,
+        goal: Term,
+        loc: Location | None,
+        args: tuple[Term, ...],
+        bound: set[Var],
+        predicate: Predicate,
+        ordered: bool,
+    ) -> Step:
+        pattern = self.bound_pattern(args, bound)
+        try:
+            plan = self.plan(predicate, pattern, ordered)
+        except NotSetwise as why:
+            raise NotSetwise(f"calls {predicate.indicator}, which runs top-down: {why}") from None
+        raises = any(step.raises for clause in plan.clauses for step in clause.steps)
+        return Step("call", goal, loc, args, (plan, args, bound.copy()), plan.estimate, raises)
+
+    def unification(
+        self, goal: Term, loc: Location | None, args: tuple[Term, ...], bound: set[Var]
+    ) -> Step:
+        """``A = B``: one side must be ground by then (the other is matched against it)."""
+        left, right = args
+        if not (set(variables(left)) <= bound or set(variables(right)) <= bound):
+            raise NotSetwise(f"{goal_text(goal)}: neither side is bound")
+        return Step("unify", goal, loc, args, None, 1.0, False)
+
+    def negation(self, goal: Term, inner: Term, loc: Location | None, bound: set[Var]) -> Step:
+        inputs = [v for v in variables(inner) if v in bound]
+        plan = self.anonymous_plan("\\+", inputs, [], [[inner]], False, inner)
+        return Step("not", goal, loc, tuple(inputs), (plan, inputs), 0.5, True)
+
+    def collect(
+        self,
+        goal: Term,
+        loc: Location | None,
+        bound: set[Var],
+        template: Term,
+        inner: Term,
+        result: Term,
+        spec: Term | None,
+    ) -> Step:
+        finish: Callable[[list[Term]], Term | None]
+        if spec is None:
+            collected, finish = template, list_of
+        else:
+            collected, finish = aggregate_spec(spec)
+        order_free = spec is not None and (spec == "count" or spec[0] in ("count", "set"))
+        inputs = [v for v in variables([collected, inner]) if v in bound]
+        outputs = [v for v in variables(collected) if v not in bound]
+        plan = self.anonymous_plan(
+            "aggregate" if spec is not None else "findall",
+            inputs,
+            outputs,
+            [[inner]],
+            not order_free,
+            inner,
+        )
+        return Step(
+            "aggregate",
+            goal,
+            loc,
+            (result,),
+            (plan, inputs, outputs, collected, finish, result),
+            1.0,
+            True,
+        )
+
+    def construct(
+        self, goal: Term, loc: Location | None, bound: set[Var], ordered: bool, later: set[Var]
+    ) -> Step:
+        """``(C -> T ; E)``, ``(C -> T)``, ``(A ; B)``: an anonymous predicate whose outputs
+        are the variables it binds in every branch."""
+        name, args = functor(goal)
+        branches: list[list[Term]] = []
+        condition: Term | None = None
+        if name == "->":
+            condition, then, otherwise = args[0], args[1], "fail"
+        else:
+            left, _ = unlocated(args[0])
+            if type(left) is tuple and left[0] == "->" and len(left) == 3:
+                condition, then, otherwise = left[1], left[2], args[1]
+            else:
+                branches = [[args[0]], [args[1]]]
+        inputs = [v for v in variables(goal) if v in bound]
+        if condition is None:
+            outputs = [v for v in self.common_outputs(branches, inputs, later) if v in later]
+            plan = self.anonymous_plan(";", inputs, outputs, branches, ordered, goal)
+        else:
+            outputs = self.common_outputs([[condition, then], [otherwise]], inputs, later)
+            outputs = [v for v in outputs if v in later]
+            plan = self.choice(goal, condition, then, otherwise, inputs, outputs, ordered)
+        return Step(
+            "call",
+            goal,
+            loc,
+            tuple(inputs) + tuple(outputs),
+            (plan, tuple(inputs) + tuple(outputs), bound.copy()),
+            plan.estimate,
+            True,
+        )
+
+    def common_outputs(
+        self, branches: list[list[Term]], inputs: list[Var], later: set[Var]
+    ) -> list[Var]:
+        """The variables every branch that can succeed binds (a trial plan of each says
+        which; a branch that fails binds everything, vacuously). A variable used after the
+        construct that some branches bind and others leave free is not for this evaluator
+        (its rows hold values, never a free variable)."""
+        sets = []
+        written = [v for body in branches for g in body for v in variables(g)]
+        for body in branches:
+            known = set(inputs)
+            steps = self.order(self.flatten(body), known, True, set(written))
+            if not any(step.kind == "fail" for step in steps):
+                sets.append(known - set(inputs))
+        common = set.intersection(*sets) if sets else set()
+        partial = (set().union(*sets) - common) & later
+        if partial:
+            names = ", ".join(sorted(v.name for v in partial))
+            raise NotSetwise(f"{names}: bound in some branches only")
+        return [v for v in dict.fromkeys(written) if v in common]
+
+    def choice(
+        self,
+        goal: Term,
+        condition: Term,
+        then: Term,
+        otherwise: Term,
+        inputs: list[Var],
+        outputs: list[Var],
+        ordered: bool,
+    ) -> PredicatePlan:
+        """The three plans of an if-then-else: the condition (its first answer counts), then
+        the branch taken for each key."""
+        binds = [v for v in variables(condition) if v not in inputs]
+        used = set(variables([then, *outputs]))
+        passed = [v for v in binds if v in used]  # what the condition gives the then-branch
+        exists = not passed
+        cond = self.anonymous_plan("if", inputs, passed, [[condition]], not exists, condition)
+        then_plan = self.anonymous_plan("then", inputs + passed, outputs, [[then]], ordered, then)
+        else_plan = (
+            None
+            if otherwise == "fail"
+            else self.anonymous_plan("else", inputs, outputs, [[otherwise]], ordered, otherwise)
+        )
+        plan = PredicatePlan(
+            f"-> {goal_text(goal)}", tuple([True] * len(inputs) + [False] * len(outputs)), True
+        )
+        plan.choice = (cond, then_plan, else_plan)
+        plan.estimate = max(then_plan.estimate, else_plan.estimate if else_plan else 0.0)
+        plan.run = choice_runner(cond, then_plan, else_plan, len(passed))
+        return plan
+
+    def arithmetic(
+        self, goal: Term, loc: Location | None, args: tuple[Term, ...], bound: set[Var]
+    ) -> Step:
+        _left, right = args
+        if not set(variables(right)) <= bound:
+            raise NotSetwise(f"{goal_text(goal)}: the expression is not bound")
+        return Step("is", goal, loc, args, None, 1.0, True)
+
+    def test(
+        self,
+        goal: Term,
+        loc: Location | None,
+        args: tuple[Term, ...],
+        bound: set[Var],
+        predicate: Predicate,
+        raises: bool,
+    ) -> Step:
+        if not set(variables(list(args))) <= bound:
+            raise NotSetwise(f"{goal_text(goal)}: its variables are not bound")
+        return Step("test", goal, loc, args, predicate.function, 0.5, raises)
+
+    def function(
+        self,
+        goal: Term,
+        loc: Location | None,
+        args: tuple[Term, ...],
+        bound: set[Var],
+        predicate: Predicate,
+        outputs: tuple[int, ...],
+    ) -> Step:
+        inputs = [a for i, a in enumerate(args) if i not in outputs]
+        if not set(variables(inputs)) <= bound:
+            raise NotSetwise(f"{goal_text(goal)}: its inputs are not bound")
+        return Step("det", goal, loc, args, predicate.function, 1.0, True)
+
+    def generator(
+        self,
+        goal: Term,
+        loc: Location | None,
+        args: tuple[Term, ...],
+        bound: set[Var],
+        predicate: Predicate,
+        outputs: tuple[int, ...],
+    ) -> Step:
+        inputs = [a for i, a in enumerate(args) if i not in outputs]
+        if not set(variables(inputs)) <= bound:
+            raise NotSetwise(f"{goal_text(goal)}: its inputs are not bound")
+        if predicate.name == "between" and type(args[1]) is not int:
+            # between(1, inf, X) never ends: where the engine takes a first answer (a
+            # negation, a condition) it stops, and all answers would not
+            raise NotSetwise(f"{goal_text(goal)}: the upper bound is not an integer written")
+        return Step("gen", goal, loc, args, (predicate, args, bound.copy()), 3.0, True)
+
+
+def is_library(predicate: Predicate) -> bool:
+    """A predicate of the built-in library (member/2, append/3, …), written in the rule
+    language but no user's."""
+    return predicate.defined_at is None or predicate.defined_at.file == "<library>"
+
+
+def is_unification(goal: Term) -> bool:
+    bare, _ = unlocated(goal)
+    return type(bare) is tuple and bare[0] == "=" and len(bare) == 3
+
+
+def is_ground_spec(spec: Term) -> bool:
+    return type(spec) is str or (type(spec) is tuple and type(spec[0]) is str)
+
+
+def replace(term: Term, mapping: dict[Var, Term]) -> Term:
+    if type(term) is Var:
+        return mapping.get(term, term)
+    if type(term) is tuple:
+        return (term[0], *[replace(a, mapping) for a in term[1:]])
+    return term
+
+
+def functor(goal: Term) -> tuple[str | None, tuple[Term, ...]]:
+    if type(goal) is tuple and type(goal[0]) is str:
+        return goal[0], goal[1:]
+    if type(goal) is str:
+        return goal, ()
+    return None, ()
+
+
+def format_clause(head: Term, body: Sequence[tuple[Term, Location | None]]) -> str:
+    text = goal_text(head)
+    if body:
+        text += " :- " + ", ".join(goal_text(g) for g, _ in body)
+    return text + "."
+
+
+def list_of(items: list[Term]) -> Term:
+    result: Term = NIL
+    for item in reversed(items):
+        result = (CONS, item, result)
+    return result
+
+
+class TabledRelation(Relation):
+    """A tabled Datalog predicate as a relation: its set-at-a-time answers per key."""
+
+    batched = True
+
+    def __init__(self, predicate: Predicate, sets: Any) -> None:
+        self.name = predicate.name
+        self.arity = predicate.arity
+        self.predicate = predicate
+        self.sets = sets
+
+    def lookup(self, pattern: Pattern, key: tuple[Term, ...]) -> list[tuple[Term, ...]]:
+        return self.checked(pattern, [key], {"work": 0}, lambda work: None)[0]
+
+    def checked(
+        self, pattern: Pattern, keys: list[tuple[Term, ...]], memo: dict[Any, Any], check: Check
+    ) -> list[list[tuple[Term, ...]]]:
+        """The answers of each key, the work counted against the query's budget."""
+        out = []
+        for key in keys:
+            values = iter(key)
+            goal = (self.name, *[next(values) if bound else Var() for bound in pattern])
+            found = self.sets.answers(
+                self.predicate, goal, partial(offset_check, check, memo["work"])
+            )
+            if found is None:  # cannot happen: the plan checked it is Datalog
+                raise PrologError("system error", f"{self.predicate.indicator} is not Datalog")
+            memo["work"] += found[1]
+            out.append(found[0])
+        return out
+
+
+def offset_check(check: Check, done: int, work: int) -> None:
+    check(done + work)
+
+
+def choice_runner(
+    cond: PredicatePlan, then: PredicatePlan, otherwise: PredicatePlan | None, passed: int
+) -> Callable[[list[tuple[Term, ...]], dict[int, Any], Check], list[list[Any]]]:
+    """``run`` of an if-then-else: each key takes its condition's first answer (if any) to
+    the then-branch, the others go to the else-branch."""
+
+    def run(keys: list[tuple[Term, ...]], memo: dict[int, Any], check: Check) -> list[list[Any]]:
+        firsts = cond.run(keys, memo, check)
+        taken = [i for i, found in enumerate(firsts) if found]
+        out: list[list[Any]] = [[] for _ in keys]
+        if taken:
+            then_keys = [keys[i] + tuple(firsts[i][0][:passed]) for i in taken]
+            for i, answers in zip(taken, then.run(then_keys, memo, check), strict=True):
+                out[i] = answers
+        if otherwise is not None:
+            rest = [i for i, found in enumerate(firsts) if not found]
+            if rest:
+                for i, answers in zip(
+                    rest, otherwise.run([keys[i] for i in rest], memo, check), strict=True
+                ):
+                    out[i] = answers
+        return out
+
+    return run
+
+
+# -- run-time helpers -------------------------------------------------------------------------
+def same(a: Term, b: Term) -> bool:
+    """Whether two ground terms unify."""
+    if a.__class__ is tuple or b.__class__ is tuple:
+        return unify(a, b, [])
+    return a == b and (
+        a.__class__ is b.__class__ or (a.__class__ in NAME_TYPES and b.__class__ in NAME_TYPES)
+    )
+
+
+def row_solver(
+    solve: Callable[..., Iterator[None]],
+    predicate: Predicate,
+    outputs: list[int],
+    loc: Location | None,
+) -> Callable[..., list[tuple[Term, ...]]]:
+    """Answers of a library predicate for one row (its inputs given), by the top-down engine."""
+
+    def answers(*args: Term) -> list[tuple[Term, ...]]:
+        goal_args = [Var() if i in outputs else a for i, a in enumerate(args)]
+        goal = (predicate.name, *goal_args)
+        found = []
+        for _ in solve(goal, loc):
+            values = tuple(resolve(goal_args[i]) for i in outputs)
+            if not all(is_ground(v) for v in values):
+                raise PrologError(
+                    "instantiation error", f"{predicate.indicator}: a value is not ground"
+                )
+            found.append(values)
+        return found
+
+    return answers
+
+
+# -- what the engine and the program ask -------------------------------------------------------
+class Setwise:
+    """The set-at-a-time evaluator of one engine: plans, and the calls it answers."""
+
+    def __init__(
+        self,
+        engine: Any,
+        calls: dict[Predicate, list[tuple[Predicate, Any]]],
+        interval: Callable[[], Callable[[Term], tuple[float, float] | None]],
+    ) -> None:
+        self.engine = engine
+        self.calls = calls  # the program's static call graph
+        self.planner = Planner(engine.db, engine.sets, self.solve_nested, interval)
+        self.marked: list[Predicate] = []
+        self.ready = False
+        self.queries: dict[Any, tuple[PredicatePlan, list[int]] | NotSetwise] = {}
+
+    def solve_nested(self, goal: Term, loc: Location | None) -> Iterator[None]:
+        """The top-down engine's answers of a goal, inside an evaluation (no table reset)."""
+        from vrdemo.logic.engine import Budget
+
+        return self.engine.run((self.engine.call_predicate, ("call", goal), loc, None), Budget())
+
+    def reset(self) -> None:
+        """The program changed: plans are made again, candidates marked again."""
+        self.planner.clear()
+        self.queries.clear()
+        for predicate in self.marked:
+            predicate.setwise = None
+        self.marked = []
+        self.ready = False
+
+    def prepare(self) -> None:
+        """Mark the predicates whose calls the engine gives this evaluator first: those
+        written by the user that cannot reach themselves through calls."""
+        if self.ready:
+            return
+        for predicate in list(self.calls):
+            if (
+                predicate.kind == USER
+                and not is_library(predicate)
+                and not predicate.is_facts()  # the engine's own indexes answer those
+                and not self.recursive(predicate)
+            ):
+                predicate.setwise = self
+                self.marked.append(predicate)
+        self.ready = True
+
+    def recursive(self, start: Predicate) -> bool:
+        seen: set[Predicate] = set()
+        todo = [p for p, _ in self.calls.get(start, ())]
+        while todo:
+            predicate = todo.pop()
+            if predicate is start:
+                return True
+            if predicate not in seen:
+                seen.add(predicate)
+                todo.extend(p for p, _ in self.calls.get(predicate, ()))
+        return False
+
+    def answers(
+        self, predicate: Predicate, goal: Any, check: Check
+    ) -> tuple[list[tuple[Term, ...]], int] | None:
+        """The answers of an engine's call, as tuples of the values of its unbound
+        arguments (distinct variables), and the work done; None: not for this evaluator."""
+        values = []
+        pattern = []
+        seen: set[Var] = set()
+        for arg in goal[1:] if type(goal) is tuple else ():
+            arg = resolve(arg)
+            if type(arg) is Var:
+                if arg in seen:
+                    return None  # a repeated variable: the engine's unification does it
+                seen.add(arg)
+                pattern.append(False)
+            elif type(arg) is tuple and not is_ground(arg):
+                return None
+            else:
+                values.append(arg)
+                pattern.append(True)
+        try:
+            plan = self.planner.plan(predicate, tuple(pattern), True)
+        except NotSetwise:
+            return None
+        memo: dict[Any, Any] = {"work": 0}
+        return plan.run([tuple(values)], memo, check)[0], memo["work"]
+
+    def query_plan(self, goal: Term, names: dict[str, Var]) -> tuple[PredicatePlan, list[Var]]:
+        """The plan of a query and the variables it binds (the others stay unbound, as
+        findall's template does); raises :class:`NotSetwise`. Kept per query (up to the
+        names of its variables) until the program changes."""
+        bare = bare_goal(goal)
+        key, order = variant_of(("?-", bare, *names.values()))
+        known = self.queries.get(key)
+        if known is None:
+            try:
+                bound: set[Var] = set()
+                self.planner.order(self.planner.flatten([goal]), bound, True, set(names.values()))
+                outputs = [v for v in dict.fromkeys(names.values()) if v in bound]
+                plan = self.planner.anonymous_plan("?-", [], outputs, [[goal]], True, goal)
+                known = (plan, [order.index(v) for v in outputs])
+            except NotSetwise as why:
+                known = why
+            self.queries[key] = known
+        if isinstance(known, NotSetwise):
+            raise known
+        plan, positions = known
+        return plan, [order[i] for i in positions]
+
+    def query(
+        self, goal: Term, names: dict[str, Var], check: Check
+    ) -> list[dict[Var, Term]] | None:
+        """The answers of a query (the values of the variables it binds), or None."""
+        try:
+            plan, outputs = self.query_plan(goal, names)
+        except NotSetwise:
+            return None
+        memo: dict[Any, Any] = {"work": 0}
+        return [dict(zip(outputs, row, strict=True)) for row in plan.run([()], memo, check)[0]]
+
+    def explain(self, goal: Term, names: dict[str, Var], reachable: set[Predicate]) -> str:
+        """Which evaluator runs the query and each predicate it reaches, and why."""
+        lines = []
+        plans: dict[int, PredicatePlan] = {}
+        try:
+            plan, _ = self.query_plan(goal, names)
+            lines.append(f"query {goal_text(goal)}: set-at-a-time")
+            collect_plans(plan, plans)
+        except NotSetwise as why:
+            lines.append(f"query {goal_text(goal)}: top-down: {why}")
+        for plan in plans.values():
+            lines.extend(describe(plan))
+        shown = {p.name for p in plans.values()}
+        inlined = set().union(*(p.inlined for p in plans.values()))
+        users = sorted(
+            (p for p in reachable if p.kind in (USER, TABLED) and not is_library(p)),
+            key=lambda p: p.indicator,
+        )
+        for predicate in users:
+            if predicate.indicator in shown:
+                continue
+            lines.append(f"{predicate.indicator}: {self.evaluator_of(predicate, inlined)}")
+        return "\n".join(lines)
+
+    def evaluator_of(self, predicate: Predicate, inlined: set[Predicate]) -> str:
+        """Which evaluator runs a predicate that no plan of the query shows, and why."""
+        if predicate.kind == TABLED:
+            return "tabled: set-at-a-time where it is Datalog (seminaive.py), else top-down tables"
+        if predicate.is_facts():
+            return "facts: a relation, read by look-ups in both evaluators"
+        if predicate in inlined:
+            return "inlined (its body joined with its callers')"
+        if self.recursive(predicate):
+            return "top-down: recursive (it reaches itself through its calls)"
+        tried = [r for k, r in self.planner.plans.items() if k[0] is predicate]
+        if not tried:  # not met yet: as a call with nothing bound would be
+            with suppress(NotSetwise):
+                self.planner.plan(predicate, (False,) * predicate.arity)
+            tried = [r for k, r in self.planner.plans.items() if k[0] is predicate]
+        reasons = [str(r) for r in tried if isinstance(r, NotSetwise)]
+        if reasons:
+            return f"top-down: {reasons[0]}"
+        return "set-at-a-time when the engine calls it (planned per pattern of bound arguments)"
+
+
+def collect_plans(plan: PredicatePlan, found: dict[int, PredicatePlan]) -> None:
+    if plan.id in found:
+        return
+    found[plan.id] = plan
+    parts = list(plan.choice) if plan.choice else []
+    for clause in plan.clauses:
+        for step in clause.steps:
+            if step.kind in ("call", "not", "aggregate"):
+                parts.append(step.data[0])
+    for part in parts:
+        if part is not None:
+            collect_plans(part, found)
+
+
+def describe(plan: PredicatePlan) -> list[str]:
+    if plan.choice is not None:
+        return [
+            f"{plan.label}: set-at-a-time, if-then-else (each key takes its condition's"
+            " first answer)"
+        ]
+    order = "in the written order" if plan.ordered else "goals ordered by estimated answers"
+    lines = [f"{plan.label}: set-at-a-time, {order}, ~{plan.estimate:.3g} answers per call"]
+    for n, clause in enumerate(plan.clauses, start=1):
+        lines.append(f"  {n}. {clause.text}")
+        for step in clause.steps:
+            what = {
+                "lookup": "look-up",
+                "batch": "batched look-up",
+                "call": "call",
+                "not": "negation",
+                "aggregate": "aggregate",
+                "test": "test",
+                "is": "is",
+                "unify": "unify",
+                "det": "built-in",
+                "gen": "built-in, row by row",
+                "fail": "fail",
+            }[step.kind]
+            lines.append(f"       {goal_text(step.goal)}  [{what}, ~{step.cost:.3g}]")
+    return lines
+
+
+from vrdemo.logic.setwise_code import compile_plan  # noqa: E402

@@ -1,0 +1,426 @@
+"""The generated functions of set-at-a-time plans (:mod:`vrdemo.logic.setwise`).
+
+A plan for a call pattern becomes ``run(K, M, check)``: ``K`` the distinct keys asked (the
+values of the bound arguments), ``M`` the memo of the query being run (a callee's answers per
+key, shared by every call site), ``check`` the budget. It returns, for each key, the list of
+its answers (the values of the free arguments), in Prolog's order. For ``p(X, Z) :- q(X, Y),
+\\+ r(Y), s(Y, Z).`` called with X bound, in spirit::
+
+    def run(K, M, check):
+        OUT = [[] for _ in K]
+        # p(X, Z) :- q(X, Y), \\+ r(Y), s(Y, Z).
+        R1 = []
+        for i, (x,) in enumerate(K):
+            for (y,) in P0(x):                 # q/2 (facts): a prepared look-up
+                R1.append((i, y))
+        memo = M.setdefault(7, {})            # \\+ r(Y): every Y of the batch at once
+        ...
+        for i, y in R1:
+            if memo[y]: continue
+            for (z,) in P1(y):
+                OUT[i].append((z,))
+        return OUT
+
+Rows are kept in lists only where a goal needs the whole batch (a call, a negation, an
+aggregate, a computed predicate: a *stage* ends there) and after every :data:`MAX_LOOPS`
+nested look-ups; in between, goals are nested loops over look-ups, one row at a time.
+"""
+
+from __future__ import annotations
+
+import linecache
+from typing import TYPE_CHECKING, Any
+
+from vrdemo.logic.arith import evaluate
+from vrdemo.logic.codegen import SourceWriter
+from vrdemo.logic.errors import PrologError, RuleError
+from vrdemo.logic.relation import NOTHING, exact_key
+from vrdemo.logic.terms import Term, Var
+
+if TYPE_CHECKING:
+    from vrdemo.logic.setwise import ClausePlan, Planner, PredicatePlan, Step
+
+MAX_LOOPS = 14
+"""The most nested loops in one stage (CPython compiles at most 20 nested blocks): a longer
+pipeline is cut into stages whose rows are kept in a list."""
+
+BREAKS = {"batch", "call", "not", "aggregate"}
+
+
+def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
+    """Generate, compile and register ``plan.run`` (an if-then-else has its own)."""
+    if plan.choice is not None:
+        return
+    writer = PlanWriter(plan, planner)
+    source = writer.write()
+    filename = f"<setwise {plan.label} #{plan.id}>"
+    namespace: dict[str, Any] = {
+        "NOTHING": NOTHING,
+        "EK": exact_key,
+        "evaluate": evaluate,
+        "PrologError": PrologError,
+        "RuleError": RuleError,
+        "Var": Var,
+        **writer.consts,
+    }
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    exec(compile(source, filename, "exec"), namespace)
+    plan.run = namespace["run"]
+    plan.source = source
+
+
+class PlanWriter(SourceWriter):
+    def __init__(self, plan: PredicatePlan, planner: Planner) -> None:
+        super().__init__()
+        self.plan = plan
+        self.planner = planner
+        self.names: dict[Var, str] = {}
+        self.indent = 1
+        self.loops = 0
+        self.rows = ""  # the list the current stage's rows go to next, once it ends
+
+    def write(self) -> str:
+        self.emit(0, "def run(K, M, check):")
+        self.emit(1, "OUT = [[] for _ in K]")
+        for clause in self.plan.clauses:
+            self.clause(clause)
+        self.emit(1, "return OUT")
+        return "\n".join(self.lines)
+
+    # -- a clause ----------------------------------------------------------------------------
+    def clause(self, clause: ClausePlan) -> None:
+        from vrdemo.logic.setwise import variables
+
+        self.names = {}
+        self.emit(1, f"# {clause.text}")
+        pattern = self.plan.pattern
+        bound_args = [a for a, given in zip(clause.head, pattern, strict=True) if given]
+        key_names = [self.fresh("k") for _ in bound_args]
+        self.start_stage(f"i, ({''.join(f'{n}, ' for n in key_names)})", "enumerate(K)")
+        for arg, name in zip(bound_args, key_names, strict=True):
+            self.assign(arg, name)
+        steps = clause.steps
+        outputs = [a for a, given in zip(clause.head, pattern, strict=True) if not given]
+        for n, step in enumerate(steps):
+            if step.kind in BREAKS or (step.kind in ("lookup", "gen") and self.loops >= MAX_LOOPS):
+                live = [
+                    v for v in variables([s.goal for s in steps[n:]] + outputs) if v in self.names
+                ]
+                self.end_stage(live, step)
+            self.step(step)
+        values = "".join(f"{self.expr(a)}, " for a in outputs)
+        self.emit(self.indent, f"OUT[i].append(({values}))")
+
+    def start_stage(self, target: str, source: str) -> None:
+        """A stage's outer loop; its rows, if it ends at a break, go to ``self.rows``."""
+        self.rows = self.fresh("R")
+        self.emit(1, f"{self.rows} = []")
+        self.emit(1, f"for {target} in {source}:")
+        self.indent, self.loops = 2, 0
+
+    def end_stage(self, live: list[Var], step: Step) -> None:
+        """End the stage: each row's live variables go to the stage's list; the next stage
+        loops over it (after the break's batch, when ``step`` is a break)."""
+        rows = self.rows
+        values = "".join(f"{self.expr(v)}, " for v in live)
+        self.emit(self.indent, f"{rows}.append((i, {values}))")
+        self.emit(1, f"M['work'] += len({rows}); check(M['work'])")
+        self.names = {v: self.fresh("v") for v in live}
+        target = "i, " + "".join(f"{self.names[v]}, " for v in live)
+        if step.kind in BREAKS:
+            self.batch(step, rows, target)
+        self.start_stage(target, rows)
+
+    # -- goals -------------------------------------------------------------------------------
+    def step(self, step: Step) -> None:
+        kind = step.kind
+        getattr(self, f"step_{kind}")(step)
+
+    def step_fail(self, step: Step) -> None:
+        self.emit(self.indent, "continue")
+
+    def step_lookup(self, step: Step) -> None:
+        relation, args, _, chosen, fixed = step.data
+        prober = self.const(relation.prober(chosen, fixed))
+        keys = [self.expr(a) for i, a in enumerate(args) if chosen[i] and i not in fixed]
+        key = "None" if not keys else keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
+        source = f"{prober}({key})"
+        index = relation.index(chosen, fixed)
+        if index is not None and len(keys) == 1:  # a dict probe, no call, for the usual types
+            mapping, types = self.const(index[0]), self.const(index[1])
+            source = f"({mapping}.get({key}, NOTHING) if {key}.__class__ in {types} else {source})"
+        self.comment(step)
+        self.loop(source, [a for i, a in enumerate(args) if not chosen[i]])
+
+    def step_gen(self, step: Step) -> None:
+        from vrdemo.logic.setwise import row_solver, variables
+
+        predicate, args, _ = step.data
+        outputs = [i for i, a in enumerate(args) if any(v not in self.names for v in variables(a))]
+        solver = self.const(row_solver(self.planner.solve, predicate, outputs, step.loc))
+        values = [self.expr(a) if i not in outputs else "None" for i, a in enumerate(args)]
+        self.comment(step)
+        self.loop(f"{solver}({', '.join(values)})", [args[i] for i in outputs], step)
+
+    def batch(self, step: Step, rows: str, target: str) -> None:
+        """Between two stages: the break's answers for every distinct key of the rows."""
+        from vrdemo.logic.setwise import TabledRelation
+
+        memo = self.fresh("memo")
+        if step.kind in ("call", "aggregate", "not"):
+            plan: PredicatePlan = step.data[0]
+            inputs = self.break_inputs(step)
+            memo_id: Any = plan.id if step.kind != "aggregate" else ("aggregate", plan.id)
+            ask = [f"found = {self.const(plan)}.run(list(D.values()), M, check)"]
+            if step.kind == "aggregate":
+                finish = self.const(aggregate_finisher(step))
+                ask.append(f"found = [{finish}(k, a) for k, a in zip(D.values(), found)]")
+        else:
+            relation, args, _, chosen, _ = step.data
+            inputs = [a for i, a in enumerate(args) if chosen[i]]
+            memo_id = ("relation", id(relation), chosen)
+            ask = [f"found = {self.const(relation.lookup_batch)}({chosen!r}, list(D.values()))"]
+            if isinstance(relation, TabledRelation):
+                call = f"{self.const(relation.checked)}({chosen!r}, list(D.values()), M, check)"
+                ask = [f"found = {call}"]
+        tupled = f"({''.join(f'{self.expr(a)}, ' for a in inputs)})"
+        self.emit(1, f"{memo} = M.setdefault({self.const(memo_id)}, {{}})")
+        self.emit(1, "D = {}")
+        self.emit(1, f"for {target} in {rows}:")
+        self.emit(2, f"t = {tupled}; dk = EK(t)")
+        self.emit(2, f"if dk not in {memo} and dk not in D: D[dk] = t")
+        self.emit(1, "if D:")
+        self.guarded(2, ask, step)
+        self.emit(2, f"for dk, a in zip(D, found): {memo}[dk] = a")
+        step.data = (*step.data, memo, tupled)
+
+    def break_inputs(self, step: Step) -> list[Term]:
+        if step.kind == "call":
+            plan, args, _ = step.data[:3]
+            return [a for a, given in zip(args, plan.pattern, strict=True) if given]
+        return list(step.data[1])
+
+    def step_call(self, step: Step) -> None:
+        plan, args = step.data[0], step.data[1]
+        memo, tupled = step.data[-2], step.data[-1]
+        self.comment(step)
+        free = [a for a, given in zip(args, plan.pattern, strict=True) if not given]
+        self.loop(f"{memo}[EK({tupled})]", free)
+
+    def step_batch(self, step: Step) -> None:
+        _, args, _, chosen, _, memo, tupled = step.data
+        self.comment(step)
+        self.loop(f"{memo}[EK({tupled})]", [a for i, a in enumerate(args) if not chosen[i]])
+
+    def step_not(self, step: Step) -> None:
+        memo, tupled = step.data[-2], step.data[-1]
+        self.comment(step)
+        self.emit(self.indent, f"if {memo}[EK({tupled})]: continue")
+
+    def step_aggregate(self, step: Step) -> None:
+        memo, tupled = step.data[-2], step.data[-1]
+        result = step.data[5]
+        self.comment(step)
+        value = self.fresh("g")
+        self.emit(self.indent, f"{value} = {memo}[EK({tupled})]")
+        self.emit(self.indent, f"if {value} is None: continue")
+        self.assign(result, value)
+
+    def step_test(self, step: Step) -> None:
+        from vrdemo.logic.setwise import ALLEN_TESTS, same
+
+        self.comment(step)
+        name = step.goal[0]
+        if name in ("==", "\\==") and not any(type(a) is tuple for a in step.args):
+            left, right = (self.expr(a) for a in step.args)
+            negate = "not " if name == "==" else ""
+            self.emit(self.indent, f"if {negate}{self.const(same)}({left}, {right}): continue")
+            return
+        allen = ALLEN_TESTS.get(name)
+        if allen is not None and all(type(a) is not tuple for a in step.args):
+            self.allen(allen, step)
+            return
+        function = self.const(step.data)
+        code = [f"if not {function}({self.expr(step.goal)}, []): continue"]
+        self.guarded(self.indent, code, step)
+
+    def allen(self, test: Any, step: Step) -> None:
+        """An Allen relation between two events: their intervals (the program's resolver),
+        then the relation's inequalities."""
+        a, b = (self.expr(x) for x in step.args)
+        ia, ib = self.fresh("ia"), self.fresh("ib")
+        interval = self.const(self.planner.interval)
+        self.emit(self.indent, f"{ia} = {interval}()({a})")
+        self.emit(self.indent, f"if {ia} is None: continue")
+        self.emit(self.indent, f"{ib} = {interval}()({b})")
+        self.emit(self.indent, f"if {ib} is None: continue")
+        check = f"{self.const(test)}({ia}[0], {ia}[1], {ib}[0], {ib}[1])"
+        self.emit(self.indent, f"if not {check}: continue")
+
+    def step_is(self, step: Step) -> None:
+        left, right = step.args
+        value = self.fresh("n")
+        self.comment(step)
+        self.guarded(self.indent, [f"{value} = evaluate({self.expr(right)})"], step)
+        self.assign(left, value)
+
+    def step_unify(self, step: Step) -> None:
+        from vrdemo.logic.setwise import variables
+
+        left, right = step.args
+        self.comment(step)
+        known_left = all(v in self.names for v in variables(left))
+        known_right = all(v in self.names for v in variables(right))
+        if known_right:
+            self.assign(left, self.expr(right))
+        elif known_left:
+            self.assign(right, self.expr(left))
+        else:
+            self.general_match(("=", left, right), None)
+
+    def step_det(self, step: Step) -> None:
+        self.comment(step)
+        self.general_match(step.goal, step.data, step)
+
+    # -- pieces ------------------------------------------------------------------------------
+    def comment(self, step: Step) -> None:
+        from vrdemo.logic.setwise import goal_text
+
+        where = f"{step.loc.file}:{step.loc.line}: " if step.loc is not None else ""
+        self.emit(self.indent, f"# {where}{goal_text(step.goal)}")
+
+    def guarded(self, indent: int, code: list[str], step: Step) -> None:
+        """Code that may raise: a PrologError names the goal's place."""
+        if step.loc is None or not step.raises:
+            for line in code:
+                self.emit(indent, line)
+            return
+        self.emit(indent, "try:")
+        for line in code:
+            self.emit(indent + 1, line)
+        self.emit(indent, "except PrologError as error:")
+        self.emit(indent + 1, f"raise RuleError(error.kind, error.message, {self.const(step.loc)})")
+
+    def loop(self, source: str, targets: list[Term], step: Step | None = None) -> None:
+        """``for`` over answers (tuples of the targets' values), binding new variables and
+        checking the others."""
+        parts = [self.fresh("a") for _ in targets]
+        target = f"({''.join(f'{p}, ' for p in parts)})"
+        if step is not None and step.raises and step.loc is not None:
+            answers = self.fresh("A")
+            self.guarded(self.indent, [f"{answers} = list({source})"], step)
+            source = answers
+        self.emit(self.indent, f"for {target} in {source}:")
+        self.indent += 1
+        self.loops += 1
+        for term, part in zip(targets, parts, strict=True):
+            self.assign(term, part)
+
+    def assign(self, term: Term, value: str) -> None:
+        """Bind ``term``'s new variables to the value named ``value``, or check it."""
+        from vrdemo.logic.setwise import variables
+
+        if type(term) is Var and term not in self.names:
+            self.names[term] = value
+            return
+        new = [v for v in variables(term) if v not in self.names]
+        if not new:
+            same = self.const(_same())
+            self.emit(self.indent, f"if not {same}({value}, {self.expr(term)}): continue")
+            return
+        self.general_match(("=", term, ("$value",)), None, value=value)
+
+    def general_match(
+        self, goal: Term, function: Any, step: Step | None = None, value: str | None = None
+    ) -> None:
+        """Unification (or a deterministic built-in) with new variables in it: run on a
+        term built with fresh variables, then read their values."""
+        from vrdemo.logic.setwise import variables
+
+        known = [v for v in variables(goal) if v in self.names]
+        new = [v for v in variables(goal) if v not in self.names]
+        caller = self.const(binder(goal, known, new, function))
+        result = self.fresh("m")
+        known_values = "".join(f"{self.names[v]}, " for v in known)
+        code = [f"{result} = {caller}(({known_values}), {value or 'None'})"]
+        if step is not None:
+            self.guarded(self.indent, code, step)
+        else:
+            for line in code:
+                self.emit(self.indent, line)
+        self.emit(self.indent, f"if {result} is None: continue")
+        for k, var in enumerate(new):
+            self.names[var] = f"{result}[{k}]"
+
+    def match(self, pattern: Term, name: str) -> None:
+        self.assign(pattern, name)
+
+    def expr(self, term: Term) -> str:
+        """An expression building a ground term from the bound variables."""
+        if type(term) is Var:
+            return self.names[term]
+        if type(term) is tuple:
+            from vrdemo.logic.setwise import variables
+
+            if variables(term):
+                parts = [repr(term[0])] + [self.expr(a) for a in term[1:]]
+                return "(" + "".join(f"{p}, " for p in parts) + ")"
+        return self.const(term)
+
+
+def _same() -> Any:
+    from vrdemo.logic.setwise import same
+
+    return same
+
+
+def binder(goal: Term, known: list[Var], new: list[Var], function: Any) -> Any:
+    """``bind(known_values, value)``: the values of ``new`` after unifying (or, with a
+    ``function``, calling the built-in on) ``goal`` with ``known`` bound and
+    ``('$value',)`` standing for ``value``; None when it fails."""
+    from vrdemo.logic.setwise import replace
+    from vrdemo.logic.terms import is_ground
+    from vrdemo.logic.unify import undo, unify
+    from vrdemo.logic.variants import resolve
+
+    def bind(known_values: tuple[Term, ...], value: Term) -> tuple[Term, ...] | None:
+        mapping: dict[Any, Term] = dict(zip(known, known_values, strict=True))
+        fresh = {v: Var(v.name) for v in new}
+        mapping.update(fresh)
+        term = fill(replace(goal, mapping), value)
+        trail: list[Var] = []
+        ok = unify(term[1], term[2], trail) if function is None else function(term, trail)
+        if not ok:
+            return None
+        values = tuple(resolve(fresh[v]) for v in new)
+        if not all(is_ground(v) for v in values):
+            raise PrologError("instantiation error", "a variable is left unbound here")
+        undo(trail, 0)
+        return values
+
+    return bind
+
+
+def fill(term: Term, value: Term) -> Term:
+    if term == ("$value",):
+        return value
+    if type(term) is tuple:
+        return (term[0], *[fill(a, value) for a in term[1:]])
+    return term
+
+
+def aggregate_finisher(step: Step) -> Any:
+    """``finish(key, answers)``: the aggregate's value for one key (None: it fails)."""
+    from vrdemo.logic.setwise import replace
+
+    _, inputs, outputs, collected, finish, _ = step.data[:6]
+
+    def finish_key(key: tuple[Term, ...], answers: list[tuple[Term, ...]]) -> Term | None:
+        items = []
+        for answer in answers:
+            mapping: dict[Any, Term] = dict(zip(inputs, key, strict=True))
+            mapping.update(zip(outputs, answer, strict=True))
+            items.append(replace(collected, mapping))
+        return finish(items)
+
+    return finish_key
