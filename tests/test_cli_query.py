@@ -236,3 +236,18 @@ def test_the_default_budgets_are_shown_in_the_help() -> None:
     code, out, _ = run("query", "--help")
     assert code == 0
     assert "20000000" in out and "600" in out and "100000" in out
+
+
+def test_explain_plan_names_the_evaluator_of_each_predicate(rules: Path) -> None:
+    code, out, _ = run("query", str(rules), "--explain-plan")
+    assert code == 0, out
+    # ancestor/2 is recursive: the top-down engine runs it, and so both queries
+    assert "query ancestor(tom,Who): top-down" in out
+    assert "ancestor/2: top-down: recursive" in out
+    assert "parent/2: facts" in out
+    code, out, _ = run(
+        "query", str(rules), "--explain-plan", "--goal", "parent(X, Y), \\+ parent(Y, _)"
+    )
+    assert code == 0, out
+    assert out.startswith("query parent(X,Y), \\+parent(Y,_): set-at-a-time")
+    assert "[negation" in out
