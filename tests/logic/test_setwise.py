@@ -237,6 +237,8 @@ GOALS = [
     "aggregate_all(count, e(X, _), C)",
     "aggregate_all(sum(K), n(_, K), S)",
     "( e(Y, X) -> true ; Z = none )",
+    "( e(Y, V) -> true ; V = none )",
+    "( n(Y, V), V > 1 -> W = V ; W = 0 )",
     "( n(X, N) ; n(Y, N) )",
     "findall(W, e(X, W), L)",
     "Y = b",
@@ -296,6 +298,8 @@ RDF_GOALS = [
     "aggregate_all(bag(V), rdf_has(X, x:p, V), B)",
     "findall(V, (rdf_has(Y, _, V), rdfs_individual_of(V, x:C)), L)",
     "( rdf_has(Y, x:q, Z) -> true ; Z = none )",
+    "( rdf_has(Y, x:w, V), V > 1 -> true ; V = 0 )",
+    "\\+ ( rdf_has(Y, x:p, V), rdfs_individual_of(V, x:D) )",
     "( rdf_has(Y, x:p, Z) ; rdf_has(Z, x:q, Y) )",
 ]
 

@@ -222,6 +222,7 @@ class PredicatePlan:
         self.run = no_run
         self.source = ""
         self.inlined: set[Predicate] = set()  # the predicates whose bodies were joined in
+        self.first_only = False  # only each key's first answer is asked for (\+, a condition)
 
     @property
     def label(self) -> str:
@@ -655,6 +656,7 @@ class Planner:
     def negation(self, goal: Term, inner: Term, loc: Location | None, bound: set[Var]) -> Step:
         inputs = [v for v in variables(inner) if v in bound]
         plan = self.anonymous_plan("\\+", inputs, [], [[inner]], False, inner)
+        plan.first_only = True
         return Step("not", goal, loc, tuple(inputs), (plan, inputs), 0.5, True)
 
     def collect(
@@ -765,6 +767,7 @@ class Planner:
         passed = [v for v in binds if v in used]  # what the condition gives the then-branch
         exists = not passed
         cond = self.anonymous_plan("if", inputs, passed, [[condition]], not exists, condition)
+        cond.first_only = True  # each key takes its first answer (in Prolog's order)
         then_plan = self.anonymous_plan("then", inputs + passed, outputs, [[then]], ordered, then)
         else_plan = (
             None

@@ -78,6 +78,7 @@ class PlanWriter(SourceWriter):
         self.indent = 1
         self.loops = 0
         self.rows = ""  # the list the current stage's rows go to next, once it ends
+        self.uses_interval = False
 
     def write(self) -> str:
         self.emit(0, "def run(K, M, check):")
@@ -85,6 +86,8 @@ class PlanWriter(SourceWriter):
         for clause in self.plan.clauses:
             self.clause(clause)
         self.emit(1, "return OUT")
+        if self.uses_interval:  # the program's resolver of events' intervals, once a run
+            self.lines.insert(1, f"    IV = {self.const(self.planner.interval)}()")
         return "\n".join(self.lines)
 
     # -- a clause ----------------------------------------------------------------------------
@@ -117,6 +120,8 @@ class PlanWriter(SourceWriter):
         self.emit(1, f"{self.rows} = []")
         self.emit(1, f"for {target} in {source}:")
         self.indent, self.loops = 2, 0
+        if self.plan.first_only:  # a key with its first answer needs no more rows
+            self.emit(2, "if OUT[i]: continue")
 
     def end_stage(self, live: list[Var], step: Step) -> None:
         """End the stage: each row's live variables go to the stage's list; the next stage
@@ -249,10 +254,10 @@ class PlanWriter(SourceWriter):
         then the relation's inequalities."""
         a, b = (self.expr(x) for x in step.args)
         ia, ib = self.fresh("ia"), self.fresh("ib")
-        interval = self.const(self.planner.interval)
-        self.emit(self.indent, f"{ia} = {interval}()({a})")
+        self.uses_interval = True
+        self.emit(self.indent, f"{ia} = IV({a})")
         self.emit(self.indent, f"if {ia} is None: continue")
-        self.emit(self.indent, f"{ib} = {interval}()({b})")
+        self.emit(self.indent, f"{ib} = IV({b})")
         self.emit(self.indent, f"if {ib} is None: continue")
         check = f"{self.const(test)}({ia}[0], {ia}[1], {ib}[0], {ib}[1])"
         self.emit(self.indent, f"if not {check}: continue")
@@ -313,6 +318,8 @@ class PlanWriter(SourceWriter):
         self.emit(self.indent, f"for {target} in {source}:")
         self.indent += 1
         self.loops += 1
+        if self.plan.first_only:
+            self.emit(self.indent, "if OUT[i]: break")
         for term, part in zip(targets, parts, strict=True):
             self.assign(term, part)
 
