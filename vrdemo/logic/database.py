@@ -50,6 +50,7 @@ class Predicate:
         "clauses",
         "defined_at",
         "fact_relation",
+        "facts_only",
         "first_index",
         "function",
         "heads",
@@ -77,6 +78,7 @@ class Predicate:
         self.defined_at: Location | None = None
         self.relation: Relation | None = None  # the relation of a RELATION predicate
         self.fact_relation: FactRelation | None = None  # its facts as a relation, once made
+        self.facts_only: bool | None = None  # is_facts(), once asked since the last change
         self.setwise: Any = None  # the set-at-a-time evaluator, when it may take the calls
 
     @property
@@ -102,13 +104,18 @@ class Predicate:
         self.first_index = None
         self.indexes = {}
         self.fact_relation = None
+        self.facts_only = None
 
     def is_facts(self) -> bool:
         """Whether the predicate is made only of ground facts (clauses without a body)."""
-        return self.kind == USER and all(
-            not body and all(map(is_ground, head))
-            for head, body in zip(self.heads, self.bodies, strict=True)
-        )
+        if self.kind != USER:
+            return False
+        if self.facts_only is None:
+            self.facts_only = all(
+                not body and all(map(is_ground, head))
+                for head, body in zip(self.heads, self.bodies, strict=True)
+            )
+        return self.facts_only
 
     def facts(self) -> FactRelation | None:
         """The predicate's ground facts as a relation, or None when it has other clauses."""

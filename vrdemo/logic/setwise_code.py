@@ -418,9 +418,14 @@ def fill(term: Term, value: Term) -> Term:
 
 def aggregate_finisher(step: Step) -> Any:
     """``finish(key, answers)``: the aggregate's value for one key (None: it fails)."""
-    from vrdemo.logic.setwise import replace
+    from vrdemo.logic.setwise import replace, variables
 
     _, inputs, outputs, collected, finish, _ = step.data[:6]
+    if type(collected) is Var and collected in outputs:  # sum(W), bag(X): one column
+        column = outputs.index(collected)
+        return lambda key, answers: finish([answer[column] for answer in answers])
+    if not variables(collected):  # count
+        return lambda key, answers: finish([collected] * len(answers))
 
     def finish_key(key: tuple[Term, ...], answers: list[tuple[Term, ...]]) -> Term | None:
         items = []
