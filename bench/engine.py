@@ -57,6 +57,22 @@ def join_facts(n: int) -> str:
     return "".join(f"f({i}, {i * 7919 % 1000}).\n" for i in range(n))
 
 
+JOIN3_SIZE = 33_334  # facts in each of a/2, b/2, c/2: 100,002 in all
+
+
+def join3_facts(n: int = JOIN3_SIZE) -> str:
+    """a(I, Y), b(Y, Z), c(Z, W): each a's Y is one b's first argument, each b's Z one c's
+    (permutations of 0..n-1), so the 3-way join has n rows."""
+    lines = [f"a({i}, {i * 7919 % n}).\n" for i in range(n)]
+    lines += [f"b({j}, {j * 104729 % n}).\n" for j in range(n)]
+    lines += [f"c({k}, {k % 100}).\n" for k in range(n)]
+    return "".join(lines)
+
+
+JOIN3_GOAL = "aggregate_all(sum(W), (a(_, Y), b(Y, Z), c(Z, W)), N)"
+JOIN3_SQL = "SELECT sum(c.w) FROM a JOIN b ON a.y = b.y JOIN c ON b.z = c.z"
+
+
 def mixed_facts(n: int) -> str:
     """Facts of every kind of constant the fast path of the parser reads."""
     return "".join(
@@ -81,6 +97,7 @@ class Case:
     vrdemo_n: int = 1
     repeats: int = 1  # separate runs (tables cleared before each); the time is per run
     tabled: bool = False
+    asked: bool = False  # vrdemo runs it with Program.ask (set-at-a-time where it can)
 
 
 @dataclass
@@ -109,6 +126,13 @@ def cases(quick: bool) -> list[Case]:
             join_facts(100_000),
             "aggregate_all(sum(V), (between(1, 10000, K), I is K * 7 mod 100000, f(I, V)), N)",
             repeats=20 // scale,
+        ),
+        Case(
+            "3-way join a(_, Y), b(Y, Z), c(Z, W) over 100k facts, set-at-a-time: sum(W)",
+            join3_facts(),
+            JOIN3_GOAL,
+            repeats=5 // scale or 1,
+            asked=True,
         ),
         Case(
             "scan: count m/5 (100k mixed facts)",
@@ -192,9 +216,13 @@ def vrdemo_measure(case: Case) -> Measure:
     program = Program.from_text(case.program, case.name)
     load = time.process_time() - t0
     goal, variables, loc = program.prepare(case.goal.format(n=case.vrdemo_n))
+    query = case.goal.format(n=case.vrdemo_n)
     t0 = time.process_time()
     for _ in range(case.repeats):
         program.engine.clear_tables()
+        if case.asked:  # the first run plans and generates the code: counted
+            program.ask(query)
+            continue
         for _ in program.engine.solve(goal, loc):
             break
     run = (time.process_time() - t0) / case.repeats
@@ -246,6 +274,8 @@ def table(cases_: list[Case], swi: list[Measure], ours: list[Measure]) -> list[s
 def load_label(case: Case) -> str | None:
     if case.name.startswith("join"):
         return "100k facts f/2 (text)"
+    if case.name.startswith("3-way join"):
+        return "100k facts a/2, b/2, c/2 (text)"
     if case.name.startswith("scan: count m/5"):
         return "100k mixed facts m/5: atoms, quoted atoms, strings, floats, IRIs (text)"
     if case.name.startswith("scan: count g/3"):
@@ -255,6 +285,26 @@ def load_label(case: Case) -> str | None:
     if case.name == "nrev30":
         return "nrev program (text)"
     return None
+
+
+def duckdb_join3(repeats: int) -> tuple[float, str]:
+    """CPU seconds of DuckDB's SQL of the 3-way join (tables loaded before), and its sum."""
+    import duckdb
+
+    n = JOIN3_SIZE
+    con = duckdb.connect()
+    con.execute("SET threads = 1")  # one core, as the two engines
+    con.execute(
+        "CREATE TABLE a AS SELECT range AS i, range * 7919 % $n AS y FROM range($n)", {"n": n}
+    )
+    con.execute(
+        "CREATE TABLE b AS SELECT range AS y, range * 104729 % $n AS z FROM range($n)", {"n": n}
+    )
+    con.execute("CREATE TABLE c AS SELECT range AS z, range % 100 AS w FROM range($n)", {"n": n})
+    t0 = time.process_time()
+    for _ in range(repeats):
+        (total,) = con.execute(JOIN3_SQL).fetchone()  # type: ignore[misc]
+    return (time.process_time() - t0) / repeats, str(total)
 
 
 def machine(swipl: str) -> str:
@@ -280,6 +330,15 @@ def main() -> None:
     print("Command: python bench/engine.py" + (" --quick" if args.quick else ""))
     print()
     print("\n".join(table(chosen, swi, ours)))
+    join3 = next(case for case in chosen if case.asked)
+    sql, total = duckdb_join3(join3.repeats)
+    ours_join3 = ours[chosen.index(join3)]
+    if total != ours_join3.answer:
+        raise SystemExit(f"3-way join: DuckDB says {total}, vrdemo says {ours_join3.answer}")
+    print(
+        f"| the same 3-way join in DuckDB SQL (one thread) = {total} | {seconds(ours_join3.run)}"
+        f" | DuckDB {seconds(sql)} | {ours_join3.run / sql:.1f} (vrdemo / DuckDB) |"
+    )
 
 
 if __name__ == "__main__":
