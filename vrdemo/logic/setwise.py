@@ -39,6 +39,12 @@ Every variable a goal needs bound (a comparison's, an input of a computed predic
 bound by the goals before it, and every head variable by the end of the clause. Recursion
 (through any path of calls) and anything else — ``call/1`` of a variable, cut, side effects —
 is left to the top-down engine. Values in the rows are ground terms.
+
+**Errors.** A negation and a condition stop at each key's first answer, as the engine does;
+but the rows of a batch are met in another order than the engine's, so the first error met
+here need not be the engine's. So an error (a budget of steps included) is never this
+evaluator's answer: :meth:`Program.ask_setwise` runs the query again top-down, and a call the
+engine handed over (:meth:`Engine.call_setwise`) is run by its clauses.
 """
 
 from __future__ import annotations
