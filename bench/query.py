@@ -68,6 +68,7 @@ SHAPE_GOALS = {  # name -> (template, goal): each asked as findall(Template, Goa
     "contacts": ("Ep-N-P", "contacts(Ep, N, P)"),
     "overlapping": ("Ep-N", "overlapping(Ep, N)"),
     "first_grasp": ("Ep-F-O", "first_grasp(Ep, F, O)"),
+    "stray_batter": ("Ep-N", "stray_batter(Ep, N)"),
 }
 RECOGNISED = {"recognised": ("Ep", "recognised(Ep)")}
 

@@ -6,6 +6,7 @@
 :- use_module(library(semweb/rdf_db)).
 :- use_module(library(semweb/turtle)).
 :- use_module(library(semweb/rdf_cache)).
+:- use_module(library(semweb/rdfs)).   % rdfs_individual_of/2 (bench/rules/shapes.dl)
 :- use_module(library(aggregate)).  % known before the rules load, so that the rdf_meta
                                     % expansion reaches the goals inside aggregate_all/3
 
