@@ -22,8 +22,9 @@ class SourceWriter:
         return f"{prefix}{self.temp}"
 
     def const(self, value: object) -> str:
-        """A literal for an integer or an atom, else the name the value is passed by."""
-        if type(value) is str or type(value) is int:
+        """A literal for an atom or a small integer, else the name the value is passed by
+        (an integer of thousands of digits has no repr: Python limits the conversion)."""
+        if type(value) is str or (type(value) is int and -(2**63) <= value < 2**63):
             return repr(value)
         name = f"K{len(self.consts)}"
         self.consts[name] = value
