@@ -692,7 +692,7 @@ class Engine:
             found = predicate.setwise.answers(predicate, goal, self.check_work)
         except BudgetExceeded:
             raise
-        except (PrologError, RuleError):  # the clauses run top-down decide (Program.ask_setwise)
+        except (PrologError, RuleError, RecursionError):  # the clauses decide (Program.ask_setwise)
             return DECLINED
         if found is None:
             return DECLINED

@@ -564,14 +564,15 @@ class Program:
             self.engine.check_budget(budget, work, deadline, loc)
 
         outer = arith.enter(arith.IntegerLimit(budget.digits, budget.raise_with("digits")))
+        failed = False
         try:
             rows = self.setwise.query(goal, names, check)
         except (PrologError, RuleError, RecursionError):
-            rows = None
+            rows, failed = None, True
         finally:
             arith.enter(outer)
         if rows is None:
-            if deadline is None:
+            if deadline is None or not failed:  # not for this evaluator: nothing ran
                 return None, budget
             left = deadline - time.monotonic()
             if left <= 0:

@@ -292,6 +292,9 @@ class Planner:
         except NotSetwise as why:
             self.plans[key] = why
             raise
+        except RecursionError:  # the analysis recurses into terms; the engine does not
+            deep = self.plans[key] = NotSetwise("a term is nested too deeply to plan")
+            raise deep from None
         self.plans[key] = plan
         return plan
 
