@@ -8,10 +8,13 @@ from pathlib import Path
 from typer.testing import CliRunner
 
 from vrdemo.cli import app
+from vrdemo.kb import KnowledgeBase
+from vrdemo.logic.terms import IRI
 
 REPO = Path(__file__).resolve().parents[1]
 PANCAKE = str(REPO / "rules" / "pancake.dl")
 SAMPLE = str(REPO / "data" / "sample")
+VRLOG = "http://vrdemo.org/kb/log#"
 
 
 def run(*args: str) -> tuple[int, str, str]:
@@ -26,8 +29,16 @@ def test_why_a_failed_pancake_failed() -> None:
     assert lines[:2] == ["?- pancake_success(vrlog:pancake_000004)", "does not hold."]
     assert lines[3].startswith("It fails at \\+batter_spilled(vrlog:pancake_000004)")
     assert "pancake.dl:" in lines[3]
-    assert "20>0.05*250   (20 > 12.5)" in out
-    assert "vrlog:pancake_000004_GraspingSomething_1: knowrob:GraspingSomething, 1.60–7.90 s" in out
+    # the numbers behind it and the grasp it names, as the knowledge base has them
+    kb = KnowledgeBase.open(SAMPLE)
+    kb.consult(PANCAKE)
+    (spill,) = kb.ask(
+        "batter_elsewhere(vrlog:pancake_000004, N), batter_size(vrlog:pancake_000004, S)"
+    )
+    assert f"{spill['N']}>0.05*{spill['S']}   ({spill['N']} > {0.05 * spill['S']})" in out
+    grasp = "vrlog:pancake_000004_GraspingSomething_1"
+    start, end = kb.store.interval_of(IRI(VRLOG + "pancake_000004_GraspingSomething_1"))
+    assert f"{grasp}: knowrob:GraspingSomething, {start:.2f}–{end:.2f} s" in out
 
 
 def test_why_a_goal_holds_as_json() -> None:

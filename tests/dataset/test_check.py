@@ -2,8 +2,8 @@
 one line each, and the command exits 1.
 
 Two sources: a dataset recorded here with this vrdemo (stamped: sizes, hashes, rows and page
-checksums in its files) and data/sample (recorded before stamps: tables, graphs and grids are
-still checked)."""
+checksums in its files) and data/sample with its stamps taken out (as vrdemo recorded before it
+stamped files: tables, graphs and grids are still checked)."""
 
 from __future__ import annotations
 
@@ -172,7 +172,8 @@ def test_readers_asked_to_verify_refuse_an_edit_only_the_hash_sees(
 
 @pytest.fixture
 def sample_copy(tmp_path: Path) -> Path:
-    """Three pancake episodes of data/sample (recorded before stamps)."""
+    """Four pancake episodes of data/sample without their stamps, as vrdemo recorded them
+    before it stamped files (tables, graphs and grids are still checked)."""
     if not (SAMPLE / "dataset.json").is_file():
         pytest.skip("data/sample is not in this checkout")
     root = tmp_path / "sample"
@@ -180,13 +181,18 @@ def sample_copy(tmp_path: Path) -> Path:
     info = json.loads((SAMPLE / "dataset.json").read_text()) | {"scenarios": ["pancake"]}
     (root / "dataset.json").write_text(json.dumps(info))
     for i in range(4):
-        shutil.copytree(episode(SAMPLE, i), episode(root, i))
+        folder = Path(shutil.copytree(episode(SAMPLE, i), episode(root, i)))
+        meta = json.loads((folder / "meta.json").read_text())
+        for stamp in ("files", "meta_sha256"):
+            meta.pop(stamp, None)
+        (folder / "meta.json").write_text(json.dumps(meta, indent=2))
     return root
 
 
 def test_every_broken_file_of_an_unstamped_copy_is_named(sample_copy: Path) -> None:
     root = sample_copy
     e0, e1, e2, e3 = (episode(root, i) for i in range(4))
+    grid = len(pq.read_table(e0 / "frames.parquet", columns=["step"])["step"].unique())
     rewrite(e0 / "frames.parquet", lambda t: t.filter(pa.compute.not_equal(t["step"], 8)))
     rewrite(e0 / "particles.parquet", lambda t: t.drop(["qw"]))
     (e1 / "meta.json").write_text("{not json")
@@ -198,7 +204,7 @@ def test_every_broken_file_of_an_unstamped_copy_is_named(sample_copy: Path) -> N
     code, lines, summary = check(root)
     assert code == 1
     assert lines == [
-        f"{e0 / 'frames.parquet'}: step 8 not logged (1 of the grid's 490 missing)",
+        f"{e0 / 'frames.parquet'}: step 8 not logged (1 of the grid's {grid} missing)",
         f'{e0 / "particles.parquet"}: column "qw": missing',
         f"{e1 / 'meta.json'}: not valid JSON (Expecting property name enclosed in double quotes"
         " at line 1 column 2)",

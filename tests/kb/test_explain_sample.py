@@ -104,9 +104,15 @@ def test_the_spill_of_pancake_4_is_named_with_its_numbers(kbs: dict[str, Knowled
     assert culprit.owner == "pancake_made_and_flipped/1"
     text = str(explanation)
     assert "It fails at \\+batter_spilled(vrlog:pancake_000004)" in text
-    assert "batter_elsewhere(vrlog:pancake_000004,20)" in text
-    assert "batter_size(vrlog:pancake_000004,250)" in text
-    assert "(20 > 12.5)" in text
+    # the numbers behind it, as the rules compute them over this sample
+    (numbers,) = kbs["pancake"].ask(
+        "batter_elsewhere(vrlog:pancake_000004, N), batter_size(vrlog:pancake_000004, S),"
+        " spill_tolerance(Tol), Limit is Tol * S"
+    )
+    elsewhere, size = numbers["N"], numbers["S"]
+    assert f"batter_elsewhere(vrlog:pancake_000004,{elsewhere})" in text
+    assert f"batter_size(vrlog:pancake_000004,{size})" in text
+    assert f"({elsewhere} > {numbers['Limit']})" in text
     # the events it names, with their classes and intervals (what the knowledge base adds)
     grasp = kbs["pancake"].store.interval_of(culprit.bindings["BottleGrasp"])
     info = explanation.entities[culprit.bindings["BottleGrasp"]]

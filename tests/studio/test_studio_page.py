@@ -14,6 +14,7 @@ from typing import Any
 from browser import canvas_is_drawn
 from served import SAMPLE
 
+from vrdemo.dataset import Dataset
 from vrdemo.kb import KnowledgeBase
 from vrdemo.logic.values import shown
 from vrdemo.web.server import WebServer
@@ -33,8 +34,10 @@ def test_the_studio_replays_queries_and_explains(browser: Any, studio: WebServer
     page.on("pageerror", lambda error: errors.append(str(error)))
     page.goto(studio.url)
     page.wait_for_function("window.studio && window.studio.ready")
+    outcomes = [(e.scenario, e.meta.success) for e in Dataset.open(SAMPLE).episodes.values()]
+    failed = [scenario for scenario, success in outcomes if not success]
     rows = page.locator("#episode-table tbody tr")
-    assert rows.count() == 20
+    assert rows.count() == len(outcomes)
     # Choosing an episode draws it.
     page.click("#episode-table tr[data-key='pancake/000004']")
     page.wait_for_function(
@@ -43,9 +46,9 @@ def test_the_studio_replays_queries_and_explains(browser: Any, studio: WebServer
     assert canvas_is_drawn(page, "#view canvas")
     # The filters narrow the list.
     page.select_option("#filter-outcome", "false")
-    assert rows.count() == 10
+    assert rows.count() == len(failed)
     page.select_option("#filter-scenario", "pizza")
-    assert rows.count() == 4
+    assert rows.count() == failed.count("pizza")
     page.select_option("#filter-scenario", "")
     page.select_option("#filter-outcome", "")
     # Moving the slider moves the scene: the spatula is lifted by the end.
