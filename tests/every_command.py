@@ -3,6 +3,7 @@ ask all of them the same question (tests/test_permissions.py, tests/test_readers
 
 from __future__ import annotations
 
+import json
 import shutil
 from collections.abc import Iterable
 from pathlib import Path
@@ -19,13 +20,21 @@ Outcome = tuple[int, str, str | None]
 clean exit (None when it ended cleanly)."""
 
 
-def sample_dataset(root: Path) -> Path:
+def sample_dataset(root: Path, stamped: bool = True) -> Path:
     """The dataset the commands are run over: EPISODE (pancake 000001, which they name) and
-    OTHER (pizza 000000) of data/sample, copied to ``root``."""
+    OTHER (pizza 000000) of data/sample, copied to ``root``; with ``stamped`` False, without
+    the file stamps in their meta.json, as vrdemo recorded before it stamped files (readers
+    then check the tables' footers where they check a stamp's size otherwise)."""
     if not (SAMPLE / "dataset.json").is_file():
         pytest.skip("data/sample is not in this checkout")
     for episode in (EPISODE, OTHER):
         shutil.copytree(SAMPLE / episode, root / episode)
+        if not stamped:
+            meta_path = root / episode / "meta.json"
+            meta = json.loads(meta_path.read_text())
+            for stamp in ("files", "meta_sha256"):
+                meta.pop(stamp, None)
+            meta_path.write_text(json.dumps(meta, indent=2))
     shutil.copy(SAMPLE / "dataset.json", root)
     return root
 

@@ -73,7 +73,8 @@ def stopped(prefix: list[str], tmp_path: Path) -> bool:
 
 @pytest.fixture
 def dataset(tmp_path: Path) -> Path:
-    return sample_dataset(tmp_path / "D")
+    # unstamped, so that info reads the tables' footers too (of stamped tables it stats them)
+    return sample_dataset(tmp_path / "D", stamped=False)
 
 
 def test_what_the_user_may_not_read_or_write_is_named_by_every_command(

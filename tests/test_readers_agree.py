@@ -3,9 +3,10 @@
 and never an answer or an export that leaves the episode out. (The commands that do not read
 the file are not run: they would take most of the time.)
 
-One damage at a time, in a copy of two episodes of data/sample: tables with a column missing,
-without rows, truncated; an event graph copied from the other episode; and, in a copy given
-the file stamps the recorder writes now, a table whose size is not its stamp's.
+One damage at a time, in a copy of two episodes of data/sample without their file stamps (as
+recorded before vrdemo stamped files): tables with a column missing, without rows, truncated;
+an event graph copied from the other episode; and, in a copy with its stamps, a table whose
+size is not its stamp's.
 """
 
 from __future__ import annotations
@@ -19,9 +20,7 @@ import pyarrow.parquet as pq
 import pytest
 from every_command import EPISODE, OTHER, commands, every_command, sample_dataset
 
-from vrdemo.dataset import Dataset, dump
 from vrdemo.dataset.check import check_dataset
-from vrdemo.dataset.stamps import sealed, stamp_files
 
 TABLE_READERS = ("info", "query-raw", "lerobot", "robomimic", "neem", "shapes", "render", "frames")
 READERS = {
@@ -64,11 +63,7 @@ DAMAGES = {
 @pytest.fixture
 def dataset(tmp_path: Path, request: pytest.FixtureRequest) -> Path:
     """tests/every_command.py's dataset; stamped when the damage asks for it."""
-    root = sample_dataset(tmp_path / "D")
-    if request.param:
-        for episode in Dataset.open(root).episodes.values():
-            meta = episode.meta.model_copy(update={"files": stamp_files(episode.folder)})
-            episode.meta_path.write_text(dump(sealed(meta)), encoding="utf-8")
+    root = sample_dataset(tmp_path / "D", stamped=request.param)
     assert check_dataset(root).problems == []
     return root
 
