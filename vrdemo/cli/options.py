@@ -45,7 +45,7 @@ def finite_positive(value: float) -> float:
 
 RulesFile = Annotated[Path, typer.Argument(help="A rule file (.dl).")]
 DataOption = Annotated[
-    Path | None, typer.Option("--data", "-d", help="Dataset folder [default: data/sample].")
+    Path | None, typer.Option("--data", "-d", help="Dataset folder \\[default: data/sample].")
 ]
 TimeoutOption = Annotated[
     float, typer.Option(help="Stop a query after this many seconds.", callback=finite_positive)

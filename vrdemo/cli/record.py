@@ -29,7 +29,7 @@ def record(
         typer.Option(
             "--ray",
             help="episodes as Ray tasks: a Ray started here, or RAY_ADDRESS's cluster "
-            "(pip install -e '.[ray]')",
+            "(pip install -e '.\\[ray]')",
         ),
     ] = False,
     ray_address: Annotated[

@@ -15,13 +15,13 @@ from vrdemo.cli.options import default_dataset
 @app.command()
 def studio(
     data: Annotated[
-        Path | None, typer.Argument(help="Dataset folder [default: data/sample].")
+        Path | None, typer.Argument(help="Dataset folder \\[default: data/sample].")
     ] = None,
     port: Annotated[int, typer.Option(min=0, max=65535, help="The port to serve on.")] = 8080,
     host: Annotated[str, typer.Option(help="The address to serve on.")] = "127.0.0.1",
     rules: Annotated[
         Path | None,
-        typer.Option(help="The folder of rule files the console offers [default: rules/]."),
+        typer.Option(help="The folder of rule files the console offers \\[default: rules/]."),
     ] = None,
 ) -> None:
     """Serve the studio for a dataset: its episodes, their 3D replays and event timelines, a
