@@ -251,3 +251,12 @@ def test_explain_plan_names_the_evaluator_of_each_predicate(rules: Path) -> None
     assert code == 0, out
     assert out.startswith("query parent(X,Y), \\+parent(Y,_): set-at-a-time")
     assert "[negation" in out
+
+
+def test_a_library_predicate_of_many_answers_stops_at_the_time_budget(rules: Path) -> None:
+    """Set-at-a-time, a library predicate's answers come from the top-down engine row by row:
+    within the query's time budget (it ran unbounded, whatever --timeout said)."""
+    goal = "findall(X, between(1, 100000000, X), L), length(L, N)"
+    code, _, err = run("query", str(rules), "-g", goal, "--timeout", "1")
+    assert code == 2
+    assert "ran past its time budget of 1 s (raise it with --timeout)" in err

@@ -565,12 +565,14 @@ class Program:
 
         outer = arith.enter(arith.IntegerLimit(budget.digits, budget.raise_with("digits")))
         failed = False
+        self.setwise.limits = (budget, deadline)
         try:
             rows = self.setwise.query(goal, names, check)
         except (PrologError, RuleError, RecursionError):
             rows, failed = None, True
         finally:
             arith.enter(outer)
+            self.setwise.limits = None
         if rows is None:
             if deadline is None or not failed:  # not for this evaluator: nothing ran
                 return None, budget

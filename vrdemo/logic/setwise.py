@@ -49,6 +49,7 @@ engine handed over (:meth:`Engine.call_setwise`) is run by its clauses.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import suppress
 from functools import partial
@@ -1002,12 +1003,22 @@ class Setwise:
         self.marked: list[Predicate] = []
         self.ready = False
         self.queries: dict[Any, tuple[PredicatePlan, list[int]] | NotSetwise] = {}
+        # the running query's budget and deadline (Program.ask_setwise sets them)
+        self.limits: tuple[Any, float | None] | None = None
 
     def solve_nested(self, goal: Term, loc: Location | None) -> Iterator[None]:
-        """The top-down engine's answers of a goal, inside an evaluation (no table reset)."""
+        """The top-down engine's answers of a goal, inside an evaluation (no table reset),
+        within the query's budget: its steps, and the time left of it (a library predicate
+        of many answers, `between(1, 100000000, X)`, ran unbounded before)."""
         from vrdemo.logic.engine import Budget
 
-        return self.engine.run((self.engine.call_predicate, ("call", goal), loc, None), Budget())
+        budget = Budget()
+        if self.limits is not None:
+            budget, deadline = self.limits
+            if deadline is not None:
+                left = max(deadline - time.monotonic(), 1e-9)
+                budget = Budget(budget.steps, left, budget.digits, budget.hint)
+        return self.engine.run((self.engine.call_predicate, ("call", goal), loc, None), budget)
 
     def reset(self) -> None:
         """The program changed: plans are made again, candidates marked again."""
