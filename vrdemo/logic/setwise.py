@@ -822,9 +822,7 @@ class Planner:
         predicate: Predicate,
         outputs: tuple[int, ...],
     ) -> Step:
-        inputs = [a for i, a in enumerate(args) if i not in outputs]
-        if not set(variables(inputs)) <= bound:
-            raise NotSetwise(f"{goal_text(goal)}: its inputs are not bound")
+        require_inputs(goal, args, outputs, bound)
         return Step("det", goal, loc, args, predicate.function, 1.0, True)
 
     def generator(
@@ -836,9 +834,7 @@ class Planner:
         predicate: Predicate,
         outputs: tuple[int, ...],
     ) -> Step:
-        inputs = [a for i, a in enumerate(args) if i not in outputs]
-        if not set(variables(inputs)) <= bound:
-            raise NotSetwise(f"{goal_text(goal)}: its inputs are not bound")
+        require_inputs(goal, args, outputs, bound)
         if predicate.name == "between" and type(args[1]) is not int:
             # between(1, inf, X) never ends: where the engine takes a first answer (a
             # negation, a condition) it stops, and all answers would not
@@ -985,6 +981,16 @@ def row_solver(
         return found
 
     return answers
+
+
+def require_inputs(
+    goal: Term, args: tuple[Term, ...], outputs: tuple[int, ...], bound: set[Var]
+) -> None:
+    """A built-in runs row by row only with its inputs (every argument but ``outputs``)
+    bound by the goals before it."""
+    inputs = [a for i, a in enumerate(args) if i not in outputs]
+    if not set(variables(inputs)) <= bound:
+        raise NotSetwise(f"{goal_text(goal)}: its inputs are not bound")
 
 
 # -- what the engine and the program ask -------------------------------------------------------
