@@ -223,3 +223,59 @@ def test_a_time_budget_holds_when_steps_are_slow() -> None:
     with pytest.raises(BudgetExceeded):
         program.ask("between(1, inf, _), X is 10 ** 50000, atom_length(X, _), fail", seconds=1)
     assert time.monotonic() - started < 60  # it stopped (not a timing assertion: no hang)
+
+
+def test_memory_use_past_its_share_of_a_limit_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
+    import resource
+
+    from vrdemo.logic import memory
+
+    fields = memory._statm()
+    if fields is None:
+        pytest.skip("no /proc/self/statm here: the memory check does not run")
+    used = fields[0] * memory.PAGE
+    limits = {resource.RLIMIT_AS: int(used / 0.95), resource.RLIMIT_DATA: resource.RLIM_INFINITY}
+    monkeypatch.setattr(resource, "getrlimit", lambda kind: (limits[kind], limits[kind]))
+    assert memory.over_limit() == (
+        f"it used {used / 1e9:.1f} GB of the {limits[resource.RLIMIT_AS] / 1e9:.1f} GB"
+        " its address space (ulimit -v) allows"
+    )
+    limits[resource.RLIMIT_AS] = resource.RLIM_INFINITY
+    assert memory.over_limit() is None
+
+
+# A query that would fill memory, set-at-a-time (a findall of a library predicate's answers, the
+# rows held outside the engine) and top-down (a continuation that grows), in a process whose
+# address space is limited so that the check stops it after about 100 MB more: a
+# BudgetExceeded naming memory, in seconds (issue 13: under `ulimit -v` such a query thrashed
+# for minutes, or spun in a MemoryError it had no memory left to report).
+OUT_OF_MEMORY = """
+import resource, sys
+from vrdemo.logic import BudgetExceeded, Program, memory
+program = Program.from_text("q :- q, true.", "q.dl")
+program.ask("true")
+fields = memory._statm()
+if fields is None:
+    sys.exit(3)
+limit = int((fields[0] * memory.PAGE + 100_000_000) / memory.SHARE)
+resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+try:
+    program.ask(sys.argv[1], steps=10**12, seconds=600)
+except BudgetExceeded as error:
+    print(error.message)
+"""
+
+
+@pytest.mark.parametrize("query", ["findall(X, between(1, 100000000, X), L)", "q"])
+def test_a_query_that_fills_memory_stops_with_a_resource_error(query: str) -> None:
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", OUT_OF_MEMORY, query], capture_output=True, text=True, timeout=300
+    )
+    if done.returncode == 3:
+        pytest.skip("no /proc/self/statm here: the memory check does not run")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("the query ran out of memory: it used "), done.stdout
+    assert "its address space (ulimit -v) allows" in done.stdout

@@ -36,7 +36,7 @@ import time
 from collections.abc import Callable, Generator
 from typing import Any
 
-from vrdemo.logic import arith
+from vrdemo.logic import arith, memory
 from vrdemo.logic.aggregate import aggregate_spec, bags
 from vrdemo.logic.compiler import LOCATED, with_cut_barrier
 from vrdemo.logic.database import (
@@ -204,6 +204,7 @@ class Engine:
         self.limits: tuple[Budget, float | None, int, Location | None] = (Budget(), None, 0, None)
         self.work = 0
         self.spent = 0  # the steps of the runs ended so far (explanations count them)
+        self.memory_checked = 0.0  # when check_budget last read the memory use
 
     # -- entry ------------------------------------------------------------------------------
     def solve(
@@ -408,7 +409,8 @@ class Engine:
                 loc,
                 "resource_error",
             )
-        if deadline is not None and time.monotonic() > deadline:
+        now = time.monotonic()
+        if deadline is not None and now > deadline:
             raise BudgetExceeded(
                 "resource error",
                 f"the query ran past its time budget of {budget.seconds:g} s"
@@ -416,6 +418,12 @@ class Engine:
                 loc,
                 "resource_error",
             )
+        if now - self.memory_checked > memory.EVERY:
+            self.memory_checked = now
+            if (used := memory.over_limit()) is not None:  # stop while it can be told
+                raise BudgetExceeded(
+                    "resource error", f"the query ran out of memory: {used}", loc, "resource_error"
+                )
 
     def unknown(self, name: str, arity: int, loc: Location | None) -> RuleError:
         formal = ("existence_error", "procedure", ("/", name, arity))
