@@ -126,6 +126,23 @@ def test_an_answers_shared_variables_are_printed_shared(rules: Path, goal: str, 
     assert f'"{shown}"' in out
 
 
+@pytest.mark.parametrize(
+    ("goal", "shown"),
+    [
+        ("X = [A, A, B], Y = f(B)", "[A, A, B]"),  # was [_, _, _]: one variable or three?
+        ("X = [_, _]", "[_G1, _G2]"),
+        ("X = [[A], f(A)]", "[[A], f(A)]"),
+    ],
+)
+def test_a_lists_variables_are_shown_by_name_in_the_table(
+    rules: Path, goal: str, shown: str
+) -> None:
+    code, out, err = run("query", str(rules), "-g", goal)
+    assert code == 0, err
+    table = out.split("\n", 1)[1]  # the heading repeats the goal
+    assert shown in table
+
+
 def test_a_huge_atom_is_printed_whole(rules: Path) -> None:
     code, out, err = run("query", str(rules), "-g", "atom_length(X, 1000000) ; true")
     assert code == 2  # atom_length/2 of an unbound atom: an instantiation error

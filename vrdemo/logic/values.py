@@ -9,7 +9,7 @@ atom, string              str
 IRI                       :class:`~vrdemo.logic.terms.IRI` (a str)
 proper list               list
 ``@true``, ``@false``     True, False
-unbound variable          None; inside a compound of an answer, its :class:`Unbound`
+unbound variable          None; inside a compound or list of an answer, its :class:`Unbound`
 other compound            :class:`Compound` (prints as the term's text)
 ========================  ==========================================
 """
@@ -57,11 +57,11 @@ class Compound(tuple):
 
 
 class Unbound:
-    """An unbound variable inside a compound of an answer: the same object wherever the same
-    variable occurs in the answer, named after the query's variable when it is one (else
+    """An unbound variable inside a compound or a list of an answer: the same object wherever
+    the same variable occurs in the answer, named after the query's variable when it is one (else
     ``_G1``, ``_G2``, …), so that ``C = f(X, Y, X)`` is written ``f(X,Y,X)`` and
     ``copy_term(f(X, Y, X), C)`` ``f(_G1,_G2,_G1)``. An unbound variable that is not inside a
-    compound is None. Like None, and as answers compared before there were Unbounds, any
+    compound or a list is None. Like None, and as answers compared before there were Unbounds, any
     unbound variable equals any other (``is`` tells them apart)."""
 
     __slots__ = ("name",)
@@ -170,7 +170,7 @@ def python_value(term: Term, variables: dict[Var, Unbound] | None = None) -> tup
                 if type(cell) is str and cell == NIL:
                     work += len(cells) - 1
                     tasks.append((2, len(cells)))
-                    tasks.extend((op, item) for item in reversed(cells))
+                    tasks.extend((inner, item) for item in reversed(cells))
                     continue
             tasks.append((1, t))
             tasks.extend((inner, a) for a in reversed(t[1:]))
@@ -246,13 +246,16 @@ def hashable(value: Any) -> Any:
 def shown(value: Any, namespaces: dict[str, str] | None = None) -> str:
     """A value of an answer as a table shows it (`vrdemo query`, the studio's console): IRIs
     as CURIEs (``namespaces``: a program's own prefixes), floats rounded for reading, lists
-    element by element, unbound as ``_``; a lone surrogate escaped (:func:`printable`)."""
+    element by element, an unbound variable by its name in the answer (``[A, A, _G1]``) or,
+    alone, as ``_``; a lone surrogate escaped (:func:`printable`)."""
     if isinstance(value, float):
         return f"{value:.4g}"
     if isinstance(value, list):
         return "[" + ", ".join(shown(v, namespaces) for v in value) + "]"
     if value is None:
         return "_"
+    if isinstance(value, Unbound):
+        return value.name
     if isinstance(value, IRI):
         return printable(value.curie(namespaces) or value.full)
     if isinstance(value, Compound):
@@ -272,7 +275,10 @@ def printable(text: str) -> str:
 
 def plain(value: Any) -> Any:
     """A value of an answer as JSON: IRIs as their full text, compounds (and terms) as their
-    text, lists element by element (`vrdemo query --format json`, explanations, the studio)."""
+    text, lists element by element, unbound variables as null (`vrdemo query --format json`,
+    explanations, the studio)."""
+    if isinstance(value, Unbound):
+        return None
     if isinstance(value, IRI):
         return value.full
     if isinstance(value, Compound):
