@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+
 import typer
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
@@ -14,6 +16,16 @@ SCENARIO_HELP = "The scenario of --episode, where episode ids repeat across scen
 @app.callback()
 def main() -> None:
     """Record manipulation demonstrations in physics and query them with rules."""
+
+
+def one_line_summaries() -> None:
+    """Each command's line in ``vrdemo --help`` is its docstring's first paragraph, on one line
+    (typer's Rich help keeps the docstring's line breaks there, so a summary wrapped in the
+    source broke off mid-sentence in the list). Called once all commands are registered."""
+    for info in app.registered_commands:
+        if info.short_help is None and info.callback is not None and info.callback.__doc__:
+            first = inspect.cleandoc(info.callback.__doc__).split("\n\n")[0]
+            info.short_help = " ".join(first.split())
 
 
 def fail(message: str, code: int = 2) -> None:
