@@ -47,7 +47,7 @@ from typing import TYPE_CHECKING
 BENCH = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH))
 from processes import machine_line, measure_in_child, write_listing  # noqa: E402
-from synthetic import write_dataset  # bench scripts are not a package  # noqa: E402
+from synthetic import ensure_dataset  # bench scripts are not a package  # noqa: E402
 from synthetic_raw import write_raw_dataset  # noqa: E402
 
 if TYPE_CHECKING:
@@ -228,7 +228,7 @@ def symbolic(sizes: list[int], work: Path, seed: int) -> None:
     print(SYMBOLIC_HEADER)
     for n in sizes:
         dataset = work / f"pancake-{n}"
-        write_dataset(dataset, n, seed)
+        ensure_dataset(dataset, n, seed)
         files = [*discover(dataset), ONTOLOGY_PATH]  # what load_experiments reads, in order
         shutil.rmtree(dataset / CACHE_DIR, ignore_errors=True)
         first = measure_vrdemo_child(dataset, RULES, RECOGNISED)
@@ -281,8 +281,7 @@ def shapes(sizes: list[int], work: Path, seed: int) -> None:
     print(SHAPES_HEADER)
     for n in sizes:
         dataset = work / f"pancake-{n}"
-        if not dataset.exists():
-            write_dataset(dataset, n, seed)
+        ensure_dataset(dataset, n, seed)
         files = [*discover(dataset), ONTOLOGY_PATH]
         ours = [measure_vrdemo_child(dataset, SHAPES, SHAPE_GOALS) for _ in range(2)]
         theirs = [run_swipl(files, work, SHAPES, SHAPE_GOALS) for _ in range(2)]
@@ -312,8 +311,7 @@ def knowrob_style(sizes: list[int], work: Path, seed: int) -> None:
     print(KNOWROB_HEADER)
     for n in sizes:
         dataset = work / f"pancake-{n}"
-        if not dataset.exists():
-            write_dataset(dataset, n, seed)
+        ensure_dataset(dataset, n, seed)
         folder = work / f"knowrob-{n}"
         folder.mkdir(exist_ok=True)
         episodes = sorted(dataset.glob("scenario=*/episode=*/events.ttl"))

@@ -7,6 +7,8 @@ and, per episode, ``scenario=pancake/episode=<id>/events.ttl`` plus a ``meta.jso
 recorder's schema (vrdemo.dataset) whose outcome is the one the events were drawn to show
 (``success``, ``failure``) and which says ``synthetic``. There are no Parquet files: this feeds
 the symbolic side (loading, rdf_has, Allen relations); bench/synthetic_raw.py adds them.
+A folder that already holds the dataset of the same size and seed, written by this same
+generator, is kept (``ensure_dataset``): the benchmarks reuse their datasets across runs.
 
 Vocabulary (docs/events.md): the episode
 ``vrlog:pancake_<id>`` is a ``knowrob:RobotExperiment`` with ``knowrob:startTime``,
@@ -32,6 +34,9 @@ gives the same files, and episode ``k`` is the same whatever the number of episo
 from __future__ import annotations
 
 import argparse
+import hashlib
+import inspect
+import json
 import random
 import shutil
 from collections import Counter
@@ -242,22 +247,12 @@ def episode_meta(seed: int, index: int, failure: str | None, events: list) -> Ep
 
 def write_dataset(out: Path, episodes: int, seed: int = 7) -> list[Path]:
     """Write a synthetic dataset of ``episodes`` pancake episodes to ``out`` (replacing what
-    is there); returns the episode folders."""
+    is there); returns the episode folders. dataset.json is written last, so that a folder
+    with one holds every episode (see :func:`ensure_dataset`)."""
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
     layout = Layout(out)
-    info = DatasetInfo.model_validate(
-        {
-            "name": f"synthetic-pancake-{episodes}",
-            "schema_version": SCHEMA_VERSION,
-            "vrdemo_version": __version__,
-            "scenarios": ["pancake"],
-            "synthetic": True,
-            "seed": seed,
-        }
-    )
-    layout.info_path.write_text(dump(info))
     (out / "ontology.ttl").write_text(ONTOLOGY)
     folders = []
     for index in range(episodes):
@@ -268,7 +263,49 @@ def write_dataset(out: Path, episodes: int, seed: int = 7) -> list[Path]:
         (folder / EVENTS_FILE).write_text(episode_turtle("pancake", episode_id, events))
         (folder / META_FILE).write_text(dump(episode_meta(seed, index, failure, events)))
         folders.append(folder)
+    info = DatasetInfo.model_validate(
+        {
+            "name": f"synthetic-pancake-{episodes}",
+            "schema_version": SCHEMA_VERSION,
+            "vrdemo_version": __version__,
+            "scenarios": ["pancake"],
+            "synthetic": True,
+            "seed": seed,
+            "episodes": episodes,
+            "generator": generator(),
+        }
+    )
+    layout.info_path.write_text(dump(info))
     return folders
+
+
+def ensure_dataset(out: Path, episodes: int, seed: int = 7) -> bool:
+    """Keep ``out`` when it already holds what ``write_dataset(out, episodes, seed)`` writes
+    (its dataset.json, written last, names this generator, the seed and the number of
+    episodes, and the episodes are all there), else write it. True when it was kept: the
+    same seed gives the same files, so a long benchmark need not write 50,000 episodes again."""
+    try:
+        info = json.loads(Layout(out).info_path.read_text())
+        kept = (info.get("generator"), info.get("seed"), info.get("episodes")) == (
+            generator(),
+            seed,
+            episodes,
+        ) and sum(1 for _ in (out / "scenario=pancake").iterdir()) == episodes
+    except (OSError, ValueError):
+        kept = False
+    if not kept:
+        write_dataset(out, episodes, seed)
+    return kept
+
+
+def generator() -> str:
+    """What the files depend on, hashed: the code and constants that draw and write them, and
+    the vrdemo version and schema that meta.json names (a kept dataset must be this one's)."""
+    parts = [inspect.getsource(f) for f in (episode_plan, episode_turtle, episode_meta)]
+    parts.append(inspect.getsource(write_dataset))
+    constants = (FAILURES, SUCCESS_SHARE, DT, BATTER_PARTICLES, SPILLED_PARTICLES, MODELS)
+    parts += [PREFIXES, ONTOLOGY, repr(constants), __version__, str(SCHEMA_VERSION)]
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
 
 
 def main() -> None:
@@ -277,8 +314,8 @@ def main() -> None:
     parser.add_argument("-n", "--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
-    write_dataset(args.out, args.episodes, args.seed)
-    print(f"{args.episodes} episodes in {args.out}")
+    kept = ensure_dataset(args.out, args.episodes, args.seed)
+    print(f"{args.episodes} episodes in {args.out}" + (" (kept: already there)" if kept else ""))
 
 
 if __name__ == "__main__":
