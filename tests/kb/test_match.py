@@ -88,6 +88,31 @@ def test_fast_paths_agree_with_match(reference: tuple[RdfStore, list]) -> None:
         assert store.pairs(p) == tuple((t[0], t[2]) for t in store.match(None, p, None))
 
 
+def test_every_index_agrees_with_match(reference: tuple[RdfStore, list]) -> None:
+    """Each predicate's indexes (by subject, by object; values and 1-tuple rows) hold every
+    key's values in load order, for keys with one value and keys with several alike."""
+    from vrdemo.kb.triples import object_key
+
+    store, _ = reference
+    several = 0
+    for p in store.predicates():
+        by_subject: dict[Term, list[Term]] = {}
+        by_object: dict[object, list[Term]] = {}
+        for s, _, o in store.match(None, p, None):
+            by_subject.setdefault(s, []).append(o)
+            by_object.setdefault(object_key(o), []).append(s)
+        several += sum(len(v) > 1 for v in by_subject.values())
+        assert store.subject_index(p) == {k: tuple(v) for k, v in by_subject.items()}
+        assert store.object_index(p) == {k: tuple(v) for k, v in by_object.items()}
+        assert store.subject_rows(p) == {k: tuple(zip(v)) for k, v in by_subject.items()}
+        assert store.object_rows(p) == {k: tuple(zip(v)) for k, v in by_object.items()}
+        assert store.distinct(p) == len(by_subject)
+        assert store.distinct(p, objects=True) == len(by_object)
+    assert several > 0
+    assert store.subject_index(IRI("http://x.org/#nothing")) == {}
+    assert store.distinct(IRI("http://x.org/#nothing")) == 0
+
+
 def test_values_of_different_types_stay_apart(tmp_path: Path) -> None:
     path = tmp_path / "types.ttl"
     path.write_text(

@@ -106,3 +106,62 @@ def test_pancake_episode_events_lie_within_their_experiment(name: str) -> None:
         interval = store.interval_of(event)
         assert interval is not None, event
         assert start - 0.01 <= interval[0] <= interval[1] <= end + 0.01, (event, interval)
+
+
+EDGE_TIMES_TTL = """\
+@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+@prefix log: <http://x.org/log#> .
+log:f knowrob:startTime "soon" , "3.0"^^xsd:double ; knowrob:endTime "4"^^xsd:integer .
+log:g knowrob:startTime "INF"^^xsd:double ; knowrob:timeStart "4.5" ; knowrob:endTime 9.0 .
+log:h knowrob:startTime "5.0"^^xsd:double , "1.0"^^xsd:double ; knowrob:endTime 6.0 .
+log:i knowrob:timeStart "1" ; knowrob:timeEnd "2" ; knowrob:startTime log:nowhen .
+log:j knowrob:startTime 1 ; knowrob:endTime log:timepoint_2.5 ; knowrob:timeEnd "7" .
+log:k knowrob:timeEnd "3" .
+"""
+
+
+def first_time(store: RdfStore, event: IRI, *predicates: str) -> float | None:
+    """One event's first time, in load order, under the first predicate giving one."""
+    for predicate in predicates:
+        for node in store.objects(event, IRI(KNOWROB + predicate)):
+            seconds = store.time_value(node)
+            if seconds is not None:
+                return seconds
+    return None
+
+
+def test_intervals_built_at_once_are_each_events_own(tmp_path: Path) -> None:
+    """The intervals of all events, built in one pass over the id columns, are what each
+    event's own times give: the first time in load order, the CRAM predicates only when the
+    KnowRob ones give none, non-finite and non-numeric times skipped."""
+    store = RdfStore.open(write(tmp_path / "edge.ttl", EDGE_TIMES_TTL))
+    log = "http://x.org/log#"
+    expected = {}
+    for name in "fghijk":
+        event = IRI(log + name)
+        start = first_time(store, event, "startTime", "timeStart")
+        end = first_time(store, event, "endTime", "timeEnd")
+        if start is not None and end is not None:
+            expected[event] = (start, end)
+        assert store.interval_of(event) == expected.get(event), name
+    assert expected == {
+        IRI(log + "f"): (3.0, 4.0),
+        IRI(log + "g"): (4.5, 9.0),
+        IRI(log + "h"): (5.0, 6.0),
+        IRI(log + "i"): (1.0, 2.0),
+        IRI(log + "j"): (1.0, 2.5),
+    }
+    assert store.intervals() == expected
+    assert store.interval_of(str.__str__(IRI(log + "f"))) == (3.0, 4.0)  # the atom of an IRI
+    assert store.interval_of(String(log + "f")) is None  # a string is no event
+    assert store.interval_of(3.0) is None
+
+
+def test_non_finite_numbers_are_no_time(tmp_path: Path) -> None:
+    text = EDGE_TIMES_TTL.split("log:f")[0] + (
+        'log:x knowrob:startTime "INF"^^xsd:double ; knowrob:endTime 2.0 .\n'
+        'log:y knowrob:startTime "NaN"^^xsd:double , 1.0 ; knowrob:endTime 2.0 .\n'
+    )
+    store = RdfStore.open(write(tmp_path / "numbers.ttl", text))
+    assert store.intervals() == {IRI("http://x.org/log#y"): (1.0, 2.0)}

@@ -52,7 +52,7 @@ class KnowledgeBase:
         self.rdf_paths: list[Path] = []
         self.store = RdfStore([], np.empty((0, 3), np.int32), aliases=False)
         self.raw_store: RawStore | None = None
-        self.program.interval_resolver = lambda event: self.store.interval_of(event)
+        self.program.interval_resolver = self.store.interval_of
         register_prefix("vrdemo", vocab.VRDEMO)
         register_prefix("vrlog", vocab.VRLOG)
         self.program.prefixes.update(vrdemo=vocab.VRDEMO, vrlog=vocab.VRLOG)
@@ -89,6 +89,7 @@ class KnowledgeBase:
         self.store = RdfStore.open(first, extra=[*rest, ONTOLOGY_PATH])
         for relation in self.rdf_relations:
             relation.use(self.store)
+        self.program.interval_resolver = self.store.interval_of
         self.program.changed()  # plans made over the old store's indexes are made again
 
     def connect_to_db(self, path: str | Path) -> None:

@@ -15,7 +15,8 @@ built-in                               store call
                                        (C bound), :meth:`individual_pairs`,
                                        :meth:`is_individual_of`
 ``rdf_equal(A, B)``                    :meth:`same_as`
-Allen relations between events         :meth:`interval_of`, :meth:`time_value`
+Allen relations between events         :meth:`interval_of` (:meth:`intervals`),
+                                       :meth:`time_value`
 =====================================  ==================================================
 
 Subclass reasoning is the reflexive, transitive closure of ``rdfs:subClassOf``, with
@@ -41,7 +42,7 @@ from vrdemo.kb.cache import CACHE_DIR, CachedTriples, SourceStamp, read_cache, w
 from vrdemo.kb.encoding import TermEncoder
 from vrdemo.kb.sources import discover, parse_files
 from vrdemo.kb.timepoints import node_seconds
-from vrdemo.kb.triples import TripleStore
+from vrdemo.kb.triples import TripleStore, collector_paused, decode
 from vrdemo.kb.vocabulary import (
     CLASS_ALIASES,
     END_TIME,
@@ -99,7 +100,7 @@ class RdfStore(TripleStore):
         self._sub: dict[IRI, tuple[IRI, ...]] = {}
         self._same: dict[Term, tuple[Term, ...]] = {}
         self._times: dict[Term, float | None] = {}
-        self._intervals: dict[Term, tuple[float, float] | None] = {}
+        self._interval_table: dict[IRI, tuple[float, float]] | None = None
         self._has_same_as = OWL_SAME_AS in self.predicates()
         # With aliases on, an alias class and its canonical class are equivalent classes.
         self._aliased: dict[IRI, tuple[IRI, ...]] = {}
@@ -274,26 +275,62 @@ class RdfStore(TripleStore):
     def interval_of(self, event: Term) -> tuple[float, float] | None:
         """``(start, end)`` seconds of an event or episode, from ``knowrob:startTime`` and
         ``knowrob:endTime`` (else the CRAM exporter's ``knowrob:timeStart``/``timeEnd``);
-        None when either is missing or is not a time."""
-        if event in self._intervals and type(event) in NAME_TYPES:
-            return self._intervals[event]
-        interval = None
-        start = self._first_time(event, START_TIME, TIME_START)
-        if start is not None:
-            end = self._first_time(event, END_TIME, TIME_END)
-            if end is not None:
-                interval = (start, end)
-        if type(event) in NAME_TYPES:
-            self._intervals[event] = interval
-        return interval
+        None when either is missing or is not a time. The Allen relations' resolver: one
+        probe of :meth:`intervals`."""
+        if type(event) not in NAME_TYPES:
+            return None
+        table = self._interval_table
+        if table is None:
+            table = self.intervals()
+        return table.get(event)
 
-    def _first_time(self, event: Term, *predicates: IRI) -> float | None:
+    def intervals(self) -> dict[IRI, tuple[float, float]]:
+        """Every subject with an interval (see :meth:`interval_of`) → its interval, built for
+        all events at once on first use: each side is a subject's first time, in load order,
+        under the first of its two predicates that gives it one."""
+        if self._interval_table is None:
+            start_ids, starts = self._first_times(START_TIME, TIME_START)
+            end_ids, ends = self._first_times(END_TIME, TIME_END)
+            both, at_start, at_end = np.intersect1d(
+                start_ids, end_ids, assume_unique=True, return_indices=True
+            )
+            with collector_paused():
+                keys = decode(self._terms, both)
+                spans = zip(starts[at_start].tolist(), ends[at_end].tolist(), strict=True)
+                self._interval_table = dict(zip(keys, spans, strict=True))
+        return self._interval_table
+
+    def _first_times(self, *predicates: IRI) -> tuple[np.ndarray, np.ndarray]:
+        """The subjects (ids, ascending) that have a time under one of ``predicates``, and
+        for each the seconds of its first one (the first predicate that gives one wins)."""
+        found_ids = np.zeros(0, np.int32)
+        found = np.zeros(0, np.float64)
         for predicate in predicates:
-            for node in self.objects(event, predicate):
-                seconds = self.time_value(node)
-                if seconds is not None:
-                    return seconds
-        return None
+            span = self._ranges.get(predicate)
+            if span is None:
+                continue
+            subjects, nodes = self._s[span[0] : span[1]], self._o[span[0] : span[1]]
+            node_ids, node_of_row = np.unique(nodes, return_inverse=True)
+            seconds = self._node_seconds(node_ids)[node_of_row]
+            timed = ~np.isnan(seconds)
+            timed &= ~np.isin(subjects, found_ids)  # an earlier predicate gave it a time
+            subjects, seconds = subjects[timed], seconds[timed]
+            new_ids, first = np.unique(subjects, return_index=True)  # first in load order
+            found_ids = np.concatenate([found_ids, new_ids])
+            found = np.concatenate([found, seconds[first]])
+        order = np.argsort(found_ids)
+        return found_ids[order], found[order]
+
+    def _node_seconds(self, node_ids: np.ndarray) -> np.ndarray:
+        """:meth:`time_value` of each node, NaN for none: numbers converted at once (the
+        common case: ``xsd:double`` literals), anything else one by one."""
+        nodes = decode(self._terms, node_ids)
+        if set(map(type, nodes)) <= {float, int}:
+            seconds = np.array(nodes, dtype=np.float64)
+            seconds[~np.isfinite(seconds)] = np.nan
+            return seconds
+        values = [self.time_value(node) for node in nodes]
+        return np.array([np.nan if v is None else v for v in values], dtype=np.float64)
 
 
 def _cache_dir(root: Path) -> tuple[Path | None, str]:

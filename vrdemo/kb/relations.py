@@ -90,14 +90,14 @@ class RdfHas(StoreRelation):
         """Subject → its objects under ``p`` as 1-tuples."""
         rows = self.subject_rows.get(p)
         if rows is None:
-            rows = self.subject_rows[p] = dict(self.store.subject_rows(p))
+            rows = self.subject_rows[p] = self.store.subject_rows(p)
         return rows
 
     def by_object(self, p: Term) -> Rows:
         """object_key(object) → its subjects under ``p`` as 1-tuples."""
         rows = self.object_rows.get(p)
         if rows is None:
-            rows = self.object_rows[p] = dict(self.store.object_rows(p))
+            rows = self.object_rows[p] = self.store.object_rows(p)
         return rows
 
     def objects(self, key: tuple[Term, ...]) -> Answers:
@@ -206,18 +206,18 @@ class RdfHas(StoreRelation):
         if count == 0:
             return 0.0
         if bound_s and bound_o:  # a membership test: the share of subjects it keeps
-            subjects = max(1, len(store.subject_index(p)))
+            subjects = max(1, store.distinct(p))
             if 2 in fixed:
                 return len(store.subjects(p, fixed[2])) / subjects
-            return min(1.0, count / subjects / max(1, len(store.object_index(p))))
+            return min(1.0, count / subjects / max(1, store.distinct(p, objects=True)))
         if bound_s:
             if 0 in fixed:
                 return float(len(store.objects(fixed[0], p)))
-            return count / max(1, len(store.subject_index(p)))
+            return count / max(1, store.distinct(p))
         if bound_o:
             if 2 in fixed:
                 return float(len(store.subjects(p, fixed[2])))
-            return count / max(1, len(store.object_index(p)))
+            return count / max(1, store.distinct(p, objects=True))
         return float(count)
 
 

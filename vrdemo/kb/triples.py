@@ -16,13 +16,15 @@ as are 1 and 1.0.
 
 from __future__ import annotations
 
-import itertools
+import gc
 import operator
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 
+from vrdemo.logic.relation import Answers
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term
 
 Triple = tuple[Term, Term, Term]
@@ -64,6 +66,7 @@ class TripleStore:
         self._by_subject: dict[IRI, dict[IRI, tuple[Term, ...]]] = {}
         self._by_object: dict[IRI, dict[Any, tuple[IRI, ...]]] = {}
         self._pairs: dict[IRI, tuple[tuple[IRI, Term], ...]] = {}
+        self._distinct: dict[tuple[IRI, bool], int] = {}
         self._subject_index: dict[IRI, tuple[tuple[IRI, Term], ...]] | None = None
         self._object_index: dict[Any, tuple[tuple[IRI, IRI], ...]] | None = None
 
@@ -131,22 +134,14 @@ class TripleStore:
 
     # -- for relations (vrdemo.kb.relations) ------------------------------------------------
 
-    def subject_rows(self, p: Term) -> dict[IRI, tuple[tuple[Term], ...]]:
+    def subject_rows(self, p: Term) -> dict[Any, Answers]:
         """Subject → its objects under ``p`` as 1-tuples, in load order (a relation's
         answers; built in one pass, not kept)."""
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
-        if span is None:
-            return {}
-        keys, groups = self._group(self._s, self._o, span, rows=True)
-        return dict(zip(keys, groups, strict=True))
+        return self._index(p, by_object=False, rows=True)
 
-    def object_rows(self, p: Term) -> dict[Any, tuple[tuple[IRI], ...]]:
+    def object_rows(self, p: Term) -> dict[Any, Answers]:
         """:func:`object_key` of an object → its subjects under ``p`` as 1-tuples."""
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
-        if span is None:
-            return {}
-        keys, groups = self._group(self._o, self._s, span, rows=True)
-        return {object_key(k): g for k, g in zip(keys, groups, strict=True)}
+        return self._index(p, by_object=True, rows=True)
 
     def subject_index(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
         """Subject → its objects under ``p``, in load order (the index :meth:`objects` reads)."""
@@ -163,24 +158,30 @@ class TripleStore:
         span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         return 0 if span is None else span[1] - span[0]
 
+    def distinct(self, p: Term, *, objects: bool = False) -> int:
+        """How many distinct subjects (or objects) predicate ``p`` has: a planner's estimate,
+        counted on the id columns without building an index."""
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        if span is None:
+            return 0
+        found = self._distinct.get((p, objects))
+        if found is None:
+            column = (self._o if objects else self._s)[span[0] : span[1]]
+            found = self._distinct[(p, objects)] = len(np.unique(column))
+        return found
+
     # -- lazy index building ---------------------------------------------------------------
 
     def _subject_map(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
-        if span is None:
-            return _EMPTY
-        keys, groups = self._group(self._s, self._o, span)
-        index = dict(zip(keys, groups, strict=True))
-        self._by_subject[p] = index
+        index = self._index(p, by_object=False, rows=False)
+        if index:
+            self._by_subject[p] = index
         return index
 
     def _object_map(self, p: Term) -> dict[Any, tuple[IRI, ...]]:
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
-        if span is None:
-            return _EMPTY
-        keys, groups = self._group(self._o, self._s, span)
-        index = {object_key(key): group for key, group in zip(keys, groups, strict=True)}
-        self._by_object[p] = index
+        index = self._index(p, by_object=True, rows=False)
+        if index:
+            self._by_object[p] = index
         return index
 
     def _pair_list(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
@@ -189,28 +190,50 @@ class TripleStore:
             return ()
         start, end = span
         terms = self._terms
-        found = tuple(
-            zip(_decode(terms, self._s[start:end]), _decode(terms, self._o[start:end]), strict=True)
-        )
+        with collector_paused():
+            found = tuple(
+                zip(
+                    decode(terms, self._s[start:end]),
+                    decode(terms, self._o[start:end]),
+                    strict=True,
+                )
+            )
         self._pairs[p] = found
         return found
 
-    def _group(
-        self, key_ids: np.ndarray, value_ids: np.ndarray, span: tuple[int, int], rows: bool = False
-    ) -> tuple[tuple[Term, ...], list[tuple[Term, ...]]]:
-        """Within ``span``, the distinct keys and, for each, its values in load order (as
-        1-tuples with ``rows``)."""
+    def _index(self, p: Term, *, by_object: bool, rows: bool) -> dict[Any, Any]:
+        """The triples of ``p`` grouped by subject (or by :func:`object_key` of the object):
+        each key's values (objects, or subjects) in load order, as 1-tuples with ``rows``.
+
+        The triples of ``p`` are sorted by key (a stable sort keeps load order within a key);
+        a key with one value, most keys of most predicates, gets its group made in C (a
+        ``zip``), only keys with several values get a slice each."""
+        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        if span is None:
+            return _EMPTY
         start, end = span
+        key_ids, value_ids = (self._o, self._s) if by_object else (self._s, self._o)
         keys_in_span = key_ids[start:end]
         order = np.argsort(keys_in_span, kind="stable")
         sorted_keys = keys_in_span[order]
-        cuts = (np.flatnonzero(sorted_keys[1:] != sorted_keys[:-1]) + 1).tolist()
-        bounds = [0, *cuts, len(sorted_keys)]
-        values = _decode(self._terms, value_ids[start:end][order])
-        if rows:
-            values = tuple(zip(values))
-        keys = _decode(self._terms, sorted_keys[bounds[:-1]])
-        return keys, [values[a:b] for a, b in itertools.pairwise(bounds)]
+        firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
+        terms = self._terms
+        with collector_paused():
+            values = decode(terms, value_ids[start:end][order])
+            if rows:
+                values = tuple(zip(values))
+            keys = decode(terms, sorted_keys[firsts])
+            if by_object:
+                keys = tuple(map(object_key, keys))
+            if len(firsts) == len(values):  # every key once
+                return dict(zip(keys, zip(values), strict=True))
+            groups = list(zip(decode(values, firsts)))  # each key's first value, alone
+            sizes = np.diff(np.append(firsts, len(values)))
+            several = np.flatnonzero(sizes > 1)
+            starts, counts = firsts[several].tolist(), sizes[several].tolist()
+            for k, first, size in zip(several.tolist(), starts, counts, strict=True):
+                groups[k] = values[first : first + size]
+            return dict(zip(keys, groups, strict=True))
 
     def _decoded_in_load_order(self) -> Iterator[Triple]:
         terms = self._terms
@@ -237,11 +260,30 @@ class TripleStore:
         return self._object_index
 
 
-def _decode(terms: list[Term], ids: np.ndarray) -> tuple[Term, ...]:
-    """The terms of ``ids``, looked up in C by one itemgetter call."""
+def decode(terms: Sequence[Any], ids: np.ndarray) -> tuple[Any, ...]:
+    """The items of ``terms`` at ``ids``, looked up in C by one itemgetter call."""
     if len(ids) < 2:
         return tuple(terms[i] for i in ids.tolist())
     return operator.itemgetter(*ids.tolist())(terms)
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off while an index is built, back on after.
+
+    An index is many new tuples and a dict of them, over decoded terms: nothing that can form
+    a reference cycle, so a collection during the build finds nothing, yet each one walks
+    every container still young, and a build makes hundreds of them: with the collector on,
+    two thirds of the time of building the recognition's indexes at 1,000 episodes went to
+    it. Allocation still counts, so the collector runs soon after, as it would have."""
+    if not gc.isenabled():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
 
 
 def _unique_rows_in_order(triples: np.ndarray) -> np.ndarray:
