@@ -17,10 +17,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from vrdemo.dataset import DatasetError, Episode
-from vrdemo.sim.spec import WorldFileError, WorldSpec, load_world_spec, world_spec_from
-
-WORLDS = Path(__file__).resolve().parents[1] / "worlds"
-"""The checkout's world files, read for episodes that keep no world of their own."""
+from vrdemo.sim.spec import WORLDS, WorldFileError, WorldSpec, load_world_spec, world_spec_from
 
 
 def episode_worlds(

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
+from cup_take import cup_take
 from live_helpers import RULES, WORLDS, world_spec
 from typer.testing import CliRunner
 
@@ -36,14 +37,6 @@ from vrdemo.sim import World, WorldSpec, load_world_spec
 from vrdemo.sim.outcome import world_outcome
 
 DATA_FILES = ("actions.parquet", "events.ttl", "frames.parquet", "particles.parquet")
-
-
-def cup_take(out: Path, seed: int = 0) -> Path:
-    """The cup world demonstrated through the replay device from worlds/cup.targets.csv."""
-    spec = world_spec("cup")
-    targets = Targets.read(WORLDS / "cup.targets.csv", dt=spec.physics.dt)
-    demonstrate(Session(spec, out, ReplayDevice(targets), base_seed=seed, pace=False))
-    return next((out / "scenario=cup").glob("episode=*"))
 
 
 def answers(dataset: Path, rules: str, goal: str) -> list[str]:
@@ -152,7 +145,7 @@ def test_targets_scripts_are_checked(tmp_path: Path) -> None:
 def test_replay_re_simulates_the_recorded_world_not_the_checkouts(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import vrdemo.demonstrators.base
+    import vrdemo.record.takes
     import vrdemo.recorded_world
     from vrdemo.cli.demonstrate import other_world
 
@@ -162,7 +155,7 @@ def test_replay_re_simulates_the_recorded_world_not_the_checkouts(
     text = (WORLDS / "cup.yaml").read_text()
     assert "mass: 0.2" in text
     (changed / "cup.yaml").write_text(text.replace("mass: 0.2", "mass: 0.9"))
-    for module in (vrdemo.recorded_world, vrdemo.demonstrators.base):
+    for module in (vrdemo.recorded_world, vrdemo.record.takes):  # where worlds/ is read
         monkeypatch.setattr(module, "WORLDS", changed)
     code = CliRunner().invoke(
         app,

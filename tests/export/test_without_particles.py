@@ -9,22 +9,16 @@ from pathlib import Path
 import h5py
 import pyarrow.parquet as pq
 import pytest
+from cup_take import cup_take
 
-from vrdemo.devices.replay import ReplayDevice, Targets
 from vrdemo.export import export_lerobot, export_neem, export_robomimic
-from vrdemo.record.takes import Session, demonstrate
-from vrdemo.sim import load_world_spec
-
-WORLDS = Path(__file__).resolve().parents[2] / "worlds"
 
 
 @pytest.fixture(scope="module")
 def cup_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One take of the cup world, demonstrated from its targets script."""
     out = tmp_path_factory.mktemp("cup") / "takes"
-    spec = load_world_spec(WORLDS / "cup.yaml")
-    targets = Targets.read(WORLDS / "cup.targets.csv", dt=spec.physics.dt)
-    demonstrate(Session(spec, out, ReplayDevice(targets), base_seed=0, pace=False))
+    cup_take(out)
     return out
 
 

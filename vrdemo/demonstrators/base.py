@@ -10,8 +10,6 @@ import numpy as np
 
 from vrdemo.sim import World
 
-WORLDS = Path(__file__).resolve().parents[2] / "worlds"
-
 
 @dataclass(frozen=True)
 class Task:

@@ -17,9 +17,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from vrdemo.demonstrators.base import WORLDS, Demonstrator, Task, draw_parameters
+from vrdemo.demonstrators.base import Demonstrator, Task, draw_parameters
 from vrdemo.demonstrators.motion import Mover, Pose, compose, euler, rotate, vec
 from vrdemo.sim import World
+from vrdemo.sim.spec import WORLDS
 
 TASK = Task(
     name="pancake",

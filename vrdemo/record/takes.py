@@ -42,7 +42,7 @@ from vrdemo.record.episode import (
 from vrdemo.record.thresholds import Thresholds
 from vrdemo.record.world_api import DemonstratorLike
 from vrdemo.sim.outcome import world_outcome
-from vrdemo.sim.spec import WorldSpec, load_world_spec
+from vrdemo.sim.spec import WORLDS, WorldSpec, load_world_spec
 from vrdemo.sim.world import World
 
 
@@ -52,16 +52,12 @@ class UnknownWorld(ValueError):
 
 def known_worlds() -> list[str]:
     """The names of the shipped world files (worlds/*.yaml)."""
-    from vrdemo.demonstrators.base import WORLDS
-
     return sorted(path.stem for path in WORLDS.glob("*.yaml"))
 
 
 def resolve_world(world: str) -> WorldSpec:
     """A world name (`pancake`: worlds/pancake.yaml) or a world file's path, loaded; raises
     UnknownWorld listing the known names, or WorldFileError for a file that does not load."""
-    from vrdemo.demonstrators.base import WORLDS
-
     path = Path(world)
     if path.suffix in (".yaml", ".yml") or path.exists():
         return load_world_spec(path)

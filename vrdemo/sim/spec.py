@@ -25,6 +25,10 @@ from pydantic import (
 # The limits of a world that builds and records in finite time: every number is finite (YAML's
 # .inf and .nan are refused), and each kind of quantity has a range wide enough for any
 # tabletop scene. Each bound is checked where the field is read, so an error names the field.
+WORLDS = Path(__file__).resolve().parents[2] / "worlds"
+"""The checkout's world files (worlds/*.yaml): what recording reads; a recorded episode is
+read, drawn and replayed in the world its meta.json keeps (vrdemo.recorded_world)."""
+
 MAX_LENGTH = 10.0
 """Metres: sizes, radii, offsets, placements and the hand's start (the table is ~1 m)."""
 MAX_MASS = 1000.0

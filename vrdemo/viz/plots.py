@@ -98,10 +98,9 @@ def draw(kb: KnowledgeBase, request: PlotRequest) -> Plot:
 def trajectory(kb: KnowledgeBase, request: PlotRequest, selected: Selected) -> Plot:
     scenario = selected.episode.scenario
     spec = episode_world(selected.episode, request.world)
-    point, group = tool_and_group(spec)
-    interval = TOOL_INTERVALS.get(scenario, WHOLE_EPISODE)
-    if request.model is not None:
-        point, interval = BodyPoint(request.model, request.link), WHOLE_EPISODE
+    model = None if request.model is None else BodyPoint(request.model, request.link)
+    point, group = tool_and_group(spec, model)
+    interval = TOOL_INTERVALS.get(scenario, WHOLE_EPISODE) if model is None else WHOLE_EPISODE
     why = f"no interval for {point.name}"
     selected = only(complete(kb, one(selected), ("Start", "End"), interval, why))
     return plot_trajectory(kb, selected, point, group)

@@ -28,16 +28,27 @@ TOOL_INTERVALS = {
 WHOLE_EPISODE = "episode_end(Ep, End), Start = 0.0"
 
 
-def tool_and_group(spec: WorldSpec) -> tuple[BodyPoint, str | None]:
-    """The world's tool head (from its assists) and the particle group it works on."""
+def tool_and_group(spec: WorldSpec, model: BodyPoint | None = None) -> tuple[BodyPoint, str | None]:
+    """The world's tool head (from its assists), or ``model`` when given, and the particle
+    group the tool works on (None in a world without a tool assist)."""
     if spec.assists.pancake is not None:
         a = spec.assists.pancake
-        return tool_part(spec, a.tool, a.tool_part), a.group
+        return model or tool_part(spec, a.tool, a.tool_part), a.group
     if spec.assists.spoon is not None:
         s = spec.assists.spoon
         sauce = [n for n, g in spec.particles.items() if g.cls == "knowrob:Sauce"]
-        return tool_part(spec, s.tool, s.tool_part), sauce[0] if len(sauce) == 1 else None
-    raise WorldMismatch(f"world {spec.name}: no tool assist names a tool to draw")
+        return model or tool_part(spec, s.tool, s.tool_part), sauce[0] if len(sauce) == 1 else None
+    if model is not None:
+        return model, None
+    raise WorldMismatch(
+        f"world {spec.name}: no tool assist names a tool to draw: name the model to draw"
+        f" (vrdemo plot trajectory --model NAME, and --link; here {', '.join(model_names(spec))})"
+    )
+
+
+def model_names(spec: WorldSpec) -> list[str]:
+    """The models of a world whose paths can be drawn: its objects and the hand."""
+    return [*sorted(spec.objects), "hand"]
 
 
 def instants(start: float, end: float, count: int) -> list[float]:
