@@ -123,12 +123,33 @@ def test_the_finest_cell_allowed_and_an_infinite_one_answer(kb) -> None:
         ("pose_at(EP, spatula, f(x), P)", "type_error(number, f(x))"),
         ("particle_count(5, batter, 1.0, N)", "type_error(atom, 5)"),
         ("pose_at(nowhere, spatula, 1.0, P)", "existence_error(episode, nowhere)"),
+        # each error term names its culprit, as the rule wrote it (they were unbound)
+        ("pose_at(EP, nothing, 1.0, P)", "existence_error(model, nothing)"),
+        ("pose_at(EP, batter, 1.0, P)", "domain_error(model, batter)"),
+        ("particle_count(EP, spatula, 1.0, N)", "domain_error(particle_group, spatula)"),
+        (
+            "particle_count(EP, on(spatula, pancake_maker), 1, N)",
+            "domain_error(particle_group, spatula)",
+        ),
+        ("particle_count(EP, on(batter, batter), 1.0, N)", "domain_error(model, batter)"),
+        ("coverage(EP, batter, 0, 0.01, C)", "domain_error(group_on_support, batter)"),
+        (
+            "coverage(EP, on(batter, pancake_maker), 0, -0.01, C)",
+            "domain_error(positive_length, -0.01)",
+        ),
+        ("coverage(EP, on(batter, pancake_maker), 0, 0, C)", "domain_error(positive_length, 0)"),
+        ("(X is nan, pose_at(EP, spatula, X, P))", "domain_error(time, N), N =\\= N"),
+        (
+            "(X is nan, coverage(EP, on(batter, pancake_maker), 0, X, C))",
+            "domain_error(positive_length, N), N =\\= N",
+        ),
+        ("coverage(EP, on(batter, pancake_maker), 0, 1.0e-7, C)", "resource_error(memory)"),
     ],
 )
 def test_a_rule_guards_a_computed_predicate_with_catch(kb, goal: str, formal: str) -> None:
     # Through kb.ask, which answers computed predicates in batches outside the engine: a bad
     # call's error used to escape catch/3 from there (and its type and culprit were unbound).
     base, iri = kb
-    guarded = f"catch({goal.replace('EP', repr(iri))}, error(F, _), true), F = {formal}"
+    guarded = f"catch({goal.replace('EP', repr(iri))}, error(F, _), true), ground(F), F = {formal}"
     assert len(base.ask(guarded, steps=100_000)) == 1
     assert len(list(base.program.solve(guarded, steps=100_000))) == 1

@@ -237,9 +237,13 @@ class Computed:
             group = self.named(where, ep, what[0])
             support = self.named(where, ep, what[1])
             if not group.is_group or support.is_group:
+                culprit, domain = (
+                    (what[0], "particle_group") if not group.is_group else (what[1], "model")
+                )
                 raise PrologError(
                     "domain error",
                     f"{where}: on(Group, Support) takes a particle group and a model",
+                    ("domain_error", domain, to_term(culprit)),
                 )
             return Target(group.episode, group.name, True, support.name)
         return self.named(where, ep, what)
@@ -249,12 +253,16 @@ class Computed:
         found = self.names(episode, model)
         if not found:
             raise PrologError(
-                "existence error", f"{where}: episode {episode.name} has no model {model!r}"
+                "existence error",
+                f"{where}: episode {episode.name} has no model {model!r}",
+                ("existence_error", "model", to_term(model)),
             )
         if len({name for name, _ in found}) > 1:
             names = ", ".join(sorted({name for name, _ in found}))
             raise PrologError(
-                "domain error", f"{where}: {model!r} is more than one model here ({names})"
+                "domain error",
+                f"{where}: {model!r} is more than one model here ({names})",
+                ("domain_error", "unique_model", to_term(model)),
             )
         name, is_group = found[0]
         return Target(episode, name, is_group)
@@ -349,9 +357,13 @@ class Computed:
     def coverage(self, calls: list[tuple[Any, ...]]) -> list[Answers]:
         where = "coverage/5"
         targets = [self.group(where, ep, m) for ep, m, *_ in calls]
-        for target in targets:
+        for target, call in zip(targets, calls, strict=True):
             if target.support is None:
-                raise PrologError("domain error", "coverage/5 takes on(Group, Support)")
+                raise PrologError(
+                    "domain error",
+                    f"{where} takes on(Group, Support), found {shown(call[1])}",
+                    ("domain_error", "group_on_support", to_term(call[1])),
+                )
         times = [seconds(c[2], where, "T") for c in calls]
         cells = [length(c[3], where, "Cell") for c in calls]
         reads = self.read_particles(list(zip(targets, times, strict=True)))
@@ -368,11 +380,12 @@ class Computed:
             side = grid_side(box, cell)
             if side > MAX_GRID_SIDE:
                 least = grid_diameter(box) / MAX_GRID_SIDE
-                raise PrologError(
+                raise PrologError(  # ISO's resource_error(memory): the grid would not fit
                     "resource error",
                     f"{where}: a Cell of {cell:g} m cuts the top of {target.support} into "
                     f"{side} x {side} cells, more than {MAX_GRID_SIDE} x {MAX_GRID_SIDE}: "
                     f"take a Cell of at least {least:.3g} m",
+                    ("resource_error", "memory"),
                 )
             answers.append([(*call[:4], disc_coverage(points[:, 1:], box, cell))])
         return answers
@@ -418,14 +431,20 @@ class Computed:
     def group(self, where: str, ep: Any, model: Any) -> Target:
         target = self.target(where, ep, model)
         if not target.is_group:
-            raise PrologError("domain error", f"{where}: {target.name} is not a particle group")
+            raise PrologError(
+                "domain error",
+                f"{where}: {target.name} is not a particle group",
+                ("domain_error", "particle_group", to_term(model)),
+            )
         return target
 
     def model(self, where: str, ep: Any, model: Any) -> Target:
         target = self.target(where, ep, model)
         if target.is_group:
             raise PrologError(
-                "domain error", f"{where}: {target.name} is a particle group: use particles_at/4"
+                "domain error",
+                f"{where}: {target.name} is a particle group: use particles_at/4",
+                ("domain_error", "model", to_term(model)),
             )
         return target
 
@@ -492,9 +511,10 @@ def model_argument(value: Any, where: str) -> str | tuple[str, str]:
     )
 
 
-def real(value: Any, where: str, argument: str, what: str) -> float:
+def real(value: Any, where: str, argument: str, what: str, domain: str) -> float:
     """A number argument as a float: an integer beyond the float range is an infinity (it is
-    later, or earlier, than every step; longer than every support), NaN is no value at all."""
+    later, or earlier, than every step; longer than every support), NaN is no value at all
+    (``domain_error(Domain, nan)``)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise PrologError(
             "type error",
@@ -506,21 +526,30 @@ def real(value: Any, where: str, argument: str, what: str) -> float:
     except OverflowError:
         number = math.inf if value > 0 else -math.inf
     if math.isnan(number):
-        raise PrologError("domain error", f"{where}: {argument} must be {what}, found nan")
+        raise PrologError(
+            "domain error",
+            f"{where}: {argument} must be {what}, found nan",
+            ("domain_error", domain, to_term(value)),
+        )
     return number
 
 
 def seconds(value: Any, where: str, argument: str) -> float:
     """An instant in the episode's simulation seconds (an infinity: before or after it all)."""
-    return real(value, where, argument, "a number of seconds")
+    return real(value, where, argument, "a number of seconds", "time")
+
+
+POSITIVE_LENGTH = "positive_length"
 
 
 def length(value: Any, where: str, argument: str) -> float:
     """A positive length in metres."""
-    metres = real(value, where, argument, "a length in metres")
+    metres = real(value, where, argument, "a length in metres", POSITIVE_LENGTH)
     if metres <= 0:
         raise PrologError(
-            "domain error", f"{where}: {argument} must be a positive length, found {shown(value)}"
+            "domain error",
+            f"{where}: {argument} must be a positive length, found {shown(value)}",
+            ("domain_error", POSITIVE_LENGTH, to_term(value)),
         )
     return metres
 
