@@ -83,3 +83,15 @@ def test_a_bad_file_is_named(tmp_path: Path, suffix: str, text: str, message: st
     with pytest.raises(DatasetError, match=message) as caught:
         parse_file(path)
     assert str(path) in str(caught.value)
+
+
+def test_a_triple_stated_twice_is_kept_once_where_it_came_first(tmp_path: Path) -> None:
+    path = tmp_path / "twice.ttl"
+    path.write_text(
+        "@prefix : <http://x.org/#> .\n"
+        ":a :p :b . :c :p [ :q 1 ] . :a :p :b . :d :p 2 . :c :p 2 . :d :p 2 .\n"
+    )
+    parsed = parse_file(path)
+    ours = [tuple(parsed.keys[i] for i in row) for row in parsed.triples.tolist()]
+    assert ours == rdflib_triples(path)
+    assert len(ours) == 5 and len(set(ours)) == 5

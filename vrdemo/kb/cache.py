@@ -45,7 +45,7 @@ CACHE_DIR: Final = ".vrdemo-cache"
 MANIFEST: Final = "manifest.json"
 FORMAT: Final = "vrdemo-triple-cache"
 # Bump when decoding, file selection or the stamp changes, so that old caches are rebuilt.
-FORMAT_VERSION: Final = 2
+FORMAT_VERSION: Final = 3
 
 
 @dataclass(frozen=True)
@@ -141,7 +141,7 @@ def _write_generation(cache_dir: Path, content: CachedTriples) -> None:
         ],
     }
     _write_atomically(
-        cache_dir / MANIFEST, lambda tmp: tmp.write_text(json.dumps(manifest, indent=0))
+        cache_dir / MANIFEST, lambda tmp: tmp.write_text(json.dumps(manifest))
     )
     _remove_other_generations(cache_dir, generation)
 

@@ -127,33 +127,28 @@ def _one_line(error: Exception) -> str:
     return (text[:300] + " …") if len(text) > 300 else (text or type(error).__name__)
 
 
-def _encode_triples(triples: Iterable[ox.Triple], blank_tag: str) -> ParsedFile:
+def _encode_triples(quads: Iterable[ox.Quad], blank_tag: str) -> ParsedFile:
     """Each distinct term once in ``keys`` (in order of first appearance), each distinct
-    triple once (at its first appearance), as ids."""
-    local: dict[object, int] = {}
+    triple once (at its first appearance), as ids. (The parser gives quads; a file's graph
+    name is the default graph.) Ids and rows are assigned in C (``setdefault`` in one list
+    comprehension, ``dict.fromkeys``), only each distinct term is looked at in Python."""
+    local: dict[ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple, int] = {}
+    flat = [
+        local.setdefault(n, len(local)) for q in quads for n in (q.subject, q.predicate, q.object)
+    ]
     keys: list[Key] = []
     blanks = 0
-    seen: set[tuple[int, int, int]] = set()
-    flat: list[int] = []
-    for triple in triples:
-        ids = []
-        for node in triple:
-            term_id = local.get(node)
-            if term_id is None:
-                term_id = local[node] = len(keys)
-                kind = type(node)
-                if kind is ox.NamedNode:
-                    keys.append((KIND_IRI, node.value))
-                elif kind is ox.Literal:
-                    keys.append(lexical_key(node.value, node.datatype.value))
-                else:  # a blank node: named by its first appearance in the file
-                    keys.append((KIND_IRI, f"_:{blank_tag}_{blanks}"))
-                    blanks += 1
-            ids.append(term_id)
-        row = (ids[0], ids[1], ids[2])
-        if row not in seen:
-            seen.add(row)
-            flat.extend(row)
+    for node in local:  # in order of first appearance
+        if isinstance(node, ox.NamedNode):
+            keys.append((KIND_IRI, node.value))
+        elif isinstance(node, ox.Literal):
+            keys.append(lexical_key(node.value, node.datatype.value))
+        else:  # a blank node: named by its first appearance in the file
+            keys.append((KIND_IRI, f"_:{blank_tag}_{blanks}"))
+            blanks += 1
+    rows = dict.fromkeys(zip(flat[0::3], flat[1::3], flat[2::3], strict=True))
+    if 3 * len(rows) < len(flat):  # a triple stated twice: keep its first statement
+        flat = [term_id for row in rows for term_id in row]
     return ParsedFile(keys, np.array(flat, dtype=np.int32).reshape(-1, 3))
 
 
