@@ -140,9 +140,7 @@ def _write_generation(cache_dir: Path, content: CachedTriples) -> None:
             for s, n in zip(content.sources, content.counts, strict=True)
         ],
     }
-    _write_atomically(
-        cache_dir / MANIFEST, lambda tmp: tmp.write_text(json.dumps(manifest))
-    )
+    _write_atomically(cache_dir / MANIFEST, lambda tmp: tmp.write_text(json.dumps(manifest)))
     _remove_other_generations(cache_dir, generation)
 
 
