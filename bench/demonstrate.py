@@ -4,6 +4,7 @@ browser page connected, and the latency from an input event to the target applie
     .venv/bin/python bench/demonstrate.py                   # pancake, 12 s takes, 3 repeats
     .venv/bin/python bench/demonstrate.py --world pizza --seconds 20 --repeat 5
     .venv/bin/python bench/demonstrate.py --screenshots docs/img   # also the docs' pictures
+    .venv/bin/python bench/demonstrate.py --contend 2       # beside two niced busy loops
 
 Arms, each a take of the world at its default particle counts, recorded by the recorder's
 own loop (vrdemo.record.episode.run_demonstration) as `vrdemo demonstrate` records it:
@@ -15,6 +16,15 @@ own loop (vrdemo.record.episode.run_demonstration) as `vrdemo demonstrate` recor
   key is held for 0.3 s once a second with xdotool.
 - `browser`: the browser device with headless Chromium (Playwright) on the page; the same
   key presses through the page.
+
+Each take's real-time factor is the pacer's (vrdemo.devices.pacing): simulated seconds from
+the take's first step to its last over the wall seconds between the two (the clock starts
+once the view has drawn the take's world). Beside it, the slowest second: the least
+simulated time any second of wall time of the take advanced by (1.00: the person never saw
+the world slow down), and the wall seconds the pacer gave up (lags beyond its bound).
+
+`--contend N` runs N busy loops at the lowest priority (`nice -n 19`) for the whole run: the
+machine's spare CPU taken, as by other developers' work that yields to ours.
 
 Latency: from just before the key press is sent (xdotool keydown; Playwright's
 keyboard.down) to the first control tick that moved the target (`Teleop.trace`). It includes
@@ -34,8 +44,8 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from vrdemo.devices.base import Control, Device, Status, Take, TakeEvent
 from vrdemo.devices.pacing import Pacer
@@ -109,6 +119,42 @@ class Ending:
         self.device.close()
 
 
+class Probed(Pacer):
+    """The live loop's pacer, noting when each step was let go."""
+
+    def __init__(self, dt: float, paced: bool) -> None:
+        super().__init__(dt, sleep=time.sleep if paced else lambda seconds: None)
+        self.starts: list[tuple[float, int]] = []
+
+    def wait(self, step: int) -> None:
+        super().wait(step)
+        self.starts.append((time.perf_counter(), step))
+
+    def slowest_second(self) -> float:
+        """The least simulated time any second of wall time advanced by, per second (over
+        the control ticks' starts; 1.0 for a take shorter than two seconds)."""
+        starts = self.starts
+        slowest, j = 1.0, 0
+        for t, step in starts:
+            while j < len(starts) and starts[j][0] < t + 1.0:
+                j += 1
+            if j == len(starts):
+                break
+            t_end, step_end = starts[j]
+            slowest = min(slowest, (step_end - step) * self.dt / (t_end - t))
+        return slowest
+
+
+@dataclass
+class Result:
+    realtime_factor: float
+    slowest_second: float
+    lost_seconds: float
+    view_fps: float | None = None
+    from_sender: list[float] = field(default_factory=list)
+    from_device: list[float] = field(default_factory=list)
+
+
 def take(
     spec: WorldSpec,
     device: Device,
@@ -116,17 +162,28 @@ def take(
     paced: bool = True,
     on_start: Callable[[Take], None] | None = None,
 ) -> Teleop:
-    """One take of `seconds` simulated seconds; returns its Teleop (realtime factor, trace)."""
+    """One take of `seconds` simulated seconds; returns its Teleop (realtime factor, trace;
+    its pacer a Probed)."""
     settings = RecordSettings()
     with World.build(spec, seed=1) as world:
         steps = round(seconds / world.dt)
         wrapped = Ending(device, steps)
         the_take = Take(world, 1, 1, spec.instruction, 0.0)
         wrapped.begin(the_take)
-        pacer = None if paced else Pacer(world.dt, sleep=lambda s: None)
+        pacer = Probed(world.dt, paced)
         teleop = Teleop(the_take, wrapped, settings.log_every(world.dt), pacer, on_start=on_start)
         run_demonstration(world, teleop, settings)
         return teleop
+
+
+def result(
+    teleop: Teleop, presses: list[float] | None = None, view_fps: float | None = None
+) -> Result:
+    pacer = teleop.pacer
+    assert isinstance(pacer, Probed)
+    lags = latencies(teleop, presses) if presses else ([], [])
+    rtf, slowest = teleop.realtime_factor(), pacer.slowest_second()
+    return Result(rtf, slowest, pacer.lost_seconds, view_fps, *lags)
 
 
 def latencies(teleop: Teleop, presses: list[float]) -> tuple[list[float], list[float]]:
@@ -169,9 +226,7 @@ def display() -> Iterator[str]:
         server.wait(timeout=10)
 
 
-def window_arm(
-    spec: WorldSpec, seconds: float, screenshot: Path | None
-) -> tuple[float, tuple[list[float], list[float]]]:
+def window_arm(spec: WorldSpec, seconds: float, screenshot: Path | None) -> Result:
     from vrdemo.devices.keyboard import KeyboardDevice
 
     device = KeyboardDevice()
@@ -204,7 +259,7 @@ def window_arm(
     finally:
         stop.set()
         device.close()
-    return teleop.realtime_factor(), latencies(teleop, presses)
+    return result(teleop, presses, device.frame_rate)
 
 
 def grab_screen(path: Path) -> None:
@@ -215,18 +270,16 @@ def grab_screen(path: Path) -> None:
     ImageGrab.grab(xdisplay=os.environ["DISPLAY"]).crop((0, 0, WIDTH, HEIGHT)).save(path)
 
 
-def browser_arm(
-    spec: WorldSpec, seconds: float, screenshot: Path | None
-) -> tuple[float, tuple[list[float], list[float]]]:
+def browser_arm(spec: WorldSpec, seconds: float, screenshot: Path | None) -> Result:
     from playwright.sync_api import sync_playwright
 
     from vrdemo.devices.browser import BrowserDevice
 
     device = BrowserDevice(port=0)
-    result: dict[str, Any] = {}
+    taken: dict[str, Teleop] = {}
 
     def run_take() -> None:
-        result["teleop"] = take(spec, device, seconds)
+        taken["teleop"] = take(spec, device, seconds)
 
     runner = threading.Thread(target=run_take, daemon=True)
     presses: list[float] = []
@@ -255,8 +308,7 @@ def browser_arm(
     finally:
         runner.join()
         device.close()
-    teleop: Teleop = result["teleop"]
-    return teleop.realtime_factor(), latencies(teleop, presses)
+    return result(taken["teleop"], presses)
 
 
 def summary(values: list[float]) -> str:
@@ -272,52 +324,91 @@ def load() -> str:
     return f"load average {one:.1f} (1 min), {five:.1f} (5 min) on {os.cpu_count()} CPUs"
 
 
+@contextmanager
+def contention(busy: int) -> Iterator[None]:
+    """`busy` CPU-bound loops at the lowest priority for as long as the block runs."""
+    loops = [
+        subprocess.Popen(["nice", "-n", "19", "sh", "-c", "while :; do :; done"])
+        for _ in range(busy)
+    ]
+    try:
+        yield
+    finally:
+        for loop in loops:
+            loop.terminate()
+            loop.wait(timeout=10)
+
+
+def run_arm(arm: str, spec: WorldSpec, seconds: float, shots: Path | None) -> Result:
+    if arm == "capacity":
+        return result(take(spec, Idle(), seconds, paced=False))
+    if arm == "paced":
+        return result(take(spec, Idle(), seconds))
+    if arm == "window":
+        return window_arm(spec, seconds, shots / "demonstrate-window.png" if shots else None)
+    return browser_arm(spec, seconds, shots / "demonstrate-browser.png" if shots else None)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--world", default="pancake")
     parser.add_argument("--seconds", type=float, default=12.0, help="simulated seconds a take")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--arms", default="capacity,paced,window,browser")
+    parser.add_argument("--contend", type=int, default=0, help="busy loops at nice 19 beside")
     parser.add_argument("--screenshots", type=Path, help="save the window's and page's pictures")
     options = parser.parse_args()
     spec = resolve_world(options.world)
     arms = options.arms.split(",")
-    rows: dict[str, list[float]] = {arm: [] for arm in arms}
-    delays: dict[str, list[float]] = {arm: [] for arm in arms}
-    device_delays: dict[str, list[float]] = {arm: [] for arm in arms}
-    print(f"{options.world}, {options.seconds:g} s takes, {options.repeat} repeats; {load()}")
-    with display():
+    results: dict[str, list[Result]] = {arm: [] for arm in arms}
+    contended = f", {options.contend} busy loops at nice 19 beside" if options.contend else ""
+    print(
+        f"{options.world}, {options.seconds:g} s takes, {options.repeat} repeats{contended}; "
+        f"{load()}"
+    )
+    with display(), contention(options.contend):
         for run in range(options.repeat):
             shots = options.screenshots if run == 0 else None
             for arm in arms:
-                lags: tuple[list[float], list[float]] = ([], [])
-                if arm == "capacity":
-                    rtf = take(spec, Idle(), options.seconds, paced=False).realtime_factor()
-                elif arm == "paced":
-                    rtf = take(spec, Idle(), options.seconds).realtime_factor()
-                elif arm == "window":
-                    path = shots / "demonstrate-window.png" if shots else None
-                    rtf, lags = window_arm(spec, options.seconds, path)
-                else:
-                    path = shots / "demonstrate-browser.png" if shots else None
-                    rtf, lags = browser_arm(spec, options.seconds, path)
-                rows[arm].append(rtf)
-                delays[arm] += lags[0]
-                device_delays[arm] += lags[1]
-                print(f"  run {run + 1} {arm:8s} real-time factor {rtf:5.2f}", flush=True)
-    capacity = statistics.median(rows["capacity"]) if rows.get("capacity") else None
+                outcome = run_arm(arm, spec, options.seconds, shots)
+                results[arm].append(outcome)
+                print(
+                    f"  run {run + 1} {arm:8s} real-time factor {outcome.realtime_factor:5.2f}"
+                    f", slowest second {outcome.slowest_second:4.2f}"
+                    f", {outcome.lost_seconds:.2f} s lost"
+                    + (
+                        f", the window drew {outcome.view_fps:.0f} frames/s"
+                        if outcome.view_fps
+                        else ""
+                    )
+                    + f"; {load()}",
+                    flush=True,
+                )
+    capacity = (
+        statistics.median(r.realtime_factor for r in results["capacity"])
+        if results.get("capacity")
+        else None
+    )
     print(
         f"\n| arm | real-time factor (median of {options.repeat}) | range | / capacity | "
-        "key to target, from the sender | from the device's input event |"
+        "slowest second | wall s lost | key to target, from the sender | "
+        "from the device's input event |"
     )
-    print("|---|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for arm in arms:
-        median = statistics.median(rows[arm])
+        factors = [r.realtime_factor for r in results[arm]]
+        median = statistics.median(factors)
         ratio = f"{median / capacity:.2f}" if capacity else "-"
-        spread = f"{min(rows[arm]):.2f}-{max(rows[arm]):.2f}"
+        spread = f"{min(factors):.2f}-{max(factors):.2f}"
+        paced = arm != "capacity"
+        slowest = statistics.median(r.slowest_second for r in results[arm]) if paced else None
+        lost = statistics.median(r.lost_seconds for r in results[arm]) if paced else None
         print(
-            f"| {arm} | {median:.2f} | {spread} | {ratio} | {summary(delays[arm])} | "
-            f"{summary(device_delays[arm])} |"
+            f"| {arm} | {median:.2f} | {spread} | {ratio} | "
+            f"{'-' if slowest is None else f'{slowest:.2f}'} | "
+            f"{'-' if lost is None else f'{lost:.2f}'} | "
+            f"{summary([d for r in results[arm] for d in r.from_sender])} | "
+            f"{summary([d for r in results[arm] for d in r.from_device])} |"
         )
     print(f"\n{load()} at the end")
 

@@ -56,6 +56,8 @@ def test_velocities_move_the_target_on_the_control_grid(cup_spec: WorldSpec) -> 
         assert table.column("step").to_pylist() == list(range(0, 121, 4))
         assert table.column("x").to_numpy()[-1] == np.float32(x)
         assert clock.now == pytest.approx(120 * world.dt)  # paced: one dt per step
+        clock.now += 10.0  # what follows the take (writing it) is not part of its factor
+        assert teleop.realtime_factor() == pytest.approx(1.0)
 
 
 def test_the_leash_and_the_workspace_hold_the_target() -> None:

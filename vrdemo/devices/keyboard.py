@@ -89,10 +89,10 @@ class KeyboardDevice:
             scene_description(spec, take.instruction),
             status_lines(take.instruction, waiting),
         )
-        # The take's clock starts once the person sees its world.
+        self._window.send("frame", live_frame(take.world, self._layout))
+        # The take's clock starts once the person sees its world, drawn in full.
         if not self._window.wait_until_ready():
             self._closed = True
-        self._window.send("frame", live_frame(take.world, self._layout))
         self._next_text = 0.0
 
     def read(self) -> Control:
@@ -124,6 +124,11 @@ class KeyboardDevice:
         if self._closed or not self._window.alive:
             return Control(events=frozenset({TakeEvent.QUIT}))  # the window is gone
         return self._keys.control(held, pressed, stamp)
+
+    @property
+    def frame_rate(self) -> float | None:
+        """Frames a second the window drew in the last take (known once it is closed)."""
+        return self._window.frame_rate
 
     @property
     def window_closed(self) -> bool:

@@ -167,6 +167,7 @@ class Teleop:
                 control = self._wait_for_decision()
             if control.events:
                 self.ended = _decisive(control.events)
+                self.pacer.finish(step)  # the take ends here: its real-time factor too
                 return False
             self._apply(control, step)
         self._show("running")

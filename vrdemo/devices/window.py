@@ -20,8 +20,9 @@ and the keys are read between, many times a second.
 Messages, each a tuple through pipes: to the window ("scene", description, text lines),
 ("frame", pose frame bytes), ("text", lines), ("close",); from it ("keys", held, pressed,
 time, previous read's time) whenever a key goes down or up (perf_counter times, one clock
-for both processes), ("ready",) once a scene is drawn, and ("closed",)
-when its window was closed.
+for both processes), ("ready",) once a scene and its first frame are drawn, ("closed",)
+when its window was closed, and ("drawn", frames, seconds) when told to close: the frames
+it rendered after the last scene was ready, and the seconds from then to the last of them.
 """
 
 from __future__ import annotations
@@ -42,6 +43,12 @@ POINTS_EVERY_S = 0.1
 IDLE_S = 0.005
 #: How long a take waits for the window to draw its world before it starts.
 READY_TIMEOUT_S = 120.0
+#: The window's process runs at a lower priority than the physics (os.nice): where both
+#: want the CPU (software rendering on a loaded machine), the physics keeps its pace and
+#: the window draws fewer frames; where the CPU is to spare, nothing changes. At 10, a
+#: window take on this 2-CPU machine at load 10 to 15 kept real time where at 0 it ran at
+#: half of it (docs/performance.md, "Demonstrating").
+NICENESS = 10
 
 
 def _visual(pb: Any, client: int, parts: list[dict[str, Any]]) -> int:
@@ -179,21 +186,28 @@ def run_window(inbox: Connection, outbox: Connection) -> None:
     window is closed."""
     import pybullet as pb
 
+    if hasattr(os, "nice"):
+        os.nice(NICENESS)
     window = _Window(pb)
     held: set[int] = set()
     last_read = time.perf_counter()
+    warming = False  # a scene is built and its first frame not yet drawn
+    # Frames rendered since the scene was ready, from when, and when the last one was.
+    drawn, since = 0, time.perf_counter()
+    last_drawn = since
     try:
         while True:
             latest: dict[str, Any] = {}
             while inbox.poll():  # drain: only the newest frame and text are drawn
                 message = inbox.recv()
                 if message[0] == "close":
+                    outbox.send(("drawn", drawn, last_drawn - since))
                     return
                 if message[0] == "scene":
                     window.scene(message[1])
                     window.text(message[2])  # all lines now: only the clock changes later
                     window.keys()  # what was pressed while the scene was built is stale
-                    outbox.send(("ready",))
+                    warming = True
                     latest.clear()
                 else:
                     latest[message[0]] = message[1]
@@ -203,6 +217,14 @@ def run_window(inbox: Connection, outbox: Connection) -> None:
                 window.text(latest["text"])
             if latest:
                 window.render()
+                drawn, last_drawn = drawn + 1, time.perf_counter()
+            if warming and "frame" in latest:
+                # The take's world is on screen, its particles too: the costly first
+                # frame of a scene is drawn before the take's clock starts, not in it.
+                warming = False
+                drawn, since = 0, time.perf_counter()
+                last_drawn = since
+                outbox.send(("ready",))
             now_held, pressed = window.keys()
             now = time.perf_counter()
             if now_held != held or pressed:
@@ -247,6 +269,8 @@ class WindowProcess:
         self._wake = threading.Condition()
         self._sender = threading.Thread(target=self._send_loop, name="vrdemo-window", daemon=True)
         self._sender.start()
+        #: Frames a second the window drew in the last take, once it is closed (bench/).
+        self.frame_rate: float | None = None
 
     def send(self, kind: str, *payload: Any) -> None:
         """Queue a message; a newer message of the same kind replaces one not yet sent (a
@@ -275,7 +299,8 @@ class WindowProcess:
                 return
 
     def wait_until_ready(self, timeout: float = READY_TIMEOUT_S) -> bool:
-        """Wait for the window to have drawn the last scene sent (False: it closed first)."""
+        """Wait for the window to have drawn the last scene sent and a frame of it (False:
+        it closed first)."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline and self.alive:
             if self._in.poll(0.05):
@@ -310,6 +335,9 @@ class WindowProcess:
             except subprocess.TimeoutExpired:
                 self.process.terminate()
                 self.process.wait(timeout=5)
+        for message in self.received():
+            if message[0] == "drawn" and message[2] > 0:
+                self.frame_rate = message[1] / message[2]
         self._out.close()
         self._in.close()
 
