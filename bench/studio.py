@@ -10,13 +10,17 @@ own clock: ``studio.stats.firstFrameMs``, the three requests, decoding, drawing)
 time (the server reads the Parquet files) and again (its replay cache), for every episode;
 the peer is reading the same episode's frames and particles with pyarrow in this process.
 
-Table 2, playing: frames shown per second while the replay plays (goal: the recorded 30),
-against the browser's own animation-frame rate on the same page (its ceiling here: headless,
-software WebGL), in the studio's window with its adaptive drawing scale (as it ships), in the
-same window at full resolution only, and in a small window; each arm ``--repeat`` times, the
-arms in turn. And what a frame costs, steadier than any rate on a shared machine: the CPU time
-Chromium's page (renderer) and GPU process (SwiftShader's WebGL, compositing) spent per frame
-drawn, from /proc.
+Table 2, playing (pancake/000000, the studio's window, 1400 x 860, the canvas at its full
+size, one drawn pixel per CSS pixel): frames presented per second while the replay plays
+(goal: the recorded 30), counted by Chromium itself: the display compositor's frames whose
+damage covered the canvas (tracing: a new picture of the world reached the screen), against
+the replay's frames the page's controls showed and its view drew, and the page's animation
+frames; the studio as it ships, drawing in a worker (``?draw=worker``), and the peer, whole
+frames on the page's main thread (``?draw=main&redraw=full``: how the studio drew before);
+each arm ``--repeat`` times, the arms in turn. And what a frame costs, steadier than any rate
+on a shared machine: the CPU time Chromium spent per frame presented, by process and by
+thread (/proc): the page (renderer: its main thread, the worker, the compositor) and the GPU
+process (SwiftShader's threads, the display compositor).
 
 Table 3, explanations: ``kb.explain(goal)`` against ``kb.ask(goal)`` of the same goal in the
 same process, the best of ``--repeat`` each (wall clock and the process's CPU time), for
@@ -29,6 +33,7 @@ Goal: ``why`` within 3 times its query.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
@@ -126,32 +131,82 @@ PLAY = """async (seconds) => {
         if (studio.state.playing) requestAnimationFrame(count);
     };
     studio.seek(0);
+    await new Promise((done) => setTimeout(done, 300)); // the first frame drawn, settled
     const drawn = studio.view.stats.drawn;
+    const before = {...studio.view.stats.drawing};
+    performance.mark("vrdemo-play-start");
     studio.play();
     requestAnimationFrame(count);
     const start = performance.now();
     await new Promise((done) => setTimeout(done, seconds * 1000));
     const elapsed = (performance.now() - start) / 1000;
-    const shown = studio.stats.played;
-    const scale = studio.stats.scale;
+    performance.mark("vrdemo-play-end");
+    const asked = studio.stats.played;
     const frames = studio.view.stats.drawn - drawn;
+    const after = {...studio.view.stats.drawing};
     studio.pause();
-    return [shown / elapsed, frames / elapsed, ticks / elapsed, scale, frames];
+    const box = studio.view.canvas.getBoundingClientRect();
+    const draws = {};
+    for (const key of Object.keys(after)) draws[key] = after[key] - (before[key] || 0);
+    return {elapsed, asked, frames, ticks, draws, view: studio.view.constructor.name,
+            canvas: [box.left, box.top, box.width, box.height].map(Math.round),
+            buffer: [studio.view.canvas.width, studio.view.canvas.height]};
 }"""
-"""Play for a while; frames shown (the replay's), drawn (WorldView's) and animation frames
-(the browser's) per second, the drawing scale at the end and the frames drawn."""
+"""Play for a while between two marks of the page's (found again in the trace); the replay
+frames the page's controls showed, those its view drew, the animation frames (the page's
+main thread), the view's draws by kind (full, partial: only where things moved, unchanged:
+not drawn) and the pixels they filled, which view drew, and where the canvas is."""
 
-PLAY_ARMS = [  # (viewport, the studio's adaptive drawing scale on)
-    ((1400, 860), True),
-    ((1400, 860), False),
-    ((700, 420), True),
+TRACED = ["viz", "benchmark", "blink.user_timing"]
+"""Tracing categories of the rate arms: few events (a handful a display frame)."""
+
+PLAY_ARMS = [  # (viewport, query string of the studio's page)
+    ((1400, 860), ""),
+    ((1400, 860), "?draw=worker"),
+    ((1400, 860), "?draw=main&redraw=full"),
 ]
+"""The studio as it ships (here, software WebGL: drawn on the page's main thread, only where
+things moved); drawn in a worker (OffscreenCanvas); and the peer, whole frames on the main
+thread, as the studio drew before."""
+
+
+def trace_events(trace: bytes) -> list[dict[str, Any]]:
+    data = json.loads(trace)
+    return data["traceEvents"] if isinstance(data, dict) else data
+
+
+def presented(events: list[dict[str, Any]], canvas: list[int]) -> tuple[int, int, float]:
+    """Between the page's two marks: the frames the display compositor drew and swapped (what
+    reaches the screen), those of them whose damage covered the canvas (a new picture of the
+    world in it), and the seconds between the marks. The damage is the display's own record
+    (`DirectRenderer::DrawFrame ProcessForOverlays`'s root damage rect, in page pixels at a
+    device pixel ratio of 1); each display frame is followed by `Display::FrameDisplayed`."""
+    marks = {e["name"]: e["ts"] for e in events if e["name"].startswith("vrdemo-play-")}
+    start, end = marks["vrdemo-play-start"], marks["vrdemo-play-end"]
+    left, top, width, height = canvas
+    displayed = with_canvas = 0
+    damage = None
+    for event in sorted(events, key=lambda e: e["ts"]):
+        if not start <= event["ts"] <= end:
+            continue
+        if event["name"] == "DirectRenderer::DrawFrame ProcessForOverlays":
+            damage = event["args"]["root_damage_rect"]
+        elif event["name"] == "Display::FrameDisplayed":
+            displayed += 1
+            if damage is not None:
+                x, y, w, h = (int(v) for v in damage.replace("x", " ").replace(",", " ").split())
+                if x < left + width and left < x + w and y < top + height and top < y + h:
+                    with_canvas += 1
+            damage = None
+    return displayed, with_canvas, (end - start) / 1e6
 
 
 def browser_cpu() -> dict[str, float] | None:
     """CPU seconds used so far by this process's Chromium processes, by kind (``renderer``:
     the page; ``gpu-process``: WebGL, which SwiftShader runs on its own threads, and the
-    compositing of the page), from /proc; None where there is no /proc."""
+    compositing of the page), and by thread (``renderer/CrRendererMain``, ``gpu-process/
+    VizCompositorTh``: /proc's names, cut to 15 characters, thread pools' numbers dropped),
+    from /proc; None where there is no /proc."""
     proc = Path("/proc")
     if not (proc / "self" / "stat").exists():
         return None
@@ -180,44 +235,59 @@ def browser_cpu() -> dict[str, float] | None:
             continue
         kind = next((a.split("=", 1)[1] for a in args if a.startswith("--type=")), "browser")
         used[kind] = used.get(kind, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+        for task in (proc / str(pid) / "task").iterdir():
+            try:
+                name = (task / "comm").read_text().strip().rstrip("0123456789").strip()
+                fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            thread = f"{kind}/{name}"
+            used[thread] = used.get(thread, 0.0) + (int(fields[11]) + int(fields[12])) / tick
     return used
 
 
 def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) -> None:
-    """Table 2: each arm ``repeat`` times, in turn (the load drifts); frames per second of
-    wall time, and the CPU time Chromium spent per frame drawn (steadier than any rate on a
-    shared machine: it says what 30 frames a second cost)."""
+    """Table 2: each arm ``repeat`` times, in turn (the load drifts). Frames presented: the
+    display compositor's frames that drew a new picture into the canvas (Chromium's tracing);
+    the replay's frames asked for and drawn by the view (the page's counts); the CPU time
+    Chromium spent per frame presented, from /proc (steadier than any rate on a shared
+    machine: it says what 30 frames a second cost)."""
     runs: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(PLAY_ARMS))}
     for _ in range(repeat):
-        for arm, ((width, height), adaptive) in enumerate(PLAY_ARMS):
+        for arm, ((width, height), query) in enumerate(PLAY_ARMS):
             page = browser.new_page(viewport={"width": width, "height": height})
-            page.goto(url)
+            page.goto(url + query)
             page.wait_for_function(
                 "window.studio && window.studio.ready && studio.stats.firstFrameMs !== null",
                 timeout=60_000,
             )
-            page.evaluate(f"studio.state.adaptive = {str(adaptive).lower()}")
+            browser.start_tracing(page=page, categories=TRACED)
             before = browser_cpu()
-            shown, drawn, ticks, scale, frames = page.evaluate(PLAY, seconds)
+            got = page.evaluate(PLAY, seconds)
             after = browser_cpu()
-            page.wait_for_function("studio.stats.scale === 1")
-            canvas = page.evaluate("[studio.view.canvas.width, studio.view.canvas.height]")
+            trace = trace_events(browser.stop_tracing())
+            displayed, with_canvas, elapsed = presented(trace, got["canvas"])
             cpu = None
-            if before is not None and after is not None and frames:
-                cpu = {k: 1000 * (after[k] - before.get(k, 0.0)) / frames for k in after}
+            if before is not None and after is not None and with_canvas:
+                cpu = {k: 1000 * (after[k] - before.get(k, 0.0)) / with_canvas for k in after}
             runs[arm].append(
                 {
-                    "shown": shown,
-                    "drawn": drawn,
-                    "ticks": ticks,
-                    "scale": scale,
-                    "canvas": canvas,
+                    "presented": with_canvas / elapsed,
+                    "displayed": displayed / elapsed,
+                    "asked": got["asked"] / got["elapsed"],
+                    "drawn": got["frames"] / got["elapsed"],
+                    "ticks": got["ticks"] / got["elapsed"],
+                    "view": got["view"],
+                    "canvas": got["canvas"][2:],
+                    "filled": got["draws"]["pixels"]
+                    / max(1, got["frames"] * got["buffer"][0] * got["buffer"][1]),
+                    "partial": got["draws"]["partial"] / max(1, got["frames"]),
                     "cpu": cpu,
                 }
             )
             page.close()
     rows = []
-    for arm, ((width, height), adaptive) in enumerate(PLAY_ARMS):
+    for arm, ((width, height), query) in enumerate(PLAY_ARMS):
         got = runs[arm]
 
         def spread(name: str, got: list[dict[str, Any]] = got) -> str:
@@ -236,13 +306,18 @@ def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) ->
         rows.append(
             [
                 f"{width}x{height}",
-                "adaptive" if adaptive else "full only",
+                query or "(as it ships)",
+                got[0]["view"],
+                "whole frames" if "redraw=full" in query else "what moved",
                 f"{canvas[0]}x{canvas[1]}",
-                ",".join(f"{run['scale']:g}" for run in got),
-                spread("shown"),
+                spread("presented"),
+                f"{statistics.median(run['presented'] for run in got) / 30:.2f}",
+                f"{statistics.median(run['partial'] for run in got):.2f}",
+                f"{statistics.median(run['filled'] for run in got):.2f}",
                 spread("drawn"),
+                spread("asked"),
+                spread("displayed"),
                 spread("ticks"),
-                f"{statistics.median(run['shown'] for run in got) / 30:.2f}",
                 "-" if page_ms is None else f"{page_ms:.1f}",
                 "-" if gpu_ms is None else f"{gpu_ms:.1f}",
             ]
@@ -251,18 +326,44 @@ def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) ->
         f"playing {key} for {seconds:g} s, {repeat} runs of each (median (range)); {load()}",
         [
             "window",
-            "drawing",
-            "canvas (paused)",
-            "scale at the end",
-            "frames shown/s",
-            "frames drawn/s",
-            "animation frames/s (peer)",
-            "shown/30",
-            "CPU ms/frame: page",
+            "page",
+            "view",
+            "draws",
+            "canvas",
+            "presented/s",
+            "presented/30",
+            "partial draws",
+            "pixels filled",
+            "drawn/s",
+            "asked/s",
+            "display frames/s",
+            "animation frames/s",
+            "CPU ms/presented: page",
             "GPU process",
         ],
         rows,
     )
+    threads: dict[str, list[str]] = {}
+    for arm in range(len(PLAY_ARMS)):
+        cpus = [run["cpu"] for run in runs[arm] if run["cpu"]]
+        for name in {n for c in cpus for n in c if "/" in n}:
+            threads.setdefault(name, ["-"] * len(PLAY_ARMS))[arm] = (
+                f"{statistics.median(c.get(name, 0.0) for c in cpus):.2f}"
+            )
+    shown = sorted(
+        (row for row in threads.items() if max(float(v) for v in row[1] if v != "-") >= 0.1),
+        key=lambda row: -max(float(v) for v in row[1] if v != "-"),
+    )
+    table(
+        "where a presented frame's CPU goes: ms per frame presented, by Chromium thread",
+        ["thread", *(arm_name(arm) for arm in PLAY_ARMS)],
+        [[name, *values] for name, values in shown],
+    )
+
+
+def arm_name(arm: tuple[tuple[int, int], str]) -> str:
+    (width, height), query = arm
+    return f"{width}x{height} {query or '(as it ships)'}"
 
 
 # -- explanations -----------------------------------------------------------------------------

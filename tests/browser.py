@@ -37,24 +37,30 @@ def chromium() -> Iterator[Any]:
             browser.close()
 
 
-def canvas_is_drawn(page: Any, selector: str = "canvas") -> bool:
-    """Does the WebGL canvas show more than one colour (a blank canvas is one flat colour)?"""
-    return bool(
-        page.evaluate(
-            """(selector) => {
-                const canvas = document.querySelector(selector);
-                const probe = document.createElement("canvas");
-                probe.width = 64; probe.height = 48;
-                const ctx = probe.getContext("2d");
-                ctx.drawImage(canvas, 0, 0, 64, 48);
-                const data = ctx.getImageData(0, 0, 64, 48).data;
-                const colours = new Set();
-                for (let i = 0; i < data.length; i += 4) {
-                    const r = data[i] >> 4, g = data[i + 1] >> 4, b = data[i + 2] >> 4;
-                    colours.add(r * 256 + g * 16 + b);
-                }
-                return colours.size > 8;
-            }""",
-            selector,
-        )
-    )
+DRAWN = """(selector) => {
+    const canvas = document.querySelector(selector);
+    const probe = document.createElement("canvas");
+    probe.width = 64; probe.height = 48;
+    const ctx = probe.getContext("2d");
+    ctx.drawImage(canvas, 0, 0, 64, 48);
+    const data = ctx.getImageData(0, 0, 64, 48).data;
+    const colours = new Set();
+    for (let i = 0; i < data.length; i += 4) {
+        const r = data[i] >> 4, g = data[i + 1] >> 4, b = data[i + 2] >> 4;
+        colours.add(r * 256 + g * 16 + b);
+    }
+    return colours.size > 8;
+}"""
+
+
+def canvas_is_drawn(page: Any, selector: str = "canvas", timeout: float = 10_000) -> bool:
+    """Does the WebGL canvas show more than one colour (a blank canvas is one flat colour),
+    within ``timeout`` ms? (A canvas drawn by a worker shows its frame a display frame after
+    the worker drew it.)"""
+    try:
+        page.wait_for_function(DRAWN, arg=selector, timeout=timeout)
+    except Exception as error:  # Playwright's TimeoutError
+        if "Timeout" not in type(error).__name__:
+            raise
+        return False
+    return True

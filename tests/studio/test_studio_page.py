@@ -52,7 +52,7 @@ def test_the_studio_replays_queries_and_explains(browser: Any, studio: WebServer
     page.select_option("#filter-scenario", "")
     page.select_option("#filter-outcome", "")
     # Moving the slider moves the scene: the spatula is lifted by the end.
-    spatula = "studio.view.body('spatula').position.toArray()"
+    spatula = "studio.view.pose('spatula').then((pose) => pose.position)"
     pixels = "studio.view.canvas.toDataURL()"
     before, drawn = page.evaluate(spatula), page.evaluate(pixels)
     page.locator("#slider").fill("400")

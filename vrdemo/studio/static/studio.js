@@ -2,26 +2,28 @@
 // console whose answers open their explanations, and the paper's figures. The JSON API is
 // vrdemo/studio/app.py's; the 3D view is the web core's WorldView (vrdemo/web/static/js).
 
-import { WorldView, decodeFrame } from "/static/js/world.js";
+import { createView, epochNow, frameAt, playedTo } from "/static/js/world.js";
 
 const $ = (id) => document.getElementById(id);
-const view = new WorldView($("view"));
+// Where the replay is drawn: createView's choice (a worker where WebGL has a GPU, the page's
+// main thread where it is software), or `?draw=worker` / `?draw=main` (the tests compare the
+// two); `?redraw=full` draws whole frames (the bench's peer), not only what moved.
+const options = new URLSearchParams(window.location.search);
+const view = createView($("view"), { draw: options.get("draw"), partial: options.get("redraw") !== "full" });
+view.onerror = (error) => setStatus(`error: ${error.message}`);
 const state = {
   episodes: [], // /api/episodes
   selected: null, // the selected episode's key
-  replay: null, // {key, frames, times, particlesOf, duration}
+  replay: null, // {key, times, duration}: the frames themselves are the view's
   frame: 0,
   playing: false,
-  adaptive: true, // the drawing scale follows the browser's pace while playing
   events: [],
   marked: new Set(), // event IRIs the open explanation names
   rules: [],
   answers: null,
   explanation: null,
 };
-const stats = {
-  selectedAt: 0, firstFrameMs: null, played: 0, playStarted: 0, fps: 0, scale: 1,
-};
+const stats = { selectedAt: 0, firstFrameMs: null, played: 0, playStarted: 0, fps: 0 };
 window.studio = { view, state, stats, select, seek, seekTime, play, pause, runQuery, explain };
 
 // -- the API ---------------------------------------------------------------------------------
@@ -106,17 +108,6 @@ function renderEpisodes() {
 }
 
 // -- the replay ------------------------------------------------------------------------------
-function splitFrames(buffer) {
-  const frames = [];
-  for (let offset = 0; offset < buffer.byteLength;) {
-    const frame = decodeFrame(buffer, offset);
-    if (frame === null) throw new Error("the replay's frames do not decode");
-    frames.push(frame);
-    offset += frame.bytes;
-  }
-  return frames;
-}
-
 async function select(key, { seconds = 0 } = {}) {
   if (state.selected === key && state.replay) {
     seekTime(seconds);
@@ -131,41 +122,33 @@ async function select(key, { seconds = 0 } = {}) {
     row.classList.toggle("selected", row.dataset.key === key);
   }
   const base = `/api/episodes/${key}`;
-  let scene, buffer, events;
+  let scene, times, events;
   try {
     const [sceneResponse, framesResponse, eventsResponse] = await Promise.all([
       api(`${base}/scene`), api(`${base}/frames`), api(`${base}/events`),
     ]);
-    [scene, buffer, events] = await Promise.all([
-      sceneResponse.json(), framesResponse.arrayBuffer(), eventsResponse.json(),
-    ]);
+    [scene, events] = await Promise.all([sceneResponse.json(), eventsResponse.json()]);
+    const buffer = await framesResponse.arrayBuffer();
+    if (state.selected !== key) return; // another episode was chosen meanwhile
+    view.setScene(scene.scene);
+    ({ times } = await view.setReplay(buffer)); // decoded where it is drawn
   } catch (error) {
     if (state.selected === key) setStatus(`error: ${error.message || error}`);
     return;
   }
-  if (state.selected !== key) return; // another episode was chosen meanwhile
-  const frames = splitFrames(buffer);
-  // Particles are logged less often than poses: each frame shows the latest logged before it.
-  const particlesOf = new Int32Array(frames.length);
-  let latest = -1;
-  frames.forEach((frame, i) => {
-    if (frame.particles.length > 0) latest = i;
-    particlesOf[i] = latest;
-  });
-  const times = Float64Array.from(frames, (f) => f.t);
-  state.replay = { key, frames, times, particlesOf, duration: times[times.length - 1] || 0 };
+  if (state.selected !== key) return;
+  state.replay = { key, times, duration: times[times.length - 1] || 0 };
   const world = scene.world === "recorded" ? "" : ` (drawn in ${scene.world}: not recorded)`;
   state.events = events;
-  view.setScene(scene.scene);
-  $("slider").max = String(Math.max(0, frames.length - 1));
-  $("slider").disabled = $("play").disabled = frames.length === 0;
+  $("slider").max = String(Math.max(0, times.length - 1));
+  $("slider").disabled = $("play").disabled = times.length === 0;
   renderTimeline();
   const drawn = view.stats.drawn;
   seekTime(seconds);
   const waitForDraw = () => {
     if (view.stats.drawn > drawn) {
       stats.firstFrameMs = performance.now() - stats.selectedAt;
-      setStatus(`${key}: ${frames.length} frames, first drawn in `
+      setStatus(`${key}: ${times.length} frames, first drawn in `
         + `${stats.firstFrameMs.toFixed(0)} ms${world}`);
     } else {
       requestAnimationFrame(waitForDraw);
@@ -174,97 +157,62 @@ async function select(key, { seconds = 0 } = {}) {
   requestAnimationFrame(waitForDraw);
 }
 
-const NO_PARTICLES = new Float32Array(0);
-
+/** Show frame `index`: the view draws it, the slider, the clock and the timeline's cursor
+ *  show its instant. Playing stops (the slider, a click in the timeline, a chip). */
 function seek(index) {
   const replay = state.replay;
-  if (!replay || replay.frames.length === 0) return;
-  const i = Math.max(0, Math.min(replay.frames.length - 1, Math.round(index)));
-  const frame = replay.frames[i];
-  const cloud = replay.particlesOf[i];
-  view.applyFrame({
-    step: frame.step, t: frame.t, links: frame.links,
-    particles: cloud >= 0 ? replay.frames[cloud].particles : NO_PARTICLES,
-  });
-  state.frame = i;
-  $("slider").value = String(i);
-  $("clock").textContent = `t = ${frame.t.toFixed(2)} s / ${replay.duration.toFixed(2)} s`;
-  moveCursor(frame.t);
+  if (!replay || replay.times.length === 0) return;
+  const i = Math.max(0, Math.min(replay.times.length - 1, Math.round(index)));
+  if (state.playing) pause();
+  view.showFrame(i);
+  showControls(i);
 }
 
-function frameAt(seconds) {
-  const times = state.replay.times;
-  let low = 0;
-  let high = times.length - 1;
-  while (low < high) { // the last frame at or before the instant
-    const middle = (low + high + 1) >> 1;
-    if (times[middle] <= seconds + 1e-9) low = middle; else high = middle - 1;
-  }
-  return low;
+function showControls(i) {
+  const replay = state.replay;
+  const t = replay.times[i];
+  state.frame = i;
+  $("slider").value = String(i);
+  $("clock").textContent = `t = ${t.toFixed(2)} s / ${replay.duration.toFixed(2)} s`;
+  moveCursor(t);
 }
 
 function seekTime(seconds) {
-  if (state.replay) seek(frameAt(seconds));
+  if (state.replay) seek(frameAt(state.replay.times, seconds));
 }
 
-// While playing, a browser that cannot draw the recorded 30 frames a second (software WebGL,
-// a slow or busy machine) draws at a lower resolution, a step a second until it keeps up, and
-// sharper again, a step every two seconds, while it has time to spare (animation frames at
-// nearly twice the recorded rate: a step up doubles the pixels). Pausing draws sharp again.
-// WorldView draws one pixel per CSS pixel; the steps divide that.
-const PLAY_RATE = 30;
-const SCALES = [1, 0.7, 0.5, 0.35, 0.25];
-const BEHIND = 0.8 * PLAY_RATE; // animation frames a second below which a step down
-const SPARE = 1.8 * PLAY_RATE; // and above which, two seconds running, a step up
-
-function setScale(index) {
-  stats.scale = SCALES[index];
-  view.renderer.setPixelRatio(SCALES[index]);
-  view.resize();
-}
-
+// Playing: the view draws each frame the clock has reached (in a worker, at its own animation
+// frames, whatever this thread is doing), and the page's controls follow the same clock at
+// the page's animation frames: both pick the frame of the same instant. A browser that
+// cannot keep up skips frames and never slows the replay down.
 function play() {
   const replay = state.replay;
   if (!replay || state.playing) return;
-  if (state.frame >= replay.frames.length - 1) seek(0);
+  if (state.frame >= replay.times.length - 1) seek(0);
   state.playing = true;
   $("play").textContent = "⏸";
-  const startWall = performance.now();
-  const startSim = replay.times[state.frame];
+  const clock = { from: replay.times[state.frame], since: epochNow() };
+  view.play(clock);
   stats.played = 0;
-  stats.playStarted = startWall;
-  let scale = 0;
-  let spare = 0; // seconds running with time to spare
-  let windowStart = startWall;
-  let windowTicks = 0;
+  stats.playStarted = performance.now();
   const tick = (now) => {
     if (!state.playing || state.replay !== replay) return;
-    const target = frameAt(startSim + (now - startWall) / 1000);
+    const target = frameAt(replay.times, playedTo(clock, epochNow(now)));
     if (target !== state.frame) {
-      seek(target);
-      view.render(); // in this animation frame, not the next
+      showControls(target);
       stats.played += 1;
       stats.fps = (1000 * stats.played) / Math.max(1, now - stats.playStarted);
     }
-    windowTicks += 1;
-    if (state.adaptive && now - windowStart > 1000) { // once a second
-      const rate = (1000 * windowTicks) / (now - windowStart);
-      spare = rate > SPARE ? spare + 1 : 0;
-      if (rate < BEHIND && scale < SCALES.length - 1) setScale((scale += 1));
-      else if (spare >= 2 && scale > 0) { setScale((scale -= 1)); spare = 0; }
-      windowStart = now;
-      windowTicks = 0;
-    }
-    if (target >= replay.frames.length - 1) pause();
+    if (target >= replay.times.length - 1) pause();
     else requestAnimationFrame(tick);
   };
   requestAnimationFrame(tick);
 }
 
 function pause() {
+  if (state.playing) view.pause(state.frame); // the frame the controls show
   state.playing = false;
   $("play").textContent = "▶";
-  if (stats.scale !== 1) setScale(0);
 }
 
 // -- the timeline ----------------------------------------------------------------------------
