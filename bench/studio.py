@@ -2,7 +2,7 @@
 explanation costs against the query it explains.
 
     python bench/studio.py [--data data/sample] [--repeat 3] [--play-seconds 5]
-                           [--only browser|play|explain]
+                           [--only browser|play|explain] [--trace]
 
 Table 1, choosing an episode (headless Chromium, Playwright, the studio served in this
 process): the time from the click on an episode's row to its first drawn frame (the page's
@@ -60,7 +60,9 @@ def table(title: str, header: list[str], rows: list[list[str]]) -> None:
 
 
 # -- the browser ------------------------------------------------------------------------------
-def bench_browser(data: Path, play_seconds: float, repeat: int, choosing: bool = True) -> None:
+def bench_browser(
+    data: Path, play_seconds: float, repeat: int, choosing: bool = True, stages: bool = False
+) -> None:
     from browser import CHROMIUM, CHROMIUM_ARGS
     from playwright.sync_api import sync_playwright
 
@@ -82,6 +84,8 @@ def bench_browser(data: Path, play_seconds: float, repeat: int, choosing: bool =
         key = keys[0]
         seconds = min(play_seconds, studio.data.episode(key).meta.sim_seconds - 1)
         bench_play(browser, server.url, key, seconds, repeat)
+        if stages:
+            bench_stages(browser, server.url, key, seconds)
         browser.close()
 
 
@@ -361,6 +365,92 @@ def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) ->
     )
 
 
+STAGE_CATEGORIES = [
+    *TRACED,
+    "devtools.timeline",
+    "disabled-by-default-devtools.timeline",
+    "blink",
+    "cc",
+    "gpu",
+    "toplevel",
+]
+STAGES = [  # (what, Chromium's thread, its trace event)
+    (
+        "page: a main frame (scripts, style, layout, paint, commit)",
+        "CrRendererMain",
+        "ProxyMain::BeginMainFrame",
+    ),
+    (
+        "page: animation-frame scripts (the studio, three.js)",
+        "CrRendererMain",
+        "FireAnimationFrame",
+    ),
+    ("page: waiting for the canvas's pixels (readback)", "CrRendererMain", "GLES2::ReadPixels"),
+    ("worker: animation-frame scripts (three.js)", "DedicatedWorker thread", "FireAnimationFrame"),
+    (
+        "worker: the canvas's pixels, read back and copied",
+        "DedicatedWorker thread",
+        "WebGLRenderingContextBase::CopyRenderingResultsFromDrawingBufferToResource",
+    ),
+    ("GPU process: WebGL's commands run (SwiftShader)", "CrGpuMain", "CommandBuffer::Flush"),
+    (
+        "GPU process: the display compositor draws the page",
+        "VizCompositorThread",
+        "Display::DrawAndSwap",
+    ),
+]
+"""Where a frame's time goes, stage by stage: each a trace event on its thread."""
+
+
+def bench_stages(browser: Any, url: str, key: str, seconds: float) -> None:
+    """Table 2b (``--trace``): each arm played once more under Chromium's tracing with the
+    categories that time each stage of a frame; per frame presented, each stage's wall time
+    (waits included) and its thread's CPU time. Tracing this much costs time of its own: the
+    rates of Table 2 are measured without it."""
+    columns: list[list[str]] = []
+    for (width, height), query in PLAY_ARMS:
+        page = browser.new_page(viewport={"width": width, "height": height})
+        page.goto(url + query)
+        page.wait_for_function(
+            "window.studio && window.studio.ready && studio.stats.firstFrameMs !== null",
+            timeout=60_000,
+        )
+        browser.start_tracing(page=page, categories=STAGE_CATEGORIES)
+        got = page.evaluate(PLAY, seconds)
+        events = trace_events(browser.stop_tracing())
+        page.close()
+        _, frames, _ = presented(events, got["canvas"])
+        threads = {
+            (e["pid"], e["tid"]): e["args"]["name"]
+            for e in events
+            if e.get("ph") == "M" and e["name"] == "thread_name"
+        }
+        marks = {e["name"]: e["ts"] for e in events if e["name"].startswith("vrdemo-play-")}
+        column = [f"{frames}"]
+        for _, thread, name in STAGES:
+            found = [
+                e
+                for e in events
+                if e["name"] == name
+                and e.get("ph") == "X"
+                and threads.get((e["pid"], e["tid"])) == thread
+                and marks["vrdemo-play-start"] <= e["ts"] <= marks["vrdemo-play-end"]
+            ]
+            wall = sum(e.get("dur", 0) for e in found) / 1000 / max(1, frames)
+            cpu = sum(e.get("tdur", 0) for e in found) / 1000 / max(1, frames)
+            column.append(f"{wall:.1f} / {cpu:.1f}" if found else "-")
+        columns.append(column)
+    rows = [
+        [what, *(column[i] for column in columns)]
+        for i, what in enumerate(["frames presented (traced)", *(s[0] for s in STAGES)])
+    ]
+    table(
+        f"where a frame's time goes, traced: ms per frame presented, wall / CPU; {load()}",
+        ["stage", *(arm_name(arm) for arm in PLAY_ARMS)],
+        rows,
+    )
+
+
 def arm_name(arm: tuple[tuple[int, int], str]) -> str:
     (width, height), query = arm
     return f"{width}x{height} {query or '(as it ships)'}"
@@ -453,12 +543,21 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--play-seconds", type=float, default=5.0)
     parser.add_argument("--only", choices=["browser", "play", "explain"])
+    parser.add_argument(
+        "--trace", action="store_true", help="and where a played frame's time goes (tracing)"
+    )
     args = parser.parse_args()
     print(f"bench/studio.py over {args.data}; {load()}")
     if args.only in (None, "explain"):
         bench_explain(args.data, args.repeat)
     if args.only in (None, "browser", "play"):
-        bench_browser(args.data, args.play_seconds, args.repeat, choosing=args.only != "play")
+        bench_browser(
+            args.data,
+            args.play_seconds,
+            args.repeat,
+            choosing=args.only != "play",
+            stages=args.trace,
+        )
 
 
 if __name__ == "__main__":
