@@ -174,6 +174,19 @@ things moved); drawn in a worker (OffscreenCanvas); and the peer, whole frames o
 thread, as the studio drew before."""
 
 
+def open_arm(browser: Any, url: str, arm: tuple[tuple[int, int], str]) -> Any:
+    """A page of the studio in an arm's window and with its query string, its first episode
+    drawn."""
+    (width, height), query = arm
+    page = browser.new_page(viewport={"width": width, "height": height})
+    page.goto(url + query)
+    page.wait_for_function(
+        "window.studio && window.studio.ready && studio.stats.firstFrameMs !== null",
+        timeout=60_000,
+    )
+    return page
+
+
 def trace_events(trace: bytes) -> list[dict[str, Any]]:
     data = json.loads(trace)
     return data["traceEvents"] if isinstance(data, dict) else data
@@ -258,13 +271,8 @@ def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) ->
     machine: it says what 30 frames a second cost)."""
     runs: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(PLAY_ARMS))}
     for _ in range(repeat):
-        for arm, ((width, height), query) in enumerate(PLAY_ARMS):
-            page = browser.new_page(viewport={"width": width, "height": height})
-            page.goto(url + query)
-            page.wait_for_function(
-                "window.studio && window.studio.ready && studio.stats.firstFrameMs !== null",
-                timeout=60_000,
-            )
+        for arm, played in enumerate(PLAY_ARMS):
+            page = open_arm(browser, url, played)
             browser.start_tracing(page=page, categories=TRACED)
             before = browser_cpu()
             got = page.evaluate(PLAY, seconds)
@@ -406,15 +414,10 @@ def bench_stages(browser: Any, url: str, key: str, seconds: float) -> None:
     """Table 2b (``--trace``): each arm played once more under Chromium's tracing with the
     categories that time each stage of a frame; per frame presented, each stage's wall time
     (waits included) and its thread's CPU time. Tracing this much costs time of its own: the
-    rates of Table 2 are measured without it."""
+    rates of Table 2 are measured with only the few events their count needs."""
     columns: list[list[str]] = []
-    for (width, height), query in PLAY_ARMS:
-        page = browser.new_page(viewport={"width": width, "height": height})
-        page.goto(url + query)
-        page.wait_for_function(
-            "window.studio && window.studio.ready && studio.stats.firstFrameMs !== null",
-            timeout=60_000,
-        )
+    for arm in PLAY_ARMS:
+        page = open_arm(browser, url, arm)
         browser.start_tracing(page=page, categories=STAGE_CATEGORIES)
         got = page.evaluate(PLAY, seconds)
         events = trace_events(browser.stop_tracing())
