@@ -515,22 +515,36 @@ class Planner:
         return predicate.kind == USER and predicate.is_facts()
 
     def greedy(self, run: list[Term], bound: set[Var], ordered: bool, tail: set[Var]) -> list[Step]:
+        """Goals that may move, cheapest estimated first. A goal's step depends only on which
+        of its variables are bound, so each is planned once per such set (a negation or an
+        aggregate plans its whole body: re-planning it at every choice was most of the cost
+        of planning)."""
         steps: list[Step] = []
-        left = list(run)
+        left = list(enumerate(run))
+        goal_vars = [variables(goal) for goal in run]
+        tried: dict[tuple[int, frozenset[Var]], Step | NotSetwise] = {}
         while left:
             best: tuple[float, int, Step] | None = None
-            for k, goal in enumerate(left):
-                try:
-                    step = self.step(goal, set(bound), ordered, set())
-                except NotSetwise:
+            for k, (n, goal) in enumerate(left):
+                key = (n, frozenset(v for v in goal_vars[n] if v in bound))
+                step = tried.get(key)
+                if step is None:
+                    try:
+                        step = self.step(goal, set(bound), ordered, set())
+                    except NotSetwise as why:
+                        step = why
+                    tried[key] = step
+                if isinstance(step, NotSetwise):
                     continue  # not yet: too little bound
-                if step.kind == "test":
-                    best = (-1.0, k, step)  # a test whose variables are bound: at once
+                if step.kind == "test" and step.goal[0] not in ALLEN:
+                    best = (-1.0, k, step)  # a comparison whose variables are bound: at once
                     break
+                # An Allen relation reads two intervals: a look-up that binds nothing and
+                # keeps fewer rows (a type check) goes before it.
                 if best is None or step.cost < best[0]:
                     best = (step.cost, k, step)
             if best is None:  # nothing can run: the first as written (it says why)
-                best = (0.0, 0, self.step(left[0], bound, ordered, set()))
+                best = (0.0, 0, self.step(left[0][1], bound, ordered, set()))
             _, k, step = best
             del left[k]
             steps.append(step)

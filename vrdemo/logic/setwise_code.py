@@ -46,6 +46,8 @@ pipeline is cut into stages whose rows are kept in a list."""
 
 BREAKS = {"batch", "call", "not", "aggregate"}
 
+MISS = object()  # not in a memo yet
+
 
 def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
     """Generate, compile and register ``plan.run`` (an if-then-else has its own)."""
@@ -56,6 +58,7 @@ def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
     filename = f"<setwise {plan.label} #{plan.id}>"
     namespace: dict[str, Any] = {
         "NOTHING": NOTHING,
+        "MISS": MISS,
         "EK": exact_key,
         "evaluate": evaluate,
         "PrologError": PrologError,
@@ -86,8 +89,10 @@ class PlanWriter(SourceWriter):
         for clause in self.plan.clauses:
             self.clause(clause)
         self.emit(1, "return OUT")
-        if self.uses_interval:  # the program's resolver of events' intervals, once a run
+        if self.uses_interval:  # the program's resolver of events' intervals, once a run,
+            # and the intervals resolved in this query (a dict probe, not two calls, a test)
             self.lines.insert(1, f"    IV = {self.const(self.planner.interval)}()")
+            self.lines.insert(2, "    IVM = M.setdefault('intervals', {})")
         return "\n".join(self.lines)
 
     # -- a clause ----------------------------------------------------------------------------
@@ -255,10 +260,10 @@ class PlanWriter(SourceWriter):
         a, b = (self.expr(x) for x in step.args)
         ia, ib = self.fresh("ia"), self.fresh("ib")
         self.uses_interval = True
-        self.emit(self.indent, f"{ia} = IV({a})")
-        self.emit(self.indent, f"if {ia} is None: continue")
-        self.emit(self.indent, f"{ib} = IV({b})")
-        self.emit(self.indent, f"if {ib} is None: continue")
+        for name, event in ((ia, a), (ib, b)):
+            self.emit(self.indent, f"{name} = IVM.get({event}, MISS)")
+            self.emit(self.indent, f"if {name} is MISS: {name} = IVM[{event}] = IV({event})")
+            self.emit(self.indent, f"if {name} is None: continue")
         check = f"{self.const(test)}({ia}[0], {ia}[1], {ib}[0], {ib}[1])"
         self.emit(self.indent, f"if not {check}: continue")
 
