@@ -274,6 +274,32 @@ class IndividualOf(StoreRelation):
             pattern, key, store.classes_of, store.individuals_of, store.individual_pairs
         )
 
+    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Index | None:
+        """A class test with the class written, ``rdfs_individual_of(X, knowrob:'Hand')``
+        with X bound: a probe of the class's individuals (a semi-join), not the classes of
+        each X."""
+        if pattern == (True, True) and 1 in fixed and 0 not in fixed:
+            return self.members(fixed[1]), SUBJECT_TYPES
+        return None
+
+    def prober(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Prober:
+        if pattern == (True, True) and 1 in fixed and 0 not in fixed:
+            members, c, lookup = self.members(fixed[1]), fixed[1], self.lookup
+
+            def member(i: Term) -> Answers:
+                if type(i) in NAME_TYPES:
+                    return members.get(i, NOTHING)
+                return lookup(pattern, (i, c))
+
+            return member
+        return super().prober(pattern, fixed)
+
+    def members(self, c: Term) -> Rows:
+        """The individuals of ``c`` (as rdfs_individual_of/2 counts them), each → ``((),)``."""
+        return self.kept(
+            ("members", object_key(c)), lambda: dict.fromkeys(self.store.individuals_of(c), ONE)
+        )
+
     def estimate(self, pattern: Pattern, fixed: Mapping[int, Term] | None = None) -> float:
         if pattern == (False, True):
             c = (fixed or {}).get(1)
@@ -282,8 +308,12 @@ class IndividualOf(StoreRelation):
             return max(1.0, self.store.count(RDF_TYPE) / 10)
         if pattern == (True, False):
             return 4.0
-        if pattern == (True, True):
-            return 1.0
+        if pattern == (True, True):  # a class test: the share of typed things it keeps
+            c = (fixed or {}).get(1)
+            if c is None:
+                return 1.0
+            typed = max(1, len(self.store.subject_index(RDF_TYPE)))
+            return min(1.0, len(self.members(c)) / typed)
         return float(self.store.count(RDF_TYPE)) * 4
 
 
