@@ -215,6 +215,36 @@ def test_explain_plan_names_the_evaluator_of_every_predicate() -> None:
     assert "out_count/2: inlined" in text
 
 
+def test_the_part_of_a_negation_that_one_key_decides_is_shared() -> None:
+    # For every (X, Y), \+ (edge(X, V), edge(V, W), red(W), W @< Y): the join from X is the
+    # same for every Y of that X, and the red W below Y the same for every X of that Y; one of
+    # them runs once per distinct value (a "shared" call), the rest per key.
+    program = Program.from_text(
+        GRAPH + "far(X, Y) :- edge(X, _), edge(_, Y), \\+ (edge(X, V), edge(V, W), red(W), W @< Y)."
+    )
+    text = program.explain("far(X, Y)")
+    negation = text[text.index("\\+ edge(X,V)") :]
+    assert "[shared, once per distinct " in negation
+    assert "\nshared " in negation
+    assert program.ask("far(X, Y)") == top_down(program, "far(X, Y)")
+
+
+GRAPH = "".join(f"edge(n{i}, n{j}).\n" for i in range(30) for j in range(i + 1, i + 4))
+GRAPH += "".join(f"red(n{i}).\n" for i in range(0, 30, 10))
+
+
+def test_a_shared_part_keeps_the_written_order_where_order_shows() -> None:
+    program = Program.from_text(
+        GRAPH + "later(X, Y, L) :- edge(X, Y), findall(W, (edge(X, V), edge(V, W), W @> n2, "
+        "W @< n7, W @> Y), L).\nfirst(X, Y, L) :- edge(X, Y), findall(W, (Y @< n5, "
+        "edge(X, V), edge(V, W), W @> n2, W @< n7), L)."
+    )
+    assert "shared" in program.explain("later(X, Y, L)")  # the shared goals come first
+    assert "shared" not in program.explain("first(X, Y, L)")  # W @> Y first: not moved
+    for query in ("later(X, Y, L)", "first(X, Y, L)"):
+        assert program.ask(query) == top_down(program, query)
+
+
 # -- generated programs --------------------------------------------------------------------
 NODES = ["a", "b", "c", "d"]
 fact_rows = st.lists(st.tuples(st.sampled_from(NODES), st.sampled_from(NODES)), max_size=10)
@@ -243,6 +273,15 @@ GOALS = [
     "findall(W, e(X, W), L)",
     "Y = b",
     "K2 is N + 1",
+    # correlated on two keys: a part that one of them decides may be shared
+    "\\+ ( e(X, V), e(V, W), W == Y )",
+    "aggregate_all(count, (e(Y, V), n(V, K), n(X, K)), C)",
+    "findall(V-K, (e(X, V), n(V, K), e(V, Y)), L)",
+    "( e(X, V), e(V, Y) -> W = V ; W = none )",
+    # disjunctions written in place: branches of loops and tests, under a negation too
+    "( e(Y, V), V \\== X ; V = Y ), n(V, _)",
+    "\\+ ( e(Y, X) ; e(X, X) )",
+    "( e(Y, Z), e(Z, X) ; fail ; e(Z, Y) )",
 ]
 
 
@@ -260,16 +299,26 @@ def programs(draw: Any) -> tuple[str, str]:
     return facts + rule, f"r({head_vars})"
 
 
-@given(programs())
+@given(programs(), st.booleans())
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_generated_rule_bodies_give_the_answers_of_the_top_down_engine(
-    case: tuple[str, str],
+    case: tuple[str, str], split: bool
 ) -> None:
     text, query = case
     program = Program.from_text(text)
     expected = outcome(lambda: top_down(program, query))
-    assert outcome(lambda: program.ask(query)) == expected
-    assert outcome(lambda: list(program.solve(query))) == expected  # called by the engine
+    with always_split(split):  # tiny facts: the estimates alone would rarely split
+        assert outcome(lambda: program.ask(query)) == expected
+        assert outcome(lambda: list(program.solve(query))) == expected  # called by the engine
+
+
+def always_split(force: bool) -> Any:
+    """Every split the analysis can make taken (or as the estimates decide)."""
+    from unittest import mock
+
+    from vrdemo.logic import setwise as module
+
+    return mock.patch.object(module, "SPLIT_GAIN", 1e12 if force else module.SPLIT_GAIN)
 
 
 # -- generated programs over generated RDF graphs ---------------------------------------------
@@ -301,11 +350,14 @@ RDF_GOALS = [
     "( rdf_has(Y, x:w, V), V > 1 -> true ; V = 0 )",
     "\\+ ( rdf_has(Y, x:p, V), rdfs_individual_of(V, x:D) )",
     "( rdf_has(Y, x:p, Z) ; rdf_has(Z, x:q, Y) )",
+    "\\+ ( rdf_has(X, x:q, V), rdfs_individual_of(V, x:C), rdf_has(V, x:p, Y) )",
+    "aggregate_all(count, (rdf_has(Y, x:p, V), rdfs_individual_of(V, x:Top), V \\== X), K)",
+    "( rdfs_individual_of(Y, x:C) ; rdfs_individual_of(Y, x:D) )",
 ]
 
 
 @st.composite
-def graph_programs(draw: Any) -> tuple[str, str, str]:
+def graph_programs(draw: Any) -> tuple[str, str, str, bool]:
     lines = [
         "@prefix x: <http://x.org/#> .",
         "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .",
@@ -319,17 +371,17 @@ def graph_programs(draw: Any) -> tuple[str, str, str]:
     rules = (
         f":- prefix(x, 'http://x.org/#').\nr({head}) :- rdf_has(X, x:p, Y), {', '.join(body)}.\n"
     )
-    return "\n".join(lines) + "\n", rules, f"r({head})"
+    return "\n".join(lines) + "\n", rules, f"r({head})", draw(st.booleans())
 
 
 @given(graph_programs())
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_generated_rule_bodies_over_generated_graphs(
-    tmp_path_factory: pytest.TempPathFactory, case: tuple[str, str, str]
+    tmp_path_factory: pytest.TempPathFactory, case: tuple[str, str, str, bool]
 ) -> None:
     from vrdemo.kb import KnowledgeBase
 
-    graph, rules, query = case
+    graph, rules, query, split = case
     path = tmp_path_factory.mktemp("graph") / "graph.ttl"
     path.write_text(graph)
     kb = KnowledgeBase()
@@ -337,5 +389,6 @@ def test_generated_rule_bodies_over_generated_graphs(
     kb.program.consult_text(rules, "r.dl")
     program = kb.program
     expected = outcome(lambda: top_down(program, query))
-    assert outcome(lambda: program.ask(query)) == expected
-    assert outcome(lambda: list(program.solve(query))) == expected
+    with always_split(split):
+        assert outcome(lambda: program.ask(query)) == expected
+        assert outcome(lambda: list(program.solve(query))) == expected

@@ -46,6 +46,8 @@ def column(values: tuple[Term, ...]) -> tuple[tuple[Term, ...], ...]:
 class StoreRelation(Relation):
     """A relation over the knowledge base's current store, with its answer tuples kept."""
 
+    distinct = True  # a triple holds or not; a class has an individual or not
+
     def __init__(self, store: RdfStore) -> None:
         self.store = store
         self.made: dict[Any, Any] = {}

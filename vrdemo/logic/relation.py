@@ -86,6 +86,10 @@ class Relation:
     batched = False
     """Whether :meth:`lookup_batch` is cheaper than its keys' lookups one by one (a DuckDB
     query for all of them): evaluators then gather a query's keys before asking."""
+    distinct = False
+    """Whether a lookup with every argument bound answers at most once (the relation is a
+    set of tuples, as a store of triples is): such a lookup is a filter that an evaluator may
+    move to where its arguments are bound without changing the order of any answers."""
 
     @property
     def indicator(self) -> str:
@@ -245,6 +249,14 @@ class FactRelation(Relation):
         self.arity = arity
         self.rows = [tuple(row) for row in rows]
         self.indexes: dict[Pattern, dict[Any, list[tuple[Term, ...]]]] = {}
+        self.unique: bool | None = None  # no fact written twice (`distinct`), once known
+
+    @property
+    def distinct(self) -> bool:  # type: ignore[override]
+        """No fact written twice (then a lookup of a whole fact answers at most once)."""
+        if self.unique is None:
+            self.unique = len({exact_key(row) for row in self.rows}) == len(self.rows)
+        return self.unique
 
     def estimate(self, pattern: Pattern, fixed: Mapping[int, Term] | None = None) -> float:
         if not any(pattern):

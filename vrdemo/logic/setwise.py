@@ -53,7 +53,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import suppress
 from functools import partial
-from itertools import count
+from itertools import combinations, count
 from typing import Any
 
 from vrdemo.logic.aggregate import aggregate_spec
@@ -183,7 +183,8 @@ class Step:
         cost: float = 1.0,
         raises: bool = True,
     ) -> None:
-        self.kind = kind  # lookup, batch, call, not, aggregate, test, is, unify, det, gen, fail
+        self.kind = kind  # lookup, batch, call, union, not, aggregate, test, is, unify, det,
+        # gen, fail
         self.goal = goal
         self.loc = loc
         self.args = args
@@ -375,8 +376,9 @@ class Planner:
                 elif type(arg) is tuple and not is_ground(arg):
                     raise NotSetwise(f"head argument {format_term(arg)} is a term with variables")
         goals = self.flatten(goals)
+        inputs = [v for v in variables(list(head)) if v in bound]
         try:
-            steps = self.order(goals, bound, ordered, set(variables(list(head))))
+            steps = self.body(goals, inputs, bound, ordered, set(variables(list(head))))
         except NotSetwise as why:
             if str(why).startswith("in "):
                 raise
@@ -448,6 +450,82 @@ class Planner:
         finally:
             self.stack.pop()
 
+    # -- sharing what does not depend on every key ------------------------------------------
+    def body(
+        self, goals: list[Term], inputs: list[Var], bound: set[Var], ordered: bool, tail: set[Var]
+    ) -> list[Step]:
+        """The steps of a clause's body, ``bound`` updated with what they bind: nested loops
+        per key, or, when the estimates say it is cheaper, the part of the body that does not
+        depend on some of the keys' values first, shared (see :meth:`split`)."""
+        nested_bound = set(bound)
+        nested = self.order(goals, nested_bound, ordered, tail)
+        split = self.split(goals, inputs, bound, ordered, tail, rows_read(nested))
+        if split is None:
+            bound |= nested_bound
+            return nested
+        steps, split_bound = split
+        bound |= split_bound
+        return steps
+
+    def split(
+        self,
+        goals: list[Term],
+        inputs: list[Var],
+        bound: set[Var],
+        ordered: bool,
+        tail: set[Var],
+        nested_cost: float,
+    ) -> tuple[list[Step], set[Var]] | None:
+        """Decorrelation: the goals that use none of the inputs ``T`` (for some subset ``T``),
+        planned as a call of their own with the other inputs ``S``, so that keys that share
+        their values of ``S`` share its answers (one batch of the distinct ``S``, its answers
+        kept for the query), then the goals that use ``T`` over those answers. In
+        ``\\+ (grasp(Ep, G, Bottle, _, _), comp_duringI(C, G))`` over every contact ``C``
+        of every episode, the bottle's grasps are found once per episode, not once per
+        contact. The split keeps the written order where order shows (the shared goals must
+        then come first as written) and moves only goals that may move. None when no split
+        is estimated to read fewer rows than the nested loops."""
+        if not inputs or len(goals) < 2:
+            return None
+        best: tuple[float, list[Term], list[Term], list[Var], list[Var]] | None = None
+        for shared_inputs in subsets(inputs):
+            correlated = set(inputs) - set(shared_inputs)
+            first = [g for g in goals if not correlated & set(variables(g))]
+            rest = [g for g in goals if correlated & set(variables(g))]
+            if not first or not rest:
+                continue
+            in_order = goals[: len(first)] == first
+            if not in_order and (ordered or not all(self.movable(g) for g in goals)):
+                continue
+            known = set(shared_inputs) | (bound - set(inputs))
+            try:
+                first_steps = self.order(first, known, ordered, set(variables(rest)) | tail)
+                used = set(variables(rest)) | tail
+                outputs = [v for v in variables(first) if v in known and v in used]
+                outputs = [v for v in outputs if v not in shared_inputs and v not in bound]
+                after = bound | set(outputs)
+                rest_steps = self.order(rest, after, ordered, tail)
+            except NotSetwise:
+                continue
+            answers = product(s.cost for s in first_steps)
+            cost = SHARED_SHARE * rows_read(first_steps) + 1 + rows_read(rest_steps, answers)
+            if best is None or cost < best[0]:
+                best = (cost, first, rest, shared_inputs, outputs)
+        if best is None or best[0] > SPLIT_GAIN * nested_cost:
+            return None
+        _, first, rest, shared_inputs, outputs = best
+        conjunction = first[-1]
+        for goal in reversed(first[:-1]):
+            conjunction = (",", goal, conjunction)
+        plan = self.anonymous_plan("shared", shared_inputs, outputs, [first], ordered, conjunction)
+        args = (*shared_inputs, *outputs)
+        known = bound | set(outputs)
+        raises = any(step.raises for clause in plan.clauses for step in clause.steps)
+        call = Step(
+            "call", conjunction, None, args, (plan, args, set(bound)), plan.estimate, raises
+        )
+        return [call, *self.order(rest, known, ordered, tail)], known
+
     # -- ordering --------------------------------------------------------------------------
     def order(
         self, goals: list[Term], bound: set[Var], ordered: bool, tail: set[Var]
@@ -457,6 +535,7 @@ class Planner:
         answers, cheapest first, a comparison as soon as its variables are bound."""
         steps: list[Step] = []
         pending: list[Term] = []  # unifications waiting for one side to be bound
+        initial = set(bound)
         i = 0
         while i < len(goals):
             run: list[Term] = []
@@ -484,7 +563,7 @@ class Planner:
                     steps.append(step)
         if pending:
             self.step(pending[0], bound, ordered, tail)  # raises: says which and why
-        return steps
+        return hoist_filters(steps, initial)
 
     def either_side_bound(self, goal: Term, bound: set[Var]) -> bool:
         _, (left, right) = functor(unlocated(goal)[0])
@@ -591,8 +670,10 @@ class Planner:
         if key in GENERATORS and (predicate.kind == NONDET or is_library(predicate)):
             return self.generator(bare, loc, args, bound, predicate, GENERATORS[key])
         if predicate.kind == DET and len(args) == 2 and name in ALLEN:
-            # the Allen relations (and other two-argument tests on bound values)
-            return self.test(bare, loc, args, bound, predicate, raises=True)
+            # the Allen relations: between events (their intervals, or none) nothing raises;
+            # a [Start, End] list may hold something that is not a number
+            lists = any(type(a) is tuple for a in args)
+            return self.test(bare, loc, args, bound, predicate, raises=lists)
         if predicate.kind == RELATION:
             return self.relation(bare, loc, args, bound, predicate)
         if predicate.kind == TABLED:
@@ -739,6 +820,12 @@ class Planner:
         if condition is None:
             outputs = [v for v in self.common_outputs(branches, inputs, later) if v in later]
             plan = self.anonymous_plan(";", inputs, outputs, branches, ordered, goal)
+            if all(inline_branch(clause) for clause in plan.clauses):
+                # nested loops, no batch: written in place, each branch's rows in turn
+                args = (*inputs, *outputs)
+                raises = any(step.raises for clause in plan.clauses for step in clause.steps)
+                data = (plan, args, bound.copy())
+                return Step("union", goal, loc, args, data, plan.estimate, raises)
         else:
             outputs = self.common_outputs([[condition, then], [otherwise]], inputs, later)
             outputs = [v for v in outputs if v in later]
@@ -854,6 +941,91 @@ class Planner:
             # negation, a condition) it stops, and all answers would not
             raise NotSetwise(f"{goal_text(goal)}: the upper bound is not an integer written")
         return Step("gen", goal, loc, args, (predicate, args, bound.copy()), 3.0, True)
+
+
+def hoist_filters(steps: list[Step], bound: set[Var]) -> list[Step]:
+    """Each filter moved up to where its variables are bound, past steps that raise nothing.
+
+    A filter binds nothing, raises nothing and keeps a row at most once (a comparison, a type
+    test, an Allen relation between events, a look-up with every argument bound in a relation
+    of distinct tuples): where it runs changes no answer and no answer's place, only the rows
+    the steps between read. (Past a step that may raise it could drop a row on which the
+    top-down engine meets the error.) ``bound``: what is bound before the first step."""
+    out: list[Step] = []
+    binders: list[set[Var]] = []  # what each step of out binds
+    known = set(bound)
+    for step in steps:
+        new = set(step.binds(known))
+        known |= new
+        place = len(out)
+        if not new and is_filter(step):
+            needs = set(variables(list(step.args)))
+            while place and not out[place - 1].raises and not needs & binders[place - 1]:
+                place -= 1
+        out.insert(place, step)
+        binders.insert(place, new)
+    return out
+
+
+INLINE_LOOPS = 6
+"""The most nested loops of a disjunction's branch written in place (deeper: a batch)."""
+
+
+def inline_branch(clause: ClausePlan) -> bool:
+    """Whether a disjunction's branch can be written in place of the disjunction: nested
+    loops over look-ups and tests, nothing that gathers a batch."""
+    loops = sum(1 for step in clause.steps if step.kind in ("lookup", "gen", "union"))
+    return loops <= INLINE_LOOPS and all(
+        step.kind not in ("batch", "call", "not", "aggregate") for step in clause.steps
+    )
+
+
+def is_filter(step: Step) -> bool:
+    if step.raises:
+        return False
+    if step.kind in ("test", "unify"):
+        return True
+    if step.kind == "lookup":
+        relation, _, _, chosen, _ = step.data
+        return all(chosen) and relation.distinct
+    return False
+
+
+SHARED_SHARE = 0.25
+"""The share of a shared part's rows a key pays: keys share the part's answers, assumed four
+keys to each distinct value of the inputs it uses (an episode's contacts, its grasps)."""
+
+SPLIT_GAIN = 0.7
+"""A split is taken when it is estimated to read at most this share of the nested loops'
+rows (its batch and memo cost something too)."""
+
+
+def rows_read(steps: list[Step], rows: float = 1.0) -> float:
+    """The rows a key's steps are estimated to read: each step's input rows, and the rows
+    that come out of the last."""
+    total = 0.0
+    for step in steps:
+        total += rows
+        rows *= step.cost
+    return total + rows
+
+
+def product(values: Iterator[float]) -> float:
+    result = 1.0
+    for value in values:
+        result *= value
+    return result
+
+
+def subsets(inputs: list[Var]) -> list[list[Var]]:
+    """The proper subsets of the inputs (the empty one included), largest first; for many
+    inputs, those that leave out one."""
+    if len(inputs) > 4:
+        return [[v for v in inputs if v is not left] for left in inputs]
+    found: list[list[Var]] = []
+    for size in range(len(inputs) - 1, -1, -1):
+        found.extend(list(c) for c in combinations(inputs, size))
+    return found
 
 
 def is_library(predicate: Predicate) -> bool:
@@ -1189,7 +1361,7 @@ def collect_plans(plan: PredicatePlan, found: dict[int, PredicatePlan]) -> None:
     parts = list(plan.choice) if plan.choice else []
     for clause in plan.clauses:
         for step in clause.steps:
-            if step.kind in ("call", "not", "aggregate"):
+            if step.kind in ("call", "union", "not", "aggregate"):
                 parts.append(step.data[0])
     for part in parts:
         if part is not None:
@@ -1207,10 +1379,18 @@ def describe(plan: PredicatePlan) -> list[str]:
     for n, clause in enumerate(plan.clauses, start=1):
         lines.append(f"  {n}. {clause.text}")
         for step in clause.steps:
+            if step.kind == "call" and step.data[0].name.startswith("shared "):
+                pattern = step.data[0].pattern
+                inputs = [a for a, given in zip(step.args, pattern, strict=True) if given]
+                keys = ", ".join(goal_text(a) for a in inputs)
+                once = f"once per distinct {keys}" if keys else "once per query"
+                lines.append(f"       {goal_text(step.goal)}  [shared, {once}]")
+                continue
             what = {
                 "lookup": "look-up",
                 "batch": "batched look-up",
                 "call": "call",
+                "union": "disjunction, in place",
                 "not": "negation",
                 "aggregate": "aggregate",
                 "test": "test",

@@ -47,6 +47,18 @@ pipeline is cut into stages whose rows are kept in a list."""
 BREAKS = {"batch", "call", "not", "aggregate"}
 
 MISS = object()  # not in a memo yet
+ONE = ((),)  # a loop of one turn
+
+
+def loops_of(step: Step) -> int:
+    """The nested loops a step writes (a disjunction in place: its deepest branch, the loop
+    of one turn around it, and the loop over its rows)."""
+    if step.kind in ("lookup", "gen"):
+        return 1
+    if step.kind == "union":
+        branches = step.data[0].clauses
+        return 2 + max(sum(loops_of(s) for s in clause.steps) for clause in branches)
+    return 0
 
 
 def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
@@ -59,6 +71,7 @@ def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
     namespace: dict[str, Any] = {
         "NOTHING": NOTHING,
         "MISS": MISS,
+        "ONE": ONE,
         "EK": exact_key,
         "evaluate": evaluate,
         "PrologError": PrologError,
@@ -110,7 +123,7 @@ class PlanWriter(SourceWriter):
         steps = clause.steps
         outputs = [a for a, given in zip(clause.head, pattern, strict=True) if not given]
         for n, step in enumerate(steps):
-            if step.kind in BREAKS or (step.kind in ("lookup", "gen") and self.loops >= MAX_LOOPS):
+            if step.kind in BREAKS or self.loops + loops_of(step) > MAX_LOOPS:
                 live = [
                     v for v in variables([s.goal for s in steps[n:]] + outputs) if v in self.names
                 ]
@@ -161,6 +174,28 @@ class PlanWriter(SourceWriter):
             source = f"({mapping}.get({key}, NOTHING) if {key}.__class__ in {types} else {source})"
         self.comment(step)
         self.loop(source, [a for i, a in enumerate(args) if not chosen[i]])
+
+    def step_union(self, step: Step) -> None:
+        """A disjunction in place: each branch's rows (the values of the outputs) gathered in
+        turn for this row, then a loop over them (Prolog's order: the first branch's answers,
+        then the second's). A branch runs in a loop of one turn, so that its tests' ``continue``
+        leaves the branch, not the row."""
+        plan: PredicatePlan = step.data[0]
+        outputs = [a for a, given in zip(step.args, plan.pattern, strict=True) if not given]
+        rows = self.fresh("U")
+        self.comment(step)
+        self.emit(self.indent, f"{rows} = []")
+        names, indent, loops = dict(self.names), self.indent, self.loops
+        for clause in plan.clauses:  # its head: the disjunction's own variables, bound here
+            self.names = dict(names)
+            self.emit(indent, "for _ in ONE:")
+            self.indent, self.loops = indent + 1, loops + 1
+            for branch_step in clause.steps:
+                self.step(branch_step)
+            values = "".join(f"{self.expr(a)}, " for a in outputs)
+            self.emit(self.indent, f"{rows}.append(({values}))")
+        self.names, self.indent, self.loops = names, indent, loops
+        self.loop(rows, outputs)
 
     def step_gen(self, step: Step) -> None:
         from vrdemo.logic.setwise import row_solver, variables
