@@ -69,6 +69,13 @@ SHAPE_GOALS = {  # name -> (template, goal): each asked as findall(Template, Goa
     "overlapping": ("Ep-N", "overlapping(Ep, N)"),
     "first_grasp": ("Ep-F-O", "first_grasp(Ep, F, O)"),
     "stray_batter": ("Ep-N", "stray_batter(Ep, N)"),
+    "touched_by_utensil": ("Ep-T", "touched_by_utensil(Ep, T)"),
+    "unheld_utensil": ("Ep-C", "unheld_utensil(Ep, C)"),
+    "biggest_contact": ("Ep-C-N", "biggest_contact(Ep, C, N)"),
+    "handled_container": ("Ep-Ev-W", "handled_container(Ep, Ev, W)"),
+    "steps_in": ("Ep-N", "steps_in(Ep, N)"),
+    "put_down": ("Ep-O-C", "put_down(Ep, O, C)"),
+    "contact_kind": ("Ep-C-K", "contact_kind(Ep, C, K)"),
 }
 RECOGNISED = {"recognised": ("Ep", "recognised(Ep)")}
 

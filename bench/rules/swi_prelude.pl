@@ -41,6 +41,7 @@ rdf_has_number(S, P, N) :- rdf_has(S, P, Literal), literal_number(Literal, N).
 comp_beforeI(A, B) :- interval(A, _, A2), interval(B, B1, _), A2 < B1.
 comp_duringI(A, B) :- interval(A, A1, A2), interval(B, B1, B2), B1 < A1, A2 < B2.
 comp_overlapsI(A, B) :- interval(A, A1, A2), interval(B, B1, B2), A1 < B1, B1 < A2, A2 < B2.
+comp_meetsI(A, B) :- interval(A, _, A2), interval(B, B1, _), A2 =:= B1.
 
 interval(Event, Start, End) :-
     rdf_has(Event, knowrob:startTime, S), seconds(S, Start),
