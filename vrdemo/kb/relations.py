@@ -314,7 +314,7 @@ class IndividualOf(StoreRelation):
             c = (fixed or {}).get(1)
             if c is None:
                 return 1.0
-            typed = max(1, len(self.store.subject_index(RDF_TYPE)))
+            typed = max(1, self.store.distinct(RDF_TYPE))
             return min(1.0, len(self.members(c)) / typed)
         return float(self.store.count(RDF_TYPE)) * 4
 
