@@ -2,7 +2,7 @@
 explanation costs against the query it explains.
 
     python bench/studio.py [--data data/sample] [--repeat 3] [--play-seconds 5]
-                           [--only browser|play|explain] [--trace]
+                           [--only browser|play|explain] [--trace] [--window 1400x860]
 
 Table 1, choosing an episode (headless Chromium, Playwright, the studio served in this
 process): the time from the click on an episode's row to its first drawn frame (the page's
@@ -61,7 +61,12 @@ def table(title: str, header: list[str], rows: list[list[str]]) -> None:
 
 # -- the browser ------------------------------------------------------------------------------
 def bench_browser(
-    data: Path, play_seconds: float, repeat: int, choosing: bool = True, stages: bool = False
+    data: Path,
+    play_seconds: float,
+    repeat: int,
+    window: tuple[int, int],
+    choosing: bool = True,
+    stages: bool = False,
 ) -> None:
     from browser import CHROMIUM, CHROMIUM_ARGS
     from playwright.sync_api import sync_playwright
@@ -83,9 +88,9 @@ def bench_browser(
         page.close()
         key = keys[0]
         seconds = min(play_seconds, studio.data.episode(key).meta.sim_seconds - 1)
-        bench_play(browser, server.url, key, seconds, repeat)
+        bench_play(browser, server.url, key, seconds, repeat, window)
         if stages:
-            bench_stages(browser, server.url, key, seconds)
+            bench_stages(browser, server.url, key, seconds, window)
         browser.close()
 
 
@@ -164,14 +169,11 @@ not drawn) and the pixels they filled, which view drew, and where the canvas is.
 TRACED = ["viz", "benchmark", "blink.user_timing"]
 """Tracing categories of the rate arms: few events (a handful a display frame)."""
 
-PLAY_ARMS = [  # (viewport, query string of the studio's page)
-    ((1400, 860), ""),
-    ((1400, 860), "?draw=worker"),
-    ((1400, 860), "?draw=main&redraw=full"),
-]
-"""The studio as it ships (here, software WebGL: drawn on the page's main thread, only where
-things moved); drawn in a worker (OffscreenCanvas); and the peer, whole frames on the main
-thread, as the studio drew before."""
+PLAY_PAGES = ["", "?draw=worker", "?draw=main&redraw=full"]
+"""The query strings of the arms, each in the window of ``--window``: the studio as it
+ships (here, software WebGL: drawn on the page's main thread, only where things moved);
+drawn in a worker (OffscreenCanvas); and the peer, whole frames on the main thread, as the
+studio drew before."""
 
 
 def open_arm(browser: Any, url: str, arm: tuple[tuple[int, int], str]) -> Any:
@@ -263,15 +265,18 @@ def browser_cpu() -> dict[str, float] | None:
     return used
 
 
-def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) -> None:
+def bench_play(
+    browser: Any, url: str, key: str, seconds: float, repeat: int, window: tuple[int, int]
+) -> None:
     """Table 2: each arm ``repeat`` times, in turn (the load drifts). Frames presented: the
     display compositor's frames that drew a new picture into the canvas (Chromium's tracing);
     the replay's frames asked for and drawn by the view (the page's counts); the CPU time
     Chromium spent per frame presented, from /proc (steadier than any rate on a shared
     machine: it says what 30 frames a second cost)."""
-    runs: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(PLAY_ARMS))}
+    arms = [(window, query) for query in PLAY_PAGES]
+    runs: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(arms))}
     for _ in range(repeat):
-        for arm, played in enumerate(PLAY_ARMS):
+        for arm, played in enumerate(arms):
             page = open_arm(browser, url, played)
             browser.start_tracing(page=page, categories=TRACED)
             before = browser_cpu()
@@ -299,7 +304,7 @@ def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) ->
             )
             page.close()
     rows = []
-    for arm, ((width, height), query) in enumerate(PLAY_ARMS):
+    for arm, ((width, height), query) in enumerate(arms):
         got = runs[arm]
 
         def spread(name: str, got: list[dict[str, Any]] = got) -> str:
@@ -356,10 +361,10 @@ def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) ->
         rows,
     )
     threads: dict[str, list[str]] = {}
-    for arm in range(len(PLAY_ARMS)):
+    for arm in range(len(arms)):
         cpus = [run["cpu"] for run in runs[arm] if run["cpu"]]
         for name in {n for c in cpus for n in c if "/" in n}:
-            threads.setdefault(name, ["-"] * len(PLAY_ARMS))[arm] = (
+            threads.setdefault(name, ["-"] * len(arms))[arm] = (
                 f"{statistics.median(c.get(name, 0.0) for c in cpus):.2f}"
             )
     shown = sorted(
@@ -368,7 +373,7 @@ def bench_play(browser: Any, url: str, key: str, seconds: float, repeat: int) ->
     )
     table(
         "where a presented frame's CPU goes: ms per frame presented, by Chromium thread",
-        ["thread", *(arm_name(arm) for arm in PLAY_ARMS)],
+        ["thread", *(arm_name(arm) for arm in arms)],
         [[name, *values] for name, values in shown],
     )
 
@@ -410,13 +415,14 @@ STAGES = [  # (what, Chromium's thread, its trace event)
 """Where a frame's time goes, stage by stage: each a trace event on its thread."""
 
 
-def bench_stages(browser: Any, url: str, key: str, seconds: float) -> None:
+def bench_stages(browser: Any, url: str, key: str, seconds: float, window: tuple[int, int]) -> None:
     """Table 2b (``--trace``): each arm played once more under Chromium's tracing with the
     categories that time each stage of a frame; per frame presented, each stage's wall time
     (waits included) and its thread's CPU time. Tracing this much costs time of its own: the
     rates of Table 2 are measured with only the few events their count needs."""
+    arms = [(window, query) for query in PLAY_PAGES]
     columns: list[list[str]] = []
-    for arm in PLAY_ARMS:
+    for arm in arms:
         page = open_arm(browser, url, arm)
         browser.start_tracing(page=page, categories=STAGE_CATEGORIES)
         got = page.evaluate(PLAY, seconds)
@@ -449,7 +455,7 @@ def bench_stages(browser: Any, url: str, key: str, seconds: float) -> None:
     ]
     table(
         f"where a frame's time goes, traced: ms per frame presented, wall / CPU; {load()}",
-        ["stage", *(arm_name(arm) for arm in PLAY_ARMS)],
+        ["stage", *(arm_name(arm) for arm in arms)],
         rows,
     )
 
@@ -549,6 +555,9 @@ def main() -> None:
     parser.add_argument(
         "--trace", action="store_true", help="and where a played frame's time goes (tracing)"
     )
+    parser.add_argument(
+        "--window", default="1400x860", help="the window the replay plays in (WIDTHxHEIGHT)"
+    )
     args = parser.parse_args()
     print(f"bench/studio.py over {args.data}; {load()}")
     if args.only in (None, "explain"):
@@ -558,6 +567,7 @@ def main() -> None:
             args.data,
             args.play_seconds,
             args.repeat,
+            tuple(int(v) for v in args.window.split("x")),  # type: ignore[arg-type]
             choosing=args.only != "play",
             stages=args.trace,
         )
