@@ -12,10 +12,11 @@ with software rendering (no GPU, Xvfb) costs tens of milliseconds a frame; a phy
 the pancake world makes dozens of calls, so stepping the GUI client itself ran at a few
 steps a second here. Apart, the physics never waits for drawing: the window shows the
 newest frame whenever it is ready, and a slow window draws fewer frames, never slows the
-take. Within the window, moving one of a few bodies costs microseconds (a window with a
-body per particle took milliseconds a move), while debug items (text, points) wait for a
-rendered frame each: so the particles are redrawn 10 times a second, the clock's text twice,
-and the keys are read between, many times a second.
+take; and the window's process yields the CPU to the physics (NICENESS). Within the
+window, moving one of a few bodies costs microseconds (a window with a body per particle
+took milliseconds a move), while debug items (text, points) wait for a rendered frame each:
+so the particles are redrawn 10 times a second, the clock's text twice, and the keys are
+read between, many times a second.
 
 Messages, each a tuple through pipes: to the window ("scene", description, text lines),
 ("frame", pose frame bytes), ("text", lines), ("close",); from it ("keys", held, pressed,
@@ -43,11 +44,11 @@ POINTS_EVERY_S = 0.1
 IDLE_S = 0.005
 #: How long a take waits for the window to draw its world before it starts.
 READY_TIMEOUT_S = 120.0
-#: The window's process runs at a lower priority than the physics (os.nice): where both
-#: want the CPU (software rendering on a loaded machine), the physics keeps its pace and
-#: the window draws fewer frames; where the CPU is to spare, nothing changes. At 10, a
-#: window take on this 2-CPU machine at load 10 to 15 kept real time where at 0 it ran at
-#: half of it (docs/performance.md, "Demonstrating").
+#: The window's process runs at a lower priority than the physics (os.nice): PyBullet's GUI
+#: busy-waits in two threads, always runnable, and renders in software where there is no
+#: GPU; where the CPU is short the window now draws fewer frames instead of slowing the
+#: physics, and where it is to spare nothing changes (docs/performance.md, "Where a take's
+#: time went").
 NICENESS = 10
 
 
