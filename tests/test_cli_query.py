@@ -258,9 +258,9 @@ def test_the_default_budgets_are_shown_in_the_help() -> None:
 def test_explain_plan_names_the_evaluator_of_each_predicate(rules: Path) -> None:
     code, out, _ = run("query", str(rules), "--explain-plan")
     assert code == 0, out
-    # ancestor/2 is recursive: the top-down engine runs it, and so both queries
-    assert "query ancestor(tom,Who): top-down" in out
-    assert "ancestor/2: top-down: recursive" in out
+    # ancestor/2 calls itself: set-at-a-time, its plan calls itself for the keys it reaches
+    assert "query ancestor(tom,Who): set-at-a-time" in out
+    assert "ancestor/2 (bf): set-at-a-time" in out
     assert "parent/2: facts" in out
     code, out, _ = run(
         "query", str(rules), "--explain-plan", "--goal", "parent(X, Y), \\+ parent(Y, _)"

@@ -128,15 +128,46 @@ def test_the_answers_of_the_top_down_engine_in_its_order(query: str) -> None:
     assert outcome(lambda: program.ask(query)) == expected
 
 
-def test_a_recursive_predicate_is_left_to_the_top_down_engine() -> None:
-    program = Program.from_text(
-        FACTS + "path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), path(Z, Y)."
-    )
-    text = program.explain("path(a, Y)")
-    assert "path/2: top-down: recursive" in text
-    # (edge/2 has a cycle: only a budget stops the engine, and the same budget stops it)
+RECURSIVE = """
+path(X, Y) :- edge(X, Y).
+path(X, Y) :- edge(X, Z), path(Z, Y).
+"""
+
+DAG = "edge(a, b). edge(b, c). edge(a, d). edge(d, c). edge(c, e). edge(b, e).\n"
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "path(a, Y)",
+        "path(X, e)",
+        "path(X, Y)",
+        "findall(X-N, (edge(X, _), aggregate_all(count, path(X, _), N)), L)",
+        "edge(X, _), \\+ path(X, c)",
+    ],
+)
+def test_a_predicate_that_calls_itself_is_set_at_a_time(query: str) -> None:
+    program = Program.from_text(DAG + RECURSIVE)
+    assert "path/2 (" in program.explain(query)  # planned, for each pattern it is called with
+    assert program.ask(query) == top_down(program, query)  # the same answers, in order
+
+
+def test_a_cycle_in_the_data_is_the_top_down_engines_to_decide() -> None:
+    program = Program.from_text(FACTS + RECURSIVE)  # edge/2 has a cycle
+    # a first answer is enough: the engine finds it (the plan recurses without end)
+    assert program.ask("\\+ path(a, d)") == []
+    # all answers: only a budget stops the engine, and the same budget stops it
     with pytest.raises(RuleError, match="budget of 5000 steps"):
         program.ask("path(a, Y), Y == d", steps=5000)
+
+
+def test_recursion_through_another_predicate_is_left_to_the_top_down_engine() -> None:
+    program = Program.from_text(
+        DAG + "path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), via(Z, Y).\n"
+        "via(Z, Y) :- path(Z, Y).\nvia(Z, Y) :- edge(Y, Z)."
+    )
+    assert "path/2: top-down: recursive" in program.explain("path(a, Y)")
+    assert program.ask("path(a, Y)") == top_down(program, "path(a, Y)")
 
 
 def test_computed_predicates_are_asked_once_per_goal_with_every_key() -> None:
@@ -202,7 +233,8 @@ def test_the_generated_code_shows_the_rule_it_came_from() -> None:
 
 def test_explain_plan_names_the_evaluator_of_every_predicate() -> None:
     program = Program.from_text(
-        RULES + "path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), path(Z, Y).\n"
+        RULES + "path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), via(Z, Y).\n"
+        "via(Z, Y) :- path(Z, Y).\nvia(Z, Y) :- label(Z, Y).\n"
         "reach(X, Y) :- label(X, _), path(X, Y)."
     )
     text = program.explain("two(X, Z), reach(X, _)")

@@ -121,7 +121,9 @@ class Budget:
     """Limits for one query: at most ``steps`` inferences, at most ``seconds`` of wall time,
     integers of at most ``digits`` decimal digits (None: no limit; ``digits`` defaults to
     :data:`DEFAULT_DIGITS`). ``hint`` says how a user raises them (``--steps``), for the
-    error that reports one exceeded."""
+    error that reports one exceeded; ``given``, the time budget as the user gave it, when
+    ``seconds`` is what is left of it (the query run again after the set-at-a-time
+    evaluator met an error): the error names the budget given."""
 
     def __init__(
         self,
@@ -129,6 +131,7 @@ class Budget:
         seconds: float | None = None,
         digits: int | None = DEFAULT_DIGITS,
         hint: Callable[[str], str] | None = None,
+        given: float | None = None,
     ) -> None:
         if steps is not None and (type(steps) is not int or steps < 1):
             raise ValueError(f"a step budget must be a whole number of at least 1, not {steps}")
@@ -142,6 +145,7 @@ class Budget:
         self.seconds = seconds
         self.digits = digits
         self.hint = hint
+        self.given = seconds if given is None else given
 
     def raise_with(self, limit: str) -> str:
         """How to raise a limit (``steps``, ``seconds``, ``digits``): the API's keyword,
@@ -413,7 +417,7 @@ class Engine:
         if deadline is not None and now > deadline:
             raise BudgetExceeded(
                 "resource error",
-                f"the query ran past its time budget of {budget.seconds:g} s"
+                f"the query ran past its time budget of {budget.given:g} s"
                 f" ({budget.raise_with('seconds')})",
                 loc,
                 "resource_error",

@@ -37,7 +37,7 @@ from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.relation import ForeignRelation, Relation
 from vrdemo.logic.setwise import Setwise
 from vrdemo.logic.terms import BUILTIN_PREFIXES, IRI, Term, Var, deref, is_ground
-from vrdemo.logic.values import Unbound, converted, to_python, to_term
+from vrdemo.logic.values import Unbound, converted, ground_to_python, to_term
 from vrdemo.logic.writer import format_term
 
 Answer = dict[str, Any]
@@ -579,9 +579,13 @@ class Program:
             left = deadline - time.monotonic()
             if left <= 0:
                 self.engine.check_budget(budget, 0, deadline, loc)  # raises: time is up
-            return None, Budget(budget.steps, left, budget.digits, budget.hint)
+            return None, Budget(budget.steps, left, budget.digits, budget.hint, budget.given)
         shown = [(name, var) for name, var in names.items() if not name.startswith("_")]
-        return [{name: to_python(row.get(var, var)) for name, var in shown} for row in rows], budget
+        answers = [
+            {name: ground_to_python(row[var]) if var in row else None for name, var in shown}
+            for row in rows
+        ]
+        return answers, budget
 
     def explain(self, query: str) -> str:
         """Which evaluator runs a query and each predicate it reaches, and why (the text of

@@ -275,6 +275,10 @@ class Planner:
         self.solve = solve  # the engine's top-down solve, for library predicates row by row
         self.plans: dict[tuple[Predicate, Pattern, bool], PredicatePlan | NotSetwise] = {}
         self.stack: list[Predicate] = []
+        # the plans being made: a predicate that calls itself directly calls its own plan
+        # for that pattern (run again for the keys its rows reach; a cycle in the data
+        # recurses until Python's limit, and the top-down engine then decides)
+        self.building: dict[tuple[Predicate, Pattern, bool], PredicatePlan] = {}
         self.inlining: list[set[Predicate]] = []  # per plan being made: what it inlined
 
     def clear(self) -> None:
@@ -289,9 +293,16 @@ class Planner:
             return known
         if known is not None:
             raise known
+        if self.stack and self.stack[-1] is predicate and key in self.building:
+            return self.building[key]  # direct recursion: the plan being made calls itself
+        made = len(self.plans)
         try:
             plan = self.make(predicate, pattern, ordered)
         except NotSetwise as why:
+            # plans made meanwhile may call one that was being made and is not to be
+            for later in list(self.plans)[made:]:
+                if isinstance(self.plans[later], PredicatePlan):
+                    del self.plans[later]
             self.plans[key] = why
             raise
         except RecursionError:  # the analysis recurses into terms; the engine does not
@@ -303,15 +314,17 @@ class Planner:
     def make(self, predicate: Predicate, pattern: Pattern, ordered: bool) -> PredicatePlan:
         if predicate.kind != USER:
             raise NotSetwise(f"{predicate.indicator} is not defined by clauses")
-        if predicate in self.stack:
+        if predicate in self.stack and self.stack[-1] is not predicate:
             path = " -> ".join(p.indicator for p in self.stack[self.stack.index(predicate) :])
-            raise NotSetwise(f"recursive ({path} -> {predicate.indicator})")
+            cycle = f"{path} -> {predicate.indicator}"
+            raise NotSetwise(f"recursive through other predicates ({cycle})")
         if is_library(predicate):
             raise NotSetwise("a library predicate")
         self.stack.append(predicate)
         self.inlining.append(set())
+        plan = PredicatePlan(predicate.indicator, pattern, ordered)
+        self.building[(predicate, pattern, ordered)] = plan
         try:
-            plan = PredicatePlan(predicate.indicator, pattern, ordered)
             for head, body in predicate.clause_terms():
                 args = head[1:] if type(head) is tuple else ()
                 text = format_clause(head, body)
@@ -319,6 +332,7 @@ class Planner:
                 plan.clauses.append(self.clause(args, goals, pattern, ordered, text))
         finally:
             self.stack.pop()
+            del self.building[(predicate, pattern, ordered)]
             inlined = self.inlining.pop()
         plan.inlined = inlined
         self.finish(plan)
@@ -485,13 +499,14 @@ class Planner:
         contact. The split keeps the written order where order shows (the shared goals must
         then come first as written) and moves only goals that may move. None when no split
         is estimated to read fewer rows than the nested loops."""
-        if not inputs or len(goals) < 2:
-            return None
+        if not inputs or len(goals) < 2 or SPLIT_GAIN * nested_cost < SPLIT_LEAST:
+            return None  # (nested loops this cheap: no split can be cheaper, none is tried)
         best: tuple[float, list[Term], list[Term], list[Var], list[Var]] | None = None
+        goal_vars = [set(variables(g)) for g in goals]
         for shared_inputs in subsets(inputs):
             correlated = set(inputs) - set(shared_inputs)
-            first = [g for g in goals if not correlated & set(variables(g))]
-            rest = [g for g in goals if correlated & set(variables(g))]
+            first = [g for g, vs in zip(goals, goal_vars, strict=True) if not correlated & vs]
+            rest = [g for g, vs in zip(goals, goal_vars, strict=True) if correlated & vs]
             if not first or not rest:
                 continue
             in_order = goals[: len(first)] == first
@@ -536,6 +551,10 @@ class Planner:
         steps: list[Step] = []
         pending: list[Term] = []  # unifications waiting for one side to be bound
         initial = set(bound)
+        after = [set(tail)]
+        for goal in reversed(goals):
+            after.append(after[-1] | set(variables(goal)))
+        after.reverse()  # after[i]: used by goals[i:] or after the body
         i = 0
         while i < len(goals):
             run: list[Term] = []
@@ -543,7 +562,7 @@ class Planner:
                 run.append(goals[i])
                 i += 1
             if run:
-                steps.extend(self.greedy(run, bound, ordered, tail | set(variables(goals[i:]))))
+                steps.extend(self.greedy(run, bound, ordered, after[i]))
                 continue
             goal = goals[i]
             i += 1
@@ -552,7 +571,7 @@ class Planner:
                 # until a side is bound (a head's X-Y built after the body binds X and Y).
                 pending.append(goal)
                 continue
-            step = self.step(goal, bound, ordered, tail | set(variables(goals[i:])))
+            step = self.step(goal, bound, ordered, after[i])
             bound.update(step.binds(bound))
             steps.append(step)
             while ready := [g for g in pending if self.either_side_bound(g, bound)]:
@@ -746,7 +765,8 @@ class Planner:
             plan = self.plan(predicate, pattern, ordered)
         except NotSetwise as why:
             raise NotSetwise(f"calls {predicate.indicator}, which runs top-down: {why}") from None
-        raises = any(step.raises for clause in plan.clauses for step in clause.steps)
+        recursive = any(p is plan for p in self.building.values())  # not all planned yet
+        raises = recursive or any(step.raises for clause in plan.clauses for step in clause.steps)
         return Step("call", goal, loc, args, (plan, args, bound.copy()), plan.estimate, raises)
 
     def unification(
@@ -1000,6 +1020,10 @@ SPLIT_GAIN = 0.7
 rows (its batch and memo cost something too)."""
 
 
+SPLIT_LEAST = 2.0
+"""The least a split costs a key (a probe of the shared answers, and its row)."""
+
+
 def rows_read(steps: list[Step], rows: float = 1.0) -> float:
     """The rows a key's steps are estimated to read: each step's input rows, and the rows
     that come out of the last."""
@@ -1209,7 +1233,7 @@ class Setwise:
             budget, deadline = self.limits
             if deadline is not None:
                 left = max(deadline - time.monotonic(), 1e-9)
-                budget = Budget(budget.steps, left, budget.digits, budget.hint)
+                budget = Budget(budget.steps, left, budget.digits, budget.hint, budget.given)
         return self.engine.run((self.engine.call_predicate, ("call", goal), loc, None), budget)
 
     def reset(self) -> None:

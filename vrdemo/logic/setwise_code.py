@@ -35,7 +35,7 @@ from vrdemo.logic.arith import evaluate
 from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import PrologError, RuleError
 from vrdemo.logic.relation import NOTHING, exact_key
-from vrdemo.logic.terms import Term, Var
+from vrdemo.logic.terms import IRI, Term, Var
 
 if TYPE_CHECKING:
     from vrdemo.logic.setwise import ClausePlan, Planner, PredicatePlan, Step
@@ -48,6 +48,7 @@ BREAKS = {"batch", "call", "not", "aggregate"}
 
 MISS = object()  # not in a memo yet
 ONE = ((),)  # a loop of one turn
+PLAIN_KEYS = frozenset({str, int, IRI})  # a value exact_key leaves as it is
 
 
 def loops_of(step: Step) -> int:
@@ -72,6 +73,7 @@ def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
         "NOTHING": NOTHING,
         "MISS": MISS,
         "ONE": ONE,
+        "PK": PLAIN_KEYS,
         "EK": exact_key,
         "evaluate": evaluate,
         "PrologError": PrologError,
@@ -232,12 +234,26 @@ class PlanWriter(SourceWriter):
         self.emit(1, f"{memo} = M.setdefault({self.const(memo_id)}, {{}})")
         self.emit(1, "D = {}")
         self.emit(1, f"for {target} in {rows}:")
-        self.emit(2, f"t = {tupled}; dk = EK(t)")
+        self.emit(2, f"t = {tupled}; dk = {self.key('t', inputs)}")
         self.emit(2, f"if dk not in {memo} and dk not in D: D[dk] = t")
         self.emit(1, "if D:")
         self.guarded(2, ask, step)
         self.emit(2, f"for dk, a in zip(D, found): {memo}[dk] = a")
-        step.data = (*step.data, memo, tupled)
+        step.data = (*step.data, memo, inputs)
+
+    def key(self, tupled: str, inputs: list[Term]) -> str:
+        """The memo key of a row's inputs (the tuple ``tupled``): :func:`exact_key`, but
+        the tuple itself, without a call, for one plain value (what exact_key gives)."""
+        if not inputs:
+            return "()"
+        if len(inputs) == 1 and type(inputs[0]) is Var:
+            value = self.expr(inputs[0])
+            return f"({tupled} if {value}.__class__ in PK else EK({tupled}))"
+        return f"EK({tupled})"
+
+    def memo_key(self, inputs: list[Term]) -> str:
+        tupled = f"({''.join(f'{self.expr(a)}, ' for a in inputs)})"
+        return self.key(tupled, inputs)
 
     def break_inputs(self, step: Step) -> list[Term]:
         if step.kind == "call":
@@ -247,27 +263,28 @@ class PlanWriter(SourceWriter):
 
     def step_call(self, step: Step) -> None:
         plan, args = step.data[0], step.data[1]
-        memo, tupled = step.data[-2], step.data[-1]
+        memo, inputs = step.data[-2], step.data[-1]
         self.comment(step)
         free = [a for a, given in zip(args, plan.pattern, strict=True) if not given]
-        self.loop(f"{memo}[EK({tupled})]", free)
+        self.loop(f"{memo}[{self.memo_key(inputs)}]", free)
 
     def step_batch(self, step: Step) -> None:
-        _, args, _, chosen, _, memo, tupled = step.data
+        _, args, _, chosen, _, memo, inputs = step.data
         self.comment(step)
-        self.loop(f"{memo}[EK({tupled})]", [a for i, a in enumerate(args) if not chosen[i]])
+        answers = f"{memo}[{self.memo_key(inputs)}]"
+        self.loop(answers, [a for i, a in enumerate(args) if not chosen[i]])
 
     def step_not(self, step: Step) -> None:
-        memo, tupled = step.data[-2], step.data[-1]
+        memo, inputs = step.data[-2], step.data[-1]
         self.comment(step)
-        self.emit(self.indent, f"if {memo}[EK({tupled})]: continue")
+        self.emit(self.indent, f"if {memo}[{self.memo_key(inputs)}]: continue")
 
     def step_aggregate(self, step: Step) -> None:
-        memo, tupled = step.data[-2], step.data[-1]
+        memo, inputs = step.data[-2], step.data[-1]
         result = step.data[5]
         self.comment(step)
         value = self.fresh("g")
-        self.emit(self.indent, f"{value} = {memo}[EK({tupled})]")
+        self.emit(self.indent, f"{value} = {memo}[{self.memo_key(inputs)}]")
         self.emit(self.indent, f"if {value} is None: continue")
         self.assign(result, value)
 
@@ -458,7 +475,7 @@ def fill(term: Term, value: Term) -> Term:
 
 def aggregate_finisher(step: Step) -> Any:
     """``finish(key, answers)``: the aggregate's value for one key (None: it fails)."""
-    from vrdemo.logic.setwise import replace, variables
+    from vrdemo.logic.setwise import variables
 
     _, inputs, outputs, collected, finish, _ = step.data[:6]
     if type(collected) is Var and collected in outputs:  # sum(W), bag(X): one column
@@ -467,12 +484,42 @@ def aggregate_finisher(step: Step) -> Any:
     if not variables(collected):  # count
         return lambda key, answers: finish([collected] * len(answers))
 
+    build = template_builder(collected, inputs, outputs)
+
     def finish_key(key: tuple[Term, ...], answers: list[tuple[Term, ...]]) -> Term | None:
-        items = []
-        for answer in answers:
-            mapping: dict[Any, Term] = dict(zip(inputs, key, strict=True))
-            mapping.update(zip(outputs, answer, strict=True))
-            items.append(replace(collected, mapping))
-        return finish(items)
+        return finish([build(key, answer) for answer in answers])
 
     return finish_key
+
+
+def template_builder(template: Term, inputs: list[Var], outputs: list[Var]) -> Any:
+    """``build(key, answer)``: the template with its variables replaced by the key's values
+    (``inputs``) and the answer's (``outputs``), as a generated expression (a variable in
+    neither stays as it is)."""
+    from vrdemo.logic.setwise import replace, variables
+
+    consts: dict[str, Any] = {}
+
+    def const(value: Any) -> str:
+        consts[f"C{len(consts)}"] = value
+        return f"C{len(consts) - 1}"
+
+    def expr(term: Term) -> str:
+        if type(term) is Var and term in outputs:
+            return f"a[{outputs.index(term)}]"
+        if type(term) is Var and term in inputs:
+            return f"k[{inputs.index(term)}]"
+        if type(term) is tuple and variables(term):
+            parts = [const(term[0])] + [expr(a) for a in term[1:]]
+            return "(" + "".join(f"{p}, " for p in parts) + ")"
+        return const(term)
+
+    def by_replacing(key: tuple[Term, ...], answer: tuple[Term, ...]) -> Term:
+        mapping = dict(zip(inputs, key, strict=True))
+        mapping.update(zip(outputs, answer, strict=True))
+        return replace(template, mapping)
+
+    try:
+        return eval(compile(f"lambda k, a: {expr(template)}", "<template>", "eval"), consts)
+    except (RecursionError, MemoryError, SyntaxError):  # nested too deeply to compile
+        return by_replacing

@@ -105,6 +105,47 @@ def converted(term: Term, variables: dict[Var, Unbound] | None = None) -> tuple[
         return Compound("@", (value, bindings)), work
 
 
+def ground_to_python(term: Term) -> Any:
+    """:func:`to_python` of a ground term (the set-at-a-time evaluator's values: no
+    variables, so no cycles), by plain recursion: several times faster than the explicit
+    stack on the small terms answers are made of. A term nested too deeply for it, or not
+    ground after all, goes to :func:`to_python`."""
+    try:
+        return _ground(term)
+    except (RecursionError, _NotGround):
+        return to_python(term)
+
+
+class _NotGround(Exception):
+    pass
+
+
+def _ground(t: Term) -> Any:
+    tt = type(t)
+    if tt is int or tt is float or tt is IRI:
+        return t
+    if tt is str:
+        return [] if t == NIL else t
+    if tt is String:
+        return str.__str__(t)
+    if tt is not tuple:
+        raise _NotGround
+    if t[0] == CONS and len(t) == 3:
+        items = []
+        cell = t
+        while type(cell) is tuple and cell[0] == CONS and len(cell) == 3:
+            items.append(_ground(cell[1]))
+            cell = cell[2]
+        if type(cell) is str and cell == NIL:
+            return items
+        raise _NotGround  # a partial or improper list: the general conversion's
+    if t == TRUE:
+        return True
+    if t == FALSE:
+        return False
+    return Compound(t[0], tuple([_ground(a) for a in t[1:]]))
+
+
 class Cyclic(Exception):
     """A term converted so far that it may be cyclic, and is."""
 
