@@ -294,18 +294,20 @@ def shapes(sizes: list[int], work: Path, seed: int) -> None:
         theirs = [run_swipl(files, work, SHAPES, SHAPE_GOALS) for _ in range(2)]
         compare(n, [*ours, *theirs])
         for name in SHAPE_GOALS:
-            a = min(run["queries"][name][0] for run in ours)
-            b = min(run["queries"][name][0] for run in theirs)
+            a, a_cpu = (min(run["queries"][name][k] for run in ours) for k in (0, 1))
+            b, b_cpu = (min(run["queries"][name][k] for run in theirs) for k in (0, 1))
             count = len(ours[0]["answers"][name])
             print(
-                f"| {n:,} | {name} | {count:,} | {a:.3f} s | {b:.3f} s | **{a / b:.2f}** |",
+                f"| {n:,} | {name} | {count:,} | {a:.3f} s | {b:.3f} s | **{a / b:.2f}** "
+                f"| {a_cpu:.3f} s | {b_cpu:.3f} s | **{a_cpu / max(b_cpu, 1e-6):.2f}** |",
                 flush=True,
             )
 
 
-SHAPES_HEADER = (
+SHAPES_HEADER = (  # CPU time too: on a busy machine the wall times are mostly waiting
     "| episodes | rule (bench/rules/shapes.dl) | answers | vrdemo query | SWI query "
-    "| vrdemo / SWI |\n|---:|---|---:|---:|---:|---:|"
+    "| vrdemo / SWI | vrdemo CPU | SWI CPU | CPU: vrdemo / SWI |\n"
+    "|---:|---|---:|---:|---:|---:|---:|---:|---:|"
 )
 
 
