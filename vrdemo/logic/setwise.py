@@ -970,7 +970,9 @@ def hoist_filters(steps: list[Step], bound: set[Var]) -> list[Step]:
     test, an Allen relation between events, a look-up with every argument bound in a relation
     of distinct tuples): where it runs changes no answer and no answer's place, only the rows
     the steps between read. (Past a step that may raise it could drop a row on which the
-    top-down engine meets the error.) ``bound``: what is bound before the first step."""
+    top-down engine meets the error.) Filters keep their order among themselves (the
+    cheapest first, where the body was reordered). ``bound``: what is bound before the first
+    step."""
     out: list[Step] = []
     binders: list[set[Var]] = []  # what each step of out binds
     known = set(bound)
@@ -980,7 +982,11 @@ def hoist_filters(steps: list[Step], bound: set[Var]) -> list[Step]:
         place = len(out)
         if not new and is_filter(step):
             needs = set(variables(list(step.args)))
-            while place and not out[place - 1].raises and not needs & binders[place - 1]:
+            while place and not (
+                out[place - 1].raises
+                or needs & binders[place - 1]
+                or (not binders[place - 1] and is_filter(out[place - 1]))
+            ):
                 place -= 1
         out.insert(place, step)
         binders.insert(place, new)
