@@ -338,6 +338,15 @@ function changedParticles(positions, count, before, countBefore, radius) {
   return changed ? box.expandByScalar(radius) : null;
 }
 
+/** The camera a view starts with: z up, from the +y side of the table, looking at its top. */
+export function viewCamera() {
+  const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 20);
+  camera.up.set(0, 0, 1);
+  camera.position.set(0.0, 1.15, 1.5);
+  camera.lookAt(0, 0, 0.78);
+  return camera;
+}
+
 /** A world drawn into one canvas (the page's, or an OffscreenCanvas in a worker): the
  *  three.js scene, its camera and renderer, a scene description's bodies and particle groups,
  *  and the pose frames that move them. Who draws when is the caller's (WorldView, the worker). */
@@ -351,10 +360,7 @@ export class WorldDrawing {
     this.renderer.setPixelRatio(1); // one pixel per CSS pixel, not the display's device pixels
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(background);
-    this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 20);
-    this.camera.up.set(0, 0, 1);
-    this.camera.position.set(0.0, 1.15, 1.5);
-    this.camera.lookAt(0, 0, 0.78);
+    this.camera = viewCamera();
     // The lights are in the scene for materials a page adds; the world's own shaders take
     // theirs from them once (the lights never move).
     const sky = new THREE.HemisphereLight(0xffffff, 0x707070, 1.6);

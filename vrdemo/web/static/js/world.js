@@ -7,7 +7,7 @@
 //   view.setScene(description);          // once per world
 //   view.applyFrame(decodeFrame(buffer)); // every pose frame
 //
-//   const view = createView(element);    // a replay: OffscreenView where the browser can
+//   const view = createView(element);    // a replay: OffscreenView where WebGL has a GPU
 //   view.setScene(description);
 //   const { times } = await view.setReplay(buffer); // the episode's frames, decoded there
 //   view.showFrame(index);               // paused, or:
@@ -16,9 +16,8 @@
 //
 // World coordinates are vrdemo's: metres, z up, the table centred on the origin.
 
-import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
-import { Replay, WorldDrawing, decodeFrame, epochNow, playReplay } from "./scene.js";
+import { Replay, WorldDrawing, decodeFrame, epochNow, playReplay, viewCamera } from "./scene.js";
 
 export { SCENE_VERSION, Replay, decodeFrame, epochNow, frameAt, playedTo } from "./scene.js";
 
@@ -190,9 +189,7 @@ export class OffscreenView {
     this.container = container;
     this.canvas = document.createElement("canvas");
     container.appendChild(this.canvas);
-    this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 20);
-    this.camera.up.set(0, 0, 1);
-    this.camera.position.set(0.0, 1.15, 1.5);
+    this.camera = viewCamera();
     this.controls = orbit(this.camera, this.canvas, () => this._sendCamera());
     this.stats = { drawn: 0, shown: -1, ticks: 0 }; // the worker's, as it last said
     this.error = null; // the worker's error, if it failed
