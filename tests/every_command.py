@@ -30,13 +30,19 @@ def sample_dataset(root: Path, stamped: bool = True) -> Path:
     for episode in (EPISODE, OTHER):
         shutil.copytree(SAMPLE / episode, root / episode)
         if not stamped:
-            meta_path = root / episode / "meta.json"
-            meta = json.loads(meta_path.read_text())
-            for stamp in ("files", "meta_sha256"):
-                meta.pop(stamp, None)
-            meta_path.write_text(json.dumps(meta, indent=2))
+            unstamp(root / episode)
     shutil.copy(SAMPLE / "dataset.json", root)
     return root
+
+
+def unstamp(episode: Path) -> None:
+    """Take the file stamps out of an episode's meta.json (as recorded before vrdemo wrote
+    them)."""
+    meta_path = episode / "meta.json"
+    meta = json.loads(meta_path.read_text())
+    for stamp in ("files", "meta_sha256"):
+        meta.pop(stamp, None)
+    meta_path.write_text(json.dumps(meta, indent=2))
 
 
 def commands(root: Path, scratch: Path, out: Path) -> dict[str, list[str]]:

@@ -7,6 +7,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+from every_command import unstamp
 from typer.testing import CliRunner
 
 from vrdemo.cli import app
@@ -19,12 +20,14 @@ EPISODES = ("scenario=pancake/episode=000002", "scenario=pancake/episode=000003"
 
 @pytest.fixture
 def copied(tmp_path: Path) -> tuple[Path, Path]:
-    """Two pancake episodes of data/sample, the second with the first's event graph."""
+    """Two pancake episodes of data/sample, the second with the first's event graph, without
+    their stamps (with them, the copy's size is named first: tests/test_readers_agree.py)."""
     if not (SAMPLE / "dataset.json").is_file():
         pytest.skip("data/sample is not in this checkout")
     root = tmp_path / "D"
     for episode in EPISODES:
         shutil.copytree(SAMPLE / episode, root / episode)
+        unstamp(root / episode)
     shutil.copy(SAMPLE / "dataset.json", root)
     events = root / EPISODES[1] / "events.ttl"
     shutil.copy(root / EPISODES[0] / "events.ttl", events)

@@ -194,6 +194,9 @@ def test_every_broken_file_of_an_unstamped_copy_is_named(sample_copy: Path) -> N
     e0, e1, e2, e3 = (episode(root, i) for i in range(4))
     grid = len(pq.read_table(e0 / "frames.parquet", columns=["step"])["step"].unique())
     rewrite(e0 / "frames.parquet", lambda t: t.filter(pa.compute.not_equal(t["step"], 8)))
+    rows = pq.ParquetFile(e0 / "frames.parquet").metadata.num_rows
+    steps = json.loads((e0 / "meta.json").read_text())["steps"]
+    end = pq.read_table(e3 / "actions.parquet", columns=["t"])["t"][-1].as_py()
     rewrite(e0 / "particles.parquet", lambda t: t.drop(["qw"]))
     (e1 / "meta.json").write_text("{not json")
     (e2 / "events.ttl").write_text("<a> <b> .\n")
@@ -204,12 +207,15 @@ def test_every_broken_file_of_an_unstamped_copy_is_named(sample_copy: Path) -> N
     code, lines, summary = check(root)
     assert code == 1
     assert lines == [
-        f"{e0 / 'frames.parquet'}: step 8 not logged (1 of the grid's {grid} missing)",
+        # what every reader of the table finds in its footer (the row count, the last t)
+        f"{e0 / 'frames.parquet'}: {rows} rows, not the same number at each of the {grid} steps"
+        f" of meta.json's grid (0 to {steps}, every 4)",
         f'{e0 / "particles.parquet"}: column "qw": missing',
         f"{e1 / 'meta.json'}: not valid JSON (Expecting property name enclosed in double quotes"
         " at line 1 column 2)",
         f"{e2 / 'events.ttl'}: not valid Turtle: " + lines[3].split("not valid Turtle: ")[1],
-        f"{e3 / 'actions.parquet'}: step 0 at t = 0.5, not step × dt = 0.0",
+        f'{e3 / "actions.parquet"}: column "t": ends at {end + 0.5}, but meta.json\'s steps ×'
+        f" physics.dt is {end}",
         f"{e3 / 'frames.parquet.bak'}: not an episode file (an episode holds meta.json, "
         "frames.parquet, actions.parquet, particles.parquet, events.ttl)",
         f"{stray}: not an episode folder (episode=<id>)",
@@ -226,14 +232,18 @@ def test_a_doubled_particle_a_lost_row_and_a_lost_model_are_named(sample_copy: P
         return table.set_column(3, "particle", pa.array(particle, pa.int32()))
 
     rewrite(e0 / "particles.parquet", doubled)
-    rewrite(e1 / "frames.parquet", lambda t: t.slice(1))  # step 0 loses a link's row
+    # step 0 loses a link's row to step 4: the rows a footer counts hold, the grid does not
+    rewrite(
+        e1 / "frames.parquet",
+        lambda t: pa.concat_tables([t.slice(1, 15), t.slice(8, 1), t.slice(16)]),
+    )
     # every step loses the spatula's rows: the grid holds, the models do not
     rewrite(e2 / "frames.parquet", lambda t: t.filter(pa.compute.not_equal(t["model"], "spatula")))
     code, lines, _ = check(sample_copy)
     assert code == 1
     assert lines == [
         f"{e0 / 'particles.parquet'}: a particle appears twice in one step",
-        f"{e1 / 'frames.parquet'}: step 0 has 7 rows, others 8",
+        f"{e1 / 'frames.parquet'}: step 0 has 7 rows, others 9",
         f"{e2 / 'frames.parquet'}: model spatula not logged (meta.json lists it)",
     ]
 

@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
+from every_command import unstamp
 from hand_made import write_info
 from typer.testing import CliRunner
 
@@ -118,6 +119,7 @@ def test_two_scenarios_need_a_choice(dataset: Path, tmp_path: Path) -> None:
         text = (other / name).read_text()
         text = text.replace(f"{scenario}_{episode_id}", f"other_{episode_id}")
         (other / name).write_text(text.replace(f'"scenario": "{scenario}"', '"scenario": "other"'))
+    unstamp(other)  # its files are no longer those its stamps record
     info = json.loads((copy / "dataset.json").read_text())
     (copy / "dataset.json").write_text(
         json.dumps(info | {"scenarios": [*info["scenarios"], "other"]})
@@ -186,6 +188,7 @@ def test_command_errors_exit_2_without_traceback(dataset: Path, tmp_path: Path) 
     scenario, episode_id = first(copy)
     events = copy / f"scenario={scenario}" / f"episode={episode_id}" / "events.ttl"
     events.write_text("@prefix : <x> . this is not turtle")
+    unstamp(events.parent)  # else its stamp's size is named first
     cases = [
         (["events", "--data", str(tmp_path / "missing")], "no such dataset folder"),
         (["events", "--data", str(copy)], f"{events}: not valid RDF"),

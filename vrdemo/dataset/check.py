@@ -195,9 +195,9 @@ def check_episode(
                 check_hash(path, stamp)
                 report.bytes_hashed += stamp.size
             else:
-                check_size(path, stamp)
+                check_size(path, stamp.size if stamp is not None else None)
             if name in TABLES:
-                table = read_whole(path, expected_rows(name, stamp, meta))
+                table = read_whole(path, expected_rows(name, stamp, meta), meta)
                 check_grid(path, table, meta)
                 if name == FRAMES_FILE:
                     check_models(path, table, meta)
@@ -214,9 +214,10 @@ def check_episode(
     return problems
 
 
-def read_whole(path: Path, rows: int | None) -> pa.Table:
-    """A table's footer checked, then every page read, CRCs verified where written."""
-    check_table(path, rows)
+def read_whole(path: Path, rows: int | None, meta: EpisodeMeta) -> pa.Table:
+    """A table's footer checked (its step grid as a reader checks it too), then every page
+    read, CRCs verified where written."""
+    check_table(path, rows, meta=meta)
     return read_pages(path)
 
 

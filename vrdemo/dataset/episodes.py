@@ -2,7 +2,8 @@
 
 :meth:`Dataset.open` reads dataset.json (its schema version checked), lists the episode
 folders (the layout's one rule; each holds exactly its five files) and checks the schema
-version each meta.json states in its first bytes. It parses no meta.json: an episode's
+version each meta.json states in its first bytes (and the file sizes its stamps record, in its
+last bytes: what the readers compare each file's size with). It parses no meta.json: an episode's
 meta.json is read, migrated and validated the first time :attr:`Episode.meta` is asked for,
 so that opening a dataset of 50,000 episodes does not parse 50,000 world snapshots
 (docs/performance.md "Opening a dataset"). An episode's IRI is its layout's:
@@ -16,8 +17,9 @@ the CURIE ``vrlog:pancake_000003`` and the full IRI that answers print.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -26,11 +28,14 @@ from vrdemo.dataset.errors import DatasetError, EpisodeNameError
 from vrdemo.dataset.layout import (
     ACTIONS_FILE,
     EPISODE_FILES,
+    EPISODE_KEY,
     EVENTS_FILE,
     FRAMES_FILE,
     META_FILE,
     PARTICLES_FILE,
+    SCENARIO_KEY,
     Layout,
+    partition_value,
 )
 from vrdemo.dataset.models import (
     SCHEMA_VERSION,
@@ -54,6 +59,9 @@ class Episode:
     id: str
     location: str  # the folder; a string, as a Path costs more to make than the listing
     dataset_version: int = SCHEMA_VERSION  # dataset.json's: the version of a meta.json without
+    # The sizes meta.json's stamps record, as Dataset.open read them from its last bytes
+    # (None: not read there, they come from `meta`; an empty mapping: it stamps none).
+    stamp_sizes: Mapping[str, int] | None = dataclass_field(default=None, compare=False)
 
     @cached_property
     def folder(self) -> Path:
@@ -88,14 +96,31 @@ class Episode:
     def events(self) -> Path:
         return self.folder / EVENTS_FILE
 
+    def recorded_size(self, name: str) -> int | None:
+        """The size meta.json's stamp records for the episode's file ``name`` (None: it has
+        no stamp), without parsing meta.json when the dataset's opening read it."""
+        if self.stamp_sizes is not None:
+            return self.stamp_sizes.get(name)
+        files = self.meta.files
+        return files[name].size if files is not None and name in files else None
+
     @cached_property
     def world(self) -> dict[str, Any] | None:
-        """The world snapshot of meta.json, checked against its ``world_sha256``; None when
-        the episode keeps none (schema 2, or a scene not built from a world file)."""
+        """The world snapshot of meta.json, checked against its ``world_sha256`` and with the
+        ``physics.dt`` meta.json's grids are of; None when the episode keeps none (schema 2,
+        or a scene not built from a world file)."""
         world = self.meta.world
         if world is not None and world_digest(world) != self.meta.world_sha256:
             raise DatasetError(
                 self.meta_path, "does not match the world snapshot (was it edited?)", "world_sha256"
+            )
+        physics = world.get("physics") if world is not None else None
+        dt = physics.get("dt") if isinstance(physics, dict) else None
+        if dt is not None and dt != self.meta.physics.dt:  # the grids' steps are of one dt
+            raise DatasetError(
+                self.meta_path,
+                f"{self.meta.physics.dt}, but the world snapshot's physics.dt is {dt}",
+                "physics.dt",
             )
         return world
 
@@ -143,10 +168,12 @@ class Dataset:
             raise DatasetError(
                 layout.info_path, f"does not list {scenario!r}, which has a folder", "scenarios"
             )
-        for folder in folders:
-            check_version(Path(folder.location, META_FILE), info.schema_version)
         version = info.schema_version
-        return cls(root, info, (Episode(f.scenario, f.id, f.location, version) for f in folders))
+        episodes = []
+        for f in folders:
+            sizes = check_version(Path(f.location, META_FILE), version)
+            episodes.append(Episode(f.scenario, f.id, f.location, version, sizes or {}))
+        return cls(root, info, episodes)
 
     @property
     def scenarios(self) -> list[str]:
@@ -207,6 +234,19 @@ class Dataset:
             picked = {self.episode(name, scenario).iri for name in wanted}
             chosen = [e for e in chosen if e.iri in picked]
         return chosen
+
+
+def episode_at(folder: Path) -> Episode | None:
+    """The episode ``folder`` is when it is an episode folder of a dataset (named by the
+    layout, ``scenario=<s>/episode=<id>`` in a folder with dataset.json), for a reader given a
+    folder rather than a dataset and a name; None for any other folder."""
+    scenario = partition_value(SCENARIO_KEY, folder.parent.name)
+    episode_id = partition_value(EPISODE_KEY, folder.name)
+    info_path = Layout(folder.parent.parent).info_path
+    if scenario is None or episode_id is None or not info_path.is_file():
+        return None
+    version = read_info(info_path).schema_version
+    return Episode(scenario, episode_id, str(folder), version)
 
 
 def _local_name(name: str) -> tuple[str, str | None]:

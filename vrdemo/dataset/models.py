@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, TypeVar
+from typing import Annotated, Any, Final, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
@@ -281,24 +282,63 @@ def read_meta(path: Path, dataset_version: int = SCHEMA_VERSION) -> EpisodeMeta:
 
 
 _LEADING_VERSION = re.compile(rb'\A\s*\{\s*"schema_version"\s*:\s*(-?\d+)')
+_DUMPED: Final = b'{\n  "schema_version": '  # how every meta.json dump() writes begins
+_STAMPS: Final = b'\n  "files": '  # its "files" field, a top-level key (nested ones indent more)
+META_TAIL_BYTES: Final = 2048
+"""How much of a meta.json's end is read for its stamps: ``files`` (about 700 bytes), then
+``meta_sha256`` and, for a person's take, ``realtime_factor``."""
+_JSON = json.JSONDecoder()
 
 
-def check_version(path: Path, dataset_version: int) -> None:
+def check_version(path: Path, dataset_version: int) -> dict[str, int] | None:
     """Refuse a meta.json of a schema version this vrdemo does not read, from the first bytes
-    of the file, where every meta.json vrdemo writes states it: opening a dataset checks every
-    episode so without parsing (and validating) every meta.json. A file that does not start
-    so is read whole, unless it is one of schema 2, which had no version of its own."""
+    of the file, where every meta.json vrdemo writes states it, and return the sizes its
+    ``files`` stamps record (by file name; None when it stamps none) from its last bytes,
+    where every meta.json vrdemo writes has them: opening a dataset checks every episode so,
+    and learns what the readers compare each file's size with, without parsing (and
+    validating) every meta.json. A file laid out otherwise is read whole, unless it is one of
+    schema 2, which had neither a version of its own nor stamps."""
     try:
         with open(path, "rb") as file:
             head = file.read(64)
+            end = file.seek(0, os.SEEK_END)
+            file.seek(max(0, end - META_TAIL_BYTES))
+            tail = file.read()
     except OSError as error:
         raise DatasetError(path, f"cannot read: {error.strerror or error}") from None
     leading = _LEADING_VERSION.match(head)
-    if leading is not None:
-        if not readable(int(leading[1])):
-            raise refused_version(path, int(leading[1]))
-    elif dataset_version >= 3:
-        read_meta(path, dataset_version)
+    if leading is None:
+        return stamped_sizes(read_meta(path, dataset_version)) if dataset_version >= 3 else None
+    if not readable(int(leading[1])):
+        raise refused_version(path, int(leading[1]))
+    if head.startswith(_DUMPED):
+        sizes = _sizes_in(tail) if end > META_TAIL_BYTES else _sizes_in(tail, whole=True)
+        if sizes is None and end > META_TAIL_BYTES and _STAMPS not in path.read_bytes():
+            return None  # stamps none (recorded before vrdemo stamped its files)
+        if sizes is not None:
+            return sizes or None
+    return stamped_sizes(read_meta(path, dataset_version))
+
+
+def _sizes_in(text: bytes, whole: bool = False) -> dict[str, int] | None:
+    """The sizes of the ``files`` field in the end of a meta.json that dump() wrote; None when
+    that end does not hold it whole ({} when ``whole``, the file, holds no such field)."""
+    at = text.rfind(_STAMPS)
+    if at < 0:
+        return {} if whole else None
+    try:
+        files, _ = _JSON.raw_decode(text[at + len(_STAMPS) :].decode("utf-8"))
+        sizes = {name: stamp["size"] for name, stamp in files.items()}
+    except (ValueError, TypeError, KeyError, AttributeError):
+        return None  # not as dump() writes it: meta.json is read whole
+    if not all(type(size) is int and size >= 0 for size in sizes.values()):
+        return None
+    return sizes
+
+
+def stamped_sizes(meta: EpisodeMeta) -> dict[str, int] | None:
+    """The sizes meta.json's ``files`` stamps record, by file name (None: it stamps none)."""
+    return None if meta.files is None else {name: s.size for name, s in meta.files.items()}
 
 
 def dump(model: BaseModel) -> str:

@@ -5,7 +5,8 @@ meta.json is written last and stamps the four other files; it cannot hold its ow
 so it holds the hash of its fields (``meta_sha256``, :func:`sealed`). What a comparison costs
 decides who makes it (docs/performance.md, "Checking a dataset"):
 
-- sizes: one ``stat`` a file; the readers compare a file's size before they read it;
+- sizes: one ``stat`` a file; every reader compares a file's size before it reads it
+  (:func:`check_episode_file`; the event graphs' readers too);
 - rows: a Parquet footer, which a reader of the table reads anyway (vrdemo.dataset.tables);
 - hashes: every byte, about 4 ms a recorded episode here; only when asked (``vrdemo check``,
   ``verify_hashes``), never on every open of a dataset of 50,000 episodes.
@@ -20,6 +21,7 @@ from typing import Final
 
 import pyarrow.parquet as pq
 
+from vrdemo.dataset.episodes import Episode
 from vrdemo.dataset.errors import DatasetError
 from vrdemo.dataset.layout import ACTIONS_FILE, EVENTS_FILE, FRAMES_FILE, META_FILE, PARTICLES_FILE
 from vrdemo.dataset.models import EpisodeMeta, FileStamp, dump, read_json_object, world_digest
@@ -62,7 +64,7 @@ def check_sealed(path: Path) -> None:
         raise DatasetError(path, "does not match the fields (was it edited?)", "meta_sha256")
 
 
-def check_size(path: Path, stamp: FileStamp | None) -> None:
+def check_size(path: Path, recorded: int | None) -> None:
     """The file exists and has the size its stamp records (nothing to compare without one)."""
     try:
         size = path.stat().st_size
@@ -70,13 +72,22 @@ def check_size(path: Path, stamp: FileStamp | None) -> None:
         raise DatasetError(path, "missing (the episode is incomplete)") from None
     except OSError as error:
         raise DatasetError(path, f"cannot read: {error.strerror or error}") from None
-    if stamp is not None and size != stamp.size:
-        raise DatasetError(path, f"{size} bytes, but {META_FILE} records {stamp.size}")
+    if recorded is not None and size != recorded:
+        raise DatasetError(path, f"{size} bytes, but {META_FILE} records {recorded}")
+
+
+def check_episode_file(episode: Episode, name: str) -> Path:
+    """The path of an episode's file ``name`` once a ``stat`` found it with the size its stamp
+    records (what every reader of the file checks before it reads it; the stamp's size comes
+    from the bytes of meta.json that opening the dataset read: no meta.json is parsed)."""
+    path = episode.folder / name
+    check_size(path, episode.recorded_size(name))
+    return path
 
 
 def check_hash(path: Path, stamp: FileStamp) -> None:
     """The file's content is the one its stamp records (its size first: cheaper)."""
-    check_size(path, stamp)
+    check_size(path, stamp.size)
     try:
         found = file_sha256(path)
     except OSError as error:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Final
+from typing import Any, Final
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -21,7 +21,7 @@ from vrdemo.dataset.episodes import Episode
 from vrdemo.dataset.errors import DatasetError
 from vrdemo.dataset.layout import ACTIONS_FILE, FRAMES_FILE, PARTICLES_FILE
 from vrdemo.dataset.models import EpisodeMeta, FileStamp
-from vrdemo.dataset.stamps import check_size
+from vrdemo.dataset.stamps import check_episode_file
 
 POSE_COLUMNS: Final = ("x", "y", "z", "qx", "qy", "qz", "qw")
 AABB_COLUMNS: Final = (
@@ -65,12 +65,19 @@ verifies them (pyarrow's ``page_checksum_verification``, as ``vrdemo check`` and
 read) finds a flipped byte in a page, which would otherwise decode as another value."""
 
 
-def check_table(path: Path, rows: int | None = None, columns: Iterable[str] | None = None) -> int:
+def check_table(
+    path: Path,
+    rows: int | None = None,
+    columns: Iterable[str] | None = None,
+    meta: EpisodeMeta | None = None,
+) -> int:
     """Check a table's footer against :data:`SCHEMAS` (the file's kind is its name): every
     column, of exactly its type; with ``columns``, only those, each of a type of the same kind
     (an int64 ``step`` reads as well as an int32 one). The file must have ``rows`` rows when
     given (meta.json's count), else at least one: every episode logs its first and last step
-    (only a world without particles has a particles table without rows). Returns the count."""
+    (only a world without particles has a particles table without rows). With ``meta``, the
+    footer must also be of meta.json's step grid (:func:`check_footer_grid`). Returns the
+    count."""
     try:
         metadata = pq.ParquetFile(path).metadata
         schema = metadata.schema.to_arrow_schema()
@@ -95,7 +102,70 @@ def check_table(path: Path, rows: int | None = None, columns: Iterable[str] | No
         raise DatasetError(path, f"{metadata.num_rows} rows, meta.json records {rows}")
     if metadata.num_rows == 0 and rows is None:
         raise DatasetError(path, "no rows (an episode logs at least its first and last step)")
+    if meta is not None:
+        check_footer_grid(path, metadata, meta)
     return metadata.num_rows
+
+
+def grid_steps(steps: int, every: int) -> int:
+    """How many steps a grid logs: step 0, every ``every``-th, and the final step ``steps``."""
+    return steps // every + 1 + (steps % every != 0)
+
+
+def check_footer_grid(path: Path, metadata: pq.FileMetaData, meta: EpisodeMeta) -> None:
+    """What a reader checks of a table's step grid from its footer alone (no data page): its
+    rows are those meta.json's grid logs (the steps of ``steps`` and ``log_every_steps``, or
+    ``particle_log_every_steps`` for particles; one row a step for actions, each group's
+    particles a step for particles, the same whole number of rows a step for frames), and its
+    first and last ``step`` and ``t`` (the row groups' statistics) are 0 and meta.json's
+    ``steps`` and ``steps × dt``. A grid with steps missing or out of place inside it is left to
+    ``vrdemo check``, which reads the column."""
+    physics, rows = meta.physics, metadata.num_rows
+    if path.name == PARTICLES_FILE:
+        per_step = sum(group.count for group in meta.particle_groups.values())
+        every = physics.particle_log_every_steps or physics.log_every_steps
+    else:
+        per_step = 1 if path.name == ACTIONS_FILE else 0  # frames: some rows a step
+        every = physics.log_every_steps
+    logged = grid_steps(meta.steps, every)
+    grid = f"the {logged} steps of meta.json's grid (0 to {meta.steps}, every {every})"
+    if path.name == PARTICLES_FILE and per_step == 0:
+        return  # a world without particles: no rows (check_table), no grid
+    if per_step and rows != logged * per_step:
+        what = "one row" if per_step == 1 else f"{per_step} particles"
+        raise DatasetError(path, f"{rows} rows, but {grid} hold {logged * per_step} ({what} each)")
+    if not per_step and rows % logged:
+        raise DatasetError(path, f"{rows} rows, not the same number at each of {grid}")
+    first, last = column_range(metadata, "step")
+    if first is not None and (first, last) != (0, meta.steps):
+        raise DatasetError(
+            path,
+            f'column "step": from {first} to {last}, but meta.json\'s grid is from 0'
+            f" to {meta.steps}",
+        )
+    _, end = column_range(metadata, "t")
+    expected = meta.steps * physics.dt
+    if end is not None and abs(end - expected) > 1e-9 + physics.dt * 1e-6:
+        raise DatasetError(
+            path, f'column "t": ends at {end}, but meta.json\'s steps × physics.dt is {expected}'
+        )
+
+
+def column_range(metadata: pq.FileMetaData, column: str) -> tuple[Any, Any]:
+    """The least and greatest value of a column by the row groups' statistics (None, None
+    where a row group has none: a file another writer wrote)."""
+    lows, highs = [], []
+    for group in range(metadata.num_row_groups):
+        row_group = metadata.row_group(group)
+        for index in range(row_group.num_columns):
+            chunk = row_group.column(index)
+            if chunk.path_in_schema == column:
+                stats = chunk.statistics
+                if stats is None or not stats.has_min_max:
+                    return None, None
+                lows.append(stats.min)
+                highs.append(stats.max)
+    return (min(lows), max(highs)) if lows else (None, None)
 
 
 def kind(type_: pa.DataType) -> str:
@@ -131,9 +201,8 @@ def check_episode_table(episode: Episode, name: str, columns: Iterable[str] | No
     least one). Raises the DatasetError ``vrdemo check`` gives; returns the rows."""
     meta = episode.meta
     stamp = meta.files.get(name) if meta.files is not None else None
-    path = episode.folder / name
-    check_size(path, stamp)
-    return check_table(path, expected_rows(name, stamp, meta), columns)
+    path = check_episode_file(episode, name)
+    return check_table(path, expected_rows(name, stamp, meta), columns, meta)
 
 
 def check_episode_tables(episode: Episode) -> None:
@@ -144,7 +213,7 @@ def check_episode_tables(episode: Episode) -> None:
     files = episode.meta.files
     for name, columns in READ_COLUMNS.items():
         if files is not None:
-            check_size(episode.folder / name, files[name])
+            check_episode_file(episode, name)
         else:
             check_episode_table(episode, name, columns)
 

@@ -18,6 +18,8 @@ from rdflib import RDF, Graph, Literal, URIRef
 
 from vrdemo.dataset import DatasetError, Episode
 from vrdemo.dataset import vocabulary as vocab
+from vrdemo.dataset.layout import EVENTS_FILE
+from vrdemo.dataset.stamps import check_episode_file
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.graphs import read_graph
 from vrdemo.export.source import ExportError, select_episodes
@@ -83,7 +85,7 @@ def export_events(
 
 def episode_events(episode: Episode) -> list[dict[str, Any]]:
     """The rows of one episode's event graph."""
-    path = episode.events
+    path = check_episode_file(episode, EVENTS_FILE)  # its stamp's size, before it is parsed
     graph = read_graph(path, episode.iri)
     subject = URIRef(episode.iri)
     rows = [event_row(graph, path, episode, event) for event in graph.objects(subject, SUB_ACTION)]

@@ -12,6 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TextIO
 
+from vrdemo.dataset.layout import EVENTS_FILE
+from vrdemo.dataset.stamps import check_episode_file
 from vrdemo.export.atomic import atomic_output
 from vrdemo.export.graphs import read_graph
 from vrdemo.export.source import ExportError, select_episodes
@@ -42,7 +44,7 @@ def export_triples(
         if ontology:
             summary.rows += writer.add(ONTOLOGY_PATH)
         for episode in selected:
-            summary.rows += writer.add(episode.events, episode.iri)
+            summary.rows += writer.add(check_episode_file(episode, EVENTS_FILE), episode.iri)
             summary.count(episode)
             if progress is not None:
                 progress(episode)

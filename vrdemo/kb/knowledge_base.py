@@ -25,6 +25,8 @@ import numpy as np
 from vrdemo.dataset import DatasetError, Episode
 from vrdemo.dataset import vocabulary as vocab
 from vrdemo.dataset.check import foreign_graph
+from vrdemo.dataset.layout import EVENTS_FILE
+from vrdemo.dataset.stamps import check_episode_file
 from vrdemo.dataset.vocabulary import expand
 from vrdemo.kb.computed import Computed, one_at_a_time
 from vrdemo.kb.explain import describe
@@ -65,9 +67,18 @@ class KnowledgeBase:
         and its raw data."""
         kb = cls()
         kb.connect_to_db(dataset)
+        kb.check_event_files()
         kb.load_experiments(dataset)
         kb.check_episode_graphs()
         return kb
+
+    def check_event_files(self) -> None:
+        """Every episode's events.ttl has the size its meta.json's stamp records, a ``stat``
+        each before any is parsed (as ``vrdemo check`` compares it first): an event graph
+        of another recording of the same episode names the right IRI and would otherwise be
+        answered from."""
+        for episode in self.raw().episodes.values():
+            check_episode_file(episode, EVENTS_FILE)
 
     def check_episode_graphs(self) -> None:
         """Every episode's event graph types the episode's IRI (meta.json's) as a
