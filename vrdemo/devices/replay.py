@@ -16,7 +16,11 @@ import csv
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 
+from vrdemo.dataset.episodes import Episode, episode_at
+from vrdemo.dataset.layout import ACTIONS_FILE
+from vrdemo.dataset.tables import read_episode_table
 from vrdemo.devices.base import Control, DeviceError, Status, Take, TakeEvent
 
 COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw", "grip")
@@ -44,18 +48,34 @@ class Targets:
     def read(cls, path: Path, dt: float | None = None) -> Targets:
         """actions.parquet (or any Parquet file with step and the target columns), or a
         CSV script with a header: step or t (seconds: needs `dt`), then x y z qx qy qz qw
-        grip."""
+        grip. A recorded episode's actions.parquet is read as every reader of it reads it
+        (:meth:`of_episode`)."""
         if path.suffix == ".csv":
             return cls._read_csv(path, dt)
+        episode = episode_at(path.parent) if path.name == ACTIONS_FILE else None
+        if episode is not None:
+            return cls.of_episode(episode)
         import pyarrow.parquet as pq
 
         try:
             table = pq.read_table(path, columns=["step", *COLUMNS])
         except (OSError, KeyError, ValueError) as error:
             raise DeviceError(f"{path}: cannot read the targets ({error})") from None
+        return cls.of_table(table, str(path))
+
+    @classmethod
+    def of_episode(cls, episode: Episode) -> Targets:
+        """A recorded episode's commands, its actions.parquet checked first as every reader
+        checks a table (vrdemo.dataset.tables: its stamp's size, its footer's columns, rows
+        and step grid, then every page's CRC): a DatasetError naming the file otherwise."""
+        table = read_episode_table(episode, ACTIONS_FILE, ["step", *COLUMNS])
+        return cls.of_table(table, str(episode.actions))
+
+    @classmethod
+    def of_table(cls, table: pa.Table, source: str) -> Targets:
         steps = table.column("step").to_numpy()
         values = np.column_stack([table.column(c).to_numpy() for c in COLUMNS])
-        return cls(steps, values, str(path))
+        return cls(steps, values, source)
 
     @classmethod
     def _read_csv(cls, path: Path, dt: float | None) -> Targets:

@@ -270,7 +270,7 @@ def _replayer(episode: Episode, world: World, info: EpisodeInfo) -> Demonstrator
         params = {k: float(v) for k, v in meta.params.items()}
         return make_demonstrator(task, world, info.seed, overrides=params)
     control_every = meta.demonstrator.control_every_steps or 0
-    targets = Targets.read(episode.actions)
+    targets = Targets.of_episode(episode)  # checked as every reader checks it
     ticks = np.arange(0, targets.last_step, max(control_every, 1))
     if control_every <= 0 or not np.isin(ticks, targets.steps).all():
         raise DeviceError(
