@@ -105,3 +105,60 @@ def test_ray_without_ray_installed_says_how_to_install_it(
     assert code == 2
     assert "--ray needs Ray, an optional extra: pip install -e '.[ray]'" in output
     assert not (tmp_path / "d").exists()  # nothing was written
+
+
+class _Asked(Exception):
+    pass
+
+
+@pytest.mark.parametrize(
+    ("options", "address", "jobs"),
+    [
+        (["--ray"], None, None),
+        (["--ray", "--jobs", "3"], None, 3),
+        (["--ray", "10.0.0.7:6379"], "10.0.0.7:6379", None),
+        (["--ray", "10.0.0.7:6379", "--jobs", "2"], "10.0.0.7:6379", 2),
+        (["--ray=ray://head:10001"], "ray://head:10001", None),
+        (["--ray", "auto"], "auto", None),
+    ],
+)
+def test_ray_takes_an_optional_address(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    options: list[str],
+    address: str | None,
+    jobs: int | None,
+) -> None:
+    from vrdemo.record import executors
+
+    asked: list[tuple[str | None, int | None]] = []
+
+    class Cluster:  # stops the command where it would connect, with what it was given
+        def __init__(self, address: str | None, workers: int | None) -> None:
+            asked.append((address, workers))
+
+        def connect(self) -> bool:
+            raise executors.RayUnavailable("stopped here")
+
+    monkeypatch.setattr(executors, "RayCluster", Cluster)
+    out = tmp_path / "d"
+    for where in ("after", "before"):  # --ray last, or before --out
+        args = ["pancake", "-n", "1", *options, "--out", str(out)]
+        if where == "after":
+            args = ["pancake", "-n", "1", "--out", str(out), *options]
+        code, output = _run(*args)
+        assert code == 2 and "stopped here" in output, output
+    assert asked == [(address, jobs)] * 2
+    assert not out.exists()
+
+
+def test_ray_before_the_task_takes_the_task_as_its_address(tmp_path: Path) -> None:
+    # as Click reads an option whose value may be left out; the error says what happened
+    code, output = _run("--ray", "pancake", "-n", "1", "--out", str(tmp_path / "d"))
+    assert code == 2
+    assert "--ray took 'pancake' as its address, and TASK is missing" in " ".join(output.split())
+
+
+def test_ray_address_is_no_option_any_more(tmp_path: Path) -> None:
+    code, output = _run("pancake", "-n", "1", "--out", str(tmp_path), "--ray-address", "h:1")
+    assert code == 2 and "No such option: --ray-address" in output

@@ -2,7 +2,7 @@
 
 One Ray cluster of two CPUs serves the module (`ray start --head`, as an existing cluster
 would be started), and every Ray run is a driver script in its own process that joins it by
-its address, as `vrdemo record --ray-address` does: the test process itself never starts Ray
+its address, as `vrdemo record --ray ADDRESS` does: the test process itself never starts Ray
 (it forks the local pool's children, which a process with Ray's threads should not do).
 Starting Ray costs seconds (tens on a loaded machine): the default tests start it once; the
 slow ones start their own (`--ray` with no address) or restart workers (a crash is retried).
@@ -313,13 +313,14 @@ def _task_episodes(dataset: Path) -> dict[str, bytes]:
 
 
 @pytest.mark.slow  # four real pancake episodes and a Ray started by the command
-@pytest.mark.parametrize("where", ["--ray", "--ray-address"])
+@pytest.mark.parametrize("where", ["--ray", "--ray ADDRESS", "--ray=ADDRESS"])
 def test_vrdemo_record_with_ray_shows_the_progress_of_jobs_and_records_its_episodes(
     where: str, tmp_path: Path, request: pytest.FixtureRequest
 ) -> None:
     options = ["--ray", "--jobs", "2"]
-    if where == "--ray-address":
-        options = ["--ray-address", request.getfixturevalue("cluster").address]
+    if where != "--ray":
+        address = request.getfixturevalue("cluster").address
+        options = ["--ray", address] if " " in where else [f"--ray={address}"]
     pool = _record_cli(tmp_path / "pool", "--jobs", "2")
     ray = _record_cli(tmp_path / "ray", *options)
     assert _task_episodes(tmp_path / "ray") == _task_episodes(tmp_path / "pool")
@@ -332,7 +333,7 @@ def test_record_with_ray_address_of_no_cluster_is_an_error_not_a_traceback(
     tmp_path: Path,
 ) -> None:
     command = [sys.executable, "-m", "vrdemo", "record", "pancake", "-n", "1", "--out",
-               str(tmp_path / "d"), "--ray-address", "127.0.0.1:1"]  # fmt: skip
+               str(tmp_path / "d"), "--ray", "127.0.0.1:1"]  # fmt: skip
     done = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert done.returncode == 2, done.stderr[-2000:]
     assert "Traceback" not in done.stderr

@@ -8,11 +8,49 @@ from typing import Annotated
 import typer
 from rich.console import Console
 from rich.markup import escape
+from typer._click.core import Context  # the parser's, which typer vendors
+from typer._click.exceptions import MissingParameter, UsageError
+from typer.core import TyperCommand
 
 from vrdemo.cli.app import app, positive
 
+RAY_HERE = ""
+"""``--ray`` without an address: a Ray started here, or the cluster RAY_ADDRESS names."""
 
-@app.command()
+
+def bare_ray(args: list[str]) -> list[str]:
+    """``args`` with a ``--ray`` that has no address (the last argument, or one before another
+    option) written ``--ray=``, so that the option's value may be left out, as Click reads an
+    option declared ``is_flag=False, flag_value=...``: ``--ray`` then takes the next argument
+    as its address unless that begins with ``-`` (``--ray=ADDRESS`` is always an address)."""
+    out = list(args)
+    for i, arg in enumerate(out):
+        if arg == "--":
+            break
+        if arg == "--ray" and (i + 1 == len(out) or out[i + 1].startswith("-")):
+            out[i] = f"--ray={RAY_HERE}"
+    return out
+
+
+class RecordCommand(TyperCommand):
+    """`vrdemo record`, whose ``--ray`` takes an optional address: this typer passes no
+    ``flag_value`` on to its parser, so a bare ``--ray`` is given its empty value first."""
+
+    def parse_args(self, ctx: Context, args: list[str]) -> list[str]:
+        try:
+            return super().parse_args(ctx, bare_ray(args))
+        except MissingParameter as error:
+            taken = [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == "--ray"]
+            if error.param is None or error.param.name != "task" or not taken:
+                raise
+            raise UsageError(
+                f"--ray took {taken[0]!r} as its address, and TASK is missing: put --ray "
+                "after TASK, or write --ray=ADDRESS",
+                ctx,
+            ) from None
+
+
+@app.command(cls=RecordCommand)
 def record(
     task: Annotated[str, typer.Argument(help="the task to demonstrate: pancake or pizza")],
     count: Annotated[int, typer.Option("-n", "--count", min=1, help="episodes 0..N-1")],
@@ -25,17 +63,13 @@ def record(
         ),
     ] = None,
     ray: Annotated[
-        bool,
-        typer.Option(
-            "--ray",
-            help="episodes as Ray tasks: a Ray started here, or RAY_ADDRESS's cluster "
-            "(pip install -e '.\\[ray]')",
-        ),
-    ] = False,
-    ray_address: Annotated[
         str | None,
         typer.Option(
-            "--ray-address", help="the Ray cluster to run the episodes on (implies --ray)"
+            "--ray",
+            metavar="[ADDRESS]",
+            help="episodes as Ray tasks (pip install -e '.\\[ray]'): on the cluster at "
+            "ADDRESS (HOST:PORT, ray://HOST[:PORT]), else RAY_ADDRESS's, else a Ray started "
+            "here; put a bare --ray after TASK, or write --ray=ADDRESS",
         ),
     ] = None,
     rate: Annotated[
@@ -57,6 +91,7 @@ def record(
         record_dataset,
         task_scenario,
     )
+    from vrdemo.record.dataset import platform_notes
     from vrdemo.record.executors import Executor, LocalProcesses, RayCluster, RayUnavailable
     from vrdemo.record.report import follow, print_summary
 
@@ -69,8 +104,8 @@ def record(
         raise typer.BadParameter(f"{out} exists and is not a folder", param_hint="--out")
     settings = RecordSettings().with_rates(rate, particle_rate)
     executor: Executor = LocalProcesses(jobs or 1)
-    if ray or ray_address is not None:
-        executor = RayCluster(ray_address, jobs)
+    if ray is not None:
+        executor = RayCluster(ray or None, jobs)
         try:
             executor.connect()  # before the dataset is touched
         except RayUnavailable as error:
@@ -85,6 +120,10 @@ def record(
     except KeyboardInterrupt:
         console.print("interrupted: complete episodes are kept; run the same command to go on")
         raise typer.Exit(130) from None
-    print_summary(summary, task, console)
+    try:  # episodes of other nodes' platforms (a cluster of mixed machines)
+        notes = platform_notes(out, summary.recorded_results)
+    except (DatasetError, OSError) as error:
+        notes = [f"the platforms of the episodes were not compared: {error}"]
+    print_summary(summary, task, console, notes)
     if summary.errors:
         raise typer.Exit(1)

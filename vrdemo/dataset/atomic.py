@@ -1,25 +1,57 @@
 """Atomic writes: a hidden temporary beside the target, renamed into place when complete.
 
 Recording and export both write this way, so that an interrupted run leaves nothing that looks
-like an episode or an export. A temporary is named ``.<name>.<pid>.vrdemo-tmp``: hidden (no
-``scenario=*/episode=*`` pattern and no Hive reader sees it), and owned by the writing process,
-so that one whose process is gone (a killed run) can be recognised and removed.
+like an episode or an export. A temporary is named ``.<name>.<host>-<pid>.vrdemo-tmp``: hidden
+(no ``scenario=*/episode=*`` pattern and no Hive reader sees it), and owned by the writing
+process, so that one whose process is gone (a killed run) can be recognised and removed, also
+on storage that several machines share (a Ray cluster's dataset folder): ``<host>`` is the
+machine's id (:func:`host_id`), and a process id is looked up only on the machine that owns
+it. Another machine's temporary is abandoned once nothing in it has changed for
+:data:`STALE_AFTER_S` (an episode's is written in about a second, an export's files grow as
+it runs, and a recording driver touches its probe as its episodes end).
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+import re
 import shutil
+import socket
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import lru_cache
 from pathlib import Path
+from typing import Final
 
 TEMP_SUFFIX = ".vrdemo-tmp"
+STALE_AFTER_S: Final = 3600.0
+"""How long another machine's temporary stays untouched before it is taken for abandoned."""
+_OWNER: Final = re.compile(r"(?:([0-9a-f]{12})-)?(\d+)")  # host-pid; a pid alone: before hosts
+
+
+@lru_cache(maxsize=1)
+def host_id() -> str:
+    """This machine's id in temporaries' names (12 hex digits): a digest of the kernel's boot
+    id and of this process's pid namespace, within which alone a process id names one process
+    (another machine, a container of this one, or this one after a reboot numbers its processes
+    anew); the host name where there is no /proc."""
+    parts = []
+    for read in (
+        lambda: Path("/proc/sys/kernel/random/boot_id").read_text().strip(),
+        lambda: os.readlink("/proc/self/ns/pid"),
+    ):
+        try:
+            parts.append(read())
+        except OSError:
+            parts.append(socket.gethostname())
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:12]
 
 
 def temp_name(name: str) -> str:
-    """The hidden temporary's name for ``name``, owned by this process."""
-    return f".{name}.{os.getpid()}{TEMP_SUFFIX}"
+    """The hidden temporary's name for ``name``, owned by this process on this machine."""
+    return f".{name}.{host_id()}-{os.getpid()}{TEMP_SUFFIX}"
 
 
 def is_temp(name: str) -> bool:
@@ -27,10 +59,38 @@ def is_temp(name: str) -> bool:
     return name.startswith(".") and name.endswith(TEMP_SUFFIX)
 
 
-def abandoned(temp: Path) -> bool:
-    """Whether ``temp`` (named by :func:`temp_name`) belongs to a process that is gone."""
-    pid = temp.name.removesuffix(TEMP_SUFFIX).rsplit(".", 1)[-1]
-    return pid.isdigit() and not process_alive(int(pid))
+def abandoned(temp: Path, now: float | None = None) -> bool:
+    """Whether ``temp`` (named by :func:`temp_name`) belongs to a process that is gone: on this
+    machine, one that no longer runs; on another, one whose temporary has not changed for
+    :data:`STALE_AFTER_S` (its process cannot be looked up from here). A name of a vrdemo that
+    wrote no host id is judged by its pid here, as that vrdemo did."""
+    owner = _OWNER.fullmatch(temp.name.removesuffix(TEMP_SUFFIX).rsplit(".", 1)[-1])
+    if owner is None:
+        return False
+    host, pid = owner[1], int(owner[2])
+    if host is None or host == host_id():
+        return not process_alive(pid)
+    return (time.time() if now is None else now) - last_change(temp) > STALE_AFTER_S
+
+
+def last_change(path: Path) -> float:
+    """The latest modification time of ``path`` and of everything under it (0 when gone)."""
+    try:
+        latest = path.lstat().st_mtime
+    except OSError:
+        return 0.0
+    if path.is_dir() and not path.is_symlink():
+        for folder, _, files in os.walk(path):
+            for name in files:
+                try:
+                    latest = max(latest, os.lstat(os.path.join(folder, name)).st_mtime)
+                except OSError:
+                    continue
+            try:
+                latest = max(latest, os.lstat(folder).st_mtime)
+            except OSError:
+                continue
+    return latest
 
 
 def process_alive(pid: int) -> bool:
@@ -52,8 +112,8 @@ def remove(path: Path) -> None:
 
 
 def remove_abandoned(folder: Path, pattern: str = f".*{TEMP_SUFFIX}") -> list[Path]:
-    """Delete the temporaries in ``folder`` matching ``pattern`` whose process is gone; return
-    what was removed."""
+    """Delete the temporaries in ``folder`` matching ``pattern`` whose process is gone
+    (:func:`abandoned`); return what was removed."""
     removed = []
     for temp in sorted(folder.glob(pattern)):
         if is_temp(temp.name) and abandoned(temp):

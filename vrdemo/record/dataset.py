@@ -11,7 +11,7 @@ that episode only, or the tasks of a Ray cluster (`--ray`).
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,6 +22,7 @@ from vrdemo.dataset import SCHEMA_VERSION, DatasetError, DatasetInfo, EpisodeMet
 from vrdemo.dataset.atomic import remove_abandoned, write_text_atomic
 from vrdemo.dataset.layout import META_FILE
 from vrdemo.dataset.models import read_json_object, read_meta, validate
+from vrdemo.dataset.vocabulary import episode_name
 from vrdemo.record.episode import (
     EpisodeInfo,
     RecordSettings,
@@ -30,7 +31,7 @@ from vrdemo.record.episode import (
     write_episode,
 )
 from vrdemo.record.executors import EpisodeJob, Executor, LocalProcesses
-from vrdemo.record.machine import machine_facts
+from vrdemo.record.machine import differences, machine_facts
 from vrdemo.record.scenarios import Scenario
 
 
@@ -52,6 +53,7 @@ class EpisodeResult:
     sim_seconds: float
     wall_seconds: float
     error: str | None = None
+    platform: dict[str, str] | None = None  # meta.json's, where the episode was recorded
 
 
 def prepare_dataset(dataset: Path, scenario: str) -> None:
@@ -130,6 +132,7 @@ def record_one(
         meta.success,
         meta.sim_seconds,
         time.perf_counter() - began,
+        platform=meta.platform.model_dump() if meta.platform is not None else None,
     )
 
 
@@ -168,3 +171,35 @@ def record_dataset(
     machine_facts()  # measured once here, inherited by the forked episodes
     runner = executor if executor is not None else LocalProcesses(jobs)
     yield from runner.run([EpisodeJob(scenario, dataset, i, base_seed, settings) for i in todo])
+
+
+def platform_notes(dataset: Path, results: Iterable[EpisodeResult]) -> list[str]:
+    """A line for each set of episodes just recorded (``results``) on a machine whose
+    platform facts (vrdemo.record.machine.REQUIRED) are not those of the dataset's first
+    episode: there the same seed gives another episode than the first's machine records
+    (docs/reproducibility.md), which a cluster of mixed nodes does silently otherwise."""
+    first = first_platform(dataset)
+    if first is None:
+        return []
+    name, reference = first
+    unlike: dict[tuple[str, ...], list[str]] = {}
+    for result in results:
+        if result.platform is not None and (found := differences(reference, result.platform)):
+            episode = episode_name(result.scenario, result.episode_id)
+            unlike.setdefault(tuple(found), []).append(episode)
+    return [
+        f"{len(names)} episode{'s' if len(names) > 1 else ''} ({', '.join(sorted(names)[:5])}"
+        f"{', …' if len(names) > 5 else ''}) recorded on another platform than the dataset's"
+        f" first episode, {name} ({'; '.join(found)}): the same seed gives other episodes"
+        " there (docs/reproducibility.md)"
+        for found, names in unlike.items()
+    ]
+
+
+def first_platform(dataset: Path) -> tuple[str, dict[str, str]] | None:
+    """The dataset's first episode (scenario, then id) whose meta.json names its platform."""
+    for folder in Layout(dataset).episode_folders():
+        meta = read_meta(Path(folder.location, META_FILE))
+        if meta.platform is not None:
+            return episode_name(folder.scenario, folder.id), meta.platform.model_dump()
+    return None

@@ -23,6 +23,7 @@ with their parent); the next run of the same command skips what is complete.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import socket
@@ -159,6 +160,7 @@ class RayCluster:
                     running[task.remote(job, None if self.stream else probe.name)] = job
                 done, _ = ray.wait(list(running), num_returns=1)
                 job = running.pop(done[0])
+                _keep_alive(probe)
                 yield _collect(ray, done[0], job)
         finally:
             for ref in running:
@@ -194,7 +196,7 @@ def _check_reachable(address: str) -> None:
     if not host or not port.isdigit():
         host, port = address.removeprefix("ray://"), str(RAY_CLIENT_PORT) if client else ""
     if not port.isdigit():
-        raise RayUnavailable(f"--ray-address {address}: expected HOST:PORT or ray://HOST[:PORT]")
+        raise RayUnavailable(f"--ray {address}: expected HOST:PORT or ray://HOST[:PORT]")
     try:
         socket.create_connection((host, int(port)), timeout=CONNECT_TIMEOUT_S).close()
     except OSError as error:
@@ -203,12 +205,20 @@ def _check_reachable(address: str) -> None:
 
 def _leave_probe(job: EpisodeJob) -> Path:
     """A hidden folder in the dataset that a task finds if it sees the same storage (named as
-    a temporary of this process, so that a killed driver's probe is removed by the next run)."""
+    a temporary of this process, so that a killed driver's probe is removed by the next run:
+    vrdemo.dataset.atomic)."""
     probe = Layout(job.dataset).scenario_dir(job.scenario.name) / temp_name(
         f"probe-{uuid.uuid4().hex}"
     )
     probe.mkdir()
     return probe
+
+
+def _keep_alive(probe: Path) -> None:
+    """Touch the probe: another machine's run leaves a temporary that changes be
+    (vrdemo.dataset.atomic.abandoned); one removed meanwhile only makes tasks send files."""
+    with contextlib.suppress(OSError):
+        os.utime(probe)
 
 
 def _ray_episode(

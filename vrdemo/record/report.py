@@ -23,6 +23,7 @@ class Summary:
     errors: list[str] = field(default_factory=list)
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
+    recorded_results: list[EpisodeResult] = field(default_factory=list)
 
     def add(self, result: EpisodeResult) -> None:
         if result.skipped:
@@ -31,6 +32,7 @@ class Summary:
             self.errors.append(f"episode {result.episode_id}: {result.error}")
         else:
             self.recorded += 1
+            self.recorded_results.append(result)
             self.sim_seconds += result.sim_seconds
             self.successes += bool(result.success)
             self.failures += not result.success
@@ -57,7 +59,9 @@ def follow(results: Iterable[EpisodeResult], total: int, console: Console) -> Su
     return summary
 
 
-def print_summary(summary: Summary, scenario: str, console: Console) -> None:
+def print_summary(
+    summary: Summary, scenario: str, console: Console, notes: Iterable[str] = ()
+) -> None:
     table = Table(title=f"{scenario}: measured outcomes")
     for column in ("recorded", "already complete", "success", "failure", "errors"):
         table.add_column(column, justify="right")
@@ -71,3 +75,5 @@ def print_summary(summary: Summary, scenario: str, console: Console) -> None:
     console.print(table)
     for line in summary.errors:
         console.print(f"[red]error[/red] {escape(line)}")  # a message is not markup
+    for line in notes:
+        console.print(f"[yellow]note[/yellow] {escape(line)}")
