@@ -17,9 +17,14 @@ of three (warm page cache; imports excluded):
 - every meta.json: ``Episode.meta`` of every episode (read, migrated, validated), what a
   command pays that needs all of them (``vrdemo info``, the exports);
 - json.loads: every meta.json read with ``json.loads`` alone, the floor of the line above;
+- KnowledgeBase.open: a cached open of the knowledge base (the triple cache built by a first
+  open when the dataset is written): the dataset opened, every events.ttl's size compared
+  with its stamp, the cache read, every graph checked to describe its episode;
 - with ``--before TREE`` (a checkout of vrdemo before vrdemo.dataset, e.g. ``git archive
   234ada3``): that tree's ``RawStore.open``, which read every meta.json to find the episodes,
-  and its ``discover``.
+  and its ``discover``;
+- with ``--against TREE`` (another checkout of vrdemo, e.g. ``git archive`` of main before a
+  change): that tree's Dataset.open and KnowledgeBase.open, in the same run.
 """
 
 from __future__ import annotations
@@ -36,7 +41,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from synthetic import episode_plan, episode_turtle  # bench scripts are not a package
 
 ROOT = Path(__file__).resolve().parents[1]
-MEASURES = ("listing", "Dataset.open", "discover", "every meta.json", "json.loads")
+MEASURES = (
+    "listing",
+    "Dataset.open",
+    "discover",
+    "every meta.json",
+    "json.loads",
+    "KnowledgeBase.open",
+)
+AGAINST = ("Dataset.open", "KnowledgeBase.open")
 
 
 def write_dataset(out: Path, episodes: int) -> None:
@@ -75,6 +88,7 @@ def write_dataset(out: Path, episodes: int) -> None:
     )
     layout.info_path.write_text(dump(info))
     os.rename(temp, out)
+    measure("KnowledgeBase.open", out)  # the triple cache, which every later open reads
 
 
 def sample_meta() -> str:
@@ -110,6 +124,10 @@ def measure(what: str, dataset: Path) -> float:
         Dataset.open(dataset)
     elif what == "discover":
         discover(dataset)
+    elif what == "KnowledgeBase.open":
+        from vrdemo.kb import KnowledgeBase
+
+        KnowledgeBase.open(dataset)
     elif what == "every meta.json":
         episodes = Dataset.open(dataset).episodes.values()
         began = time.perf_counter()
@@ -150,13 +168,15 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, nargs="+", default=[5000, 50000])
     parser.add_argument("--work", type=Path, default=Path("/tmp/vrdemo-bench-open"))
     parser.add_argument("--before", type=Path, help="a vrdemo tree to measure RawStore.open of")
+    parser.add_argument("--against", type=Path, help="a vrdemo tree to measure the opens of")
     parser.add_argument("--measure", nargs=2, metavar=("WHAT", "DATASET"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.measure:
         print(measure(args.measure[0], Path(args.measure[1])))
         return
     before = [f"before: {what}" for what in BEFORE_MEASURES] if args.before else []
-    header = ["episodes", *MEASURES, *before]
+    against = [f"{args.against.name}: {what}" for what in AGAINST] if args.against else []
+    header = ["episodes", *MEASURES, *before, *against]
     print(f"load: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs; best of 3, warm cache\n")
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
@@ -172,6 +192,11 @@ def main() -> None:
             for what in BEFORE_MEASURES:
                 command = [sys.executable, "-c", BEFORE, what, str(dataset)]
                 seconds[f"before: {what}"] = best_of(3, command, env)
+        if args.against:  # this script's measures, run with the other tree's vrdemo
+            env = os.environ | {"PYTHONPATH": str(args.against)}
+            for what in AGAINST:
+                command = [sys.executable, __file__, "--measure", what, str(dataset)]
+                seconds[f"{args.against.name}: {what}"] = best_of(3, command, env)
         peer = seconds["listing"]
         cells = [f"{count:,}"] + [
             f"{s:.3f} s" if what == "listing" else f"{s:.3f} s ({s / peer:.1f}×)"
