@@ -171,7 +171,7 @@ def write_raw_dataset(
         end = max(event[2] for event in events)
         rng = np.random.default_rng([seed, index])
         step_ids = np.arange(steps, dtype=np.int32) * 4
-        times = np.linspace(0.0, end, steps)
+        times = step_ids * (end / int(step_ids[-1]))
         flip = flip_interval(events)
         angles = turn_angles(times, flip)
         axes = (0.06, 0.06 * float(rng.uniform(0.6, 1.0)))
@@ -188,9 +188,11 @@ def write_raw_dataset(
         )
         meta_path = folder / META_FILE
         meta = read_meta(meta_path).model_dump(mode="json", by_alias=True, exclude_none=True)
+        dt = end / int(step_ids[-1])  # meta.json's grid is that of the files: t = step × dt
         meta |= {
             "steps": int(step_ids[-1]),
             "sim_seconds": end,
+            "physics": meta["physics"] | {"dt": dt, "log_rate_hz": 1 / (4 * dt)},
             "models": dict(RIGID),
             "particle_groups": {"batter": {"class": MODELS["batter"], "count": particles}},
             "expected": {"flipped": flip is not None, "axis_ratio": axes[1] / axes[0]},

@@ -61,6 +61,26 @@ def meta(scenario: str, episode_id: str, version: int = SCHEMA_VERSION, **fields
     return data
 
 
+def every_step(steps: int, dt: float = 1.0) -> dict[str, Any]:
+    """meta.json's grid fields for files that log every step 0 … ``steps`` of ``dt``: the
+    grid every reader compares a table's footer with."""
+    rate = 1.0 / dt
+    return {
+        "steps": steps,
+        "sim_seconds": steps * dt,
+        "physics": {
+            "dt": dt,
+            "log_every_steps": 1,
+            "log_rate_hz": rate,
+            "particle_log_every_steps": 1,
+            "particle_log_rate_hz": rate,
+            "detect_every_steps": 1,
+            "detect_rate_hz": rate,
+            "solver": {"fixedTimeStep": dt},
+        },
+    }
+
+
 def write_info(root: Path, scenarios: Sequence[str], version: int = SCHEMA_VERSION) -> None:
     """dataset.json of a dataset of ``scenarios``."""
     root.mkdir(parents=True, exist_ok=True)

@@ -10,7 +10,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from hand_made import write_actions, write_info, write_meta
+from hand_made import every_step, write_actions, write_info, write_meta
 
 from vrdemo.kb import DatasetError, KnowledgeBase
 from vrdemo.kb.computed import disc_coverage, particles_flipped, roundness
@@ -98,7 +98,15 @@ def write_episode(
     )
     pq.write_table(frames, folder / "frames.parquet")
     write_actions(folder, steps)
-    write_meta(folder, "pancake", episode_id, surfaces={})
+    write_meta(  # one logged step a second: meta.json's grid is the files'
+        folder,
+        "pancake",
+        episode_id,
+        surfaces={},
+        models={"spatula": "knowrob:Spatula", "pancake_maker": "knowrob:PancakeMaker"},
+        particle_groups={"batter": {"class": "knowrob:LiquidTangibleThing", "count": n}},
+        **every_step(len(states) - 1),
+    )
     write_info(root, ["pancake"])
     (folder / "events.ttl").write_text(
         f"""@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .

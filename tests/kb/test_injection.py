@@ -18,7 +18,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from hand_made import write_actions, write_info, write_meta
+from hand_made import every_step, write_actions, write_info, write_meta
 from rdflib import RDF, Graph, Literal, Namespace, URIRef
 
 from vrdemo.kb import KnowledgeBase
@@ -113,7 +113,15 @@ def write_hostile_episode(root: Path) -> None:
     graph.add((hand, VRDEMO.modelName, Literal("hand")))
     graph.serialize(folder / "events.ttl", format="turtle")
     write_actions(folder, steps)
-    write_meta(folder, "pancake", "000000")
+    counts = {name: i + 1 for i, name in enumerate(ATTEMPTS)}
+    write_meta(
+        folder,
+        "pancake",
+        "000000",
+        models=dict.fromkeys([*ATTEMPTS, "hand"], "knowrob:Artifact"),
+        particle_groups={g: {"class": "knowrob:Dough", "count": c} for g, c in counts.items()},
+        **every_step(1),
+    )
     write_info(root, ["pancake"])
 
 

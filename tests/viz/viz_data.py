@@ -31,6 +31,8 @@ from vrdemo.sim.spec import WorldSpec, load_world_spec, world_spec_from
 REPO = Path(__file__).resolve().parents[2]
 VRLOG = "http://vrdemo.org/kb/log#"
 TIMES = np.round(np.arange(0, 121) * 0.1, 6)
+DT = 1 / 120  # the worlds' physics step: a logged instant every EVERY steps, at 10 Hz
+EVERY = 12
 TABLE_TOP = 0.75
 PARTICLES = 60
 LEFT_IN_BOTTLE = 10  # batter particles that never leave the bottle: not part of the pancake
@@ -111,7 +113,7 @@ SMALL_BOX = (0.03, 0.03, 0.03)
 def frames_table(poses: dict[tuple[str, str], np.ndarray]) -> pa.Table:
     """Frames from per-(model, link) (len(TIMES), 7) pose arrays, sorted by step."""
     keys = sorted(poses)
-    steps = np.repeat(np.arange(len(TIMES), dtype=np.int32), len(keys))
+    instants = np.repeat(np.arange(len(TIMES)), len(keys))
     stacked = np.stack([poses[k] for k in keys], axis=1).reshape(-1, 7).astype(np.float32)
     half = np.array([HALF_EXTENTS.get(k[0], SMALL_BOX) for k in keys] * len(TIMES), np.float32)
     boxes = {
@@ -120,8 +122,8 @@ def frames_table(poses: dict[tuple[str, str], np.ndarray]) -> pa.Table:
     }
     return pa.table(
         {
-            "step": steps,
-            "t": TIMES[steps],
+            "step": (instants * EVERY).astype(np.int32),
+            "t": TIMES[instants],
             "model": pa.array([k[0] for k in keys] * len(TIMES)).dictionary_encode(),
             "link": pa.array([k[1] for k in keys] * len(TIMES)).dictionary_encode(),
             **{c: stacked[:, i] for i, c in enumerate(("x", "y", "z", "qx", "qy", "qz", "qw"))},
@@ -140,7 +142,7 @@ def particles_table(groups: dict[str, np.ndarray]) -> pa.Table:
             parts.append(
                 pa.table(
                     {
-                        "step": np.full(n, step, np.int32),
+                        "step": np.full(n, step * EVERY, np.int32),
                         "t": np.full(n, TIMES[step]),
                         "group": pa.array([name] * n),
                         "particle": np.arange(n, dtype=np.int32),
@@ -217,7 +219,7 @@ def write_episode(
     folder.mkdir(parents=True)
     pq.write_table(frames, folder / "frames.parquet")
     pq.write_table(particles, folder / "particles.parquet")
-    write_actions(folder, range(len(TIMES)), 0.1)
+    write_actions(folder, range(0, len(TIMES) * EVERY, EVERY), DT)
     write_meta(
         folder,
         scenario,
@@ -225,8 +227,18 @@ def write_episode(
         models=objects,
         surfaces={},
         particle_groups={g: {"class": c, "count": n} for g, (c, n) in groups.items()},
-        steps=len(TIMES),
+        steps=(len(TIMES) - 1) * EVERY,  # meta.json's grid: the steps of the files
         sim_seconds=float(TIMES[-1]),
+        physics={
+            "dt": DT,
+            "log_every_steps": EVERY,
+            "log_rate_hz": 10.0,
+            "particle_log_every_steps": EVERY,
+            "particle_log_rate_hz": 10.0,
+            "detect_every_steps": EVERY,
+            "detect_rate_hz": 10.0,
+            "solver": {"numSolverIterations": 10, "fixedTimeStep": DT},
+        },
         world=world,
         world_sha256=world_digest(world),
     )
