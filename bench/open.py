@@ -20,6 +20,11 @@ of three (warm page cache; imports excluded):
 - KnowledgeBase.open: a cached open of the knowledge base (the triple cache built by a first
   open when the dataset is written): the dataset opened, every events.ttl's size compared
   with its stamp, the cache read, every graph checked to describe its episode;
+- events' stamps: every events.ttl's size compared with its stamp (a ``stat`` each, the
+  sizes as Dataset.open read them), the part of KnowledgeBase.open that checks them;
+- heads, heads and tails: each meta.json's first 64 bytes read (what Dataset.open read of it
+  before it took the stamps' sizes), and the version checked and the sizes taken from its
+  first and last bytes (what it reads now);
 - with ``--before TREE`` (a checkout of vrdemo before vrdemo.dataset, e.g. ``git archive
   234ada3``): that tree's ``RawStore.open``, which read every meta.json to find the episodes,
   and its ``discover``;
@@ -48,6 +53,9 @@ MEASURES = (
     "every meta.json",
     "json.loads",
     "KnowledgeBase.open",
+    "events' stamps",
+    "heads",
+    "heads and tails",
 )
 AGAINST = ("Dataset.open", "KnowledgeBase.open")
 
@@ -57,6 +65,7 @@ def write_dataset(out: Path, episodes: int) -> None:
     from vrdemo import __version__
     from vrdemo.dataset import EPISODE_FILES, SCHEMA_VERSION, DatasetInfo, Layout, dump
     from vrdemo.dataset.layout import EVENTS_FILE, META_FILE
+    from vrdemo.dataset.stamps import STAMPED_FILES, file_sha256
 
     layout = Layout(out)
     if layout.info_path.is_file():
@@ -69,17 +78,22 @@ def write_dataset(out: Path, episodes: int) -> None:
         episode_id = f"{index:06d}"
         folder = layout.episode_dir("pancake", episode_id)
         folder.mkdir(parents=True)
-        meta = template | {
-            "iri": f"http://vrdemo.org/kb/log#pancake_{episode_id}",
-            "episode": episode_id,
-            "index": index,
-        }
-        (folder / META_FILE).write_text(json.dumps(meta, indent=2) + "\n")
         (folder / EVENTS_FILE).write_text(
             episode_turtle("pancake", episode_id, episode_plan(7, index)[1])
         )
         for name in set(EPISODE_FILES) - {META_FILE, EVENTS_FILE}:
             (folder / name).write_bytes(b"")
+        meta = template | {
+            "iri": f"http://vrdemo.org/kb/log#pancake_{episode_id}",
+            "episode": episode_id,
+            "index": index,
+            "files": {  # the stamps of these files, written last as the recorder does
+                name: {"size": (folder / name).stat().st_size, "sha256": file_sha256(folder / name)}
+                for name in STAMPED_FILES
+            },
+        }
+        meta.pop("meta_sha256", None)
+        (folder / META_FILE).write_text(json.dumps(meta, indent=2) + "\n")
     info = DatasetInfo(
         name=out.name,
         schema_version=SCHEMA_VERSION,
@@ -124,6 +138,24 @@ def measure(what: str, dataset: Path) -> float:
         Dataset.open(dataset)
     elif what == "discover":
         discover(dataset)
+    elif what == "events' stamps":  # what KnowledgeBase.open adds: a stat an events.ttl
+        from vrdemo.dataset.layout import EVENTS_FILE
+        from vrdemo.dataset.stamps import check_episode_files
+
+        episodes = Dataset.open(dataset).episodes.values()
+        began = time.perf_counter()
+        check_episode_files(episodes, EVENTS_FILE)
+    elif what in ("heads", "heads and tails"):  # what Dataset.open read of each meta.json
+        from vrdemo.dataset.models import check_version  # before this change, and now
+
+        paths = [e.meta_path for e in Dataset.open(dataset).episodes.values()]
+        began = time.perf_counter()
+        for path in paths:
+            if what == "heads":
+                with open(path, "rb") as file:
+                    file.read(64)
+            else:
+                check_version(path, 3)
     elif what == "KnowledgeBase.open":
         from vrdemo.kb import KnowledgeBase
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fake_scenes import FakeDemo, FakeScenario, FakeWorld
+from fake_scenes import DT, FakeDemo, FakeScenario, FakeWorld
 
 from vrdemo import __version__
 from vrdemo.dataset import Dataset, Demonstrator, world_digest
@@ -19,7 +19,9 @@ from vrdemo.sim import World, load_world_spec
 from vrdemo.sim.spec import WorldSpec
 
 WORLDS = Path(__file__).resolve().parents[2] / "worlds"
-PANCAKE = load_world_spec(WORLDS / "pancake.yaml")
+_WORLD = load_world_spec(WORLDS / "pancake.yaml")
+# the fake scene steps at its own dt, which a world it was built from would say
+PANCAKE = _WORLD.model_copy(update={"physics": _WORLD.physics.model_copy(update={"dt": DT})})
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 import yaml
 from hand_made import write_actions, write_info, write_meta
@@ -30,9 +31,7 @@ from vrdemo.sim.spec import WorldSpec, load_world_spec, world_spec_from
 
 REPO = Path(__file__).resolve().parents[2]
 VRLOG = "http://vrdemo.org/kb/log#"
-TIMES = np.round(np.arange(0, 121) * 0.1, 6)
-DT = 1 / 120  # the worlds' physics step: a logged instant every EVERY steps, at 10 Hz
-EVERY = 12
+TIMES = np.round(np.arange(0, 121) * 0.1, 6)  # logged at 10 Hz, on the steps of the world's dt
 TABLE_TOP = 0.75
 PARTICLES = 60
 LEFT_IN_BOTTLE = 10  # batter particles that never leave the bottle: not part of the pancake
@@ -122,7 +121,7 @@ def frames_table(poses: dict[tuple[str, str], np.ndarray]) -> pa.Table:
     }
     return pa.table(
         {
-            "step": (instants * EVERY).astype(np.int32),
+            "step": instants.astype(np.int32),
             "t": TIMES[instants],
             "model": pa.array([k[0] for k in keys] * len(TIMES)).dictionary_encode(),
             "link": pa.array([k[1] for k in keys] * len(TIMES)).dictionary_encode(),
@@ -142,7 +141,7 @@ def particles_table(groups: dict[str, np.ndarray]) -> pa.Table:
             parts.append(
                 pa.table(
                     {
-                        "step": np.full(n, step * EVERY, np.int32),
+                        "step": np.full(n, step, np.int32),
                         "t": np.full(n, TIMES[step]),
                         "group": pa.array([name] * n),
                         "particle": np.arange(n, dtype=np.int32),
@@ -217,9 +216,12 @@ def write_episode(
     iri = f"{VRLOG}{scenario}_{episode_id}"
     folder = root / f"scenario={scenario}" / f"episode={episode_id}"
     folder.mkdir(parents=True)
-    pq.write_table(frames, folder / "frames.parquet")
-    pq.write_table(particles, folder / "particles.parquet")
-    write_actions(folder, range(0, len(TIMES) * EVERY, EVERY), DT)
+    dt = world["physics"]["dt"]  # the tables' instants as steps of the recorded world
+    every = round(0.1 / dt)
+    for table, name in ((frames, "frames.parquet"), (particles, "particles.parquet")):
+        steps = pc.multiply(table["step"], pa.scalar(every, pa.int32()))
+        pq.write_table(table.set_column(0, "step", steps), folder / name)
+    write_actions(folder, range(0, len(TIMES) * every, every), dt)
     write_meta(
         folder,
         scenario,
@@ -227,17 +229,17 @@ def write_episode(
         models=objects,
         surfaces={},
         particle_groups={g: {"class": c, "count": n} for g, (c, n) in groups.items()},
-        steps=(len(TIMES) - 1) * EVERY,  # meta.json's grid: the steps of the files
+        steps=(len(TIMES) - 1) * every,  # meta.json's grid: the steps of the files
         sim_seconds=float(TIMES[-1]),
         physics={
-            "dt": DT,
-            "log_every_steps": EVERY,
+            "dt": dt,
+            "log_every_steps": every,
             "log_rate_hz": 10.0,
-            "particle_log_every_steps": EVERY,
+            "particle_log_every_steps": every,
             "particle_log_rate_hz": 10.0,
-            "detect_every_steps": EVERY,
+            "detect_every_steps": every,
             "detect_rate_hz": 10.0,
-            "solver": {"numSolverIterations": 10, "fixedTimeStep": DT},
+            "solver": {"numSolverIterations": 10, "fixedTimeStep": dt},
         },
         world=world,
         world_sha256=world_digest(world),

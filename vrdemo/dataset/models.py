@@ -298,12 +298,14 @@ def check_version(path: Path, dataset_version: int) -> dict[str, int] | None:
     and learns what the readers compare each file's size with, without parsing (and
     validating) every meta.json. A file laid out otherwise is read whole, unless it is one of
     schema 2, which had neither a version of its own nor stamps."""
-    try:
-        with open(path, "rb") as file:
-            head = file.read(64)
-            end = file.seek(0, os.SEEK_END)
-            file.seek(max(0, end - META_TAIL_BYTES))
-            tail = file.read()
+    try:  # two reads of one descriptor: a buffered file object costs more than the reads
+        descriptor = os.open(path, os.O_RDONLY)
+        try:
+            head = os.pread(descriptor, 64, 0)
+            end = os.fstat(descriptor).st_size
+            tail = os.pread(descriptor, META_TAIL_BYTES, max(0, end - META_TAIL_BYTES))
+        finally:
+            os.close(descriptor)
     except OSError as error:
         raise DatasetError(path, f"cannot read: {error.strerror or error}") from None
     leading = _LEADING_VERSION.match(head)

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Final
 
@@ -64,10 +66,10 @@ def check_sealed(path: Path) -> None:
         raise DatasetError(path, "does not match the fields (was it edited?)", "meta_sha256")
 
 
-def check_size(path: Path, recorded: int | None) -> None:
+def check_size(path: Path | str, recorded: int | None) -> None:
     """The file exists and has the size its stamp records (nothing to compare without one)."""
     try:
-        size = path.stat().st_size
+        size = os.stat(path).st_size
     except FileNotFoundError:
         raise DatasetError(path, "missing (the episode is incomplete)") from None
     except OSError as error:
@@ -80,9 +82,15 @@ def check_episode_file(episode: Episode, name: str) -> Path:
     """The path of an episode's file ``name`` once a ``stat`` found it with the size its stamp
     records (what every reader of the file checks before it reads it; the stamp's size comes
     from the bytes of meta.json that opening the dataset read: no meta.json is parsed)."""
-    path = episode.folder / name
-    check_size(path, episode.recorded_size(name))
-    return path
+    check_size(f"{episode.location}{os.sep}{name}", episode.recorded_size(name))
+    return episode.folder / name
+
+
+def check_episode_files(episodes: Iterable[Episode], name: str) -> None:
+    """:func:`check_episode_file` of the file ``name`` of every episode (a ``stat`` each, on
+    the folder's text: no Path is made)."""
+    for episode in episodes:
+        check_size(f"{episode.location}{os.sep}{name}", episode.recorded_size(name))
 
 
 def check_hash(path: Path, stamp: FileStamp) -> None:

@@ -26,7 +26,7 @@ from vrdemo.dataset import DatasetError, Episode
 from vrdemo.dataset import vocabulary as vocab
 from vrdemo.dataset.check import foreign_graph
 from vrdemo.dataset.layout import EVENTS_FILE
-from vrdemo.dataset.stamps import check_episode_file
+from vrdemo.dataset.stamps import check_episode_files
 from vrdemo.dataset.vocabulary import expand
 from vrdemo.kb.computed import Computed, one_at_a_time
 from vrdemo.kb.explain import describe
@@ -77,8 +77,7 @@ class KnowledgeBase:
         each before any is parsed (as ``vrdemo check`` compares it first): an event graph
         of another recording of the same episode names the right IRI and would otherwise be
         answered from."""
-        for episode in self.raw().episodes.values():
-            check_episode_file(episode, EVENTS_FILE)
+        check_episode_files(self.raw().episodes.values(), EVENTS_FILE)
 
     def check_episode_graphs(self) -> None:
         """Every episode's event graph types the episode's IRI (meta.json's) as a
