@@ -13,8 +13,11 @@ check's pace, at most every :data:`EVERY` seconds); elsewhere there is no readin
 
 from __future__ import annotations
 
+import gc
 import os
 import resource
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 SHARE = 0.9  # of the limit: the query stops here, leaving the rest to report the error
 EVERY = 0.02  # seconds: the budget check reads the use at most this often
@@ -62,3 +65,21 @@ def _statm() -> list[int] | None:
 
 def _gb(size: int) -> str:
     return f"{size / 1e9:.1f} GB"
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off for a while, back on after (as it was).
+
+    For work that makes many short-lived tuples and lists and no reference cycles (a
+    set-at-a-time evaluation's rows): reference counting frees them, and a collection meanwhile
+    finds nothing but walks every young container each time (a fifth of the CPU of the
+    queries of bench/query.py). Allocations still count, so it runs soon after."""
+    if not gc.isenabled():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()

@@ -33,6 +33,7 @@ from vrdemo.logic.database import (
 )
 from vrdemo.logic.engine import LOCATED, Budget, Engine, install_control
 from vrdemo.logic.errors import Location, PrologError, RuleError
+from vrdemo.logic.memory import collector_paused
 from vrdemo.logic.parser import GroundFact, Node, Parser, Struct, VarNode
 from vrdemo.logic.relation import ForeignRelation, Relation
 from vrdemo.logic.setwise import Setwise
@@ -567,7 +568,8 @@ class Program:
         failed = False
         self.setwise.limits = (budget, deadline)
         try:
-            rows = self.setwise.query(goal, names, check)
+            with collector_paused():  # rows of tuples, no cycles: refcounting frees them
+                rows = self.setwise.query(goal, names, check)
         except (PrologError, RuleError, RecursionError):
             rows, failed = None, True
         finally:
@@ -581,10 +583,11 @@ class Program:
                 self.engine.check_budget(budget, 0, deadline, loc)  # raises: time is up
             return None, Budget(budget.steps, left, budget.digits, budget.hint, budget.given)
         shown = [(name, var) for name, var in names.items() if not name.startswith("_")]
-        answers = [
-            {name: ground_to_python(row[var]) if var in row else None for name, var in shown}
-            for row in rows
-        ]
+        with collector_paused():  # the answers' values: as many objects, and no cycles
+            answers = [
+                {name: ground_to_python(row[var]) if var in row else None for name, var in shown}
+                for row in rows
+            ]
         return answers, budget
 
     def explain(self, query: str) -> str:

@@ -294,9 +294,10 @@ class PlanWriter(SourceWriter):
         self.comment(step)
         name = step.goal[0]
         if name in ("==", "\\==") and not any(type(a) is tuple for a in step.args):
+            # Python's == first (no call): two ground terms that unify are equal there too
             left, right = (self.expr(a) for a in step.args)
-            negate = "not " if name == "==" else ""
-            self.emit(self.indent, f"if {negate}{self.const(same)}({left}, {right}): continue")
+            equal = f"({left} == {right} and {self.const(same)}({left}, {right}))"
+            self.emit(self.indent, f"if {'not ' if name == '==' else ''}{equal}: continue")
             return
         allen = ALLEN_TESTS.get(name)
         if allen is not None and all(type(a) is not tuple for a in step.args):
