@@ -113,6 +113,22 @@ def test_every_index_agrees_with_match(reference: tuple[RdfStore, list]) -> None
     assert store.distinct(IRI("http://x.org/#nothing")) == 0
 
 
+def test_indexes_share_the_rows_of_a_value(tmp_path: Path) -> None:
+    """A value's answer row, and the group of a key whose one value it is, are one object
+    in every index (fewer objects to make and for the collector to walk)."""
+    path = tmp_path / "shared.ttl"
+    path.write_text("@prefix : <http://x.org/#> .\n:a :p :v . :b :p :v . :c :q :v , :w .\n")
+    store = RdfStore.open(path)
+    x = "http://x.org/#"
+    p, q = IRI(x + "p"), IRI(x + "q")
+    rows_p, rows_q = store.subject_rows(p), store.subject_rows(q)
+    assert rows_p[IRI(x + "a")] == ((IRI(x + "v"),),)
+    assert rows_p[IRI(x + "a")] is rows_p[IRI(x + "b")]
+    assert rows_q[IRI(x + "c")] == ((IRI(x + "v"),), (IRI(x + "w"),))
+    assert rows_q[IRI(x + "c")][0] is rows_p[IRI(x + "a")][0]
+    assert store.subject_index(p)[IRI(x + "a")] is rows_p[IRI(x + "a")][0]
+
+
 def test_values_of_different_types_stay_apart(tmp_path: Path) -> None:
     path = tmp_path / "types.ttl"
     path.write_text(

@@ -67,6 +67,8 @@ class TripleStore:
         self._by_object: dict[IRI, dict[Any, tuple[IRI, ...]]] = {}
         self._pairs: dict[IRI, tuple[tuple[IRI, Term], ...]] = {}
         self._distinct: dict[tuple[IRI, bool], int] = {}
+        self._wraps: tuple[list[Any], list[Any]] = ([None] * len(terms), [None] * len(terms))
+        self._wrap_made = (np.zeros(len(terms), bool), np.zeros(len(terms), bool))
         self._subject_index: dict[IRI, tuple[tuple[IRI, Term], ...]] | None = None
         self._object_index: dict[Any, tuple[tuple[IRI, IRI], ...]] | None = None
 
@@ -205,9 +207,10 @@ class TripleStore:
         """The triples of ``p`` grouped by subject (or by :func:`object_key` of the object):
         each key's values (objects, or subjects) in load order, as 1-tuples with ``rows``.
 
-        The triples of ``p`` are sorted by key (a stable sort keeps load order within a key);
-        a key with one value, most keys of most predicates, gets its group made in C (a
-        ``zip``), only keys with several values get a slice each."""
+        The triples of ``p`` are sorted by key (a stable sort keeps load order within a key).
+        A key with one value, most keys of most predicates, gets the group of that value that
+        every index shares (:meth:`_wrapped`); only keys with several values get a tuple of
+        their own."""
         span = self._ranges.get(p) if type(p) in NAME_TYPES else None
         if span is None:
             return _EMPTY
@@ -216,24 +219,44 @@ class TripleStore:
         keys_in_span = key_ids[start:end]
         order = np.argsort(keys_in_span, kind="stable")
         sorted_keys = keys_in_span[order]
+        sorted_values = value_ids[start:end][order]
         firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
-        terms = self._terms
         with collector_paused():
-            values = decode(terms, value_ids[start:end][order])
-            if rows:
-                values = tuple(zip(values))
-            keys = decode(terms, sorted_keys[firsts])
+            keys = decode(self._terms, sorted_keys[firsts])
             if by_object:
                 keys = tuple(map(object_key, keys))
-            if len(firsts) == len(values):  # every key once
-                return dict(zip(keys, zip(values), strict=True))
-            groups = list(zip(decode(values, firsts)))  # each key's first value, alone
-            sizes = np.diff(np.append(firsts, len(values)))
-            several = np.flatnonzero(sizes > 1)
-            starts, counts = firsts[several].tolist(), sizes[several].tolist()
-            for k, first, size in zip(several.tolist(), starts, counts, strict=True):
-                groups[k] = values[first : first + size]
+            alone = sorted_values[firsts]  # each key's first value: its group when alone
+            groups: Sequence[Any] = decode(self._wrapped(alone, 2 if rows else 1), alone)
+            if len(firsts) < len(sorted_values):  # some keys have several values
+                groups = several_values = list(groups)
+                values = decode(
+                    self._wrapped(sorted_values, 1) if rows else self._terms, sorted_values
+                )
+                sizes = np.diff(np.append(firsts, len(sorted_values)))
+                several = np.flatnonzero(sizes > 1)
+                starts, counts = firsts[several].tolist(), sizes[several].tolist()
+                for k, first, size in zip(several.tolist(), starts, counts, strict=True):
+                    several_values[k] = values[first : first + size]
             return dict(zip(keys, groups, strict=True))
+
+    def _wrapped(self, ids: np.ndarray, depth: int) -> list[Any]:
+        """By term id: ``(term,)`` (depth 1) or ``((term,),)`` (depth 2), made for ``ids``
+        where not made yet, once per store.
+
+        Every index shares them: a term's answer row ``(term,)`` and the group of a key whose
+        one value it is are the same object in every predicate's indexes. Fewer objects to
+        make, and fewer for Python's collector to walk: a tuple holding an IRI (an instance
+        of a Python class, so tracked) is never untracked, and every full collection walks it
+        for the store's life."""
+        table, made = self._wraps[depth - 1], self._wrap_made[depth - 1]
+        missing = np.unique(ids[~made[ids]])
+        if len(missing):
+            inner = self._terms if depth == 1 else self._wrapped(missing, 1)
+            wraps = zip(decode(inner, missing))
+            for term_id, wrapped in zip(missing.tolist(), wraps, strict=True):
+                table[term_id] = wrapped
+            made[missing] = True
+        return table
 
     def _decoded_in_load_order(self) -> Iterator[Triple]:
         terms = self._terms
