@@ -2,8 +2,17 @@
 
     python bench/query.py [--episodes 100 1000 5000] [--work DIR] [--seed 7]
                           [--data DIR | --synthetic] [--raw-episodes 50] [--particles 300]
-                          [--steps 300]
-                          [--only symbolic|computed]
+                          [--steps 300] [--shape-episodes 1000 5000]
+                          [--knowrob-episodes 1000 2000]
+                          [--only symbolic|shapes|knowrob|computed]
+
+    python bench/query.py --episodes 50000 --only symbolic --work /tmp/store-bench-50k
+
+The last is the 50,000-episode row (4.4M triples; long: most of it SWI-Prolog's two loads
+and queries, see docs/performance.md). Datasets are written to
+``WORK/pancake-<n>``; one already there from the same generator, size and seed is kept
+(bench/synthetic.py's ``ensure_dataset``), so a second run does not write 50,000 episodes
+again (its cache is deleted before the first open all the same).
 
 Table 1, the symbolic pancake recognition (bench/rules/recognised.dl: rules/pancake.dl's
 pancake_made_and_flipped/1 without its two goals on raw data) over synthetic event graphs
