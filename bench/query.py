@@ -20,7 +20,7 @@ pancake_made_and_flipped/1 without its two goals on raw data) over synthetic eve
 Turtle files (every events.ttl, the dataset's ontology.ttl and vrdemo's shipped ontology):
 
 - vrdemo: ``KnowledgeBase()``, ``load_experiments(dataset)``, ``consult``, then ``ask`` of
-  ``findall(Ep, recognised(Ep), Eps)``; its first open (parse with rdflib, write the columnar
+  ``findall(Ep, recognised(Ep), Eps)``; its first open (parse with pyoxigraph, write the columnar
   cache) once, its cached open three times, each in a fresh process;
 - SWI-Prolog: library(semweb/rdf_db) with its RDF cache off, rdf_load/2 of each file, then
   findall/3 of the same goal, with bench/rules/swi_prelude.pl (prefixes, rdf_meta, Allen
