@@ -42,7 +42,7 @@ from vrdemo.kb.cache import CACHE_DIR, CachedTriples, SourceStamp, read_cache, w
 from vrdemo.kb.encoding import TermEncoder
 from vrdemo.kb.sources import discover, parse_files
 from vrdemo.kb.timepoints import node_seconds
-from vrdemo.kb.triples import TripleStore, collector_paused, decode
+from vrdemo.kb.triples import TripleStore, decode
 from vrdemo.kb.vocabulary import (
     CLASS_ALIASES,
     END_TIME,
@@ -58,6 +58,7 @@ from vrdemo.kb.vocabulary import (
     TIME_START,
     TIME_VALUE,
 )
+from vrdemo.logic.memory import collector_paused
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term
 
 __all__ = ["DatasetError", "LoadReport", "RdfStore"]

@@ -16,14 +16,13 @@ as are 1 and 1.0.
 
 from __future__ import annotations
 
-import gc
 import operator
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 
+from vrdemo.logic.memory import collector_paused
 from vrdemo.logic.relation import Answers
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term
 
@@ -221,6 +220,8 @@ class TripleStore:
         sorted_keys = keys_in_span[order]
         sorted_values = value_ids[start:end][order]
         firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
+        # An index holds no reference cycle; with the collector on, its collections during
+        # the build were two thirds of the build's time (1,000 episodes).
         with collector_paused():
             keys = decode(self._terms, sorted_keys[firsts])
             if by_object:
@@ -288,25 +289,6 @@ def decode(terms: Sequence[Any], ids: np.ndarray) -> tuple[Any, ...]:
     if len(ids) < 2:
         return tuple(terms[i] for i in ids.tolist())
     return operator.itemgetter(*ids.tolist())(terms)
-
-
-@contextmanager
-def collector_paused() -> Iterator[None]:
-    """Python's cyclic garbage collector off while an index is built, back on after.
-
-    An index is many new tuples and a dict of them, over decoded terms: nothing that can form
-    a reference cycle, so a collection during the build finds nothing, yet each one walks
-    every container still young, and a build makes hundreds of them: with the collector on,
-    two thirds of the time of building the recognition's indexes at 1,000 episodes went to
-    it. Allocation still counts, so the collector runs soon after, as it would have."""
-    if not gc.isenabled():
-        yield
-        return
-    gc.disable()
-    try:
-        yield
-    finally:
-        gc.enable()
 
 
 def _unique_rows_in_order(triples: np.ndarray) -> np.ndarray:
