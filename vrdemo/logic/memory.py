@@ -71,10 +71,12 @@ def _gb(size: int) -> str:
 def collector_paused() -> Iterator[None]:
     """Python's cyclic garbage collector off for a while, back on after (as it was).
 
-    For work that makes many short-lived tuples and lists and no reference cycles (a
-    set-at-a-time evaluation's rows): reference counting frees them, and a collection meanwhile
-    finds nothing but walks every young container each time (a fifth of the CPU of the
-    queries of bench/query.py). Allocations still count, so it runs soon after."""
+    For work that makes many tuples, lists and dicts and no reference cycles (a store's
+    index over decoded terms, a set-at-a-time evaluation's rows): a collection meanwhile
+    finds nothing, yet each walks every container still young, and such work sets off
+    hundreds (two thirds of the time of building the recognition's indexes at 1,000
+    episodes; a tenth of the CPU of bench/query.py's shapes asked in turn). Allocation still
+    counts, so the collector runs soon after, as it would have."""
     if not gc.isenabled():
         yield
         return
