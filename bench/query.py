@@ -42,6 +42,7 @@ one ``kb.ask`` (Program.ask batches the calls: few DuckDB round trips) against `
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import shutil
@@ -155,6 +156,10 @@ def measure_vrdemo(dataset: Path, rules: Path, goals: dict[str, tuple[str, str]]
     for name, (template, goal) in goals.items():
         asked, asked_cpu = time.perf_counter(), time.process_time()
         [answer] = kb.ask(f"findall({template}, ({goal}), L)")
+        # The evaluation runs with the collector paused (logic/memory.collector_paused): the
+        # collection of the young objects it deferred is due at the next allocation. It is
+        # the query's cost, so it is paid here, inside its time, not in the next query's.
+        gc.collect(0)
         queries[name] = [time.perf_counter() - asked, time.process_time() - asked_cpu]
         answers[name] = [swi_text(a) for a in answer["L"]]
     report = kb.store.report
