@@ -324,6 +324,10 @@ def test_run_time_errors_in_rules(text: str, query: str, headline: str) -> None:
             "X = 1, call((true, X))",
             "type error: a goal must be callable, found 1 in (true,1)",
         ),
+        (  # a place-marked goal inside \+ crashed the message (the long fuzz run found it)
+            "call((\\+ a = a, 0))",
+            "type error: a goal must be callable, found 0 in (\\+a=a,0)",
+        ),
     ],
 )
 def test_run_time_errors_in_queries(query: str, headline: str) -> None:

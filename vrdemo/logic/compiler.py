@@ -105,7 +105,9 @@ def with_cut_barrier(goal: Term, barrier: Any, check: bool = True) -> Term:
 
 
 def without_places(goal: Term) -> Term:
-    """A goal as the user wrote it: its control constructs' ``(LOCATED, G, Where)`` as G."""
+    """A goal as the user wrote it: each ``(LOCATED, G, Where)`` in it as G, however deep
+    (control constructs put them in the goals of ``\\+``, ``findall/3``, … too). For error
+    messages only: it rebuilds every compound."""
     built: list[Term] = []
     tasks: list[tuple[bool, Term]] = [(False, goal)]
     while tasks:
@@ -118,10 +120,9 @@ def without_places(goal: Term) -> Term:
             t = t.ref
         if type(t) is tuple and len(t) == 3 and t[0] == LOCATED:
             tasks.append((False, t[1]))
-        elif type(t) is tuple and len(t) == 3 and (t[0] in IN_PLACE or t[0] in CONDITIONAL):
+        elif type(t) is tuple and len(t) > 1:
             tasks.append((True, t))
-            tasks.append((False, t[2]))
-            tasks.append((False, t[1]))
+            tasks.extend((False, a) for a in reversed(t[1:]))
         else:
             built.append(t)
     return built[0]
