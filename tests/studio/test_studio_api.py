@@ -248,12 +248,20 @@ def test_a_damaged_meta_json_stops_the_studio_before_it_serves(tmp_path: Path) -
     assert run.exit_code == 2 and "meta.json" in run.stderr
 
 
+def ctrl_c_as_in_a_terminal() -> None:
+    """A child's SIGINT as a terminal's Ctrl-C finds it: a shell script's background job
+    (`.ci/run &`) ignores SIGINT, its children inherit that, and Python then installs no
+    KeyboardInterrupt handler: the studio served on after the test's Ctrl-C."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_the_command_serves_until_stopped() -> None:
     process = subprocess.Popen(
         [sys.executable, "-m", "vrdemo", "studio", str(SAMPLE), "--port", "0"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=ctrl_c_as_in_a_terminal,
     )
     try:
         assert process.stdout is not None
