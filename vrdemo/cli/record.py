@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
 from rich.markup import escape
-from typer._click.core import Context  # the parser's, which typer vendors
-from typer._click.exceptions import MissingParameter, UsageError
 from typer.core import TyperCommand
 
 from vrdemo.cli.app import app, positive
@@ -36,18 +35,20 @@ class RecordCommand(TyperCommand):
     """`vrdemo record`, whose ``--ray`` takes an optional address: this typer passes no
     ``flag_value`` on to its parser, so a bare ``--ray`` is given its empty value first."""
 
-    def parse_args(self, ctx: Context, args: list[str]) -> list[str]:
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        # ctx is Click's Context, which newer typers vendor in a private module: not named here
         try:
             return super().parse_args(ctx, bare_ray(args))
-        except MissingParameter as error:
+        except typer.BadParameter as error:  # Click's MissingParameter is one
             taken = [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == "--ray"]
-            if error.param is None or error.param.name != "task" or not taken:
+            missing_task = error.param is not None and error.param.name == "task"
+            if not missing_task or not taken:
                 raise
-            raise UsageError(
+            fail: Callable[[str], NoReturn] = ctx.fail  # raises Click's UsageError
+            fail(
                 f"--ray took {taken[0]!r} as its address, and TASK is missing: put --ray "
-                "after TASK, or write --ray=ADDRESS",
-                ctx,
-            ) from None
+                "after TASK, or write --ray=ADDRESS"
+            )
 
 
 @app.command(cls=RecordCommand)
