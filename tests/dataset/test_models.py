@@ -112,6 +112,8 @@ def test_bad_dataset_json_names_the_file_and_field(tmp_path: Path, text: str, me
         ({"demonstrator": {"kind": "scripted"}}, "demonstrator: task: a scripted demonstrator"),
         ({"physics": {"dt": 0.01}}, "physics.log_every_steps: missing"),
         ({"world_sha256": None}, "world_sha256: given without world"),
+        ({"sim_seconds": 1.5}, "sim_seconds: is 1.5, which is not step 100 (steps) of physics.dt"),
+        ({"sim_seconds": float("inf")}, "sim_seconds: is inf, which is not step 100"),
         ({"iri": 3}, "iri: input should be a valid string"),
     ],
 )

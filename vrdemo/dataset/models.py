@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import re
 from collections.abc import Callable, Mapping
@@ -176,6 +177,13 @@ class EpisodeMeta(_Model):
             raise ValueError("outcome.success: missing or not true/false")
         if (self.world is None) != (self.world_sha256 is None):
             raise ValueError("world_sha256: given without world, or world without it")
+        last_step = self.sim_seconds / self.physics.dt
+        if not math.isfinite(last_step) or round(last_step) != self.steps:
+            # the exports' end times come from sim_seconds, the tables' grid from steps and dt
+            raise ValueError(
+                f"sim_seconds: is {self.sim_seconds!r}, which is not step {self.steps} "
+                f"(steps) of physics.dt {self.physics.dt!r}"
+            )
         return self
 
     @property
