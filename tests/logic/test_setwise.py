@@ -314,6 +314,14 @@ GOALS = [
     "( e(Y, V), V \\== X ; V = Y ), n(V, _)",
     "\\+ ( e(Y, X) ; e(X, X) )",
     "( e(Y, Z), e(Z, X) ; fail ; e(Z, Y) )",
+    # only which answers count (a set, a negation, a condition): loops whose values nothing
+    # reads become tests, and a row out leaves them; an error on a turn left must still show
+    "aggregate_all(set(V), (e(X, V), e(V, _), e(_, V)), L)",
+    "aggregate_all(set(V), (e(X, V), n(V, K), _ is 4 / K), L)",
+    "aggregate_all(max(K), (e(X, V), n(V, K), e(V, _)), Top)",
+    "\\+ ( e(Y, V), n(V, K), 4 / K > 1 )",
+    "( e(Y, V), e(V, _), e(_, V) -> true ; V = none )",
+    "aggregate_all(count, (e(X, V), e(V, _)), C)",
 ]
 
 
@@ -385,6 +393,9 @@ RDF_GOALS = [
     "\\+ ( rdf_has(X, x:q, V), rdfs_individual_of(V, x:C), rdf_has(V, x:p, Y) )",
     "aggregate_all(count, (rdf_has(Y, x:p, V), rdfs_individual_of(V, x:Top), V \\== X), K)",
     "( rdfs_individual_of(Y, x:C) ; rdfs_individual_of(Y, x:D) )",
+    "aggregate_all(set(V), (rdf_has(Y, x:p, V), rdf_has(V, _, _)), L)",
+    "\\+ ( rdf_has(Y, x:p, V), rdf_has(V, x:w, W), 2 / W > 1 )",
+    "aggregate_all(count, (rdf_has(Y, x:p, V), rdf_has(V, x:q, _)), K)",
 ]
 
 
@@ -424,3 +435,14 @@ def test_generated_rule_bodies_over_generated_graphs(
     with always_split(split):
         assert outcome(lambda: program.ask(query)) == expected
         assert outcome(lambda: list(program.solve(query))) == expected
+
+
+@given(st.lists(st.integers(0, 3), min_size=4, max_size=4))
+def test_the_allen_relations_written_in_place_are_the_library_s(ends: list[int]) -> None:
+    from vrdemo.logic.setwise_code import ALLEN_EXPRESSIONS
+    from vrdemo.logic.temporal import RELATIONS
+
+    for short, (long, test) in RELATIONS.items():
+        for name in (short, long):
+            written = ALLEN_EXPRESSIONS[name].format(*(f"e[{k}]" for k in range(4)))
+            assert eval(written, {"e": ends}) == test(*ends), name

@@ -231,6 +231,7 @@ class PredicatePlan:
         self.source = ""
         self.inlined: set[Predicate] = set()  # the predicates whose bodies were joined in
         self.first_only = False  # only each key's first answer is asked for (\+, a condition)
+        self.distinct = False  # only which answers each key has, not how often (a set)
 
     @property
     def label(self) -> str:
@@ -810,6 +811,7 @@ class Planner:
             not order_free,
             inner,
         )
+        plan.distinct = spec is not None and spec[0] in ("set", "max", "min") and len(spec) == 2
         return Step(
             "aggregate",
             goal,
@@ -970,9 +972,10 @@ def hoist_filters(steps: list[Step], bound: set[Var]) -> list[Step]:
     test, an Allen relation between events, a look-up with every argument bound in a relation
     of distinct tuples): where it runs changes no answer and no answer's place, only the rows
     the steps between read. (Past a step that may raise it could drop a row on which the
-    top-down engine meets the error.) Filters keep their order among themselves (the
-    cheapest first, where the body was reordered). ``bound``: what is bound before the first
-    step."""
+    top-down engine meets the error.) A filter passes the filters of later variables (a
+    type test of ``O1`` goes before the loop over ``O2`` and ``O1 \\== O2``); filters that
+    land at one place keep their order (the cheapest first, where the body was reordered).
+    ``bound``: what is bound before the first step."""
     out: list[Step] = []
     binders: list[set[Var]] = []  # what each step of out binds
     known = set(bound)
@@ -982,12 +985,10 @@ def hoist_filters(steps: list[Step], bound: set[Var]) -> list[Step]:
         place = len(out)
         if not new and is_filter(step):
             needs = set(variables(list(step.args)))
-            while place and not (
-                out[place - 1].raises
-                or needs & binders[place - 1]
-                or (not binders[place - 1] and is_filter(out[place - 1]))
-            ):
+            while place and not (out[place - 1].raises or needs & binders[place - 1]):
                 place -= 1
+            while place < len(out) and not binders[place] and is_filter(out[place]):
+                place += 1  # after the filters already there
         out.insert(place, step)
         binders.insert(place, new)
     return out

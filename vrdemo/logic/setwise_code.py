@@ -35,6 +35,7 @@ from vrdemo.logic.arith import evaluate
 from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import PrologError, RuleError
 from vrdemo.logic.relation import NOTHING, exact_key
+from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
 from vrdemo.logic.terms import IRI, Term, Var
 
 if TYPE_CHECKING:
@@ -97,6 +98,15 @@ class PlanWriter(SourceWriter):
         self.loops = 0
         self.rows = ""  # the list the current stage's rows go to next, once it ends
         self.uses_interval = False
+        # Only which answers each key has counts, not how many (a negation, a condition,
+        # a set): a loop whose values nothing after it reads becomes a test, and once a row
+        # is out, the loops that bind nothing it holds are left (a semi-join).
+        self.distinct = plan.first_only or plan.distinct
+        # the stage's open loops: their indent, what they bind, whether a goal inside them
+        # may raise (then none of their turns may be skipped)
+        self.open: list[OpenLoop] = []
+        self.later: set[Var] = set()  # the variables read after the step being written
+        self.intervals: dict[Var, str] = {}  # events' intervals fetched in the open loops
 
     def write(self) -> str:
         self.emit(0, "def run(K, M, check):")
@@ -124,15 +134,18 @@ class PlanWriter(SourceWriter):
             self.assign(arg, name)
         steps = clause.steps
         outputs = [a for a, given in zip(clause.head, pattern, strict=True) if not given]
+        after = read_after(steps, outputs)
         for n, step in enumerate(steps):
             if step.kind in BREAKS or self.loops + loops_of(step) > MAX_LOOPS:
-                live = [
-                    v for v in variables([s.goal for s in steps[n:]] + outputs) if v in self.names
-                ]
-                self.end_stage(live, step)
+                self.end_stage([v for v in after[n] if v in self.names], step)
+            self.later = after[n + 1]
             self.step(step)
         values = "".join(f"{self.expr(a)}, " for a in outputs)
         self.emit(self.indent, f"OUT[i].append(({values}))")
+        if self.plan.first_only:  # a key's first answer ends it
+            self.leave(set(), final=True)
+        elif self.distinct:  # a set: each value once is enough
+            self.leave(set(variables(outputs)))
 
     def start_stage(self, target: str, source: str) -> None:
         """A stage's outer loop; its rows, if it ends at a break, go to ``self.rows``."""
@@ -140,6 +153,7 @@ class PlanWriter(SourceWriter):
         self.emit(1, f"{self.rows} = []")
         self.emit(1, f"for {target} in {source}:")
         self.indent, self.loops = 2, 0
+        self.open, self.intervals = [], {}
         if self.plan.first_only:  # a key with its first answer needs no more rows
             self.emit(2, "if OUT[i]: continue")
 
@@ -149,6 +163,8 @@ class PlanWriter(SourceWriter):
         rows = self.rows
         values = "".join(f"{self.expr(v)}, " for v in live)
         self.emit(self.indent, f"{rows}.append((i, {values}))")
+        if self.distinct:
+            self.leave(set(live))
         self.emit(1, f"M['work'] += len({rows}); check(M['work'])")
         self.names = {v: self.fresh("v") for v in live}
         target = "i, " + "".join(f"{self.names[v]}, " for v in live)
@@ -158,8 +174,32 @@ class PlanWriter(SourceWriter):
 
     # -- goals -------------------------------------------------------------------------------
     def step(self, step: Step) -> None:
-        kind = step.kind
-        getattr(self, f"step_{kind}")(step)
+        before = set(self.names)
+        if step.raises:
+            for loop in self.open:
+                loop.raises = True
+        getattr(self, f"step_{step.kind}")(step)
+        if self.open:  # what the step bound varies with the innermost loop open
+            self.open[-1].binds.update(v for v in self.names if v not in before)
+
+    def leave(self, live: set[Var], final: bool = False) -> None:
+        """After a row is out: leave the loops inside the innermost one that binds a
+        variable of ``live`` (their other turns would repeat the row), but none with a goal
+        inside that may raise (the top-down engine may meet the error on a turn skipped),
+        unless ``final`` (a key's first answer: the engine stops there too). Each is left by
+        ``break``, and ``for … else: continue`` after it passes an exhausted loop on to its
+        outer loop's next turn, so that the rows that are not out cost no test."""
+        start = 1 + max((n for n, loop in enumerate(self.open) if loop.binds & live), default=-1)
+        if not final:
+            start = max([start] + [n + 1 for n, loop in enumerate(self.open) if loop.raises])
+        left = self.open[start:]
+        if not left:
+            return
+        self.emit(self.indent, "break")
+        for loop in reversed(left[1:]):
+            self.emit(loop.indent, "else:")
+            self.emit(loop.indent + 1, "continue")
+            self.emit(loop.indent, "break")
 
     def step_fail(self, step: Step) -> None:
         self.emit(self.indent, "continue")
@@ -175,7 +215,26 @@ class PlanWriter(SourceWriter):
             mapping, types = self.const(index[0]), self.const(index[1])
             source = f"({mapping}.get({key}, NOTHING) if {key}.__class__ in {types} else {source})"
         self.comment(step)
-        self.loop(source, [a for i, a in enumerate(args) if not chosen[i]])
+        free = [a for i, a in enumerate(args) if not chosen[i]]
+        if self.only_exists(free, relation.distinct):  # a test, not a loop
+            self.emit(self.indent, f"if not {source}: continue")
+            return
+        self.loop(source, free)
+
+    def only_exists(self, free: list[Term], distinct: bool) -> bool:
+        """Whether a look-up's answers count only as being there or not: none of its free
+        arguments is read after it (each a new variable, met once), and it answers once
+        (every argument bound in a relation of distinct tuples) or the plan asks only which
+        answers there are."""
+        if not free:
+            return distinct or self.distinct
+        return self.distinct and self.unread(free)
+
+    def unread(self, targets: list[Term]) -> bool:
+        """Whether the values a loop gives its targets are never read: each target a new
+        variable, met once, that no later goal reads."""
+        new = {t for t in targets if type(t) is Var and t not in self.names}
+        return len(new) == len(targets) and not new & self.later
 
     def step_union(self, step: Step) -> None:
         """A disjunction in place: each branch's rows (the values of the outputs) gathered in
@@ -188,15 +247,19 @@ class PlanWriter(SourceWriter):
         self.comment(step)
         self.emit(self.indent, f"{rows} = []")
         names, indent, loops = dict(self.names), self.indent, self.loops
+        opened, intervals, later = list(self.open), dict(self.intervals), self.later
         for clause in plan.clauses:  # its head: the disjunction's own variables, bound here
-            self.names = dict(names)
+            self.names, self.open, self.intervals = dict(names), list(opened), dict(intervals)
             self.emit(indent, "for _ in ONE:")
             self.indent, self.loops = indent + 1, loops + 1
-            for branch_step in clause.steps:
+            after = read_after(clause.steps, outputs)
+            for n, branch_step in enumerate(clause.steps):
+                self.later = after[n + 1]
                 self.step(branch_step)
             values = "".join(f"{self.expr(a)}, " for a in outputs)
             self.emit(self.indent, f"{rows}.append(({values}))")
         self.names, self.indent, self.loops = names, indent, loops
+        self.open, self.intervals, self.later = opened, intervals, later
         self.loop(rows, outputs)
 
     def step_gen(self, step: Step) -> None:
@@ -243,12 +306,13 @@ class PlanWriter(SourceWriter):
 
     def key(self, tupled: str, inputs: list[Term]) -> str:
         """The memo key of a row's inputs (the tuple ``tupled``): :func:`exact_key`, but
-        the tuple itself, without a call, for one plain value (what exact_key gives)."""
+        for one plain value the value itself, no call and no tuple (exact_key's keys are
+        tuples: the two kinds never meet)."""
         if not inputs:
             return "()"
         if len(inputs) == 1 and type(inputs[0]) is Var:
             value = self.expr(inputs[0])
-            return f"({tupled} if {value}.__class__ in PK else EK({tupled}))"
+            return f"({value} if {value}.__class__ in PK else EK({tupled}))"
         return f"EK({tupled})"
 
     def memo_key(self, inputs: list[Term]) -> str:
@@ -266,13 +330,21 @@ class PlanWriter(SourceWriter):
         memo, inputs = step.data[-2], step.data[-1]
         self.comment(step)
         free = [a for a, given in zip(args, plan.pattern, strict=True) if not given]
-        self.loop(f"{memo}[{self.memo_key(inputs)}]", free)
+        answers = f"{memo}[{self.memo_key(inputs)}]"
+        if self.only_exists(free, False):
+            self.emit(self.indent, f"if not {answers}: continue")
+            return
+        self.loop(answers, free)
 
     def step_batch(self, step: Step) -> None:
-        _, args, _, chosen, _, memo, inputs = step.data
+        relation, args, _, chosen, _, memo, inputs = step.data
         self.comment(step)
         answers = f"{memo}[{self.memo_key(inputs)}]"
-        self.loop(answers, [a for i, a in enumerate(args) if not chosen[i]])
+        free = [a for i, a in enumerate(args) if not chosen[i]]
+        if self.only_exists(free, relation.distinct):
+            self.emit(self.indent, f"if not {answers}: continue")
+            return
+        self.loop(answers, free)
 
     def step_not(self, step: Step) -> None:
         memo, inputs = step.data[-2], step.data[-1]
@@ -310,15 +382,21 @@ class PlanWriter(SourceWriter):
     def allen(self, test: Any, step: Step) -> None:
         """An Allen relation between two events: their intervals (the program's resolver),
         then the relation's inequalities."""
-        a, b = (self.expr(x) for x in step.args)
-        ia, ib = self.fresh("ia"), self.fresh("ib")
         self.uses_interval = True
-        for name, event in ((ia, a), (ib, b)):
-            self.emit(self.indent, f"{name} = IVM.get({event}, MISS)")
-            self.emit(self.indent, f"if {name} is MISS: {name} = IVM[{event}] = IV({event})")
-            self.emit(self.indent, f"if {name} is None: continue")
-        check = f"{self.const(test)}({ia}[0], {ia}[1], {ib}[0], {ib}[1])"
-        self.emit(self.indent, f"if not {check}: continue")
+        ends = []
+        for event in step.args:
+            name = self.intervals.get(event) if type(event) is Var else None
+            if name is None:  # fetched once per binding of the event, in the open loops
+                value, name = self.expr(event), self.fresh("iv")
+                self.emit(self.indent, f"{name} = IVM.get({value}, MISS)")
+                self.emit(self.indent, f"if {name} is MISS: {name} = IVM[{value}] = IV({value})")
+                self.emit(self.indent, f"if {name} is None: continue")
+                if type(event) is Var:
+                    self.intervals[event] = name
+            ends += [f"{name}[0]", f"{name}[1]"]
+        inline = ALLEN_EXPRESSIONS.get(step.goal[0])
+        check = inline.format(*ends) if inline else f"{self.const(test)}({', '.join(ends)})"
+        self.emit(self.indent, f"if not ({check}): continue")
 
     def step_is(self, step: Step) -> None:
         left, right = step.args
@@ -369,15 +447,16 @@ class PlanWriter(SourceWriter):
         checking the others."""
         parts = [self.fresh("a") for _ in targets]
         target = f"({''.join(f'{p}, ' for p in parts)})"
+        if self.unread(targets):  # the answers only counted
+            parts, targets, target = [], [], "_"
         if step is not None and step.raises and step.loc is not None:
             answers = self.fresh("A")
             self.guarded(self.indent, [f"{answers} = list({source})"], step)
             source = answers
         self.emit(self.indent, f"for {target} in {source}:")
+        self.open.append(OpenLoop(self.indent))
         self.indent += 1
         self.loops += 1
-        if self.plan.first_only:
-            self.emit(self.indent, "if OUT[i]: break")
         for term, part in zip(targets, parts, strict=True):
             self.assign(term, part)
 
@@ -431,6 +510,52 @@ class PlanWriter(SourceWriter):
                 parts = [repr(term[0])] + [self.expr(a) for a in term[1:]]
                 return "(" + "".join(f"{p}, " for p in parts) + ")"
         return self.const(term)
+
+
+ALLEN_EXPRESSIONS = {
+    "before": "{1} < {2}",
+    "after": "{3} < {0}",
+    "meets": "{1} == {2}",
+    "met_by": "{3} == {0}",
+    "overlaps": "{0} < {2} < {1} < {3}",
+    "overlapped_by": "{2} < {0} < {3} < {1}",
+    "starts": "{0} == {2} and {1} < {3}",
+    "started_by": "{0} == {2} and {3} < {1}",
+    "during": "{2} < {0} and {1} < {3}",
+    "contains": "{0} < {2} and {3} < {1}",
+    "finishes": "{1} == {3} and {2} < {0}",
+    "finished_by": "{1} == {3} and {0} < {2}",
+    "equals": "{0} == {2} and {1} == {3}",
+}
+"""The Allen relations' tests (vrdemo.logic.temporal.RELATIONS) written in place, over the
+two intervals' ends ``{0}``, ``{1}`` (the first event's start, end) and ``{2}``, ``{3}``: no
+call per pair. Keyed by the short name and by the comp_…I name."""
+ALLEN_EXPRESSIONS |= {
+    long: ALLEN_EXPRESSIONS[short] for short, (long, _) in ALLEN_RELATIONS.items()
+}
+
+
+class OpenLoop:
+    """A loop of the stage being written (see :meth:`PlanWriter.leave`)."""
+
+    __slots__ = ("binds", "indent", "raises")
+
+    def __init__(self, indent: int) -> None:
+        self.indent = indent
+        self.binds: set[Var] = set()
+        self.raises = False
+
+
+def read_after(steps: list[Step], outputs: list[Term]) -> list[set[Var]]:
+    """For each step (and after the last), the variables the steps from it on or the
+    outputs read."""
+    from vrdemo.logic.setwise import variables
+
+    after = [set(variables(outputs))]
+    for step in reversed(steps):
+        after.append(after[-1] | set(variables(step.goal)))
+    after.reverse()
+    return after
 
 
 def _same() -> Any:
