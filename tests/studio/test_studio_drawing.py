@@ -24,11 +24,16 @@ def pixels(data_url: str) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(raw)).convert("RGB"), dtype=np.int16)
 
 
-def open_studio(browser: Any, url: str) -> Any:
+def open_studio(browser: Any, url: str, init_script: str | None = None) -> Any:
     page = browser.new_page(viewport=VIEWPORT)
+    if init_script is not None:
+        page.add_init_script(init_script)
     errors: list[str] = []
     page.on("pageerror", lambda error: errors.append(str(error)))
     page.errors = errors
+    warnings: list[str] = []
+    page.on("console", lambda message: message.type == "warning" and warnings.append(message.text))
+    page.warnings = warnings
     page.goto(url)
     page.wait_for_function(
         f"window.studio && studio.ready && studio.state.selected === '{EPISODE}'"
@@ -80,6 +85,39 @@ def test_the_worker_draws_what_the_main_thread_draws(browser: Any, studio: WebSe
     assert shown.shape == drawn["worker"].shape
     assert np.abs(shown - drawn["worker"]).max() <= 2
     for page in (worker, main):
+        assert page.errors == []
+        page.close()
+
+
+# A browser whose workers get no WebGL: every request to the worker fails, as init does when
+# the worker cannot make a WebGL context on its OffscreenCanvas.
+NO_WEBGL_IN_WORKERS = """
+window.Worker = class extends Worker {
+  constructor(url, options) {
+    const script = 'self.onmessage = (e) => self.postMessage('
+      + '{type: "error", id: e.data.id, message: "no WebGL context in this worker"});';
+    super(URL.createObjectURL(new Blob([script], {type: "text/javascript"})));
+  }
+};
+"""
+
+
+def test_a_worker_without_webgl_falls_back_to_the_page(browser: Any, studio: WebServer) -> None:
+    """Where the worker cannot draw, the page's main thread draws the replay: the same pixels
+    as `?draw=main`, and the reason in the console."""
+    fallen = open_studio(browser, studio.url + "?draw=worker", NO_WEBGL_IN_WORKERS)
+    assert fallen.evaluate("studio.view.constructor.name") == "WorldView"
+    assert fallen.evaluate("studio.view.fellBack") == (
+        "drawing in a worker: no WebGL context in this worker"
+    )
+    assert fallen.locator("#view canvas").count() == 1  # the worker's canvas is gone
+    assert any("the replay is drawn on the page: drawing in a worker" in w for w in fallen.warnings)
+    main = open_studio(browser, studio.url + "?draw=main")
+    for page in (fallen, main):
+        page.evaluate("studio.seek(160)")
+    shown = [pixels(page.evaluate("studio.view.snapshot()")) for page in (fallen, main)]
+    assert np.array_equal(shown[0], shown[1])
+    for page in (fallen, main):
         assert page.errors == []
         page.close()
 

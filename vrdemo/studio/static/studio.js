@@ -9,8 +9,9 @@ const $ = (id) => document.getElementById(id);
 // main thread where it is software), or `?draw=worker` / `?draw=main` (the tests compare the
 // two); `?redraw=full` draws whole frames (the bench's peer), not only what moved.
 const options = new URLSearchParams(window.location.search);
-const view = createView($("view"), { draw: options.get("draw"), partial: options.get("redraw") !== "full" });
+const view = await createView($("view"), { draw: options.get("draw"), partial: options.get("redraw") !== "full" });
 view.onerror = (error) => setStatus(`error: ${error.message}`);
+if (view.fellBack) console.warn(`the replay is drawn on the page: ${view.fellBack}`);
 const state = {
   episodes: [], // /api/episodes
   selected: null, // the selected episode's key

@@ -7,7 +7,7 @@
 //   view.setScene(description);          // once per world
 //   view.applyFrame(decodeFrame(buffer)); // every pose frame
 //
-//   const view = createView(element);    // a replay: OffscreenView where WebGL has a GPU
+//   const view = await createView(element); // a replay: OffscreenView where WebGL has a GPU
 //   view.setScene(description);
 //   const { times } = await view.setReplay(buffer); // the episode's frames, decoded there
 //   view.showFrame(index);               // paused, or:
@@ -200,9 +200,11 @@ export class OffscreenView {
     this.worker.onmessage = (event) => this._receive(event.data);
     this.worker.onerror = (event) => this._fail(event.message || "the drawing worker failed");
     const offscreen = this.canvas.transferControlToOffscreen();
-    this.worker.postMessage({ type: "init", canvas: offscreen, background, partial }, [offscreen]);
+    // Settles once the worker has its WebGL context (or could not make one, or did not load).
+    this.ready = this._ask({ type: "init", canvas: offscreen, background, partial }, [offscreen]);
     this._sendCamera();
-    new ResizeObserver(() => this.resize()).observe(container);
+    this._resizing = new ResizeObserver(() => this.resize());
+    this._resizing.observe(container);
     this.resize();
   }
 
@@ -236,8 +238,19 @@ export class OffscreenView {
       this._waiting.delete(id);
       return;
     }
+    // The worker itself failed (its script did not load, or it threw outside a request):
+    // nothing it was asked will be answered.
+    for (const { reject } of this._waiting.values()) reject(error);
+    this._waiting.clear();
     this.error = error;
     if (this.onerror) this.onerror(error);
+  }
+
+  /** Stop the worker and take its canvas off the page. */
+  dispose() {
+    this._resizing.disconnect();
+    this.worker.terminate();
+    this.canvas.remove();
   }
 
   _sendCamera() {
@@ -304,10 +317,23 @@ export class OffscreenView {
  *  page's main thread: every frame is read back for the compositor either way, and from a
  *  worker it is copied once more and composited on its own, which costs more CPU a frame than
  *  the wait saves (docs/performance.md, "Playing"). */
-export function createView(container, { draw = null, ...options } = {}) {
+export async function createView(container, { draw = null, ...options } = {}) {
   const kind = webglKind();
   const inWorker = draw === "worker" ? kind !== "none" : draw !== "main" && kind === "gpu";
-  return inWorker ? new OffscreenView(container, options) : new WorldView(container, options);
+  if (!inWorker) return new WorldView(container, options);
+  const view = new OffscreenView(container, options);
+  try {
+    await view.ready;
+    return view;
+  } catch (error) {
+    // A browser may give WebGL to the page and not to a worker's OffscreenCanvas (or load
+    // no module workers): the page's main thread draws then, on a canvas of its own (the
+    // worker's was handed over for good).
+    view.dispose();
+    const fallback = new WorldView(container, options);
+    fallback.fellBack = error.message;
+    return fallback;
+  }
 }
 
 /** A websocket to vrdemo's channel that reconnects: handlers get JSON messages by their
