@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
+import numpy as np
 import pytest
 
 from vrdemo.dataset import DatasetError
 from vrdemo.dataset.atomic import temp_name
-from vrdemo.kb.cache import CACHE_DIR, MANIFEST
+from vrdemo.kb.cache import CACHE_DIR, FORMAT_VERSION, MANIFEST, read_cache
 from vrdemo.kb.rdf import RdfStore
-from vrdemo.kb.vocabulary import KNOWROB
+from vrdemo.kb.triples import COLUMN_NAMES
+from vrdemo.kb.vocabulary import KNOWROB, RDF_TYPE
 from vrdemo.logic.terms import IRI
 
 KNOWROB_FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "knowrob"
@@ -237,3 +241,92 @@ def test_an_event_graph_that_is_not_text_is_an_error_naming_it(dataset: Path) ->
     with pytest.raises(DatasetError, match="not valid Turtle") as caught:
         RdfStore.open(dataset)
     assert caught.value.path == bad
+
+
+def columns_of(store: RdfStore) -> dict[str, list]:
+    return {name: getattr(store._columns, name).tolist() for name in COLUMN_NAMES}
+
+
+def test_the_cache_keeps_the_arranged_store(dataset: Path) -> None:
+    """The columns a cached open reads (sorted rows, per-predicate orders, distinct counts)
+    are those the first open arranged, over the same terms, and answer alike."""
+    first = RdfStore.open(dataset)
+    again = RdfStore.open(dataset)
+    assert again.report is not None and again.report.cache == "reused"
+    assert columns_of(again) == columns_of(first)
+    assert again._terms == first._terms
+    rebuilt = RdfStore.of(first._terms, read_cache(dataset / CACHE_DIR).triples)  # type: ignore[union-attr]
+    assert columns_of(rebuilt) != {} and snapshot(rebuilt) == snapshot(again)
+    for p in again.predicates():
+        assert again.subject_rows(p) == first.subject_rows(p)
+        assert again.object_index(p) == first.object_index(p)
+        assert again.distinct(p) == first.distinct(p)
+
+
+def rewrite_manifest(dataset: Path, change: Callable[[dict], None]) -> None:
+    path = dataset / CACHE_DIR / MANIFEST
+    manifest = json.loads(path.read_text())
+    change(manifest)
+    path.write_text(json.dumps(manifest))
+
+
+def test_a_cache_of_an_older_format_is_rebuilt(dataset: Path) -> None:
+    expected = snapshot(RdfStore.open(dataset))
+    rewrite_manifest(dataset, lambda m: m.update(version=FORMAT_VERSION - 1))
+    store = RdfStore.open(dataset)
+    assert store.report is not None
+    assert (store.report.cache, store.report.parsed) == ("written", store.report.files)
+    assert snapshot(store) == expected
+    assert json.loads((dataset / CACHE_DIR / MANIFEST).read_text())["version"] == FORMAT_VERSION
+
+
+def test_other_alias_tables_rebuild_the_store_not_the_triples(dataset: Path) -> None:
+    expected = snapshot(RdfStore.open(dataset))
+    rewrite_manifest(dataset, lambda m: m["store"].update(aliases="another release"))
+    store = RdfStore.open(dataset)
+    assert store.report is not None
+    assert (store.report.cache, store.report.parsed) == ("written", 0)
+    assert snapshot(store) == expected
+    assert RdfStore.open(dataset).report.cache == "reused"  # type: ignore[union-attr]
+
+
+def test_the_cached_store_has_the_alias_twins_and_their_new_iris(dataset: Path) -> None:
+    """An extra file with knowrob:Timepoint individuals: their twins typed knowrob:TimePoint,
+    an IRI no file names (an id after the table's), come from the cache."""
+    log = KNOWROB_FIXTURES / "1d08d2a80-b711-11eb-aa6a-eba4eb72d71d_ED.owl"
+    first = RdfStore.open(dataset, extra=[log])
+    manifest = json.loads((dataset / CACHE_DIR / MANIFEST).read_text())
+    assert manifest["store"]["added_iris"] == [KNOWROB + "TimePoint"]
+    again = RdfStore.open(dataset, extra=[log])
+    assert again.report is not None and again.report.cache == "reused"
+    uncached = RdfStore.open(dataset, extra=[log], cache=False)
+    assert snapshot(again) == snapshot(first) == snapshot(uncached)
+    timepoints = again.subjects(RDF_TYPE, IRI(KNOWROB + "Timepoint"))
+    assert timepoints and set(timepoints) <= set(
+        again.subjects(RDF_TYPE, IRI(KNOWROB + "TimePoint"))
+    )
+
+
+def test_a_store_without_aliases_is_made_not_kept(dataset: Path) -> None:
+    RdfStore.open(dataset)
+    plain = RdfStore.open(dataset, aliases=False)
+    assert plain.report is not None and plain.report.cache == "reused"
+    assert snapshot(plain) == snapshot(RdfStore.open(dataset, cache=False, aliases=False))
+    assert json.loads((dataset / CACHE_DIR / MANIFEST).read_text())["store"] is not None
+
+
+@pytest.mark.parametrize("damage", ["short", "out of range"])
+def test_damaged_store_columns_are_not_answered_from(dataset: Path, damage: str) -> None:
+    expected = snapshot(RdfStore.open(dataset))
+    [path] = (dataset / CACHE_DIR).glob("arrays-*")
+    with np.load(path) as stored:
+        arrays = dict(stored)
+    if damage == "short":
+        arrays["store_by_subject"] = arrays["store_by_subject"][:-1]
+    else:
+        arrays["store_o"] = arrays["store_o"] + 10**6
+    with open(path, "wb") as sink:
+        np.savez(sink, **arrays)
+    store = RdfStore.open(dataset)
+    assert store.report is not None and store.report.cache == "written"
+    assert snapshot(store) == expected

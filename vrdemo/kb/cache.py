@@ -10,7 +10,14 @@ are kept in three files of one *generation* plus a manifest:
 - ``terms-<generation>.arrow``: Arrow IPC, one string column: the IRIs, then the strings, then
   the atoms (see vrdemo.kb.encoding);
 - ``arrays-<generation>.npz``: ``triples`` (int32, n × 3: s, p, o ids), ``ints`` (int64),
-  ``floats`` (float64).
+  ``floats`` (float64), and the store made of them (:class:`CachedStore`): ``store_<name>``
+  for each array of vrdemo.kb.triples.Columns (the triples with the alias tables' added,
+  de-duplicated, sorted by predicate, each predicate's rows ordered by subject and by object,
+  its distinct counts), so that a cached open sorts nothing.
+
+The manifest's ``store`` entry names the alias tables the store was made with (a fingerprint:
+a release that changes them rebuilds the store, not the triples) and the IRIs they added to the
+terms (ids after the table's). A store made without the alias tables is not kept.
 
 A source file whose size, ``mtime_ns`` and ``ctime_ns`` match its manifest entry is not parsed
 again. Size and modification time alone are not enough: an editor (or ``touch -r``) can put
@@ -40,12 +47,13 @@ import numpy as np
 import pyarrow as pa
 
 from vrdemo.kb.encoding import TermTable
+from vrdemo.kb.triples import COLUMN_NAMES, Columns
 
 CACHE_DIR: Final = ".vrdemo-cache"
 MANIFEST: Final = "manifest.json"
 FORMAT: Final = "vrdemo-triple-cache"
 # Bump when decoding, file selection or the stamp changes, so that old caches are rebuilt.
-FORMAT_VERSION: Final = 3
+FORMAT_VERSION: Final = 4
 
 
 @dataclass(frozen=True)
@@ -59,13 +67,25 @@ class SourceStamp:
 
 
 @dataclass(frozen=True)
+class CachedStore:
+    """The store made of a cache's triples: the alias tables it was made with (their
+    fingerprint), the IRIs they added to the terms (ids after the table's), its columns."""
+
+    aliases: str
+    added_iris: list[str]
+    columns: Columns
+
+
+@dataclass(frozen=True)
 class CachedTriples:
-    """A cache's content: sources in load order, their triple counts, the encoded triples."""
+    """A cache's content: sources in load order, their triple counts, the encoded triples,
+    and the store made of them (None: not made yet, or made without the alias tables)."""
 
     sources: list[SourceStamp]
     counts: list[int]
     table: TermTable
     triples: np.ndarray
+    store: CachedStore | None = None
 
 
 def read_cache(cache_dir: Path) -> CachedTriples | None:
@@ -79,6 +99,12 @@ def read_cache(cache_dir: Path) -> CachedTriples | None:
             texts: list[str] = pa.ipc.open_file(source).read_all().column(0).to_pylist()
         with np.load(cache_dir / f"arrays-{generation}.npz") as arrays:
             triples, ints, floats = arrays["triples"], arrays["ints"], arrays["floats"]
+            store_entry = manifest["store"]
+            columns = (
+                Columns(**{name: arrays[f"store_{name}"] for name in COLUMN_NAMES})
+                if store_entry is not None
+                else None
+            )
         n_iri, n_string, n_atom = (manifest["terms"][k] for k in ("iris", "strings", "atoms"))
         if len(texts) != n_iri + n_string + n_atom:
             return None
@@ -96,7 +122,12 @@ def read_cache(cache_dir: Path) -> CachedTriples | None:
         counts = [int(f["triples"]) for f in manifest["files"]]
         if sum(counts) != len(triples) or (len(triples) and triples.max() >= len(table)):
             return None
-        return CachedTriples(sources, counts, table, triples)
+        store = None
+        if columns is not None:
+            added = [str(iri) for iri in store_entry["added_iris"]]
+            columns.check(len(table) + len(added))
+            store = CachedStore(str(store_entry["aliases"]), added, columns)
+        return CachedTriples(sources, counts, table, triples, store)
     except Exception:  # any damage (bad zip, truncated Arrow, odd JSON): rebuild from sources
         return None
 
@@ -139,6 +170,9 @@ def _write_generation(cache_dir: Path, content: CachedTriples) -> None:
             }
             for s, n in zip(content.sources, content.counts, strict=True)
         ],
+        "store": None
+        if content.store is None
+        else {"aliases": content.store.aliases, "added_iris": content.store.added_iris},
     }
     _write_atomically(cache_dir / MANIFEST, lambda tmp: tmp.write_text(json.dumps(manifest)))
     _remove_other_generations(cache_dir, generation)
@@ -151,10 +185,16 @@ def _write_arrow(path: Path, texts: pa.Array) -> None:
 
 
 def _write_arrays(path: Path, content: CachedTriples) -> None:
+    arrays: dict[str, Any] = {
+        "triples": content.triples,
+        "ints": content.table.ints,
+        "floats": content.table.floats,
+    }
+    if content.store is not None:
+        columns = content.store.columns
+        arrays.update({f"store_{name}": getattr(columns, name) for name in COLUMN_NAMES})
     with open(path, "wb") as sink:  # a file object: np.savez would append ".npz" to a name
-        np.savez(
-            sink, triples=content.triples, ints=content.table.ints, floats=content.table.floats
-        )
+        np.savez(sink, **arrays)
 
 
 def _write_atomically(path: Path, write: Callable[[Path], object]) -> None:

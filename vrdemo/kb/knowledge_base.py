@@ -52,7 +52,7 @@ class KnowledgeBase:
     def __init__(self) -> None:
         self.program = Program()
         self.rdf_paths: list[Path] = []
-        self.store = RdfStore([], np.empty((0, 3), np.int32), aliases=False)
+        self.store = RdfStore.of([], np.empty((0, 3), np.int32), aliases=False)
         self.raw_store: RawStore | None = None
         self.program.interval_resolver = self.store.interval_of
         register_prefix("vrdemo", vocab.VRDEMO)

@@ -29,20 +29,28 @@ does not follow ``rdfs:subPropertyOf`` (no file uses it).
 
 from __future__ import annotations
 
+import hashlib
 import os
 import time
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from vrdemo.dataset import DatasetError, Layout
-from vrdemo.kb.cache import CACHE_DIR, CachedTriples, SourceStamp, read_cache, write_cache
+from vrdemo.kb.cache import (
+    CACHE_DIR,
+    CachedStore,
+    CachedTriples,
+    SourceStamp,
+    read_cache,
+    write_cache,
+)
 from vrdemo.kb.encoding import TermEncoder
 from vrdemo.kb.sources import discover, parse_files
 from vrdemo.kb.timepoints import node_seconds
-from vrdemo.kb.triples import TripleStore, decode
+from vrdemo.kb.triples import Columns, TripleStore, arrange, decode
 from vrdemo.kb.vocabulary import (
     CLASS_ALIASES,
     END_TIME,
@@ -59,11 +67,16 @@ from vrdemo.kb.vocabulary import (
     TIME_VALUE,
 )
 from vrdemo.logic.memory import collector_paused
-from vrdemo.logic.terms import IRI, NAME_TYPES, Term
+from vrdemo.logic.terms import IRI, NAME_TYPES, Term, iris_of
 
 __all__ = ["DatasetError", "LoadReport", "RdfStore"]
 
 _CLASS_TYPES = (IRI(OWL + "Class"), IRI(RDFS + "Class"))
+
+# The alias tables a cached store was made with: another release's tables rebuild it.
+ALIAS_TABLES = hashlib.sha1(
+    repr((sorted(PROPERTY_ALIASES.items()), sorted(CLASS_ALIASES.items()))).encode()
+).hexdigest()[:16]
 
 
 @dataclass(frozen=True)
@@ -85,17 +98,11 @@ class LoadReport:
 class RdfStore(TripleStore):
     """A dataset's event graphs and ontologies (immutable once opened)."""
 
-    def __init__(
-        self,
-        terms: list[Term],
-        triples: np.ndarray,
-        *,
-        aliases: bool = True,
-        iri_count: int | None = None,
-    ) -> None:
-        if aliases:
-            terms, triples = _with_aliases(terms, triples, iri_count)
-        super().__init__(terms, triples)
+    def __init__(self, terms: list[Term], columns: Columns, *, aliases: bool = True) -> None:
+        """A store over ``columns`` (vrdemo.kb.triples.arrange); with ``aliases`` the alias
+        tables' classes are equivalent classes (their triples are in ``columns`` already:
+        see :meth:`of`)."""
+        super().__init__(terms, columns)
         self.report: LoadReport | None = None
         self._super: dict[IRI, tuple[IRI, ...]] = {}
         self._sub: dict[IRI, tuple[IRI, ...]] = {}
@@ -103,12 +110,28 @@ class RdfStore(TripleStore):
         self._times: dict[Term, float | None] = {}
         self._interval_table: dict[IRI, tuple[float, float]] | None = None
         self._has_same_as = OWL_SAME_AS in self.predicates()
-        # With aliases on, an alias class and its canonical class are equivalent classes.
         self._aliased: dict[IRI, tuple[IRI, ...]] = {}
         if aliases:
             for alias, canonical in CLASS_ALIASES.items():
                 self._aliased[alias] = (*self._aliased.get(alias, ()), canonical)
                 self._aliased[canonical] = (*self._aliased.get(canonical, ()), alias)
+
+    @classmethod
+    def of(
+        cls,
+        terms: list[Term],
+        triples: np.ndarray,
+        *,
+        aliases: bool = True,
+    ) -> RdfStore:
+        """The store of ``triples`` (s, p, o ids into ``terms``, in load order), with the
+        canonical twin of every triple that uses an alias when ``aliases`` (a store in
+        memory: :meth:`open` keeps a dataset's in its cache)."""
+        if aliases:
+            iris = [term if type(term) is IRI else "" for term in terms]
+            added, triples = _with_aliases(iris, len(terms), triples)
+            terms = [*terms, *iris_of(added)]
+        return cls(terms, arrange(triples), aliases=aliases)
 
     @classmethod
     def open(
@@ -135,10 +158,14 @@ class RdfStore(TripleStore):
         files = discover(root) + [f for e in extra for f in discover(Path(e))]
         stamps = _stamps(files, root)
         cache_dir, status = _cache_dir(root) if cache else (None, "off")
-        loaded, parsed, status = _load(files, stamps, cache_dir, jobs, status)
-        store = cls(
-            loaded.table.decode(), loaded.triples, aliases=aliases, iri_count=len(loaded.table.iris)
-        )
+        loaded, parsed, status = _load(files, stamps, cache_dir, jobs, status, aliases)
+        terms = loaded.table.decode()
+        if aliases:
+            assert loaded.store is not None  # _load makes it
+            terms.extend(iris_of(loaded.store.added_iris))
+            store = cls(terms, loaded.store.columns)
+        else:
+            store = cls.of(terms, loaded.triples, aliases=False)
         store.report = LoadReport(
             files=len(files),
             parsed=parsed,
@@ -307,10 +334,11 @@ class RdfStore(TripleStore):
         found_ids = np.zeros(0, np.int32)
         found = np.zeros(0, np.float64)
         for predicate in predicates:
-            span = self._ranges.get(predicate)
+            span = self._span(predicate)
             if span is None:
                 continue
-            subjects, nodes = self._s[span[0] : span[1]], self._o[span[0] : span[1]]
+            columns = self._columns
+            subjects, nodes = columns.s[span[0] : span[1]], columns.o[span[0] : span[1]]
             node_ids, node_of_row = np.unique(nodes, return_inverse=True)
             seconds = self._node_seconds(node_ids)[node_of_row]
             timed = ~np.isnan(seconds)
@@ -371,12 +399,36 @@ def _load(
     cache_dir: Path | None,
     jobs: int | None,
     no_cache_status: str,
+    aliases: bool,
 ) -> tuple[CachedTriples, int, str]:
-    """The encoded triples of ``files``: from the cache where it is valid, else parsed.
-    Returns them with the number of files parsed and the cache status."""
+    """The encoded triples of ``files``: from the cache where it is valid, else parsed, and
+    with ``aliases`` the store made of them (cached, or made and cached). Returns them with
+    the number of files parsed and the cache status."""
     cached = read_cache(cache_dir) if cache_dir is not None else None
     if cached is not None and cached.sources == stamps:
-        return cached, 0, "reused"
+        loaded, parsed = cached, 0
+    else:
+        loaded, parsed = _parse_changed(files, stamps, cached, jobs)
+    if aliases and (loaded.store is None or loaded.store.aliases != ALIAS_TABLES):
+        loaded = replace(loaded, store=_store_with_aliases(loaded))
+    elif not aliases and parsed:
+        loaded = replace(loaded, store=None)  # a store made without the alias tables is not kept
+    if loaded is cached:
+        return loaded, 0, "reused"
+    if cache_dir is None:
+        return loaded, parsed, no_cache_status
+    try:
+        write_cache(cache_dir, loaded)
+    except OSError as error:
+        return loaded, parsed, f"not written: {error.strerror or error}"
+    return loaded, parsed, "written"
+
+
+def _parse_changed(
+    files: Sequence[Path], stamps: list[SourceStamp], cached: CachedTriples | None, jobs: int | None
+) -> tuple[CachedTriples, int]:
+    """The encoded triples of ``files``, parsing those the cache does not hold as they are
+    now; with the number parsed."""
     reusable: dict[SourceStamp, np.ndarray] = {}
     if cached is not None:
         offsets = np.cumsum([0, *cached.counts]).tolist()
@@ -393,31 +445,31 @@ def _load(
     counts = [len(part) for part in parts]
     stacked = np.concatenate(parts) if parts else np.zeros((0, 3), np.int32)
     table, triples = encoder.compact(stacked)
-    loaded = CachedTriples(stamps, counts, table, triples.reshape(-1, 3))
-    if cache_dir is None:
-        return loaded, len(to_parse), no_cache_status
-    try:
-        write_cache(cache_dir, loaded)
-    except OSError as error:
-        return loaded, len(to_parse), f"not written: {error.strerror or error}"
-    return loaded, len(to_parse), "written"
+    return CachedTriples(stamps, counts, table, triples.reshape(-1, 3)), len(to_parse)
+
+
+def _store_with_aliases(loaded: CachedTriples) -> CachedStore:
+    """The store of ``loaded``'s triples with the alias tables' twins, as the cache keeps it."""
+    added, triples = _with_aliases(loaded.table.iris, len(loaded.table), loaded.triples)
+    return CachedStore(ALIAS_TABLES, added, arrange(triples))
 
 
 def _with_aliases(
-    terms: list[Term], triples: np.ndarray, iri_count: int | None
-) -> tuple[list[Term], np.ndarray]:
-    """``triples`` with, right after each triple that uses an alias, its canonical twin."""
+    iris: Sequence[str], term_count: int, triples: np.ndarray
+) -> tuple[list[str], np.ndarray]:
+    """``triples`` with, right after each triple that uses an alias, its canonical twin; and
+    the canonical IRIs the twins name that no term is (their ids follow ``term_count``, in
+    the order given). ``iris[i]`` is the text of term ``i`` when it is an IRI, else ``""``."""
     triples = np.asarray(triples, dtype=np.int32).reshape(-1, 3)
     wanted = {RDF_TYPE, *CLASS_ALIASES, *CLASS_ALIASES.values()}
     wanted |= {*PROPERTY_ALIASES, *PROPERTY_ALIASES.values()}
-    searched = terms if iri_count is None else terms[:iri_count]
-    ids = {t: i for i, t in enumerate(searched) if type(t) is IRI and t in wanted}
-    terms = list(terms)
+    ids = {text: i for i, text in enumerate(iris) if text in wanted}
+    added: list[str] = []
 
     def id_of(iri: IRI) -> int:
         if iri not in ids:
-            ids[iri] = len(terms)
-            terms.append(iri)
+            ids[iri] = term_count + len(added)
+            added.append(str.__str__(iri))
         return ids[iri]
 
     positions: list[np.ndarray] = []
@@ -440,9 +492,9 @@ def _with_aliases(
                 positions.append(rows)
                 twins.append(twin)
     if not twins:
-        return terms, triples
+        return added, triples
     order_keys = np.concatenate(
         [np.arange(len(triples)) * 2, *(rows * 2 + 1 for rows in positions)]
     )
     combined = np.concatenate([triples, *twins])
-    return terms, combined[np.argsort(order_keys, kind="stable")]
+    return added, combined[np.argsort(order_keys, kind="stable")]

@@ -1,4 +1,4 @@
-"""An immutable triple store: decoded terms, int columns, and lazy per-predicate indexes.
+"""An immutable triple store: decoded terms, int columns arranged once, lazy per-predicate indexes.
 
 The rule engine asks three kinds of question millions of times in a query over thousands of
 episodes: the objects of a subject under a predicate (S, P bound), the subjects with a given
@@ -6,6 +6,13 @@ object under a predicate (P, O bound), and all pairs of a predicate (P bound). E
 dict lookup on an index built the first time its predicate is asked for: the index maps a
 decoded subject (or object) straight to a tuple of decoded values, so a call costs a dict
 probe and returns a ready tuple, with no decoding and no numpy on the hot path.
+
+What an index needs besides Python objects is computed once, from the triples, by
+:func:`arrange` (:class:`Columns`: the triples de-duplicated and sorted by predicate, each
+predicate's rows ordered by subject and by object, the distinct counts the planner's estimates
+read) and kept in the columnar cache beside a dataset (vrdemo.kb.cache), so that a cached open
+reads it instead of sorting again. Building an index is then numpy gathers and C loops over
+the rows (``dict(zip(...))``, ``map``), no Python statement per row.
 
 Triples are kept in load order (file order, then the parser's order within a file) with
 duplicates removed (the first stays), and every answer lists its values in that order, as
@@ -16,8 +23,10 @@ as are 1 and 1.0.
 
 from __future__ import annotations
 
+import dataclasses
 import operator
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -29,6 +38,7 @@ from vrdemo.logic.terms import IRI, NAME_TYPES, Term
 Triple = tuple[Term, Term, Term]
 _NO_VALUES: tuple[Term, ...] = ()
 _EMPTY: dict[Any, tuple[Term, ...]] = {}
+_NAMES = frozenset(NAME_TYPES)
 
 
 def object_key(value: Term) -> Any:
@@ -41,38 +51,129 @@ def _same(a: Term, b: Term) -> bool:
     return type(a) is type(b) and a == b
 
 
+@dataclass(frozen=True)
+class Columns:
+    """A store's triples arranged for its look-ups (made by :func:`arrange`).
+
+    Rows are the distinct triples sorted by predicate, in load order within a predicate:
+    predicate ``k`` (``predicates[k]``, ids ascending) has the rows
+    ``offsets[k] : offsets[k + 1]``, whose subjects and objects are ``s`` and ``o``."""
+
+    s: np.ndarray
+    """int32 (n,): each row's subject id."""
+    o: np.ndarray
+    """int32 (n,): each row's object id."""
+    predicates: np.ndarray
+    """int32 (k,): the predicate ids, ascending."""
+    offsets: np.ndarray
+    """int64 (k + 1,): where each predicate's rows start, then n."""
+    by_subject: np.ndarray
+    """int32 (n,): row numbers, each predicate's rows ordered by subject (then load order)."""
+    by_object: np.ndarray
+    """int32 (n,): row numbers, each predicate's rows ordered by object (then load order)."""
+    subjects: np.ndarray
+    """int64 (k,): each predicate's number of distinct subjects."""
+    objects: np.ndarray
+    """int64 (k,): each predicate's number of distinct objects."""
+    load_order: np.ndarray
+    """int32 (n,): row numbers in load order (for the rare patterns without a predicate)."""
+
+    def check(self, term_count: int) -> None:
+        """Raise ValueError unless the arrays fit together and name terms below
+        ``term_count`` (a damaged cache is rebuilt, never answered from)."""
+        n, k = len(self.s), len(self.predicates)
+        sizes = (len(self.o), len(self.by_subject), len(self.by_object), len(self.load_order))
+        if sizes != (n,) * 4 or len(self.offsets) != k + 1 or self.offsets[-1] != n:
+            raise ValueError("store columns of different lengths")
+        if (len(self.subjects), len(self.objects)) != (k, k):
+            raise ValueError("store counts of the wrong length")
+        for ids, bound in (
+            (self.s, term_count),
+            (self.o, term_count),
+            (self.predicates, term_count),
+        ):
+            if len(ids) and (ids.min() < 0 or ids.max() >= bound):
+                raise ValueError("a term id out of range")
+        for rows in (self.by_subject, self.by_object, self.load_order):
+            if n and (rows.min() < 0 or rows.max() >= n):
+                raise ValueError("a row number out of range")
+
+
+COLUMN_NAMES = tuple(field.name for field in dataclasses.fields(Columns))
+
+
+def arrange(triples: np.ndarray) -> Columns:
+    """The :class:`Columns` of ``triples`` (an (n, 3) int array of s, p, o ids in load order;
+    a triple stated twice is kept at its first statement)."""
+    triples = _unique_rows_in_order(np.asarray(triples, dtype=np.int32).reshape(-1, 3))
+    by_predicate = np.argsort(triples[:, 1], kind="stable").astype(np.int32)
+    rows = triples[by_predicate]
+    s, p, o = (np.ascontiguousarray(rows[:, k]) for k in range(3))
+    predicates, starts = np.unique(p, return_index=True)
+    offsets = np.append(starts, len(p)).astype(np.int64)
+    rank = np.repeat(np.arange(len(predicates), dtype=np.int64), np.diff(offsets))
+    by_subject, subjects = _grouped(rank, s, offsets)
+    by_object, objects = _grouped(rank, o, offsets)
+    load_order = np.empty_like(by_predicate)
+    load_order[by_predicate] = np.arange(len(p), dtype=np.int32)
+    return Columns(
+        s=s,
+        o=o,
+        predicates=predicates.astype(np.int32),
+        offsets=offsets,
+        by_subject=by_subject,
+        by_object=by_object,
+        subjects=subjects,
+        objects=objects,
+        load_order=load_order,
+    )
+
+
+def _grouped(
+    rank: np.ndarray, keys: np.ndarray, offsets: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The rows ordered by (predicate, key), load order kept within a key (a stable sort),
+    and each predicate's number of distinct keys."""
+    combined = (rank << 32) | keys.astype(np.int64)
+    order = np.argsort(combined, kind="stable")
+    in_order = combined[order]
+    new = np.ones(len(in_order), dtype=np.int64)
+    new[1:] = in_order[1:] != in_order[:-1]
+    distinct = np.add.reduceat(new, offsets[:-1]) if len(new) else np.zeros(0, np.int64)
+    return order.astype(np.int32), distinct
+
+
 class TripleStore:
     """Triples over decoded terms; see the module docstring for the ordering guarantees.
 
-    ``terms[i]`` is the decoded value of term id ``i``; ``triples`` is an (n, 3) int array of
-    (s, p, o) ids in load order. Subjects and predicates must be IRIs.
+    ``terms[i]`` is the decoded value of term id ``i``; ``columns`` are the triples as
+    :func:`arrange` gives them. Subjects and predicates must be IRIs.
     """
 
-    def __init__(self, terms: list[Term], triples: np.ndarray) -> None:
-        triples = _unique_rows_in_order(np.asarray(triples, dtype=np.int32).reshape(-1, 3))
-        self._in_load_order = triples  # for the rare patterns without P
-        triples = triples[np.argsort(triples[:, 1], kind="stable")]
+    def __init__(self, terms: list[Term], columns: Columns) -> None:
         self._terms = terms
-        self._s = np.ascontiguousarray(triples[:, 0])
-        self._p = np.ascontiguousarray(triples[:, 1])
-        self._o = np.ascontiguousarray(triples[:, 2])
-        predicate_ids, starts = np.unique(self._p, return_index=True)
-        ends = [*starts[1:].tolist(), len(self._p)] if len(starts) else []
-        self._ranges: dict[IRI, tuple[int, int]] = {
-            terms[pid]: (start, end)
-            for pid, start, end in zip(predicate_ids.tolist(), starts.tolist(), ends, strict=True)
+        self._columns = columns
+        self._values = np.empty(len(terms), dtype=object)  # the terms, for numpy gathers
+        self._values[:] = terms
+        self._predicates: dict[IRI, int] = {
+            terms[pid]: k for k, pid in enumerate(columns.predicates.tolist())
         }
+        self._offsets: list[int] = columns.offsets.tolist()
         self._by_subject: dict[IRI, dict[IRI, tuple[Term, ...]]] = {}
         self._by_object: dict[IRI, dict[Any, tuple[IRI, ...]]] = {}
         self._pairs: dict[IRI, tuple[tuple[IRI, Term], ...]] = {}
-        self._distinct: dict[tuple[IRI, bool], int] = {}
-        self._wraps: tuple[list[Any], list[Any]] = ([None] * len(terms), [None] * len(terms))
-        self._wrap_made = (np.zeros(len(terms), bool), np.zeros(len(terms), bool))
+        self._wraps: list[np.ndarray | None] = [None, None]
+        self._wrap_made = [np.zeros(len(terms), bool), np.zeros(len(terms), bool)]
         self._subject_index: dict[IRI, tuple[tuple[IRI, Term], ...]] | None = None
         self._object_index: dict[Any, tuple[tuple[IRI, IRI], ...]] | None = None
 
+    @classmethod
+    def of(cls, terms: list[Term], triples: np.ndarray) -> TripleStore:
+        """The store of ``triples`` (s, p, o ids into ``terms``, in load order)."""
+        return cls(terms, arrange(triples))
+
     def __len__(self) -> int:
-        return len(self._p)
+        return len(self._columns.s)
 
     # -- the hot paths --------------------------------------------------------------------
 
@@ -131,7 +232,7 @@ class TripleStore:
 
     def predicates(self) -> tuple[IRI, ...]:
         """Every predicate in the store."""
-        return tuple(self._ranges)
+        return tuple(self._predicates)
 
     # -- for relations (vrdemo.kb.relations) ------------------------------------------------
 
@@ -156,22 +257,23 @@ class TripleStore:
 
     def count(self, p: Term) -> int:
         """How many triples have predicate ``p``."""
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        span = self._span(p)
         return 0 if span is None else span[1] - span[0]
 
     def distinct(self, p: Term, *, objects: bool = False) -> int:
         """How many distinct subjects (or objects) predicate ``p`` has: a planner's estimate,
-        counted on the id columns without building an index."""
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
-        if span is None:
+        counted once by :func:`arrange`."""
+        k = self._predicates.get(p) if type(p) in NAME_TYPES else None
+        if k is None:
             return 0
-        found = self._distinct.get((p, objects))
-        if found is None:
-            column = (self._o if objects else self._s)[span[0] : span[1]]
-            found = self._distinct[(p, objects)] = len(np.unique(column))
-        return found
+        return int((self._columns.objects if objects else self._columns.subjects)[k])
 
     # -- lazy index building ---------------------------------------------------------------
+
+    def _span(self, p: Term) -> tuple[int, int] | None:
+        """The rows of predicate ``p``, or None when the store has none."""
+        k = self._predicates.get(p) if type(p) in NAME_TYPES else None
+        return None if k is None else (self._offsets[k], self._offsets[k + 1])
 
     def _subject_map(self, p: Term) -> dict[IRI, tuple[Term, ...]]:
         index = self._index(p, by_object=False, rows=False)
@@ -186,16 +288,15 @@ class TripleStore:
         return index
 
     def _pair_list(self, p: Term) -> tuple[tuple[IRI, Term], ...]:
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        span = self._span(p)
         if span is None:
             return ()
         start, end = span
-        terms = self._terms
         with collector_paused():
             found = tuple(
                 zip(
-                    decode(terms, self._s[start:end]),
-                    decode(terms, self._o[start:end]),
+                    self._values[self._columns.s[start:end]].tolist(),
+                    self._values[self._columns.o[start:end]].tolist(),
                     strict=True,
                 )
             )
@@ -206,41 +307,38 @@ class TripleStore:
         """The triples of ``p`` grouped by subject (or by :func:`object_key` of the object):
         each key's values (objects, or subjects) in load order, as 1-tuples with ``rows``.
 
-        The triples of ``p`` are sorted by key (a stable sort keeps load order within a key).
-        A key with one value, most keys of most predicates, gets the group of that value that
-        every index shares (:meth:`_wrapped`); only keys with several values get a tuple of
-        their own."""
-        span = self._ranges.get(p) if type(p) in NAME_TYPES else None
+        The rows come in key order from :class:`Columns`. A key with one value, most keys of
+        most predicates, gets the group of that value that every index shares
+        (:meth:`_wrapped`); only keys with several values get a tuple of their own."""
+        span = self._span(p)
         if span is None:
             return _EMPTY
         start, end = span
-        key_ids, value_ids = (self._o, self._s) if by_object else (self._s, self._o)
-        keys_in_span = key_ids[start:end]
-        order = np.argsort(keys_in_span, kind="stable")
-        sorted_keys = keys_in_span[order]
-        sorted_values = value_ids[start:end][order]
+        columns = self._columns
+        order = (columns.by_object if by_object else columns.by_subject)[start:end]
+        key_ids, value_ids = (columns.o, columns.s) if by_object else (columns.s, columns.o)
+        sorted_keys, sorted_values = key_ids[order], value_ids[order]
         firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
         # An index holds no reference cycle; with the collector on, its collections during
         # the build were two thirds of the build's time (1,000 episodes).
         with collector_paused():
-            keys = decode(self._terms, sorted_keys[firsts])
-            if by_object:
-                keys = tuple(map(object_key, keys))
+            keys = self._values[sorted_keys[firsts]].tolist()
+            if by_object and not set(map(type, keys)) <= _NAMES:
+                keys = list(map(object_key, keys))
             alone = sorted_values[firsts]  # each key's first value: its group when alone
-            groups: Sequence[Any] = decode(self._wrapped(alone, 2 if rows else 1), alone)
-            if len(firsts) < len(sorted_values):  # some keys have several values
-                groups = several_values = list(groups)
-                values = decode(
-                    self._wrapped(sorted_values, 1) if rows else self._terms, sorted_values
+            groups = self._wrapped(alone, 2 if rows else 1)[alone]
+            ends = np.append(firsts[1:], len(sorted_values))
+            several = np.flatnonzero(ends - firsts > 1)
+            if len(several):  # their groups: slices of one tuple of every value, made in C
+                items = self._wrapped(sorted_values, 1) if rows else self._values
+                values = tuple(items[sorted_values].tolist())
+                slices = map(slice, firsts[several].tolist(), ends[several].tolist())
+                groups[several] = np.fromiter(
+                    map(values.__getitem__, slices), dtype=object, count=len(several)
                 )
-                sizes = np.diff(np.append(firsts, len(sorted_values)))
-                several = np.flatnonzero(sizes > 1)
-                starts, counts = firsts[several].tolist(), sizes[several].tolist()
-                for k, first, size in zip(several.tolist(), starts, counts, strict=True):
-                    several_values[k] = values[first : first + size]
-            return dict(zip(keys, groups, strict=True))
+            return dict(zip(keys, groups.tolist(), strict=True))
 
-    def _wrapped(self, ids: np.ndarray, depth: int) -> list[Any]:
+    def _wrapped(self, ids: np.ndarray, depth: int) -> np.ndarray:
         """By term id: ``(term,)`` (depth 1) or ``((term,),)`` (depth 2), made for ``ids``
         where not made yet, once per store.
 
@@ -249,21 +347,28 @@ class TripleStore:
         make, and fewer for Python's collector to walk: a tuple holding an IRI (an instance
         of a Python class, so tracked) is never untracked, and every full collection walks it
         for the store's life."""
-        table, made = self._wraps[depth - 1], self._wrap_made[depth - 1]
-        missing = np.unique(ids[~made[ids]])
+        table = self._wraps[depth - 1]
+        if table is None:
+            table = self._wraps[depth - 1] = np.empty(len(self._terms), dtype=object)
+        made = self._wrap_made[depth - 1]
+        wanted = np.zeros(len(made), dtype=bool)
+        wanted[ids] = True
+        missing = np.flatnonzero(wanted & ~made)
         if len(missing):
-            inner = self._terms if depth == 1 else self._wrapped(missing, 1)
-            wraps = zip(decode(inner, missing))
-            for term_id, wrapped in zip(missing.tolist(), wraps, strict=True):
-                table[term_id] = wrapped
+            inner = self._values if depth == 1 else self._wrapped(missing, 1)
+            table[missing] = np.fromiter(zip(inner[missing]), dtype=object, count=len(missing))
             made[missing] = True
         return table
 
     def _decoded_in_load_order(self) -> Iterator[Triple]:
-        terms = self._terms
-        rows = self._in_load_order
+        terms, columns = self._terms, self._columns
+        rows = columns.load_order
+        predicates = np.repeat(columns.predicates, np.diff(columns.offsets))
         for s, p, o in zip(
-            rows[:, 0].tolist(), rows[:, 1].tolist(), rows[:, 2].tolist(), strict=True
+            columns.s[rows].tolist(),
+            predicates[rows].tolist(),
+            columns.o[rows].tolist(),
+            strict=True,
         ):
             yield (terms[s], terms[p], terms[o])
 
