@@ -138,3 +138,42 @@ def test_a_port_in_use_is_named() -> None:
             BrowserDevice(port=first.server.port)
     finally:
         first.close()
+
+
+def test_the_take_waits_for_a_page_to_draw_its_world(tmp_path: Path) -> None:
+    """A page that is connected but has not yet drawn the take's world holds the take's
+    clock (as the window's does); the page's word that it has drawn it starts it, and a page
+    that comes back is waited for again. A websocket client stands in for the page."""
+    import time
+
+    from websockets.sync.client import connect
+
+    running = Running(tmp_path / "takes")
+    url = running.device.url.replace("http", "ws") + "ws"
+
+    def step() -> int:
+        take = running.device._take
+        return take.world.step_index if take else -1
+
+    def advances() -> bool:
+        before = step()
+        time.sleep(0.8)
+        return step() > before
+
+    try:
+        while running.device._take is None:  # the take's world is being built
+            time.sleep(0.05)
+        with connect(url) as page:
+            assert not advances()  # connected, nothing drawn yet
+            page.send(json.dumps({"type": "shown"}))
+            assert advances()
+        with connect(url) as page:  # back, and not yet drawn again
+            time.sleep(0.3)  # the device hears of the page that left
+            assert not advances()
+            page.send(json.dumps({"type": "shown"}))
+            assert advances()
+            page.send(json.dumps({"type": "event", "event": "quit"}))
+            running.thread.join(timeout=60)
+    finally:
+        running.stop()
+    assert [r.end for r in running.reports] == ["quit"]

@@ -12,11 +12,13 @@ focus. What it sends (JSON over the channel):
 - `{"type": "target", "position": [x, y, z], "quaternion": [x, y, z, w], "stamp": ms}`: the
   gizmo dragged to a pose;
 - `{"type": "grip", "value": 0..1}`: the grip button;
-- `{"type": "event", "event": "save" | "discard" | "restart" | "quit"}`: a button.
+- `{"type": "event", "event": "save" | "discard" | "restart" | "quit"}`: a button;
+- `{"type": "shown"}`: the page has drawn the take's world (its first frame after the scene).
 
 `stamp` is the page's clock (milliseconds since the epoch), kept for the latency benchmark.
-With no page connected the take is paused (the physics waits) and goes on when a page comes
-back; several pages may watch one take, and each may drive it.
+With no page connected, or until a page has drawn the take's world, the take is paused (the
+physics waits: its clock starts once the person sees the world, as the window's does) and
+goes on when a page comes (back); several pages may watch one take, and each may drive it.
 """
 
 from __future__ import annotations
@@ -66,6 +68,7 @@ class BrowserDevice:
         self._layout: list[BodyRef] = []
         self._keys = KeyState()
         self._held: set[str] = set()
+        self._shown = False  # a page has drawn the take's world since it began (or came back)
 
     @property
     def url(self) -> str:
@@ -75,6 +78,7 @@ class BrowserDevice:
         self._take = take
         self._keys = KeyState()
         self._held = set()
+        self._shown = False
         spec = take.world.spec
         self._layout = body_layout(spec)
         description = scene_description(spec, take.instruction)
@@ -100,12 +104,18 @@ class BrowserDevice:
                 self._keys.grip = min(1.0, max(0.0, float(message["value"])))
             elif kind == "event" and message.get("event") in BUTTON_EVENTS:
                 events.add(BUTTON_EVENTS[message["event"]])
+            elif kind == "shown":
+                self._shown = True
             elif kind == "disconnected":
                 self._held = set()  # a page that left holds no keys
             stamp = _perf_time(message.get("stamp")) or stamp
+        if self.channel.pages == 0:
+            self._shown = False  # the page that comes (back) says when it has drawn the world
         control = self._keys.control(held, pressed, stamp)
         events |= control.events
-        if self.channel.pages == 0 and not events:
+        if not self._shown and not events:
+            # The take's clock starts once the person sees its world, drawn in full (as the
+            # window's): no page, or one that has not yet drawn the take's first frame.
             return Control(paused=True)
         if pose is not None:
             return Control(pose=pose, grip=control.grip, events=frozenset(events), stamp=stamp)

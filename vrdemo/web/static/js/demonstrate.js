@@ -21,7 +21,7 @@ view.camera.position.set(0.0, -1.0, 1.45);
 view.controls.target.set(0.0, 0.08, 0.9);
 view.controls.update();
 const state = { status: null, scene: null, dragging: false, lastDrag: 0, held: new Set(),
-                sent: 0, connected: false };
+                sent: 0, connected: false, shown: false };
 
 // The target: a translucent palm that the gizmo moves.
 const ghost = new THREE.Group();
@@ -88,6 +88,7 @@ function showStatus(status) {
 const socket = connect("/ws", {
   onOpen: () => {
     state.connected = true;
+    state.shown = false; // the device waits for a page that reconnects to draw its world again
     element("connection").textContent = "connected";
     document.body.classList.remove("paused");
   },
@@ -99,6 +100,7 @@ const socket = connect("/ws", {
   onMessage: (message) => {
     if (message.type === "scene") {
       state.scene = message.scene;
+      state.shown = false;
       view.setScene(message.scene);
       buildGhost(message.scene);
       element("instruction").textContent = message.scene.instruction;
@@ -112,8 +114,23 @@ const socket = connect("/ws", {
       element("message").textContent = "the session has ended";
     }
   },
-  onFrame: (frame) => view.applyFrame(frame),
+  onFrame: (frame) => {
+    view.applyFrame(frame);
+    if (state.scene && !state.shown) tellShown();
+  },
 });
+
+// The take's clock starts once the person sees its world: the first frame of a scene is
+// drawn at the view's next draw, and the device waits for this word of it.
+function tellShown() {
+  state.shown = true;
+  const drawn = view.stats.drawn;
+  const check = () => {
+    if (view.stats.drawn > drawn) socket.send({ type: "shown" });
+    else requestAnimationFrame(check);
+  };
+  requestAnimationFrame(check);
+}
 
 function keyName(event) {
   return event.key.length === 1 ? event.key.toLowerCase() : event.key;
