@@ -37,9 +37,9 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import statistics
 import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -54,16 +54,8 @@ from vrdemo.record.episode import RecordSettings, run_demonstration
 from vrdemo.record.takes import resolve_world
 from vrdemo.sim import World, WorldSpec
 
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the tests' browser
+
 PRESS_EVERY_S = 1.0
 PRESS_FOR_S = 0.3
 
@@ -271,6 +263,7 @@ def grab_screen(path: Path) -> None:
 
 
 def browser_arm(spec: WorldSpec, seconds: float, screenshot: Path | None) -> Result:
+    from browser import CHROMIUM, CHROMIUM_ARGS
     from playwright.sync_api import sync_playwright
 
     from vrdemo.devices.browser import BrowserDevice
@@ -285,10 +278,7 @@ def browser_arm(spec: WorldSpec, seconds: float, screenshot: Path | None) -> Res
     presses: list[float] = []
     try:
         with sync_playwright() as playwright:
-            browser = playwright.chromium.launch(
-                executable_path=shutil.which("chromium") or "/usr/bin/chromium",
-                args=CHROMIUM_ARGS,
-            )
+            browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1100, "height": 700})
             runner.start()
             page.goto(device.url)
