@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import shutil
@@ -330,3 +331,22 @@ def test_damaged_store_columns_are_not_answered_from(dataset: Path, damage: str)
     store = RdfStore.open(dataset)
     assert store.report is not None and store.report.cache == "written"
     assert snapshot(store) == expected
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_an_open_leaves_the_collector_as_it_was(dataset: Path, enabled: bool) -> None:
+    """The open pauses Python's cyclic collector (its objects hold no cycles) and puts it
+    back as it found it, on a cached open, a first one, and one that fails."""
+    was = gc.isenabled()
+    try:
+        (gc.enable if enabled else gc.disable)()
+        RdfStore.open(dataset)
+        assert gc.isenabled() is enabled
+        RdfStore.open(dataset)
+        assert gc.isenabled() is enabled
+        events_file(dataset, 2).write_text("@prefix : <http://x.org/#> .\n:a :b")
+        with pytest.raises(DatasetError):
+            RdfStore.open(dataset)
+        assert gc.isenabled() is enabled
+    finally:
+        (gc.enable if was else gc.disable)()

@@ -155,17 +155,21 @@ class RdfStore(TripleStore):
         """
         started = time.perf_counter()
         root = Path(path)
-        files = discover(root) + [f for e in extra for f in discover(Path(e))]
-        stamps = _stamps(files, root)
-        cache_dir, status = _cache_dir(root) if cache else (None, "off")
-        loaded, parsed, status = _load(files, stamps, cache_dir, jobs, status, aliases)
-        terms = loaded.table.decode()
-        if aliases:
-            assert loaded.store is not None  # _load makes it
-            terms.extend(iris_of(loaded.store.added_iris))
-            store = cls(terms, loaded.store.columns)
-        else:
-            store = cls.of(terms, loaded.triples, aliases=False)
+        # An open makes millions of objects (paths, stamps, the manifest's entries, the terms)
+        # and no reference cycle: with the collector on, its full collections were a third of
+        # a cached open of 50,000 episodes (10 of them, 1.1 of 3.1 s).
+        with collector_paused():
+            files = discover(root) + [f for e in extra for f in discover(Path(e))]
+            stamps = _stamps(files, root)
+            cache_dir, status = _cache_dir(root) if cache else (None, "off")
+            loaded, parsed, status = _load(files, stamps, cache_dir, jobs, status, aliases)
+            terms = loaded.table.decode()
+            if aliases:
+                assert loaded.store is not None  # _load makes it
+                terms.extend(iris_of(loaded.store.added_iris))
+                store = cls(terms, loaded.store.columns)
+            else:
+                store = cls.of(terms, loaded.triples, aliases=False)
         store.report = LoadReport(
             files=len(files),
             parsed=parsed,
