@@ -179,3 +179,23 @@ def test_blank_nodes_become_stable_names(tmp_path: Path) -> None:
     assert first == again
     (blank,) = {v for t in first for v in t if isinstance(v, str) and v.startswith("_:")}
     assert type(blank) is IRI
+
+
+def test_rdf_has_probers_agree_with_match(reference: tuple[RdfStore, list]) -> None:
+    """rdf_has/3's prepared look-ups (a written object, a written predicate with the object
+    or the subject probed, the lookup) give match's answers, in its order."""
+    from vrdemo.kb.relations import RdfHas
+
+    store, _ = reference
+    relation = RdfHas(store)
+    rng = random.Random(5)
+    for s, p, o in rng.sample(list(store.match()), 60):
+        subjects = tuple((t[0],) for t in store.match(None, p, o))
+        objects = tuple((t[2],) for t in store.match(s, p, None))
+        assert relation.prober((False, True, True), {1: p, 2: o})(None) == subjects
+        assert relation.prober((False, True, True), {1: p})(o) == subjects
+        assert relation.lookup((False, True, True), (p, o)) == subjects
+        assert relation.prober((True, True, False), {1: p})(s) == objects
+        assert relation.lookup((True, True, False), (s, p)) == objects
+    nothing = IRI("http://x.org/#nothing")
+    assert relation.prober((False, True, True), {1: nothing, 2: nothing})(None) == ()

@@ -171,6 +171,13 @@ class RdfHas(StoreRelation):
         return self.store
 
     def prober(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Prober:
+        if pattern == (False, True, True) and 1 in fixed and 2 in fixed:
+            # The subjects of one written object (the individuals of a class): its answers
+            # alone, not every object's (an index of all rdf:type objects, 0.9M rows at
+            # 50,000 episodes, to answer episode/1).
+            p, o = fixed[1], fixed[2]
+            found = self.kept(("rows", p, object_key(o)), lambda: column(self.store.subjects(p, o)))
+            return lambda _: found
         if pattern == (True, True, False) and 1 in fixed and 0 not in fixed:
             rows = self.by_subject(fixed[1])
 
