@@ -108,8 +108,26 @@ GENERATORS: dict[tuple[str, int], tuple[int, ...]] = {
 inputs (all the other arguments), run by the top-down engine row by row."""
 
 
+Text = str | Callable[[], str]
+"""A name or a text, or how to write it when it is first shown (plans that are only tried,
+most of those made, are never shown)."""
+
+
+def written(text: Text) -> str:
+    return text if type(text) is str else text()  # type: ignore[operator]
+
+
 class NotSetwise(Exception):
-    """Why a predicate (or a call pattern of it) is left to the top-down engine."""
+    """Why a predicate (or a call pattern of it) is left to the top-down engine (the reason
+    written when it is first shown: the planner tries goals that cannot run yet often)."""
+
+    def __init__(self, why: Text) -> None:
+        super().__init__()
+        self.why = why
+
+    def __str__(self) -> str:
+        self.why = written(self.why)
+        return self.why
 
 
 # -- terms of a plan ----------------------------------------------------------------------
@@ -171,7 +189,7 @@ def bare_goal(term: Term) -> Term:
 class Step:
     """One goal of a clause plan: what it is, its arguments, where it is written."""
 
-    __slots__ = ("args", "cost", "data", "goal", "kind", "loc", "raises")
+    __slots__ = ("arg_vars", "args", "cost", "data", "goal", "kind", "loc", "raises")
 
     def __init__(
         self,
@@ -191,12 +209,13 @@ class Step:
         self.data = data
         self.cost = cost  # answers per row it is estimated to give (a test: its share kept)
         self.raises = raises
+        self.arg_vars = variables(list(args))
 
     def binds(self, bound: set[Var]) -> list[Var]:
         """The variables this step binds, given those bound before it."""
         if self.kind in ("not", "test", "fail"):
             return []
-        return [v for v in variables(list(self.args)) if v not in bound]
+        return [v for v in self.arg_vars if v not in bound]
 
     def __repr__(self) -> str:
         return f"<{self.kind} {goal_text(self.goal)}>"
@@ -205,10 +224,15 @@ class Step:
 class ClausePlan:
     """A clause for one call pattern: head arguments and the steps of its body, in order."""
 
-    def __init__(self, head: tuple[Term, ...], steps: list[Step], text: str) -> None:
+    def __init__(self, head: tuple[Term, ...], steps: list[Step], text: Text) -> None:
         self.head = head
         self.steps = steps
-        self.text = text
+        self._text = text
+
+    @property
+    def text(self) -> str:
+        self._text = written(self._text)
+        return self._text
 
 
 class PredicatePlan:
@@ -218,9 +242,9 @@ class PredicatePlan:
 
     ids = count()
 
-    def __init__(self, name: str, pattern: Pattern, ordered: bool) -> None:
+    def __init__(self, name: Text, pattern: Pattern, ordered: bool) -> None:
         self.id = next(self.ids)
-        self.name = name
+        self._name = name
         self.pattern = pattern
         self.ordered = ordered
         self.clauses: list[ClausePlan] = []
@@ -232,6 +256,11 @@ class PredicatePlan:
         self.inlined: set[Predicate] = set()  # the predicates whose bodies were joined in
         self.first_only = False  # only each key's first answer is asked for (\+, a condition)
         self.distinct = False  # only which answers each key has, not how often (a set)
+
+    @property
+    def name(self) -> str:
+        self._name = written(self._name)
+        return self._name
 
     @property
     def label(self) -> str:
@@ -328,7 +357,7 @@ class Planner:
         try:
             for head, body in predicate.clause_terms():
                 args = head[1:] if type(head) is tuple else ()
-                text = format_clause(head, body)
+                text = partial(format_clause, head, body)
                 goals = [located(goal, where) for goal, where in body]
                 plan.clauses.append(self.clause(args, goals, pattern, ordered, text))
         finally:
@@ -352,11 +381,11 @@ class Planner:
         for each body (a disjunction has several)."""
         head = tuple(inputs) + tuple(outputs)
         pattern = tuple([True] * len(inputs) + [False] * len(outputs))
-        plan = PredicatePlan(f"{kind} {goal_text(goal)}", pattern, ordered)
+        plan = PredicatePlan(partial(construct_name, kind, goal), pattern, ordered)
         self.inlining.append(set())
         try:
             for body in bodies:
-                text = f"{kind}: {' , '.join(goal_text(g) for g in body) or 'true'}"
+                text = partial(construct_text, kind, body)
                 plan.clauses.append(self.clause(head, body, pattern, ordered, text))
         finally:
             plan.inlined = self.inlining.pop()
@@ -380,7 +409,7 @@ class Planner:
         goals: list[Term],
         pattern: Pattern,
         ordered: bool,
-        text: str,
+        text: Text,
     ) -> ClausePlan:
         bound: set[Var] = set()
         steps: list[Step] = []
@@ -397,7 +426,7 @@ class Planner:
         except NotSetwise as why:
             if str(why).startswith("in "):
                 raise
-            raise NotSetwise(f"in {text} {why}") from None
+            raise NotSetwise(f"in {written(text)} {why}") from None
         for arg, given in zip(head, pattern, strict=True):
             if not given and not set(variables(arg)) <= bound:
                 missing = ", ".join(v.name for v in variables(arg) if v not in bound)
@@ -705,7 +734,10 @@ class Planner:
         raise NotSetwise(f"{predicate.indicator} is not a goal this evaluator runs")
 
     def bound_pattern(self, args: Sequence[Term], bound: set[Var]) -> Pattern:
-        return tuple(set(variables(a)) <= bound for a in args)
+        return tuple(
+            a in bound if type(a) is Var else type(a) is not tuple or set(variables(a)) <= bound
+            for a in args
+        )
 
     def relation(
         self,
@@ -776,7 +808,7 @@ class Planner:
         """``A = B``: one side must be ground by then (the other is matched against it)."""
         left, right = args
         if not (set(variables(left)) <= bound or set(variables(right)) <= bound):
-            raise NotSetwise(f"{goal_text(goal)}: neither side is bound")
+            raise NotSetwise(lambda: f"{goal_text(goal)}: neither side is bound")
         return Step("unify", goal, loc, args, None, 1.0, False)
 
     def negation(self, goal: Term, inner: Term, loc: Location | None, bound: set[Var]) -> Step:
@@ -865,23 +897,59 @@ class Planner:
     def common_outputs(
         self, branches: list[list[Term]], inputs: list[Var], later: set[Var]
     ) -> list[Var]:
-        """The variables every branch that can succeed binds (a trial plan of each says
-        which; a branch that fails binds everything, vacuously). A variable used after the
-        construct that some branches bind and others leave free is not for this evaluator
-        (its rows hold values, never a free variable)."""
+        """The variables every branch that can succeed binds (a branch that fails binds
+        everything, vacuously). A variable used after the construct that some branches bind
+        and others leave free is not for this evaluator (its rows hold values, never a free
+        variable)."""
         sets = []
         written = [v for body in branches for g in body for v in variables(g)]
         for body in branches:
-            known = set(inputs)
-            steps = self.order(self.flatten(body), known, True, set(written))
-            if not any(step.kind == "fail" for step in steps):
-                sets.append(known - set(inputs))
+            binds = self.binds_of(self.flatten(body))
+            if binds is not None:
+                sets.append(binds - set(inputs))
         common = set.intersection(*sets) if sets else set()
         partial = (set().union(*sets) - common) & later
         if partial:
             names = ", ".join(sorted(v.name for v in partial))
             raise NotSetwise(f"{names}: bound in some branches only")
         return [v for v in dict.fromkeys(written) if v in common]
+
+    def binds_of(self, goals: list[Term]) -> set[Var] | None:
+        """The variables a flat conjunction binds when its plan runs (None: it fails, so
+        binds everything, vacuously). Every step's rows are ground values, so a goal binds
+        all its variables, but a negation none and an aggregate its result, and a construct
+        what every branch binds. (What the plan cannot run, its plan says.)"""
+        found: set[Var] = set()
+        for goal in goals:
+            bare, _ = unlocated(goal)
+            name, args = functor(bare)
+            key = (name, len(args))
+            if key in (("fail", 0), ("false", 0)):
+                return None
+            if key in (("\\+", 1), ("not", 1), ("forall", 2)):
+                continue
+            if key in (("findall", 3), ("aggregate_all", 3)):
+                found.update(variables(args[2]))
+            elif key == ("is", 2):
+                found.update(variables(args[0]))
+            elif key in ((";", 2), ("->", 2)):
+                found |= self.construct_binds(bare)
+            else:
+                found.update(variables(bare))
+        return found
+
+    def construct_binds(self, goal: Term) -> set[Var]:
+        _, args = functor(goal)
+        if goal[0] == "->":
+            branches = [[args[0], args[1]]]
+        else:
+            left, _ = unlocated(args[0])
+            if type(left) is tuple and left[0] == "->" and len(left) == 3:
+                branches = [[left[1], left[2]], [args[1]]]
+            else:
+                branches = [[args[0]], [args[1]]]
+        sets = [b for body in branches if (b := self.binds_of(self.flatten(body))) is not None]
+        return set.intersection(*sets) if sets else set()
 
     def choice(
         self,
@@ -907,9 +975,8 @@ class Planner:
             if otherwise == "fail"
             else self.anonymous_plan("else", inputs, outputs, [[otherwise]], ordered, otherwise)
         )
-        plan = PredicatePlan(
-            f"-> {goal_text(goal)}", tuple([True] * len(inputs) + [False] * len(outputs)), True
-        )
+        pattern = tuple([True] * len(inputs) + [False] * len(outputs))
+        plan = PredicatePlan(partial(construct_name, "->", goal), pattern, True)
         plan.choice = (cond, then_plan, else_plan)
         plan.estimate = max(then_plan.estimate, else_plan.estimate if else_plan else 0.0)
         plan.run = choice_runner(cond, then_plan, else_plan, len(passed))
@@ -920,7 +987,7 @@ class Planner:
     ) -> Step:
         _left, right = args
         if not set(variables(right)) <= bound:
-            raise NotSetwise(f"{goal_text(goal)}: the expression is not bound")
+            raise NotSetwise(lambda: f"{goal_text(goal)}: the expression is not bound")
         return Step("is", goal, loc, args, None, 1.0, True)
 
     def test(
@@ -933,7 +1000,7 @@ class Planner:
         raises: bool,
     ) -> Step:
         if not set(variables(list(args))) <= bound:
-            raise NotSetwise(f"{goal_text(goal)}: its variables are not bound")
+            raise NotSetwise(lambda: f"{goal_text(goal)}: its variables are not bound")
         return Step("test", goal, loc, args, predicate.function, 0.5, raises)
 
     def function(
@@ -984,7 +1051,7 @@ def hoist_filters(steps: list[Step], bound: set[Var]) -> list[Step]:
         known |= new
         place = len(out)
         if not new and is_filter(step):
-            needs = set(variables(list(step.args)))
+            needs = set(step.arg_vars)
             while place and not (out[place - 1].raises or needs & binders[place - 1]):
                 place -= 1
             while place < len(out) and not binders[place] and is_filter(out[place]):
@@ -1088,6 +1155,14 @@ def functor(goal: Term) -> tuple[str | None, tuple[Term, ...]]:
     if type(goal) is str:
         return goal, ()
     return None, ()
+
+
+def construct_name(kind: str, goal: Term) -> str:
+    return f"{kind} {goal_text(goal)}"
+
+
+def construct_text(kind: str, body: list[Term]) -> str:
+    return f"{kind}: {' , '.join(goal_text(g) for g in body) or 'true'}"
 
 
 def format_clause(head: Term, body: Sequence[tuple[Term, Location | None]]) -> str:
@@ -1207,7 +1282,7 @@ def require_inputs(
     bound by the goals before it."""
     inputs = [a for i, a in enumerate(args) if i not in outputs]
     if not set(variables(inputs)) <= bound:
-        raise NotSetwise(f"{goal_text(goal)}: its inputs are not bound")
+        raise NotSetwise(lambda: f"{goal_text(goal)}: its inputs are not bound")
 
 
 # -- what the engine and the program ask -------------------------------------------------------
