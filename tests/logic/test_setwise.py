@@ -72,6 +72,13 @@ during_list(X, Y) :- start(X, A, B), start(Y, C, D), during([A, B], [C, D]).
 pair(X-Y) :- edge(X, Y).
 size(X, N) :- firsts(X, L), length(L, N).
 member_of(X, Y) :- firsts(X, L), member(Y, L).
+total([], 0).
+total([X|Xs], S) :- label(X, L), total(Xs, S0), S is S0 + L.
+numbers_total(T) :- findall(X, (label(X, L), number(L)), Xs), total(Xs, T).
+labels_total(T) :- findall(X, label(X, _), Xs), total(Xs, T).
+products([], 0).
+products([X-Y|Ps], S) :- label(X, A), label(Y, B), products(Ps, S0), S is S0 + A * B.
+edges_product(S) :- findall(X-Y, (edge(X, Y), X \\== Y), Ps), products(Ps, S).
 """
 )
 
@@ -108,6 +115,11 @@ QUERIES = [
     'label(X, "s")',
     "label(X, 3)",
     "label(X, 3.0)",
+    "numbers_total(T)",
+    "labels_total(T)",
+    "edges_product(S)",
+    "total([a, b, c], S)",
+    "products([a-b, c-d], S)",
 ]
 
 
@@ -322,6 +334,9 @@ GOALS = [
     "\\+ ( e(Y, V), n(V, K), 4 / K > 1 )",
     "( e(Y, V), e(V, _), e(_, V) -> true ; V = none )",
     "aggregate_all(count, (e(X, V), e(V, _)), C)",
+    # recursion over a list, its head taken apart: [_|T], [_-W|T]
+    "findall(V, e(X, V), L), len_of(L, K)",
+    "findall(V-W, (e(X, V), n(V, W)), L), sum_w(L, S)",
 ]
 
 
@@ -333,6 +348,8 @@ def programs(draw: Any) -> tuple[str, str]:
         f"n({x}, {v}).\n" for x, v in weights
     )
     facts += "e(zz, zz).\nn(zz, 0).\n"  # every predicate defined
+    facts += "len_of([], 0).\nlen_of([_|T], N) :- len_of(T, M), N is M + 1.\n"
+    facts += "sum_w([], 0).\nsum_w([_-W|T], S) :- sum_w(T, S0), S is S0 + W.\n"
     body = draw(st.lists(st.sampled_from(GOALS), min_size=1, max_size=5))
     head_vars = draw(st.sampled_from(["X", "X, Y", "Y, Z", "X, N"]))
     rule = f"r({head_vars}) :- e(X, Y), {', '.join(body)}.\n"

@@ -256,6 +256,7 @@ class PredicatePlan:
         self.inlined: set[Predicate] = set()  # the predicates whose bodies were joined in
         self.first_only = False  # only each key's first answer is asked for (\+, a condition)
         self.distinct = False  # only which answers each key has, not how often (a set)
+        self.counted = False  # only how many answers each key has (aggregate_all(count, …))
 
     @property
     def name(self) -> str:
@@ -415,10 +416,9 @@ class Planner:
         steps: list[Step] = []
         for arg, given in zip(head, pattern, strict=True):
             if given:
-                if type(arg) is Var and arg not in bound:
-                    bound.add(arg)
-                elif type(arg) is tuple and not is_ground(arg):
-                    raise NotSetwise(f"head argument {format_term(arg)} is a term with variables")
+                # a term with variables is matched against each key's value (a list's
+                # head and tail: [X|Xs])
+                bound.update(variables(arg))
         goals = self.flatten(goals)
         inputs = [v for v in variables(list(head)) if v in bound]
         try:
@@ -539,6 +539,9 @@ class Planner:
             rest = [g for g, vs in zip(goals, goal_vars, strict=True) if correlated & vs]
             if not first or not rest:
                 continue
+            used_first = set(variables(first))
+            if any(v not in used_first for v in shared_inputs):
+                continue  # the same split as with fewer inputs, shared less
             in_order = goals[: len(first)] == first
             if not in_order and (ordered or not all(self.movable(g) for g in goals)):
                 continue
@@ -844,6 +847,7 @@ class Planner:
             inner,
         )
         plan.distinct = spec is not None and spec[0] in ("set", "max", "min") and len(spec) == 2
+        plan.counted = spec == "count"
         return Step(
             "aggregate",
             goal,

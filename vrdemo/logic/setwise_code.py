@@ -107,6 +107,10 @@ class PlanWriter(SourceWriter):
         self.open: list[OpenLoop] = []
         self.later: set[Var] = set()  # the variables read after the step being written
         self.intervals: dict[Var, str] = {}  # events' intervals fetched in the open loops
+        # the head's outputs while the last step is written: its loop's answers may be the
+        # clause's answers as they are (extended to OUT[i]: then ``extended``)
+        self.passed: list[Term] | None = None
+        self.extended = False
 
     def write(self) -> str:
         self.emit(0, "def run(K, M, check):")
@@ -135,11 +139,17 @@ class PlanWriter(SourceWriter):
         steps = clause.steps
         outputs = [a for a, given in zip(clause.head, pattern, strict=True) if not given]
         after = read_after(steps, outputs)
+        self.passed, self.extended = None, False
         for n, step in enumerate(steps):
             if step.kind in BREAKS or self.loops + loops_of(step) > MAX_LOOPS:
                 self.end_stage([v for v in after[n] if v in self.names], step)
             self.later = after[n + 1]
+            if n == len(steps) - 1 and not self.distinct:
+                self.passed = outputs  # the last loop's answers may be the clause's
             self.step(step)
+        self.passed = None
+        if self.extended:
+            return  # they were: OUT[i].extend(…) of them
         values = "".join(f"{self.expr(a)}, " for a in outputs)
         self.emit(self.indent, f"OUT[i].append(({values}))")
         if self.plan.first_only:  # a key's first answer ends it
@@ -230,11 +240,23 @@ class PlanWriter(SourceWriter):
             return distinct or self.distinct
         return self.distinct and self.unread(free)
 
-    def unread(self, targets: list[Term]) -> bool:
+    def passes(self, targets: list[Term]) -> bool:
+        """Whether the last loop's answers are the clause's as they are: its targets the
+        head's outputs, new variables in the same order (or, for a count, anything)."""
+        outputs = self.passed or []
+        if self.plan.counted:
+            return self.unread(targets)
+        return (
+            len(targets) == len(outputs)
+            and all(t is o for t, o in zip(targets, outputs, strict=True))
+            and self.unread(targets, set(outputs))
+        )
+
+    def unread(self, targets: list[Term], read: set[Var] | None = None) -> bool:
         """Whether the values a loop gives its targets are never read: each target a new
         variable, met once, that no later goal reads."""
         new = {t for t in targets if type(t) is Var and t not in self.names}
-        return len(new) == len(targets) and not new & self.later
+        return len(new) == len(targets) and not new & (self.later - (read or set()))
 
     def step_union(self, step: Step) -> None:
         """A disjunction in place: each branch's rows (the values of the outputs) gathered in
@@ -248,6 +270,7 @@ class PlanWriter(SourceWriter):
         self.emit(self.indent, f"{rows} = []")
         names, indent, loops = dict(self.names), self.indent, self.loops
         opened, intervals, later = list(self.open), dict(self.intervals), self.later
+        passed, self.passed = self.passed, None  # a branch's rows go to its list
         for clause in plan.clauses:  # its head: the disjunction's own variables, bound here
             self.names, self.open, self.intervals = dict(names), list(opened), dict(intervals)
             self.emit(indent, "for _ in ONE:")
@@ -259,7 +282,7 @@ class PlanWriter(SourceWriter):
             values = "".join(f"{self.expr(a)}, " for a in outputs)
             self.emit(self.indent, f"{rows}.append(({values}))")
         self.names, self.indent, self.loops = names, indent, loops
-        self.open, self.intervals, self.later = opened, intervals, later
+        self.open, self.intervals, self.later, self.passed = opened, intervals, later, passed
         self.loop(rows, outputs)
 
     def step_gen(self, step: Step) -> None:
@@ -297,8 +320,8 @@ class PlanWriter(SourceWriter):
         self.emit(1, f"{memo} = M.setdefault({self.const(memo_id)}, {{}})")
         self.emit(1, "D = {}")
         self.emit(1, f"for {target} in {rows}:")
-        self.emit(2, f"t = {tupled}; dk = {self.key('t', inputs)}")
-        self.emit(2, f"if dk not in {memo} and dk not in D: D[dk] = t")
+        self.emit(2, f"dk = {self.key(tupled, inputs)}")
+        self.emit(2, f"if dk not in {memo} and dk not in D: D[dk] = {tupled}")
         self.emit(1, "if D:")
         self.guarded(2, ask, step)
         self.emit(2, f"for dk, a in zip(D, found): {memo}[dk] = a")
@@ -445,6 +468,10 @@ class PlanWriter(SourceWriter):
     def loop(self, source: str, targets: list[Term], step: Step | None = None) -> None:
         """``for`` over answers (tuples of the targets' values), binding new variables and
         checking the others."""
+        if self.passed is not None and step is None and self.passes(targets):
+            self.emit(self.indent, f"OUT[i].extend({source})")
+            self.passed, self.extended = None, True
+            return
         parts = [self.fresh("a") for _ in targets]
         target = f"({''.join(f'{p}, ' for p in parts)})"
         if self.unread(targets):  # the answers only counted
@@ -472,7 +499,18 @@ class PlanWriter(SourceWriter):
             same = self.const(_same())
             self.emit(self.indent, f"if not {same}({value}, {self.expr(term)}): continue")
             return
-        self.general_match(("=", term, ("$value",)), None, value=value)
+        # a compound with new variables in it ([C|Cs] in a head): taken apart in place
+        # (the value is ground: its functor, then each argument in turn)
+        whole = self.fresh("s")
+        self.emit(self.indent, f"{whole} = {value}")
+        shape = f"{whole}.__class__ is tuple and len({whole}) == {len(term)}"
+        self.emit(self.indent, f"if not ({shape} and {whole}[0] == {term[0]!r}): continue")
+        for k, arg in enumerate(term[1:], start=1):
+            if type(arg) is Var and arg not in self.names:
+                self.names[arg] = part = self.fresh("s")
+                self.emit(self.indent, f"{part} = {whole}[{k}]")
+            else:
+                self.assign(arg, f"{whole}[{k}]")
 
     def general_match(
         self, goal: Term, function: Any, step: Step | None = None, value: str | None = None
@@ -553,7 +591,7 @@ def read_after(steps: list[Step], outputs: list[Term]) -> list[set[Var]]:
 
     after = [set(variables(outputs))]
     for step in reversed(steps):
-        after.append(after[-1] | set(variables(step.goal)))
+        after.append(after[-1] | set(variables(step.goal)) | set(step.arg_vars))
     after.reverse()
     return after
 
