@@ -86,6 +86,10 @@ SHAPE_GOALS = {  # name -> (template, goal): each asked as findall(Template, Goa
     "steps_in": ("Ep-N", "steps_in(Ep, N)"),
     "put_down": ("Ep-O-C", "put_down(Ep, O, C)"),
     "contact_kind": ("Ep-C-K", "contact_kind(Ep, C, K)"),
+    "batter_total": ("Ep-N", "batter_total(Ep, N)"),
+    "spatula_contacts": ("O-N", "spatula_contacts(O, N)"),
+    "big_contact": ("Ep-Ev", "big_contact(Ep, Ev)"),
+    "episode_class": ("Ep-K", "episode_class(Ep, K)"),
 }
 RECOGNISED = {"recognised": ("Ep", "recognised(Ep)")}
 
