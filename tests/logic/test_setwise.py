@@ -463,3 +463,14 @@ def test_the_allen_relations_written_in_place_are_the_library_s(ends: list[int])
         for name in (short, long):
             written = ALLEN_EXPRESSIONS[name].format(*(f"e[{k}]" for k in range(4)))
             assert eval(written, {"e": ends}) == test(*ends), name
+
+
+def test_recursion_over_a_list_is_set_at_a_time_and_a_long_list_the_engines() -> None:
+    program = Program.from_text(
+        RULES + "long(N) :- findall(X, between(1, 3000, X), L), total_of(L, N).\n"
+        "total_of([], 0).\ntotal_of([X|Xs], S) :- total_of(Xs, S0), S is S0 + X.\n"
+    )
+    assert "total/2 (bf): set-at-a-time" in program.explain("labels_total(T)")
+    assert program.ask("numbers_total(T)") == top_down(program, "numbers_total(T)")
+    # a key deeper than a memo key may be: the top-down engine runs the query
+    assert program.ask("long(N)") == [{"N": 4501500}]

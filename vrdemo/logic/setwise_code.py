@@ -75,7 +75,7 @@ def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
         "MISS": MISS,
         "ONE": ONE,
         "PK": PLAIN_KEYS,
-        "EK": exact_key,
+        "EK": memo_key,
         "evaluate": evaluate,
         "PrologError": PrologError,
         "RuleError": RuleError,
@@ -571,6 +571,27 @@ call per pair. Keyed by the short name and by the comp_…I name."""
 ALLEN_EXPRESSIONS |= {
     long: ALLEN_EXPRESSIONS[short] for short, (long, _) in ALLEN_RELATIONS.items()
 }
+
+
+KEY_DEPTH = 1000
+"""The deepest term a memo key may hold (a list of this many elements): Python hashes a
+tuple by recursion in C, unguarded, so a deeper key would crash the process. A deeper one
+raises RecursionError, and the top-down engine runs the query (a rule that walks a long
+list pays a key per tail here: it is the engine's there)."""
+
+
+def memo_key(values: tuple[Term, ...]) -> Any:
+    """:func:`exact_key` of a row's inputs that are not all plain values, their depth
+    checked first."""
+    for value in values:
+        if value.__class__ is tuple:
+            stack = [(value, 1)]
+            while stack:
+                term, depth = stack.pop()
+                if depth > KEY_DEPTH:
+                    raise RecursionError("a term nested too deeply for a memo key")
+                stack.extend((a, depth + 1) for a in term[1:] if a.__class__ is tuple)
+    return exact_key(values)
 
 
 class OpenLoop:
