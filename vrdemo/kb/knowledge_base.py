@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from vrdemo.dataset import DatasetError, Episode
+from vrdemo.dataset import Dataset, DatasetError, Episode
 from vrdemo.dataset import vocabulary as vocab
 from vrdemo.dataset.check import foreign_graph
-from vrdemo.dataset.layout import EVENTS_FILE
+from vrdemo.dataset.layout import EVENTS_FILE, INFO_FILE
 from vrdemo.dataset.stamps import check_episode_files
 from vrdemo.dataset.vocabulary import expand
 from vrdemo.kb.computed import Computed, one_at_a_time
@@ -67,17 +67,21 @@ class KnowledgeBase:
         and its raw data."""
         kb = cls()
         kb.connect_to_db(dataset)
-        kb.check_event_files()
         kb.load_experiments(dataset)
         kb.check_episode_graphs()
         return kb
 
-    def check_event_files(self) -> None:
+    def check_event_files(self, dataset: Path) -> None:
         """Every episode's events.ttl has the size its meta.json's stamp records, a ``stat``
         each before any is parsed (as ``vrdemo check`` compares it first): an event graph
         of another recording of the same episode names the right IRI and would otherwise be
         answered from."""
-        check_episode_files(self.raw().episodes.values(), EVENTS_FILE)
+        raw = self.raw_store
+        if raw is not None and raw.root == dataset:
+            episodes = raw.episodes.values()  # read already by connect_to_db
+        else:
+            episodes = Dataset.open(dataset, (EVENTS_FILE,)).episodes.values()
+        check_episode_files(episodes, EVENTS_FILE)
 
     def check_episode_graphs(self) -> None:
         """Every episode's event graph types the episode's IRI (meta.json's) as a
@@ -94,6 +98,8 @@ class KnowledgeBase:
         path = Path(path)
         if not path.exists():
             raise DatasetError(path, "no such file or folder")
+        if (path / INFO_FILE).is_file():  # a dataset: its event graphs are the recorded ones
+            self.check_event_files(path)
         self.rdf_paths.append(path)
         first, *rest = self.rdf_paths
         self.store = RdfStore.open(first, extra=[*rest, ONTOLOGY_PATH])

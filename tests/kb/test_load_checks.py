@@ -1,0 +1,53 @@
+"""load_experiments/1 over a dataset checks its event graphs' stamps, as KnowledgeBase.open
+does: an events.ttl of another recording of the same episode names the right IRI and parses,
+so only its stamp tells (tests/test_readers_agree.py's damage)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from every_command import EPISODE, sample_dataset
+from test_readers_agree import another_recording
+
+from vrdemo.dataset import DatasetError
+from vrdemo.dataset.check import check_dataset
+from vrdemo.kb import KnowledgeBase
+from vrdemo.logic.errors import RuleError
+
+
+@pytest.fixture
+def damaged(tmp_path: Path) -> tuple[Path, str]:
+    root = sample_dataset(tmp_path / "D")
+    another_recording(root / EPISODE / "events.ttl")
+    [problem] = check_dataset(root).problems
+    return root, str(problem)
+
+
+def test_the_method_refuses_an_event_graph_its_stamp_does_not_match(
+    damaged: tuple[Path, str],
+) -> None:
+    root, said = damaged
+    with pytest.raises(DatasetError) as caught:
+        KnowledgeBase().load_experiments(root)
+    assert str(caught.value) == said
+    with pytest.raises(DatasetError) as caught:
+        KnowledgeBase.open(root)
+    assert str(caught.value) == said
+
+
+def test_the_goal_refuses_it_too(damaged: tuple[Path, str]) -> None:
+    root, said = damaged
+    kb = KnowledgeBase()
+    with pytest.raises((DatasetError, RuleError)) as caught:
+        kb.ask(f"load_experiments('{root}')")
+    assert said in str(caught.value)
+
+
+def test_a_folder_of_event_graphs_is_not_a_dataset(tmp_path: Path) -> None:
+    """Without dataset.json the files are loaded as they are (KnowRob's logs have no stamps)."""
+    root = sample_dataset(tmp_path / "D")
+    (root / "dataset.json").unlink()
+    kb = KnowledgeBase()
+    kb.load_experiments(root)
+    assert len(kb.ask("rdf_has(E, rdf:type, knowrob:'RobotExperiment')")) == 2
