@@ -144,3 +144,22 @@ def test_playing_in_the_worker_follows_the_clock_and_the_controls(
     for each in (page, main):
         assert each.errors == []
         each.close()
+
+
+def test_the_panes_do_not_overlap_in_a_narrow_window(browser: Any, studio: WebServer) -> None:
+    """At widths below the 1400 px the layout was made for, the replay keeps within its pane
+    (the controls' width once pushed the canvas under the console), a third of it or more."""
+    box = (
+        "(s) => { const b = document.querySelector(s).getBoundingClientRect();"
+        " return [b.left, b.right]; }"
+    )
+    for width in (900, 1100, 1400):
+        page = browser.new_page(viewport={"width": width, "height": 760})
+        page.goto(studio.url)
+        page.wait_for_function(
+            "window.studio && studio.ready && studio.stats.firstFrameMs !== null"
+        )
+        stage, canvas, side = (page.evaluate(box, s) for s in ("#stage", "#view canvas", "#side"))
+        assert canvas[1] <= side[0] and stage[1] <= side[0], (width, canvas, side)
+        assert canvas[1] - canvas[0] >= width / 3, (width, canvas)
+        page.close()
