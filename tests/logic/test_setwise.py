@@ -79,6 +79,12 @@ labels_total(T) :- findall(X, label(X, _), Xs), total(Xs, T).
 products([], 0).
 products([X-Y|Ps], S) :- label(X, A), label(Y, B), products(Ps, S0), S is S0 + A * B.
 edges_product(S) :- findall(X-Y, (edge(X, Y), X \\== Y), Ps), products(Ps, S).
+kids_set(X, L) :- label(X, _), setof(Y, edge(X, Y), L).
+kids_bag(X, L) :- label(X, _), bagof(Y, edge(X, Y), L).
+grandkids(X, L) :- label(X, _), setof(Z, Y^(edge(X, Y), edge(Y, Z)), L).
+no_kids(X) :- label(X, _), setof(Y, edge(X, Y), []).
+kids_of_any(X, L) :- setof(Y, edge(X, Y), L).
+halves(X, L) :- label(X, W), setof(H, Y^(edge(X, Y), H is 1 / (W - 2)), L).
 """
 )
 
@@ -120,6 +126,14 @@ QUERIES = [
     "edges_product(S)",
     "total([a, b, c], S)",
     "products([a-b, c-d], S)",
+    # setof/bagof where their free variables are bound: one group (an aggregate that fails
+    # on [])
+    "kids_set(X, L)",
+    "kids_bag(X, L)",
+    "grandkids(X, L)",
+    "no_kids(X)",
+    "label(X, _), bagof(Y, edge(X, Y), [b|T])",
+    "label(X, _), setof(Y-W, (edge(X, Y), label(Y, W)), L)",
 ]
 
 
@@ -138,6 +152,23 @@ def test_the_answers_of_the_top_down_engine_in_its_order(query: str) -> None:
     expected = outcome(lambda: top_down(program, query))
     assert outcome(lambda: setwise(program, query)) == expected
     assert outcome(lambda: program.ask(query)) == expected
+
+
+@pytest.mark.parametrize(
+    ("query", "grouped"),
+    [
+        ("kids_of_any(X, L)", True),  # X is free in setof/3's goal: a group per X
+        ("setof(X, label(X, _), L)", True),  # so is the anonymous variable: a group per label
+        ("halves(X, L)", False),  # set-at-a-time, until the division by zero
+    ],
+)
+def test_setof_grouping_by_a_free_variable_and_its_errors_are_the_engines(
+    query: str, grouped: bool
+) -> None:
+    program = Program.from_text(RULES)
+    assert outcome(lambda: program.ask(query)) == outcome(lambda: top_down(program, query))
+    said = program.explain(query).splitlines()[0]
+    assert said.endswith("groups its answers by a free variable unbound here") == grouped
 
 
 RECURSIVE = """
@@ -337,6 +368,11 @@ GOALS = [
     # recursion over a list, its head taken apart: [_|T], [_-W|T]
     "findall(V, e(X, V), L), len_of(L, K)",
     "findall(V-W, (e(X, V), n(V, W)), L), sum_w(L, S)",
+    # setof/bagof, their free variables bound or not (then grouped by the top-down engine)
+    "setof(V, e(X, V), L)",
+    "bagof(V, K^(e(Y, V), n(V, K)), L)",
+    "setof(K-V, (e(X, V), n(V, K)), L)",
+    "bagof(V, (e(X, V), n(V, K)), L)",
 ]
 
 

@@ -701,6 +701,8 @@ class Planner:
             return self.construct(bare, loc, bound, ordered, later)
         if key == ("findall", 3):
             return self.collect(bare, loc, bound, args[0], args[1], args[2], None)
+        if key in (("setof", 3), ("bagof", 3)):
+            return self.construct(bags_as_collection(name, args, bound), loc, bound, ordered, later)
         if key == ("aggregate_all", 3):
             spec = args[0]
             if type(spec) is Var or not is_ground_spec(spec):
@@ -1151,6 +1153,32 @@ def replace(term: Term, mapping: dict[Var, Term]) -> Term:
     if type(term) is tuple:
         return (term[0], *[replace(a, mapping) for a in term[1:]])
     return term
+
+
+def bags_as_collection(name: str, args: tuple[Term, ...], bound: set[Var]) -> Term:
+    """``setof(T, V^G, L)`` or ``bagof(T, V^G, L)`` whose free variables (those of ``G`` in
+    neither ``T`` nor ``V``) are all bound by then: one group, so it is ``aggregate_all(set(T),
+    G, L)`` or ``findall(T, G, L)`` that fails when ``L`` is ``[]`` (written as the condition
+    of an if-then: one goal, whose one answer is the condition's). With a free variable
+    unbound the solutions are grouped by it (backtracking over the groups): the top-down
+    engine's."""
+    template, inner, result = args
+    hidden: set[Var] = set()
+    while True:
+        caret, _ = unlocated(inner)  # a goal inside a construct carries its place
+        if type(caret) is not tuple or len(caret) != 3 or caret[0] != "^":
+            break
+        hidden.update(variables(caret[1]))
+        inner = caret[2]
+    kept = set(variables(template)) | hidden
+    if any(v not in kept and v not in bound for v in variables(inner)):
+        raise NotSetwise(f"{name}/3 groups its answers by a free variable unbound here")
+    collection: Term = (
+        ("aggregate_all", ("set", template), inner, result)
+        if name == "setof"
+        else ("findall", template, inner, result)
+    )
+    return ("->", (",", collection, ("\\==", result, NIL)), "true")
 
 
 def functor(goal: Term) -> tuple[str | None, tuple[Term, ...]]:
