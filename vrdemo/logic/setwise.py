@@ -213,7 +213,7 @@ class Step:
 
     def binds(self, bound: set[Var]) -> list[Var]:
         """The variables this step binds, given those bound before it."""
-        if self.kind in ("not", "test", "fail"):
+        if self.kind in ("not", "absent", "test", "fail"):
             return []
         return [v for v in self.arg_vars if v not in bound]
 
@@ -311,9 +311,11 @@ class Planner:
         # recurses until Python's limit, and the top-down engine then decides)
         self.building: dict[tuple[Predicate, Pattern, bool], PredicatePlan] = {}
         self.inlining: list[set[Predicate]] = []  # per plan being made: what it inlined
+        self.flat: dict[tuple[int | None, ...], tuple[list[Term], set[Predicate], Any]] = {}
 
     def clear(self) -> None:
         self.plans.clear()
+        self.flat.clear()
 
     # -- predicates ------------------------------------------------------------------------
     def plan(self, predicate: Predicate, pattern: Pattern, ordered: bool = True) -> PredicatePlan:
@@ -434,7 +436,27 @@ class Planner:
         return ClausePlan(head, steps, text)
 
     def flatten(self, goals: list[Term]) -> list[Term]:
-        """Conjunctions split, ``true`` dropped, single-clause predicates inlined."""
+        """Conjunctions split, ``true`` dropped, single-clause predicates inlined. Kept for
+        the goals (and the predicates being planned, which are not inlined): a construct's
+        branches are read for what they bind, then planned, inside one another; a plan and
+        the reading share the inlined bodies' fresh variables, which nothing else sees."""
+        key = (*map(id, goals), None, *map(id, self.stack))
+        known = self.flat.get(key)
+        if known is None:
+            inlined: set[Predicate] = set()
+            self.inlining.append(inlined)
+            try:
+                flat = self.flat_goals(goals)
+            finally:
+                self.inlining.pop()
+            if len(self.flat) > FLAT_KEPT:
+                self.flat.clear()
+            known = self.flat[key] = (flat, inlined, goals)  # goals kept: their ids are keys
+        if self.inlining:
+            self.inlining[-1].update(known[1])
+        return list(known[0])
+
+    def flat_goals(self, goals: list[Term]) -> list[Term]:
         out: list[Term] = []
         todo = list(reversed(goals))
         while todo:
@@ -490,7 +512,7 @@ class Planner:
             self.inlining[-1].add(callee)
         self.stack.append(callee)
         try:
-            return self.flatten([replace(g, given) for g in [*matches, *goals]])
+            return self.flat_goals([replace(g, given) for g in [*matches, *goals]])
         finally:
             self.stack.pop()
 
@@ -820,6 +842,14 @@ class Planner:
         inputs = [v for v in variables(inner) if v in bound]
         plan = self.anonymous_plan("\\+", inputs, [], [[inner]], False, inner)
         plan.first_only = True
+        steps = plan.clauses[0].steps if len(plan.clauses) == 1 else []
+        if len(steps) == 1 and steps[0].kind == "lookup":
+            # one look-up (its free arguments the negation's own): a test in place
+            _, args, _, chosen, _ = steps[0].data
+            free = [a for a, given in zip(args, chosen, strict=True) if not given]
+            if len({a for a in free if type(a) is Var and a not in bound}) == len(free):
+                data = steps[0].data
+                return Step("absent", goal, loc, tuple(inputs), data, 0.5, steps[0].raises)
         return Step("not", goal, loc, tuple(inputs), (plan, inputs), 0.5, True)
 
     def collect(
@@ -1067,6 +1097,9 @@ def hoist_filters(steps: list[Step], bound: set[Var]) -> list[Step]:
     return out
 
 
+FLAT_KEPT = 10_000
+"""The most flattened bodies a planner keeps (then it starts again)."""
+
 INLINE_LOOPS = 6
 """The most nested loops of a disjunction's branch written in place (deeper: a batch)."""
 
@@ -1083,7 +1116,7 @@ def inline_branch(clause: ClausePlan) -> bool:
 def is_filter(step: Step) -> bool:
     if step.raises:
         return False
-    if step.kind in ("test", "unify"):
+    if step.kind in ("test", "unify", "absent"):
         return True
     if step.kind == "lookup":
         relation, _, _, chosen, _ = step.data
@@ -1530,6 +1563,7 @@ def describe(plan: PredicatePlan) -> list[str]:
                 "call": "call",
                 "union": "disjunction, in place",
                 "not": "negation",
+                "absent": "negation of a look-up, in place",
                 "aggregate": "aggregate",
                 "test": "test",
                 "is": "is",

@@ -214,7 +214,8 @@ class PlanWriter(SourceWriter):
     def step_fail(self, step: Step) -> None:
         self.emit(self.indent, "continue")
 
-    def step_lookup(self, step: Step) -> None:
+    def probe(self, step: Step) -> str:
+        """The expression of a look-up's answers for the row."""
         relation, args, _, chosen, fixed = step.data
         prober = self.const(relation.prober(chosen, fixed))
         keys = [self.expr(a) for i, a in enumerate(args) if chosen[i] and i not in fixed]
@@ -224,6 +225,16 @@ class PlanWriter(SourceWriter):
         if index is not None and len(keys) == 1:  # a dict probe, no call, for the usual types
             mapping, types = self.const(index[0]), self.const(index[1])
             source = f"({mapping}.get({key}, NOTHING) if {key}.__class__ in {types} else {source})"
+        return source
+
+    def step_absent(self, step: Step) -> None:
+        source = self.probe(step)
+        self.comment(step)
+        self.guarded(self.indent, [f"if {source}: continue"], step)
+
+    def step_lookup(self, step: Step) -> None:
+        relation, args, _, chosen, _ = step.data
+        source = self.probe(step)
         self.comment(step)
         free = [a for i, a in enumerate(args) if not chosen[i]]
         if self.only_exists(free, relation.distinct):  # a test, not a loop
