@@ -510,3 +510,10 @@ def test_recursion_over_a_list_is_set_at_a_time_and_a_long_list_the_engines() ->
     assert program.ask("numbers_total(T)") == top_down(program, "numbers_total(T)")
     # a key deeper than a memo key may be: the top-down engine runs the query
     assert program.ask("long(N)") == [{"N": 4501500}]
+
+
+def test_a_negation_of_one_look_up_is_a_test_in_place() -> None:
+    program = Program.from_text(RULES)
+    for query in ("no_out(X)", "edge(X, Y), \\+ edge(Y, X)", "label(X, _), \\+ edge(X, b)"):
+        assert "negation of a look-up, in place" in program.explain(query)
+        assert program.ask(query) == top_down(program, query)
