@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 from pathlib import Path
 
+import numpy as np
 import pytest
 from rdflib import BNode, Graph
 from rdflib_keys import node_key
@@ -199,3 +200,20 @@ def test_rdf_has_probers_agree_with_match(reference: tuple[RdfStore, list]) -> N
         assert relation.lookup((True, True, False), (s, p)) == objects
     nothing = IRI("http://x.org/#nothing")
     assert relation.prober((False, True, True), {1: nothing, 2: nothing})(None) == ()
+
+
+@pytest.mark.parametrize("wide_ids", [False, True])
+def test_repeated_triples_keep_their_first_statement(wide_ids: bool) -> None:
+    """arrange's de-duplication, with ids packed in one int64 and with ids too wide for it."""
+    from vrdemo.kb.triples import _unique_rows_in_order
+
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        triples = rng.integers(0, 4, size=(int(rng.integers(0, 60)), 3)).astype(np.int32)
+        if wide_ids:
+            triples[:, 2] += 1 << 22
+        first: dict[tuple[int, ...], int] = {}
+        for i, row in enumerate(triples.tolist()):
+            first.setdefault(tuple(row), i)
+        expected = [triples[i].tolist() for i in sorted(first.values())]
+        assert _unique_rows_in_order(triples).tolist() == expected
