@@ -964,7 +964,7 @@ class Planner:
                 return None
             if key in (("\\+", 1), ("not", 1), ("forall", 2)):
                 continue
-            if key in (("findall", 3), ("aggregate_all", 3)):
+            if key in (("findall", 3), ("aggregate_all", 3), ("setof", 3), ("bagof", 3)):
                 found.update(variables(args[2]))
             elif key == ("is", 2):
                 found.update(variables(args[0]))
