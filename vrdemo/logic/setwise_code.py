@@ -32,6 +32,7 @@ import linecache
 from typing import TYPE_CHECKING, Any
 
 from vrdemo.logic.arith import evaluate
+from vrdemo.logic.builtins import DETERMINISTIC
 from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import PrologError, RuleError
 from vrdemo.logic.relation import NOTHING, exact_key
@@ -111,6 +112,7 @@ class PlanWriter(SourceWriter):
         # clause's answers as they are (extended to OUT[i]: then ``extended``)
         self.passed: list[Term] | None = None
         self.extended = False
+        self.prelude: list[str] = []  # lines at the start of run
 
     def write(self) -> str:
         self.emit(0, "def run(K, M, check):")
@@ -122,6 +124,7 @@ class PlanWriter(SourceWriter):
             # and the intervals resolved in this query (a dict probe, not two calls, a test)
             self.lines.insert(1, f"    IV = {self.const(self.planner.interval)}()")
             self.lines.insert(2, "    IVM = M.setdefault('intervals', {})")
+        self.lines[1:1] = self.prelude
         return "\n".join(self.lines)
 
     # -- a clause ----------------------------------------------------------------------------
@@ -221,6 +224,11 @@ class PlanWriter(SourceWriter):
         keys = [self.expr(a) for i, a in enumerate(args) if chosen[i] and i not in fixed]
         key = "None" if not keys else keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
         source = f"{prober}({key})"
+        if not keys and relation.pure and not relation.may_raise:
+            # the same answers for every row (spill_tolerance(Share)): once a run
+            answers = self.fresh("C")
+            self.prelude.append(f"    {answers} = {source}")
+            return answers
         index = relation.index(chosen, fixed)
         if index is not None and len(keys) == 1:  # a dict probe, no call, for the usual types
             mapping, types = self.const(index[0]), self.const(index[1])
@@ -409,9 +417,26 @@ class PlanWriter(SourceWriter):
         if allen is not None and all(type(a) is not tuple for a in step.args):
             self.allen(allen, step)
             return
+        operator = ARITHMETIC.get(name)
+        if operator is not None and step.data is DETERMINISTIC.get((name, 2)):
+            # both sides evaluated (a number as it is), then Python's comparison: the
+            # built-in's, without the goal's term
+            left, right = (self.number(a) for a in step.args)
+            self.guarded(self.indent, [f"if not ({left} {operator} {right}): continue"], step)
+            return
         function = self.const(step.data)
         code = [f"if not {function}({self.expr(step.goal)}, []): continue"]
         self.guarded(self.indent, code, step)
+
+    def number(self, term: Term) -> str:
+        """An expression of ``evaluate(term)``: a variable holding a number is that number."""
+        value = self.expr(term)
+        if type(term) is Var:
+            kind = f"{value}.__class__"
+            return f"({value} if {kind} is int or {kind} is float else evaluate({value}))"
+        if type(term) is int or type(term) is float:
+            return value
+        return f"evaluate({value})"
 
     def allen(self, test: Any, step: Step) -> None:
         """An Allen relation between two events: their intervals (the program's resolver),
@@ -560,6 +585,9 @@ class PlanWriter(SourceWriter):
                 return "(" + "".join(f"{p}, " for p in parts) + ")"
         return self.const(term)
 
+
+ARITHMETIC = {"<": "<", ">": ">", "=<": "<=", ">=": ">=", "=:=": "==", "=\\=": "!="}
+"""The arithmetic comparisons, as Python writes them (vrdemo.logic.builtins.arith_test)."""
 
 ALLEN_EXPRESSIONS = {
     "before": "{1} < {2}",
