@@ -517,3 +517,42 @@ def test_a_negation_of_one_look_up_is_a_test_in_place() -> None:
     for query in ("no_out(X)", "edge(X, Y), \\+ edge(Y, X)", "label(X, _), \\+ edge(X, b)"):
         assert "negation of a look-up, in place" in program.explain(query)
         assert program.ask(query) == top_down(program, query)
+
+
+EVENTS = """@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix x: <http://x.org/#> .
+x:ep knowrob:subAction x:a, x:b, x:c, x:d .
+x:a knowrob:startTime 0.0 ; knowrob:endTime 4.0 .
+x:b knowrob:startTime 1.0 ; knowrob:endTime 2.0 .
+x:c knowrob:startTime 3.0 ; knowrob:endTime 6.0 .
+x:d knowrob:startTime 4.0 .
+"""
+
+ALLEN_RULES = """:- prefix(x, 'http://x.org/#').
+pair(R, A, B) :- rdf_has(x:ep, knowrob:subAction, A), rdf_has(x:ep, knowrob:subAction, B),
+    allen(R, A, B).
+allen(during, A, B) :- comp_duringI(A, B).
+allen(overlaps, A, B) :- comp_overlapsI(A, B).
+allen(before, A, B) :- comp_beforeI(A, B).
+allen(meets, A, B) :- comp_meetsI(A, B).
+allen(atom, A, B) :- A == x:a, comp_containsI(x:a, B).
+"""
+
+
+def test_allen_relations_over_a_store_probe_its_table_of_intervals(tmp_path: Any) -> None:
+    from vrdemo.kb import KnowledgeBase
+
+    path = tmp_path / "events.ttl"
+    path.write_text(EVENTS)
+    kb = KnowledgeBase()
+    kb.load_experiments(path)
+    kb.program.consult_text(ALLEN_RULES, "allen.dl")
+    program = kb.program
+    assert program.interval_table() is not None
+    expected = top_down(program, "pair(R, A, B)")
+    assert len(expected) == 4 and program.ask("pair(R, A, B)") == expected
+    assert "query pair(R,A,B): set-at-a-time" in program.explain("pair(R, A, B)")
+    program.interval_resolver = lambda event: None  # another resolver: not the table's
+    program.changed()
+    assert program.interval_table() is None
+    assert program.ask("pair(R, A, B)") == top_down(program, "pair(R, A, B)") == []

@@ -55,6 +55,7 @@ class KnowledgeBase:
         self.store = RdfStore.of([], np.empty((0, 3), np.int32), aliases=False)
         self.raw_store: RawStore | None = None
         self.program.interval_resolver = self.store.interval_of
+        self.program.interval_tables = (self.store.interval_of, self.store.intervals)
         register_prefix("vrdemo", vocab.VRDEMO)
         register_prefix("vrlog", vocab.VRLOG)
         self.program.prefixes.update(vrdemo=vocab.VRDEMO, vrlog=vocab.VRLOG)
@@ -106,6 +107,7 @@ class KnowledgeBase:
         for relation in self.rdf_relations:
             relation.use(self.store)
         self.program.interval_resolver = self.store.interval_of
+        self.program.interval_tables = (self.store.interval_of, self.store.intervals)
         self.program.changed()  # plans made over the old store's indexes are made again
 
     def connect_to_db(self, path: str | Path) -> None:

@@ -14,7 +14,7 @@ it on the engine.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -86,12 +86,18 @@ class Program:
         install_control(self.db)
         self.engine = Engine(self.db)
         self.calls: dict[Predicate, list[tuple[Predicate, Location | None]]] = {}
-        self.setwise = Setwise(self.engine, self.calls, lambda: self.interval_resolver)
+        self.setwise = Setwise(
+            self.engine, self.calls, lambda: self.interval_resolver, self.interval_table
+        )
         self.prefixes: dict[str, str] = dict(BUILTIN_PREFIXES)  # prefix -> namespace
         self.namespaces: dict[str, str] = {}  # namespace -> prefix, of its declarations
         self.queries: list[Query] = []
         self.foreign: dict[Predicate, Relation] = {}  # the registered predicates
         self.interval_resolver: temporal.Resolver = temporal.no_events
+        # a resolver and its table (event -> interval, exact for atoms and IRIs), when the
+        # knowledge base has one: the set-at-a-time evaluator probes the table
+        self.interval_tables: tuple[temporal.Resolver, Callable[[], Mapping[Term, Any]]] | None
+        self.interval_tables = None
         self.builtin_names: set[tuple[str, int]] = set()
         self.included: set[Path] = set()
         self.cutting: set[Predicate] = set()  # predicates with a cut in a clause
@@ -460,6 +466,12 @@ class Program:
         predicate.function = relation.solver()
         self.builtin_names.add((name, arity))
         self.changed()
+
+    def interval_table(self) -> Mapping[Term, Any] | None:
+        """The interval resolver's table, when the one given with it is the resolver now."""
+        if self.interval_tables is None or self.interval_tables[0] != self.interval_resolver:
+            return None
+        return self.interval_tables[1]()
 
     def changed(self) -> None:
         """Clauses or predicates were added: tables and set-at-a-time plans are made again."""

@@ -50,7 +50,7 @@ engine handed over (:meth:`Engine.call_setwise`) is run by its clauses.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import suppress
 from functools import partial
 from itertools import combinations, count
@@ -299,9 +299,11 @@ class Planner:
         sets: Any,
         solve: Callable[..., Iterator[None]],
         interval: Callable[[], Callable[[Term], tuple[float, float] | None]],
+        intervals: Callable[[], Mapping[Term, tuple[float, float]] | None] = lambda: None,
     ) -> None:
         self.db = database
         self.interval = interval  # the program's interval resolver (Allen relations on events)
+        self.intervals = intervals  # its table, when it has one (Program.interval_table)
         self.sets = sets  # the engine's seminaive.SetTables, for tabled Datalog predicates
         self.solve = solve  # the engine's top-down solve, for library predicates row by row
         self.plans: dict[tuple[Predicate, Pattern, bool], PredicatePlan | NotSetwise] = {}
@@ -1359,10 +1361,11 @@ class Setwise:
         engine: Any,
         calls: dict[Predicate, list[tuple[Predicate, Any]]],
         interval: Callable[[], Callable[[Term], tuple[float, float] | None]],
+        intervals: Callable[[], Mapping[Term, tuple[float, float]] | None] = lambda: None,
     ) -> None:
         self.engine = engine
         self.calls = calls  # the program's static call graph
-        self.planner = Planner(engine.db, engine.sets, self.solve_nested, interval)
+        self.planner = Planner(engine.db, engine.sets, self.solve_nested, interval, intervals)
         self.marked: list[Predicate] = []
         self.ready = False
         self.queries: dict[Any, tuple[PredicatePlan, list[int]] | NotSetwise] = {}

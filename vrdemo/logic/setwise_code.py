@@ -37,7 +37,7 @@ from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import PrologError, RuleError
 from vrdemo.logic.relation import NOTHING, exact_key
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
-from vrdemo.logic.terms import IRI, Term, Var
+from vrdemo.logic.terms import IRI, NAME_TYPES, Term, Var
 
 if TYPE_CHECKING:
     from vrdemo.logic.setwise import ClausePlan, Planner, PredicatePlan, Step
@@ -76,6 +76,7 @@ def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
         "MISS": MISS,
         "ONE": ONE,
         "PK": PLAIN_KEYS,
+        "NT": NAME_TYPES,
         "EK": memo_key,
         "evaluate": evaluate,
         "PrologError": PrologError,
@@ -113,6 +114,7 @@ class PlanWriter(SourceWriter):
         self.passed: list[Term] | None = None
         self.extended = False
         self.prelude: list[str] = []  # lines at the start of run
+        self.table: Any = None  # the interval resolver's table, if it has one (when needed)
 
     def write(self) -> str:
         self.emit(0, "def run(K, M, check):")
@@ -124,6 +126,8 @@ class PlanWriter(SourceWriter):
             # and the intervals resolved in this query (a dict probe, not two calls, a test)
             self.lines.insert(1, f"    IV = {self.const(self.planner.interval)}()")
             self.lines.insert(2, "    IVM = M.setdefault('intervals', {})")
+            if self.table is not None:
+                self.lines.insert(3, f"    IVT = {self.const(self.table)}")
         self.lines[1:1] = self.prelude
         return "\n".join(self.lines)
 
@@ -441,14 +445,21 @@ class PlanWriter(SourceWriter):
     def allen(self, test: Any, step: Step) -> None:
         """An Allen relation between two events: their intervals (the program's resolver),
         then the relation's inequalities."""
+        if not self.uses_interval:
+            self.table = self.planner.intervals()
         self.uses_interval = True
         ends = []
         for event in step.args:
             name = self.intervals.get(event) if type(event) is Var else None
             if name is None:  # fetched once per binding of the event, in the open loops
                 value, name = self.expr(event), self.fresh("iv")
-                self.emit(self.indent, f"{name} = IVM.get({value}, MISS)")
-                self.emit(self.indent, f"if {name} is MISS: {name} = IVM[{value}] = IV({value})")
+                if self.table is not None:  # the resolver's table: one probe
+                    names = f"{value}.__class__ in NT"
+                    self.emit(self.indent, f"{name} = IVT.get({value}) if {names} else IV({value})")
+                else:
+                    self.emit(self.indent, f"{name} = IVM.get({value}, MISS)")
+                    fetch = f"{name} = IVM[{value}] = IV({value})"
+                    self.emit(self.indent, f"if {name} is MISS: {fetch}")
                 self.emit(self.indent, f"if {name} is None: continue")
                 if type(event) is Var:
                     self.intervals[event] = name
