@@ -51,3 +51,32 @@ def test_a_folder_of_event_graphs_is_not_a_dataset(tmp_path: Path) -> None:
     kb = KnowledgeBase()
     kb.load_experiments(root)
     assert len(kb.ask("rdf_has(E, rdf:type, knowrob:'RobotExperiment')")) == 2
+
+
+def test_a_graph_changed_after_it_was_cached_is_checked_again(tmp_path: Path) -> None:
+    """The cache holds the checked graphs; a graph changed since is parsed again, and
+    checked before it is."""
+    root = sample_dataset(tmp_path / "D")
+    KnowledgeBase().load_experiments(root)  # parses, checks and caches every graph
+    another_recording(root / EPISODE / "events.ttl")
+    [problem] = check_dataset(root).problems
+    with pytest.raises(DatasetError) as caught:
+        KnowledgeBase().load_experiments(root)
+    assert str(caught.value) == str(problem)
+
+
+def test_a_cached_open_reads_no_meta_json(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """What the cache holds was checked when it was parsed: a cached open stats the graphs
+    (the cache's own check) and reads no meta.json for them."""
+    import vrdemo.kb.knowledge_base as knowledge_base
+
+    root = sample_dataset(tmp_path / "D")
+    KnowledgeBase().load_experiments(root)
+
+    def no_reads(path: Path, version: int) -> None:
+        raise AssertionError(f"read {path}")
+
+    monkeypatch.setattr(knowledge_base, "check_version", no_reads)
+    kb = KnowledgeBase()
+    kb.load_experiments(root)
+    assert kb.store.report is not None and kb.store.report.parsed == 0

@@ -16,17 +16,18 @@ It adds to the rule language:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from vrdemo.dataset import Dataset, DatasetError, Episode
+from vrdemo.dataset import DatasetError, Episode
 from vrdemo.dataset import vocabulary as vocab
 from vrdemo.dataset.check import foreign_graph
-from vrdemo.dataset.layout import EVENTS_FILE, INFO_FILE
-from vrdemo.dataset.stamps import check_episode_files
+from vrdemo.dataset.layout import EVENTS_FILE, INFO_FILE, META_FILE
+from vrdemo.dataset.models import check_version, read_info
+from vrdemo.dataset.stamps import check_episode_files, check_size
 from vrdemo.dataset.vocabulary import expand
 from vrdemo.kb.computed import Computed, one_at_a_time
 from vrdemo.kb.explain import describe
@@ -74,15 +75,14 @@ class KnowledgeBase:
 
     def check_event_files(self, dataset: Path) -> None:
         """Every episode's events.ttl has the size its meta.json's stamp records, a ``stat``
-        each before any is parsed (as ``vrdemo check`` compares it first): an event graph
-        of another recording of the same episode names the right IRI and would otherwise be
-        answered from."""
+        each before any is parsed (as ``vrdemo check`` compares it first), where the raw
+        store of ``dataset`` has read the stamps already; otherwise each event graph is
+        checked as it is about to be parsed (:func:`check_parsed_event_graphs`). An event
+        graph of another recording of the same episode names the right IRI and would
+        otherwise be answered from."""
         raw = self.raw_store
         if raw is not None and raw.root == dataset:
-            episodes = raw.episodes.values()  # read already by connect_to_db
-        else:
-            episodes = Dataset.open(dataset, (EVENTS_FILE,)).episodes.values()
-        check_episode_files(episodes, EVENTS_FILE)
+            check_episode_files(raw.episodes.values(), EVENTS_FILE)
 
     def check_episode_graphs(self) -> None:
         """Every episode's event graph types the episode's IRI (meta.json's) as a
@@ -99,11 +99,12 @@ class KnowledgeBase:
         path = Path(path)
         if not path.exists():
             raise DatasetError(path, "no such file or folder")
-        if (path / INFO_FILE).is_file():  # a dataset: its event graphs are the recorded ones
-            self.check_event_files(path)
+        self.check_event_files(path)
         self.rdf_paths.append(path)
         first, *rest = self.rdf_paths
-        self.store = RdfStore.open(first, extra=[*rest, ONTOLOGY_PATH])
+        self.store = RdfStore.open(
+            first, extra=[*rest, ONTOLOGY_PATH], before_parse=check_parsed_event_graphs
+        )
         for relation in self.rdf_relations:
             relation.use(self.store)
         self.program.interval_resolver = self.store.interval_of
@@ -183,6 +184,24 @@ class KnowledgeBase:
             for name in store.objects(individual, MODEL_NAME):
                 found.append((str.__str__(name), is_group))
         return found
+
+
+def check_parsed_event_graphs(files: Sequence[Path]) -> None:
+    """Each events.ttl of a dataset's episode among ``files`` (about to be parsed) has the
+    size its meta.json's stamp records. A file the cache holds was checked when it was
+    parsed, and is the same file since (its size, mtime and ctime unchanged): a cached open
+    reads no meta.json for this."""
+    versions: dict[Path, int] = {}
+    for file in files:
+        if file.name != EVENTS_FILE or len(file.parents) < 3:
+            continue
+        root = file.parents[2]  # <root>/scenario=<s>/episode=<id>/events.ttl
+        if root not in versions:
+            if not (root / INFO_FILE).is_file():
+                continue  # event graphs laid out like a dataset's, not in one
+            versions[root] = read_info(root / INFO_FILE).schema_version
+        sizes = check_version(file.with_name(META_FILE), versions[root])
+        check_size(file, (sizes or {}).get(EVENTS_FILE))
 
 
 class SetUp(Relation):

@@ -32,7 +32,7 @@ from __future__ import annotations
 import hashlib
 import os
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -142,6 +142,7 @@ class RdfStore(TripleStore):
         cache: bool = True,
         jobs: int | None = None,
         aliases: bool = True,
+        before_parse: Callable[[list[Path]], None] | None = None,
     ) -> RdfStore:
         """Load every RDF file under ``path`` (a dataset, a folder of KnowRob logs, one file)
         and under each ``extra`` path (e.g. a shipped ontology).
@@ -150,7 +151,8 @@ class RdfStore(TripleStore):
         ``scenario=…`` folders; not read-only), the triples are cached in
         ``<path>/.vrdemo-cache`` and only new or changed files are parsed (``jobs`` worker
         processes; default: one per CPU). Other folders (KnowRob logs) are parsed every time.
-        ``aliases=False`` keeps the files' triples only.
+        ``aliases=False`` keeps the files' triples only. ``before_parse`` is called with the
+        files about to be parsed (none when the cache holds them all), before any is.
         Raises :class:`DatasetError` naming the file when one is missing or not valid RDF.
         """
         started = time.perf_counter()
@@ -162,7 +164,9 @@ class RdfStore(TripleStore):
             files = discover(root) + [f for e in extra for f in discover(Path(e))]
             stamps = _stamps(files, root)
             cache_dir, status = _cache_dir(root) if cache else (None, "off")
-            loaded, parsed, status = _load(files, stamps, cache_dir, jobs, status, aliases)
+            loaded, parsed, status = _load(
+                files, stamps, cache_dir, jobs, status, aliases, before_parse
+            )
             terms = loaded.table.decode()
             if aliases:
                 assert loaded.store is not None  # _load makes it
@@ -404,6 +408,7 @@ def _load(
     jobs: int | None,
     no_cache_status: str,
     aliases: bool,
+    before_parse: Callable[[list[Path]], None] | None,
 ) -> tuple[CachedTriples, int, str]:
     """The encoded triples of ``files``: from the cache where it is valid, else parsed, and
     with ``aliases`` the store made of them (cached, or made and cached). Returns them with
@@ -412,7 +417,7 @@ def _load(
     if cached is not None and cached.sources == stamps:
         loaded, parsed = cached, 0
     else:
-        loaded, parsed = _parse_changed(files, stamps, cached, jobs)
+        loaded, parsed = _parse_changed(files, stamps, cached, jobs, before_parse)
     if aliases and (loaded.store is None or loaded.store.aliases != ALIAS_TABLES):
         loaded = replace(loaded, store=_store_with_aliases(loaded))
     elif not aliases and parsed:
@@ -429,7 +434,11 @@ def _load(
 
 
 def _parse_changed(
-    files: Sequence[Path], stamps: list[SourceStamp], cached: CachedTriples | None, jobs: int | None
+    files: Sequence[Path],
+    stamps: list[SourceStamp],
+    cached: CachedTriples | None,
+    jobs: int | None,
+    before_parse: Callable[[list[Path]], None] | None,
 ) -> tuple[CachedTriples, int]:
     """The encoded triples of ``files``, parsing those the cache does not hold as they are
     now; with the number parsed."""
@@ -439,6 +448,8 @@ def _parse_changed(
         for k, stamp in enumerate(cached.sources):
             reusable[stamp] = cached.triples[offsets[k] : offsets[k + 1]]
     to_parse = [i for i, stamp in enumerate(stamps) if stamp not in reusable]
+    if before_parse is not None and to_parse:
+        before_parse([files[i] for i in to_parse])
     parsed = dict(zip(to_parse, parse_files([files[i] for i in to_parse], jobs), strict=True))
     reuse_any = len(to_parse) < len(stamps)
     encoder = TermEncoder(cached.table.keys() if cached is not None and reuse_any else None)
