@@ -45,6 +45,7 @@ import argparse
 import gc
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -229,20 +230,34 @@ def expected_successes(dataset: Path) -> set[str]:
     return found
 
 
-def compare(n: int, runs: list[dict]) -> None:
-    """Every run of both engines must give the same answers to every goal (as multisets: the
-    engines agree on the order too, but triples stated twice may be listed apart)."""
-    reference = runs[0]["answers"]
-    for run in runs[1:]:
+def compare(n: int, ours: list[dict], theirs: list[dict]) -> None:
+    """Every run of both engines must give the same answers to every goal, as multisets
+    (triples stated twice may be listed apart). vrdemo's runs must agree exactly, lists
+    within answers in the same order; against SWI-Prolog's, a list within an answer is
+    compared as a multiset of its elements: rdf_db answers a look-up's triples in an order
+    that varies between runs (at 5,000 episodes `first_grasp`'s findall listed the two
+    objects of 491 and of 497 episodes in the file's order in two runs of one script)."""
+    reference = ours[0]["answers"]
+    for run, exact in [*((r, True) for r in ours[1:]), *((r, False) for r in theirs)]:
         for name, answers in reference.items():
-            if sorted(run["answers"][name]) != sorted(answers):
-                extra = sorted(set(run["answers"][name]) - set(answers))[:3]
-                missing = sorted(set(answers) - set(run["answers"][name]))[:3]
+            mine, other = answers, run["answers"][name]
+            if not exact:
+                mine, other = [order_free(a) for a in mine], [order_free(a) for a in other]
+            if sorted(other) != sorted(mine):
+                extra = sorted(set(other) - set(mine))[:3]
+                missing = sorted(set(mine) - set(other))[:3]
                 sys.exit(
-                    f"{n} episodes, {name}: the answers differ: {len(answers)} against "
-                    f"{len(run['answers'][name])} (only in the second: {extra}; missing there: "
-                    f"{missing})"
+                    f"{n} episodes, {name}: the answers differ: {len(mine)} against "
+                    f"{len(other)} (only in the second: {extra}; missing there: {missing})"
                 )
+
+
+INNER_LIST = re.compile(r"\[([^\[\]]*)\]")
+
+
+def order_free(answer: str) -> str:
+    """An answer's text with the elements of each innermost list sorted."""
+    return INNER_LIST.sub(lambda m: "[" + ",".join(sorted(m[1].split(","))) + "]", answer)
 
 
 def symbolic(sizes: list[int], work: Path, seed: int) -> None:
@@ -264,7 +279,7 @@ def symbolic(sizes: list[int], work: Path, seed: int) -> None:
         cached.append(measure_vrdemo_child(dataset, RULES, RECOGNISED))
         assert first["cache"] == "written", first["cache"]
         assert all(run["cache"] == "reused" for run in cached), [r["cache"] for r in cached]
-        compare(n, [first, *cached, *swi])
+        compare(n, [first, *cached], swi)
         expected = expected_successes(dataset)
         best = min(cached, key=lambda r: r["queries"]["recognised"][0])
         best_swi = min(swi, key=lambda r: r["queries"]["recognised"][0])
@@ -310,7 +325,7 @@ def shapes(sizes: list[int], work: Path, seed: int) -> None:
         files = [*discover(dataset), ONTOLOGY_PATH]
         ours = [measure_vrdemo_child(dataset, SHAPES, SHAPE_GOALS) for _ in range(2)]
         theirs = [run_swipl(files, work, SHAPES, SHAPE_GOALS) for _ in range(2)]
-        compare(n, [*ours, *theirs])
+        compare(n, ours, theirs)
         for name in SHAPE_GOALS:
             a, a_cpu = (min(run["queries"][name][k] for run in ours) for k in (0, 1))
             b, b_cpu = (min(run["queries"][name][k] for run in theirs) for k in (0, 1))
@@ -352,7 +367,7 @@ def knowrob_style(sizes: list[int], work: Path, seed: int) -> None:
             ours.append(measure_vrdemo_child(folder, RULES, RECOGNISED))
             theirs.append(run_swipl(files, work, RULES, RECOGNISED))
         assert all(run["cache"].startswith("off") for run in ours), ours[0]["cache"]
-        compare(n, [*ours, *theirs])
+        compare(n, ours, theirs)
         best = min(ours, key=lambda r: r["load"] + r["queries"]["recognised"][0])
         best_swi = min(theirs, key=lambda r: r["load"] + r["queries"]["recognised"][0])
         a_load, a_query = best["load"], best["queries"]["recognised"][0]
