@@ -82,7 +82,7 @@ SHAPE_GOALS = {  # name -> (template, goal): each asked as findall(Template, Goa
     "stray_batter": ("Ep-N", "stray_batter(Ep, N)"),
     "touched_by_utensil": ("Ep-T", "touched_by_utensil(Ep, T)"),
     "unheld_utensil": ("Ep-C", "unheld_utensil(Ep, C)"),
-    "biggest_contact": ("Ep-C-N", "biggest_contact(Ep, C, N)"),
+    "biggest_contact": ("Ep-N", "biggest_contact(Ep, N)"),
     "handled_container": ("Ep-Ev-W", "handled_container(Ep, Ev, W)"),
     "steps_in": ("Ep-N", "steps_in(Ep, N)"),
     "put_down": ("Ep-O-C", "put_down(Ep, O, C)"),
