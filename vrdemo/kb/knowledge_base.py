@@ -55,8 +55,7 @@ class KnowledgeBase:
         self.rdf_paths: list[Path] = []
         self.store = RdfStore.of([], np.empty((0, 3), np.int32), aliases=False)
         self.raw_store: RawStore | None = None
-        self.program.interval_resolver = self.store.interval_of
-        self.program.interval_tables = (self.store.interval_of, self.store.intervals)
+        self.use_intervals_of_store()
         register_prefix("vrdemo", vocab.VRDEMO)
         register_prefix("vrlog", vocab.VRLOG)
         self.program.prefixes.update(vrdemo=vocab.VRDEMO, vrlog=vocab.VRLOG)
@@ -107,9 +106,14 @@ class KnowledgeBase:
         )
         for relation in self.rdf_relations:
             relation.use(self.store)
+        self.use_intervals_of_store()
+        self.program.changed()  # plans made over the old store's indexes are made again
+
+    def use_intervals_of_store(self) -> None:
+        """The Allen relations read the events' intervals from the current store (its table
+        of intervals while that resolver is the program's)."""
         self.program.interval_resolver = self.store.interval_of
         self.program.interval_tables = (self.store.interval_of, self.store.intervals)
-        self.program.changed()  # plans made over the old store's indexes are made again
 
     def connect_to_db(self, path: str | Path) -> None:
         """Use the raw data (Parquet frames and particles) of the dataset at ``path``."""
