@@ -279,3 +279,56 @@ def test_a_query_that_fills_memory_stops_with_a_resource_error(query: str) -> No
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("the query ran out of memory: it used "), done.stdout
     assert "its address space (ulimit -v) allows" in done.stdout
+
+
+# A key deeper than KEY_DEPTH (a long list) crashed the process when a dict or set hashed it:
+# Python hashes nested tuples by C recursion that no recursion limit guards (a list of
+# 150,000 elements was enough on an 8 MB stack).
+DEEP_KEYS = """
+short([1, 2, 3]).
+long(L) :- findall(X, between(1, 200000, X), L).
+:- table long_t/1.
+long_t(L) :- long(L).
+:- table either/1.
+either(L) :- short(L).
+either(L) :- long(L).
+"""
+
+
+@pytest.mark.parametrize(
+    ("query", "count"),
+    [
+        ("long(L), \\+ short(L)", 1),  # a fact's index probed with the deep list
+        ("long_t(L), L = [1|_]", 1),  # a tabled answer keyed by it (top-down tabling)
+        ("either(L), L = [1|_]", 2),  # and by the set-at-a-time tables (semi-naive)
+    ],
+)
+def test_a_key_deeper_than_python_can_hash_answers(query: str, count: int) -> None:
+    assert len(Program.from_text(DEEP_KEYS).ask(query)) == count
+
+
+def test_facts_holding_a_deep_list_are_found_by_it() -> None:
+    program = Program.from_text(DEEP_KEYS + "match(N) :- long(L), deep(L, N).\n")
+    long_list = list(range(1, 200001))
+    program.add_facts("deep", [(long_list, "long"), ([1, 2], "short"), (long_list, "again")])
+    assert program.ask("match(N)") == [{"N": "long"}, {"N": "again"}]
+
+
+def test_deep_keys_equal_exactly_when_the_terms_do() -> None:
+    from vrdemo.logic.variants import KEY_DEPTH, DeepKey, variant_key
+
+    def nested(n: int, leaf: object) -> object:
+        term: object = leaf
+        for _ in range(n):
+            term = ("f", term)
+        return term
+
+    deep = variant_key(nested(KEY_DEPTH + 5, "a"))
+    assert type(deep) is DeepKey
+    assert deep == variant_key(nested(KEY_DEPTH + 5, "a"))
+    assert hash(deep) == hash(variant_key(nested(KEY_DEPTH + 5, "a")))
+    assert deep != variant_key(nested(KEY_DEPTH + 5, "b"))
+    assert deep != variant_key(nested(KEY_DEPTH + 4, "a"))
+    assert variant_key(nested(KEY_DEPTH + 5, 1)) != variant_key(nested(KEY_DEPTH + 5, 1.0))
+    assert type(variant_key(nested(KEY_DEPTH - 5, "a"))) is tuple  # shallow: as it was
+    hash(variant_key(nested(300_000, "a")))  # no crash

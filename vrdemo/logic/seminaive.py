@@ -68,7 +68,7 @@ from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.database import TABLED, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.terms import IRI, Term, Var, is_ground
-from vrdemo.logic.variants import TAGGED, is_plain, resolve, variant_key
+from vrdemo.logic.variants import TAGGED, DeepKey, is_plain, resolve, variant_key
 
 EMPTY: Any = frozenset()  # looked up or iterated: nothing
 TESTS = {
@@ -91,12 +91,20 @@ def key_of(term: Term) -> Any:
     kind = type(term)
     if kind is int or kind is str or kind is IRI or (kind is tuple and is_plain(term)):
         return term
-    return (TAGGED, variant_key(term), term)
+    key = variant_key(term)
+    return key if key.__class__ is DeepKey else (TAGGED, key, term)
 
 
 def term_of(key: Any) -> Term:
     """The term a key stands for."""
-    return key[2] if type(key) is tuple and key[0] is TAGGED else key
+    if type(key) is tuple:
+        return key[2] if key[0] is TAGGED else key
+    return key.term if type(key) is DeepKey else key
+
+
+def is_tagged(key: Any) -> bool:
+    """Whether a key is not the term itself (:func:`key_of`)."""
+    return (type(key) is tuple and key[0] is TAGGED) or type(key) is DeepKey
 
 
 def ground_key(term: Term) -> tuple[bool, Any]:
@@ -664,7 +672,7 @@ class SetTables:
         if state is None or state.plan is not plan:
             state = self.states[key] = self.start(plan)
         seed = tuple(k for bound, k in given if bound)
-        if any(type(k) is tuple and k[0] is TAGGED for k in seed):
+        if any(is_tagged(k) for k in seed):
             state.tagged = True  # the call's own values can flow into answers
         if seed:
             state.relations[plan.numbers["magic", predicate, adornment]].add(seed)

@@ -12,6 +12,8 @@ Variant keys: two terms get equal keys exactly when they are the same up to the 
 of their variables. Python would take ``1`` and ``1.0`` for one key, and an atom and a
 string of the same text: those constants are tagged in a key, so that the keys are as
 exact as unification. A cyclic term has no variant key (tabling one is a type error).
+A key nested deeper than :data:`KEY_DEPTH` is a :class:`DeepKey` (Python would crash hashing
+it as nested tuples).
 """
 
 from __future__ import annotations
@@ -29,6 +31,59 @@ FAST_NODES = 600
 one each) before they hand the term to the careful walk: well under Python's recursion
 limit however the term is shaped, and small enough that a shared term cannot make them
 exponential."""
+
+
+KEY_DEPTH = 1000
+"""The deepest a key may be as nested tuples. Python hashes a tuple by recursion in C,
+unguarded by the recursion limit: a key as deep as a list of 300,000 elements crashes the
+process when it is hashed (a dict or set look-up). A deeper key is a :class:`DeepKey`."""
+
+
+class DeepKey:
+    """A key nested deeper than :data:`KEY_DEPTH`: hashed and compared as its flat pre-order
+    (each tuple marked with its length), which Python hashes without recursion. Equal for two
+    deep terms exactly when their nested keys would be; never equal to a tuple key (a term
+    deep enough for this is never keyed any other way). ``term`` is the term it stands for."""
+
+    __slots__ = ("flat", "hash", "term")
+
+    def __init__(self, key: Any, term: Term) -> None:
+        flat: list[Any] = []
+        stack = [key]
+        while stack:
+            t = stack.pop()
+            if t.__class__ is tuple:
+                flat.append(NESTED)
+                flat.append(len(t))
+                stack.extend(reversed(t))
+            else:
+                flat.append(t)
+        self.flat = tuple(flat)
+        self.hash = hash(self.flat)
+        self.term = term
+
+    def __hash__(self) -> int:
+        return self.hash
+
+    def __eq__(self, other: object) -> bool:
+        return other.__class__ is DeepKey and other.hash == self.hash and other.flat == self.flat
+
+    def __repr__(self) -> str:
+        return f"DeepKey({len(self.flat)} items)"
+
+
+NESTED = object()  # marks the start of a tuple in a DeepKey's flat pre-order
+
+
+def deeper_than(key: Any, limit: int) -> bool:
+    """Whether tuples nest more than ``limit`` deep in ``key`` (an explicit stack)."""
+    stack = [(key, 1)]
+    while stack:
+        t, depth = stack.pop()
+        if depth > limit:
+            return True
+        stack.extend((a, depth + 1) for a in t if a.__class__ is tuple)
+    return False
 
 
 class TooBig(Exception):
@@ -186,6 +241,8 @@ def variant_of(term: Term) -> tuple[Any, tuple[Var, ...]]:
         return key_small(term, numbering, [FAST_NODES]), tuple(numbering)
     except TooBig:
         numbering.clear()
+        if plain_compounds(term) >= 0:  # its own key (no variable can make it cyclic)
+            return (DeepKey(term, term) if deeper_than(term, KEY_DEPTH) else term), ()
         return key_large(term, numbering), tuple(numbering)
 
 
@@ -243,7 +300,8 @@ def key_large(term: Term, numbering: dict[Var, int]) -> Any:
             values.append(t)
         else:
             values.append((TAGGED, tt.__name__, t))
-    return values[0]
+    key = values[0]
+    return DeepKey(key, term) if deeper_than(key, KEY_DEPTH) else key
 
 
 def variant_key(term: Term) -> Any:
@@ -284,15 +342,25 @@ def is_cyclic(term: Term) -> bool:
 
 def is_plain(key: Any) -> bool:
     """Whether a variant key is itself the (ground) term it stands for: no variables and no
-    tagged constants, so a tabled answer can be stored as its key."""
-    stack = [key]
+    tagged constants, and not so deep that hashing it would crash (:data:`KEY_DEPTH`), so a
+    tabled answer can be stored as its key."""
+    compounds = plain_compounds(key)
+    return compounds >= 0 and (compounds <= KEY_DEPTH or not deeper_than(key, KEY_DEPTH))
+
+
+def plain_compounds(term: Any) -> int:
+    """How many compounds a term of only atoms, integers and compounds has; -1 for any
+    other term (a variable, bound or not, or a constant a key tags)."""
+    stack = [term]
+    compounds = 0
     while stack:
         t = stack.pop()
         c = t.__class__
         if c is tuple:
             if t[0].__class__ is not str:
-                return False
+                return -1
+            compounds += 1
             stack.extend(t[1:])
         elif c is not str and c is not int and c is not IRI:
-            return False
-    return True
+            return -1
+    return compounds
