@@ -247,6 +247,30 @@ def test_msort_keeps_duplicates_in_standard_order() -> None:
     assert values("msort([], X)") == [[]]
 
 
+@pytest.mark.parametrize(
+    "items",
+    [
+        ["b", "a", "c", "a"],  # atoms only, sorted natively
+        [3, -1, 2, 3, 0],  # integers only, sorted natively
+        [2, 1.0, 1, 2.0],  # a float before an integer of its value: by comparisons
+        ['"b"', "a", '"a"'],  # strings before atoms
+    ],
+)
+def test_sorting_atoms_or_integers_natively_is_the_standard_order(items: list[object]) -> None:
+    from vrdemo.logic.order import sort_key, sorted_unique, standard_sorted
+    from vrdemo.logic.terms import IRI, String
+
+    terms = [String(t[1:-1]) if type(t) is str and t.startswith('"') else t for t in items]
+    terms += [IRI("http://x.org/#b"), "http://x.org/#b", IRI("http://x.org/#a")]
+    by_compare = sorted(terms, key=sort_key)
+    assert standard_sorted(terms) == by_compare
+    assert [type(t) for t in standard_sorted(terms)] == [type(t) for t in by_compare]  # stable
+    unique = [
+        t for i, t in enumerate(by_compare) if i == 0 or sort_key(by_compare[i - 1]) != sort_key(t)
+    ]
+    assert sorted_unique(terms) == unique
+
+
 def test_between() -> None:
     assert values("between(1, 4, X)") == [1, 2, 3, 4]
     assert values("between(3, 2, X)") == []

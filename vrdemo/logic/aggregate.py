@@ -12,7 +12,7 @@ from functools import cmp_to_key
 
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.errors import PrologError
-from vrdemo.logic.order import compare, sort_key
+from vrdemo.logic.order import compare, sorted_unique
 from vrdemo.logic.terms import CONS, NIL, Term, Var, variables_in
 from vrdemo.logic.unify import unify
 from vrdemo.logic.variants import variant_key
@@ -26,16 +26,6 @@ def to_list(items: list[Term]) -> Term:
     for item in reversed(items):
         result = (CONS, item, result)
     return result
-
-
-def sorted_unique(items: list[Term], ages: dict[Var, int] | None = None) -> list[Term]:
-    """``items`` in standard order without duplicates (variables by ``ages``, if given)."""
-    out: list[Term] = []
-    key = sort_key if ages is None else cmp_to_key(lambda x, y: compare(x, y, ages))
-    for item in sorted(items, key=key):
-        if not out or compare(out[-1], item, ages) != 0:
-            out.append(item)
-    return out
 
 
 def extreme(pick_larger: bool) -> Finish:

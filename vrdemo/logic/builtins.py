@@ -23,7 +23,7 @@ from vrdemo.logic.errors import (
     resource_error,
     type_error,
 )
-from vrdemo.logic.order import compare, sort_key
+from vrdemo.logic.order import compare, sort_key, sorted_unique, standard_sorted
 from vrdemo.logic.terms import CONS, IRI, NIL, String, Term, Var, deref, is_ground
 from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.variants import copy_term, variant_key
@@ -201,13 +201,12 @@ def partial_list(t: Term) -> bool:
 @det("msort", 2)
 def msort(goal: Any, trail: list[Var]) -> bool:
     items = proper_list(goal[1], "msort/2")
-    return unify(goal[2], to_list(sorted(items, key=sort_key)), trail)
+    return unify(goal[2], to_list(standard_sorted(items)), trail)
 
 
 @det("sort", 2)
 def sort(goal: Any, trail: list[Var]) -> bool:
-    items = sorted(proper_list(goal[1], "sort/2"), key=sort_key)
-    unique = [x for i, x in enumerate(items) if i == 0 or compare(items[i - 1], x) != 0]
+    unique = sorted_unique(proper_list(goal[1], "sort/2"))
     return unify(goal[2], to_list(unique), trail)
 
 

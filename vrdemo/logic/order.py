@@ -12,7 +12,7 @@ from __future__ import annotations
 from functools import cmp_to_key
 from typing import Any
 
-from vrdemo.logic.terms import String, Term, Var, deref
+from vrdemo.logic.terms import IRI, String, Term, Var, deref
 
 
 def rank(t: Term) -> int:
@@ -81,3 +81,35 @@ def compare(a: Term, b: Term, ages: dict[Var, int] | None = None) -> int:
 
 
 sort_key: Any = cmp_to_key(compare)
+
+ATOM_TYPES = frozenset({str, IRI})
+INTEGER_TYPES = frozenset({int})
+
+
+def natively_ordered(items: list[Term]) -> bool:
+    """Whether every item is an atom, or every one an integer: then Python's own order and
+    equality are the standard order's (atoms by their text, an IRI's full text), and a
+    native sort is ~20 times faster than a :func:`compare` per pair."""
+    kinds = set(map(type, items))
+    return kinds <= ATOM_TYPES or kinds <= INTEGER_TYPES
+
+
+def standard_sorted(items: list[Term]) -> list[Term]:
+    """``items`` in the standard order, stably (``msort/2``)."""
+    return sorted(items) if natively_ordered(items) else sorted(items, key=sort_key)
+
+
+def sorted_unique(items: list[Term], ages: dict[Var, int] | None = None) -> list[Term]:
+    """``items`` in standard order without duplicates (variables by ``ages``, if given):
+    ``sort/2``, ``setof/3``, ``aggregate_all(set(…))``."""
+    out: list[Term] = []
+    if ages is None and natively_ordered(items):
+        for item in sorted(items):
+            if not out or out[-1] != item:
+                out.append(item)
+        return out
+    key = sort_key if ages is None else cmp_to_key(lambda x, y: compare(x, y, ages))
+    for item in sorted(items, key=key):
+        if not out or compare(out[-1], item, ages) != 0:
+            out.append(item)
+    return out
