@@ -202,6 +202,29 @@ def test_rdf_has_probers_agree_with_match(reference: tuple[RdfStore, list]) -> N
     assert relation.prober((False, True, True), {1: nothing, 2: nothing})(None) == ()
 
 
+def test_rdf_has_counts_are_its_look_ups_lengths(reference: tuple[RdfStore, list]) -> None:
+    """rdf_has/3's counts by subject and by object (the store's sorted columns, no answers
+    made) are the lengths of its look-ups, values of every type apart; a pattern without
+    such a column counts the lookup's answers."""
+    from vrdemo.kb.relations import RdfHas
+
+    store, _ = reference
+    relation = RdfHas(store)
+    by_object = {p: relation.counter((False, True, True), {1: p}) for p in store.predicates()}
+    by_subject = {p: relation.counter((True, True, False), {1: p}) for p in store.predicates()}
+    for s, p, o in random.Random(6).sample(list(store.match()), 80):
+        assert by_object[p](o) == len(store.subjects(p, o)) > 0
+        assert by_subject[p](s) == len(store.objects(s, p)) > 0
+        assert relation.counter((True, True, True), {1: p})((s, o)) == 1
+        assert by_subject[p](String(s.full)) == 0  # a string is not the IRI of its text
+    for p in store.predicates():
+        counts = store.key_counts(p, by_object=True)
+        assert sum(counts.values()) == store.count(p)
+        assert len(counts) == store.distinct(p, objects=True)
+    nothing = IRI("http://x.org/#nothing")
+    assert relation.counter((False, True, True), {1: nothing})(nothing) == 0
+
+
 @pytest.mark.parametrize("wide_ids", [False, True])
 def test_repeated_triples_keep_their_first_statement(wide_ids: bool) -> None:
     """arrange's de-duplication, with ids packed in one int64 and with ids too wide for it."""

@@ -365,6 +365,9 @@ GOALS = [
     "\\+ ( e(Y, V), n(V, K), 4 / K > 1 )",
     "( e(Y, V), e(V, _), e(_, V) -> true ; V = none )",
     "aggregate_all(count, (e(X, V), e(V, _)), C)",
+    # a count of one look-up, by the relation (facts may repeat); not where a variable repeats
+    "aggregate_all(count, e(_, Y), C)",
+    "aggregate_all(count, e(V, V), C)",
     # recursion over a list, its head taken apart: [_|T], [_-W|T]
     "findall(V, e(X, V), L), len_of(L, K)",
     "findall(V-W, (e(X, V), n(V, W)), L), sum_w(L, S)",
@@ -449,6 +452,11 @@ RDF_GOALS = [
     "aggregate_all(set(V), (rdf_has(Y, x:p, V), rdf_has(V, _, _)), L)",
     "\\+ ( rdf_has(Y, x:p, V), rdf_has(V, x:w, W), 2 / W > 1 )",
     "aggregate_all(count, (rdf_has(Y, x:p, V), rdf_has(V, x:q, _)), K)",
+    # a count of one look-up from the store's columns, by subject or by object
+    "aggregate_all(count, rdf_has(_, x:p, Y), C)",
+    "aggregate_all(count, rdf_has(Z, x:q, _), C)",
+    "aggregate_all(count, rdf_has(V, x:p, V), C)",
+    "aggregate_all(count, rdf_has(_, x:w, 2), C)",
 ]
 
 
@@ -556,3 +564,43 @@ def test_allen_relations_over_a_store_probe_its_table_of_intervals(tmp_path: Any
     program.changed()
     assert program.interval_table() is None
     assert program.ask("pair(R, A, B)") == top_down(program, "pair(R, A, B)") == []
+
+
+COUNTS = """:- prefix(x, 'http://x.org/#').
+by_object(O, N) :- rdf_has(_, x:p, O), aggregate_all(count, rdf_has(_, x:p, O), N).
+by_subject(S, N) :- rdf_has(S, x:p, _), aggregate_all(count, rdf_has(S, x:p, _), N).
+loops(N) :- aggregate_all(count, rdf_has(V, x:p, V), N).
+"""
+
+
+def test_a_count_of_one_look_up_is_the_relation_s(tmp_path: Any) -> None:
+    from vrdemo.kb import KnowledgeBase
+    from vrdemo.logic.terms import IRI
+
+    path = tmp_path / "graph.ttl"
+    # a triple stated twice is one triple (the store's), as rdf_db has it
+    path.write_text(
+        "@prefix x: <http://x.org/#> .\n"
+        "x:a x:p x:b, x:c, 1, 1.0 . x:b x:p x:b . x:c x:p x:b . x:a x:p x:b .\n"
+    )
+    kb = KnowledgeBase()
+    kb.load_experiments(path)
+    kb.program.consult_text(COUNTS, "counts.dl")
+    program = kb.program
+    for query in ("by_object(O, N)", "by_subject(S, N)"):
+        assert "count of a look-up, in place" in program.explain(query)
+        assert program.ask(query) == top_down(program, query)
+    counts = [(str(a["O"]), type(a["O"]), a["N"]) for a in program.ask("by_object(O, N)")]
+    assert sorted(set(counts), key=str) == sorted(
+        {("http://x.org/#b", IRI, 3), ("http://x.org/#c", IRI, 1), ("1", int, 1)}
+        | {("1.0", float, 1)},
+        key=str,
+    )
+    # a variable repeated: the look-up's answers are checked, not counted in place
+    assert "count of a look-up" not in program.explain("loops(N)")
+    assert program.ask("loops(N)") == top_down(program, "loops(N)") == [{"N": 1}]
+    facts = Program.from_text(
+        "e(a, b). e(a, b). e(a, c).\nn(X, N) :- aggregate_all(count, e(X, _), N)."
+    )
+    assert "count of a look-up, in place" in facts.explain("n(a, N)")
+    assert facts.ask("n(a, N)") == top_down(facts, "n(a, N)") == [{"N": 3}]

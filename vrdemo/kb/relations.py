@@ -24,6 +24,7 @@ from vrdemo.logic.errors import PrologError
 from vrdemo.logic.relation import (
     NOTHING,
     Answers,
+    Counter,
     GoalSolver,
     Index,
     Pattern,
@@ -196,6 +197,21 @@ class RdfHas(StoreRelation):
             contains = self.store.contains
             return lambda so: ONE if contains(so[0], p, so[1]) else NOTHING
         return super().prober(pattern, fixed)
+
+    def counter(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Counter:
+        """With the predicate written and one side bound: the key's number of triples, read
+        from the store's columns sorted by that side (:meth:`TripleStore.key_counts`), with
+        no index of answers made. The store holds each triple once, so this is the number of
+        the lookup's answers."""
+        if 1 in fixed and pattern[1] and pattern[0] != pattern[2] and len(fixed) == 1:
+            p, by_object = fixed[1], pattern[2]
+            counts = self.kept(
+                ("counts", p, by_object), lambda: self.store.key_counts(p, by_object=by_object)
+            )
+            if by_object:
+                return lambda o: counts.get(object_key(o), 0)
+            return lambda s: counts.get(s, 0) if s.__class__ in SUBJECT_TYPES else 0
+        return super().counter(pattern, fixed)
 
     def subjects_of(self, p: Term, o: Term) -> frozenset[Term]:
         """The subjects of (_, p, o) as a set (a membership test in a join)."""

@@ -255,6 +255,24 @@ class TripleStore:
         index = self._by_object.get(p)
         return index if index is not None else self._object_map(p)
 
+    def key_counts(self, p: Term, *, by_object: bool) -> dict[Any, int]:
+        """Subject (or :func:`object_key` of an object) → how many triples of ``p`` it has:
+        the lengths of the key's range in the predicate's rows sorted by subject (or by
+        object), read from the columns. No answer rows are made (a count of a look-up)."""
+        span = self._span(p)
+        if span is None:
+            return {}
+        start, end = span
+        columns = self._columns
+        order = (columns.by_object if by_object else columns.by_subject)[start:end]
+        sorted_keys = (columns.o if by_object else columns.s)[order]
+        firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
+        lengths = np.diff(np.append(firsts, len(sorted_keys)))
+        keys = self._values[sorted_keys[firsts]].tolist()
+        if by_object and not set(map(type, keys)) <= _NAMES:
+            keys = list(map(object_key, keys))
+        return dict(zip(keys, lengths.tolist(), strict=True))
+
     def count(self, p: Term) -> int:
         """How many triples have predicate ``p``."""
         span = self._span(p)

@@ -52,6 +52,10 @@ Prober = Callable[[Any], Answers]
 """A prepared lookup of one pattern: called with the key's one value when one argument is
 bound and not fixed, else with the tuple of those values; returns the answers."""
 
+Counter = Callable[[Any], int]
+"""A prepared count of one pattern's lookup (:meth:`Relation.counter`): called with the key as
+a :data:`Prober` is, returns how many answers the lookup gives."""
+
 GoalSolver = Callable[[Any, list[Var]], Iterator[bool]]
 """The top-down engine's call of a relation: ``solve(goal, trail)`` binds the goal's
 arguments to each answer in turn (an iterator; the engine undoes the trail between)."""
@@ -131,6 +135,14 @@ class Relation:
             )
 
         return probe
+
+    def counter(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Counter:
+        """How many answers a lookup of the pattern gives, each as often as the lookup gives
+        it (see :data:`Counter`): ``aggregate_all(count, G)`` of one lookup whose free
+        arguments nothing else reads. The default counts the prober's answers; a relation may
+        count without making them (a store counts a key's rows in its sorted columns)."""
+        probe = self.prober(pattern, fixed)
+        return lambda key: len(probe(key))
 
     def solver(self) -> GoalSolver:
         """What the top-down engine calls to answer a goal of this relation (see

@@ -844,14 +844,9 @@ class Planner:
         inputs = [v for v in variables(inner) if v in bound]
         plan = self.anonymous_plan("\\+", inputs, [], [[inner]], False, inner)
         plan.first_only = True
-        steps = plan.clauses[0].steps if len(plan.clauses) == 1 else []
-        if len(steps) == 1 and steps[0].kind == "lookup":
-            # one look-up (its free arguments the negation's own): a test in place
-            _, args, _, chosen, _ = steps[0].data
-            free = [a for a, given in zip(args, chosen, strict=True) if not given]
-            if len({a for a in free if type(a) is Var and a not in bound}) == len(free):
-                data = steps[0].data
-                return Step("absent", goal, loc, tuple(inputs), data, 0.5, steps[0].raises)
+        lookup = single_lookup(plan, bound)
+        if lookup is not None:  # one look-up (its free arguments the negation's own)
+            return Step("absent", goal, loc, tuple(inputs), lookup.data, 0.5, lookup.raises)
         return Step("not", goal, loc, tuple(inputs), (plan, inputs), 0.5, True)
 
     def collect(
@@ -882,6 +877,10 @@ class Planner:
         )
         plan.distinct = spec is not None and spec[0] in ("set", "max", "min") and len(spec) == 2
         plan.counted = spec == "count"
+        if plan.counted:
+            lookup = single_lookup(plan, bound)
+            if lookup is not None:  # the relation counts the look-up's answers, in place
+                return Step("count", goal, loc, (result,), lookup.data, 1.0, lookup.raises)
         return Step(
             "aggregate",
             goal,
@@ -1113,6 +1112,20 @@ def inline_branch(clause: ClausePlan) -> bool:
     return loops <= INLINE_LOOPS and all(
         step.kind not in ("batch", "call", "not", "aggregate") for step in clause.steps
     )
+
+
+def single_lookup(plan: PredicatePlan, bound: set[Var]) -> Step | None:
+    """The one look-up of a construct's body (``\\+ rdf_has(E, P, _)``, ``aggregate_all(count,
+    rdf_has(_, P, O), N)``) when its answers for the key are exactly the goal's, to test or
+    count in place: every bound argument part of the pattern looked up, and the others
+    distinct variables of the look-up alone (none bound before it, none repeated)."""
+    steps = plan.clauses[0].steps if len(plan.clauses) == 1 else []
+    if len(steps) != 1 or steps[0].kind != "lookup":
+        return None
+    _, args, _, chosen, _ = steps[0].data
+    free = [a for a, given in zip(args, chosen, strict=True) if not given]
+    fresh = {a for a in free if type(a) is Var and a not in bound}
+    return steps[0] if len(fresh) == len(free) else None
 
 
 def is_filter(step: Step) -> bool:
@@ -1568,6 +1581,7 @@ def describe(plan: PredicatePlan) -> list[str]:
                 "not": "negation",
                 "absent": "negation of a look-up, in place",
                 "aggregate": "aggregate",
+                "count": "count of a look-up, in place",
                 "test": "test",
                 "is": "is",
                 "unify": "unify",

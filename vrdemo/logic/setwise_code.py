@@ -221,12 +221,18 @@ class PlanWriter(SourceWriter):
     def step_fail(self, step: Step) -> None:
         self.emit(self.indent, "continue")
 
+    def lookup_key(self, step: Step) -> tuple[list[str], str]:
+        """The expressions of a look-up's bound values that are not fixed, and of its key
+        as a prober takes it."""
+        _, args, _, chosen, fixed = step.data[:5]
+        keys = [self.expr(a) for i, a in enumerate(args) if chosen[i] and i not in fixed]
+        return keys, "None" if not keys else keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
+
     def probe(self, step: Step) -> str:
         """The expression of a look-up's answers for the row."""
-        relation, args, _, chosen, fixed = step.data
+        relation, _, _, chosen, fixed = step.data
         prober = self.const(relation.prober(chosen, fixed))
-        keys = [self.expr(a) for i, a in enumerate(args) if chosen[i] and i not in fixed]
-        key = "None" if not keys else keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
+        keys, key = self.lookup_key(step)
         source = f"{prober}({key})"
         if not keys and relation.pure and not relation.may_raise:
             # the same answers for every row (spill_tolerance(Share)): once a run
@@ -243,6 +249,16 @@ class PlanWriter(SourceWriter):
         source = self.probe(step)
         self.comment(step)
         self.guarded(self.indent, [f"if {source}: continue"], step)
+
+    def step_count(self, step: Step) -> None:
+        """``aggregate_all(count, G)`` of one look-up: the relation counts its answers."""
+        relation, _, _, chosen, fixed = step.data
+        counter = self.const(relation.counter(chosen, fixed))
+        _, key = self.lookup_key(step)
+        value = self.fresh("n")
+        self.comment(step)
+        self.guarded(self.indent, [f"{value} = {counter}({key})"], step)
+        self.assign(step.args[0], value)
 
     def step_lookup(self, step: Step) -> None:
         relation, args, _, chosen, _ = step.data
