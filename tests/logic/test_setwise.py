@@ -368,6 +368,10 @@ GOALS = [
     # a count of one look-up, by the relation (facts may repeat); not where a variable repeats
     "aggregate_all(count, e(_, Y), C)",
     "aggregate_all(count, e(V, V), C)",
+    # a recursion's answers counted level by level, none kept
+    "aggregate_all(count, above(X, _), C)",
+    "aggregate_all(count, (e(Y, V), above(V, _)), C)",
+    "aggregate_all(count, (above(X, V), n(V, _)), C)",
     # recursion over a list, its head taken apart: [_|T], [_-W|T]
     "findall(V, e(X, V), L), len_of(L, K)",
     "findall(V-W, (e(X, V), n(V, W)), L), sum_w(L, S)",
@@ -389,6 +393,9 @@ def programs(draw: Any) -> tuple[str, str]:
     facts += "e(zz, zz).\nn(zz, 0).\n"  # every predicate defined
     facts += "len_of([], 0).\nlen_of([_|T], N) :- len_of(T, M), N is M + 1.\n"
     facts += "sum_w([], 0).\nsum_w([_-W|T], S) :- sum_w(T, S0), S is S0 + W.\n"
+    # a recursion over an order (no cycle), its answers repeated where paths are
+    facts += "up(X, Y) :- e(X, Y), X @< Y.\nabove(X, Y) :- up(X, Y).\n"
+    facts += "above(X, Y) :- up(X, Z), above(Z, Y).\n"
     body = draw(st.lists(st.sampled_from(GOALS), min_size=1, max_size=5))
     head_vars = draw(st.sampled_from(["X", "X, Y", "Y, Z", "X, N"]))
     rule = f"r({head_vars}) :- e(X, Y), {', '.join(body)}.\n"
@@ -573,6 +580,13 @@ loops(N) :- aggregate_all(count, rdf_has(V, x:p, V), N).
 """
 
 
+def text(value: Any) -> str:
+    """A value's text: an IRI's in full (str() is its CURIE when a prefix is known)."""
+    from vrdemo.logic.terms import IRI
+
+    return value.full if isinstance(value, IRI) else str(value)
+
+
 def test_a_count_of_one_look_up_is_the_relation_s(tmp_path: Any) -> None:
     from vrdemo.kb import KnowledgeBase
     from vrdemo.logic.terms import IRI
@@ -590,7 +604,7 @@ def test_a_count_of_one_look_up_is_the_relation_s(tmp_path: Any) -> None:
     for query in ("by_object(O, N)", "by_subject(S, N)"):
         assert "count of a look-up, in place" in program.explain(query)
         assert program.ask(query) == top_down(program, query)
-    counts = [(str(a["O"]), type(a["O"]), a["N"]) for a in program.ask("by_object(O, N)")]
+    counts = [(text(a["O"]), type(a["O"]), a["N"]) for a in program.ask("by_object(O, N)")]
     assert sorted(set(counts), key=str) == sorted(
         {("http://x.org/#b", IRI, 3), ("http://x.org/#c", IRI, 1), ("1", int, 1)}
         | {("1.0", float, 1)},
@@ -604,3 +618,20 @@ def test_a_count_of_one_look_up_is_the_relation_s(tmp_path: Any) -> None:
     )
     assert "count of a look-up, in place" in facts.explain("n(a, N)")
     assert facts.ask("n(a, N)") == top_down(facts, "n(a, N)") == [{"N": 3}]
+
+
+def test_a_recursion_counted_keeps_no_answers_and_counts_each_path() -> None:
+    program = Program.from_text(
+        "e(a, b). e(a, c). e(b, d). e(c, d). e(d, f). e(d, f).\n"
+        "below(X, Y) :- e(X, Y).\nbelow(X, Y) :- e(X, Z), below(Z, Y).\n"
+        "n(X, N) :- e(X, _), aggregate_all(count, below(X, _), N).\n"
+        "m(X, N) :- e(X, _), aggregate_all(count, (below(X, Y), Y \\== f), N).\n"
+    )
+    assert "counted by the callee, none kept" in program.explain("n(X, N)")
+    # each path's answer as often as the engine finds it: b, c; d, f, f under each (a has
+    # two edges: two answers)
+    assert program.ask("n(a, N)") == top_down(program, "n(a, N)") == [{"N": 8}] * 2
+    assert program.ask("n(X, N)") == top_down(program, "n(X, N)")
+    # the callee's answers read after it: counted as they come, not by the callee
+    assert "counted by the callee" not in program.explain("m(X, N)")
+    assert program.ask("m(X, N)") == top_down(program, "m(X, N)")

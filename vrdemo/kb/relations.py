@@ -25,6 +25,7 @@ from vrdemo.logic.relation import (
     NOTHING,
     Answers,
     Counter,
+    CountIndex,
     GoalSolver,
     Index,
     Pattern,
@@ -38,6 +39,7 @@ Rows = dict[Any, Answers]
 
 ONE: Answers = ((),)  # the answer of a lookup with every argument bound, when it holds
 SUBJECT_TYPES = frozenset({IRI, str})  # what a subject can equal (an atom is an IRI's twin)
+NAME_KEYS = frozenset(NAME_TYPES)  # objects that are their own object_key
 
 
 def column(values: tuple[Term, ...]) -> tuple[tuple[Term, ...], ...]:
@@ -203,15 +205,22 @@ class RdfHas(StoreRelation):
         from the store's columns sorted by that side (:meth:`TripleStore.key_counts`), with
         no index of answers made. The store holds each triple once, so this is the number of
         the lookup's answers."""
-        if 1 in fixed and pattern[1] and pattern[0] != pattern[2] and len(fixed) == 1:
-            p, by_object = fixed[1], pattern[2]
-            counts = self.kept(
-                ("counts", p, by_object), lambda: self.store.key_counts(p, by_object=by_object)
-            )
-            if by_object:
-                return lambda o: counts.get(object_key(o), 0)
-            return lambda s: counts.get(s, 0) if s.__class__ in SUBJECT_TYPES else 0
-        return super().counter(pattern, fixed)
+        index = self.count_index(pattern, fixed)
+        if index is None:
+            return super().counter(pattern, fixed)
+        counts = index[0]
+        if pattern[2]:
+            return lambda o: counts.get(object_key(o), 0)
+        return lambda s: counts.get(s, 0) if s.__class__ in SUBJECT_TYPES else 0
+
+    def count_index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> CountIndex | None:
+        if len(fixed) != 1 or 1 not in fixed or not pattern[1] or pattern[0] == pattern[2]:
+            return None
+        p, by_object = fixed[1], pattern[2]
+        counts = self.kept(
+            ("counts", p, by_object), lambda: self.store.key_counts(p, by_object=by_object)
+        )
+        return counts, SUBJECT_TYPES if not by_object else NAME_KEYS
 
     def subjects_of(self, p: Term, o: Term) -> frozenset[Term]:
         """The subjects of (_, p, o) as a set (a membership test in a join)."""

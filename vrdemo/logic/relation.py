@@ -56,6 +56,10 @@ Counter = Callable[[Any], int]
 """A prepared count of one pattern's lookup (:meth:`Relation.counter`): called with the key as
 a :data:`Prober` is, returns how many answers the lookup gives."""
 
+CountIndex = tuple[Mapping[Any, int], frozenset[type]]
+"""A ready mapping from a probe key to its number of answers (a key absent: none), exact for
+keys of the given types (:meth:`Relation.count_index`)."""
+
 GoalSolver = Callable[[Any, list[Var]], Iterator[bool]]
 """The top-down engine's call of a relation: ``solve(goal, trail)`` binds the goal's
 arguments to each answer in turn (an iterator; the engine undoes the trail between)."""
@@ -143,6 +147,12 @@ class Relation:
         count without making them (a store counts a key's rows in its sorted columns)."""
         probe = self.prober(pattern, fixed)
         return lambda key: len(probe(key))
+
+    def count_index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> CountIndex | None:
+        """:meth:`counter`'s ready mapping, when the relation has one (see
+        :data:`CountIndex`; a key of another type goes to the counter): an evaluator may look
+        it up in place, and test by it a lookup whose answers nothing reads (none made)."""
+        return None
 
     def solver(self) -> GoalSolver:
         """What the top-down engine calls to answer a goal of this relation (see

@@ -60,12 +60,13 @@ from vrdemo.logic.aggregate import aggregate_spec
 from vrdemo.logic.compiler import LOCATED
 from vrdemo.logic.database import DET, NONDET, RELATION, TABLED, USER, Database, Predicate
 from vrdemo.logic.errors import Location, PrologError
+from vrdemo.logic.parser import INFIX, PREFIX
 from vrdemo.logic.relation import Relation, weaker
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
 from vrdemo.logic.terms import CONS, NAME_TYPES, NIL, Term, Var, is_ground
 from vrdemo.logic.unify import unify
 from vrdemo.logic.variants import resolve, variant_of
-from vrdemo.logic.writer import format_term
+from vrdemo.logic.writer import format_term, quote_atom
 
 Pattern = tuple[bool, ...]
 Check = Callable[[int], None]
@@ -165,8 +166,27 @@ def rename(term: Term, mapping: dict[Var, Var]) -> Term:
 def goal_text(goal: Term) -> str:
     """A goal as written (one line), without the places of the goals inside it."""
     term = bare_goal(goal)
-    names = {v: v.name for v in variables(term)}  # each _ shown as _
-    return " ".join(format_term(term, names).split())
+    if type(term) is tuple and is_plain_call(term):  # most goals: name(A, b, …), written
+        # as the writer writes them, argument by argument (a comment per generated goal)
+        parts = [a.name if type(a) is Var else format_term(a) for a in term[1:]]
+        text = f"{quote_atom(term[0])}({','.join(parts)})"
+    else:
+        names = {v: v.name for v in variables(term)}  # each _ shown as _
+        text = format_term(term, names)
+    return " ".join(text.split())
+
+
+def is_plain_call(term: tuple) -> bool:
+    """Whether a compound is written ``name(args)`` with no argument compound: not an
+    operator, a list or a curly term, each variable named."""
+    name = term[0]
+    return (
+        type(name) is str
+        and name not in INFIX
+        and name not in PREFIX
+        and name not in ("{}", CONS, "$VAR")
+        and all(type(a) is not tuple and (type(a) is not Var or a.name) for a in term[1:])
+    )
 
 
 def located(goal: Term, loc: Location | None) -> Term:
@@ -314,10 +334,27 @@ class Planner:
         self.building: dict[tuple[Predicate, Pattern, bool], PredicatePlan] = {}
         self.inlining: list[set[Predicate]] = []  # per plan being made: what it inlined
         self.flat: dict[tuple[int | None, ...], tuple[list[Term], set[Predicate], Any]] = {}
+        self.counts: dict[int, PredicatePlan] = {}  # plan id -> the plan counting its answers
 
     def clear(self) -> None:
         self.plans.clear()
         self.flat.clear()
+        self.counts.clear()
+
+    def counting(self, plan: PredicatePlan) -> PredicatePlan:
+        """A plan that counts each key's answers of ``plan``, with its clauses (a count's
+        callee, :func:`~vrdemo.logic.setwise_code.counted_call`): its own memo, and its
+        calls of a count's kind counted again, so that a recursion is counted level by level
+        and no answer is kept."""
+        known = self.counts.get(plan.id)
+        if known is None:
+            known = self.counts[plan.id] = PredicatePlan(
+                lambda: f"{plan.name}, counted", plan.pattern, plan.ordered
+            )
+            known.clauses, known.estimate, known.inlined = plan.clauses, plan.estimate, plan.inlined
+            known.counted = True
+            known.run = LazyRun(known, self)
+        return known
 
     # -- predicates ------------------------------------------------------------------------
     def plan(self, predicate: Predicate, pattern: Pattern, ordered: bool = True) -> PredicatePlan:
@@ -1589,8 +1626,10 @@ def describe(plan: PredicatePlan) -> list[str]:
                 "gen": "built-in, row by row",
                 "fail": "fail",
             }[step.kind]
+            if step is clause.steps[-1] and counted_call(plan, clause) is not None:
+                what = "call, each key's answers counted by the callee, none kept"
             lines.append(f"       {goal_text(step.goal)}  [{what}, ~{step.cost:.3g}]")
     return lines
 
 
-from vrdemo.logic.setwise_code import compile_plan  # noqa: E402
+from vrdemo.logic.setwise_code import compile_plan, counted_call  # noqa: E402

@@ -115,10 +115,14 @@ class PlanWriter(SourceWriter):
         self.extended = False
         self.prelude: list[str] = []  # lines at the start of run
         self.table: Any = None  # the interval resolver's table, if it has one (when needed)
+        self.batches: dict[int, tuple[str, list[Term]]] = {}  # a break's memo and its inputs
+        # In a count (plan.counted), the last calls whose callees count their answers
+        self.counting: dict[int, PredicatePlan] = {}
 
     def write(self) -> str:
         self.emit(0, "def run(K, M, check):")
-        self.emit(1, "OUT = [[] for _ in K]")
+        # a count's keys each have a number of answers, not a list of them
+        self.emit(1, "OUT = [0] * len(K)" if self.plan.counted else "OUT = [[] for _ in K]")
         for clause in self.plan.clauses:
             self.clause(clause)
         self.emit(1, "return OUT")
@@ -145,6 +149,11 @@ class PlanWriter(SourceWriter):
             self.assign(arg, name)
         steps = clause.steps
         outputs = [a for a, given in zip(clause.head, pattern, strict=True) if not given]
+        if self.plan.counted:  # the answers are counted, their values never made
+            outputs = []
+            callee = counted_call(self.plan, clause)
+            if callee is not None:
+                self.counting[id(steps[-1])] = self.planner.counting(callee)
         after = read_after(steps, outputs)
         self.passed, self.extended = None, False
         for n, step in enumerate(steps):
@@ -158,7 +167,7 @@ class PlanWriter(SourceWriter):
         if self.extended:
             return  # they were: OUT[i].extend(…) of them
         values = "".join(f"{self.expr(a)}, " for a in outputs)
-        self.emit(self.indent, f"OUT[i].append(({values}))")
+        self.emit(self.indent, "OUT[i] += 1" if self.plan.counted else f"OUT[i].append(({values}))")
         if self.plan.first_only:  # a key's first answer ends it
             self.leave(set(), final=True)
         elif self.distinct:  # a set: each value once is enough
@@ -245,29 +254,53 @@ class PlanWriter(SourceWriter):
             source = f"({mapping}.get({key}, NOTHING) if {key}.__class__ in {types} else {source})"
         return source
 
+    def count(self, step: Step) -> str:
+        """The expression of a look-up's number of answers for the row: the relation's count
+        (a dict probe in its count index where it has one, for the usual types)."""
+        relation, _, _, chosen, fixed = step.data[:5]
+        keys, key = self.lookup_key(step)
+        source = f"{self.const(relation.counter(chosen, fixed))}({key})"
+        index = relation.count_index(chosen, fixed)
+        if index is not None and len(keys) == 1:
+            mapping, types = self.const(index[0]), self.const(index[1])
+            source = f"({mapping}.get({key}, 0) if {key}.__class__ in {types} else {source})"
+        return source
+
+    def exists(self, step: Step) -> str:
+        """The expression of whether a look-up has answers for the row: its count where the
+        relation has a count index (no answers made), else its answers."""
+        relation, _, _, chosen, fixed = step.data[:5]
+        if relation.count_index(chosen, fixed) is not None:
+            return self.count(step)
+        return self.probe(step)
+
     def step_absent(self, step: Step) -> None:
-        source = self.probe(step)
+        source = self.exists(step)
         self.comment(step)
         self.guarded(self.indent, [f"if {source}: continue"], step)
 
     def step_count(self, step: Step) -> None:
         """``aggregate_all(count, G)`` of one look-up: the relation counts its answers."""
-        relation, _, _, chosen, fixed = step.data
-        counter = self.const(relation.counter(chosen, fixed))
-        _, key = self.lookup_key(step)
         value = self.fresh("n")
         self.comment(step)
-        self.guarded(self.indent, [f"{value} = {counter}({key})"], step)
+        self.guarded(self.indent, [f"{value} = {self.count(step)}"], step)
         self.assign(step.args[0], value)
 
     def step_lookup(self, step: Step) -> None:
         relation, args, _, chosen, _ = step.data
-        source = self.probe(step)
-        self.comment(step)
         free = [a for i, a in enumerate(args) if not chosen[i]]
         if self.only_exists(free, relation.distinct):  # a test, not a loop
+            source = self.exists(step)
+            self.comment(step)
             self.emit(self.indent, f"if not {source}: continue")
             return
+        if relation.count_index(chosen, step.data[4]) is not None and self.unread(free):
+            # only how many answers there are counts (each is a turn): counted, none made
+            self.comment(step)
+            self.loop("", [], count=self.count(step))
+            return
+        source = self.probe(step)
+        self.comment(step)
         self.loop(source, free)
 
     def only_exists(self, free: list[Term], distinct: bool) -> bool:
@@ -340,7 +373,7 @@ class PlanWriter(SourceWriter):
 
         memo = self.fresh("memo")
         if step.kind in ("call", "aggregate", "not"):
-            plan: PredicatePlan = step.data[0]
+            plan: PredicatePlan = self.counting.get(id(step), step.data[0])
             inputs = self.break_inputs(step)
             memo_id: Any = plan.id if step.kind != "aggregate" else ("aggregate", plan.id)
             ask = [f"found = {self.const(plan)}.run(list(D.values()), M, check)"]
@@ -364,7 +397,7 @@ class PlanWriter(SourceWriter):
         self.emit(1, "if D:")
         self.guarded(2, ask, step)
         self.emit(2, f"for dk, a in zip(D, found): {memo}[dk] = a")
-        step.data = (*step.data, memo, inputs)
+        self.batches[id(step)] = (memo, inputs)
 
     def key(self, tupled: str, inputs: list[Term]) -> str:
         """The memo key of a row's inputs (the tuple ``tupled``): :func:`exact_key`, but
@@ -389,17 +422,22 @@ class PlanWriter(SourceWriter):
 
     def step_call(self, step: Step) -> None:
         plan, args = step.data[0], step.data[1]
-        memo, inputs = step.data[-2], step.data[-1]
+        memo, inputs = self.batches[id(step)]
         self.comment(step)
         free = [a for a, given in zip(args, plan.pattern, strict=True) if not given]
         answers = f"{memo}[{self.memo_key(inputs)}]"
+        if id(step) in self.counting:  # the callee counted its answers
+            self.emit(self.indent, f"OUT[i] += {answers}")
+            self.passed, self.extended = None, True
+            return
         if self.only_exists(free, False):
             self.emit(self.indent, f"if not {answers}: continue")
             return
         self.loop(answers, free)
 
     def step_batch(self, step: Step) -> None:
-        relation, args, _, chosen, _, memo, inputs = step.data
+        relation, args, _, chosen, _ = step.data
+        memo, inputs = self.batches[id(step)]
         self.comment(step)
         answers = f"{memo}[{self.memo_key(inputs)}]"
         free = [a for i, a in enumerate(args) if not chosen[i]]
@@ -409,12 +447,12 @@ class PlanWriter(SourceWriter):
         self.loop(answers, free)
 
     def step_not(self, step: Step) -> None:
-        memo, inputs = step.data[-2], step.data[-1]
+        memo, inputs = self.batches[id(step)]
         self.comment(step)
         self.emit(self.indent, f"if {memo}[{self.memo_key(inputs)}]: continue")
 
     def step_aggregate(self, step: Step) -> None:
-        memo, inputs = step.data[-2], step.data[-1]
+        memo, inputs = self.batches[id(step)]
         result = step.data[5]
         self.comment(step)
         value = self.fresh("g")
@@ -528,13 +566,26 @@ class PlanWriter(SourceWriter):
         self.emit(indent, "except PrologError as error:")
         self.emit(indent + 1, f"raise RuleError(error.kind, error.message, {self.const(step.loc)})")
 
-    def loop(self, source: str, targets: list[Term], step: Step | None = None) -> None:
+    def loop(
+        self, source: str, targets: list[Term], step: Step | None = None, count: str = ""
+    ) -> None:
         """``for`` over answers (tuples of the targets' values), binding new variables and
-        checking the others."""
-        if self.passed is not None and step is None and self.passes(targets):
-            self.emit(self.indent, f"OUT[i].extend({source})")
+        checking the others; with ``count`` (an expression of their number), over as many
+        turns as there are answers, none made."""
+        if (
+            self.passed is not None
+            and step is None
+            and (not count or self.plan.counted)
+            and self.passes(targets)
+        ):
+            if self.plan.counted:
+                self.emit(self.indent, f"OUT[i] += {count or f'len({source})'}")
+            else:
+                self.emit(self.indent, f"OUT[i].extend({source})")
             self.passed, self.extended = None, True
             return
+        if count:
+            source = f"range({count})"
         parts = [self.fresh("a") for _ in targets]
         target = f"({''.join(f'{p}, ' for p in parts)})"
         if self.unread(targets):  # the answers only counted
@@ -671,6 +722,22 @@ class OpenLoop:
         self.raises = False
 
 
+def counted_call(plan: PredicatePlan, clause: ClausePlan) -> PredicatePlan | None:
+    """In a count, the callee of a clause's last goal when it is a call whose free arguments
+    are distinct variables (nothing reads them): that callee may count its own answers
+    (``aggregate_all(count, within(Ep, _), N)``, the recursion of ``within/2`` counted level
+    by level), none kept. None for anything else."""
+    last = clause.steps[-1] if clause.steps else None
+    if not plan.counted or last is None or last.kind != "call":
+        return None
+    callee: PredicatePlan = last.data[0]
+    if callee.choice is not None or callee.first_only or callee.distinct:
+        return None
+    free = [a for a, given in zip(last.data[1], callee.pattern, strict=True) if not given]
+    fresh = {a for a in free if type(a) is Var}
+    return callee if len(fresh) == len(free) else None
+
+
 def read_after(steps: list[Step], outputs: list[Term]) -> list[set[Var]]:
     """For each step (and after the last), the variables the steps from it on or the
     outputs read."""
@@ -728,13 +795,14 @@ def aggregate_finisher(step: Step) -> Any:
     """``finish(key, answers)``: the aggregate's value for one key (None: it fails)."""
     from vrdemo.logic.setwise import variables
 
-    _, inputs, outputs, collected, finish, _ = step.data[:6]
+    plan, inputs, outputs, collected, finish, _ = step.data[:6]
+    if plan.counted:  # count: the plan counted each key's answers
+        return lambda key, answers: answers
     if type(collected) is Var and collected in outputs:  # sum(W), bag(X): one column
         column = outputs.index(collected)
         return lambda key, answers: finish([answer[column] for answer in answers])
-    if not variables(collected):  # count
+    if not variables(collected):  # sum(1), bag(a)
         return lambda key, answers: finish([collected] * len(answers))
-
     build = template_builder(collected, inputs, outputs)
 
     def finish_key(key: tuple[Term, ...], answers: list[tuple[Term, ...]]) -> Term | None:
