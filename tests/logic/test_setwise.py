@@ -368,6 +368,10 @@ GOALS = [
     # a count of one look-up, by the relation (facts may repeat); not where a variable repeats
     "aggregate_all(count, e(_, Y), C)",
     "aggregate_all(count, e(V, V), C)",
+    # once/1 and ignore/1: (G -> true), (G -> true ; true)
+    "once(e(Y, V)), n(V, _)",
+    "once(( e(Y, V), n(V, K) )), K > 0",
+    "ignore(e(Y, X))",
     # a recursion's answers counted level by level, none kept
     "aggregate_all(count, above(X, _), C)",
     "aggregate_all(count, (e(Y, V), above(V, _)), C)",
@@ -464,6 +468,12 @@ RDF_GOALS = [
     "aggregate_all(count, rdf_has(Z, x:q, _), C)",
     "aggregate_all(count, rdf_has(V, x:p, V), C)",
     "aggregate_all(count, rdf_has(_, x:w, 2), C)",
+    # tests and turns by the store's counts (the answers nothing reads: none made)
+    "\\+ rdf_has(Y, x:q, _)",
+    "rdf_has(Z, x:w, _)",
+    "aggregate_all(sum(M), (rdf_has(Y, x:p, V), rdf_has(V, x:q, _), rdf_has(V, x:w, M)), S)",
+    "\\+ ( rdf_has(Y, x:p, V), rdf_has(_, x:q, V) )",
+    "once(rdf_has(Z, x:q, V)), rdf_has(V, x:w, _)",
 ]
 
 

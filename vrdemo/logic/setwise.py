@@ -760,6 +760,11 @@ class Planner:
             return self.negation(bare, inner[1], loc, bound)
         if key == (";", 2) or key == ("->", 2):
             return self.construct(bare, loc, bound, ordered, later)
+        if key in (("once", 1), ("ignore", 1)):  # (G -> true), (G -> true ; true)
+            construct = ("->", args[0], "true")
+            if name == "ignore":
+                construct = (";", construct, "true")
+            return self.construct(construct, loc, bound, ordered, later)
         if key == ("findall", 3):
             return self.collect(bare, loc, bound, args[0], args[1], args[2], None)
         if key in (("setof", 3), ("bagof", 3)):
@@ -1008,6 +1013,8 @@ class Planner:
                 found.update(variables(args[0]))
             elif key in ((";", 2), ("->", 2)):
                 found |= self.construct_binds(bare)
+            elif key == ("ignore", 1):
+                found |= self.construct_binds((";", ("->", args[0], "true"), "true"))
             else:
                 found.update(variables(bare))
         return found
