@@ -328,8 +328,18 @@ def atom_concat(goal: Any, trail: list[Var]) -> Iterator[bool]:
         if unify(goal[3], whole, trail):
             yield True
         return
-    whole = text_of(goal[3], "atom_concat/3")  # split it, every way
-    for i in range(len(whole) + 1):
+    whole = text_of(goal[3], "atom_concat/3")
+    if type(left) is not Var:  # the rest after a given prefix: one answer or none
+        prefix = text_of(left, "atom_concat/3")
+        if whole.startswith(prefix) and unify(right, whole[len(prefix) :], trail):
+            yield True
+        return
+    if type(right) is not Var:
+        suffix = text_of(right, "atom_concat/3")
+        if whole.endswith(suffix) and unify(left, whole[: len(whole) - len(suffix)], trail):
+            yield True
+        return
+    for i in range(len(whole) + 1):  # split it, every way
         mark = len(trail)
         if unify(left, whole[:i], trail) and unify(right, whole[i:], trail):
             yield True
