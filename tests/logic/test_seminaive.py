@@ -4,6 +4,7 @@ answers as the engine's top-down tabling and SWI-Prolog do (as sets)."""
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -364,3 +365,104 @@ def test_generated_programs_answer_as_top_down(case: tuple[str, list[str]]) -> N
 @given(datalog_programs())
 def test_generated_programs_answer_as_swi(swi: SwiPeer, case: tuple[str, list[str]]) -> None:
     assert_same_sets(swi, *case)
+
+
+# -- relations of the engine's boundary (rdf_has/3, a registered Relation) ------------------
+GRAPH = """@prefix x: <http://x.org/#> .
+x:ep1 x:part x:a, x:b . x:a x:part x:c . x:c x:part x:d . x:b x:size 1.0 .
+x:ep2 x:part x:e . x:e x:part x:f . x:f x:size 1 . x:d x:part x:a .
+"""
+OVER_RDF = """:- prefix(x, 'http://x.org/#').
+:- table within/2.
+within(A, B) :- rdf_has(A, x:part, B).
+within(A, C) :- rdf_has(A, x:part, B), within(B, C).
+:- table sized/2.
+sized(A, S) :- within(A, B), rdf_has(B, x:size, S).
+:- table linked/2.
+linked(A, B) :- rdf_has(A, P, B), P \\== x:size.
+"""
+
+
+@pytest.fixture
+def over_rdf(tmp_path: Path) -> tuple[Program, Program]:
+    """A knowledge base's program with OVER_RDF, and one of the same rules run top-down."""
+    from vrdemo.kb import KnowledgeBase
+
+    path = tmp_path / "graph.ttl"
+    path.write_text(GRAPH)
+    kbs = []
+    for rules in (OVER_RDF, top_down(OVER_RDF)):
+        kb = KnowledgeBase()
+        kb.load_experiments(path)
+        kb.program.consult_text(rules, "over_rdf.dl")
+        kbs.append(kb.program)
+    return kbs[0], kbs[1]
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "within(x:ep1, B)",  # a cycle in the data: a -> c -> d -> a
+        "within(A, B)",
+        "within(A, x:a)",
+        "sized(A, S)",  # 1.0 and 1 stay apart
+        "sized(x:ep2, S), S == 1",
+        "linked(A, B)",  # the predicate unbound: every triple read
+        "rdf_has(E, x:part, _), aggregate_all(count, within(E, _), N)",  # many keys at once
+    ],
+)
+def test_a_tabled_predicate_over_rdf_has_is_set_at_a_time(
+    over_rdf: tuple[Program, Program], query: str
+) -> None:
+    program, reference = over_rdf
+    assert answer_set(program, query) == answer_set(reference, query)
+    assert takes(program, "within", 2, (True, False))
+    assert takes(program, "linked", 2, (False, False))
+    assert not takes(reference, "within", 2, (True, False))
+
+
+def test_a_registered_relation_is_read_by_the_fixpoint_and_one_that_may_raise_is_not() -> None:
+    from vrdemo.logic.relation import Relation
+
+    class Parts(Relation):
+        arity = 2
+
+        def lookup(self, pattern: tuple[bool, ...], key: tuple[object, ...]) -> list[tuple]:
+            out = []
+            for pair in [(1, 2), (2, 3), (3, 1), (3, 4)]:
+                given = tuple(v for v, g in zip(pair, pattern, strict=True) if g)
+                if given == key:
+                    out.append(tuple(v for v, g in zip(pair, pattern, strict=True) if not g))
+            return out
+
+    rules = (
+        ":- table reach/2.\nreach(X, Y) :- part(X, Y).\nreach(X, Y) :- part(X, Z), reach(Z, Y).\n"
+    )
+    program, reference = Program(), Program()
+    program.register("part", Parts())
+    program.consult_text(rules)
+    reference.register("part", Parts())
+    reference.consult_text(top_down(rules))
+    assert takes(program, "reach", 2, (True, False))
+    for query in ("reach(1, Y)", "reach(X, Y)", "reach(X, 4)"):
+        assert answer_set(program, query) == answer_set(reference, query), query
+    raising = Parts()
+    raising.may_raise = True
+    program = Program()
+    program.register("part", raising)
+    program.consult_text(rules)
+    assert not takes(program, "reach", 2, (True, False))
+    assert len(program.ask("reach(1, Y)")) == 4
+
+
+def test_tables_over_rdf_are_renewed_when_more_triples_are_loaded(tmp_path: Path) -> None:
+    from vrdemo.kb import KnowledgeBase
+
+    (tmp_path / "one.ttl").write_text(GRAPH)
+    (tmp_path / "two.ttl").write_text("@prefix x: <http://x.org/#> .\nx:f x:part x:g .\n")
+    kb = KnowledgeBase()
+    kb.load_experiments(tmp_path / "one.ttl")
+    kb.program.consult_text(OVER_RDF, "over_rdf.dl")
+    assert len(kb.ask("within(x:ep2, B)")) == 2
+    kb.load_experiments(tmp_path / "two.ttl")
+    assert len(kb.ask("within(x:ep2, B)")) == 3

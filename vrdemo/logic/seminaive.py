@@ -7,8 +7,11 @@ program*: every clause of every one of them is
 * a fact with a ground head, or
 * a rule whose body is a conjunction of goals, each one of
 
-  - a call to a tabled predicate (itself Datalog, by the same test), or to a predicate made
-    only of ground facts, with arguments that are variables or ground terms;
+  - a call to a tabled predicate (itself Datalog, by the same test), to a predicate made
+    only of ground facts, or to a relation of the engine's boundary that only reads and
+    never raises (``rdf_has/3``, ``rdfs_individual_of/2``, a registered Relation; not a
+    computed predicate) answering the pattern of the constants the goal writes, with
+    arguments that are variables or ground terms;
   - a comparison ``<  >  =<  >=  =:=  =\\=  ==  \\==  @<  @>  @=<  @>=  =  \\=`` or ``is``,
     whose variables are all bound when it runs — except that ``V is Expr``, ``V = T`` and
     ``T = V`` may bind a new variable ``V`` (``T`` a bound variable or a ground term);
@@ -53,20 +56,28 @@ call with other bound values adds them to the magic relation and resumes the fix
 there. Answers come out in the order they were derived, roughly breadth first (``path(0, Y)``
 over a chain: 1, 2, 3, …), not in Prolog's clause order. Facts (the predicates made only of
 ground facts) are indexed once per predicate and kept until their clauses change, as the
-clause database keeps its first-argument index.
+clause database keeps its first-argument index. A relation's goal is a :class:`Lookup`: the
+joins ask the relation for each key of its bound columns as they meet it (kept for the
+state's life), and read all its answers only when a join scans it.
+
+A join's goals after its delta atom are taken bound-first (:meth:`FixpointWriter.bound_first`)
+rather than as written, and a state's demand for many keys (the set-at-a-time evaluator's
+batch) is seeded at once and answered by one run of the fixpoint.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from itertools import islice
 from operator import itemgetter
 from typing import Any
 
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.codegen import SourceWriter
-from vrdemo.logic.database import TABLED, Predicate
+from vrdemo.logic.database import RELATION, TABLED, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
+from vrdemo.logic.relation import Pattern, weaker
 from vrdemo.logic.terms import IRI, Term, Var, is_ground
 from vrdemo.logic.variants import TAGGED, DeepKey, is_plain, resolve, variant_key
 
@@ -167,6 +178,95 @@ class Relation:
 
 def index_key(row: tuple[Any, ...], columns: tuple[int, ...]) -> Any:
     return row[columns[0]] if len(columns) == 1 else tuple(row[c] for c in columns)
+
+
+@dataclass(frozen=True)
+class Lookup:
+    """A relation of the engine's boundary (``rdf_has/3``, ``rdfs_individual_of/2``, …) as a
+    base relation of a plan: its answers with the constants a goal writes given (``pattern``
+    marks their positions); its columns are the other positions, in order."""
+
+    predicate: Predicate
+    pattern: Pattern
+    constants: tuple[Term, ...]
+
+
+class LookupRows:
+    """The rows of a :class:`Lookup` as keys, fetched from the relation as the joins probe
+    them (one look-up per key, kept), or all of them once a join scans the relation."""
+
+    def __init__(self, lookup: Lookup) -> None:
+        relation = lookup.predicate.relation
+        assert relation is not None
+        self.relation = relation
+        self.lookup = lookup
+        self.free = [i for i, given in enumerate(lookup.pattern) if not given]
+        self.all: Relation | None = None
+        self.probes: dict[tuple[int, ...], Callable[[Any], list[tuple[Any, ...]]]] = {}
+
+    def whole(self) -> Relation:
+        if self.all is None:
+            self.all = Relation(len(self.free))
+            for answer in self.relation.lookup(self.lookup.pattern, self.lookup.constants):
+                self.all.add(tuple([key_of(v) for v in answer]))
+        return self.all
+
+    @property
+    def rows(self) -> list[tuple[Any, ...]]:
+        return self.whole().rows
+
+    @property
+    def seen(self) -> Any:
+        return self.whole().seen
+
+    def probe(self, columns: tuple[int, ...]) -> Callable[[Any], list[tuple[Any, ...]]]:
+        """The rows whose ``columns`` hold a key (one value, or a tuple of them), each key
+        asked once for the state's life."""
+        found = self.probes.get(columns)
+        if found is None:
+            found = self.probes[columns] = self.prober(columns)
+        return found
+
+    def prober(self, columns: tuple[int, ...]) -> Callable[[Any], list[tuple[Any, ...]]]:
+        pattern = list(self.lookup.pattern)
+        for c in columns:
+            pattern[self.free[c]] = True
+        if not self.relation.supports(tuple(pattern)):
+            index = self.whole().index(columns)
+            return lambda key: index.get(key, EMPTY)
+        positions = [i for i, given in enumerate(pattern) if given]
+        given = dict(zip((self.free[c] for c in columns), range(len(columns)), strict=True))
+        constants = dict(
+            zip(
+                (i for i, g in enumerate(self.lookup.pattern) if g),
+                self.lookup.constants,
+                strict=True,
+            )
+        )
+        lookup, asked = self.relation.lookup, tuple(pattern)
+        # each column of a row: the key's value at this index, or None for the answer's next
+        from_key = [columns.index(c) if c in columns else None for c in range(len(self.free))]
+        found: dict[Any, list[tuple[Any, ...]]] = {}
+
+        def probe(key: Any) -> list[tuple[Any, ...]]:
+            rows = found.get(key)
+            if rows is None:
+                values = (key,) if len(columns) == 1 else key
+                terms = tuple(
+                    term_of(values[given[i]]) if i in given else constants[i] for i in positions
+                )
+                rows = found[key] = []
+                for answer in lookup(asked, terms):
+                    rest = iter(answer)
+                    rows.append(
+                        tuple([key_of(next(rest)) if k is None else values[k] for k in from_key])
+                    )
+            return rows
+
+        return probe
+
+    def index(self, columns: tuple[int, ...]) -> dict[Any, list[tuple[Any, ...]]]:
+        return self.whole().index(columns)
 
 
 # -- the Datalog program of a call ----------------------------------------------------------
@@ -314,9 +414,33 @@ class Analyser:
             keys = tuple(self.argument(a, plan) for a in args)
             known.update(a for a in keys if type(a) is Var)
             return ("atom", self.facts(plan, callee), keys)
+        if callee.kind == RELATION:
+            return self.lookup(plan, callee, args, known)
         if (name, arity) in TESTS:
             return self.test(callee, goal, loc, known, plan)
         raise NotDatalog
+
+    def lookup(
+        self, plan: Plan, callee: Predicate, args: tuple[Term, ...], known: set[Var]
+    ) -> Goal:
+        """A goal of a relation: a :class:`Lookup` of the constants it writes (a relation
+        that may raise, or changes what it answers, stays the top-down engine's)."""
+        relation = callee.relation
+        if relation is None or not relation.pure or relation.may_raise or relation.batched:
+            raise NotDatalog
+        if any(type(a) is tuple and variables(a) for a in args):
+            raise NotDatalog
+        written = tuple(type(a) is not Var for a in args)
+        pattern = weaker(relation, written)
+        if pattern is None:
+            raise NotDatalog
+        constants = tuple(a for a, given in zip(args, pattern, strict=True) if given)
+        keys = tuple(
+            self.argument(a, plan) for a, given in zip(args, pattern, strict=True) if not given
+        )
+        known.update(a for a in keys if type(a) is Var)
+        plan.may_tag = True  # its values may be floats or strings
+        return ("atom", plan.relation(Lookup(callee, pattern, constants)), keys)
 
     def test(
         self, callee: Predicate, goal: Term, loc: Location | None, known: set[Var], plan: Plan
@@ -397,9 +521,14 @@ class FixpointWriter(SourceWriter):
         self.names: dict[Var, str] = {}
         self.joins = 0
         self.progress = "0"  # the sum of the join cursors, as code
+        self.probes: dict[tuple[int, tuple[int, ...]], str] = {}  # a Lookup's, by columns
+        self.scanned: set[int] = set()  # the Lookups whose rows are read whole
 
     def derived(self, relation: int) -> bool:
         return type(self.plan.relations[relation]) is tuple  # answers or magic, not facts
+
+    def looked_up(self, relation: int) -> bool:
+        return type(self.plan.relations[relation]) is Lookup
 
     def write(self) -> str:
         plan = self.plan
@@ -421,18 +550,23 @@ class FixpointWriter(SourceWriter):
         initial, body = body, []
         self.lines = body
         for j, (rule, delta) in enumerate(joins):
-            # The join reads its relation from its cursor on, rows derived meanwhile too (a
-            # list iterator sees appended items).
+            # The join reads its relation from its cursor on, rows derived meanwhile too.
             relation, args = rule.goals[delta][1:]
             self.names = {}
             target, checks = self.unpack(args, ())
-            source = f"enumerate(islice(rows{relation}, c{j}, None), c{j} + 1)"
-            self.emit(2, f"for c{j}, {target} in {source}:")
+            # By index, not islice(rows, c): islice steps over the c rows before, and a
+            # fixpoint resumed once per call (a key at a time) would read them all again.
+            self.emit(2, f"while c{j} < len(rows{relation}):")
+            self.emit(3, f"{target} = rows{relation}[c{j}]")
+            self.emit(3, f"c{j} += 1")
             self.emit(3, f"if not c{j} & 4095: check(n + {progress} - start)")
             self.join(rule, delta, checks, 3)
         prelude = ["def fixpoint(R, C, check, first):"]
         for r in range(len(plan.relations)):
-            prelude.append(f"    rows{r} = R[{r}].rows; seen{r} = R[{r}].seen")
+            if not self.looked_up(r) or r in self.scanned:  # a Lookup's rows: only if read
+                prelude.append(f"    rows{r} = R[{r}].rows; seen{r} = R[{r}].seen")
+        for (r, columns), name in self.probes.items():
+            prelude.append(f"    {name} = R[{r}].probe({columns!r})")
         for r in sorted(set(rule.head for rule in plan.rules)):
             prelude.append(f"    push{r} = rows{r}.append")
         for (r, columns), name in self.indexes.items():
@@ -470,6 +604,7 @@ class FixpointWriter(SourceWriter):
         goals = list(rule.goals)
         if delta is not None:
             del goals[delta]
+            goals = self.bound_first(goals)
         if checks:
             self.emit(indent, f"if {' or '.join(checks)}: continue")
         loops = []  # where each nested loop's body starts
@@ -487,6 +622,33 @@ class FixpointWriter(SourceWriter):
                 "    " * depth + "n += 1",
                 "    " * depth + f"if not n & 4095: check(n + {self.progress} - start)",
             ]
+
+    def bound_first(self, goals: list[Goal]) -> list[Goal]:
+        """The goals of a join after its delta atom, each next one the first (as written)
+        with the most of its columns bound by then, a test with all its variables bound, or
+        else the first left: a rule ``p(A, C) :- magic(A), e(A, B), p(B, C)`` joined on a new
+        ``p(B, C)`` looks ``e(A, B)`` up by ``B`` and tests ``magic(A)``, instead of reading
+        every demanded ``A`` for each new row (the written order is valid too, since every
+        goal but the delta keeps its place relative to the others it depends on)."""
+        bound = set(self.names)
+        ordered: list[Goal] = []
+        while goals:
+            best, most = 0, -1
+            for k, goal in enumerate(goals):
+                if goal[0] == "atom":
+                    args = goal[2]
+                    count = sum(type(a) is not Var or a in bound for a in args)
+                    score = 2 * len(args) + 1 if count == len(args) else 2 * count
+                else:
+                    score = 2 * 99 if variables(goal[2]) <= bound else -1
+                if score > most and (score > 0 or k == 0):
+                    best, most = k, score
+            goal = goals.pop(best)
+            ordered.append(goal)
+            bound.update(
+                variables(goal[2]) if goal[0] == "test" else (a for a in goal[2] if type(a) is Var)
+            )
+        return ordered
 
     def unpack(self, args: tuple[Any, ...], matched: tuple[int, ...]) -> tuple[str, list[str]]:
         """The loop target naming a row's columns that bind new variables, and the tests
@@ -508,6 +670,22 @@ class FixpointWriter(SourceWriter):
 
     def atom(self, relation: int, args: tuple[Any, ...], indent: int) -> int:
         matched = tuple(i for i, a in enumerate(args) if type(a) is not Var or a in self.names)
+        if self.looked_up(relation):
+            if not matched:
+                self.scanned.add(relation)
+            else:  # the relation asked for the bound columns' key
+                fresh = f"pb{relation}_{len(self.probes)}"
+                name = self.probes.setdefault((relation, matched), fresh)
+                keys = [self.arg(args[i]) for i in matched]
+                key = keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
+                if len(matched) == len(args):
+                    self.emit(indent, f"if not {name}({key}): continue")
+                    return indent
+                target, checks = self.unpack(args, matched)
+                self.emit(indent, f"for {target} in {name}({key}):")
+                if checks:
+                    self.emit(indent + 1, f"if {' or '.join(checks)}: continue")
+                return indent + 1
         if len(matched) == len(args):
             first, rest = self.seen_parts([self.arg(a) for a in args])
             known = f"seen{relation}" if first is None else f"seen{relation}.get({first}, EMPTY)"
@@ -627,12 +805,18 @@ class State:
 
     __slots__ = ("cursors", "plan", "relations", "started", "tagged")
 
-    def __init__(self, plan: Plan, relations: list[Relation]) -> None:
+    def __init__(self, plan: Plan, relations: list[Relation | LookupRows]) -> None:
         self.plan = plan
         self.relations = relations
         self.cursors = [0] * plan.joins
         self.started = False  # whether the rules that read no derived relation have run
         self.tagged = plan.may_tag  # whether a tagged key can be in its rows (or a seed's)
+
+    def derived(self, number: int) -> Relation:
+        """A relation the plan derives (its answers or a magic relation)."""
+        relation = self.relations[number]
+        assert isinstance(relation, Relation)
+        return relation
 
 
 Adornment = tuple[bool, ...]
@@ -664,6 +848,43 @@ class SetTables:
         except NotDatalog:
             return None
         adornment = tuple(bound for bound, _ in given)
+        seed = tuple(k for bound, k in given if bound)
+        found = self.derive(predicate, adornment, [seed], check)
+        if found is None:
+            return None
+        (rows,), work, tagged = found
+        return project(rows, args, tagged), work
+
+    def answers_of_keys(
+        self, predicate: Predicate, adornment: Adornment, keys: list[tuple[Term, ...]], check: Check
+    ) -> tuple[list[list[tuple[Term, ...]]], int] | None:
+        """For each key (the ground values of the bound arguments), the values of the free
+        arguments of its answers, all keys asked at once (one fixpoint, not one a key); None
+        when the predicate is not for this evaluator."""
+        seeds = [tuple([key_of(v) for v in key]) for key in keys]
+        found = self.derive(predicate, adornment, seeds, check)
+        if found is None:
+            return None
+        per_key, work, tagged = found
+        free = tuple(i for i, bound in enumerate(adornment) if not bound)
+        pick = itemgetter(*free) if len(free) > 1 else None
+        out = []
+        for rows in per_key:
+            if tagged:
+                rows = [tuple([term_of(v) for v in r]) for r in rows]
+            if pick is not None:
+                out.append([pick(r) for r in rows])
+            elif free:
+                out.append([(r[free[0]],) for r in rows])
+            else:
+                out.append([() for _ in rows])
+        return out, work
+
+    def derive(
+        self, predicate: Predicate, adornment: Adornment, seeds: list[tuple[Any, ...]], check: Check
+    ) -> tuple[list[list[tuple[Any, ...]]], int, bool] | None:
+        """Each seed's answer rows (keys), after one run of the fixpoint with every seed
+        demanded; the work; whether rows may hold tagged keys."""
         plan = self.plan(predicate, adornment)
         if plan is None:
             return None
@@ -671,24 +892,24 @@ class SetTables:
         state = self.states.get(key)
         if state is None or state.plan is not plan:
             state = self.states[key] = self.start(plan)
-        seed = tuple(k for bound, k in given if bound)
-        if any(is_tagged(k) for k in seed):
-            state.tagged = True  # the call's own values can flow into answers
-        if seed:
-            state.relations[plan.numbers["magic", predicate, adornment]].add(seed)
+        if any(adornment):
+            magic = state.derived(plan.numbers["magic", predicate, adornment])
+            for seed in seeds:
+                if any(is_tagged(k) for k in seed):
+                    state.tagged = True  # the call's own values can flow into answers
+                magic.add(seed)
         try:
             work = plan.fixpoint(state.relations, state.cursors, check, not state.started)
         except BaseException:  # out of budget, or an error: the state is half done
             del self.states[key]
             raise
         state.started = True
-        relation = state.relations[plan.numbers["answers", predicate, adornment]]
-        if seed:
-            columns = tuple(i for i, bound in enumerate(adornment) if bound)
-            rows = relation.indexes[columns].get(seed[0] if len(seed) == 1 else seed, [])
-        else:
-            rows = relation.rows
-        return project(rows, args, state.tagged), work
+        relation = state.derived(plan.numbers["answers", predicate, adornment])
+        if not any(adornment):
+            return [relation.rows for _ in seeds], work, state.tagged
+        index = relation.indexes[tuple(i for i, bound in enumerate(adornment) if bound)]
+        rows = [index.get(seed[0] if len(seed) == 1 else seed, []) for seed in seeds]
+        return rows, work, state.tagged
 
     def plan(self, predicate: Predicate, adornment: Adornment) -> Plan | None:
         """The compiled plan, or None when the program is not Datalog (either is remembered
@@ -711,7 +932,11 @@ class SetTables:
 
     def start(self, plan: Plan) -> State:
         relations = [
-            self.fact_relation(key) if isinstance(key, Predicate) else Relation(arity(key))
+            self.fact_relation(key)
+            if isinstance(key, Predicate)
+            else LookupRows(key)
+            if isinstance(key, Lookup)
+            else Relation(arity(key))
             for key in plan.relations
         ]
         for r, columns in plan.indexes:

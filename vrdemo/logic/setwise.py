@@ -1320,19 +1320,15 @@ class TabledRelation(Relation):
     def checked(
         self, pattern: Pattern, keys: list[tuple[Term, ...]], memo: dict[Any, Any], check: Check
     ) -> list[list[tuple[Term, ...]]]:
-        """The answers of each key, the work counted against the query's budget."""
-        out = []
-        for key in keys:
-            values = iter(key)
-            goal = (self.name, *[next(values) if bound else Var() for bound in pattern])
-            found = self.sets.answers(
-                self.predicate, goal, partial(offset_check, check, memo["work"])
-            )
-            if found is None:  # cannot happen: the plan checked it is Datalog
-                raise PrologError("system error", f"{self.predicate.indicator} is not Datalog")
-            memo["work"] += found[1]
-            out.append(found[0])
-        return out
+        """The answers of each key (all asked in one fixpoint), the work counted against the
+        query's budget."""
+        found = self.sets.answers_of_keys(
+            self.predicate, pattern, keys, partial(offset_check, check, memo["work"])
+        )
+        if found is None:  # cannot happen: the plan checked it is Datalog
+            raise PrologError("system error", f"{self.predicate.indicator} is not Datalog")
+        memo["work"] += found[1]
+        return found[0]
 
 
 def offset_check(check: Check, done: int, work: int) -> None:
