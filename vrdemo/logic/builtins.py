@@ -325,7 +325,11 @@ def atom_concat(goal: Any, trail: list[Var]) -> Iterator[bool]:
     left, right = deref(goal[1]), deref(goal[2])
     if type(left) is not Var and type(right) is not Var:
         whole = text_of(left, "atom_concat/3") + text_of(right, "atom_concat/3")
-        if unify(goal[3], whole, trail):
+        given = deref(goal[3])
+        if type(given) is Var:
+            if unify(given, whole, trail):
+                yield True
+        elif text_of(given, "atom_concat/3") == whole:  # text against text, as SWI-Prolog
             yield True
         return
     whole = text_of(goal[3], "atom_concat/3")
