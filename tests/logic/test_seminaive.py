@@ -123,7 +123,7 @@ def test_datalog_programs_take_it_and_answer_as_top_down(name: str) -> None:
         pytest.param("p(X) :- ( q(X) ; r(X) ).", id="disjunction"),
         pytest.param("p(X) :- q(X), ( X == 1 -> true ; r(X) ).", id="if-then-else"),
         pytest.param("p(X) :- member(X, [1, 2]).", id="library predicate"),
-        pytest.param("p(X) :- s(X).\ns(X) :- q(X).", id="rule-defined predicate"),
+        pytest.param("p(X) :- s(X).\ns(X) :- q(X), \\+ r(X).", id="calls an untabled non-Datalog"),
         pytest.param("p(X) :- q(X), atom(X).", id="other built-in"),
         pytest.param("p(X) :- q(X), findall(Y, r(Y), X).", id="findall"),
         pytest.param("p(X) :- X > 1, q(X).", id="test before its variable is bound"),
@@ -466,3 +466,33 @@ def test_tables_over_rdf_are_renewed_when_more_triples_are_loaded(tmp_path: Path
     assert len(kb.ask("within(x:ep2, B)")) == 2
     kb.load_experiments(tmp_path / "two.ttl")
     assert len(kb.ask("within(x:ep2, B)")) == 3
+
+
+HELPED = """
+:- table later/2.
+later(A, B) :- next(A, B).
+later(A, C) :- next(A, B), later(B, C).
+next(A, B) :- span(A, _, E), span(B, S, _), E < S.
+next(A, B) :- span(A, S, _), span(B, S2, _), S =:= S2, A @< B.
+span(a, 0, 1). span(b, 2, 3.0). span(c, 3.0, 4). span(d, 2.0, 5). span(e, 6, 7).
+"""
+
+
+@pytest.mark.parametrize("query", ["later(a, X)", "later(X, Y)", "later(X, e)", "later(b, c)"])
+def test_an_untabled_helper_of_rules_is_derived_with_its_caller(query: str) -> None:
+    program = Program.from_text(HELPED)
+    assert takes(program, "later", 2, (True, False))
+    reference = Program.from_text(top_down(HELPED))
+    assert answer_set(program, query) == answer_set(reference, query)
+
+
+def test_a_comparison_of_non_numbers_raises_the_built_ins_error() -> None:
+    text = HELPED.replace("span(e, 6, 7).", "span(e, six, 7).")
+    assert takes(Program.from_text(text), "later", 2, (True, False))
+    errors = []
+    for program in (Program.from_text(text), Program.from_text(top_down(text))):
+        with pytest.raises(RuleError) as info:
+            program.ask("later(a, X)")
+        errors.append((info.value.kind, info.value.message))
+    assert errors[0] == errors[1]
+    assert errors[0][0] == "type error"

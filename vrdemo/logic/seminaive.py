@@ -7,7 +7,8 @@ program*: every clause of every one of them is
 * a fact with a ground head, or
 * a rule whose body is a conjunction of goals, each one of
 
-  - a call to a tabled predicate (itself Datalog, by the same test), to a predicate made
+  - a call to a tabled predicate (itself Datalog, by the same test) or to an untabled one
+    of rules (the same test: its answers are derived as a tabled predicate's), to a predicate made
     only of ground facts, or to a relation of the engine's boundary that only reads and
     never raises (``rdf_has/3``, ``rdfs_individual_of/2``, a registered Relation; not a
     computed predicate) answering the pattern of the constants the goal writes, with
@@ -75,7 +76,7 @@ from typing import Any
 
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.codegen import SourceWriter
-from vrdemo.logic.database import RELATION, TABLED, Predicate
+from vrdemo.logic.database import RELATION, TABLED, USER, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.relation import Pattern, weaker
 from vrdemo.logic.terms import IRI, Term, Var, is_ground
@@ -399,7 +400,9 @@ class Analyser:
             raise NotDatalog
         self.used[callee] = None  # whatever it is now, the plan is remade when it changes
         args = goal[1:] if type(goal) is tuple else ()
-        if callee.kind == TABLED:
+        if callee.kind == TABLED or (callee.kind == USER and not is_fact_predicate(callee)):
+            # An untabled predicate of rules is derived as a tabled one: the caller's table
+            # holds a set, which its answers' duplicates and order cannot change.
             keys = tuple(self.argument(a, plan) for a in args)
             bound = tuple(type(a) is not Var or a in known for a in keys)
             if any(bound):  # what this call asks for, as Prolog would call it here
@@ -721,6 +724,14 @@ class FixpointWriter(SourceWriter):
             self.names[left] = self.arg(right if type(right) is Var else key_of(right))
         elif name == "=" and type(right) is Var and right not in self.names:
             self.names[right] = self.arg(left if type(left) is Var else key_of(left))
+        elif name in COMPARED and all(type(a) in (Var, int, float) for a in (left, right)):
+            # numbers compared in place; anything else (an error to raise) by the built-in
+            a, b = self.fresh("a"), self.fresh("a")
+            code.append(f"{a} = {self.term(left)}; {b} = {self.term(right)}")
+            code.append(f"if {a}.__class__ in NUMBERS and {b}.__class__ in NUMBERS:")
+            code.append(f"    if not {a} {COMPARED[name]} {b}: continue")
+            code.append(f"elif not {self.const(predicate.function)}(({name!r}, {a}, {b}), TRAIL):")
+            code.append("    continue")
         else:
             code.append(f"if not {self.const(predicate.function)}({self.term(goal)}, TRAIL):")
             code.append("    continue")
@@ -773,6 +784,11 @@ class FixpointWriter(SourceWriter):
             self.emit(indent + 1, "else: b.append(h)")
 
 
+COMPARED = {"<": "<", ">": ">", "=<": "<=", ">=": ">=", "=:=": "==", "=\\=": "!="}
+"""The arithmetic comparisons written in place (as Python's operators) when both sides are
+numbers."""
+
+
 def compile_plan(plan: Plan, root_index: tuple[int, tuple[int, ...]] | None) -> None:
     """Generate and compile ``plan.fixpoint``; ``root_index`` is the call's answer index."""
     indexes: dict[tuple[int, tuple[int, ...]], str] = {}
@@ -783,6 +799,7 @@ def compile_plan(plan: Plan, root_index: tuple[int, tuple[int, ...]] | None) -> 
     source = writer.write()
     namespace: dict[str, Any] = {
         "EMPTY": EMPTY,
+        "NUMBERS": frozenset({int, float}),
         "islice": islice,
         "ONCE": (None,),
         "TRAIL": [],
