@@ -240,3 +240,36 @@ def test_repeated_triples_keep_their_first_statement(wide_ids: bool) -> None:
             first.setdefault(tuple(row), i)
         expected = [triples[i].tolist() for i in sorted(first.values())]
         assert _unique_rows_in_order(triples).tolist() == expected
+
+
+def test_a_look_up_by_subject_or_object_alone_answers_in_load_order(tmp_path: Path) -> None:
+    path = tmp_path / "order.ttl"
+    path.write_text(
+        """\
+@prefix : <http://x.org/#> .
+:e :c :z . :q :k :o . :e :a 2 . :b :k :o . :e :c :a . :m :a :o .
+"""
+    )
+    store = RdfStore.open(path)
+    x = "http://x.org/#"
+    iri = {n: IRI(x + n) for n in "abcekmoqz"}
+    assert list(store.match(iri["e"], None, None)) == [
+        (iri["e"], iri["c"], iri["z"]),
+        (iri["e"], iri["a"], 2),
+        (iri["e"], iri["c"], iri["a"]),
+    ]
+    assert [t[0] for t in store.match(None, None, iri["o"])] == [iri["q"], iri["b"], iri["m"]]
+
+
+def test_an_iri_and_an_atom_of_one_text_are_one_object_key_in_load_order() -> None:
+    from vrdemo.kb.triples import TripleStore
+
+    s1, s2, p, true = (
+        IRI("http://x.org/#s1"),
+        IRI("http://x.org/#s2"),
+        IRI("http://x.org/#p"),
+        IRI("true"),
+    )
+    store = TripleStore.of([s1, p, true, "true", s2], np.array([[0, 1, 2], [4, 1, 3], [0, 1, 3]]))
+    assert [t[0] for t in store.match(None, None, "true")] == [s1, s2, s1]
+    assert list(store.match(s1, None, None)) == [(s1, p, true), (s1, p, "true")]

@@ -82,6 +82,8 @@ class RdfHas(StoreRelation):
             (False, True, True): self.subjects,
             (True, True, True): self.holds,
             (False, True, False): lambda key: self.store.pairs(key[0]),
+            (True, False, False): lambda key: self.store.subject_pairs(key[0]),
+            (False, False, True): lambda key: self.store.object_pairs(key[0]),
         }
         self.subject_rows: dict[Term, Rows] = {}
         self.object_rows: dict[Term, Rows] = {}

@@ -198,6 +198,14 @@ class TripleStore:
             found = self._pair_list(p)
         return found
 
+    def subject_pairs(self, s: Term) -> tuple[tuple[IRI, Term], ...]:
+        """The ``(predicate, object)`` pairs of subject ``s``, in load order (S bound only)."""
+        return self._subjects().get(s, _NO_VALUES) if type(s) in NAME_TYPES else _NO_VALUES
+
+    def object_pairs(self, o: Term) -> tuple[tuple[IRI, IRI], ...]:
+        """The ``(subject, predicate)`` pairs of object ``o``, in load order (O bound only)."""
+        return self._objects().get(object_key(o), _NO_VALUES)
+
     def match(self, s: Term = None, p: Term = None, o: Term = None) -> Iterator[Triple]:
         """Every triple matching the pattern; ``None`` is unbound, anything else must equal."""
         if p is not None:
@@ -215,13 +223,11 @@ class TripleStore:
                 for subject, value in self.pairs(p):
                     yield (subject, p, value)
         elif s is not None:
-            if type(s) not in NAME_TYPES:
-                return
-            for predicate, value in self._subjects().get(s, _NO_VALUES):
+            for predicate, value in self.subject_pairs(s):
                 if o is None or _same(value, o):
                     yield (s, predicate, value)
         elif o is not None:
-            for subject, predicate in self._objects().get(object_key(o), _NO_VALUES):
+            for subject, predicate in self.object_pairs(o):
                 yield (subject, predicate, o)
         else:
             yield from self._decoded_in_load_order()
@@ -391,20 +397,55 @@ class TripleStore:
             yield (terms[s], terms[p], terms[o])
 
     def _subjects(self) -> dict[IRI, tuple[tuple[IRI, Term], ...]]:
+        """Subject → its ``(predicate, object)`` pairs in load order (S bound, P not)."""
         if self._subject_index is None:
-            index: dict[IRI, list[tuple[IRI, Term]]] = {}
-            for subject, predicate, value in self._decoded_in_load_order():
-                index.setdefault(subject, []).append((predicate, value))
-            self._subject_index = {k: tuple(v) for k, v in index.items()}
+            columns = self._columns
+            self._subject_index = self._grouped(columns.s, self._row_predicates(), columns.o)
         return self._subject_index
 
     def _objects(self) -> dict[Any, tuple[tuple[IRI, IRI], ...]]:
+        """object_key(object) → its ``(subject, predicate)`` pairs in load order (O bound)."""
         if self._object_index is None:
-            index: dict[Any, list[tuple[IRI, IRI]]] = {}
-            for subject, predicate, value in self._decoded_in_load_order():
-                index.setdefault(object_key(value), []).append((subject, predicate))
-            self._object_index = {k: tuple(v) for k, v in index.items()}
+            columns = self._columns
+            index = self._grouped(columns.o, columns.s, self._row_predicates(), object_key)
+            self._object_index = index
         return self._object_index
+
+    def _row_predicates(self) -> np.ndarray:
+        columns = self._columns
+        return np.repeat(columns.predicates, np.diff(columns.offsets))
+
+    def _grouped(
+        self, keys: np.ndarray, first: np.ndarray, second: np.ndarray, key_of: Any = None
+    ) -> dict[Any, Any]:
+        """Each term of column ``keys`` → the ``(first, second)`` pairs of its rows, in load
+        order: the rows grouped by one stable sort, the pairs made in C, a Python step per
+        distinct key (not per row: the unbound predicate's index at 50,000 episodes was a
+        loop over 4.4 million rows). ``key_of`` maps a term to its key."""
+        rows = self._columns.load_order
+        order = rows[np.argsort(keys[rows], kind="stable")]
+        grouped = keys[order]
+        if len(grouped) == 0:
+            return {}
+        terms = self._terms
+        pairs = list(zip(decode(terms, first[order]), decode(terms, second[order]), strict=True))
+        starts = np.flatnonzero(np.r_[True, grouped[1:] != grouped[:-1]])
+        bounds = [*starts.tolist(), len(grouped)]
+        heads = decode(terms, grouped[starts])
+        if key_of is not None:
+            heads = tuple(map(key_of, heads))
+        index = {
+            head: tuple(pairs[a:b]) for head, a, b in zip(heads, bounds, bounds[1:], strict=False)
+        }
+        if len(index) < len(heads):  # two terms of one key (an IRI, an atom of its text)
+            merged: dict[Any, list[Any]] = {}
+            for row in rows.tolist():  # row by row, in load order
+                head = terms[keys[row]]
+                merged.setdefault(head if key_of is None else key_of(head), []).append(
+                    (terms[first[row]], terms[second[row]])
+                )
+            index = {head: tuple(found) for head, found in merged.items()}
+        return index
 
 
 def decode(terms: Sequence[Any], ids: np.ndarray) -> tuple[Any, ...]:
