@@ -142,7 +142,9 @@ def swi_text(value: object) -> str:
     if isinstance(value, list):
         return "[" + ",".join(swi_text(v) for v in value) + "]"
     if isinstance(value, Compound) and value.name == "-" and len(value.args) == 2:
-        return f"{swi_text(value.args[0])}-{swi_text(value.args[1])}"
+        right = value.args[1]
+        gap = " " if isinstance(right, int | float) and right < 0 else ""  # a- -1, as SWI
+        return f"{swi_text(value.args[0])}-{gap}{swi_text(right)}"
     if isinstance(value, bool):
         return "true" if value else "false"
     return str(value)
