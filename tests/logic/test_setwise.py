@@ -537,6 +537,17 @@ def test_recursion_over_a_list_is_set_at_a_time_and_a_long_list_the_engines() ->
     assert program.ask("long(N)") == [{"N": 4501500}]
 
 
+def test_three_negations_are_one() -> None:
+    program = Program.from_text(RULES)
+    query = "label(X, _), forall(edge(X, Y), \\+ \\+ label(Y, _))"
+    assert program.ask(query) == top_down(program, query)
+    said = program.explain(query)
+    assert "\\+ \\+ \\+label(Y,_)  [negation of a look-up, in place" in said  # one, not three
+    assert program.ask("label(X, _), \\+ \\+ \\+ edge(X, b)") == top_down(
+        program, "label(X, _), \\+ edge(X, b)"
+    )
+
+
 def test_a_negation_of_one_look_up_is_a_test_in_place() -> None:
     program = Program.from_text(RULES)
     for query in ("no_out(X)", "edge(X, Y), \\+ edge(Y, X)", "label(X, _), \\+ edge(X, b)"):

@@ -883,6 +883,8 @@ class Planner:
         return Step("unify", goal, loc, args, None, 1.0, False)
 
     def negation(self, goal: Term, inner: Term, loc: Location | None, bound: set[Var]) -> Step:
+        while (once := negated(inner)) is not None and (twice := negated(once)) is not None:
+            inner = twice  # \+ \+ \+ G is \+ G (forall(C, \+ \+ A) is \+ (C, \+ \+ \+ A))
         inputs = [v for v in variables(inner) if v in bound]
         plan = self.anonymous_plan("\\+", inputs, [], [[inner]], False, inner)
         plan.first_only = True
@@ -1329,6 +1331,14 @@ class TabledRelation(Relation):
             raise PrologError("system error", f"{self.predicate.indicator} is not Datalog")
         memo["work"] += found[1]
         return found[0]
+
+
+def negated(goal: Term) -> Term | None:
+    r"""G of a goal ``\+ G`` (or ``not(G)``), else None."""
+    bare, _ = unlocated(goal)
+    if type(bare) is tuple and len(bare) == 2 and bare[0] in ("\\+", "not"):
+        return bare[1]
+    return None
 
 
 def offset_check(check: Check, done: int, work: int) -> None:
