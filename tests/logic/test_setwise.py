@@ -537,6 +537,27 @@ def test_recursion_over_a_list_is_set_at_a_time_and_a_long_list_the_engines() ->
     assert program.ask("long(N)") == [{"N": 4501500}]
 
 
+@pytest.mark.parametrize(
+    "query",
+    [
+        "span(A, I), span(B, J), comp_beforeI(I, J)",
+        "span(A, I), span(B, J), overlaps(I, J)",
+        "span(A, I), during([1, 2], I)",
+        "span(A, I), span(B, J), A \\== B, comp_equalI(I, J)",
+        "bad(I), span(b, J), before(I, J)",  # the built-in's type error
+        "long(I), span(b, J), before(J, I)",
+    ],
+)
+def test_an_allen_relation_of_intervals_given_as_lists_is_the_built_ins(query: str) -> None:
+    # a value bound to [Start, End] was looked up as an event (no interval): no answers
+    program = Program.from_text(
+        "span(a, [0, 1]). span(b, [2, 3.0]). span(e, [0.5, 4]). span(f, [0, 1]).\n"
+        "bad([1, x]). long([1, 2, 3]).\n"
+    )
+    assert outcome(lambda: program.ask(query)) == outcome(lambda: top_down(program, query))
+    assert "set-at-a-time" in program.explain(query).splitlines()[0]
+
+
 def test_three_negations_are_one() -> None:
     program = Program.from_text(RULES)
     query = "label(X, _), forall(edge(X, Y), \\+ \\+ label(Y, _))"

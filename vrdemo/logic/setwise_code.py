@@ -29,6 +29,7 @@ nested look-ups; in between, goals are nested loops over look-ups, one row at a 
 from __future__ import annotations
 
 import linecache
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from vrdemo.logic.arith import evaluate
@@ -37,6 +38,7 @@ from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import PrologError, RuleError
 from vrdemo.logic.relation import NOTHING, exact_key
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
+from vrdemo.logic.temporal import interval_of
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term, Var
 
 if TYPE_CHECKING:
@@ -130,8 +132,9 @@ class PlanWriter(SourceWriter):
             # and the intervals resolved in this query (a dict probe, not two calls, a test)
             self.lines.insert(1, f"    IV = {self.const(self.planner.interval)}()")
             self.lines.insert(2, "    IVM = M.setdefault('intervals', {})")
+            self.lines.insert(3, f"    IVL = {self.const(listed_or_resolved)}(IV)")
             if self.table is not None:
-                self.lines.insert(3, f"    IVT = {self.const(self.table)}")
+                self.lines.insert(4, f"    IVT = {self.const(self.table)}")
         self.lines[1:1] = self.prelude
         return "\n".join(self.lines)
 
@@ -507,11 +510,16 @@ class PlanWriter(SourceWriter):
             name = self.intervals.get(event) if type(event) is Var else None
             if name is None:  # fetched once per binding of the event, in the open loops
                 value, name = self.expr(event), self.fresh("iv")
+                # an event's interval from the resolver; a [Start, End] list read as it is
+                # (or its error raised), never a key (a long list could not be hashed)
+                where = repr(f"{step.goal[0]}/2")
+                listed = f"IVL({value}, {where})"
                 if self.table is not None:  # the resolver's table: one probe
                     names = f"{value}.__class__ in NT"
-                    self.emit(self.indent, f"{name} = IVT.get({value}) if {names} else IV({value})")
+                    self.emit(self.indent, f"{name} = IVT.get({value}) if {names} else {listed}")
                 else:
-                    self.emit(self.indent, f"{name} = IVM.get({value}, MISS)")
+                    self.emit(self.indent, f"if {value}.__class__ is tuple: {name} = {listed}")
+                    self.emit(self.indent, f"else: {name} = IVM.get({value}, MISS)")
                     fetch = f"{name} = IVM[{value}] = IV({value})"
                     self.emit(self.indent, f"if {name} is MISS: {fetch}")
                 self.emit(self.indent, f"if {name} is None: continue")
@@ -688,6 +696,14 @@ call per pair. Keyed by the short name and by the comp_…I name."""
 ALLEN_EXPRESSIONS |= {
     long: ALLEN_EXPRESSIONS[short] for short, (long, _) in ALLEN_RELATIONS.items()
 }
+
+
+def listed_or_resolved(
+    resolve: Callable[[Term], tuple[float, float] | None],
+) -> Callable[[Term, str], tuple[float, float] | None]:
+    """The interval of an Allen relation's argument as its built-in reads it: a
+    ``[Start, End]`` list as it is (a type error for another list), an event by ``resolve``."""
+    return lambda term, where: interval_of(term, resolve, where)
 
 
 KEY_DEPTH = 1000
