@@ -478,12 +478,24 @@ span(a, 0, 1). span(b, 2, 3.0). span(c, 3.0, 4). span(d, 2.0, 5). span(e, 6, 7).
 """
 
 
-@pytest.mark.parametrize("query", ["later(a, X)", "later(X, Y)", "later(X, e)", "later(b, c)"])
-def test_an_untabled_helper_of_rules_is_derived_with_its_caller(query: str) -> None:
-    program = Program.from_text(HELPED)
+ALLEN_HELPED = """
+:- table later/2.
+later(A, B) :- next(A, B).
+later(A, C) :- next(A, B), later(B, C).
+next(A, B) :- span(A, I), span(B, J), comp_beforeI(I, J).
+next(A, B) :- span(A, I), span(B, J), A @< B, overlaps(I, J).
+span(a, [0, 1]). span(b, [2, 3.0]). span(c, [2.5, 4]). span(d, [2.0, 5]). span(e, [6, 7]).
+"""
+
+
+@pytest.mark.parametrize("query", ["later(a, X)", "later(X, Y)", "later(X, e)", "later(a, e)"])
+@pytest.mark.parametrize("text", [HELPED, ALLEN_HELPED], ids=["comparisons", "allen"])
+def test_an_untabled_helper_of_rules_is_derived_with_its_caller(text: str, query: str) -> None:
+    program = Program.from_text(text)
     assert takes(program, "later", 2, (True, False))
-    reference = Program.from_text(top_down(HELPED))
+    reference = Program.from_text(top_down(text))
     assert answer_set(program, query) == answer_set(reference, query)
+    assert answer_set(program, query)  # something to compare
 
 
 def test_a_comparison_of_non_numbers_raises_the_built_ins_error() -> None:

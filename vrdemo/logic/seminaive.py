@@ -13,7 +13,8 @@ program*: every clause of every one of them is
     never raises (``rdf_has/3``, ``rdfs_individual_of/2``, a registered Relation; not a
     computed predicate) answering the pattern of the constants the goal writes, with
     arguments that are variables or ground terms;
-  - a comparison ``<  >  =<  >=  =:=  =\\=  ==  \\==  @<  @>  @=<  @>=  =  \\=`` or ``is``,
+  - a comparison ``<  >  =<  >=  =:=  =\\=  ==  \\==  @<  @>  @=<  @>=  =  \\=``, an Allen
+    relation (``comp_beforeI``, ``during``, …) or ``is``,
     whose variables are all bound when it runs — except that ``V is Expr``, ``V = T`` and
     ``T = V`` may bind a new variable ``V`` (``T`` a bound variable or a ground term);
 
@@ -79,6 +80,7 @@ from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.database import RELATION, TABLED, USER, Predicate
 from vrdemo.logic.errors import Location, PrologError, RuleError
 from vrdemo.logic.relation import Pattern, weaker
+from vrdemo.logic.temporal import RELATIONS
 from vrdemo.logic.terms import IRI, Term, Var, is_ground
 from vrdemo.logic.variants import TAGGED, DeepKey, is_plain, resolve, variant_key
 
@@ -87,7 +89,9 @@ TESTS = {
     (name, 2)
     for name in ("<", ">", "=<", ">=", "=:=", "=\\=", "==", "\\==", "@<", "@>", "@=<", "@>=")
 } | {("=", 2), ("\\=", 2), ("is", 2)}
-"""The built-ins a Datalog rule may use (on bound values, or binding one new variable)."""
+TESTS |= {(name, 2) for short, (long, _) in RELATIONS.items() for name in (short, long)}
+"""The built-ins a Datalog rule may use (on bound values, or binding one new variable): the
+comparisons, unification, ``is`` and the Allen relations."""
 
 MAX_GOALS = 12
 """The most goals a rule's body may have here: each is a nested block of the generated
