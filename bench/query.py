@@ -91,6 +91,15 @@ SHAPE_GOALS = {  # name -> (template, goal): each asked as findall(Template, Goa
     "spatula_contacts": ("O-N", "spatula_contacts(O, N)"),
     "big_contact": ("Ep-Ev", "big_contact(Ep, Ev)"),
     "episode_class": ("Ep-K", "episode_class(Ep, K)"),
+    "objects_touched": ("Ep-N", "objects_touched(Ep, N)"),
+    "pour_links": ("Ev-P-O", "pour_links(Ev, P, O)"),
+    "reachable_events": ("Ep-N", "reachable_events(Ep, N)"),
+    "event_chains": ("Ep-N", "event_chains(Ep, N)"),
+    "episode_name": ("Ep-N", "episode_name(Ep, N)"),
+    "first_grasp_once": ("Ep-G", "first_grasp_once(Ep, G)"),
+    "grasp_or_pour": ("Ep-Ev", "grasp_or_pour(Ep, Ev)"),
+    "grasps_touch": ("Ep", "grasps_touch(Ep)"),
+    "grasps_by_type": ("T-N", "grasps_by_type(T, N)"),
 }
 RECOGNISED = {"recognised": ("Ep", "recognised(Ep)")}
 
