@@ -80,3 +80,23 @@ def test_a_cached_open_reads_no_meta_json(tmp_path: Path, monkeypatch: pytest.Mo
     kb = KnowledgeBase()
     kb.load_experiments(root)
     assert kb.store.report is not None and kb.store.report.parsed == 0
+
+
+def test_a_first_open_checks_each_event_graph_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """KnowledgeBase.open compares the stamps from the raw store's meta.json before any
+    graph is parsed; the graphs it then parses are not checked again (a meta.json each)."""
+    import vrdemo.kb.knowledge_base as knowledge_base
+
+    root = sample_dataset(tmp_path / "D")
+    read: list[Path] = []
+    real = knowledge_base.check_version
+    monkeypatch.setattr(
+        knowledge_base,
+        "check_version",
+        lambda path, version: read.append(path) or real(path, version),
+    )
+    kb = KnowledgeBase.open(root)
+    assert kb.store.report is not None and kb.store.report.parsed > 0
+    assert read == []

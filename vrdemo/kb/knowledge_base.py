@@ -17,6 +17,7 @@ It adds to the rule language:
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -72,16 +73,18 @@ class KnowledgeBase:
         kb.check_episode_graphs()
         return kb
 
-    def check_event_files(self, dataset: Path) -> None:
+    def check_event_files(self, dataset: Path) -> bool:
         """Every episode's events.ttl has the size its meta.json's stamp records, a ``stat``
         each before any is parsed (as ``vrdemo check`` compares it first), where the raw
         store of ``dataset`` has read the stamps already; otherwise each event graph is
         checked as it is about to be parsed (:func:`check_parsed_event_graphs`). An event
         graph of another recording of the same episode names the right IRI and would
-        otherwise be answered from."""
+        otherwise be answered from. Whether they were checked here."""
         raw = self.raw_store
-        if raw is not None and raw.root == dataset:
-            check_episode_files(raw.episodes.values(), EVENTS_FILE)
+        if raw is None or raw.root != dataset:
+            return False
+        check_episode_files(raw.episodes.values(), EVENTS_FILE)
+        return True
 
     def check_episode_graphs(self) -> None:
         """Every episode's event graph types the episode's IRI (meta.json's) as a
@@ -98,11 +101,13 @@ class KnowledgeBase:
         path = Path(path)
         if not path.exists():
             raise DatasetError(path, "no such file or folder")
-        self.check_event_files(path)
+        checked = path if self.check_event_files(path) else None
         self.rdf_paths.append(path)
         first, *rest = self.rdf_paths
         self.store = RdfStore.open(
-            first, extra=[*rest, ONTOLOGY_PATH], before_parse=check_parsed_event_graphs
+            first,
+            extra=[*rest, ONTOLOGY_PATH],
+            before_parse=partial(check_parsed_event_graphs, checked=checked),
         )
         for relation in self.rdf_relations:
             relation.use(self.store)
@@ -190,9 +195,10 @@ class KnowledgeBase:
         return found
 
 
-def check_parsed_event_graphs(files: Sequence[Path]) -> None:
+def check_parsed_event_graphs(files: Sequence[Path], checked: Path | None = None) -> None:
     """Each events.ttl of a dataset's episode among ``files`` (about to be parsed) has the
-    size its meta.json's stamp records. A file the cache holds was checked when it was
+    size its meta.json's stamp records, but those of the dataset ``checked`` (whose stamps
+    the raw store compared already). A file the cache holds was checked when it was
     parsed, and is the same file since (its size, mtime and ctime unchanged): a cached open
     reads no meta.json for this."""
     versions: dict[Path, int] = {}
@@ -200,6 +206,8 @@ def check_parsed_event_graphs(files: Sequence[Path]) -> None:
         if file.name != EVENTS_FILE or len(file.parents) < 3:
             continue
         root = file.parents[2]  # <root>/scenario=<s>/episode=<id>/events.ttl
+        if root == checked:
+            continue
         if root not in versions:
             if not (root / INFO_FILE).is_file():
                 continue  # event graphs laid out like a dataset's, not in one
