@@ -360,6 +360,28 @@ def test_generated_programs_answer_as_top_down(case: tuple[str, list[str]]) -> N
         assert answer_set(program, query) == answer_set(reference, query), f"{query} of\n{text}"
 
 
+@SETTINGS
+@given(datalog_programs())
+def test_generated_programs_over_a_registered_relation_answer_as_top_down(
+    case: tuple[str, list[str]],
+) -> None:
+    """The same programs with e/2 a registered relation (read by Lookups, not as facts)."""
+    from vrdemo.logic.relation import FactRelation
+
+    text, queries = case
+    lines = text.splitlines()
+    edges = [tuple(int(v) for v in line[2:-2].split(", ")) for line in lines if line[:2] == "e("]
+    rules = "\n".join(line for line in lines if line[:2] != "e(") + "\n"
+    program, reference = Program(), Program()
+    program.register("e", FactRelation("e", edges, 2))
+    reference.register("e", FactRelation("e", edges, 2))
+    program.consult_text(rules)
+    reference.consult_text(top_down(rules))
+    assert takes(program, "t0", 2, (False, False))
+    for query in queries:
+        assert answer_set(program, query) == answer_set(reference, query), f"{query} of\n{text}"
+
+
 @pytest.mark.swipl
 @SETTINGS
 @given(datalog_programs())
