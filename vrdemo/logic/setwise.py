@@ -140,6 +140,10 @@ def unlocated(goal: Term) -> tuple[Term, Location | None]:
 
 def variables(term: Term | list[Term]) -> list[Var]:
     """The variables of a term or a list of terms (clause terms: never bound), in order."""
+    if type(term) is Var:
+        return [term]
+    if type(term) is not tuple and type(term) is not list:
+        return []
     found: dict[Var, None] = {}
     stack = list(reversed(term)) if type(term) is list else [term]
     while stack:
@@ -151,8 +155,9 @@ def variables(term: Term | list[Term]) -> list[Var]:
     return list(found)
 
 
-def rename(term: Term, mapping: dict[Var, Var]) -> Term:
-    """A copy with fresh variables (shared alike), for inlining a clause."""
+def rename(term: Term, mapping: dict[Var, Term]) -> Term:
+    """A copy with fresh variables (shared alike), for inlining a clause; a variable that
+    ``mapping`` has is replaced by its value there."""
     if type(term) is Var:
         fresh = mapping.get(term)
         if fresh is None:
@@ -532,26 +537,27 @@ class Planner:
         ):
             return None
         head, body = callee.clause_terms()[0]
-        mapping: dict[Var, Var] = {}
-        renamed = rename(head, mapping)
-        formals = renamed[1:] if type(renamed) is tuple else ()
-        goals = [located(rename(g, mapping), where) for g, where in body]
-        given: dict[Var, Term] = {}
-        matches: list[Term] = []
+        formals = head[1:] if type(head) is tuple else ()
+        # One walk of the body: each head variable met first with a variable or a constant
+        # is that argument, the others fresh; the other head arguments matched by ``=``.
+        mapping: dict[Var, Term] = {}
+        given = []
         for formal, actual in zip(formals, args, strict=True):
-            if (
-                type(formal) is Var
-                and formal not in given
-                and (type(actual) is Var or not variables(actual))
-            ):
-                given[formal] = actual  # a variable or a constant: put in as it is
-            else:
-                matches.append((LOCATED, ("=", formal, actual), loc))
+            simple = type(actual) is Var or not variables(actual)
+            given.append(type(formal) is Var and formal not in mapping and simple)
+            if given[-1]:
+                mapping[formal] = actual
+        matches: list[Term] = [
+            (LOCATED, ("=", rename(formal, mapping), actual), loc)
+            for formal, actual, put in zip(formals, args, given, strict=True)
+            if not put
+        ]
+        goals = [*matches, *(located(rename(g, mapping), where) for g, where in body)]
         if self.inlining:
             self.inlining[-1].add(callee)
         self.stack.append(callee)
         try:
-            return self.flat_goals([replace(g, given) for g in [*matches, *goals]])
+            return self.flat_goals(goals)
         finally:
             self.stack.pop()
 
@@ -715,10 +721,12 @@ class Planner:
         left = list(enumerate(run))
         goal_vars = [variables(goal) for goal in run]
         tried: dict[tuple[int, frozenset[Var]], Step | NotSetwise] = {}
+        # each goal's key: which of its variables are bound (made again when one is bound)
+        keys = [(n, frozenset(v for v in vs if v in bound)) for n, vs in enumerate(goal_vars)]
         while left:
             best: tuple[float, int, Step] | None = None
             for k, (n, goal) in enumerate(left):
-                key = (n, frozenset(v for v in goal_vars[n] if v in bound))
+                key = keys[n]
                 step = tried.get(key)
                 if step is None:
                     try:
@@ -740,7 +748,11 @@ class Planner:
             _, k, step = best
             del left[k]
             steps.append(step)
-            bound.update(step.binds(bound))
+            new = step.binds(bound)
+            bound.update(new)
+            for n, _ in left if new else ():
+                if any(v in bound for v in goal_vars[n] if v not in keys[n][1]):
+                    keys[n] = (n, frozenset(v for v in goal_vars[n] if v in bound))
         return steps
 
     # -- one goal --------------------------------------------------------------------------

@@ -297,7 +297,7 @@ class PlanWriter(SourceWriter):
             self.comment(step)
             self.emit(self.indent, f"if not {source}: continue")
             return
-        if relation.count_index(chosen, step.data[4]) is not None and self.unread(free):
+        if self.unread(free) and relation.count_index(chosen, step.data[4]) is not None:
             # only how many answers there are counts (each is a turn): counted, none made
             self.comment(step)
             self.loop("", [], count=self.count(step))
@@ -592,8 +592,10 @@ class PlanWriter(SourceWriter):
                 self.emit(self.indent, f"OUT[i].extend({source})")
             self.passed, self.extended = None, True
             return
-        if count:
-            source = f"range({count})"
+        if count:  # most keys have one answer: a loop of one turn, no range made
+            value = self.fresh("n")
+            self.emit(self.indent, f"{value} = {count}")
+            source = f"(ONE if {value} == 1 else range({value}))"
         parts = [self.fresh("a") for _ in targets]
         target = f"({''.join(f'{p}, ' for p in parts)})"
         if self.unread(targets):  # the answers only counted
