@@ -423,9 +423,11 @@ class Planner:
         bodies: list[list[Term]],
         ordered: bool,
         goal: Term,
+        tail: set[Var] | None = None,
     ) -> PredicatePlan:
         """The plan of a goal inside a construct: ``'$kind'(inputs…, outputs…) :- body.``
-        for each body (a disjunction has several)."""
+        for each body (a disjunction has several); ``tail``: the variables read after it,
+        when more than its head's."""
         head = tuple(inputs) + tuple(outputs)
         pattern = tuple([True] * len(inputs) + [False] * len(outputs))
         plan = PredicatePlan(partial(construct_name, kind, goal), pattern, ordered)
@@ -433,7 +435,7 @@ class Planner:
         try:
             for body in bodies:
                 text = partial(construct_text, kind, body)
-                plan.clauses.append(self.clause(head, body, pattern, ordered, text))
+                plan.clauses.append(self.clause(head, body, pattern, ordered, text, tail))
         finally:
             plan.inlined = self.inlining.pop()
         self.finish(plan)
@@ -457,6 +459,7 @@ class Planner:
         pattern: Pattern,
         ordered: bool,
         text: Text,
+        tail: set[Var] | None = None,
     ) -> ClausePlan:
         bound: set[Var] = set()
         steps: list[Step] = []
@@ -468,7 +471,8 @@ class Planner:
         goals = self.flatten(goals)
         inputs = [v for v in variables(list(head)) if v in bound]
         try:
-            steps = self.body(goals, inputs, bound, ordered, set(variables(list(head))))
+            read = set(variables(list(head))) | (tail or set())
+            steps = self.body(goals, inputs, bound, ordered, read)
         except NotSetwise as why:
             if str(why).startswith("in "):
                 raise
@@ -1027,6 +1031,8 @@ class Planner:
                 found.update(variables(args[0]))
             elif key in ((";", 2), ("->", 2)):
                 found |= self.construct_binds(bare)
+            elif key == ("once", 1):
+                found |= self.construct_binds(("->", args[0], "true"))
             elif key == ("ignore", 1):
                 found |= self.construct_binds((";", ("->", args[0], "true"), "true"))
             else:
@@ -1534,10 +1540,15 @@ class Setwise:
         known = self.queries.get(key)
         if known is None:
             try:
-                bound: set[Var] = set()
-                self.planner.order(self.planner.flatten([goal]), bound, True, set(names.values()))
+                # what the query binds, read from its goals (planning it to learn that made
+                # every plan it reaches twice)
+                # (every variable of the query counts as read after it: one that a branch
+                # binds and another leaves free is not for this evaluator)
+                bound = self.planner.binds_of(self.planner.flatten([goal])) or set()
                 outputs = [v for v in dict.fromkeys(names.values()) if v in bound]
-                plan = self.planner.anonymous_plan("?-", [], outputs, [[goal]], True, goal)
+                plan = self.planner.anonymous_plan(
+                    "?-", [], outputs, [[goal]], True, goal, set(names.values())
+                )
                 known = (plan, [order.index(v) for v in outputs])
             except NotSetwise as why:
                 known = why
