@@ -217,10 +217,11 @@ def test_rdf_has_counts_are_its_look_ups_lengths(reference: tuple[RdfStore, list
         assert by_subject[p](s) == len(store.objects(s, p)) > 0
         assert relation.counter((True, True, True), {1: p})((s, o)) == 1
         assert by_subject[p](String(s.full)) == 0  # a string is not the IRI of its text
-    for p in store.predicates():
-        counts = store.key_counts(p, by_object=True)
-        assert sum(counts.values()) == store.count(p)
-        assert len(counts) == store.distinct(p, objects=True)
+    for p in store.predicates():  # keys with one triple each, or some with several
+        for by_object in (False, True):
+            counts = store.key_counts(p, by_object=by_object)
+            assert sum(counts.values()) == store.count(p)
+            assert len(counts) == store.distinct(p, objects=by_object)
     nothing = IRI("http://x.org/#nothing")
     assert relation.counter((False, True, True), {1: nothing})(nothing) == 0
 

@@ -270,13 +270,20 @@ class TripleStore:
             return {}
         start, end = span
         columns = self._columns
-        order = (columns.by_object if by_object else columns.by_subject)[start:end]
-        sorted_keys = (columns.o if by_object else columns.s)[order]
-        firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
-        lengths = np.diff(np.append(firsts, len(sorted_keys)))
-        keys = self._values[sorted_keys[firsts]].tolist()
+        k = self._predicates[p]
+        if (columns.objects if by_object else columns.subjects)[k] == end - start:
+            # every key once (an event's startTime): the rows in any order, each key 1
+            ids, lengths = (columns.o if by_object else columns.s)[start:end], None
+        else:
+            order = (columns.by_object if by_object else columns.by_subject)[start:end]
+            sorted_keys = (columns.o if by_object else columns.s)[order]
+            firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
+            ids, lengths = sorted_keys[firsts], np.diff(np.append(firsts, len(sorted_keys)))
+        keys = self._values[ids].tolist()
         if by_object and not set(map(type, keys)) <= _NAMES:
             keys = list(map(object_key, keys))
+        if lengths is None:
+            return dict.fromkeys(keys, 1)
         return dict(zip(keys, lengths.tolist(), strict=True))
 
     def count(self, p: Term) -> int:
