@@ -96,7 +96,7 @@ SHAPE_GOALS = {  # name -> (template, goal): each asked as findall(Template, Goa
     "reachable_events": ("Ep-N", "reachable_events(Ep, N)"),
     "event_chains": ("Ep-N", "event_chains(Ep, N)"),
     "episode_name": ("Ep-N", "episode_name(Ep, N)"),
-    "first_grasp_once": ("Ep-G", "first_grasp_once(Ep, G)"),
+    "grasps_spatula": ("Ep", "grasps_spatula(Ep)"),
     "grasp_or_pour": ("Ep-Ev", "grasp_or_pour(Ep, Ev)"),
     "grasps_touch": ("Ep", "grasps_touch(Ep)"),
     "grasps_by_type": ("T-N", "grasps_by_type(T, N)"),
@@ -195,6 +195,18 @@ def measure_vrdemo_child(dataset: Path, rules: Path, goals: dict[str, tuple[str,
 
 
 def run_swipl(
+    files: list[Path], work: Path, rules: Path, goals: dict[str, tuple[str, str]]
+) -> dict:
+    # its own folder of the run's files: two benchmarks sharing --work do not overwrite
+    # each other's listing, goals and answers
+    work = Path(tempfile.mkdtemp(prefix="swi-run-", dir=work))
+    try:
+        return run_swipl_in(files, work, rules, goals)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def run_swipl_in(
     files: list[Path], work: Path, rules: Path, goals: dict[str, tuple[str, str]]
 ) -> dict:
     runner = work / "swi_query.pl"
