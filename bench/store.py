@@ -7,12 +7,13 @@ fresh processes, one after the other: a cached open (``KnowledgeBase().load_expe
 ``consult`` of bench/rules/recognised.dl, then three asks of ``findall(Ep, recognised(Ep),
 Eps)``, each followed by ``gc.collect(0)`` (as bench/query.py times a query). Printed, for the
 run with the least first-ask CPU time: the cached open, the first ask's wall and CPU time, what
-of it the store spent (wall time inside ``TripleStore._index`` and ``_pair_list``, the index
-builds; the estimates of rdf_has/3 and rdfs_individual_of/2; ``RdfStore.intervals``), the
-cyclic collector's collections (``gc.callbacks``) in the open and in each ask, and the second
-ask. ``--every-index`` adds what building every index of every predicate (both directions,
-values and answer rows) and the intervals at open would cost, against the cached open.
-Nothing is compared with SWI-Prolog here: bench/query.py does that.
+of it the store spent (wall time inside ``TripleStore._index``, ``_pair_list``, ``positions``
+and the tables by position: the index builds; the estimates of rdf_has/3 and
+rdfs_individual_of/2; ``RdfStore.intervals``), the cyclic collector's collections
+(``gc.callbacks``) in the open and in each ask, and the second ask. ``--every-index`` adds
+what building every index of every predicate (both directions, values and answer rows) and
+the intervals at open would cost, against the cached open. Nothing is compared with
+SWI-Prolog here: bench/query.py does that.
 """
 
 from __future__ import annotations
@@ -37,6 +38,9 @@ STORE_PARTS = {
     "index building": [
         ("vrdemo.kb.triples", "TripleStore", "_index"),
         ("vrdemo.kb.triples", "TripleStore", "_pair_list"),
+        ("vrdemo.kb.triples", "TripleStore", "positions"),
+        ("vrdemo.kb.triples", "TripleStore", "subject_table"),
+        ("vrdemo.kb.triples", "TripleStore", "members_table"),
     ],
     "estimates": [
         ("vrdemo.kb.relations", "RdfHas", "estimate"),
@@ -46,20 +50,19 @@ STORE_PARTS = {
 }
 
 
-def timed(parts: dict[str, float], part: str, function: Any) -> Any:
+def timed(parts: dict[str, float], part: str, function: Any, depth: dict[str, int]) -> Any:
     """``function`` adding its wall time to ``parts[part]`` (calls nested in an outer call of
-    the same part are counted once)."""
-    depth = [0]
+    the same part, of any of its functions, are counted once: ``depth`` by part)."""
 
     @functools.wraps(function)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         started = time.perf_counter()
-        depth[0] += 1
+        depth[part] = depth.get(part, 0) + 1
         try:
             return function(*args, **kwargs)
         finally:
-            depth[0] -= 1
-            if depth[0] == 0:
+            depth[part] -= 1
+            if depth[part] == 0:
                 parts[part] = parts.get(part, 0.0) + time.perf_counter() - started
 
     return wrapper
@@ -75,10 +78,11 @@ def measure(dataset: Path, every_index: bool) -> dict:
     from vrdemo.ontology import ONTOLOGY_PATH
 
     parts: dict[str, float] = {}
+    depth: dict[str, int] = {}
     for part, functions in STORE_PARTS.items():
         for module, cls, name in functions:
             owner = getattr(importlib.import_module(module), cls)
-            setattr(owner, name, timed(parts, part, getattr(owner, name)))
+            setattr(owner, name, timed(parts, part, getattr(owner, name), depth))
     collections: list[tuple[int, float]] = []
     begun: list[float] = []
 
@@ -118,7 +122,7 @@ def measure(dataset: Path, every_index: bool) -> dict:
         started = time.perf_counter()
         with collector_paused():
             for p in store.predicates():
-                store.subject_rows(p)
+                store.subject_table(p)
                 store.object_rows(p)
                 store.subject_index(p)
                 store.object_index(p)

@@ -259,7 +259,7 @@ def test_the_cache_keeps_the_arranged_store(dataset: Path) -> None:
     rebuilt = RdfStore.of(first._terms, read_cache(dataset / CACHE_DIR).triples)  # type: ignore[union-attr]
     assert columns_of(rebuilt) != {} and snapshot(rebuilt) == snapshot(again)
     for p in again.predicates():
-        assert again.subject_rows(p) == first.subject_rows(p)
+        assert again.subject_table(p) == first.subject_table(p)
         assert again.object_index(p) == first.object_index(p)
         assert again.distinct(p) == first.distinct(p)
 

@@ -105,13 +105,47 @@ def test_every_index_agrees_with_match(reference: tuple[RdfStore, list]) -> None
         several += sum(len(v) > 1 for v in by_subject.values())
         assert store.subject_index(p) == {k: tuple(v) for k, v in by_subject.items()}
         assert store.object_index(p) == {k: tuple(v) for k, v in by_object.items()}
-        assert store.subject_rows(p) == {k: tuple(zip(v)) for k, v in by_subject.items()}
+        assert table_as_dict(store, store.subject_table(p)) == {
+            k: tuple(zip(v)) for k, v in by_subject.items()
+        }
         assert store.object_rows(p) == {k: tuple(zip(v)) for k, v in by_object.items()}
         assert store.distinct(p) == len(by_subject)
         assert store.distinct(p, objects=True) == len(by_object)
     assert several > 0
     assert store.subject_index(IRI("http://x.org/#nothing")) == {}
     assert store.distinct(IRI("http://x.org/#nothing")) == 0
+
+
+def table_as_dict(store: RdfStore, table: list) -> dict[Term, tuple]:
+    """A table by position (TripleStore.subject_table) as subject → answers, for the
+    positions that have some; its last entry, what a key without a position reads, is none."""
+    assert len(table) == len(store.positions()) + 1 and table[-1] == ()
+    return {term: table[at] for term, at in store.positions().items() if table[at]}
+
+
+def test_positions_number_every_iri_in_term_order(reference: tuple[RdfStore, list]) -> None:
+    store, _ = reference
+    positions = store.positions()
+    iris = [term for term in store._terms if type(term) is IRI]
+    assert list(positions) == iris and list(positions.values()) == list(range(len(iris)))
+    assert store.positions() is positions  # made once
+
+
+def test_members_tables_hold_the_subjects_of_each_object(
+    reference: tuple[RdfStore, list],
+) -> None:
+    """A membership table marks exactly the subjects of (_, p, o), for IRI and literal
+    objects alike; an object the store does not have marks none."""
+    store, _ = reference
+    for p in store.predicates():
+        objects = {(type(t[2]), t[2]) for t in store.match(None, p, None)}
+        for _, o in sorted(objects, key=repr)[:25]:
+            members = table_as_dict(store, store.members_table(p, o))
+            assert members == dict.fromkeys(store.subjects(p, o), ((),))
+        assert table_as_dict(store, store.members_table(p, IRI("http://x.org/#no"))) == {}
+    nothing = IRI("http://x.org/#nothing")
+    assert table_as_dict(store, store.members_table(nothing, nothing)) == {}
+    assert table_as_dict(store, store.subject_table(nothing)) == {}
 
 
 def test_indexes_share_the_rows_of_a_value(tmp_path: Path) -> None:
@@ -122,7 +156,7 @@ def test_indexes_share_the_rows_of_a_value(tmp_path: Path) -> None:
     store = RdfStore.open(path)
     x = "http://x.org/#"
     p, q = IRI(x + "p"), IRI(x + "q")
-    rows_p, rows_q = store.subject_rows(p), store.subject_rows(q)
+    rows_p, rows_q = (table_as_dict(store, store.subject_table(r)) for r in (p, q))
     assert rows_p[IRI(x + "a")] == ((IRI(x + "v"),),)
     assert rows_p[IRI(x + "a")] is rows_p[IRI(x + "b")]
     assert rows_q[IRI(x + "c")] == ((IRI(x + "v"),), (IRI(x + "w"),))
@@ -198,6 +232,9 @@ def test_rdf_has_probers_agree_with_match(reference: tuple[RdfStore, list]) -> N
         assert relation.lookup((False, True, True), (p, o)) == subjects
         assert relation.prober((True, True, False), {1: p})(s) == objects
         assert relation.lookup((True, True, False), (s, p)) == objects
+        member = relation.prober((True, True, True), {1: p, 2: o})
+        assert member(s) == ((),) and member(str.__str__(s)) == ((),)
+        assert member(String(s)) == () and member(1) == ()  # a string is no subject
     nothing = IRI("http://x.org/#nothing")
     assert relation.prober((False, True, True), {1: nothing, 2: nothing})(None) == ()
 

@@ -26,6 +26,7 @@ from vrdemo.logic.relation import (
     Answers,
     Counter,
     CountIndex,
+    DenseIndex,
     GoalSolver,
     Index,
     Pattern,
@@ -85,20 +86,17 @@ class RdfHas(StoreRelation):
             (True, False, False): lambda key: self.store.subject_pairs(key[0]),
             (False, False, True): lambda key: self.store.object_pairs(key[0]),
         }
-        self.subject_rows: dict[Term, Rows] = {}
         self.object_rows: dict[Term, Rows] = {}
 
     def use(self, store: RdfStore) -> None:
         super().use(store)
-        self.subject_rows = {}
         self.object_rows = {}
 
-    def by_subject(self, p: Term) -> Rows:
-        """Subject → its objects under ``p`` as 1-tuples."""
-        rows = self.subject_rows.get(p)
-        if rows is None:
-            rows = self.subject_rows[p] = self.store.subject_rows(p)
-        return rows
+    def by_subject(self, p: Term) -> DenseIndex:
+        """By a subject's position: its objects under ``p`` as 1-tuples
+        (:meth:`TripleStore.subject_table`)."""
+        table = self.kept(("table", p), lambda: self.store.subject_table(p))
+        return DenseIndex(self.store.positions(), table, SUBJECT_TYPES)
 
     def by_object(self, p: Term) -> Rows:
         """object_key(object) → its subjects under ``p`` as 1-tuples."""
@@ -111,7 +109,8 @@ class RdfHas(StoreRelation):
         s, p = key
         if type(s) not in NAME_TYPES or type(p) not in NAME_TYPES:
             return NOTHING
-        return self.by_subject(p).get(s, NOTHING)
+        positions, table, _ = self.by_subject(p)
+        return table[positions.get(s, -1)]
 
     def subjects(self, key: tuple[Term, ...]) -> Answers:
         p, o = key
@@ -136,19 +135,20 @@ class RdfHas(StoreRelation):
             for triple in self.store.match(s, p, o)
         )
 
-    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Index | None:
-        """With the predicate given: subject → objects, or subject → ``((),)`` for a
-        membership test with the object given too."""
+    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> DenseIndex | None:
+        """With the predicate given: by a subject's position, its objects, or ``((),)`` for a
+        membership test with the object given too (the store's tables by position: a subject
+        of another type than an IRI or an atom has no triple)."""
         if 1 in fixed and 0 not in fixed and pattern[0] and pattern[1]:
+            p = fixed[1]
             if not pattern[2]:
-                return self.by_subject(fixed[1]), SUBJECT_TYPES
+                return self.by_subject(p)
             if 2 in fixed:
-                p, o = fixed[1], fixed[2]
+                o = fixed[2]
                 members = self.kept(
-                    ("members", p, object_key(o)),
-                    lambda: dict.fromkeys(self.store.subjects(p, o), ONE),
+                    ("members", p, object_key(o)), lambda: self.store.members_table(p, o)
                 )
-                return members, SUBJECT_TYPES
+                return DenseIndex(self.store.positions(), members, SUBJECT_TYPES)
         return None
 
     def solver(self) -> GoalSolver:
@@ -183,21 +183,19 @@ class RdfHas(StoreRelation):
             p, o = fixed[1], fixed[2]
             found = self.kept(("rows", p, object_key(o)), lambda: column(self.store.subjects(p, o)))
             return lambda _: found
-        if pattern == (True, True, False) and 1 in fixed and 0 not in fixed:
-            rows = self.by_subject(fixed[1])
+        index = self.index(pattern, fixed)
+        if index is not None:  # the key of another type than the index's has no answer
+            positions, table, types = index
 
-            def objects(s: Term) -> Answers:
-                return rows.get(s, NOTHING) if s.__class__ is IRI or s.__class__ is str else ()
+            def entry(s: Term) -> Answers:
+                return table[positions.get(s, -1)] if s.__class__ in types else NOTHING
 
-            return objects
+            return entry
         if pattern == (False, True, True) and 1 in fixed and 2 not in fixed:
-            index = self.by_object(fixed[1])
-            return lambda o: index.get(object_key(o), NOTHING)
+            subjects = self.by_object(fixed[1])
+            return lambda o: subjects.get(object_key(o), NOTHING)
         if pattern == (True, True, True) and 1 in fixed and 0 not in fixed:
             p = fixed[1]
-            if 2 in fixed:
-                members = self.subjects_of(p, fixed[2])
-                return lambda s: ONE if s in members and type(s) in NAME_TYPES else NOTHING
             contains = self.store.contains
             return lambda so: ONE if contains(so[0], p, so[1]) else NOTHING
         return super().prober(pattern, fixed)
@@ -223,10 +221,6 @@ class RdfHas(StoreRelation):
             ("counts", p, by_object), lambda: self.store.key_counts(p, by_object=by_object)
         )
         return counts, SUBJECT_TYPES if not by_object else NAME_KEYS
-
-    def subjects_of(self, p: Term, o: Term) -> frozenset[Term]:
-        """The subjects of (_, p, o) as a set (a membership test in a join)."""
-        return self.kept(("set", p, object_key(o)), lambda: frozenset(self.store.subjects(p, o)))
 
     def estimate(self, pattern: Pattern, fixed: Mapping[int, Term] | None = None) -> float:
         fixed = fixed or {}

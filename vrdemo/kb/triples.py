@@ -14,6 +14,15 @@ read) and kept in the columnar cache beside a dataset (vrdemo.kb.cache), so that
 reads it instead of sorting again. Building an index is then numpy gathers and C loops over
 the rows (``dict(zip(...))``, ``map``), no Python statement per row.
 
+The set-at-a-time evaluator's joins read tables by position instead (:meth:`positions`,
+:meth:`subject_table`, :meth:`members_table`): every IRI of the store has one position, in
+term id order, which is load order, and a table is a list of answers by position. A join that
+probes one subject in several predicates (an event's type, start, end, participants) finds
+its position once, in one dict, and then reads each table at that position; a dict per
+predicate would be probed at a place its key's hash picks, one cache miss per predicate
+once the store outgrows the processor's caches (bench/lookups.py), while a table's entries
+lie in the order the loops visit the subjects (an episode's events have consecutive ids).
+
 Triples are kept in load order (file order, then the parser's order within a file) with
 duplicates removed (the first stays), and every answer lists its values in that order, as
 SWI-Prolog's rdf_db does (tests/kb/test_swipl.py checks it). Values are typed exactly as the
@@ -27,6 +36,7 @@ import dataclasses
 import operator
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from itertools import repeat
 from typing import Any
 
 import numpy as np
@@ -166,6 +176,9 @@ class TripleStore:
         self._wrap_made = [np.zeros(len(terms), bool), np.zeros(len(terms), bool)]
         self._subject_index: dict[IRI, tuple[tuple[IRI, Term], ...]] | None = None
         self._object_index: dict[Any, tuple[tuple[IRI, IRI], ...]] | None = None
+        self._positions: dict[Any, int] | None = None
+        self._position_of = np.zeros(0, np.int64)  # term id → position, -1 for no IRI
+        self._iri_ids = np.zeros(0, np.int64)  # position → term id
 
     @classmethod
     def of(cls, terms: list[Term], triples: np.ndarray) -> TripleStore:
@@ -241,11 +254,6 @@ class TripleStore:
         return tuple(self._predicates)
 
     # -- for relations (vrdemo.kb.relations) ------------------------------------------------
-
-    def subject_rows(self, p: Term) -> dict[Any, Answers]:
-        """Subject → its objects under ``p`` as 1-tuples, in load order (a relation's
-        answers; built in one pass, not kept)."""
-        return self._index(p, by_object=False, rows=True)
 
     def object_rows(self, p: Term) -> dict[Any, Answers]:
         """:func:`object_key` of an object → its subjects under ``p`` as 1-tuples."""
@@ -336,14 +344,30 @@ class TripleStore:
 
     def _index(self, p: Term, *, by_object: bool, rows: bool) -> dict[Any, Any]:
         """The triples of ``p`` grouped by subject (or by :func:`object_key` of the object):
-        each key's values (objects, or subjects) in load order, as 1-tuples with ``rows``.
+        each key's values (objects, or subjects) in load order, as 1-tuples with ``rows``."""
+        grouped = self._groups(p, by_object=by_object, rows=rows)
+        if grouped is None:
+            return _EMPTY
+        key_ids, groups = grouped
+        with collector_paused():
+            keys = self._values[key_ids].tolist()
+            if by_object and not set(map(type, keys)) <= _NAMES:
+                keys = list(map(object_key, keys))
+            return dict(zip(keys, groups.tolist(), strict=True))
+
+    def _groups(
+        self, p: Term, *, by_object: bool, rows: bool
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """The triples of ``p`` grouped by subject (or by object): the keys' term ids
+        (ascending) and each key's group, its values (objects, or subjects) in load order,
+        as 1-tuples with ``rows`` (an object array); None when the store has no ``p``.
 
         The rows come in key order from :class:`Columns`. A key with one value, most keys of
         most predicates, gets the group of that value that every index shares
         (:meth:`_wrapped`); only keys with several values get a tuple of their own."""
         span = self._span(p)
         if span is None:
-            return _EMPTY
+            return None
         start, end = span
         columns = self._columns
         order = (columns.by_object if by_object else columns.by_subject)[start:end]
@@ -353,9 +377,6 @@ class TripleStore:
         # An index holds no reference cycle; with the collector on, its collections during
         # the build were two thirds of the build's time (1,000 episodes).
         with collector_paused():
-            keys = self._values[sorted_keys[firsts]].tolist()
-            if by_object and not set(map(type, keys)) <= _NAMES:
-                keys = list(map(object_key, keys))
             alone = sorted_values[firsts]  # each key's first value: its group when alone
             groups = self._wrapped(alone, 2 if rows else 1)[alone]
             ends = np.append(firsts[1:], len(sorted_values))
@@ -367,7 +388,63 @@ class TripleStore:
                 groups[several] = np.fromiter(
                     map(values.__getitem__, slices), dtype=object, count=len(several)
                 )
-            return dict(zip(keys, groups.tolist(), strict=True))
+        return sorted_keys[firsts], groups
+
+    # -- tables by position ----------------------------------------------------------------
+
+    def positions(self) -> dict[Any, int]:
+        """Each IRI of the store → its position: 0, 1, … in term id order (load order),
+        the index into every table of :meth:`subject_table` and :meth:`members_table`."""
+        if self._positions is None:
+            with collector_paused():
+                is_iri = map(operator.is_, map(type, self._terms), repeat(IRI))
+                iris = np.flatnonzero(np.fromiter(is_iri, dtype=bool, count=len(self._terms)))
+                at = np.full(len(self._terms), -1, dtype=np.int64)
+                at[iris] = np.arange(len(iris))
+                self._position_of, self._iri_ids = at, iris
+                named = self._values[iris].tolist()
+                self._positions = dict(zip(named, range(len(iris)), strict=True))
+        return self._positions
+
+    def subject_table(self, p: Term) -> list[Answers]:
+        """By position (:meth:`positions`) of a subject: its objects under ``p`` as 1-tuples,
+        in load order (a relation's answers; built in one pass, not kept); the last entry,
+        and every position without ``p``, is the empty answer."""
+        grouped = self._groups(p, by_object=False, rows=True)
+        key_ids, groups = grouped if grouped is not None else (np.zeros(0, np.int32), None)
+        return self._table(key_ids, groups)
+
+    def members_table(self, p: Term, o: Term) -> list[Answers]:
+        """By position of a subject: ``((),)`` when ``(s, p, o)`` is in the store, else the
+        empty answer (a membership test's table)."""
+        one = np.empty(1, dtype=object)
+        one[0] = ((),)
+        return self._table(self._subject_ids(p, o), one)
+
+    def _subject_ids(self, p: Term, o: Term) -> np.ndarray:
+        """The term ids of the subjects of ``(_, p, o)``: an IRI's range in the predicate's
+        rows by object (no index of every object of ``p``), a literal's from that index."""
+        span = self._span(p)
+        if span is None:
+            return np.zeros(0, np.int32)
+        position = self.positions().get(o) if type(o) in NAME_TYPES else None
+        if position is None:
+            subjects = map(self.positions().__getitem__, self.subjects(p, o))
+            return self._iri_ids[np.fromiter(subjects, dtype=np.int64)]
+        o_id = self._iri_ids[position]
+        columns = self._columns
+        order = columns.by_object[span[0] : span[1]]
+        first, last = np.searchsorted(columns.o[order], [o_id, o_id + 1])
+        return columns.s[order[first:last]]
+
+    def _table(self, key_ids: np.ndarray, groups: Any) -> list[Answers]:
+        positions = self.positions()
+        table = np.empty(len(positions) + 1, dtype=object)
+        table.fill(_NO_VALUES)
+        if len(key_ids):
+            table[self._position_of[key_ids]] = groups
+        with collector_paused():
+            return table.tolist()
 
     def _wrapped(self, ids: np.ndarray, depth: int) -> np.ndarray:
         """By term id: ``(term,)`` (depth 1) or ``((term,),)`` (depth 2), made for ``ids``

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from itertools import combinations
-from typing import Any
+from typing import Any, NamedTuple
 
 from vrdemo.logic.errors import PrologError
 from vrdemo.logic.terms import IRI, Term, Var, is_ground
@@ -68,6 +68,20 @@ Index = tuple[Mapping[Any, Answers], frozenset[type]]
 """A ready mapping from a probe key (as :data:`Prober` takes it) to answers, exact for keys
 of the given types (a key of another type goes to the prober): an evaluator may look it up
 directly instead of calling the prober."""
+
+
+class DenseIndex(NamedTuple):
+    """A ready table of answers by position: a key of ``types`` has the answers
+    ``table[positions.get(key, -1)]`` (``table[-1]`` is :data:`NOTHING`), a key of another
+    type has none. A store gives its terms one set of positions, in the
+    order it holds them, for all its tables: the table entries a join reads lie in the order
+    it reads them, and a key's position is found once in one dict for every table, where a
+    dict per table would be probed at a random place in each."""
+
+    positions: Mapping[Any, int]
+    table: Sequence[Answers]
+    types: frozenset[type]
+
 
 NOTHING: Answers = ()
 
@@ -159,9 +173,10 @@ class Relation:
         :func:`goal_solver`; a relation may give a faster one of the same answers)."""
         return goal_solver(self)
 
-    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Index | None:
-        """A ready mapping for the pattern and ``fixed`` values (see :data:`Index`), or None
-        when the relation has none (then :meth:`prober` is the way)."""
+    def index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Index | DenseIndex | None:
+        """A ready mapping for the pattern and ``fixed`` values (see :data:`Index` and
+        :class:`DenseIndex`), or None when the relation has none (then :meth:`prober` is the
+        way)."""
         return None
 
     def unsupported(self, pattern: Pattern) -> PrologError:

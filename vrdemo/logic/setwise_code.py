@@ -36,7 +36,7 @@ from vrdemo.logic.arith import evaluate
 from vrdemo.logic.builtins import DETERMINISTIC
 from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import PrologError, RuleError
-from vrdemo.logic.relation import NOTHING, exact_key
+from vrdemo.logic.relation import NOTHING, DenseIndex, exact_key
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
 from vrdemo.logic.temporal import interval_of
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term, Var
@@ -110,7 +110,10 @@ class PlanWriter(SourceWriter):
         # may raise (then none of their turns may be skipped)
         self.open: list[OpenLoop] = []
         self.later: set[Var] = set()  # the variables read after the step being written
-        self.intervals: dict[Var, str] = {}  # events' intervals fetched in the open loops
+        # what is fetched once per binding of a variable in the open loops: an event's
+        # interval (by the variable), a key's position in dense tables (by its name and the
+        # positions')
+        self.intervals: dict[Any, str] = {}
         # the head's outputs while the last step is written: its loop's answers may be the
         # clause's answers as they are (extended to OUT[i]: then ``extended``)
         self.passed: list[Term] | None = None
@@ -252,6 +255,8 @@ class PlanWriter(SourceWriter):
             self.prelude.append(f"    {answers} = {source}")
             return answers
         index = relation.index(chosen, fixed)
+        if isinstance(index, DenseIndex) and len(keys) == 1:  # the key's entry at its position
+            return f"{self.const(index.table)}[{self.position(index, key)}]"
         if index is not None and len(keys) == 1:  # a dict probe, no call, for the usual types
             mapping, types = self.const(index[0]), self.const(index[1])
             source = f"({mapping}.get({key}, NOTHING) if {key}.__class__ in {types} else {source})"
@@ -276,6 +281,20 @@ class PlanWriter(SourceWriter):
         if relation.count_index(chosen, fixed) is not None:
             return self.count(step)
         return self.probe(step)
+
+    def position(self, index: DenseIndex, key: str) -> str:
+        """The key's position in a dense index's tables (-1 for none): found once per binding
+        of the key's variable in the open loops, for every table of those positions."""
+        fetched = (key, id(index.positions), index.types)
+        name = self.intervals.get(fetched)
+        if name is None:
+            positions, types = self.const(index.positions), self.const(index.types)
+            found = f"{positions}.get({key}, -1) if {key}.__class__ in {types} else -1"
+            if not key.isidentifier():  # a constant: no variable to keep it for
+                return f"({found})"
+            name = self.intervals[fetched] = self.fresh("q")
+            self.emit(self.indent, f"{name} = {found}")
+        return name
 
     def step_absent(self, step: Step) -> None:
         source = self.exists(step)

@@ -1,0 +1,130 @@
+"""The set-at-a-time evaluator over the store's tables by position (TripleStore.positions,
+subject_table, members_table; RdfHas.index gives them as DenseIndex): the same answers as the
+top-down engine, whatever the type of the key, and a subject's position found once for all
+the predicates a join probes it in."""
+
+from __future__ import annotations
+
+import linecache
+import re
+from pathlib import Path
+
+import pytest
+
+from vrdemo.kb import KnowledgeBase
+from vrdemo.logic.relation import DenseIndex
+from vrdemo.logic.terms import IRI
+
+GRAPH = """\
+@prefix : <http://x.org/#> .
+:ep1 :sub :e1 , :e2 , :e3 .
+:ep2 :sub :e4 , "http://x.org/#e5" , 7 .
+:e1 a :Grasp ; :start 1 ; :end 4 ; :on :bottle .
+:e2 a :Touch ; :start 2 ; :end 3 ; :on :maker , :bottle .
+:e3 a :Grasp ; :start 5 ; :end 9 .
+:e4 a :Grasp ; :start 1 ; :end 2 ; :on :spatula .
+:bottle a :Bottle . :maker a :Maker .
+"""
+
+RULES = """\
+:- prefix(x, 'http://x.org/#').
+grasped(Ep, Ev, Obj, S, E) :-
+    rdf_has(Ep, x:sub, Ev), rdf_has(Ev, rdf:type, x:'Grasp'),
+    rdf_has(Ev, x:start, S), rdf_has(Ev, x:end, E), rdf_has(Ev, x:on, Obj).
+touching(Ep, Ev, N) :-
+    rdf_has(Ep, x:sub, Ev), rdf_has(Ev, rdf:type, x:'Touch'),
+    aggregate_all(count, rdf_has(Ev, x:on, _), N).
+plain(Ep, Ev) :- rdf_has(Ep, x:sub, Ev), \\+ rdf_has(Ev, rdf:type, _).
+key_of(iri, x:ep1).
+key_of(atom, 'http://x.org/#ep1').
+key_of(string, "http://x.org/#ep1").
+key_of(number, 1).
+key_of(compound, f(x:ep1)).
+by_key(K, Ev) :- key_of(K, Ep), rdf_has(Ep, x:sub, Ev).
+member_by_key(K) :- key_of(K, Ev0), rdf_has(x:ep1, x:sub, Ev0).
+typed_by_key(K) :- key_of(K, Ep), rdf_has(Ep, x:sub, Ev), rdf_has(Ev, rdf:type, x:'Grasp').
+"""
+
+QUERIES = [
+    "grasped(Ep, Ev, Obj, S, E)",
+    "touching(Ep, Ev, N)",
+    "plain(Ep, Ev)",
+    "by_key(K, Ev)",
+    "member_by_key(K)",
+    "typed_by_key(K)",
+    "findall(Ev-S, (rdf_has(x:ep1, x:sub, Ev), rdf_has(Ev, x:start, S)), L)",
+]
+
+
+@pytest.fixture(scope="module")
+def kb(tmp_path_factory: pytest.TempPathFactory) -> KnowledgeBase:
+    path = tmp_path_factory.mktemp("tables") / "graph.ttl"
+    path.write_text(GRAPH)
+    kb = KnowledgeBase()
+    kb.load_experiments(path)
+    kb.program.consult_text(RULES, "tables.dl")
+    return kb
+
+
+@pytest.mark.parametrize("query", QUERIES)
+def test_tables_by_position_answer_as_the_top_down_engine(kb: KnowledgeBase, query: str) -> None:
+    from tests.logic.test_setwise import top_down
+
+    assert "set-at-a-time" in kb.program.explain(query).splitlines()[0]
+    assert kb.program.ask(query) == top_down(kb.program, query)
+
+
+def test_a_key_of_another_type_than_a_name_has_no_triples(kb: KnowledgeBase) -> None:
+    """An atom spelling an IRI is that IRI (as everywhere in the engine); a string with its
+    text, a number or a compound is no subject."""
+    assert {a["K"] for a in kb.program.ask("by_key(K, _)")} == {"iri", "atom"}
+    assert {a["K"] for a in kb.program.ask("member_by_key(K)")} == set()
+    assert {a["K"] for a in kb.program.ask("typed_by_key(K)")} == {"iri", "atom"}
+
+
+def test_a_subject_s_position_is_found_once_for_every_table(kb: KnowledgeBase) -> None:
+    """Ev is probed in four predicates (its type, start, end, object): one dict probe for
+    its position, then four reads of tables at it."""
+    kb.program.ask("grasped(Ep, Ev, Obj, S, E)")
+    sources = [
+        "".join(lines)
+        for name, (_, _, lines, _) in list(linecache.cache.items())
+        if name.startswith("<setwise") and "grasped(" in name
+    ]
+    assert sources
+    source = sources[-1]
+    found = re.findall(r"(q\d+) = K\d+\.get\((\w+), -1\)", source)
+    assert len({key for _, key in found}) == len(found)  # each key's position once
+    reads = re.findall(r"K\d+\[(q\d+)\]", source)
+    assert max(reads.count(q) for q, _ in found) == 4
+    assert source.count(".get(") == len(found)  # no other dict probe
+
+
+def test_the_relation_gives_tables_of_one_set_of_positions(kb: KnowledgeBase) -> None:
+    relation = next(r for r in kb.rdf_relations if r.name == "rdf_has")
+    x = "http://x.org/#"
+    by_subject = relation.index((True, True, False), {1: IRI(x + "start")})
+    members = relation.index(
+        (True, True, True),
+        {1: IRI("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"), 2: IRI(x + "Grasp")},
+    )
+    assert isinstance(by_subject, DenseIndex) and isinstance(members, DenseIndex)
+    assert by_subject.positions is members.positions is kb.store.positions()
+    at = kb.store.positions()[IRI(x + "e3")]
+    assert by_subject.table[at] == ((5,),) and members.table[at] == ((),)
+    assert by_subject.table[-1] == () and members.table[-1] == ()
+
+
+def test_a_store_loaded_again_gets_new_tables(tmp_path: Path) -> None:
+    """More files loaded: the relations answer from the new store's positions."""
+    first = tmp_path / "a.ttl"
+    first.write_text("@prefix : <http://x.org/#> .\n:a :p :b .\n")
+    kb = KnowledgeBase()
+    kb.load_experiments(first)
+    kb.program.consult_text(":- prefix(x, 'http://x.org/#').\nr(X, Y) :- rdf_has(X, x:p, Y).\n")
+    assert len(kb.program.ask("r(x:a, Y)")) == 1
+    second = tmp_path / "more"
+    second.mkdir()
+    (second / "b.ttl").write_text("@prefix : <http://x.org/#> .\n:c :p :d . :a :p :e .\n")
+    kb.load_experiments(second)
+    assert len(kb.program.ask("r(x:c, Y)")) == 1
