@@ -17,6 +17,7 @@ from vrdemo.logic.terms import IRI
 
 GRAPH = """\
 @prefix : <http://x.org/#> .
+@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
 :ep1 :sub :e1 , :e2 , :e3 .
 :ep2 :sub :e4 , "http://x.org/#e5" , 7 .
 :e1 a :Grasp ; :start 1 ; :end 4 ; :on :bottle .
@@ -24,6 +25,8 @@ GRAPH = """\
 :e3 a :Grasp ; :start 5 ; :end 9 .
 :e4 a :Grasp ; :start 1 ; :end 2 ; :on :spatula .
 :bottle a :Bottle . :maker a :Maker .
+:e1 knowrob:startTime 1.0 ; knowrob:endTime 4.0 . :e2 knowrob:startTime 2.0 ; knowrob:endTime 3.0 .
+:e3 knowrob:startTime 5.0 ; knowrob:endTime 9.0 . :e4 knowrob:startTime 1.0 .
 """
 
 RULES = """\
@@ -43,6 +46,11 @@ key_of(compound, f(x:ep1)).
 by_key(K, Ev) :- key_of(K, Ep), rdf_has(Ep, x:sub, Ev).
 member_by_key(K) :- key_of(K, Ev0), rdf_has(x:ep1, x:sub, Ev0).
 typed_by_key(K) :- key_of(K, Ep), rdf_has(Ep, x:sub, Ev), rdf_has(Ev, rdf:type, x:'Grasp').
+inside(A, B) :- rdf_has(x:ep1, x:sub, A), rdf_has(x:ep1, x:sub, B), comp_duringI(A, B).
+event_key(iri, x:e1).
+event_key(atom, 'http://x.org/#e1').
+event_key(string, "http://x.org/#e1").
+after_by_key(K, B) :- event_key(K, A), rdf_has(_, x:sub, B), comp_beforeI(A, B).
 """
 
 QUERIES = [
@@ -53,6 +61,12 @@ QUERIES = [
     "member_by_key(K)",
     "typed_by_key(K)",
     "findall(Ev-S, (rdf_has(x:ep1, x:sub, Ev), rdf_has(Ev, x:start, S)), L)",
+    "inside(A, B)",
+    "rdf_has(x:ep2, x:sub, A), rdf_has(_, x:sub, B), comp_overlapsI(A, B)",
+    "aggregate_all(count, rdf_has(Ev, x:on, _), N)",
+    "after_by_key(K, B)",
+    "rdf_has(x:ep1, x:sub, A), comp_beforeI(A, [10.0, 11.0])",
+    "rdf_has(x:ep1, x:sub, A), comp_duringI([2.5, 2.6], A)",
 ]
 
 
@@ -80,6 +94,28 @@ def test_a_key_of_another_type_than_a_name_has_no_triples(kb: KnowledgeBase) -> 
     assert {a["K"] for a in kb.program.ask("by_key(K, _)")} == {"iri", "atom"}
     assert {a["K"] for a in kb.program.ask("member_by_key(K)")} == set()
     assert {a["K"] for a in kb.program.ask("typed_by_key(K)")} == {"iri", "atom"}
+
+
+def test_counts_and_intervals_by_position(kb: KnowledgeBase) -> None:
+    """The count table of a predicate and the intervals' table are read at the positions of
+    the answers' tables: each subject's number of triples, each event's interval."""
+    store = kb.store
+    positions = store.positions()
+    for p in store.predicates():
+        counts = store.count_table(p)
+        assert len(counts) == len(positions) + 1 and counts[-1] == 0
+        assert {t: counts[at] for t, at in positions.items() if counts[at]} == {
+            s: len(store.objects(s, p)) for s, _, _ in store.match(None, p, None)
+        }
+    index = store.interval_index()
+    assert index.positions is positions and index.table[-1] is None
+    assert {t: index.table[at] for t, at in positions.items() if index.table[at]} == (
+        store.intervals()
+    )
+    assert store.intervals()[IRI("http://x.org/#e3")] == (5.0, 9.0)
+    assert IRI("http://x.org/#e4") not in store.intervals()  # no end
+    e3 = IRI("http://x.org/#e3")
+    assert kb.program.ask("after_by_key(K, B)") == [{"K": "iri", "B": e3}, {"K": "atom", "B": e3}]
 
 
 def test_a_subject_s_position_is_found_once_for_every_table(kb: KnowledgeBase) -> None:

@@ -118,7 +118,7 @@ class KnowledgeBase:
         """The Allen relations read the events' intervals from the current store (its table
         of intervals while that resolver is the program's)."""
         self.program.interval_resolver = self.store.interval_of
-        self.program.interval_tables = (self.store.interval_of, self.store.intervals)
+        self.program.interval_tables = (self.store.interval_of, self.store.interval_index)
 
     def connect_to_db(self, path: str | Path) -> None:
         """Use the raw data (Parquet frames and particles) of the dataset at ``path``."""

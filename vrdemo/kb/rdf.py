@@ -67,6 +67,7 @@ from vrdemo.kb.vocabulary import (
     TIME_VALUE,
 )
 from vrdemo.logic.memory import collector_paused
+from vrdemo.logic.relation import DenseIndex
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term, iris_of
 
 __all__ = ["DatasetError", "LoadReport", "RdfStore"]
@@ -109,6 +110,8 @@ class RdfStore(TripleStore):
         self._same: dict[Term, tuple[Term, ...]] = {}
         self._times: dict[Term, float | None] = {}
         self._interval_table: dict[IRI, tuple[float, float]] | None = None
+        self._interval_index: DenseIndex | None = None
+        self._interval_ids = np.zeros(0, np.int32)  # the term ids of intervals' keys, in order
         self._has_same_as = OWL_SAME_AS in self.predicates()
         self._aliased: dict[IRI, tuple[IRI, ...]] = {}
         if aliases:
@@ -334,7 +337,23 @@ class RdfStore(TripleStore):
                 keys = decode(self._terms, both)
                 spans = zip(starts[at_start].tolist(), ends[at_end].tolist(), strict=True)
                 self._interval_table = dict(zip(keys, spans, strict=True))
+            self._interval_ids = both
         return self._interval_table
+
+    def interval_index(self) -> DenseIndex:
+        """:meth:`intervals` by position (:meth:`positions`, the same interval objects): the
+        set-at-a-time evaluator reads an event's interval at the position its joins found
+        for it (None for a position, or a value, without one)."""
+        if self._interval_index is None:
+            table = self.intervals()
+            positions = self.positions()
+            by_position = np.empty(len(positions) + 1, dtype=object)  # None throughout
+            spans = np.fromiter(table.values(), dtype=object, count=len(table))
+            by_position[self._position_of[self._interval_ids]] = spans
+            with collector_paused():
+                entries = by_position.tolist()
+            self._interval_index = DenseIndex(positions, entries, frozenset(NAME_TYPES))
+        return self._interval_index
 
     def _first_times(self, *predicates: IRI) -> tuple[np.ndarray, np.ndarray]:
         """The subjects (ids, ascending) that have a time under one of ``predicates``, and

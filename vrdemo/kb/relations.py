@@ -202,25 +202,29 @@ class RdfHas(StoreRelation):
 
     def counter(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Counter:
         """With the predicate written and one side bound: the key's number of triples, read
-        from the store's columns sorted by that side (:meth:`TripleStore.key_counts`), with
-        no index of answers made. The store holds each triple once, so this is the number of
-        the lookup's answers."""
+        from the store's columns (:meth:`TripleStore.count_table` by subject,
+        :meth:`TripleStore.key_counts` by object), with no index of answers made. The store
+        holds each triple once, so this is the number of the lookup's answers."""
         index = self.count_index(pattern, fixed)
         if index is None:
             return super().counter(pattern, fixed)
+        if isinstance(index, DenseIndex):  # by subject
+            positions, table, types = index
+            return lambda s: table[positions.get(s, -1)] if s.__class__ in types else 0
         counts = index[0]
-        if pattern[2]:
-            return lambda o: counts.get(object_key(o), 0)
-        return lambda s: counts.get(s, 0) if s.__class__ in SUBJECT_TYPES else 0
+        return lambda o: counts.get(object_key(o), 0)
 
-    def count_index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> CountIndex | None:
+    def count_index(
+        self, pattern: Pattern, fixed: Mapping[int, Term]
+    ) -> CountIndex | DenseIndex | None:
         if len(fixed) != 1 or 1 not in fixed or not pattern[1] or pattern[0] == pattern[2]:
             return None
         p, by_object = fixed[1], pattern[2]
-        counts = self.kept(
-            ("counts", p, by_object), lambda: self.store.key_counts(p, by_object=by_object)
-        )
-        return counts, SUBJECT_TYPES if not by_object else NAME_KEYS
+        if not by_object:  # by a subject's position, as its answers are (index)
+            counts = self.kept(("count table", p), lambda: self.store.count_table(p))
+            return DenseIndex(self.store.positions(), counts, SUBJECT_TYPES)
+        counts = self.kept(("counts", p), lambda: self.store.key_counts(p, by_object=True))
+        return counts, NAME_KEYS
 
     def estimate(self, pattern: Pattern, fixed: Mapping[int, Term] | None = None) -> float:
         fixed = fixed or {}

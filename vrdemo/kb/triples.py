@@ -414,6 +414,17 @@ class TripleStore:
         key_ids, groups = grouped if grouped is not None else (np.zeros(0, np.int32), None)
         return self._table(key_ids, groups)
 
+    def count_table(self, p: Term) -> list[int]:
+        """By position of a subject: how many triples of ``p`` it has (0 for the last entry
+        and every position without ``p``): :meth:`key_counts` as a table, read from the
+        columns, no answers made."""
+        span = self._span(p)
+        counts = np.zeros(len(self.positions()) + 1, dtype=np.int64)
+        if span is not None:
+            subjects = self._columns.s[span[0] : span[1]]
+            np.add.at(counts, self._position_of[subjects], 1)
+        return counts.tolist()
+
     def members_table(self, p: Term, o: Term) -> list[Answers]:
         """By position of a subject: ``((),)`` when ``(s, p, o)`` is in the store, else the
         empty answer (a membership test's table)."""

@@ -14,7 +14,7 @@ it on the engine.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -96,7 +96,7 @@ class Program:
         self.interval_resolver: temporal.Resolver = temporal.no_events
         # a resolver and its table (event -> interval, exact for atoms and IRIs), when the
         # knowledge base has one: the set-at-a-time evaluator probes the table
-        self.interval_tables: tuple[temporal.Resolver, Callable[[], Mapping[Term, Any]]] | None
+        self.interval_tables: tuple[temporal.Resolver, Callable[[], temporal.IntervalTable]] | None
         self.interval_tables = None
         self.builtin_names: set[tuple[str, int]] = set()
         self.included: set[Path] = set()
@@ -467,7 +467,7 @@ class Program:
         self.builtin_names.add((name, arity))
         self.changed()
 
-    def interval_table(self) -> Mapping[Term, Any] | None:
+    def interval_table(self) -> temporal.IntervalTable | None:
         """The interval resolver's table, when the one given with it is the resolver now."""
         if self.interval_tables is None or self.interval_tables[0] != self.interval_resolver:
             return None

@@ -71,15 +71,17 @@ directly instead of calling the prober."""
 
 
 class DenseIndex(NamedTuple):
-    """A ready table of answers by position: a key of ``types`` has the answers
-    ``table[positions.get(key, -1)]`` (``table[-1]`` is :data:`NOTHING`), a key of another
-    type has none. A store gives its terms one set of positions, in the
-    order it holds them, for all its tables: the table entries a join reads lie in the order
-    it reads them, and a key's position is found once in one dict for every table, where a
-    dict per table would be probed at a random place in each."""
+    """A ready table by position: a key of ``types`` has the entry
+    ``table[positions.get(key, -1)]``, a key of another type the entry of none, which is
+    ``table[-1]`` (:data:`NOTHING` in a table of answers, 0 in one of counts, None in one of
+    intervals). A store gives its terms one set of positions, in the order it holds them, for
+    all its tables: the entries a join reads lie in the order it reads them, and a key's
+    position is found once, in one dict, for every table it is probed in, where a dict per
+    table would be probed at a random place in each (docs/performance.md, "The query's
+    growth")."""
 
     positions: Mapping[Any, int]
-    table: Sequence[Answers]
+    table: Sequence[Any]
     types: frozenset[type]
 
 
@@ -162,9 +164,12 @@ class Relation:
         probe = self.prober(pattern, fixed)
         return lambda key: len(probe(key))
 
-    def count_index(self, pattern: Pattern, fixed: Mapping[int, Term]) -> CountIndex | None:
+    def count_index(
+        self, pattern: Pattern, fixed: Mapping[int, Term]
+    ) -> CountIndex | DenseIndex | None:
         """:meth:`counter`'s ready mapping, when the relation has one (see
-        :data:`CountIndex`; a key of another type goes to the counter): an evaluator may look
+        :data:`CountIndex`; a key of another type goes to the counter; or a
+        :class:`DenseIndex` of counts, a key of another type none): an evaluator may look
         it up in place, and test by it a lookup whose answers nothing reads (none made)."""
         return None
 

@@ -50,7 +50,7 @@ engine handed over (:meth:`Engine.call_setwise`) is run by its clauses.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import suppress
 from functools import partial
 from itertools import combinations, count
@@ -63,6 +63,7 @@ from vrdemo.logic.errors import Location, PrologError
 from vrdemo.logic.parser import INFIX, PREFIX
 from vrdemo.logic.relation import Relation, weaker
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
+from vrdemo.logic.temporal import IntervalTable
 from vrdemo.logic.terms import CONS, NAME_TYPES, NIL, Term, Var, is_ground
 from vrdemo.logic.unify import unify
 from vrdemo.logic.variants import resolve, variant_of
@@ -324,7 +325,7 @@ class Planner:
         sets: Any,
         solve: Callable[..., Iterator[None]],
         interval: Callable[[], Callable[[Term], tuple[float, float] | None]],
-        intervals: Callable[[], Mapping[Term, tuple[float, float]] | None] = lambda: None,
+        intervals: Callable[[], IntervalTable | None] = lambda: None,
     ) -> None:
         self.db = database
         self.interval = interval  # the program's interval resolver (Allen relations on events)
@@ -1442,7 +1443,7 @@ class Setwise:
         engine: Any,
         calls: dict[Predicate, list[tuple[Predicate, Any]]],
         interval: Callable[[], Callable[[Term], tuple[float, float] | None]],
-        intervals: Callable[[], Mapping[Term, tuple[float, float]] | None] = lambda: None,
+        intervals: Callable[[], IntervalTable | None] = lambda: None,
     ) -> None:
         self.engine = engine
         self.calls = calls  # the program's static call graph

@@ -137,7 +137,8 @@ class PlanWriter(SourceWriter):
             self.lines.insert(2, "    IVM = M.setdefault('intervals', {})")
             self.lines.insert(3, f"    IVL = {self.const(listed_or_resolved)}(IV)")
             if self.table is not None:
-                self.lines.insert(4, f"    IVT = {self.const(self.table)}")
+                table = self.table.table if isinstance(self.table, DenseIndex) else self.table
+                self.lines.insert(4, f"    IVT = {self.const(table)}")
         self.lines[1:1] = self.prelude
         return "\n".join(self.lines)
 
@@ -269,6 +270,8 @@ class PlanWriter(SourceWriter):
         keys, key = self.lookup_key(step)
         source = f"{self.const(relation.counter(chosen, fixed))}({key})"
         index = relation.count_index(chosen, fixed)
+        if isinstance(index, DenseIndex) and len(keys) == 1:  # the key's count at its position
+            return f"{self.const(index.table)}[{self.position(index, key)}]"
         if index is not None and len(keys) == 1:
             mapping, types = self.const(index[0]), self.const(index[1])
             source = f"({mapping}.get({key}, 0) if {key}.__class__ in {types} else {source})"
@@ -533,7 +536,11 @@ class PlanWriter(SourceWriter):
                 # (or its error raised), never a key (a long list could not be hashed)
                 where = repr(f"{step.goal[0]}/2")
                 listed = f"IVL({value}, {where})"
-                if self.table is not None:  # the resolver's table: one probe
+                if isinstance(self.table, DenseIndex):  # at the position the joins found
+                    at = self.position(self.table, value)
+                    names = f"{value}.__class__ in NT"
+                    self.emit(self.indent, f"{name} = IVT[{at}] if {names} else {listed}")
+                elif self.table is not None:  # the resolver's table: one probe
                     names = f"{value}.__class__ in NT"
                     self.emit(self.indent, f"{name} = IVT.get({value}) if {names} else {listed}")
                 else:

@@ -35,15 +35,19 @@ resolver does not know makes the relation fail.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from vrdemo.logic.errors import PrologError, instantiation_error
+from vrdemo.logic.relation import DenseIndex
 from vrdemo.logic.terms import CONS, NIL, Term, Var, deref
 from vrdemo.logic.writer import format_term
 
 Interval = tuple[float, float]
 Resolver = Callable[[Term], Interval | None]
+IntervalTable = Mapping[Term, Interval] | DenseIndex
+"""A resolver's table of intervals: event → interval (exact for atoms and IRIs), or by the
+positions of a store's tables (a value without one has no interval)."""
 Test = Callable[[float, float, float, float], bool]
 
 RELATIONS: dict[str, tuple[str, Test]] = {
