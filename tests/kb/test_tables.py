@@ -10,6 +10,7 @@ import re
 from pathlib import Path
 
 import pytest
+from top_down import top_down
 
 from vrdemo.kb import KnowledgeBase
 from vrdemo.logic.relation import DenseIndex
@@ -82,8 +83,6 @@ def kb(tmp_path_factory: pytest.TempPathFactory) -> KnowledgeBase:
 
 @pytest.mark.parametrize("query", QUERIES)
 def test_tables_by_position_answer_as_the_top_down_engine(kb: KnowledgeBase, query: str) -> None:
-    from tests.logic.test_setwise import top_down
-
     assert "set-at-a-time" in kb.program.explain(query).splitlines()[0]
     assert kb.program.ask(query) == top_down(kb.program, query)
 

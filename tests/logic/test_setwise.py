@@ -15,22 +15,9 @@ from typing import Any
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from top_down import top_down
 
 from vrdemo.logic import Program, RuleError
-
-
-def top_down(program: Program, query: str) -> list[dict[str, Any]]:
-    """The answers of the top-down engine alone (no call handed to the set-at-a-time
-    evaluator: its marks are cleared, and made again by the next ``ask``)."""
-    program.setwise.reset()
-    goal, names, loc = program.prepare(query)
-    shown = {name: var for name, var in names.items() if not name.startswith("_")}
-    from vrdemo.logic.values import to_python
-
-    return [
-        {name: to_python(var) for name, var in shown.items()}
-        for _ in program.engine.solve(goal, loc)
-    ]
 
 
 def setwise(program: Program, query: str) -> list[dict[str, Any]]:
