@@ -40,6 +40,7 @@ from vrdemo.logic.relation import NOTHING, DenseIndex, exact_key
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
 from vrdemo.logic.temporal import interval_of
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term, Var
+from vrdemo.logic.variants import KEY_DEPTH, deeper_than
 
 if TYPE_CHECKING:
     from vrdemo.logic.setwise import ClausePlan, Planner, PredicatePlan, Step
@@ -734,24 +735,13 @@ def listed_or_resolved(
     return lambda term, where: interval_of(term, resolve, where)
 
 
-KEY_DEPTH = 1000
-"""The deepest term a memo key may hold (a list of this many elements): Python hashes a
-tuple by recursion in C, unguarded, so a deeper key would crash the process. A deeper one
-raises RecursionError, and the top-down engine runs the query (a rule that walks a long
-list pays a key per tail here: it is the engine's there)."""
-
-
 def memo_key(values: tuple[Term, ...]) -> Any:
-    """:func:`exact_key` of a row's inputs that are not all plain values, their depth
-    checked first."""
-    for value in values:
-        if value.__class__ is tuple:
-            stack = [(value, 1)]
-            while stack:
-                term, depth = stack.pop()
-                if depth > KEY_DEPTH:
-                    raise RecursionError("a term nested too deeply for a memo key")
-                stack.extend((a, depth + 1) for a in term[1:] if a.__class__ is tuple)
+    """:func:`exact_key` of a row's inputs that are not all plain values. A term nested
+    deeper than :data:`~vrdemo.logic.variants.KEY_DEPTH` (a list of that many elements)
+    raises RecursionError, and the top-down engine runs the query (a rule that walks a long
+    list would pay a key per tail here: it is the engine's there)."""
+    if any(value.__class__ is tuple and deeper_than(value, KEY_DEPTH) for value in values):
+        raise RecursionError("a term nested too deeply for a memo key")
     return exact_key(values)
 
 
