@@ -311,3 +311,37 @@ def test_an_iri_and_an_atom_of_one_text_are_one_object_key_in_load_order() -> No
     store = TripleStore.of([s1, p, true, "true", s2], np.array([[0, 1, 2], [4, 1, 3], [0, 1, 3]]))
     assert [t[0] for t in store.match(None, None, "true")] == [s1, s2, s1]
     assert list(store.match(s1, None, None)) == [(s1, p, true), (s1, p, "true")]
+
+
+def test_a_look_up_by_subject_or_object_alone_agrees_with_a_scan_in_load_order() -> None:
+    """subject_pairs and object_pairs (the look-ups without a predicate, which read the
+    store's rows grouped by one column) against a scan of the distinct triples in load order,
+    over random stores whose keys have twins: an IRI and an atom of one text, 0.0 and -0.0."""
+    from vrdemo.kb.triples import TripleStore, object_key
+
+    x = "http://x.org/#"
+    terms: list[Term] = [IRI(x + "a"), IRI(x + "b"), IRI(x + "p"), IRI(x + "q"), x + "a"]
+    terms += [IRI("v"), "v", String("v"), 0.0, -0.0, 1, 1.0]
+    subjects, predicates = [0, 1, 4], [2, 3]
+    rng = np.random.default_rng(11)
+    for _ in range(100):
+        n = int(rng.integers(0, 40))
+        rows = np.stack(
+            [
+                rng.choice(subjects, n),
+                rng.choice(predicates, n),
+                rng.integers(0, len(terms), n),
+            ],
+            axis=1,
+        ).astype(np.int32)
+        store = TripleStore.of(terms, rows)
+        distinct = list(dict.fromkeys(map(tuple, rows.tolist())))
+        decoded = [(terms[s], terms[p], terms[o]) for s, p, o in distinct]
+        for value in terms:
+            key = object_key(value)
+            by_subject = [(p, o) for s, p, o in decoded if object_key(s) == key]
+            by_object = [(s, p) for s, p, o in decoded if object_key(o) == key]
+            if type(value) not in (IRI, str):
+                by_subject = []  # a literal is no subject
+            assert [typed(t) for t in store.subject_pairs(value)] == [typed(t) for t in by_subject]
+            assert [typed(t) for t in store.object_pairs(value)] == [typed(t) for t in by_object]

@@ -23,6 +23,12 @@ predicate would be probed at a place its key's hash picks, one cache miss per pr
 once the store outgrows the processor's caches (bench/lookups.py), while a table's entries
 lie in the order the loops visit the subjects (an episode's events have consecutive ids).
 
+The rarer look-ups with the predicate unbound and one side bound (``rdf_has(Ev, P, O)`` with
+only Ev bound: :meth:`subject_pairs`, :meth:`object_pairs`) read the rows grouped by that side
+(:class:`_KeyGroups`: one stable sort of the column in load order, made on the first such
+look-up) and decode only the asked key's rows, kept once decoded: the cost of a look-up is
+that of its answers, not of the store's.
+
 Triples are kept in load order (file order, then the parser's order within a file) with
 duplicates removed (the first stays), and every answer lists its values in that order, as
 SWI-Prolog's rdf_db does (tests/kb/test_swipl.py checks it). Values are typed exactly as the
@@ -174,8 +180,10 @@ class TripleStore:
         self._pairs: dict[IRI, tuple[tuple[IRI, Term], ...]] = {}
         self._wraps: list[np.ndarray | None] = [None, None]
         self._wrap_made = [np.zeros(len(terms), bool), np.zeros(len(terms), bool)]
-        self._subject_index: dict[IRI, tuple[tuple[IRI, Term], ...]] | None = None
-        self._object_index: dict[Any, tuple[tuple[IRI, IRI], ...]] | None = None
+        # the look-ups without a predicate (subject_pairs, object_pairs): by subject, by object
+        self._key_grouping: list[tuple[_KeyGroups, bool] | None] = [None, None]
+        self._key_pairs_made: list[dict[Any, tuple[tuple[Any, Any], ...]]] = [{}, {}]
+        self._other_ids: dict[Any, list[int]] | None = None  # object_key → ids, not IRIs
         self._positions: dict[Any, int] | None = None
         self._position_of = np.zeros(0, np.int64)  # term id → position, -1 for no IRI
         self._iri_ids = np.zeros(0, np.int64)  # position → term id
@@ -213,11 +221,11 @@ class TripleStore:
 
     def subject_pairs(self, s: Term) -> tuple[tuple[IRI, Term], ...]:
         """The ``(predicate, object)`` pairs of subject ``s``, in load order (S bound only)."""
-        return self._subjects().get(s, _NO_VALUES) if type(s) in NAME_TYPES else _NO_VALUES
+        return self._key_pairs(s, by_object=False) if type(s) in NAME_TYPES else _NO_VALUES
 
     def object_pairs(self, o: Term) -> tuple[tuple[IRI, IRI], ...]:
         """The ``(subject, predicate)`` pairs of object ``o``, in load order (O bound only)."""
-        return self._objects().get(object_key(o), _NO_VALUES)
+        return self._key_pairs(o, by_object=True)
 
     def match(self, s: Term = None, p: Term = None, o: Term = None) -> Iterator[Triple]:
         """Every triple matching the pattern; ``None`` is unbound, anything else must equal."""
@@ -491,56 +499,94 @@ class TripleStore:
         ):
             yield (terms[s], terms[p], terms[o])
 
-    def _subjects(self) -> dict[IRI, tuple[tuple[IRI, Term], ...]]:
-        """Subject → its ``(predicate, object)`` pairs in load order (S bound, P not)."""
-        if self._subject_index is None:
+    def _key_groups(self, by_object: bool) -> tuple[_KeyGroups, bool]:
+        """The rows grouped by subject (or by object), made on the first look-up without a
+        predicate (:class:`_KeyGroups`), and whether any of those keys is not an IRI."""
+        made = self._key_grouping[by_object]
+        if made is None:
             columns = self._columns
-            self._subject_index = self._grouped(columns.s, self._row_predicates(), columns.o)
-        return self._subject_index
+            rows = columns.load_order
+            predicates = np.repeat(columns.predicates, np.diff(columns.offsets))[rows]
+            keys = (columns.o if by_object else columns.s)[rows]
+            first, second = (
+                (columns.s[rows], predicates) if by_object else (predicates, columns.o[rows])
+            )
+            self.positions()  # the term ids that are IRIs
+            others = bool(np.any(self._position_of[keys] < 0))
+            made = self._key_grouping[by_object] = (
+                _KeyGroups(keys, first, second, len(self._terms)),
+                others,
+            )
+        return made
 
-    def _objects(self) -> dict[Any, tuple[tuple[IRI, IRI], ...]]:
-        """object_key(object) → its ``(subject, predicate)`` pairs in load order (O bound)."""
-        if self._object_index is None:
-            columns = self._columns
-            index = self._grouped(columns.o, columns.s, self._row_predicates(), object_key)
-            self._object_index = index
-        return self._object_index
+    def _key_pairs(self, value: Term, *, by_object: bool) -> tuple[tuple[Any, Any], ...]:
+        """The pairs of :meth:`subject_pairs` (or :meth:`object_pairs`) of ``value``: the
+        rows of its term (or terms: an IRI and an atom of one text, 0.0 and -0.0 as objects)
+        in its group, decoded once and kept."""
+        key = object_key(value)
+        made = self._key_pairs_made[by_object]
+        found = made.get(key)
+        if found is None:
+            groups, others = self._key_groups(by_object)
+            ids = self._term_ids(key, value, others=others)
+            found = made[key] = groups.pairs(self._terms, ids)
+        return found
 
-    def _row_predicates(self) -> np.ndarray:
-        columns = self._columns
-        return np.repeat(columns.predicates, np.diff(columns.offsets))
+    def _term_ids(self, key: Any, value: Term, *, others: bool) -> list[int]:
+        """The ids of the terms whose :func:`object_key` is ``key``: an IRI's from
+        :meth:`positions`; the others' from a dict of every term that is not an IRI, made
+        when a look-up first needs it (``others``: its column has such terms)."""
+        ids = []
+        if type(value) in NAME_TYPES:
+            position = self.positions().get(value)
+            if position is not None:
+                ids.append(int(self._iri_ids[position]))
+        if others:
+            if self._other_ids is None:
+                found: dict[Any, list[int]] = {}
+                with collector_paused():
+                    for i, term in enumerate(self._terms):
+                        if type(term) is not IRI:
+                            found.setdefault(object_key(term), []).append(i)
+                self._other_ids = found
+            ids.extend(self._other_ids.get(key, ()))
+        return ids
 
-    def _grouped(
-        self, keys: np.ndarray, first: np.ndarray, second: np.ndarray, key_of: Any = None
-    ) -> dict[Any, Any]:
-        """Each term of column ``keys`` → the ``(first, second)`` pairs of its rows, in load
-        order: the rows grouped by one stable sort, the pairs made in C, a Python step per
-        distinct key (not per row: the unbound predicate's index at 50,000 episodes was a
-        loop over 4.4 million rows). ``key_of`` maps a term to its key."""
-        rows = self._columns.load_order
-        order = rows[np.argsort(keys[rows], kind="stable")]
-        grouped = keys[order]
-        if len(grouped) == 0:
-            return {}
-        terms = self._terms
-        pairs = list(zip(decode(terms, first[order]), decode(terms, second[order]), strict=True))
-        starts = np.flatnonzero(np.r_[True, grouped[1:] != grouped[:-1]])
-        bounds = [*starts.tolist(), len(grouped)]
-        heads = decode(terms, grouped[starts])
-        if key_of is not None:
-            heads = tuple(map(key_of, heads))
-        index = {
-            head: tuple(pairs[a:b]) for head, a, b in zip(heads, bounds, bounds[1:], strict=False)
-        }
-        if len(index) < len(heads):  # two terms of one key (an IRI, an atom of its text)
-            merged: dict[Any, list[Any]] = {}
-            for row in rows.tolist():  # row by row, in load order
-                head = terms[keys[row]]
-                merged.setdefault(head if key_of is None else key_of(head), []).append(
-                    (terms[first[row]], terms[second[row]])
-                )
-            index = {head: tuple(found) for head, found in merged.items()}
-        return index
+
+class _KeyGroups:
+    """A store's rows grouped by the term id of one column (the subject, or the object), in
+    load order within a term: the rows of term ``t`` are ``starts[t] : starts[t + 1]`` of
+    ``first`` and ``second`` (the other two columns' ids, in the order the pairs name them)
+    and of ``ranks`` (their places in load order).
+
+    The look-ups with neither the predicate nor the other side bound read it, one term's
+    slice at a time: made with one stable sort of a column in load order (nearly sorted:
+    term ids are given in order of first appearance; 0.05 s for the subjects of 4.4 million
+    triples), where an index of every key's decoded pairs took 4.8 s to answer one subject.
+    """
+
+    def __init__(
+        self, keys: np.ndarray, first: np.ndarray, second: np.ndarray, term_count: int
+    ) -> None:
+        self.ranks = np.argsort(keys, kind="stable")
+        self.first = first[self.ranks]
+        self.second = second[self.ranks]
+        self.starts: list[int] = [0, *np.cumsum(np.bincount(keys, minlength=term_count)).tolist()]
+
+    def pairs(self, terms: Sequence[Term], ids: list[int]) -> tuple[tuple[Any, Any], ...]:
+        """The decoded ``(first, second)`` pairs of the rows of the terms ``ids``, in load
+        order."""
+        if not ids:
+            return ()
+        starts = self.starts
+        if len(ids) == 1:
+            a, b = starts[ids[0]], starts[ids[0] + 1]
+            first, second = self.first[a:b], self.second[a:b]
+        else:  # several terms of one key: their rows merged back into load order
+            at = np.concatenate([np.arange(starts[i], starts[i + 1]) for i in ids])
+            at = at[np.argsort(self.ranks[at])]
+            first, second = self.first[at], self.second[at]
+        return tuple(zip(decode(terms, first), decode(terms, second), strict=True))
 
 
 def decode(terms: Sequence[Any], ids: np.ndarray) -> tuple[Any, ...]:
