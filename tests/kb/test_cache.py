@@ -350,3 +350,107 @@ def test_an_open_leaves_the_collector_as_it_was(dataset: Path, enabled: bool) ->
         assert gc.isenabled() is enabled
     finally:
         (gc.enable if was else gc.disable)()
+
+
+ONTOLOGY = """\
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix x: <http://x.org/onto#> .
+x:Cup a owl:Class ; rdfs:subClassOf x:Container .
+"""
+
+
+def install(tmp_path: Path, name: str, text: str = ONTOLOGY) -> Path:
+    """An ontology file as another install (another worktree) would hold it."""
+    path = tmp_path / name / "ontology.ttl"
+    path.parent.mkdir()
+    path.write_text(text)
+    return path
+
+
+def test_the_same_ontology_from_another_path_reuses_the_cache(
+    dataset: Path, tmp_path: Path
+) -> None:
+    first = RdfStore.open(dataset, extra=[install(tmp_path, "one")])
+    assert first.report is not None and first.report.cache == "written"
+    for name in ("two", "three"):  # other paths, other times, the same content
+        again = RdfStore.open(dataset, extra=[install(tmp_path, name)])
+        assert again.report is not None
+        assert (again.report.cache, again.report.parsed) == ("reused", 0)
+        assert snapshot(again) == snapshot(first)
+    # the cache still holds for the first path
+    assert RdfStore.open(dataset, extra=[tmp_path / "one" / "ontology.ttl"]).report.cache == (  # type: ignore[union-attr]
+        "reused"
+    )
+
+
+def test_a_changed_ontology_is_parsed_again_even_with_its_size_and_times(
+    dataset: Path, tmp_path: Path
+) -> None:
+    path = install(tmp_path, "one")
+    RdfStore.open(dataset, extra=[path])
+    stat = path.stat()
+    changed = ONTOLOGY.replace("x:Container", "x:Containex")  # the same size
+    path.write_text(changed)
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert path.stat().st_size == stat.st_size
+    for ontology in (path, install(tmp_path, "two", changed)):
+        store = RdfStore.open(dataset, extra=[ontology])
+        assert store.report is not None
+        assert store.report.parsed == (1 if ontology == path else 0)
+        cup = IRI("http://x.org/onto#Cup")
+        assert IRI("http://x.org/onto#Containex") in store.superclasses(cup)
+        assert IRI("http://x.org/onto#Container") not in store.superclasses(cup)
+        assert snapshot(store) == snapshot(RdfStore.open(dataset, extra=[ontology], cache=False))
+
+
+@pytest.mark.parametrize(
+    "line",
+    ['x:Cup rdfs:comment [ rdfs:label "a blank node" ] .', "x:Cup rdfs:seeAlso <notes.ttl> ."],
+)
+def test_an_ontology_whose_triples_depend_on_its_path_is_parsed_at_another(
+    dataset: Path, tmp_path: Path, line: str
+) -> None:
+    """A blank node is named after its file's path, a relative IRI resolved against it: at
+    another path the same text gives other triples, so the cache holds it for its path only."""
+    text = ONTOLOGY + line + "\n"
+    one, two = install(tmp_path, "one", text), install(tmp_path, "two", text)
+    RdfStore.open(dataset, extra=[one])
+    assert RdfStore.open(dataset, extra=[one]).report.cache == "reused"  # type: ignore[union-attr]
+    moved = RdfStore.open(dataset, extra=[two])
+    assert moved.report is not None and moved.report.parsed == 1
+    assert snapshot(moved) == snapshot(RdfStore.open(dataset, extra=[two], cache=False))
+    assert snapshot(moved) != snapshot(RdfStore.open(dataset, extra=[one], cache=False))
+
+
+def test_a_cache_that_knows_the_ontology_by_its_path_parses_only_the_ontology(
+    dataset: Path, tmp_path: Path
+) -> None:
+    """A cache written before files outside the dataset were known by content (no ``sha256``
+    in its manifest): its episodes are reused, the ontology parsed once more."""
+    path = install(tmp_path, "one")
+    RdfStore.open(dataset, extra=[path])
+    manifest_path = dataset / CACHE_DIR / MANIFEST
+    manifest = json.loads(manifest_path.read_text())
+    for entry in manifest["files"]:
+        entry.pop("sha256", None)
+        entry.pop("anywhere", None)
+    manifest_path.write_text(json.dumps(manifest))
+    store = RdfStore.open(dataset, extra=[path])
+    assert store.report is not None
+    assert (store.report.parsed, store.report.reused, store.report.cache) == (1, 5, "written")
+    assert RdfStore.open(dataset, extra=[install(tmp_path, "two")]).report.cache == "reused"  # type: ignore[union-attr]
+
+
+def test_the_shipped_ontology_from_another_install_reuses_the_cache(
+    dataset: Path, tmp_path: Path
+) -> None:
+    """Two worktrees (two installs) open one dataset: the shipped ontology's triples do not
+    depend on its path, so the second reuses what the first cached."""
+    from vrdemo.ontology import ONTOLOGY_PATH
+
+    RdfStore.open(dataset, extra=[ONTOLOGY_PATH])
+    other = install(tmp_path, "other", ONTOLOGY_PATH.read_text())
+    store = RdfStore.open(dataset, extra=[other])
+    assert store.report is not None
+    assert (store.report.cache, store.report.parsed) == ("reused", 0)

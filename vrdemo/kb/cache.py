@@ -5,8 +5,9 @@ are kept in three files of one *generation* plus a manifest:
 
 - ``manifest.json``: format version, generation, the term counts per kind, and per source file
   (in load order) its path (relative to the dataset, or absolute when outside it), size,
-  ``mtime_ns``, ``ctime_ns`` and number of triples; the triples of file *k* are the rows that
-  follow those of files ``0 … k-1``;
+  ``mtime_ns``, ``ctime_ns``, number of triples, and for a file outside the dataset its
+  content's ``sha256`` and whether its triples hold wherever it lies (``anywhere``); the triples
+  of file *k* are the rows that follow those of files ``0 … k-1``;
 - ``terms-<generation>.arrow``: Arrow IPC, one string column: the IRIs, then the strings, then
   the atoms (see vrdemo.kb.encoding);
 - ``arrays-<generation>.npz``: ``triples`` (int32, n × 3: s, p, o ids), ``ints`` (int64),
@@ -19,10 +20,15 @@ The manifest's ``store`` entry names the alias tables the store was made with (a
 a release that changes them rebuilds the store, not the triples) and the IRIs they added to the
 terms (ids after the table's). A store made without the alias tables is not kept.
 
-A source file whose size, ``mtime_ns`` and ``ctime_ns`` match its manifest entry is not parsed
-again. Size and modification time alone are not enough: an editor (or ``touch -r``) can put
-back both after changing a file, but the inode's change time is set by the kernel on every
-write and cannot be restored (copying a dataset changes it too: the copy is parsed once). Writing
+A source file of the dataset whose size, ``mtime_ns`` and ``ctime_ns`` match its manifest entry
+is not parsed again. Size and modification time alone are not enough: an editor (or ``touch
+-r``) can put back both after changing a file, but the inode's change time is set by the kernel
+on every write and cannot be restored (copying a dataset changes it too: the copy is parsed
+once). A file outside the dataset (the shipped ontology, an extra path) is known by its content
+instead (:meth:`SourceStamp.holds`): the same ontology from another install (another path,
+other times) reuses the cache, a changed one is parsed again. Only when its triples do not
+depend on where it lies, though: a blank node's name comes from the file's path, a relative
+IRI is resolved against it; a file with either is known by its path and content. Writing
 is atomic: the data files of a new generation are written under temporary names and renamed,
 then the manifest is replaced (``os.replace``), then older generations are deleted; a reader
 sees either the old cache or the new one (or, if an older generation is deleted while it reads,
@@ -53,17 +59,42 @@ CACHE_DIR: Final = ".vrdemo-cache"
 MANIFEST: Final = "manifest.json"
 FORMAT: Final = "vrdemo-triple-cache"
 # Bump when decoding, file selection or the stamp changes, so that old caches are rebuilt.
+# (Not for the files' ``sha256`` and ``anywhere``: a manifest without them is read, its
+# files outside the dataset are parsed once more; an older reader ignores them.)
 FORMAT_VERSION: Final = 4
 
 
 @dataclass(frozen=True)
 class SourceStamp:
-    """What identifies a source file's content without reading it."""
+    """What identifies a source file's content: a dataset's file by its path, size and
+    times (without reading it), a file outside the dataset by its content's ``sha256`` too
+    (see the module docstring)."""
 
     path: str
     size: int
     mtime_ns: int
     ctime_ns: int
+    sha256: str = ""
+    """The content's hash, for a file outside the dataset; empty for a dataset's file."""
+    anywhere: bool = False
+    """Whether the file's triples are the same wherever it lies (known once it is parsed)."""
+
+    def holds(self, now: SourceStamp) -> bool:
+        """Whether the triples cached under this stamp are those of the file stamped ``now``:
+        the same content (and, for triples that depend on it, the same path), or for a
+        dataset's file the same path, size and times."""
+        if self.sha256 and now.sha256:
+            return (
+                self.sha256 == now.sha256
+                and self.size == now.size
+                and (self.anywhere or self.path == now.path)
+            )
+        return self == now
+
+
+def holds_all(cached: list[SourceStamp], now: list[SourceStamp]) -> bool:
+    """Whether a cache of the files stamped ``cached`` holds the files stamped ``now``."""
+    return len(cached) == len(now) and all(c.holds(n) for c, n in zip(cached, now, strict=True))
 
 
 @dataclass(frozen=True)
@@ -116,7 +147,14 @@ def read_cache(cache_dir: Path) -> CachedTriples | None:
             floats=floats,
         )
         sources = [
-            SourceStamp(f["path"], f["size"], f["mtime_ns"], f["ctime_ns"])
+            SourceStamp(
+                f["path"],
+                f["size"],
+                f["mtime_ns"],
+                f["ctime_ns"],
+                str(f.get("sha256", "")),
+                bool(f.get("anywhere", False)),
+            )
             for f in manifest["files"]
         ]
         counts = [int(f["triples"]) for f in manifest["files"]]
@@ -160,22 +198,26 @@ def _write_generation(cache_dir: Path, content: CachedTriples) -> None:
             "strings": len(table.strings),
             "atoms": len(table.atoms),
         },
-        "files": [
-            {
-                "path": s.path,
-                "size": s.size,
-                "mtime_ns": s.mtime_ns,
-                "ctime_ns": s.ctime_ns,
-                "triples": n,
-            }
-            for s, n in zip(content.sources, content.counts, strict=True)
-        ],
+        "files": [_file_entry(s, n) for s, n in zip(content.sources, content.counts, strict=True)],
         "store": None
         if content.store is None
         else {"aliases": content.store.aliases, "added_iris": content.store.added_iris},
     }
     _write_atomically(cache_dir / MANIFEST, lambda tmp: tmp.write_text(json.dumps(manifest)))
     _remove_other_generations(cache_dir, generation)
+
+
+def _file_entry(stamp: SourceStamp, triples: int) -> dict[str, Any]:
+    entry: dict[str, Any] = {
+        "path": stamp.path,
+        "size": stamp.size,
+        "mtime_ns": stamp.mtime_ns,
+        "ctime_ns": stamp.ctime_ns,
+        "triples": triples,
+    }
+    if stamp.sha256:  # a file outside the dataset, known by its content
+        entry.update(sha256=stamp.sha256, anywhere=stamp.anywhere)
+    return entry
 
 
 def _write_arrow(path: Path, texts: pa.Array) -> None:

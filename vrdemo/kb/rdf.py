@@ -44,11 +44,12 @@ from vrdemo.kb.cache import (
     CachedStore,
     CachedTriples,
     SourceStamp,
+    holds_all,
     read_cache,
     write_cache,
 )
-from vrdemo.kb.encoding import TermEncoder
-from vrdemo.kb.sources import discover, parse_files
+from vrdemo.kb.encoding import KIND_IRI, TermEncoder
+from vrdemo.kb.sources import ParsedFile, discover, parse_files
 from vrdemo.kb.timepoints import node_seconds
 from vrdemo.kb.triples import Columns, TripleStore, arrange, decode
 from vrdemo.kb.vocabulary import (
@@ -165,8 +166,8 @@ class RdfStore(TripleStore):
         # a cached open of 50,000 episodes (10 of them, 1.1 of 3.1 s).
         with collector_paused():
             files = discover(root) + [f for e in extra for f in discover(Path(e))]
-            stamps = _stamps(files, root)
             cache_dir, status = _cache_dir(root) if cache else (None, "off")
+            stamps = _stamps(files, root, by_content=cache_dir is not None)
             loaded, parsed, status = _load(
                 files, stamps, cache_dir, jobs, status, aliases, before_parse
             )
@@ -402,22 +403,36 @@ def _cache_dir(root: Path) -> tuple[Path | None, str]:
     return root / CACHE_DIR, "written"
 
 
-def _stamps(files: Sequence[Path], root: Path) -> list[SourceStamp]:
-    """The stamps of ``files``, named relative to ``root`` when inside it, else absolute."""
+def _stamps(files: Sequence[Path], root: Path, *, by_content: bool) -> list[SourceStamp]:
+    """The stamps of ``files``, named relative to ``root`` when inside it, else absolute;
+    with ``by_content``, a file outside ``root`` with its content's hash (a cache's stamp:
+    vrdemo.kb.cache)."""
     prefix = str(root) + os.sep if root.is_dir() else None
     stamps = []
     for file in files:
         text = str(file)
-        if prefix is not None and text.startswith(prefix):
-            name = text[len(prefix) :]
-        else:
-            name = str(file.resolve())
+        inside = prefix is not None and text.startswith(prefix)
+        name = text[len(prefix) :] if inside and prefix is not None else str(file.resolve())
         try:
             stat = os.stat(text)
+            sha256 = "" if inside or not by_content else _content_hash(file, stat)
         except OSError as error:
             raise DatasetError(file, f"cannot read: {error.strerror or error}") from None
-        stamps.append(SourceStamp(name, stat.st_size, stat.st_mtime_ns, stat.st_ctime_ns))
+        stamps.append(SourceStamp(name, stat.st_size, stat.st_mtime_ns, stat.st_ctime_ns, sha256))
     return stamps
+
+
+# (path, size, mtime_ns, ctime_ns) → the content's sha256: a file outside a dataset (the
+# shipped ontology) is hashed once per process, not on every open
+_CONTENT_HASHES: dict[tuple[str, int, int, int], str] = {}
+
+
+def _content_hash(file: Path, stat: os.stat_result) -> str:
+    key = (str(file), stat.st_size, stat.st_mtime_ns, stat.st_ctime_ns)
+    found = _CONTENT_HASHES.get(key)
+    if found is None:
+        found = _CONTENT_HASHES[key] = hashlib.sha256(file.read_bytes()).hexdigest()
+    return found
 
 
 def _load(
@@ -433,7 +448,7 @@ def _load(
     with ``aliases`` the store made of them (cached, or made and cached). Returns them with
     the number of files parsed and the cache status."""
     cached = read_cache(cache_dir) if cache_dir is not None else None
-    if cached is not None and cached.sources == stamps:
+    if cached is not None and holds_all(cached.sources, stamps):
         loaded, parsed = cached, 0
     else:
         loaded, parsed = _parse_changed(files, stamps, cached, jobs, before_parse)
@@ -461,25 +476,59 @@ def _parse_changed(
 ) -> tuple[CachedTriples, int]:
     """The encoded triples of ``files``, parsing those the cache does not hold as they are
     now; with the number parsed."""
-    reusable: dict[SourceStamp, np.ndarray] = {}
-    if cached is not None:
-        offsets = np.cumsum([0, *cached.counts]).tolist()
-        for k, stamp in enumerate(cached.sources):
-            reusable[stamp] = cached.triples[offsets[k] : offsets[k + 1]]
-    to_parse = [i for i, stamp in enumerate(stamps) if stamp not in reusable]
+    reusable = _reusable(cached, stamps) if cached is not None else {}
+    to_parse = [i for i in range(len(stamps)) if i not in reusable]
     if before_parse is not None and to_parse:
         before_parse([files[i] for i in to_parse])
     parsed = dict(zip(to_parse, parse_files([files[i] for i in to_parse], jobs), strict=True))
-    reuse_any = len(to_parse) < len(stamps)
-    encoder = TermEncoder(cached.table.keys() if cached is not None and reuse_any else None)
-    parts = [
-        reusable[stamp] if i not in parsed else encoder.encode(parsed[i].keys, parsed[i].triples)
-        for i, stamp in enumerate(stamps)
-    ]
+    encoder = TermEncoder(cached.table.keys() if cached is not None and reusable else None)
+    parts, now = [], []
+    for i, stamp in enumerate(stamps):
+        if i in reusable:
+            holder, part = reusable[i]
+            parts.append(part)
+            now.append(replace(stamp, anywhere=holder.anywhere))
+        else:
+            parts.append(encoder.encode(parsed[i].keys, parsed[i].triples))
+            now.append(replace(stamp, anywhere=bool(stamp.sha256) and _anywhere(parsed[i])))
     counts = [len(part) for part in parts]
     stacked = np.concatenate(parts) if parts else np.zeros((0, 3), np.int32)
     table, triples = encoder.compact(stacked)
-    return CachedTriples(stamps, counts, table, triples.reshape(-1, 3)), len(to_parse)
+    return CachedTriples(now, counts, table, triples.reshape(-1, 3)), len(to_parse)
+
+
+def _reusable(
+    cached: CachedTriples, stamps: list[SourceStamp]
+) -> dict[int, tuple[SourceStamp, np.ndarray]]:
+    """By index into ``stamps``: the cache's stamp that holds that file
+    (:meth:`SourceStamp.holds`) and its triples."""
+    offsets = np.cumsum([0, *cached.counts]).tolist()
+    by_stamp: dict[SourceStamp, tuple[SourceStamp, np.ndarray]] = {}
+    by_content: list[tuple[SourceStamp, np.ndarray]] = []  # files outside the dataset: few
+    for k, stamp in enumerate(cached.sources):
+        entry = (stamp, cached.triples[offsets[k] : offsets[k + 1]])
+        if stamp.sha256:
+            by_content.append(entry)
+        else:
+            by_stamp[stamp] = entry
+    found = {}
+    for i, stamp in enumerate(stamps):
+        if stamp.sha256:
+            holding = next((e for e in by_content if e[0].holds(stamp)), None)
+        else:
+            holding = by_stamp.get(stamp)
+        if holding is not None:
+            found[i] = holding
+    return found
+
+
+def _anywhere(parsed: ParsedFile) -> bool:
+    """Whether a file's triples would be the same wherever it lay: no blank node (named
+    after the file's path, vrdemo.kb.sources) and no IRI resolved against the file's own
+    ``file:`` IRI (any ``file:`` IRI counts, to be safe)."""
+    return not any(
+        kind == KIND_IRI and str(text).startswith(("_:", "file:")) for kind, text in parsed.keys
+    )
 
 
 def _store_with_aliases(loaded: CachedTriples) -> CachedStore:
