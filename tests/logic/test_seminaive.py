@@ -13,6 +13,7 @@ from peer import SwiPeer, vrdemo_run
 
 from vrdemo.logic import BudgetExceeded, Program, RuleError
 from vrdemo.logic.database import TABLED
+from vrdemo.logic.relation import Relation
 
 
 def takes(program: Program, name: str, arity: int, bound: tuple[bool, ...]) -> bool:
@@ -475,6 +476,57 @@ def test_a_registered_relation_is_read_by_the_fixpoint_and_one_that_may_raise_is
     program.consult_text(rules)
     assert not takes(program, "reach", 2, (True, False))
     assert len(program.ask("reach(1, Y)")) == 4
+
+
+WEIGHTS = ((1, 2.5), (2, "kg"), (3, 2.5), (2.5, 1), ("kg", 3), (4, 1.0), (1.0, 4))
+
+
+def weight_relation(whole: bool) -> Relation:
+    """A registered relation of floats, strings and integers (values that are not their own
+    keys in the fixpoint's rows), answering every pattern or, ``whole``, none bound."""
+    from vrdemo.logic.terms import String
+
+    rows = [tuple(String(v) if type(v) is str else v for v in row) for row in WEIGHTS]
+
+    class Weight(Relation):
+        name = "weight"
+        arity = 2
+
+        def supports(self, pattern: tuple[bool, ...]) -> bool:
+            return not whole or not any(pattern)
+
+        def lookup(self, pattern: tuple[bool, ...], key: tuple[object, ...]) -> list[tuple]:
+            out = []
+            for row in rows:
+                given = tuple(v for v, g in zip(row, pattern, strict=True) if g)
+                if all(type(a) is type(b) and a == b for a, b in zip(given, key, strict=True)):
+                    out.append(tuple(v for v, g in zip(row, pattern, strict=True) if not g))
+            return out
+
+    return Weight()
+
+
+@pytest.mark.parametrize("whole", [False, True], ids=["probed", "scanned"])
+@pytest.mark.parametrize(
+    "query",
+    ["heavier(1, Y)", "heavier(2.5, Y)", "heavier(X, Y)", "heavier(X, 1)", "heavier(1.0, Y)"],
+)
+def test_a_relation_s_floats_and_strings_stay_apart(whole: bool, query: str) -> None:
+    """A probe keyed by a float or a string asks the relation for the term, and the answers
+    that are not their own keys are keyed (1 and 1.0 apart, "kg" a string)."""
+    rules = (
+        ":- table heavier/2.\n"
+        "heavier(X, Y) :- weight(X, Y).\n"
+        "heavier(X, Z) :- weight(X, Y), heavier(Y, Z).\n"
+    )
+    program, reference = Program(), Program()
+    program.register("weight", weight_relation(whole))
+    program.consult_text(rules)
+    reference.register("weight", weight_relation(whole))
+    reference.consult_text(top_down(rules))
+    assert takes(program, "heavier", 2, (True, False))
+    assert answer_set(program, query) == answer_set(reference, query)
+    assert answer_set(program, "heavier(X, Y)")
 
 
 def test_tables_over_rdf_are_renewed_when_more_triples_are_loaded(tmp_path: Path) -> None:

@@ -59,8 +59,9 @@ there. Answers come out in the order they were derived, roughly breadth first (`
 over a chain: 1, 2, 3, …), not in Prolog's clause order. Facts (the predicates made only of
 ground facts) are indexed once per predicate and kept until their clauses change, as the
 clause database keeps its first-argument index. A relation's goal is a :class:`Lookup`: the
-joins ask the relation for each key of its bound columns as they meet it (kept for the
-state's life), and read all its answers only when a join scans it.
+joins ask the relation's prepared look-up (:meth:`~vrdemo.logic.relation.Relation.prober`)
+for each key of its bound columns as they meet it, and keep its answer tuples as they are
+(kept for the state's life); they read all its answers only when a join scans it.
 
 A join's goals after its delta atom are taken bound-first (:meth:`FixpointWriter.bound_first`)
 rather than as written, and a state's demand for many keys (the set-at-a-time evaluator's
@@ -195,10 +196,25 @@ class Lookup:
     pattern: Pattern
     constants: tuple[Term, ...]
 
+    @property
+    def positions(self) -> list[int]:
+        """Where the constants are."""
+        return [i for i, given in enumerate(self.pattern) if given]
+
+
+Probe = tuple[dict[Any, Any], Callable[[Any], Any]]
+"""A look-up of a :class:`LookupRows` by some columns: the answers of the keys met so far,
+and the function that fetches a key's answers (and keeps them in the dict)."""
+
 
 class LookupRows:
     """The rows of a :class:`Lookup` as keys, fetched from the relation as the joins probe
-    them (one look-up per key, kept), or all of them once a join scans the relation."""
+    them (one look-up per key, kept), or all of them once a join scans the relation.
+
+    A probe answers the columns its key does not give, in order: the relation's own answer
+    tuples (:meth:`~vrdemo.logic.relation.Relation.prober`, a prepared look-up of the
+    pattern), kept as they are when every value is its own key (IRIs, atoms, integers: no
+    tuple is made), else as keys. ``tagged`` tells whether a tagged key was made."""
 
     def __init__(self, lookup: Lookup) -> None:
         relation = lookup.predicate.relation
@@ -207,13 +223,15 @@ class LookupRows:
         self.lookup = lookup
         self.free = [i for i, given in enumerate(lookup.pattern) if not given]
         self.all: Relation | None = None
-        self.probes: dict[tuple[int, ...], Callable[[Any], list[tuple[Any, ...]]]] = {}
+        self.probes: dict[tuple[int, ...], Probe] = {}
+        self.tagged = False
 
     def whole(self) -> Relation:
         if self.all is None:
             self.all = Relation(len(self.free))
-            for answer in self.relation.lookup(self.lookup.pattern, self.lookup.constants):
-                self.all.add(tuple([key_of(v) for v in answer]))
+            answers = self.relation.lookup(self.lookup.pattern, self.lookup.constants)
+            for answer in self.keyed(answers):
+                self.all.add(answer)
         return self.all
 
     @property
@@ -224,54 +242,67 @@ class LookupRows:
     def seen(self) -> Any:
         return self.whole().seen
 
-    def probe(self, columns: tuple[int, ...]) -> Callable[[Any], list[tuple[Any, ...]]]:
-        """The rows whose ``columns`` hold a key (one value, or a tuple of them), each key
-        asked once for the state's life."""
+    def keyed(self, answers: Any) -> Any:
+        """The answers as keys: the same tuples when every value is its own key."""
+        for answer in answers:
+            for value in answer:
+                if value.__class__ not in OWN_KEYS and not (
+                    value.__class__ is tuple and is_plain(value)
+                ):
+                    converted = [tuple([key_of(v) for v in a]) for a in answers]
+                    self.tagged = self.tagged or any(map(has_tagged, converted))
+                    return converted
+        return answers
+
+    def probe(self, columns: tuple[int, ...]) -> Probe:
+        """The answers whose ``columns`` hold a key (one value, or a tuple of them): the
+        values of the other columns, each key asked once for the state's life. A
+        :data:`Probe`: the joins read the dict, and call the function on a miss."""
         found = self.probes.get(columns)
         if found is None:
             found = self.probes[columns] = self.prober(columns)
         return found
 
-    def prober(self, columns: tuple[int, ...]) -> Callable[[Any], list[tuple[Any, ...]]]:
+    def prober(self, columns: tuple[int, ...]) -> Probe:
         pattern = list(self.lookup.pattern)
         for c in columns:
             pattern[self.free[c]] = True
-        if not self.relation.supports(tuple(pattern)):
+        asked = tuple(pattern)
+        found: dict[Any, Any] = {}
+        if not self.relation.supports(asked):  # the whole relation, indexed here
             index = self.whole().index(columns)
-            return lambda key: index.get(key, EMPTY)
-        positions = [i for i, given in enumerate(pattern) if given]
-        given = dict(zip((self.free[c] for c in columns), range(len(columns)), strict=True))
-        constants = dict(
-            zip(
-                (i for i, g in enumerate(self.lookup.pattern) if g),
-                self.lookup.constants,
-                strict=True,
-            )
-        )
-        lookup, asked = self.relation.lookup, tuple(pattern)
-        # each column of a row: the key's value at this index, or None for the answer's next
-        from_key = [columns.index(c) if c in columns else None for c in range(len(self.free))]
-        found: dict[Any, list[tuple[Any, ...]]] = {}
+            others = [c for c in range(len(self.free)) if c not in columns]
 
-        def probe(key: Any) -> list[tuple[Any, ...]]:
-            rows = found.get(key)
-            if rows is None:
-                values = (key,) if len(columns) == 1 else key
-                terms = tuple(
-                    term_of(values[given[i]]) if i in given else constants[i] for i in positions
-                )
-                rows = found[key] = []
-                for answer in lookup(asked, terms):
-                    rest = iter(answer)
-                    rows.append(
-                        tuple([key_of(next(rest)) if k is None else values[k] for k in from_key])
-                    )
+            def from_index(key: Any) -> Any:
+                rows = found[key] = [tuple([r[c] for c in others]) for r in index.get(key, EMPTY)]
+                return rows
+
+            return found, from_index
+        fixed = dict(zip(self.lookup.positions, self.lookup.constants, strict=True))
+        answers_of = self.relation.prober(asked, fixed)  # one value, or a tuple of them
+        keyed = self.keyed
+        single = len(columns) == 1
+
+        def miss(key: Any) -> Any:
+            if single:
+                given = term_of(key) if is_tagged(key) else key
+            else:
+                given = tuple([term_of(k) for k in key])
+            rows = found[key] = keyed(answers_of(given))
             return rows
 
-        return probe
+        return found, miss
 
     def index(self, columns: tuple[int, ...]) -> dict[Any, list[tuple[Any, ...]]]:
         return self.whole().index(columns)
+
+
+OWN_KEYS = frozenset({int, str, IRI})
+"""The classes of values that are their own keys (:func:`key_of`)."""
+
+
+def has_tagged(row: tuple[Any, ...]) -> bool:
+    return any(map(is_tagged, row))
 
 
 # -- the Datalog program of a call ----------------------------------------------------------
@@ -300,6 +331,7 @@ class Plan:
         self.numbers: dict[Any, int] = {}
         self.rules: list[Rule] = []
         self.may_tag = False  # whether a tagged key can occur (floats, strings...)
+        self.makes_tags = False  # whether the rules make one (not only a relation's answers)
         self.fixpoint: Callable[..., int] = no_fixpoint
         self.indexes: list[tuple[int, tuple[int, ...]]] = []  # (relation, columns) to keep
         self.joins = 0  # how many joins read a derived relation (each has a cursor)
@@ -446,7 +478,7 @@ class Analyser:
             self.argument(a, plan) for a, given in zip(args, pattern, strict=True) if not given
         )
         known.update(a for a in keys if type(a) is Var)
-        plan.may_tag = True  # its values may be floats or strings
+        plan.may_tag = True  # its values may be floats or strings (LookupRows.tagged)
         return ("atom", plan.relation(Lookup(callee, pattern, constants)), keys)
 
     def test(
@@ -457,7 +489,7 @@ class Analyser:
             if not variables(right) <= known:
                 raise NotDatalog
             known.add(left)
-            plan.may_tag = True  # the value may be a float
+            plan.may_tag = plan.makes_tags = True  # the value may be a float
             return ("test", callee, goal, loc)
         if name == "=":
             for new, other in ((left, right), (right, left)):
@@ -475,7 +507,7 @@ class Analyser:
     def facts(self, plan: Plan, predicate: Predicate) -> int:
         self.used[predicate] = None
         if any(not is_plain(a) for head in predicate.heads for a in head):
-            plan.may_tag = True
+            plan.may_tag = plan.makes_tags = True
         return plan.relation(predicate)
 
     def argument(self, term: Term, plan: Plan) -> Any:
@@ -486,7 +518,7 @@ class Analyser:
             raise NotDatalog
         key = key_of(term)
         if key is not term:
-            plan.may_tag = True
+            plan.may_tag = plan.makes_tags = True
         return key
 
 
@@ -573,7 +605,7 @@ class FixpointWriter(SourceWriter):
             if not self.looked_up(r) or r in self.scanned:  # a Lookup's rows: only if read
                 prelude.append(f"    rows{r} = R[{r}].rows; seen{r} = R[{r}].seen")
         for (r, columns), name in self.probes.items():
-            prelude.append(f"    {name} = R[{r}].probe({columns!r})")
+            prelude.append(f"    {name}, {name}m = R[{r}].probe({columns!r})")
         for r in sorted(set(rule.head for rule in plan.rules)):
             prelude.append(f"    push{r} = rows{r}.append")
         for (r, columns), name in self.indexes.items():
@@ -685,11 +717,16 @@ class FixpointWriter(SourceWriter):
                 name = self.probes.setdefault((relation, matched), fresh)
                 keys = [self.arg(args[i]) for i in matched]
                 key = keys[0] if len(keys) == 1 else f"({', '.join(keys)})"
+                found = self.fresh("r")  # the answers kept, or fetched on a miss
+                self.emit(indent, f"{found} = {name}.get({key})")
+                self.emit(indent, f"if {found} is None: {found} = {name}m({key})")
                 if len(matched) == len(args):
-                    self.emit(indent, f"if not {name}({key}): continue")
+                    self.emit(indent, f"if not {found}: continue")
                     return indent
-                target, checks = self.unpack(args, matched)
-                self.emit(indent, f"for {target} in {name}({key}):")
+                # a probe answers the other columns only
+                others = tuple(a for i, a in enumerate(args) if i not in matched)
+                target, checks = self.unpack(others, ())
+                self.emit(indent, f"for {target} in {found}:")
                 if checks:
                     self.emit(indent + 1, f"if {' or '.join(checks)}: continue")
                 return indent + 1
@@ -831,7 +868,13 @@ class State:
         self.relations = relations
         self.cursors = [0] * plan.joins
         self.started = False  # whether the rules that read no derived relation have run
-        self.tagged = plan.may_tag  # whether a tagged key can be in its rows (or a seed's)
+        # whether a tagged key can be in its rows: made by the rules or a seed (a relation's
+        # answers say so themselves: tagged_rows)
+        self.tagged = plan.makes_tags
+
+    def tagged_rows(self) -> bool:
+        """Whether a tagged key can be in its rows (the rules', a seed's, a relation's)."""
+        return self.tagged or any(type(r) is LookupRows and r.tagged for r in self.relations)
 
     def derived(self, number: int) -> Relation:
         """A relation the plan derives (its answers or a magic relation)."""
@@ -927,10 +970,10 @@ class SetTables:
         state.started = True
         relation = state.derived(plan.numbers["answers", predicate, adornment])
         if not any(adornment):
-            return [relation.rows for _ in seeds], work, state.tagged
+            return [relation.rows for _ in seeds], work, state.tagged_rows()
         index = relation.indexes[tuple(i for i, bound in enumerate(adornment) if bound)]
         rows = [index.get(seed[0] if len(seed) == 1 else seed, []) for seed in seeds]
-        return rows, work, state.tagged
+        return rows, work, state.tagged_rows()
 
     def plan(self, predicate: Predicate, adornment: Adornment) -> Plan | None:
         """The compiled plan, or None when the program is not Datalog (either is remembered
