@@ -186,7 +186,7 @@ def no_budget(work: int) -> None:
     pass
 
 
-def test_calls_with_other_bound_values_resume_the_same_tables() -> None:
+def test_calls_with_other_bound_values_answer_only_their_own() -> None:
     program = Program.from_text(LEFT)
     everything = answer_set(program, "path(X, Y)")
     program.engine.clear_tables()
@@ -194,6 +194,69 @@ def test_calls_with_other_bound_values_resume_the_same_tables() -> None:
         assert answer_set(program, f"path({x}, Y)") == {
             (("Y", y),) for ((_, x2), (_, y)) in everything if x2 == repr(x)
         }
+    # in one query, calls with other keys resume the same state
+    assert answer_set(program, "member(X, [a, b, c, d, e, f]), path(X, Y)") == {
+        tuple(sorted(row)) for row in everything
+    }
+
+
+def counting_fixpoints(program: Program, name: str, arity: int, bound: tuple[bool, ...]) -> list:
+    """The calls of a plan's fixpoint from now on (one item each)."""
+    predicate = program.db.find(name, arity)
+    assert predicate is not None
+    plan = program.engine.sets.plan(predicate, bound)
+    assert plan is not None
+    calls: list = []
+    run = plan.fixpoint
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        calls.append(args)
+        return run(*args)
+
+    plan.fixpoint = counted
+    return calls
+
+
+def test_a_later_query_reads_the_kept_answers_without_a_fixpoint() -> None:
+    program = Program.from_text(RIGHT)
+    reference = Program.from_text(top_down(RIGHT))
+    calls = counting_fixpoints(program, "path", 2, (True, False))
+    assert answer_set(program, "path(1, Y)") == answer_set(reference, "path(1, Y)")
+    assert len(calls) == 1 and not program.engine.sets.states  # settled when the query ended
+    # 2 and 3 were derived for 1 (path(Z, Y) under path(1, Y)): kept too
+    for query in ("path(1, Y)", "path(2, Y)", "path(3, Y)", "path(4, 1)"):
+        assert answer_set(program, query) == answer_set(reference, query), query
+    assert len(calls) == 1
+    # 5 is new; one batch of kept keys and a new one: one fixpoint, for 5 only
+    query = "member(X, [3, 5, 1]), path(X, Y)"
+    assert answer_set(program, query) == answer_set(reference, query)
+    assert len(calls) == 2
+    assert answer_set(program, "path(5, Y)") == {(("Y", "5"),)} and len(calls) == 2
+    program.add_fact("edge", 4, 6)  # the program changed: nothing kept holds
+    assert answer_set(program, "path(1, Y)") == {(("Y", repr(y)),) for y in (1, 2, 3, 4, 6)}
+
+
+def test_kept_answers_are_not_walked_by_the_collector() -> None:
+    """A big table's answers are kept as one numpy array: its rows of IRIs (objects the
+    collector tracks, as are tuples holding them) are no tuples the collector walks."""
+    import gc
+
+    import numpy  # noqa: F401  (imported by the first table kept: not this test's objects)
+
+    chain = "".join(f"edge(x:n{i}, x:n{i + 1}).\n" for i in range(3000))
+    program = Program.from_text(
+        ":- prefix(x, 'http://x.org/#').\n" + LEFT.split("edge(a")[0] + chain
+    )
+    program.ask("path(x:n0, x:n1)")  # plans made, facts indexed
+    gc.collect()
+    before = len(gc.get_objects())
+    assert len(program.ask("path(x:n0, Y)")) == 3000
+    gc.collect()
+    assert len(gc.get_objects()) - before < 300
+    path = program.db.find("path", 2)
+    kept = program.engine.sets.answered[path, (True, False)]
+    assert not gc.is_tracked(kept.rows) and len(kept.spans) == 1
+    assert [a["Y"] for a in program.ask("path(x:n0, Y)")][-1] == program.ask("Y = x:n3000")[0]["Y"]
 
 
 def test_tables_are_renewed_when_facts_are_added() -> None:

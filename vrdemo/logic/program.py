@@ -513,10 +513,16 @@ class Program:
     def ask_goal(
         self, goal: Term, names: dict[str, Var], loc: Location | None, budget: Budget
     ) -> list[Answer]:
-        found, budget = self.ask_setwise(goal, names, loc, budget)
-        if found is not None:
-            return found
-        return self.batched(goal, loc, lambda: list(self.answers(goal, names, loc, budget)))
+        try:
+            found, budget = self.ask_setwise(goal, names, loc, budget)
+            if found is not None:
+                return found
+            return self.batched(goal, loc, lambda: list(self.answers(goal, names, loc, budget)))
+        finally:
+            # the set-at-a-time tables' answers kept, compact, and their states let go
+            # before a collection walks them (made with the collector paused, still young)
+            with collector_paused():
+                self.engine.sets.settle()
 
     def batched(self, goal: Term, loc: Location | None, run: Callable[[], Run]) -> Run:
         """``run()``, which runs ``goal`` to its end, with the goal's calls to batched foreign

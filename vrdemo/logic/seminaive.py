@@ -53,9 +53,17 @@ prover). Values in tuples are *keys*: an integer, an atom or a compound of those
 key; a float, a string, or a compound holding one, is tagged (:func:`key_of`), since Python
 takes ``1 == 1.0`` and ``"s" == s`` where unification does not.
 
-A program's state (its relations and cursors) lives until the tables are cleared; a later
-call with other bound values adds them to the magic relation and resumes the fixpoint from
-there. Answers come out in the order they were derived, roughly breadth first (``path(0, Y)``
+A program's state (its relations and cursors) lives until the query ends; a later call in
+the same query with other bound values adds them to the magic relation and resumes the
+fixpoint from there. When the query ends (:meth:`SetTables.settle`), what the state answered
+is kept until the program changes, and the state is let go: the answers of every key it was
+asked for, or derived for itself (a recursive call of the same pattern: ``within(B, C)``
+under ``within(Ep, C)``), as :class:`Answered`. A later query's call of a kept key reads them
+without a fixpoint; a new key is derived by a new state. (The state is made of a tuple per
+row, a set per value and a list per index entry, all tracked by Python's cyclic collector:
+kept, a big one made the next queries' collections walk it, 20–50 ms each at 1,000 episodes.
+Kept answers are one numpy array of objects, which the collector does not see.)
+Answers come out in the order they were derived, roughly breadth first (``path(0, Y)``
 over a chain: 1, 2, 3, …), not in Prolog's clause order. Facts (the predicates made only of
 ground facts) are indexed once per predicate and kept until their clauses change, as the
 clause database keeps its first-argument index. A relation's goal is a :class:`Lookup`: the
@@ -72,7 +80,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from itertools import islice
+from itertools import chain, islice
 from operator import itemgetter
 from typing import Any
 
@@ -885,6 +893,83 @@ class State:
 
 Adornment = tuple[bool, ...]
 
+FROZEN_LEAST = 256
+"""Kept answers of fewer rows stay a list of tuples (as few objects as the collector would
+hardly notice); more become a numpy array (numpy is imported then, not before)."""
+
+
+class Answered:
+    """The complete answers of a plan's root (a predicate called with some arguments bound)
+    for the keys earlier queries asked, kept until the program changes.
+
+    ``rows`` holds each key's rows together, in the order they were derived; ``spans`` maps
+    a key (the bound arguments' keys: one value, or a tuple of them) to where its rows are
+    (``(start, stop)``; a key asked that has no answer, an empty span). The rows are a
+    numpy array of objects (``FROZEN_LEAST`` rows or more): one object to Python's cyclic
+    collector, which does not look inside it, where a list of tuples of IRIs is as many
+    objects as rows, walked by every collection of the generation they are in. With no
+    argument bound there are no spans: every row is the answer."""
+
+    __slots__ = ("every", "plan", "rows", "spans", "tagged")
+
+    def __init__(self, plan: Plan, adornment: Adornment, tagged: bool) -> None:
+        self.plan = plan
+        self.every = not any(adornment)  # no argument bound: every row is the answer
+        self.tagged = tagged
+        self.rows: Any = []
+        self.spans: dict[Any, tuple[int, int]] = {}
+
+    def rows_of(self, seed: tuple[Any, ...]) -> list[tuple[Any, ...]] | None:
+        """The rows of a key (the values of every argument), None when it was never asked."""
+        if self.every:
+            return self.tuples(0, len(self.rows))
+        span = self.spans.get(seed[0] if len(seed) == 1 else seed)
+        return None if span is None else self.tuples(*span)
+
+    def tuples(self, start: int, stop: int) -> list[tuple[Any, ...]]:
+        if type(self.rows) is list:
+            return self.rows[start:stop]
+        return list(map(tuple, self.rows[start:stop].tolist()))
+
+    def add_all(self, rows: list[tuple[Any, ...]]) -> None:
+        """Every answer (no argument bound)."""
+        self.rows = frozen(list(rows))
+
+    def add(self, demanded: list[tuple[Any, ...]], index: dict[Any, list[tuple[Any, ...]]]) -> None:
+        """The rows of each key demanded (the magic relation's) not kept already, from the
+        answer relation's index by the bound columns."""
+        spans = self.spans
+        added: list[tuple[Any, ...]] = []
+        at = len(self.rows)
+        for seed in demanded:
+            key = seed[0] if len(seed) == 1 else seed
+            if key in spans:
+                continue  # kept from an earlier query (the same rows, maybe in another order)
+            rows = index.get(key, EMPTY)
+            spans[key] = (at, at + len(rows))
+            at += len(rows)
+            added.extend(rows)
+        if not added:
+            return
+        if type(self.rows) is list:
+            self.rows = frozen(self.rows + added)
+        else:
+            import numpy
+
+            self.rows = numpy.concatenate([self.rows, frozen(added, least=0)])
+
+
+def frozen(rows: list[tuple[Any, ...]], least: int = FROZEN_LEAST) -> Any:
+    """Rows as kept: a list of tuples when fewer than ``least``, else a numpy array of
+    objects (a row of it a row; a compound term one object)."""
+    if len(rows) < least:
+        return rows
+    import numpy
+
+    width = len(rows[0])
+    flat = numpy.fromiter(chain.from_iterable(rows), dtype=object, count=len(rows) * width)
+    return flat.reshape(len(rows), width)
+
 
 class SetTables:
     """The set-at-a-time tables of one engine: plans by (predicate, adornment), their states
@@ -895,10 +980,32 @@ class SetTables:
         # (predicate, adornment) -> (fingerprint, plan or None, the predicates it depends on)
         self.plans: dict[tuple[Predicate, Adornment], tuple[Any, Plan | None, list[Predicate]]]
         self.plans = {}
-        self.states: dict[tuple[Predicate, Adornment], State] = {}
+        self.states: dict[tuple[Predicate, Adornment], State] = {}  # this query's
+        self.answered: dict[tuple[Predicate, Adornment], Answered] = {}  # earlier queries'
         self.facts: dict[Predicate, tuple[int, Relation]] = {}
 
     def clear(self) -> None:
+        self.states.clear()
+        self.answered.clear()
+
+    def settle(self) -> None:
+        """The query has ended: what each state answered is kept (:class:`Answered`, merged
+        with what earlier queries kept), and the states are let go."""
+        for key, state in self.states.items():
+            predicate, adornment = key
+            plan = state.plan
+            root = state.derived(plan.numbers["answers", predicate, adornment])
+            kept = self.answered.get(key)
+            if kept is None or kept.plan is not plan:
+                kept = self.answered[key] = Answered(plan, adornment, state.tagged_rows())
+            else:
+                kept.tagged = kept.tagged or state.tagged_rows()
+            if not any(adornment):
+                kept.add_all(root.rows)
+                continue
+            magic = state.derived(plan.numbers["magic", predicate, adornment])
+            index = root.indexes[tuple(i for i, bound in enumerate(adornment) if bound)]
+            kept.add(magic.rows, index)
         self.states.clear()
 
     def answers(
@@ -947,12 +1054,33 @@ class SetTables:
     def derive(
         self, predicate: Predicate, adornment: Adornment, seeds: list[tuple[Any, ...]], check: Check
     ) -> tuple[list[list[tuple[Any, ...]]], int, bool] | None:
-        """Each seed's answer rows (keys), after one run of the fixpoint with every seed
-        demanded; the work; whether rows may hold tagged keys."""
+        """Each seed's answer rows (keys): kept by an earlier query, or after one run of the
+        fixpoint with every other seed demanded; the work; whether rows may hold tagged keys."""
         plan = self.plan(predicate, adornment)
         if plan is None:
             return None
         key = (predicate, adornment)
+        kept = self.answered.get(key)
+        if kept is not None and kept.plan is plan:
+            known = [kept.rows_of(seed) for seed in seeds]
+            if all(rows is not None for rows in known):
+                return known, 0, kept.tagged  # type: ignore[return-value]
+            new = [seed for seed, rows in zip(seeds, known, strict=True) if rows is None]
+            found = self.derive_new(key, plan, new, check)
+            rows_of_new = iter(found[0])
+            rows = [next(rows_of_new) if rows is None else rows for rows in known]
+            return rows, found[1], found[2] or kept.tagged
+        return self.derive_new(key, plan, seeds, check)
+
+    def derive_new(
+        self,
+        key: tuple[Predicate, Adornment],
+        plan: Plan,
+        seeds: list[tuple[Any, ...]],
+        check: Check,
+    ) -> tuple[list[list[tuple[Any, ...]]], int, bool]:
+        """:meth:`derive` by this query's state of the plan (started on first use)."""
+        predicate, adornment = key
         state = self.states.get(key)
         if state is None or state.plan is not plan:
             state = self.states[key] = self.start(plan)
