@@ -5,8 +5,11 @@ against SWI-Prolog are in test_differential.py; here what a rule author relies o
 from __future__ import annotations
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from vrdemo.logic import Program, RuleError
+from vrdemo.logic.terms import IRI, String
 from vrdemo.logic.values import Compound
 
 
@@ -125,6 +128,24 @@ def test_bagof_and_setof_group_by_their_free_variables() -> None:
     ]
     assert ask("setof(Y, X^p(X, Y), L)", text) == [{"Y": None, "X": None, "L": [1, 2, 3]}]
     assert ask("bagof(Y, p(c, Y), L)", text) == []
+
+
+ground_values = st.sampled_from(
+    [1, 2, 1.0, 2.0, "a", "b", IRI("a"), String("a"), ("f", 1), ("f", "a")]
+)
+
+
+@given(st.lists(st.tuples(ground_values, ground_values), max_size=30), st.booleans())
+def test_bags_of_ground_witnesses_are_the_groups_of_the_stable_sort(
+    pairs: list[tuple[object, object]], as_set: bool
+) -> None:
+    """The groups of ground witnesses gathered by key, then sorted (one comparison per pair
+    of groups), are those of the stable sort of every solution by its witness."""
+    from vrdemo.logic.aggregate import ground_groups, sorted_groups
+
+    items = [("-", ("v", w), t) for w, t in pairs]
+    if items:
+        assert ground_groups(items, as_set) == sorted_groups(items, as_set)
 
 
 def test_cut_and_catch_over_a_long_conjunction() -> None:

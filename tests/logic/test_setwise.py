@@ -121,6 +121,22 @@ QUERIES = [
     "no_kids(X)",
     "label(X, _), bagof(Y, edge(X, Y), [b|T])",
     "label(X, _), setof(Y-W, (edge(X, Y), label(Y, W)), L)",
+    # grouped by their free variables unbound here: a group per value, in standard order
+    "kids_of_any(X, L)",
+    "setof(X, label(X, _), L)",  # the anonymous variable is free: a group per label
+    "bagof(Y, edge(X, Y), L)",
+    "bagof(X, label(X, L), Xs)",  # 1, 2 (b and c), 3.0, "s": numbers, then the string
+    "bagof(L, label(X, L), Ls)",
+    "setof(Y, X^edge(X, Y), L)",
+    "bagof(Z, (edge(X, Y), edge(Y, Z)), L)",  # grouped by X and Y
+    "label(X, _), bagof(Z, (edge(X, Y), edge(Y, Z)), L)",  # by Y, for each X
+    "bagof(Y, edge(X, Y), [b|T])",
+    "bagof(Y, (edge(X, Y), X == e), L)",  # no answer: no group, it fails
+    "setof(X-Y, edge(X, Y), L)",
+    # nested: each group of the inner bagof in the outer's goal
+    "setof(N-X, Y^Ys^(bagof(Y, edge(X, Y), Ys), length(Ys, N)), L)",
+    "bagof(X, Y^Ys^(bagof(Y, edge(X, Y), Ys), length(Ys, N)), L)",  # by N, inner by X
+    "X^edge(X, Y)",  # V^G outside bagof/setof is G
 ]
 
 
@@ -142,20 +158,35 @@ def test_the_answers_of_the_top_down_engine_in_its_order(query: str) -> None:
 
 
 @pytest.mark.parametrize(
-    ("query", "grouped"),
+    "query",
     [
-        ("kids_of_any(X, L)", True),  # X is free in setof/3's goal: a group per X
-        ("setof(X, label(X, _), L)", True),  # so is the anonymous variable: a group per label
-        ("halves(X, L)", False),  # set-at-a-time, until the division by zero
+        "kids_of_any(X, L)",  # X is free in setof/3's goal: a group per X
+        "setof(X, label(X, _), L)",  # so is the anonymous variable: a group per label
+        "halves(X, L)",  # set-at-a-time, until the division by zero
     ],
 )
-def test_setof_grouping_by_a_free_variable_and_its_errors_are_the_engines(
-    query: str, grouped: bool
-) -> None:
+def test_setof_grouping_by_a_free_variable_and_its_errors_are_the_engines(query: str) -> None:
     program = Program.from_text(RULES)
     assert outcome(lambda: program.ask(query)) == outcome(lambda: top_down(program, query))
-    said = program.explain(query).splitlines()[0]
-    assert said.endswith("groups its answers by a free variable unbound here") == grouped
+    plan = program.explain(query)
+    assert plan.splitlines()[0].endswith(": set-at-a-time")
+    if query != "halves(X, L)":
+        assert "[grouped by " in plan and "[each group in turn, in the standard order of " in plan
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        # the inner template's variable stays free in the outer's goal (unbound: a
+        # witness with a variable), which only the top-down engine groups
+        "setof(X-Ls, setof(Y, edge(X, Y), Ls), L)",
+        "bagof(N, Y^(edge(X, Y), bagof(Z, edge(Y, Z), Zs), length(Zs, N)), L)",
+        "bagof(X, member(X, [Y, Z, Y]), L)",
+    ],
+)
+def test_a_group_whose_witness_is_not_ground_is_the_top_down_engines(query: str) -> None:
+    program = Program.from_text(RULES)
+    assert outcome(lambda: program.ask(query)) == outcome(lambda: top_down(program, query))
 
 
 RECURSIVE = """

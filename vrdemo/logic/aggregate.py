@@ -12,8 +12,8 @@ from functools import cmp_to_key
 
 from vrdemo.logic.arith import evaluate
 from vrdemo.logic.errors import PrologError
-from vrdemo.logic.order import compare, sorted_unique
-from vrdemo.logic.terms import CONS, NIL, Term, Var, variables_in
+from vrdemo.logic.order import compare, sort_key, sorted_unique
+from vrdemo.logic.terms import CONS, NIL, Term, Var, is_ground, variables_in
 from vrdemo.logic.unify import unify
 from vrdemo.logic.variants import variant_key
 from vrdemo.logic.writer import format_term
@@ -100,29 +100,53 @@ def bags(as_set: bool) -> Finish:
     def finish(items: list[Term]) -> Term | None:
         if not items:
             return None
-        # Stable: the order found is kept among equal witnesses, and a witness's variables
-        # sort by age (order of appearance), as SWI-Prolog's keysort sorts them.
-        ages: dict[Var, int] = {}
-        for pair in items:
-            for var in variables_in(pair[1]):
-                ages.setdefault(var, len(ages))
-
-        def by_witness(x: Term, y: Term) -> int:
-            return compare(x[1], y[1], ages)
-
-        ordered = sorted(items, key=cmp_to_key(by_witness))
-        groups: list[tuple[Term, list[Term]]] = []
-        last_key: object = None
-        for _, witness, template in ordered:
-            key = variant_key(witness)
-            if not groups or key != last_key:
-                groups.append((witness, []))
-                last_key = key
-            else:  # one group, one witness: its free variables are the same variables
-                unify(groups[-1][0], witness, [])
-            groups[-1][1].append(template)
-        return to_list(
-            [("-", w, to_list(sorted_unique(ts, ages) if as_set else ts)) for w, ts in groups]
-        )
+        if all(is_ground(pair[1]) for pair in items):
+            return ground_groups(items, as_set)
+        return sorted_groups(items, as_set)
 
     return finish
+
+
+def sorted_groups(items: list[Term], as_set: bool) -> Term:
+    """:func:`bags` by a stable sort of every pair by its witness: the order found is kept
+    among equal witnesses, and a witness's variables sort by age (order of appearance), as
+    SWI-Prolog's keysort sorts them; a group is a run of variant witnesses."""
+    ages: dict[Var, int] = {}
+    for pair in items:
+        for var in variables_in(pair[1]):
+            ages.setdefault(var, len(ages))
+
+    def by_witness(x: Term, y: Term) -> int:
+        return compare(x[1], y[1], ages)
+
+    ordered = sorted(items, key=cmp_to_key(by_witness))
+    groups: list[tuple[Term, list[Term]]] = []
+    last_key: object = None
+    for _, witness, template in ordered:
+        key = variant_key(witness)
+        if not groups or key != last_key:
+            groups.append((witness, []))
+            last_key = key
+        else:  # one group, one witness: its free variables are the same variables
+            unify(groups[-1][0], witness, [])
+        groups[-1][1].append(template)
+    return to_list(
+        [("-", w, to_list(sorted_unique(ts, ages) if as_set else ts)) for w, ts in groups]
+    )
+
+
+def ground_groups(items: list[Term], as_set: bool) -> Term:
+    """:func:`bags` of ground witnesses: each distinct witness's templates gathered in the
+    order found (a witness equals another exactly when their keys are equal), then the
+    distinct witnesses sorted: the groups the stable sort of every pair gives, with one
+    comparison per pair of groups rather than per pair of solutions."""
+    groups: dict[object, tuple[Term, list[Term]]] = {}
+    for _, witness, template in items:
+        key = variant_key(witness)
+        group = groups.get(key)
+        if group is None:
+            groups[key] = (witness, [template])
+        else:
+            group[1].append(template)
+    ordered = sorted(groups.values(), key=lambda group: sort_key(group[0]))
+    return to_list([("-", w, to_list(sorted_unique(ts) if as_set else ts)) for w, ts in ordered])

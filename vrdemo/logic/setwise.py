@@ -33,7 +33,8 @@ why not when it cannot (``vrdemo query --explain-plan`` prints it). A clause may
   built-ins on bound values; ``between/3``, ``length/2`` with a list, and ``member/2``,
   ``last/2``, ``append/3``, ``nth0/3``, ``nth1/3``, ``reverse/2`` on bound lists;
 - ``\\+ G``, ``(C -> T ; E)``, ``(C -> T)``, ``(A ; B)``, ``findall/3``, ``aggregate_all/3``,
-  ``forall/2``, whose goals are again of this list.
+  ``forall/2``, ``bagof/3`` and ``setof/3`` (grouped by their free variables unbound there:
+  :meth:`Planner.grouped`), whose goals are again of this list.
 
 Every variable a goal needs bound (a comparison's, an input of a computed predicate) must be
 bound by the goals before it, and every head variable by the end of the clause. Recursion
@@ -56,7 +57,7 @@ from functools import partial
 from itertools import combinations, count
 from typing import Any
 
-from vrdemo.logic.aggregate import aggregate_spec
+from vrdemo.logic.aggregate import aggregate_spec, bags
 from vrdemo.logic.compiler import LOCATED
 from vrdemo.logic.database import DET, NONDET, RELATION, TABLED, USER, Database, Predicate
 from vrdemo.logic.errors import Location, PrologError
@@ -215,7 +216,7 @@ def bare_goal(term: Term) -> Term:
 class Step:
     """One goal of a clause plan: what it is, its arguments, where it is written."""
 
-    __slots__ = ("arg_vars", "args", "cost", "data", "goal", "kind", "loc", "raises")
+    __slots__ = ("arg_vars", "args", "cost", "data", "goal", "kind", "loc", "note", "raises")
 
     def __init__(
         self,
@@ -236,6 +237,7 @@ class Step:
         self.cost = cost  # answers per row it is estimated to give (a test: its share kept)
         self.raises = raises
         self.arg_vars = variables(list(args))
+        self.note = ""  # what --explain-plan says it does, when not its kind's words
 
     def binds(self, bound: set[Var]) -> list[Var]:
         """The variables this step binds, given those bound before it."""
@@ -517,6 +519,9 @@ class Planner:
                 continue
             if bare == "true":
                 continue
+            if type(bare) is tuple and bare[0] == "^" and len(bare) == 3:
+                todo.append(bare[2])  # V^G outside bagof/setof: G (as the engine calls it)
+                continue
             inlined = self.inline(bare, loc)
             if inlined is not None:
                 out.extend(inlined)  # flat already
@@ -785,7 +790,12 @@ class Planner:
         if key == ("findall", 3):
             return self.collect(bare, loc, bound, args[0], args[1], args[2], None)
         if key in (("setof", 3), ("bagof", 3)):
-            return self.construct(bags_as_collection(name, args, bound), loc, bound, ordered, later)
+            template, inner, free = bag_parts(args)
+            grouped = [v for v in free if v not in bound]
+            if grouped:
+                return self.grouped(bare, loc, bound, args, grouped, ordered, later)
+            one = one_group(name, template, inner, args[2])
+            return self.construct(one, loc, bound, ordered, later)
         if key == ("aggregate_all", 3):
             spec = args[0]
             if type(spec) is Var or not is_ground_spec(spec):
@@ -952,6 +962,61 @@ class Planner:
             True,
         )
 
+    def grouped(
+        self,
+        goal: Term,
+        loc: Location | None,
+        bound: set[Var],
+        args: tuple[Term, ...],
+        free: list[Var],
+        ordered: bool,
+        later: set[Var],
+    ) -> Step:
+        """``bagof(T, V^G, L)`` or ``setof(…)`` grouped by the free variables ``W`` of ``G``
+        unbound here, as the engine does it: one pass over ``G``'s answers collects each
+        ``v(W)-T`` (an aggregate, in ``G``'s order for bagof), :func:`bags` groups them
+        (the groups in the standard order of ``v(W)``, a group's templates in the order
+        found, or sorted without duplicates for setof; no answer, no group), and each group
+        is an answer in turn (``member(v(W)-L, Groups)``). A call of its own plan, so that
+        the two steps are one goal of the clause."""
+        name = goal[0]
+        template, inner, _ = bag_parts(args)
+        witness: Term = ("v", *free)
+        pair: Term = ("-", witness, template)
+        groups = Var("Groups")
+        as_set = name == "setof"
+        inputs = [v for v in variables([pair, inner]) if v in bound]
+        outputs = [v for v in variables(pair) if v not in bound]
+        body = self.anonymous_plan(name, inputs, outputs, [[inner]], not as_set, inner)
+        body.distinct = as_set  # which pairs, not how often: setof removes duplicates
+        by = ", ".join(v.name for v in free)
+        collect = Step(
+            "aggregate",
+            goal,
+            loc,
+            (groups,),
+            (body, inputs, outputs, pair, bags(as_set), groups),
+            1.0,
+            True,
+        )
+        collect.note = f"grouped by {by}: one pass over its answers, a group per {by}"
+        local = bound | {groups}
+        pick = self.step(("member", ("-", witness, args[2]), groups), local, ordered, later)
+        pick.note = "each group in turn, in the standard order of " + by
+        keys = [v for v in variables(goal) if v in bound]
+        values = [v for v in variables([witness, args[2]]) if v not in bound]
+        head = (*keys, *values)
+        plan = PredicatePlan(
+            partial(construct_name, "grouped", goal),
+            (True,) * len(keys) + (False,) * len(values),
+            ordered,
+        )
+        plan.clauses.append(
+            ClausePlan(head, [collect, pick], partial(construct_text, name, [goal]))
+        )
+        self.finish(plan)
+        return Step("call", goal, loc, head, (plan, head, bound.copy()), plan.estimate, True)
+
     def construct(
         self, goal: Term, loc: Location | None, bound: set[Var], ordered: bool, later: set[Var]
     ) -> Step:
@@ -1026,8 +1091,11 @@ class Planner:
                 return None
             if key in (("\\+", 1), ("not", 1), ("forall", 2)):
                 continue
-            if key in (("findall", 3), ("aggregate_all", 3), ("setof", 3), ("bagof", 3)):
+            if key in (("findall", 3), ("aggregate_all", 3)):
                 found.update(variables(args[2]))
+            elif key in (("setof", 3), ("bagof", 3)):  # a group per value of its free ones
+                found.update(variables(args[2]))
+                found.update(bag_parts(args)[2])
             elif key == ("is", 2):
                 found.update(variables(args[0]))
             elif key in ((";", 2), ("->", 2)):
@@ -1268,14 +1336,11 @@ def replace(term: Term, mapping: dict[Var, Term]) -> Term:
     return term
 
 
-def bags_as_collection(name: str, args: tuple[Term, ...], bound: set[Var]) -> Term:
-    """``setof(T, V^G, L)`` or ``bagof(T, V^G, L)`` whose free variables (those of ``G`` in
-    neither ``T`` nor ``V``) are all bound by then: one group, so it is ``aggregate_all(set(T),
-    G, L)`` or ``findall(T, G, L)`` that fails when ``L`` is ``[]`` (written as the condition
-    of an if-then: one goal, whose one answer is the condition's). With a free variable
-    unbound the solutions are grouped by it (backtracking over the groups): the top-down
-    engine's."""
-    template, inner, result = args
+def bag_parts(args: tuple[Term, ...]) -> tuple[Term, Term, list[Var]]:
+    """The template of ``setof(T, V^G, L)`` or ``bagof(…)``, its goal ``G`` (without the
+    ``^``), and ``G``'s free variables: those in neither ``T`` nor a ``V`` (the engine's
+    witness, :func:`~vrdemo.logic.engine.free_variables`)."""
+    template, inner, _ = args
     hidden: set[Var] = set()
     while True:
         caret, _ = unlocated(inner)  # a goal inside a construct carries its place
@@ -1284,8 +1349,14 @@ def bags_as_collection(name: str, args: tuple[Term, ...], bound: set[Var]) -> Te
         hidden.update(variables(caret[1]))
         inner = caret[2]
     kept = set(variables(template)) | hidden
-    if any(v not in kept and v not in bound for v in variables(inner)):
-        raise NotSetwise(f"{name}/3 groups its answers by a free variable unbound here")
+    return template, inner, [v for v in variables(inner) if v not in kept]
+
+
+def one_group(name: str, template: Term, inner: Term, result: Term) -> Term:
+    """``setof(T, G, L)`` or ``bagof(…)`` whose free variables are all bound by then: one
+    group, so it is ``aggregate_all(set(T), G, L)`` or ``findall(T, G, L)`` that fails when
+    ``L`` is ``[]`` (written as the condition of an if-then: one goal, whose one answer is
+    the condition's). (With a free variable unbound: :meth:`Planner.grouped`.)"""
     collection: Term = (
         ("aggregate_all", ("set", template), inner, result)
         if name == "setof"
@@ -1665,6 +1736,7 @@ def describe(plan: PredicatePlan) -> list[str]:
             }[step.kind]
             if step is clause.steps[-1] and counted_call(plan, clause) is not None:
                 what = "call, each key's answers counted by the callee, none kept"
+            what = step.note or what
             lines.append(f"       {goal_text(step.goal)}  [{what}, ~{step.cost:.3g}]")
     return lines
 
