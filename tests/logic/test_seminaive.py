@@ -255,7 +255,7 @@ def test_kept_answers_are_not_walked_by_the_collector() -> None:
     assert len(gc.get_objects()) - before < 300
     path = program.db.find("path", 2)
     kept = program.engine.sets.answered[path, (True, False)]
-    assert not gc.is_tracked(kept.rows) and len(kept.spans) == 1
+    assert not gc.is_tracked(kept.rows) and len(kept.keys) == 1
     assert [a["Y"] for a in program.ask("path(x:n0, Y)")][-1] == program.ask("Y = x:n3000")[0]["Y"]
 
 

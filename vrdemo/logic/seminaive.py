@@ -902,29 +902,31 @@ class Answered:
     """The complete answers of a plan's root (a predicate called with some arguments bound)
     for the keys earlier queries asked, kept until the program changes.
 
-    ``rows`` holds each key's rows together, in the order they were derived; ``spans`` maps
-    a key (the bound arguments' keys: one value, or a tuple of them) to where its rows are
-    (``(start, stop)``; a key asked that has no answer, an empty span). The rows are a
-    numpy array of objects (``FROZEN_LEAST`` rows or more): one object to Python's cyclic
-    collector, which does not look inside it, where a list of tuples of IRIs is as many
-    objects as rows, walked by every collection of the generation they are in. With no
-    argument bound there are no spans: every row is the answer."""
+    ``rows`` holds each key's rows together, in the order they were derived; ``keys`` maps
+    a key (the bound arguments' keys: one value, or a tuple of them) to its number ``i`` in
+    the order kept, and its rows are ``rows[starts[i]:starts[i + 1]]`` (a key asked that has
+    no answer, none). The rows are a numpy array of objects (``FROZEN_LEAST`` rows or more):
+    one object to Python's cyclic collector, which does not look inside it, where a list of
+    tuples of IRIs is as many objects as rows, walked by every collection of the generation
+    they are in (the numbers are ints in a list: no object a collection walks either). With
+    no argument bound there are no keys: every row is the answer."""
 
-    __slots__ = ("every", "plan", "rows", "spans", "tagged")
+    __slots__ = ("every", "keys", "plan", "rows", "starts", "tagged")
 
     def __init__(self, plan: Plan, adornment: Adornment, tagged: bool) -> None:
         self.plan = plan
         self.every = not any(adornment)  # no argument bound: every row is the answer
         self.tagged = tagged
         self.rows: Any = []
-        self.spans: dict[Any, tuple[int, int]] = {}
+        self.keys: dict[Any, int] = {}
+        self.starts = [0]
 
     def rows_of(self, seed: tuple[Any, ...]) -> list[tuple[Any, ...]] | None:
         """The rows of a key (the values of every argument), None when it was never asked."""
         if self.every:
             return self.tuples(0, len(self.rows))
-        span = self.spans.get(seed[0] if len(seed) == 1 else seed)
-        return None if span is None else self.tuples(*span)
+        i = self.keys.get(seed[0] if len(seed) == 1 else seed)
+        return None if i is None else self.tuples(self.starts[i], self.starts[i + 1])
 
     def tuples(self, start: int, stop: int) -> list[tuple[Any, ...]]:
         if type(self.rows) is list:
@@ -938,16 +940,15 @@ class Answered:
     def add(self, demanded: list[tuple[Any, ...]], index: dict[Any, list[tuple[Any, ...]]]) -> None:
         """The rows of each key demanded (the magic relation's) not kept already, from the
         answer relation's index by the bound columns."""
-        spans = self.spans
+        keys, starts = self.keys, self.starts
         added: list[tuple[Any, ...]] = []
-        at = len(self.rows)
         for seed in demanded:
             key = seed[0] if len(seed) == 1 else seed
-            if key in spans:
+            if key in keys:
                 continue  # kept from an earlier query (the same rows, maybe in another order)
             rows = index.get(key, EMPTY)
-            spans[key] = (at, at + len(rows))
-            at += len(rows)
+            keys[key] = len(starts) - 1
+            starts.append(starts[-1] + len(rows))
             added.extend(rows)
         if not added:
             return
