@@ -454,3 +454,58 @@ def test_the_shipped_ontology_from_another_install_reuses_the_cache(
     store = RdfStore.open(dataset, extra=[other])
     assert store.report is not None
     assert (store.report.cache, store.report.parsed) == ("reused", 0)
+
+
+@pytest.fixture
+def reads(monkeypatch: pytest.MonkeyPatch) -> list[Path]:
+    """The arrays files whose source triples were read (vrdemo.kb.cache reads them lazily)."""
+    from vrdemo.kb import cache
+
+    read: list[Path] = []
+    reader = cache._triples_reader
+
+    def counted(path: Path, rows: int, term_count: int) -> Callable[[], np.ndarray]:
+        read_them = reader(path, rows, term_count)
+
+        def read_now() -> np.ndarray:
+            read.append(path)
+            return read_them()
+
+        return read_now
+
+    monkeypatch.setattr(cache, "_triples_reader", counted)
+    return read
+
+
+def test_an_open_from_the_cached_store_reads_no_source_triples(
+    dataset: Path, reads: list[Path]
+) -> None:
+    first = RdfStore.open(dataset)
+    again = RdfStore.open(dataset)
+    assert again.report is not None and again.report.cache == "reused"
+    assert reads == []
+    assert again.report.source_triples == first.report.source_triples  # type: ignore[union-attr]
+    # a store without the alias tables is made of them, so it reads them
+    plain = RdfStore.open(dataset, aliases=False)
+    assert len(reads) == 1 and plain.report is not None and plain.report.cache == "reused"
+    assert snapshot(plain) == snapshot(RdfStore.open(dataset, aliases=False, cache=False))
+
+
+def test_source_triples_gone_or_damaged_after_the_manifest_was_read_are_parsed_again(
+    dataset: Path, reads: list[Path]
+) -> None:
+    """Read lazily, a generation's arrays may be gone (another writer replaced it) or not fit
+    the manifest: then the cache is not used, every file is parsed, nothing is lost."""
+    expected = snapshot(RdfStore.open(dataset))
+    cached = read_cache(dataset / CACHE_DIR)
+    assert cached is not None and cached.with_triples() is not None
+    for path in (dataset / CACHE_DIR).glob("arrays-*"):
+        path.unlink()
+    assert cached.with_triples() is None
+    RdfStore.open(dataset)
+    rewrite_manifest(dataset, lambda m: m["files"][0].update(triples=m["files"][0]["triples"] + 1))
+    os.utime(events_file(dataset, 2), ns=(1, 1))  # a file to parse: the triples are read
+    store = RdfStore.open(dataset)
+    assert store.report is not None
+    assert (store.report.cache, store.report.parsed) == ("written", store.report.files)
+    assert snapshot(store) == expected

@@ -45,7 +45,7 @@ import json
 import os
 import secrets
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Final
 
@@ -115,8 +115,26 @@ class CachedTriples:
     sources: list[SourceStamp]
     counts: list[int]
     table: TermTable
-    triples: np.ndarray
+    source_triples: np.ndarray | Callable[[], np.ndarray]
+    """The encoded triples (int32, n × 3: s, p, o ids; :attr:`triples`), or, read from a
+    cache, what reads them from its arrays file when first needed: an open that answers from
+    the cached store needs only their counts (53 MB not read at 50,000 episodes)."""
     store: CachedStore | None = None
+
+    @property
+    def triples(self) -> np.ndarray:
+        """The encoded triples (read now when they are a cache's not read yet: raises
+        OSError or ValueError when its file is gone or damaged, see :meth:`with_triples`)."""
+        found = self.source_triples
+        return found() if callable(found) else found
+
+    def with_triples(self) -> CachedTriples | None:
+        """This content with its triples read, or None when they cannot be read (another
+        writer deleted this generation since, or its file is damaged: rebuild)."""
+        try:
+            return replace(self, source_triples=self.triples)
+        except Exception:  # as read_cache: any damage means the cache is not used
+            return None
 
 
 def read_cache(cache_dir: Path) -> CachedTriples | None:
@@ -128,8 +146,9 @@ def read_cache(cache_dir: Path) -> CachedTriples | None:
         generation = manifest["generation"]
         with pa.memory_map(str(cache_dir / f"terms-{generation}.arrow")) as source:
             texts: list[str] = pa.ipc.open_file(source).read_all().column(0).to_pylist()
-        with np.load(cache_dir / f"arrays-{generation}.npz") as arrays:
-            triples, ints, floats = arrays["triples"], arrays["ints"], arrays["floats"]
+        arrays_path = cache_dir / f"arrays-{generation}.npz"
+        with np.load(arrays_path) as arrays:
+            ints, floats = arrays["ints"], arrays["floats"]
             store_entry = manifest["store"]
             columns = (
                 Columns(**{name: arrays[f"store_{name}"] for name in COLUMN_NAMES})
@@ -158,16 +177,32 @@ def read_cache(cache_dir: Path) -> CachedTriples | None:
             for f in manifest["files"]
         ]
         counts = [int(f["triples"]) for f in manifest["files"]]
-        if sum(counts) != len(triples) or (len(triples) and triples.max() >= len(table)):
-            return None
         store = None
         if columns is not None:
             added = [str(iri) for iri in store_entry["added_iris"]]
             columns.check(len(table) + len(added))
             store = CachedStore(str(store_entry["aliases"]), added, columns)
-        return CachedTriples(sources, counts, table, triples, store)
+        read = _triples_reader(arrays_path, sum(counts), len(table))
+        return CachedTriples(sources, counts, table, read, store)
     except Exception:  # any damage (bad zip, truncated Arrow, odd JSON): rebuild from sources
         return None
+
+
+def _triples_reader(path: Path, rows: int, term_count: int) -> Callable[[], np.ndarray]:
+    """What reads a cache's source triples: ``rows`` of ids below ``term_count``, else
+    ValueError. (A generation's files are never rewritten, only deleted: read later, they
+    are the manifest's or they are gone.)"""
+
+    def read() -> np.ndarray:
+        with np.load(path) as arrays:
+            triples: np.ndarray = arrays["triples"]
+        if triples.shape != (rows, 3) or (
+            rows and not 0 <= triples.min() <= triples.max() < term_count
+        ):
+            raise ValueError(f"{path}: source triples that do not fit the manifest")
+        return triples
+
+    return read
 
 
 def write_cache(cache_dir: Path, content: CachedTriples) -> None:

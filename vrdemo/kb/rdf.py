@@ -182,7 +182,7 @@ class RdfStore(TripleStore):
             files=len(files),
             parsed=parsed,
             reused=len(files) - parsed,
-            source_triples=len(loaded.triples),
+            source_triples=sum(loaded.counts),
             triples=len(store),
             cache=status,
             seconds=time.perf_counter() - started,
@@ -448,11 +448,16 @@ def _load(
     with ``aliases`` the store made of them (cached, or made and cached). Returns them with
     the number of files parsed and the cache status."""
     cached = read_cache(cache_dir) if cache_dir is not None else None
-    if cached is not None and holds_all(cached.sources, stamps):
+    held = cached is not None and holds_all(cached.sources, stamps)
+    if cached is not None and held and aliases and _store_held(cached.store):
+        return cached, 0, "reused"  # the cached store answers: its source triples stay unread
+    if cached is not None:  # what follows reads the source triples: now (None: damaged)
+        cached = cached.with_triples()
+    if cached is not None and held:
         loaded, parsed = cached, 0
     else:
         loaded, parsed = _parse_changed(files, stamps, cached, jobs, before_parse)
-    if aliases and (loaded.store is None or loaded.store.aliases != ALIAS_TABLES):
+    if aliases and not _store_held(loaded.store):
         loaded = replace(loaded, store=_store_with_aliases(loaded))
     elif not aliases and parsed:
         loaded = replace(loaded, store=None)  # a store made without the alias tables is not kept
@@ -465,6 +470,11 @@ def _load(
     except OSError as error:
         return loaded, parsed, f"not written: {error.strerror or error}"
     return loaded, parsed, "written"
+
+
+def _store_held(store: CachedStore | None) -> bool:
+    """Whether a cached store was made with this release's alias tables."""
+    return store is not None and store.aliases == ALIAS_TABLES
 
 
 def _parse_changed(
