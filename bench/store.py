@@ -1,14 +1,18 @@
 """The store's share of the recognition's first ask, and the collector's, by dataset size.
 
     python bench/store.py DATASET [DATASET ...] [--runs 3] [--every-index]
+                          [--rules bench/rules/recognised.dl] [--goal GOAL]
 
 For each dataset (one bench/query.py writes: ``WORK/pancake-<n>``, its cache already written),
 fresh processes, one after the other: a cached open (``KnowledgeBase().load_experiments``),
 ``consult`` of bench/rules/recognised.dl, then three asks of ``findall(Ep, recognised(Ep),
-Eps)``, each followed by ``gc.collect(0)`` (as bench/query.py times a query). Printed, for the
+Eps)``, each followed by ``gc.collect(0)`` (as bench/query.py times a query); ``--rules`` and
+``--goal`` ask another goal instead (e.g. bench/rules/shapes.dl and ``findall(Ev-P-O,
+pour_links(Ev, P, O), L)``: rdf_has/3 with only the subject bound). Printed, for the
 run with the least first-ask CPU time: the cached open, the first ask's wall and CPU time, what
 of it the store spent (wall time inside ``TripleStore._index``, ``_pair_list``, ``positions``
-and the tables by position: the index builds; the estimates of rdf_has/3 and
+and the tables by position: the index builds, and the rows grouped by subject or object
+for the look-ups without a predicate; the estimates of rdf_has/3 and
 rdfs_individual_of/2; ``RdfStore.intervals``), the cyclic collector's collections
 (``gc.callbacks``) in the open and in each ask, and the second ask. ``--every-index`` adds
 what building every index of every predicate (both directions, values and answer rows) and
@@ -41,6 +45,8 @@ STORE_PARTS = {
         ("vrdemo.kb.triples", "TripleStore", "positions"),
         ("vrdemo.kb.triples", "TripleStore", "subject_table"),
         ("vrdemo.kb.triples", "TripleStore", "members_table"),
+        ("vrdemo.kb.triples", "TripleStore", "subject_pairs"),
+        ("vrdemo.kb.triples", "TripleStore", "object_pairs"),
     ],
     "estimates": [
         ("vrdemo.kb.relations", "RdfHas", "estimate"),
@@ -68,7 +74,7 @@ def timed(parts: dict[str, float], part: str, function: Any, depth: dict[str, in
     return wrapper
 
 
-def measure(dataset: Path, every_index: bool) -> dict:
+def measure(dataset: Path, every_index: bool, rules: Path, goal: str) -> dict:
     """In this process: the open, three asks, the store's parts and the collections."""
     import importlib
 
@@ -106,11 +112,11 @@ def measure(dataset: Path, every_index: bool) -> dict:
     kb.load_experiments(dataset)
     result: dict[str, Any] = {"open": time.perf_counter() - started, "open_gc": taken()}
     assert kb.store.report is not None and kb.store.report.cache == "reused", "cache first"
-    kb.consult(RULES)
+    kb.consult(rules)
     asks = []
     for _ in range(3):
         started, started_cpu = time.perf_counter(), time.process_time()
-        kb.ask(GOAL)
+        kb.ask(goal)
         gc.collect(0)
         asks.append([time.perf_counter() - started, time.process_time() - started_cpu, taken()])
         if not result.get("parts"):
@@ -149,16 +155,20 @@ def main() -> None:
     parser.add_argument("datasets", type=Path, nargs="+")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--every-index", action="store_true")
+    parser.add_argument("--rules", type=Path, default=RULES)
+    parser.add_argument("--goal", default=GOAL)
     parser.add_argument("--measure", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.measure:
-        print(json.dumps(measure(args.datasets[0], args.every_index)))
+        print(json.dumps(measure(args.datasets[0], args.every_index, args.rules, args.goal)))
         return
+    print(f"rules {args.rules}, goal {args.goal}")
     print(machine_line())
     print("load average at the start: {:.1f} {:.1f} {:.1f}".format(*os.getloadavg()))
     print(HEADER)
     for dataset in args.datasets:
         flags = ["--every-index"] if args.every_index else []
+        flags += ["--rules", str(args.rules), "--goal", args.goal]
         runs = [measure_in_child(__file__, dataset, flags) for _ in range(args.runs)]
         best = min(runs, key=lambda run: run["asks"][0][1])
         (first, first_cpu, first_gc), (second, _, second_gc) = best["asks"][:2]
