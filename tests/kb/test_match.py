@@ -255,10 +255,12 @@ def test_rdf_has_counts_are_its_look_ups_lengths(reference: tuple[RdfStore, list
         assert relation.counter((True, True, True), {1: p})((s, o)) == 1
         assert by_subject[p](String(s.full)) == 0  # a string is not the IRI of its text
     for p in store.predicates():  # keys with one triple each, or some with several
-        for by_object in (False, True):
-            counts = store.key_counts(p, by_object=by_object)
-            assert sum(counts.values()) == store.count(p)
-            assert len(counts) == store.distinct(p, objects=by_object)
+        counts = store.object_counts(p)
+        assert sum(counts.values()) == store.count(p)
+        assert len(counts) == store.distinct(p, objects=True)
+        table = store.count_table(p)
+        assert sum(table) == store.count(p)
+        assert sum(1 for n in table if n) == store.distinct(p)
     nothing = IRI("http://x.org/#nothing")
     assert relation.counter((False, True, True), {1: nothing})(nothing) == 0
 
@@ -345,3 +347,30 @@ def test_a_look_up_by_subject_or_object_alone_agrees_with_a_scan_in_load_order()
                 by_subject = []  # a literal is no subject
             assert [typed(t) for t in store.subject_pairs(value)] == [typed(t) for t in by_subject]
             assert [typed(t) for t in store.object_pairs(value)] == [typed(t) for t in by_object]
+
+
+def test_twin_objects_answer_every_look_up_with_the_rows_of_both() -> None:
+    """An IRI and an atom of one text, 0.0 and -0.0: one value to unification, two terms to
+    the store. Every look-up by object (the subjects, their answer rows, the counts, the
+    membership tables, the look-up without a predicate) answers the rows of both, in load
+    order."""
+    from vrdemo.kb.relations import RdfHas
+    from vrdemo.kb.triples import TripleStore, object_key
+
+    x = "http://x.org/#"
+    s1, s2, p = IRI(x + "s1"), IRI(x + "s2"), IRI(x + "p")
+    terms: list[Term] = [s1, p, IRI("true"), "true", s2, 0.0, -0.0, String("true")]
+    rows = [[0, 1, 2], [4, 1, 3], [0, 1, 3], [0, 1, 5], [4, 1, 6], [4, 1, 7], [4, 1, 2]]
+    store = TripleStore.of(terms, np.array(rows, dtype=np.int32))
+    relation = RdfHas(store)  # type: ignore[arg-type]
+    counts = store.object_counts(p)
+    positions = store.positions()
+    for o in terms[2:]:
+        expected = tuple(terms[s] for s, _, oid in rows if object_key(terms[oid]) == object_key(o))
+        assert store.subjects(p, o) == expected, o
+        assert [t[0] for t in store.match(None, p, o)] == list(expected)
+        assert store.object_rows(p).get(object_key(o), ()) == tuple((s,) for s in expected)
+        assert counts.get(object_key(o), 0) == len(expected)
+        members = store.members_table(p, o)
+        assert [bool(members[positions[s]]) for s in (s1, s2)] == [s in expected for s in (s1, s2)]
+        assert relation.counter((False, True, True), {1: p})(o) == len(expected)

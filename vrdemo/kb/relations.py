@@ -203,7 +203,7 @@ class RdfHas(StoreRelation):
     def counter(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Counter:
         """With the predicate written and one side bound: the key's number of triples, read
         from the store's columns (:meth:`TripleStore.count_table` by subject,
-        :meth:`TripleStore.key_counts` by object), with no index of answers made. The store
+        :meth:`TripleStore.object_counts` by object), with no index of answers made. The store
         holds each triple once, so this is the number of the lookup's answers."""
         index = self.count_index(pattern, fixed)
         if index is None:
@@ -223,7 +223,7 @@ class RdfHas(StoreRelation):
         if not by_object:  # by a subject's position, as its answers are (index)
             counts = self.kept(("count table", p), lambda: self.store.count_table(p))
             return DenseIndex(self.store.positions(), counts, SUBJECT_TYPES)
-        counts = self.kept(("counts", p), lambda: self.store.key_counts(p, by_object=True))
+        counts = self.kept(("counts", p), lambda: self.store.object_counts(p))
         return counts, NAME_KEYS
 
     def estimate(self, pattern: Pattern, fixed: Mapping[int, Term] | None = None) -> float:

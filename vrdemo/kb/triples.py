@@ -181,9 +181,10 @@ class TripleStore:
         self._wraps: list[np.ndarray | None] = [None, None]
         self._wrap_made = [np.zeros(len(terms), bool), np.zeros(len(terms), bool)]
         # the look-ups without a predicate (subject_pairs, object_pairs): by subject, by object
-        self._key_grouping: list[tuple[_KeyGroups, bool] | None] = [None, None]
+        self._key_grouping: list[_KeyGroups | None] = [None, None]
         self._key_pairs_made: list[dict[Any, tuple[tuple[Any, Any], ...]]] = [{}, {}]
-        self._other_ids: dict[Any, list[int]] | None = None  # object_key → ids, not IRIs
+        self._atom_ids: dict[str, int] | None = None  # (_term_ids)
+        self._literal_ids: dict[Any, list[int]] | None = None
         self._positions: dict[Any, int] | None = None
         self._position_of = np.zeros(0, np.int64)  # term id → position, -1 for no IRI
         self._iri_ids = np.zeros(0, np.int64)  # position → term id
@@ -277,30 +278,30 @@ class TripleStore:
         index = self._by_object.get(p)
         return index if index is not None else self._object_map(p)
 
-    def key_counts(self, p: Term, *, by_object: bool) -> dict[Any, int]:
-        """Subject (or :func:`object_key` of an object) → how many triples of ``p`` it has:
-        the lengths of the key's range in the predicate's rows sorted by subject (or by
-        object), read from the columns. No answer rows are made (a count of a look-up)."""
+    def object_counts(self, p: Term) -> dict[Any, int]:
+        """:func:`object_key` of an object → how many triples of ``p`` it has: the lengths of
+        the key's range in the predicate's rows sorted by object, read from the columns. No
+        answer rows are made (a count of a look-up; by subject: :meth:`count_table`)."""
         span = self._span(p)
         if span is None:
             return {}
         start, end = span
         columns = self._columns
-        k = self._predicates[p]
-        if (columns.objects if by_object else columns.subjects)[k] == end - start:
-            # every key once (an event's startTime): the rows in any order, each key 1
-            ids, lengths = (columns.o if by_object else columns.s)[start:end], None
+        if columns.objects[self._predicates[p]] == end - start:
+            # every object once (an event's startTime): the rows in any order, each key 1
+            ids, lengths = columns.o[start:end], np.ones(end - start, np.int64)
         else:
-            order = (columns.by_object if by_object else columns.by_subject)[start:end]
-            sorted_keys = (columns.o if by_object else columns.s)[order]
+            sorted_keys = columns.o[columns.by_object[start:end]]
             firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
             ids, lengths = sorted_keys[firsts], np.diff(np.append(firsts, len(sorted_keys)))
         keys = self._values[ids].tolist()
-        if by_object and not set(map(type, keys)) <= _NAMES:
+        if not set(map(type, keys)) <= _NAMES:
             keys = list(map(object_key, keys))
-        if lengths is None:
-            return dict.fromkeys(keys, 1)
-        return dict(zip(keys, lengths.tolist(), strict=True))
+        counts = dict(zip(keys, lengths.tolist(), strict=True))
+        if len(counts) < len(keys):  # twins: an IRI and an atom of one text, 0.0 and -0.0
+            for key, twin_ids in _twins(keys, ids).items():
+                counts[key] = len(self._twin_values(p, twin_ids, by_object=True))
+        return counts
 
     def count(self, p: Term) -> int:
         """How many triples have predicate ``p``."""
@@ -361,7 +362,23 @@ class TripleStore:
             keys = self._values[key_ids].tolist()
             if by_object and not set(map(type, keys)) <= _NAMES:
                 keys = list(map(object_key, keys))
-            return dict(zip(keys, groups.tolist(), strict=True))
+            index = dict(zip(keys, groups.tolist(), strict=True))
+            if len(index) < len(keys):  # twins: their rows merged, in load order
+                for key, ids in _twins(keys, key_ids).items():
+                    values = self._twin_values(p, ids, by_object=by_object)
+                    found = self._wrapped(values, 1)[values] if rows else self._values[values]
+                    index[key] = tuple(found.tolist())
+            return index
+
+    def _twin_values(self, p: Term, ids: list[int], *, by_object: bool) -> np.ndarray:
+        """The values (subjects, or objects) of the rows of ``p`` whose key (object, or
+        subject) is one of ``ids``, in load order (a predicate's rows are in load order)."""
+        span = self._span(p)
+        assert span is not None  # a twin is a key of p
+        columns = self._columns
+        keys, values = (columns.o, columns.s) if by_object else (columns.s, columns.o)
+        at = np.flatnonzero(np.isin(keys[span[0] : span[1]], ids)) + span[0]
+        return values[at]
 
     def _groups(
         self, p: Term, *, by_object: bool, rows: bool
@@ -424,8 +441,7 @@ class TripleStore:
 
     def count_table(self, p: Term) -> list[int]:
         """By position of a subject: how many triples of ``p`` it has (0 for the last entry
-        and every position without ``p``): :meth:`key_counts` as a table, read from the
-        columns, no answers made."""
+        and every position without ``p``), read from the columns, no answers made."""
         span = self._span(p)
         counts = np.zeros(len(self.positions()) + 1, dtype=np.int64)
         if span is not None:
@@ -441,20 +457,23 @@ class TripleStore:
         return self._table(self._subject_ids(p, o), one)
 
     def _subject_ids(self, p: Term, o: Term) -> np.ndarray:
-        """The term ids of the subjects of ``(_, p, o)``: an IRI's range in the predicate's
-        rows by object (no index of every object of ``p``), a literal's from that index."""
+        """The term ids of the subjects of ``(_, p, o)``: for a name, the ranges of its terms
+        (an IRI, an atom of its text) in the predicate's rows by object (no index of every
+        object of ``p``), for a literal from that index."""
         span = self._span(p)
         if span is None:
             return np.zeros(0, np.int32)
-        position = self.positions().get(o) if type(o) in NAME_TYPES else None
-        if position is None:
+        if type(o) not in NAME_TYPES:
             subjects = map(self.positions().__getitem__, self.subjects(p, o))
             return self._iri_ids[np.fromiter(subjects, dtype=np.int64)]
-        o_id = self._iri_ids[position]
         columns = self._columns
         order = columns.by_object[span[0] : span[1]]
-        first, last = np.searchsorted(columns.o[order], [o_id, o_id + 1])
-        return columns.s[order[first:last]]
+        sorted_objects = columns.o[order]
+        found = [np.zeros(0, np.int32)]
+        for o_id in self._term_ids(o):
+            first, last = np.searchsorted(sorted_objects, [o_id, o_id + 1])
+            found.append(columns.s[order[first:last]])
+        return np.concatenate(found)
 
     def _table(self, key_ids: np.ndarray, groups: Any) -> list[Answers]:
         positions = self.positions()
@@ -499,11 +518,11 @@ class TripleStore:
         ):
             yield (terms[s], terms[p], terms[o])
 
-    def _key_groups(self, by_object: bool) -> tuple[_KeyGroups, bool]:
+    def _key_groups(self, by_object: bool) -> _KeyGroups:
         """The rows grouped by subject (or by object), made on the first look-up without a
-        predicate (:class:`_KeyGroups`), and whether any of those keys is not an IRI."""
-        made = self._key_grouping[by_object]
-        if made is None:
+        predicate (:class:`_KeyGroups`)."""
+        groups = self._key_grouping[by_object]
+        if groups is None:
             columns = self._columns
             rows = columns.load_order
             predicates = np.repeat(columns.predicates, np.diff(columns.offsets))[rows]
@@ -511,46 +530,49 @@ class TripleStore:
             first, second = (
                 (columns.s[rows], predicates) if by_object else (predicates, columns.o[rows])
             )
-            self.positions()  # the term ids that are IRIs
-            others = bool(np.any(self._position_of[keys] < 0))
-            made = self._key_grouping[by_object] = (
-                _KeyGroups(keys, first, second, len(self._terms)),
-                others,
-            )
-        return made
+            groups = _KeyGroups(keys, first, second, len(self._terms))
+            self._key_grouping[by_object] = groups
+        return groups
 
     def _key_pairs(self, value: Term, *, by_object: bool) -> tuple[tuple[Any, Any], ...]:
         """The pairs of :meth:`subject_pairs` (or :meth:`object_pairs`) of ``value``: the
-        rows of its term (or terms: an IRI and an atom of one text, 0.0 and -0.0 as objects)
-        in its group, decoded once and kept."""
+        rows of its terms (:meth:`_term_ids`) in its group, decoded once and kept."""
         key = object_key(value)
         made = self._key_pairs_made[by_object]
         found = made.get(key)
         if found is None:
-            groups, others = self._key_groups(by_object)
-            ids = self._term_ids(key, value, others=others)
-            found = made[key] = groups.pairs(self._terms, ids)
+            groups = self._key_groups(by_object)
+            found = made[key] = groups.pairs(self._terms, self._term_ids(value))
         return found
 
-    def _term_ids(self, key: Any, value: Term, *, others: bool) -> list[int]:
-        """The ids of the terms whose :func:`object_key` is ``key``: an IRI's from
-        :meth:`positions`; the others' from a dict of every term that is not an IRI, made
-        when a look-up first needs it (``others``: its column has such terms)."""
+    def _term_ids(self, value: Term) -> list[int]:
+        """The ids of the terms that unification takes for ``value`` (its :func:`object_key`):
+        a name's IRI (from :meth:`positions`) and its atom; a literal's term, or two (0.0 and
+        -0.0). The atoms and the literals are found by one pass over the terms each, made on
+        first use (most look-ups go through :meth:`positions` alone)."""
+        if type(value) not in NAME_TYPES:
+            if self._literal_ids is None:
+                self._literal_ids = {}
+                for i in self._ids_of_kind(lambda t: t not in _NAMES).tolist():
+                    self._literal_ids.setdefault(object_key(self._terms[i]), []).append(i)
+            return self._literal_ids.get(object_key(value), [])
         ids = []
-        if type(value) in NAME_TYPES:
-            position = self.positions().get(value)
-            if position is not None:
-                ids.append(int(self._iri_ids[position]))
-        if others:
-            if self._other_ids is None:
-                found: dict[Any, list[int]] = {}
-                with collector_paused():
-                    for i, term in enumerate(self._terms):
-                        if type(term) is not IRI:
-                            found.setdefault(object_key(term), []).append(i)
-                self._other_ids = found
-            ids.extend(self._other_ids.get(key, ()))
+        position = self.positions().get(value)
+        if position is not None:
+            ids.append(int(self._iri_ids[position]))
+        if self._atom_ids is None:
+            atoms = self._ids_of_kind(lambda t: t is str)
+            self._atom_ids = dict(zip(self._values[atoms].tolist(), atoms.tolist(), strict=True))
+        atom = self._atom_ids.get(value)
+        if atom is not None:
+            ids.append(atom)
         return ids
+
+    def _ids_of_kind(self, kind: Any) -> np.ndarray:
+        """The ids of the terms whose type passes ``kind``, ascending."""
+        with collector_paused():
+            passed = map(kind, map(type, self._terms))
+            return np.flatnonzero(np.fromiter(passed, dtype=bool, count=len(self._terms)))
 
 
 class _KeyGroups:
@@ -587,6 +609,15 @@ class _KeyGroups:
             at = at[np.argsort(self.ranks[at])]
             first, second = self.first[at], self.second[at]
         return tuple(zip(decode(terms, first), decode(terms, second), strict=True))
+
+
+def _twins(keys: list[Any], ids: np.ndarray) -> dict[Any, list[int]]:
+    """The keys that stand for several terms (equal as keys: an IRI and an atom of one text,
+    0.0 and -0.0), each with its terms' ids."""
+    by_key: dict[Any, list[int]] = {}
+    for key, term_id in zip(keys, ids.tolist(), strict=True):
+        by_key.setdefault(key, []).append(term_id)
+    return {key: found for key, found in by_key.items() if len(found) > 1}
 
 
 def decode(terms: Sequence[Any], ids: np.ndarray) -> tuple[Any, ...]:
