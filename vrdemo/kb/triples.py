@@ -32,8 +32,10 @@ that of its answers, not of the store's.
 Triples are kept in load order (file order, then the parser's order within a file) with
 duplicates removed (the first stays), and every answer lists its values in that order, as
 SWI-Prolog's rdf_db does (tests/kb/test_swipl.py checks it). Values are typed exactly as the
-engine compares them: the IRI 'x', the string "x" and the atom x are three different values,
-as are 1 and 1.0.
+engine compares them: the IRI 'x', the string "x" and the atom x are three different terms,
+as are 1 and 1.0. Unification takes an IRI and the atom of its text for one value (and 0.0 and
+-0.0): a look-up by such a value answers the rows of both terms, merged in load order
+(:func:`object_key`, the *twins* below).
 """
 
 from __future__ import annotations
