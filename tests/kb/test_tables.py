@@ -52,6 +52,9 @@ event_key(iri, x:e1).
 event_key(atom, 'http://x.org/#e1').
 event_key(string, "http://x.org/#e1").
 after_by_key(K, B) :- event_key(K, A), rdf_has(_, x:sub, B), comp_beforeI(A, B).
+grasp_after_plain(Ep, Ev, S) :-
+    key_of(iri, Ep), rdf_has(Ep, x:sub, Ev), \\+ plain(Ep, Ev),
+    rdf_has(Ev, rdf:type, x:'Grasp'), rdf_has(Ev, x:start, S), comp_duringI(Ev, [0.0, 10.0]).
 """
 
 QUERIES = [
@@ -68,6 +71,8 @@ QUERIES = [
     "after_by_key(K, B)",
     "rdf_has(x:ep1, x:sub, A), comp_beforeI(A, [10.0, 11.0])",
     "rdf_has(x:ep1, x:sub, A), comp_duringI([2.5, 2.6], A)",
+    "grasp_after_plain(Ep, Ev, S)",
+    "rdf_has(x:ep2, x:sub, V), rdf_has(V, rdf:type, T)",
 ]
 
 
@@ -135,6 +140,49 @@ def test_a_subject_s_position_is_found_once_for_every_table(kb: KnowledgeBase) -
     assert source.count(".get(") == len(found)  # no other dict probe
 
 
+def generated(name: str) -> str:
+    """The source of the last plan generated for a predicate called ``name``."""
+    sources = [
+        "".join(lines)
+        for key, (_, _, lines, _) in list(linecache.cache.items())
+        if key.startswith("<setwise") and f"{name}(" in key
+    ]
+    assert sources
+    return sources[-1]
+
+
+def test_a_join_reads_the_positions_its_loops_carry(kb: KnowledgeBase) -> None:
+    """A loop over a table by position gives each value with its own position, and the
+    rows a stage hands to the next (past the negation's batch) carry it on: Ep's position
+    is found once, and Ev's never (it is read in three tables and the intervals' one)."""
+    expected = top_down(kb.program, "grasp_after_plain(Ep, Ev, S)")
+    assert kb.program.ask("grasp_after_plain(Ep, Ev, S)") == expected
+    assert [a["Ev"] for a in expected] == [IRI("http://x.org/#e1"), IRI("http://x.org/#e3")]
+    source = generated("grasp_after_plain")
+    assert source.count(".get(") == 1  # Ep's position, from a fact
+    assert re.search(r"for \(a\d+, q\d+\) in K\d+\[q\d+\]:", source)
+    stage = re.search(r"for i, v\d+, v\d+, (q\d+),  in R\d+:", source)
+    assert stage, source  # Ev's position goes on (Ep's is read no more)
+    assert source.count(f"[{stage.group(1)}]") == 2  # read in two tables after the break
+    assert re.search(r"for \(a\d+, \) in K\d+\[q\d+\]:", source)  # S is no key: no position
+
+
+def test_paired_tables_give_each_object_its_position(kb: KnowledgeBase) -> None:
+    """paired_table(p): subject_table(p)'s answers in the same order, each object beside
+    the position positions() gives it (-1 for a literal: a string spelling an IRI, a
+    number)."""
+    store = kb.store
+    positions = store.positions()
+    for p in store.predicates():
+        plain, paired = store.subject_table(p), store.paired_table(p)
+        assert len(paired) == len(plain) and paired[-1] == ()
+        for answers, pairs in zip(plain, paired, strict=True):
+            expected = [(o, positions.get(o, -1) if type(o) is IRI else -1) for (o,) in answers]
+            assert list(pairs) == expected
+    sub = store.paired_table(IRI("http://x.org/#sub"))[positions[IRI("http://x.org/#ep2")]]
+    assert [at for _, at in sub] == [positions[IRI("http://x.org/#e4")], -1, -1]
+
+
 def test_the_relation_gives_tables_of_one_set_of_positions(kb: KnowledgeBase) -> None:
     relation = next(r for r in kb.rdf_relations if r.name == "rdf_has")
     x = "http://x.org/#"
@@ -148,6 +196,14 @@ def test_the_relation_gives_tables_of_one_set_of_positions(kb: KnowledgeBase) ->
     at = kb.store.positions()[IRI(x + "e3")]
     assert by_subject.table[at] == ((5,),) and members.table[at] == ((),)
     assert by_subject.table[-1] == () and members.table[-1] == ()
+    flags = relation.count_index(
+        (True, True, True),
+        {1: IRI("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"), 2: IRI(x + "Grasp")},
+    )
+    assert isinstance(flags, DenseIndex) and flags.positions is kb.store.positions()
+    grasps = {kb.store.positions()[IRI(x + e)] for e in ("e1", "e3", "e4")}
+    assert {at for at in range(len(flags.table)) if flags.table[at]} == grasps
+    assert flags.table[-1] == 0
 
 
 def test_a_store_loaded_again_gets_new_tables(tmp_path: Path) -> None:

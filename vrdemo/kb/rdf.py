@@ -112,7 +112,7 @@ class RdfStore(TripleStore):
         self._times: dict[Term, float | None] = {}
         self._interval_table: dict[IRI, tuple[float, float]] | None = None
         self._interval_index: DenseIndex | None = None
-        self._interval_ids = np.zeros(0, np.int32)  # the term ids of intervals' keys, in order
+        self._interval_spans: tuple[np.ndarray, np.ndarray] | None = None  # (_spans)
         self._has_same_as = OWL_SAME_AS in self.predicates()
         self._aliased: dict[IRI, tuple[IRI, ...]] = {}
         if aliases:
@@ -329,32 +329,43 @@ class RdfStore(TripleStore):
         all events at once on first use: each side is a subject's first time, in load order,
         under the first of its two predicates that gives it one."""
         if self._interval_table is None:
+            ids, spans = self._spans()
+            with collector_paused():
+                keys = decode(self._terms, ids)
+                self._interval_table = dict(zip(keys, spans.tolist(), strict=True))
+        return self._interval_table
+
+    def interval_index(self) -> DenseIndex:
+        """:meth:`intervals` by position (:meth:`positions`, the same interval objects): the
+        set-at-a-time evaluator reads an event's interval at the position its joins found
+        for it (None for a position, or a value, without one). Made from the columns, not
+        from :meth:`intervals`: a dict of every event (600,000 at 50,000 episodes) is a
+        random write per event."""
+        if self._interval_index is None:
+            ids, spans = self._spans()
+            positions = self.positions()
+            by_position = np.empty(len(positions) + 1, dtype=object)  # None throughout
+            by_position[self._position_of[ids]] = spans
+            with collector_paused():
+                entries = by_position.tolist()
+            self._interval_index = DenseIndex(positions, entries, frozenset(NAME_TYPES))
+        return self._interval_index
+
+    def _spans(self) -> tuple[np.ndarray, np.ndarray]:
+        """The term ids (ascending) of the subjects with an interval, and their intervals
+        (``(start, end)`` tuples, an object array), made once: :meth:`intervals` and
+        :meth:`interval_index` hold the same tuples."""
+        if self._interval_spans is None:
             start_ids, starts = self._first_times(START_TIME, TIME_START)
             end_ids, ends = self._first_times(END_TIME, TIME_END)
             both, at_start, at_end = np.intersect1d(
                 start_ids, end_ids, assume_unique=True, return_indices=True
             )
             with collector_paused():
-                keys = decode(self._terms, both)
-                spans = zip(starts[at_start].tolist(), ends[at_end].tolist(), strict=True)
-                self._interval_table = dict(zip(keys, spans, strict=True))
-            self._interval_ids = both
-        return self._interval_table
-
-    def interval_index(self) -> DenseIndex:
-        """:meth:`intervals` by position (:meth:`positions`, the same interval objects): the
-        set-at-a-time evaluator reads an event's interval at the position its joins found
-        for it (None for a position, or a value, without one)."""
-        if self._interval_index is None:
-            table = self.intervals()
-            positions = self.positions()
-            by_position = np.empty(len(positions) + 1, dtype=object)  # None throughout
-            spans = np.fromiter(table.values(), dtype=object, count=len(table))
-            by_position[self._position_of[self._interval_ids]] = spans
-            with collector_paused():
-                entries = by_position.tolist()
-            self._interval_index = DenseIndex(positions, entries, frozenset(NAME_TYPES))
-        return self._interval_index
+                pairs = zip(starts[at_start].tolist(), ends[at_end].tolist(), strict=True)
+                spans = np.fromiter(pairs, dtype=object, count=len(both))
+            self._interval_spans = both, spans
+        return self._interval_spans
 
     def _first_times(self, *predicates: IRI) -> tuple[np.ndarray, np.ndarray]:
         """The subjects (ids, ascending) that have a time under one of ``predicates``, and

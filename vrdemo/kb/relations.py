@@ -151,6 +151,14 @@ class RdfHas(StoreRelation):
                 return DenseIndex(self.store.positions(), members, SUBJECT_TYPES)
         return None
 
+    def paired(self, pattern: Pattern, fixed: Mapping[int, Term]) -> list[Answers] | None:
+        """By a subject's position, its objects under the given predicate, each beside its
+        own position (:meth:`TripleStore.paired_table`)."""
+        if pattern == (True, True, False) and 1 in fixed and 0 not in fixed:
+            p = fixed[1]
+            return self.kept(("paired", p), lambda: self.store.paired_table(p))
+        return None
+
     def solver(self) -> GoalSolver:
         """The top-down engine's rdf_has: the store's look-ups straight (the hot path of a
         query run tuple at a time)."""
@@ -217,6 +225,11 @@ class RdfHas(StoreRelation):
     def count_index(
         self, pattern: Pattern, fixed: Mapping[int, Term]
     ) -> CountIndex | DenseIndex | None:
+        if pattern == (True, True, True) and set(fixed) == {1, 2}:  # a membership test
+            p, o = fixed[1], fixed[2]
+            key = ("member flags", p, object_key(o))
+            flags = self.kept(key, lambda: self.store.member_flags(p, o))
+            return DenseIndex(self.store.positions(), flags, SUBJECT_TYPES)
         if len(fixed) != 1 or 1 not in fixed or not pattern[1] or pattern[0] == pattern[2]:
             return None
         p, by_object = fixed[1], pattern[2]

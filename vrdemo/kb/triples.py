@@ -180,8 +180,8 @@ class TripleStore:
         self._by_subject: dict[IRI, dict[IRI, tuple[Term, ...]]] = {}
         self._by_object: dict[IRI, dict[Any, tuple[IRI, ...]]] = {}
         self._pairs: dict[IRI, tuple[tuple[IRI, Term], ...]] = {}
-        self._wraps: list[np.ndarray | None] = [None, None]
-        self._wrap_made = [np.zeros(len(terms), bool), np.zeros(len(terms), bool)]
+        # (depth, paired) → by term id, its row or group where made (see _wrapped)
+        self._wraps: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray]] = {}
         # the look-ups without a predicate (subject_pairs, object_pairs): by subject, by object
         self._key_grouping: list[_KeyGroups | None] = [None, None]
         self._key_pairs_made: list[dict[Any, tuple[tuple[Any, Any], ...]]] = [{}, {}]
@@ -383,11 +383,12 @@ class TripleStore:
         return values[at]
 
     def _groups(
-        self, p: Term, *, by_object: bool, rows: bool
+        self, p: Term, *, by_object: bool, rows: bool, paired: bool = False
     ) -> tuple[np.ndarray, np.ndarray] | None:
         """The triples of ``p`` grouped by subject (or by object): the keys' term ids
         (ascending) and each key's group, its values (objects, or subjects) in load order,
-        as 1-tuples with ``rows`` (an object array); None when the store has no ``p``.
+        as 1-tuples with ``rows`` (``(value, position)`` pairs with ``paired`` too: see
+        :meth:`paired_table`) (an object array); None when the store has no ``p``.
 
         The rows come in key order from :class:`Columns`. A key with one value, most keys of
         most predicates, gets the group of that value that every index shares
@@ -405,11 +406,11 @@ class TripleStore:
         # the build were two thirds of the build's time (1,000 episodes).
         with collector_paused():
             alone = sorted_values[firsts]  # each key's first value: its group when alone
-            groups = self._wrapped(alone, 2 if rows else 1)[alone]
+            groups = self._wrapped(alone, 2 if rows else 1, paired)[alone]
             ends = np.append(firsts[1:], len(sorted_values))
             several = np.flatnonzero(ends - firsts > 1)
             if len(several):  # their groups: slices of one tuple of every value, made in C
-                items = self._wrapped(sorted_values, 1) if rows else self._values
+                items = self._wrapped(sorted_values, 1, paired) if rows else self._values
                 values = tuple(items[sorted_values].tolist())
                 slices = map(slice, firsts[several].tolist(), ends[several].tolist())
                 groups[several] = np.fromiter(
@@ -441,15 +442,34 @@ class TripleStore:
         key_ids, groups = grouped if grouped is not None else (np.zeros(0, np.int32), None)
         return self._table(key_ids, groups)
 
-    def count_table(self, p: Term) -> list[int]:
+    def paired_table(self, p: Term) -> list[Answers]:
+        """:meth:`subject_table` with each object beside its own position, ``(o, position)``
+        (-1 for an object that has none: a literal, as :meth:`positions` answers it), in
+        the same order. A join that goes on to look the object up in other tables reads its
+        position here, where the loop is, instead of probing :meth:`positions` for it: a
+        random probe in a dict of every IRI, which outgrows the processor's caches (at
+        50,000 episodes, 900,000 IRIs: half the time of a loop over the events' types)."""
+        grouped = self._groups(p, by_object=False, rows=True, paired=True)
+        key_ids, groups = grouped if grouped is not None else (np.zeros(0, np.int32), None)
+        return self._table(key_ids, groups)
+
+    def count_table(self, p: Term) -> Sequence[int]:
         """By position of a subject: how many triples of ``p`` it has (0 for the last entry
-        and every position without ``p``), read from the columns, no answers made."""
+        and every position without ``p``), read from the columns, no answers made (see
+        :func:`int_table`)."""
         span = self._span(p)
         counts = np.zeros(len(self.positions()) + 1, dtype=np.int64)
         if span is not None:
             subjects = self._columns.s[span[0] : span[1]]
             np.add.at(counts, self._position_of[subjects], 1)
-        return counts.tolist()
+        return int_table(counts)
+
+    def member_flags(self, p: Term, o: Term) -> bytes:
+        """By position of a subject: 1 when ``(s, p, o)`` is in the store, else 0 (the count
+        of a membership test, a byte each: see :func:`int_table`)."""
+        flags = np.zeros(len(self.positions()) + 1, dtype=np.uint8)
+        flags[self._position_of[self._subject_ids(p, o)]] = 1
+        return flags.tobytes()
 
     def members_table(self, p: Term, o: Term) -> list[Answers]:
         """By position of a subject: ``((),)`` when ``(s, p, o)`` is in the store, else the
@@ -486,27 +506,46 @@ class TripleStore:
         with collector_paused():
             return table.tolist()
 
-    def _wrapped(self, ids: np.ndarray, depth: int) -> np.ndarray:
+    def _wrapped(self, ids: np.ndarray, depth: int, paired: bool = False) -> np.ndarray:
         """By term id: ``(term,)`` (depth 1) or ``((term,),)`` (depth 2), made for ``ids``
-        where not made yet, once per store.
+        where not made yet, once per store; with ``paired``, ``(term, position)`` and
+        ``((term, position),)`` (:meth:`paired_table`).
 
         Every index shares them: a term's answer row ``(term,)`` and the group of a key whose
         one value it is are the same object in every predicate's indexes. Fewer objects to
         make, and fewer for Python's collector to walk: a tuple holding an IRI (an instance
         of a Python class, so tracked) is never untracked, and every full collection walks it
         for the store's life."""
-        table = self._wraps[depth - 1]
-        if table is None:
-            table = self._wraps[depth - 1] = np.empty(len(self._terms), dtype=object)
-        made = self._wrap_made[depth - 1]
+        kept = self._wraps.get((depth, paired))
+        if kept is None:
+            empty = (np.empty(len(self._terms), dtype=object), np.zeros(len(self._terms), bool))
+            kept = self._wraps[depth, paired] = empty
+        table, made = kept
         wanted = np.zeros(len(made), dtype=bool)
         wanted[ids] = True
         missing = np.flatnonzero(wanted & ~made)
         if len(missing):
-            inner = self._values if depth == 1 else self._wrapped(missing, 1)
-            table[missing] = np.fromiter(zip(inner[missing]), dtype=object, count=len(missing))
+            rows: Iterator[tuple[Any, ...]]
+            if depth == 2:
+                rows = zip(self._wrapped(missing, 1, paired)[missing])
+            elif paired:
+                rows = zip(self._values[missing], self._term_positions(missing), strict=True)
+            else:
+                rows = zip(self._values[missing])
+            table[missing] = np.fromiter(rows, dtype=object, count=len(missing))
             made[missing] = True
         return table
+
+    def _term_positions(self, ids: np.ndarray) -> list[int]:
+        """The position of each term of ``ids`` as ``positions().get(term, -1)`` of a name
+        gives it (an atom finds the IRI of its text), -1 for any other term."""
+        positions = self.positions()
+        found = self._position_of[ids].tolist()
+        for k in np.flatnonzero(self._position_of[ids] < 0).tolist():
+            term = self._terms[ids[k]]
+            if type(term) in NAME_TYPES:
+                found[k] = positions.get(term, -1)
+        return found
 
     def _decoded_in_load_order(self) -> Iterator[Triple]:
         terms, columns = self._terms, self._columns
@@ -620,6 +659,17 @@ def _twins(keys: list[Any], ids: np.ndarray) -> dict[Any, list[int]]:
     for key, term_id in zip(keys, ids.tolist(), strict=True):
         by_key.setdefault(key, []).append(term_id)
     return {key: found for key, found in by_key.items() if len(found) > 1}
+
+
+def int_table(counts: np.ndarray) -> Sequence[int]:
+    """A table of small counts as ``bytes`` (an item is a Python int): a byte an entry,
+    where a list holds a pointer to an int object, so the entries a join reads share the
+    processor's cache lines, and Python's collector has nothing to walk (a list of 900,000
+    entries is walked at every collection of its generation); a list when a count passes
+    255."""
+    if len(counts) and int(counts.max()) > 255:
+        return counts.tolist()
+    return counts.astype(np.uint8).tobytes()
 
 
 def decode(terms: Sequence[Any], ids: np.ndarray) -> tuple[Any, ...]:

@@ -111,6 +111,7 @@ class PlanWriter(SourceWriter):
         # may raise (then none of their turns may be skipped)
         self.open: list[OpenLoop] = []
         self.later: set[Var] = set()  # the variables read after the step being written
+        self.rest: list[Step] = []  # the clause's steps from the one being written on
         # what is fetched once per binding of a variable in the open loops: an event's
         # interval (by the variable), a key's position in dense tables (by its name and the
         # positions')
@@ -165,6 +166,7 @@ class PlanWriter(SourceWriter):
         after = read_after(steps, outputs)
         self.passed, self.extended = None, False
         for n, step in enumerate(steps):
+            self.rest = steps[n:]
             if step.kind in BREAKS or self.loops + loops_of(step) > MAX_LOOPS:
                 self.end_stage([v for v in after[n] if v in self.names], step)
             self.later = after[n + 1]
@@ -195,16 +197,29 @@ class PlanWriter(SourceWriter):
         """End the stage: each row's live variables go to the stage's list; the next stage
         loops over it (after the break's batch, when ``step`` is a break)."""
         rows = self.rows
+        # the positions found for the live values go with them (none probed again)
+        found = [
+            (v, fetched[1:], name)
+            for v in live
+            if keyed(v, self.rest)
+            for fetched, name in self.intervals.items()
+            if type(fetched) is tuple and fetched[0] == self.expr(v)
+        ]
         values = "".join(f"{self.expr(v)}, " for v in live)
+        values += "".join(f"{name}, " for _, _, name in found)
         self.emit(self.indent, f"{rows}.append((i, {values}))")
         if self.distinct:
             self.leave(set(live))
         self.emit(1, f"M['work'] += len({rows}); check(M['work'])")
         self.names = {v: self.fresh("v") for v in live}
+        positions = [self.fresh("q") for _ in found]
         target = "i, " + "".join(f"{self.names[v]}, " for v in live)
+        target += "".join(f"{name}, " for name in positions)
         if step.kind in BREAKS:
             self.batch(step, rows, target)
         self.start_stage(target, rows)
+        for (v, of, _), name in zip(found, positions, strict=True):
+            self.intervals[(self.names[v], *of)] = name
 
     # -- goals -------------------------------------------------------------------------------
     def step(self, step: Step) -> None:
@@ -326,8 +341,41 @@ class PlanWriter(SourceWriter):
             self.loop("", [], count=self.count(step))
             return
         source = self.probe(step)
+        paired = self.paired(step, free)
         self.comment(step)
-        self.loop(source, free)
+        if paired is None:
+            self.loop(source, free)
+            return
+        # each answer with its value's position: the joins after read that, no dict probe
+        table, fetched = paired
+        value, position = self.fresh("a"), self.fresh("q")
+        self.emit(self.indent, f"for ({value}, {position}) in {table}:")
+        self.open.append(OpenLoop(self.indent))
+        self.indent += 1
+        self.loops += 1
+        self.names[free[0]] = value
+        self.intervals[(value, *fetched)] = position
+
+    def paired(self, step: Step, free: list[Term]) -> tuple[str, tuple[Any, ...]] | None:
+        """For a look-up in a :class:`DenseIndex` that binds one new variable which a later
+        goal reads: the expression of its answers beside their values' positions
+        (:meth:`Relation.paired`), and what those positions are of (the index's positions
+        and types, as :meth:`position` keys them); None where the relation has no such
+        table, or the loop's answers are the clause's as they are."""
+        relation, _, _, chosen, fixed = step.data
+        if len(free) != 1 or type(free[0]) is not Var or free[0] in self.names:
+            return None
+        if not keyed(free[0], self.rest[1:]):
+            return None
+        index = relation.index(chosen, fixed)
+        keys, key = self.lookup_key(step)
+        if not isinstance(index, DenseIndex) or len(keys) != 1:
+            return None
+        table = relation.paired(chosen, fixed)
+        if table is None:
+            return None
+        source = f"{self.const(table)}[{self.position(index, key)}]"
+        return source, (id(index.positions), index.types)
 
     def only_exists(self, free: list[Term], distinct: bool) -> bool:
         """Whether a look-up's answers count only as being there or not: none of its free
@@ -754,6 +802,24 @@ class OpenLoop:
         self.indent = indent
         self.binds: set[Var] = set()
         self.raises = False
+
+
+def keyed(var: Var, steps: list[Step]) -> bool:
+    """Whether one of ``steps`` may look ``var`` up by its position: the one key of a
+    look-up (its answers, count or test), or an event of an Allen relation. Only then is a
+    value's position worth carrying beside it."""
+    from vrdemo.logic.setwise import ALLEN_TESTS
+
+    for step in steps:
+        if step.kind in ("lookup", "absent", "count"):
+            _, args, _, chosen, fixed = step.data[:5]
+            keys = [a for i, a in enumerate(args) if chosen[i] and i not in fixed]
+            if len(keys) == 1 and keys[0] is var:
+                return True
+        allen = step.kind == "test" and step.goal[0] in ALLEN_TESTS
+        if allen and any(a is var for a in step.args):
+            return True
+    return False
 
 
 def counted_call(plan: PredicatePlan, clause: ClausePlan) -> PredicatePlan | None:
