@@ -151,12 +151,13 @@ class RdfHas(StoreRelation):
                 return DenseIndex(self.store.positions(), members, SUBJECT_TYPES)
         return None
 
-    def paired(self, pattern: Pattern, fixed: Mapping[int, Term]) -> list[Answers] | None:
+    def paired(self, pattern: Pattern, fixed: Mapping[int, Term]) -> DenseIndex | None:
         """By a subject's position, its objects under the given predicate, each beside its
         own position (:meth:`TripleStore.paired_table`)."""
         if pattern == (True, True, False) and 1 in fixed and 0 not in fixed:
             p = fixed[1]
-            return self.kept(("paired", p), lambda: self.store.paired_table(p))
+            table = self.kept(("paired", p), lambda: self.store.paired_table(p))
+            return DenseIndex(self.store.positions(), table, SUBJECT_TYPES)
         return None
 
     def solver(self) -> GoalSolver:

@@ -184,10 +184,10 @@ class Relation:
         way)."""
         return None
 
-    def paired(self, pattern: Pattern, fixed: Mapping[int, Term]) -> Sequence[Answers] | None:
+    def paired(self, pattern: Pattern, fixed: Mapping[int, Term]) -> DenseIndex | None:
         """For a :class:`DenseIndex` of :meth:`index` whose answers have one value: the same
-        table with each answer ``(value,)`` as ``(value, position)``, the value's own entry
-        in that index's positions (-1 for none), or None. A join that looks the value up
+        index with each answer ``(value,)`` as ``(value, position)``, the value's own entry
+        in the index's positions (-1 for none), or None. A join that looks the value up
         next in tables of the same positions reads its position here instead of finding
         it in their dict (docs/performance.md, "The query's growth")."""
         return None

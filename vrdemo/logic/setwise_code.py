@@ -340,15 +340,16 @@ class PlanWriter(SourceWriter):
             self.comment(step)
             self.loop("", [], count=self.count(step))
             return
-        source = self.probe(step)
         paired = self.paired(step, free)
-        self.comment(step)
         if paired is None:
+            source = self.probe(step)
+            self.comment(step)
             self.loop(source, free)
             return
         # each answer with its value's position: the joins after read that, no dict probe
         table, fetched = paired
         value, position = self.fresh("a"), self.fresh("q")
+        self.comment(step)
         self.emit(self.indent, f"for ({value}, {position}) in {table}:")
         self.open.append(OpenLoop(self.indent))
         self.indent += 1
@@ -357,24 +358,21 @@ class PlanWriter(SourceWriter):
         self.intervals[(value, *fetched)] = position
 
     def paired(self, step: Step, free: list[Term]) -> tuple[str, tuple[Any, ...]] | None:
-        """For a look-up in a :class:`DenseIndex` that binds one new variable which a later
-        goal reads: the expression of its answers beside their values' positions
-        (:meth:`Relation.paired`), and what those positions are of (the index's positions
-        and types, as :meth:`position` keys them); None where the relation has no such
-        table, or the loop's answers are the clause's as they are."""
+        """For a look-up of one key that binds one new variable which a later goal of the
+        same relation looks up by position: the expression of its answers beside their
+        values' positions (:meth:`Relation.paired`), and what those positions are of (the
+        index's positions and types, as :meth:`position` keys them); None where the
+        relation has no such table."""
         relation, _, _, chosen, fixed = step.data
         if len(free) != 1 or type(free[0]) is not Var or free[0] in self.names:
             return None
-        if not keyed(free[0], self.rest[1:]):
-            return None
-        index = relation.index(chosen, fixed)
         keys, key = self.lookup_key(step)
-        if not isinstance(index, DenseIndex) or len(keys) != 1:
+        if len(keys) != 1 or not keyed(free[0], self.rest[1:], relation):
             return None
-        table = relation.paired(chosen, fixed)
-        if table is None:
+        index = relation.paired(chosen, fixed)
+        if index is None:
             return None
-        source = f"{self.const(table)}[{self.position(index, key)}]"
+        source = f"{self.const(index.table)}[{self.position(index, key)}]"
         return source, (id(index.positions), index.types)
 
     def only_exists(self, free: list[Term], distinct: bool) -> bool:
@@ -804,14 +802,16 @@ class OpenLoop:
         self.raises = False
 
 
-def keyed(var: Var, steps: list[Step]) -> bool:
+def keyed(var: Var, steps: list[Step], relation: Any = None) -> bool:
     """Whether one of ``steps`` may look ``var`` up by its position: the one key of a
-    look-up (its answers, count or test), or an event of an Allen relation. Only then is a
-    value's position worth carrying beside it."""
+    look-up (of ``relation``, when given: its answers, count or test), or an event of an
+    Allen relation (the store's intervals are by position). Only then is a value's position
+    worth carrying beside it."""
     from vrdemo.logic.setwise import ALLEN_TESTS
 
     for step in steps:
-        if step.kind in ("lookup", "absent", "count"):
+        lookup = step.kind in ("lookup", "absent", "count")
+        if lookup and (relation is None or step.data[0] is relation):
             _, args, _, chosen, fixed = step.data[:5]
             keys = [a for i, a in enumerate(args) if chosen[i] and i not in fixed]
             if len(keys) == 1 and keys[0] is var:
