@@ -164,7 +164,8 @@ def test_a_join_reads_the_positions_its_loops_carry(kb: KnowledgeBase) -> None:
     stage = re.search(r"for i, v\d+, v\d+, (q\d+),  in R\d+:", source)
     assert stage, source  # Ev's position goes on (Ep's is read no more)
     assert source.count(f"[{stage.group(1)}]") == 2  # read in two tables after the break
-    assert re.search(r"for \(a\d+, \) in K\d+\[q\d+\]:", source)  # S is no key: no position
+    assert re.search(r"for \(a\d+, q\d+\) in K\d+\[q\d+\]:\n.*comp_duringI", source)
+    # S (read by nothing but the answer) comes from the paired table all the same
 
 
 def test_paired_tables_give_each_object_its_position(kb: KnowledgeBase) -> None:

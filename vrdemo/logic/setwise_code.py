@@ -358,16 +358,20 @@ class PlanWriter(SourceWriter):
         self.intervals[(value, *fetched)] = position
 
     def paired(self, step: Step, free: list[Term]) -> tuple[str, tuple[Any, ...]] | None:
-        """For a look-up of one key that binds one new variable which a later goal of the
-        same relation looks up by position: the expression of its answers beside their
-        values' positions (:meth:`Relation.paired`), and what those positions are of (the
-        index's positions and types, as :meth:`position` keys them); None where the
-        relation has no such table."""
+        """For a look-up of one key that binds one new variable which a later goal reads:
+        the expression of its answers beside their values' positions
+        (:meth:`Relation.paired`), and what those positions are of (the index's positions
+        and types, as :meth:`position` keys them); None where the relation has no such
+        table, or the loop's answers are the clause's as they are (the plain table's rows).
+        A value that no later goal looks up by position is read all the same from the
+        paired table: one table per predicate for every query, not a plain one beside."""
         relation, _, _, chosen, fixed = step.data
         if len(free) != 1 or type(free[0]) is not Var or free[0] in self.names:
             return None
+        if free[0] not in self.later or (self.passed is not None and self.passes(free)):
+            return None
         keys, key = self.lookup_key(step)
-        if len(keys) != 1 or not keyed(free[0], self.rest[1:], relation):
+        if len(keys) != 1:
             return None
         index = relation.paired(chosen, fixed)
         if index is None:
@@ -802,16 +806,15 @@ class OpenLoop:
         self.raises = False
 
 
-def keyed(var: Var, steps: list[Step], relation: Any = None) -> bool:
+def keyed(var: Var, steps: list[Step]) -> bool:
     """Whether one of ``steps`` may look ``var`` up by its position: the one key of a
-    look-up (of ``relation``, when given: its answers, count or test), or an event of an
-    Allen relation (the store's intervals are by position). Only then is a value's position
-    worth carrying beside it."""
+    look-up (its answers, count or test), or an event of an Allen relation (the store's
+    intervals are by position). Only then is a value's position worth carrying on to the
+    next stage."""
     from vrdemo.logic.setwise import ALLEN_TESTS
 
     for step in steps:
-        lookup = step.kind in ("lookup", "absent", "count")
-        if lookup and (relation is None or step.data[0] is relation):
+        if step.kind in ("lookup", "absent", "count"):
             _, args, _, chosen, fixed = step.data[:5]
             keys = [a for i, a in enumerate(args) if chosen[i] and i not in fixed]
             if len(keys) == 1 and keys[0] is var:
