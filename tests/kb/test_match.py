@@ -373,4 +373,6 @@ def test_twin_objects_answer_every_look_up_with_the_rows_of_both() -> None:
         assert counts.get(object_key(o), 0) == len(expected)
         members = store.members_table(p, o)
         assert [bool(members[positions[s]]) for s in (s1, s2)] == [s in expected for s in (s1, s2)]
+        flags = store.member_flags(p, o)
+        assert [flags[positions[s]] for s in (s1, s2)] == [int(s in expected) for s in (s1, s2)]
         assert relation.counter((False, True, True), {1: p})(o) == len(expected)
