@@ -6,6 +6,7 @@ the predicates a join probes it in."""
 from __future__ import annotations
 
 import linecache
+import math
 import re
 from pathlib import Path
 
@@ -112,10 +113,12 @@ def test_counts_and_intervals_by_position(kb: KnowledgeBase) -> None:
             s: len(store.objects(s, p)) for s, _, _ in store.match(None, p, None)
         }
     index = store.interval_index()
-    assert index.positions is positions and index.table[-1] is None
-    assert {t: index.table[at] for t, at in positions.items() if index.table[at]} == (
+    assert index.positions is positions and math.isnan(index.starts[-1] + index.ends[-1])
+    by_position = {t: (index.starts[at], index.ends[at]) for t, at in positions.items()}
+    assert {t: span for t, span in by_position.items() if not math.isnan(span[0])} == (
         store.intervals()
     )
+    assert all(math.isnan(start) == math.isnan(end) for start, end in by_position.values())
     assert store.intervals()[IRI("http://x.org/#e3")] == (5.0, 9.0)
     assert IRI("http://x.org/#e4") not in store.intervals()  # no end
     e3 = IRI("http://x.org/#e3")

@@ -32,6 +32,7 @@ from __future__ import annotations
 import hashlib
 import os
 import time
+from array import array
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -68,7 +69,7 @@ from vrdemo.kb.vocabulary import (
     TIME_VALUE,
 )
 from vrdemo.logic.memory import collector_paused
-from vrdemo.logic.relation import DenseIndex
+from vrdemo.logic.temporal import DenseIntervals
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term, iris_of
 
 __all__ = ["DatasetError", "LoadReport", "RdfStore"]
@@ -111,8 +112,8 @@ class RdfStore(TripleStore):
         self._same: dict[Term, tuple[Term, ...]] = {}
         self._times: dict[Term, float | None] = {}
         self._interval_table: dict[IRI, tuple[float, float]] | None = None
-        self._interval_index: DenseIndex | None = None
-        self._interval_spans: tuple[np.ndarray, np.ndarray] | None = None  # (_spans)
+        self._interval_index: DenseIntervals | None = None
+        self._interval_spans: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._has_same_as = OWL_SAME_AS in self.predicates()
         self._aliased: dict[IRI, tuple[IRI, ...]] = {}
         if aliases:
@@ -329,42 +330,42 @@ class RdfStore(TripleStore):
         all events at once on first use: each side is a subject's first time, in load order,
         under the first of its two predicates that gives it one."""
         if self._interval_table is None:
-            ids, spans = self._spans()
+            ids, starts, ends = self._spans()
             with collector_paused():
                 keys = decode(self._terms, ids)
-                self._interval_table = dict(zip(keys, spans.tolist(), strict=True))
+                spans = zip(starts.tolist(), ends.tolist(), strict=True)
+                self._interval_table = dict(zip(keys, spans, strict=True))
         return self._interval_table
 
-    def interval_index(self) -> DenseIndex:
-        """:meth:`intervals` by position (:meth:`positions`, the same interval objects): the
-        set-at-a-time evaluator reads an event's interval at the position its joins found
-        for it (None for a position, or a value, without one). Made from the columns, not
-        from :meth:`intervals`: a dict of every event (600,000 at 50,000 episodes) is a
-        random write per event."""
+    def interval_index(self) -> DenseIntervals:
+        """:meth:`intervals` by position (:meth:`positions`): the set-at-a-time evaluator
+        reads an event's start and end at the position its joins found for it (NaN for a
+        position, or a value, without one). Made from the columns, not from
+        :meth:`intervals`: a dict of every event (600,000 at 50,000 episodes) is a random
+        write per event, and a tuple each."""
         if self._interval_index is None:
-            ids, spans = self._spans()
+            ids, starts, ends = self._spans()
             positions = self.positions()
-            by_position = np.empty(len(positions) + 1, dtype=object)  # None throughout
-            by_position[self._position_of[ids]] = spans
-            with collector_paused():
-                entries = by_position.tolist()
-            self._interval_index = DenseIndex(positions, entries, frozenset(NAME_TYPES))
+            at = self._position_of[ids]
+            columns = []
+            for seconds in (starts, ends):
+                by_position = np.full(len(positions) + 1, np.nan)
+                by_position[at] = seconds
+                columns.append(array("d", by_position.tobytes()))
+            index = DenseIntervals(positions, columns[0], columns[1], frozenset(NAME_TYPES))
+            self._interval_index = index
         return self._interval_index
 
-    def _spans(self) -> tuple[np.ndarray, np.ndarray]:
-        """The term ids (ascending) of the subjects with an interval, and their intervals
-        (``(start, end)`` tuples, an object array), made once: :meth:`intervals` and
-        :meth:`interval_index` hold the same tuples."""
+    def _spans(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The term ids (ascending) of the subjects with an interval, their starts and their
+        ends, found once: :meth:`intervals` and :meth:`interval_index` are made of them."""
         if self._interval_spans is None:
             start_ids, starts = self._first_times(START_TIME, TIME_START)
             end_ids, ends = self._first_times(END_TIME, TIME_END)
             both, at_start, at_end = np.intersect1d(
                 start_ids, end_ids, assume_unique=True, return_indices=True
             )
-            with collector_paused():
-                pairs = zip(starts[at_start].tolist(), ends[at_end].tolist(), strict=True)
-                spans = np.fromiter(pairs, dtype=object, count=len(both))
-            self._interval_spans = both, spans
+            self._interval_spans = both, starts[at_start], ends[at_end]
         return self._interval_spans
 
     def _first_times(self, *predicates: IRI) -> tuple[np.ndarray, np.ndarray]:

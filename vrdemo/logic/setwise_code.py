@@ -29,6 +29,7 @@ nested look-ups; in between, goals are nested loops over look-ups, one row at a 
 from __future__ import annotations
 
 import linecache
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -38,7 +39,7 @@ from vrdemo.logic.codegen import SourceWriter
 from vrdemo.logic.errors import PrologError, RuleError
 from vrdemo.logic.relation import NOTHING, DenseIndex, exact_key
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
-from vrdemo.logic.temporal import interval_of
+from vrdemo.logic.temporal import DenseIntervals, interval_of
 from vrdemo.logic.terms import IRI, NAME_TYPES, Term, Var
 from vrdemo.logic.variants import KEY_DEPTH, deeper_than
 
@@ -53,6 +54,7 @@ BREAKS = {"batch", "call", "not", "aggregate"}
 
 MISS = object()  # not in a memo yet
 ONE = ((),)  # a loop of one turn
+NO_SPAN = (math.nan, math.nan)  # the start and end of a value without an interval
 PLAIN_KEYS = frozenset({str, int, IRI})  # a value exact_key leaves as it is
 
 
@@ -78,6 +80,7 @@ def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
         "NOTHING": NOTHING,
         "MISS": MISS,
         "ONE": ONE,
+        "NO_SPAN": NO_SPAN,
         "PK": PLAIN_KEYS,
         "NT": NAME_TYPES,
         "EK": memo_key,
@@ -113,9 +116,9 @@ class PlanWriter(SourceWriter):
         self.later: set[Var] = set()  # the variables read after the step being written
         self.rest: list[Step] = []  # the clause's steps from the one being written on
         # what is fetched once per binding of a variable in the open loops: an event's
-        # interval (by the variable), a key's position in dense tables (by its name and the
-        # positions')
-        self.intervals: dict[Any, str] = {}
+        # interval (by the variable: its start and end expressions), a key's position in
+        # dense tables (by its name and the positions')
+        self.intervals: dict[Any, Any] = {}
         # the head's outputs while the last step is written: its loop's answers may be the
         # clause's answers as they are (extended to OUT[i]: then ``extended``)
         self.passed: list[Term] | None = None
@@ -138,9 +141,11 @@ class PlanWriter(SourceWriter):
             self.lines.insert(1, f"    IV = {self.const(self.planner.interval)}()")
             self.lines.insert(2, "    IVM = M.setdefault('intervals', {})")
             self.lines.insert(3, f"    IVL = {self.const(listed_or_resolved)}(IV)")
-            if self.table is not None:
-                table = self.table.table if isinstance(self.table, DenseIndex) else self.table
-                self.lines.insert(4, f"    IVT = {self.const(table)}")
+            if isinstance(self.table, DenseIntervals):  # starts and ends by position
+                self.lines.insert(4, f"    IVS = {self.const(self.table.starts)}")
+                self.lines.insert(5, f"    IVE = {self.const(self.table.ends)}")
+            elif self.table is not None:
+                self.lines.insert(4, f"    IVT = {self.const(self.table)}")
         self.lines[1:1] = self.prelude
         return "\n".join(self.lines)
 
@@ -301,7 +306,7 @@ class PlanWriter(SourceWriter):
             return self.count(step)
         return self.probe(step)
 
-    def position(self, index: DenseIndex, key: str) -> str:
+    def position(self, index: DenseIndex | DenseIntervals, key: str) -> str:
         """The key's position in a dense index's tables (-1 for none): found once per binding
         of the key's variable in the open loops, for every table of those positions."""
         fetched = (key, id(index.positions), index.types)
@@ -578,20 +583,28 @@ class PlanWriter(SourceWriter):
         if not self.uses_interval:
             self.table = self.planner.intervals()
         self.uses_interval = True
-        ends = []
+        ends: list[str] = []
         for event in step.args:
-            name = self.intervals.get(event) if type(event) is Var else None
-            if name is None:  # fetched once per binding of the event, in the open loops
-                value, name = self.expr(event), self.fresh("iv")
-                # an event's interval from the resolver; a [Start, End] list read as it is
-                # (or its error raised), never a key (a long list could not be hashed)
-                where = repr(f"{step.goal[0]}/2")
-                listed = f"IVL({value}, {where})"
-                if isinstance(self.table, DenseIndex):  # at the position the joins found
-                    at = self.position(self.table, value)
-                    names = f"{value}.__class__ in NT"
-                    self.emit(self.indent, f"{name} = IVT[{at}] if {names} else {listed}")
-                elif self.table is not None:  # the resolver's table: one probe
+            known = self.intervals.get(event) if type(event) is Var else None
+            if known is not None:
+                ends += known
+                continue
+            # fetched once per binding of the event, in the open loops: an event's interval
+            # from the resolver; a [Start, End] list read as it is (or its error raised),
+            # never a key (a long list could not be hashed)
+            value, where = self.expr(event), repr(f"{step.goal[0]}/2")
+            listed = f"IVL({value}, {where})"
+            if isinstance(self.table, DenseIntervals):  # at the position the joins found
+                at = self.position(self.table, value)
+                start, end = self.fresh("t"), self.fresh("t")
+                names = f"{value}.__class__ in NT"
+                self.emit(self.indent, f"if {names}: {start} = IVS[{at}]; {end} = IVE[{at}]")
+                self.emit(self.indent, f"else: {start}, {end} = {listed} or NO_SPAN")
+                self.emit(self.indent, f"if {start} != {start}: continue")  # NaN: none
+                pair = [start, end]
+            else:
+                name = self.fresh("iv")
+                if self.table is not None:  # the resolver's table: one probe
                     names = f"{value}.__class__ in NT"
                     self.emit(self.indent, f"{name} = IVT.get({value}) if {names} else {listed}")
                 else:
@@ -600,9 +613,10 @@ class PlanWriter(SourceWriter):
                     fetch = f"{name} = IVM[{value}] = IV({value})"
                     self.emit(self.indent, f"if {name} is MISS: {fetch}")
                 self.emit(self.indent, f"if {name} is None: continue")
-                if type(event) is Var:
-                    self.intervals[event] = name
-            ends += [f"{name}[0]", f"{name}[1]"]
+                pair = [f"{name}[0]", f"{name}[1]"]
+            if type(event) is Var:
+                self.intervals[event] = pair
+            ends += pair
         inline = ALLEN_EXPRESSIONS.get(step.goal[0])
         check = inline.format(*ends) if inline else f"{self.const(test)}({', '.join(ends)})"
         self.emit(self.indent, f"if not ({check}): continue")

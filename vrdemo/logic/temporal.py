@@ -35,17 +35,31 @@ resolver does not know makes the relation fail.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from typing import Any
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, NamedTuple
 
 from vrdemo.logic.errors import PrologError, instantiation_error
-from vrdemo.logic.relation import DenseIndex
 from vrdemo.logic.terms import CONS, NIL, Term, Var, deref
 from vrdemo.logic.writer import format_term
 
 Interval = tuple[float, float]
 Resolver = Callable[[Term], Interval | None]
-IntervalTable = Mapping[Term, Interval] | DenseIndex
+
+
+class DenseIntervals(NamedTuple):
+    """Intervals by the positions of a store's tables (see
+    :class:`~vrdemo.logic.relation.DenseIndex`): a value of ``types`` has its interval at
+    ``at = positions.get(value, -1)``, ``(starts[at], ends[at])``, NaN for none (as at the
+    last entry, which a value of another type reads). Two arrays of doubles, not a tuple per
+    event: nothing to make for each event, nor for Python's collector to walk."""
+
+    positions: Mapping[Any, int]
+    starts: Sequence[float]
+    ends: Sequence[float]
+    types: frozenset[type]
+
+
+IntervalTable = Mapping[Term, Interval] | DenseIntervals
 """A resolver's table of intervals: event → interval (exact for atoms and IRIs), or by the
 positions of a store's tables (a value without one has no interval)."""
 Test = Callable[[float, float, float, float], bool]
