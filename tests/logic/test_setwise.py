@@ -448,12 +448,16 @@ def always_split(force: bool) -> Any:
 
 # -- generated programs over generated RDF graphs ---------------------------------------------
 SUBJECTS = ["a", "b", "c", "d"]
+KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
 triple_rows = st.lists(
     st.tuples(st.sampled_from(SUBJECTS), st.sampled_from(["p", "q"]), st.sampled_from(SUBJECTS)),
     max_size=12,
 )
 typings = st.lists(st.tuples(st.sampled_from(SUBJECTS), st.sampled_from(["C", "D"])), max_size=5)
 weights = st.lists(st.tuples(st.sampled_from(SUBJECTS), st.integers(0, 3)), max_size=5)
+spans = st.lists(
+    st.tuples(st.sampled_from(SUBJECTS), st.integers(0, 4), st.integers(1, 4)), max_size=4
+)
 
 RDF_GOALS = [
     "rdf_has(Y, x:p, Z)",
@@ -492,6 +496,12 @@ RDF_GOALS = [
     "aggregate_all(sum(M), (rdf_has(Y, x:p, V), rdf_has(V, x:q, _), rdf_has(V, x:w, M)), S)",
     "\\+ ( rdf_has(Y, x:p, V), rdf_has(_, x:q, V) )",
     "once(rdf_has(Z, x:q, V)), rdf_has(V, x:w, _)",
+    # Allen relations between events (their intervals by position) and with a list
+    "comp_beforeI(Y, Z)",
+    "comp_overlapsI(X, Y)",
+    "comp_duringI(Y, [1.0, 6.0])",
+    "\\+ comp_afterI(Z, X)",
+    "rdf_has(Y, x:p, V), comp_meetsI(V, Y)",
 ]
 
 
@@ -505,6 +515,10 @@ def graph_programs(draw: Any) -> tuple[str, str, str, bool]:
     lines += [f"x:{s} x:{p} x:{o} ." for s, p, o in draw(triple_rows)]
     lines += [f"x:{s} a x:{c} ." for s, c in draw(typings)]
     lines += [f"x:{s} x:w {v} ." for s, v in draw(weights)]
+    lines += [
+        f"x:{s} <{KNOWROB}startTime> {a}.0 ; <{KNOWROB}endTime> {a + d}.0 ."
+        for s, a, d in draw(spans)
+    ]
     body = draw(st.lists(st.sampled_from(RDF_GOALS), min_size=1, max_size=5))
     head = draw(st.sampled_from(["X", "X, Y", "Y, Z", "X, N"]))
     rules = (
