@@ -44,7 +44,6 @@ import dataclasses
 import operator
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from itertools import repeat
 from typing import Any
 
 import numpy as np
@@ -185,8 +184,8 @@ class TripleStore:
         # the look-ups without a predicate (subject_pairs, object_pairs): by subject, by object
         self._key_grouping: list[_KeyGroups | None] = [None, None]
         self._key_pairs_made: list[dict[Any, tuple[tuple[Any, Any], ...]]] = [{}, {}]
-        self._atom_ids: dict[str, int] | None = None  # (_term_ids)
-        self._literal_ids: dict[Any, list[int]] | None = None
+        self._atom_ids: dict[str, int] = {}  # atom → term id, made with the positions
+        self._literal_ids: dict[Any, list[int]] | None = None  # object_key → term ids
         self._positions: dict[Any, int] | None = None
         self._position_of = np.zeros(0, np.int64)  # term id → position, -1 for no IRI
         self._iri_ids = np.zeros(0, np.int64)  # position → term id
@@ -425,13 +424,17 @@ class TripleStore:
         the index into every table of :meth:`subject_table` and :meth:`members_table`."""
         if self._positions is None:
             with collector_paused():
-                is_iri = map(operator.is_, map(type, self._terms), repeat(IRI))
-                iris = np.flatnonzero(np.fromiter(is_iri, dtype=bool, count=len(self._terms)))
+                kinds = np.fromiter(map(id, map(type, self._terms)), np.int64, len(self._terms))
+                iris = np.flatnonzero(kinds == id(IRI))
                 at = np.full(len(self._terms), -1, dtype=np.int64)
                 at[iris] = np.arange(len(iris))
                 self._position_of, self._iri_ids = at, iris
                 named = self._values[iris].tolist()
                 self._positions = dict(zip(named, range(len(iris)), strict=True))
+                atoms = np.flatnonzero(kinds == id(str))  # the IRIs' twins (_term_ids)
+                self._atom_ids = dict(
+                    zip(self._values[atoms].tolist(), atoms.tolist(), strict=True)
+                )
         return self._positions
 
     def subject_table(self, p: Term) -> list[Answers]:
@@ -589,31 +592,24 @@ class TripleStore:
     def _term_ids(self, value: Term) -> list[int]:
         """The ids of the terms that unification takes for ``value`` (its :func:`object_key`):
         a name's IRI (from :meth:`positions`) and its atom; a literal's term, or two (0.0 and
-        -0.0). The atoms and the literals are found by one pass over the terms each, made on
-        first use (most look-ups go through :meth:`positions` alone)."""
+        -0.0). The atoms are found with the positions, the literals by a pass over the terms
+        on the first look-up of one."""
         if type(value) not in NAME_TYPES:
             if self._literal_ids is None:
                 self._literal_ids = {}
-                for i in self._ids_of_kind(lambda t: t not in _NAMES).tolist():
-                    self._literal_ids.setdefault(object_key(self._terms[i]), []).append(i)
+                with collector_paused():
+                    for i, term in enumerate(self._terms):
+                        if type(term) not in NAME_TYPES:
+                            self._literal_ids.setdefault(object_key(term), []).append(i)
             return self._literal_ids.get(object_key(value), [])
         ids = []
         position = self.positions().get(value)
         if position is not None:
             ids.append(int(self._iri_ids[position]))
-        if self._atom_ids is None:
-            atoms = self._ids_of_kind(lambda t: t is str)
-            self._atom_ids = dict(zip(self._values[atoms].tolist(), atoms.tolist(), strict=True))
-        atom = self._atom_ids.get(value)
+        atom = self._atom_ids.get(value)  # made with the positions
         if atom is not None:
             ids.append(atom)
         return ids
-
-    def _ids_of_kind(self, kind: Any) -> np.ndarray:
-        """The ids of the terms whose type passes ``kind``, ascending."""
-        with collector_paused():
-            passed = map(kind, map(type, self._terms))
-            return np.flatnonzero(np.fromiter(passed, dtype=bool, count=len(self._terms)))
 
 
 class _KeyGroups:
