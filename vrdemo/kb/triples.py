@@ -424,14 +424,14 @@ class TripleStore:
         the index into every table of :meth:`subject_table` and :meth:`members_table`."""
         if self._positions is None:
             with collector_paused():
-                kinds = np.fromiter(map(id, map(type, self._terms)), np.int64, len(self._terms))
-                iris = np.flatnonzero(kinds == id(IRI))
+                kinds = np.fromiter(map(type, self._terms), object, len(self._terms))
+                iris = np.flatnonzero(np.equal(kinds, IRI))  # one pass over the types, in C
                 at = np.full(len(self._terms), -1, dtype=np.int64)
                 at[iris] = np.arange(len(iris))
                 self._position_of, self._iri_ids = at, iris
                 named = self._values[iris].tolist()
                 self._positions = dict(zip(named, range(len(iris)), strict=True))
-                atoms = np.flatnonzero(kinds == id(str))  # the IRIs' twins (_term_ids)
+                atoms = np.flatnonzero(np.equal(kinds, str))  # the IRIs' twins (_term_ids)
                 self._atom_ids = dict(
                     zip(self._values[atoms].tolist(), atoms.tolist(), strict=True)
                 )
