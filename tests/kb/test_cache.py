@@ -378,10 +378,8 @@ def test_the_same_ontology_from_another_path_reuses_the_cache(
         assert again.report is not None
         assert (again.report.cache, again.report.parsed) == ("reused", 0)
         assert snapshot(again) == snapshot(first)
-    # the cache still holds for the first path
-    assert RdfStore.open(dataset, extra=[tmp_path / "one" / "ontology.ttl"]).report.cache == (  # type: ignore[union-attr]
-        "reused"
-    )
+    back = RdfStore.open(dataset, extra=[tmp_path / "one" / "ontology.ttl"])
+    assert back.report is not None and back.report.cache == "reused"  # and for the first path
 
 
 def test_a_changed_ontology_is_parsed_again_even_with_its_size_and_times(

@@ -290,7 +290,7 @@ class TripleStore:
         columns = self._columns
         if columns.objects[self._predicates[p]] == end - start:
             # every object once (an event's startTime): the rows in any order, each key 1
-            ids, lengths = columns.o[start:end], np.ones(end - start, np.int64)
+            ids, lengths = columns.o[start:end], None
         else:
             sorted_keys = columns.o[columns.by_object[start:end]]
             firsts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
@@ -298,7 +298,10 @@ class TripleStore:
         keys = self._values[ids].tolist()
         if not set(map(type, keys)) <= _NAMES:
             keys = list(map(object_key, keys))
-        counts = dict(zip(keys, lengths.tolist(), strict=True))
+        if lengths is None:
+            counts = dict.fromkeys(keys, 1)
+        else:
+            counts = dict(zip(keys, lengths.tolist(), strict=True))
         if len(counts) < len(keys):  # twins: an IRI and an atom of one text, 0.0 and -0.0
             for key, twin_ids in _twins(keys, ids).items():
                 counts[key] = len(self._twin_values(p, twin_ids, by_object=True))
@@ -425,13 +428,13 @@ class TripleStore:
         if self._positions is None:
             with collector_paused():
                 kinds = np.fromiter(map(type, self._terms), object, len(self._terms))
-                iris = np.flatnonzero(np.equal(kinds, IRI))  # one pass over the types, in C
+                iris = np.flatnonzero(kinds == IRI)  # every type compared in one numpy pass
                 at = np.full(len(self._terms), -1, dtype=np.int64)
                 at[iris] = np.arange(len(iris))
                 self._position_of, self._iri_ids = at, iris
                 named = self._values[iris].tolist()
                 self._positions = dict(zip(named, range(len(iris)), strict=True))
-                atoms = np.flatnonzero(np.equal(kinds, str))  # the IRIs' twins (_term_ids)
+                atoms = np.flatnonzero(kinds == str)  # noqa: E721 (the IRIs' twins: _term_ids)
                 self._atom_ids = dict(
                     zip(self._values[atoms].tolist(), atoms.tolist(), strict=True)
                 )
