@@ -223,3 +223,35 @@ def test_a_store_loaded_again_gets_new_tables(tmp_path: Path) -> None:
     (second / "b.ttl").write_text("@prefix : <http://x.org/#> .\n:c :p :d . :a :p :e .\n")
     kb.load_experiments(second)
     assert len(kb.program.ask("r(x:c, Y)")) == 1
+
+
+def test_an_atom_subject_leaves_the_entry_of_no_position_empty() -> None:
+    """A store made by hand may have an atom subject (the parsers give IRIs): it has no
+    position, and its triples must not land in the last entry of a table, which every key
+    without a position (a string, a number) reads."""
+    import numpy as np
+
+    from vrdemo.kb.rdf import RdfStore
+
+    x = "http://x.org/#"
+    knowrob = "http://knowrob.org/kb/knowrob.owl#"
+    terms = [
+        "loose",
+        IRI(x + "p"),
+        IRI(x + "o"),
+        IRI(knowrob + "startTime"),
+        IRI(knowrob + "endTime"),
+        1.0,
+        2.0,
+        IRI(x + "e"),
+    ]
+    rows = [[0, 1, 2], [0, 3, 5], [0, 4, 6], [7, 1, 2]]
+    store = RdfStore.of(terms, np.array(rows, dtype=np.int32), aliases=False)
+    p, o = IRI(x + "p"), IRI(x + "o")
+    assert store.subject_table(p)[-1] == () and store.paired_table(p)[-1] == ()
+    assert store.count_table(p)[-1] == 0 and store.member_flags(p, o)[-1] == 0
+    assert store.members_table(p, o)[-1] == ()
+    index = store.interval_index()
+    assert math.isnan(index.starts[-1]) and math.isnan(index.ends[-1])
+    at = store.positions()[IRI(x + "e")]
+    assert store.subject_table(p)[at] == ((o,),) and store.member_flags(p, o)[at] == 1

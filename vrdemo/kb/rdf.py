@@ -346,11 +346,11 @@ class RdfStore(TripleStore):
         if self._interval_index is None:
             ids, starts, ends = self._spans()
             positions = self.positions()
-            at = self._position_of[ids]
+            at, placed = self.subject_positions(ids)
             columns = []
             for seconds in (starts, ends):
                 by_position = np.full(len(positions) + 1, np.nan)
-                by_position[at] = seconds
+                by_position[at] = seconds[placed]
                 columns.append(array("d", by_position.tobytes()))
             index = DenseIntervals(positions, columns[0], columns[1], frozenset(NAME_TYPES))
             self._interval_index = index

@@ -467,14 +467,14 @@ class TripleStore:
         counts = np.zeros(len(self.positions()) + 1, dtype=np.int64)
         if span is not None:
             subjects = self._columns.s[span[0] : span[1]]
-            np.add.at(counts, self._position_of[subjects], 1)
+            np.add.at(counts, self.subject_positions(subjects)[0], 1)
         return int_table(counts)
 
     def member_flags(self, p: Term, o: Term) -> bytes:
         """By position of a subject: 1 when ``(s, p, o)`` is in the store, else 0 (the count
         of a membership test, a byte each: see :func:`int_table`)."""
         flags = np.zeros(len(self.positions()) + 1, dtype=np.uint8)
-        flags[self._position_of[self._subject_ids(p, o)]] = 1
+        flags[self.subject_positions(self._subject_ids(p, o))[0]] = 1
         return flags.tobytes()
 
     def members_table(self, p: Term, o: Term) -> list[Answers]:
@@ -508,9 +508,18 @@ class TripleStore:
         table = np.empty(len(positions) + 1, dtype=object)
         table.fill(_NO_VALUES)
         if len(key_ids):
-            table[self._position_of[key_ids]] = groups
+            at, placed = self.subject_positions(key_ids)
+            table[at] = groups[placed] if len(groups) == len(key_ids) else groups
         with collector_paused():
             return table.tolist()
+
+    def subject_positions(self, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The positions of the subjects ``ids`` that have one, and which of ``ids`` those
+        are. A store made by hand may have an atom subject, which has none: its -1 would
+        write the last entry of a table, the one every key without a position reads."""
+        at = self._position_of[ids]
+        placed = at >= 0
+        return at[placed], placed
 
     def _wrapped(self, ids: np.ndarray, depth: int, paired: bool = False) -> np.ndarray:
         """By term id: ``(term,)`` (depth 1) or ``((term,),)`` (depth 2), made for ``ids``
