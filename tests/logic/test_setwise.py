@@ -502,6 +502,10 @@ RDF_GOALS = [
     "comp_duringI(Y, [1.0, 6.0])",
     "\\+ comp_afterI(Z, X)",
     "rdf_has(Y, x:p, V), comp_meetsI(V, Y)",
+    # type tests in place
+    "rdf_has(Y, _, V), atom(V)",
+    "rdf_has(Y, x:w, V), \\+ integer(V)",
+    "rdf_has(Z, P, _), callable(P), atomic(Z)",
 ]
 
 
@@ -709,3 +713,25 @@ def test_a_recursion_counted_keeps_no_answers_and_counts_each_path() -> None:
     # the callee's answers read after it: counted as they come, not by the callee
     assert "counted by the callee" not in program.explain("m(X, N)")
     assert program.ask("m(X, N)") == top_down(program, "m(X, N)")
+
+
+TYPE_NAMES = ["atom", "atomic", "callable", "compound", "number", "integer", "float"]
+TYPE_NAMES += ["string", "nonvar", "var", "ground", "is_list"]
+
+
+@pytest.mark.parametrize("name", TYPE_NAMES)
+def test_type_tests_written_in_place_are_the_built_ins(name: str) -> None:
+    """Each type test on values of every type (an atom, [], an IRI, numbers, a string, a
+    compound, a list) answers set-at-a-time as the built-in does top-down."""
+    program = Program()
+    program.consult_text(
+        """
+        :- prefix(x, 'http://x.org/#').
+        value(a). value('[]'). value(x:thing). value(1). value(2.5). value("s").
+        value(f(a)). value([1, 2]). value(-0.0).
+        typed(V) :- value(V), TEST(V).
+        untyped(V) :- value(V), \\+ TEST(V).
+        """.replace("TEST", name)
+    )
+    for query in ("typed(V)", "untyped(V)"):
+        assert setwise(program, query) == top_down(program, query), query

@@ -40,7 +40,7 @@ from vrdemo.logic.errors import PrologError, RuleError
 from vrdemo.logic.relation import NOTHING, DenseIndex, exact_key
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
 from vrdemo.logic.temporal import DenseIntervals, interval_of
-from vrdemo.logic.terms import IRI, NAME_TYPES, Term, Var
+from vrdemo.logic.terms import IRI, NAME_TYPES, String, Term, Var
 from vrdemo.logic.variants import KEY_DEPTH, deeper_than
 
 if TYPE_CHECKING:
@@ -88,6 +88,8 @@ def compile_plan(plan: PredicatePlan, planner: Planner) -> None:
         "PrologError": PrologError,
         "RuleError": RuleError,
         "Var": Var,
+        "IRI": IRI,
+        "String": String,
         **writer.consts,
     }
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
@@ -563,6 +565,13 @@ class PlanWriter(SourceWriter):
             left, right = (self.number(a) for a in step.args)
             self.guarded(self.indent, [f"if not ({left} {operator} {right}): continue"], step)
             return
+        typed = TYPE_EXPRESSIONS.get(name)
+        if typed is not None and step.data is DETERMINISTIC.get((name, 1)):
+            # a type test of a bound value (ground: never a variable) in place, no call
+            value = self.expr(step.args[0])
+            value = value if value.isidentifier() else f"({value})"  # 1.__class__: (1)
+            self.emit(self.indent, f"if not ({typed.format(value)}): continue")
+            return
         function = self.const(step.data)
         code = [f"if not {function}({self.expr(step.goal)}, []): continue"]
         self.guarded(self.indent, code, step)
@@ -767,6 +776,23 @@ class PlanWriter(SourceWriter):
 
 ARITHMETIC = {"<": "<", ">": ">", "=<": "<=", ">=": ">=", "=:=": "==", "=\\=": "!="}
 """The arithmetic comparisons, as Python writes them (vrdemo.logic.builtins.arith_test)."""
+
+TYPE_EXPRESSIONS = {
+    "atom": "({0}.__class__ is str and {0} != '[]' or {0}.__class__ is IRI)",
+    "atomic": "{0}.__class__ is not tuple",
+    "callable": "({0}.__class__ is tuple or {0}.__class__ is str and {0} != '[]'"
+    " or {0}.__class__ is IRI)",
+    "compound": "{0}.__class__ is tuple",
+    "number": "({0}.__class__ is int or {0}.__class__ is float)",
+    "integer": "{0}.__class__ is int",
+    "float": "{0}.__class__ is float",
+    "string": "{0}.__class__ is String",
+    "nonvar": "True",
+    "var": "False",
+    "ground": "True",
+}
+"""The type tests (vrdemo.logic.builtins) written in place over a value ``{0}`` of the rows,
+which is ground (the set-at-a-time evaluator binds no variable to a term with one in it)."""
 
 ALLEN_EXPRESSIONS = {
     "before": "{1} < {2}",
