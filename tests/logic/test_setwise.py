@@ -137,6 +137,13 @@ QUERIES = [
     "setof(N-X, Y^Ys^(bagof(Y, edge(X, Y), Ys), length(Ys, N)), L)",
     "bagof(X, Y^Ys^(bagof(Y, edge(X, Y), Ys), length(Ys, N)), L)",  # by N, inner by X
     "X^edge(X, Y)",  # V^G outside bagof/setof is G
+    # atom_concat/3 in each mode, row by row by the built-in's own function
+    "label(X, L), atom_concat(X, L, Y)",  # numbers and a string as text
+    "label(X, _), atom_concat(a, R, X)",
+    "label(X, _), atom_concat(P, c, X)",
+    "label(X, _), atom_concat(X, X, Y), atom_concat(P, S, Y)",  # every split
+    "label(X, _), atom_concat(X, b, ab)",
+    "between(1, 3, N), between(N, 3, M)",
 ]
 
 
@@ -172,6 +179,14 @@ def test_setof_grouping_by_a_free_variable_and_its_errors_are_the_engines(query:
     assert plan.splitlines()[0].endswith(": set-at-a-time")
     if query != "halves(X, L)":
         assert "[grouped by " in plan and "[each group in turn, in the standard order of " in plan
+
+
+def test_a_built_in_s_error_on_a_row_is_the_engines() -> None:
+    program = Program.from_text(RULES)
+    query = "edge(X, Y), atom_concat(X, f(Y), Z)"
+    expected = outcome(lambda: top_down(program, query))
+    assert expected[0] == "error"
+    assert outcome(lambda: program.ask(query)) == expected
 
 
 @pytest.mark.parametrize(

@@ -30,8 +30,9 @@ why not when it cannot (``vrdemo query --explain-plan`` prints it). A clause may
   this evaluator takes (a single-clause one is inlined, its body joined with the caller's);
 - comparisons (``<`` … ``@>=``, ``==``, ``\\==``), ``=`` and ``\\=``, ``is``, the Allen
   relations, type tests, ``atom_length/2``, ``sum_list/2`` and the other deterministic
-  built-ins on bound values; ``between/3``, ``length/2`` with a list, and ``member/2``,
-  ``last/2``, ``append/3``, ``nth0/3``, ``nth1/3``, ``reverse/2`` on bound lists;
+  built-ins on bound values; ``between/3``, ``length/2`` with a list, ``atom_concat/3``
+  with both parts or the whole bound, and ``member/2``, ``last/2``, ``append/3``, ``nth0/3``,
+  ``nth1/3``, ``reverse/2`` on bound lists;
 - ``\\+ G``, ``(C -> T ; E)``, ``(C -> T)``, ``(A ; B)``, ``findall/3``, ``aggregate_all/3``,
   ``forall/2``, ``bagof/3`` and ``setof/3`` (grouped by their free variables unbound there:
   :meth:`Planner.grouped`), whose goals are again of this list.
@@ -66,7 +67,7 @@ from vrdemo.logic.relation import Relation, weaker
 from vrdemo.logic.temporal import RELATIONS as ALLEN_RELATIONS
 from vrdemo.logic.temporal import IntervalTable
 from vrdemo.logic.terms import CONS, NAME_TYPES, NIL, Term, Var, is_ground
-from vrdemo.logic.unify import unify
+from vrdemo.logic.unify import undo, unify
 from vrdemo.logic.variants import resolve, variant_of
 from vrdemo.logic.writer import format_term, quote_atom
 
@@ -87,7 +88,6 @@ ALLEN = set(ALLEN_TESTS)
 FUNCTIONS: dict[tuple[str, int], tuple[int, ...]] = {
     ("atom_length", 2): (1,),
     ("atom_string", 2): (1,),
-    ("atom_concat", 3): (2,),
     ("sum_list", 2): (1,),
     ("max_list", 2): (1,),
     ("min_list", 2): (1,),
@@ -97,18 +97,20 @@ FUNCTIONS: dict[tuple[str, int], tuple[int, ...]] = {
 }
 """Deterministic built-ins that bind outputs (their positions) from bound inputs."""
 
-GENERATORS: dict[tuple[str, int], tuple[int, ...]] = {
-    ("between", 3): (2,),
-    ("length", 2): (1,),
-    ("member", 2): (0,),
-    ("last", 2): (1,),
-    ("append", 3): (2,),
-    ("nth0", 3): (2,),
-    ("nth1", 3): (2,),
-    ("reverse", 2): (1,),
+GENERATORS: dict[tuple[str, int], tuple[tuple[int, ...], ...]] = {
+    ("atom_concat", 3): ((2,), (0, 1)),  # the whole of two, or a bound atom's splits
+    ("between", 3): ((2,),),
+    ("length", 2): ((1,),),
+    ("member", 2): ((0,),),
+    ("last", 2): ((1,),),
+    ("append", 3): ((2,),),
+    ("nth0", 3): ((2,),),
+    ("nth1", 3): ((2,),),
+    ("reverse", 2): ((1,),),
 }
-"""Built-ins and library predicates that give ground outputs (their positions) for bound
-inputs (all the other arguments), run by the top-down engine row by row."""
+"""Built-ins and library predicates that give ground outputs (the positions of one of their
+modes) for bound inputs (all the other arguments), run row by row: a built-in by its own
+function, a library predicate by the top-down engine."""
 
 
 Text = str | Callable[[], str]
@@ -1192,9 +1194,14 @@ class Planner:
         args: tuple[Term, ...],
         bound: set[Var],
         predicate: Predicate,
-        outputs: tuple[int, ...],
+        modes: tuple[tuple[int, ...], ...],
     ) -> Step:
-        require_inputs(goal, args, outputs, bound)
+        for outputs in modes[:-1]:  # the first mode whose inputs are bound
+            with suppress(NotSetwise):
+                require_inputs(goal, args, outputs, bound)
+                break
+        else:
+            require_inputs(goal, args, modes[-1], bound)  # or the last: it says why not
         if predicate.name == "between" and type(args[1]) is not int:
             # between(1, inf, X) never ends: where the engine takes a first answer (a
             # negation, a condition) it stops, and all answers would not
@@ -1477,7 +1484,11 @@ def row_solver(
     outputs: list[int],
     loc: Location | None,
 ) -> Callable[..., list[tuple[Term, ...]]]:
-    """Answers of a library predicate for one row (its inputs given), by the top-down engine."""
+    """Answers of a library predicate for one row (its inputs given), by the top-down engine;
+    of a built-in, by its own function (as the engine calls it: each answer's bindings on
+    the trail, undone before the next)."""
+    if predicate.kind == NONDET:
+        return builtin_solver(predicate, outputs)
 
     def answers(*args: Term) -> list[tuple[Term, ...]]:
         goal_args = [Var() if i in outputs else a for i, a in enumerate(args)]
@@ -1490,6 +1501,30 @@ def row_solver(
                     "instantiation error", f"{predicate.indicator}: a value is not ground"
                 )
             found.append(values)
+        return found
+
+    return answers
+
+
+def builtin_solver(
+    predicate: Predicate, outputs: list[int]
+) -> Callable[..., list[tuple[Term, ...]]]:
+    """:func:`row_solver` of a nondeterministic built-in."""
+    function, name = predicate.function, predicate.name
+    assert function is not None
+
+    def answers(*args: Term) -> list[tuple[Term, ...]]:
+        goal_args = [Var() if i in outputs else a for i, a in enumerate(args)]
+        trail: list[Var] = []
+        found = []
+        for _ in function((name, *goal_args), trail):
+            values = tuple(resolve(goal_args[i]) for i in outputs)
+            if not all(is_ground(v) for v in values):
+                raise PrologError(
+                    "instantiation error", f"{predicate.indicator}: a value is not ground"
+                )
+            found.append(values)
+            undo(trail, 0)
         return found
 
     return answers
