@@ -97,6 +97,13 @@ FUNCTIONS: dict[tuple[str, int], tuple[int, ...]] = {
 }
 """Deterministic built-ins that bind outputs (their positions) from bound inputs."""
 
+ONE_ANSWER: dict[tuple[str, int], frozenset[tuple[int, ...]]] = {
+    ("atom_concat", 3): frozenset({(), (0,), (1,), (2,)}),
+}
+"""Nondeterministic built-ins and the outputs for which they give one answer at most
+(``atom_concat(+Prefix, -Rest, +Whole)``): a row's answer is their own function's, called
+as the engine calls it (no budget to check: it is one answer)."""
+
 GENERATORS: dict[tuple[str, int], tuple[tuple[int, ...], ...]] = {
     ("atom_concat", 3): ((2,), (0, 1)),  # the whole of two, or a bound atom's splits
     ("between", 3): ((2,),),
@@ -1484,10 +1491,12 @@ def row_solver(
     outputs: list[int],
     loc: Location | None,
 ) -> Callable[..., list[tuple[Term, ...]]]:
-    """Answers of a library predicate for one row (its inputs given), by the top-down engine;
-    of a built-in, by its own function (as the engine calls it: each answer's bindings on
-    the trail, undone before the next)."""
-    if predicate.kind == NONDET:
+    """Answers of a library predicate or a built-in for one row (its inputs given), by the
+    top-down engine (which checks the query's budget as they come: ``between(1, 10^8, X)``);
+    of a built-in whose outputs give one answer at most (:data:`ONE_ANSWER`), by its own
+    function."""
+    one = ONE_ANSWER.get((predicate.name, predicate.arity), frozenset())
+    if predicate.kind == NONDET and tuple(outputs) in one:
         return builtin_solver(predicate, outputs)
 
     def answers(*args: Term) -> list[tuple[Term, ...]]:
@@ -1509,7 +1518,8 @@ def row_solver(
 def builtin_solver(
     predicate: Predicate, outputs: list[int]
 ) -> Callable[..., list[tuple[Term, ...]]]:
-    """:func:`row_solver` of a nondeterministic built-in."""
+    """:func:`row_solver` of a nondeterministic built-in: its answers' bindings on the trail,
+    undone before the next (as the engine calls it)."""
     function, name = predicate.function, predicate.name
     assert function is not None
 
