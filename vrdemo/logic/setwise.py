@@ -116,8 +116,8 @@ GENERATORS: dict[tuple[str, int], tuple[tuple[int, ...], ...]] = {
     ("reverse", 2): ((1,),),
 }
 """Built-ins and library predicates that give ground outputs (the positions of one of their
-modes) for bound inputs (all the other arguments), run row by row: a built-in by its own
-function, a library predicate by the top-down engine."""
+modes) for bound inputs (all the other arguments), run row by row by the top-down engine
+(or, for one answer at most, :data:`ONE_ANSWER`, by the built-in's own function)."""
 
 
 Text = str | Callable[[], str]
@@ -1504,12 +1504,7 @@ def row_solver(
         goal = (predicate.name, *goal_args)
         found = []
         for _ in solve(goal, loc):
-            values = tuple(resolve(goal_args[i]) for i in outputs)
-            if not all(is_ground(v) for v in values):
-                raise PrologError(
-                    "instantiation error", f"{predicate.indicator}: a value is not ground"
-                )
-            found.append(values)
+            found.append(ground_values(predicate, goal_args, outputs))
         return found
 
     return answers
@@ -1528,16 +1523,19 @@ def builtin_solver(
         trail: list[Var] = []
         found = []
         for _ in function((name, *goal_args), trail):
-            values = tuple(resolve(goal_args[i]) for i in outputs)
-            if not all(is_ground(v) for v in values):
-                raise PrologError(
-                    "instantiation error", f"{predicate.indicator}: a value is not ground"
-                )
-            found.append(values)
+            found.append(ground_values(predicate, goal_args, outputs))
             undo(trail, 0)
         return found
 
     return answers
+
+
+def ground_values(predicate: Predicate, args: list[Term], outputs: list[int]) -> tuple[Term, ...]:
+    """The values of an answer's outputs, which must be ground (a row holds values)."""
+    values = tuple(resolve(args[i]) for i in outputs)
+    if not all(is_ground(v) for v in values):
+        raise PrologError("instantiation error", f"{predicate.indicator}: a value is not ground")
+    return values
 
 
 def require_inputs(
