@@ -178,6 +178,7 @@ def measure_vrdemo(dataset: Path, rules: Path, goals: dict[str, tuple[str, str]]
         gc.collect(0)
         queries[name] = [time.perf_counter() - asked, time.process_time() - asked_cpu]
         answers[name] = [swi_text(a) for a in answer["L"]]
+        del answer  # not alive in the next query: its collections would walk it
     report = kb.store.report
     assert report is not None
     return {
