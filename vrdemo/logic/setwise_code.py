@@ -120,7 +120,7 @@ class PlanWriter(SourceWriter):
         # what is fetched once per binding of a variable in the open loops: an event's
         # interval (by the variable: its start and end expressions), a key's position in
         # dense tables (by its name and the positions')
-        self.intervals: dict[Any, Any] = {}
+        self.fetched: dict[Any, Any] = {}
         # the head's outputs while the last step is written: its loop's answers may be the
         # clause's answers as they are (extended to OUT[i]: then ``extended``)
         self.passed: list[Term] | None = None
@@ -196,7 +196,7 @@ class PlanWriter(SourceWriter):
         self.emit(1, f"{self.rows} = []")
         self.emit(1, f"for {target} in {source}:")
         self.indent, self.loops = 2, 0
-        self.open, self.intervals = [], {}
+        self.open, self.fetched = [], {}
         if self.plan.first_only:  # a key with its first answer needs no more rows
             self.emit(2, "if OUT[i]: continue")
 
@@ -209,7 +209,7 @@ class PlanWriter(SourceWriter):
             (v, fetched[1:], name)
             for v in live
             if keyed(v, self.rest)
-            for fetched, name in self.intervals.items()
+            for fetched, name in self.fetched.items()
             if type(fetched) is tuple and fetched[0] == self.expr(v)
         ]
         values = "".join(f"{self.expr(v)}, " for v in live)
@@ -226,7 +226,7 @@ class PlanWriter(SourceWriter):
             self.batch(step, rows, target)
         self.start_stage(target, rows)
         for (v, of, _), name in zip(found, positions, strict=True):
-            self.intervals[(self.names[v], *of)] = name
+            self.fetched[(self.names[v], *of)] = name
 
     # -- goals -------------------------------------------------------------------------------
     def step(self, step: Step) -> None:
@@ -312,13 +312,13 @@ class PlanWriter(SourceWriter):
         """The key's position in a dense index's tables (-1 for none): found once per binding
         of the key's variable in the open loops, for every table of those positions."""
         fetched = (key, id(index.positions), index.types)
-        name = self.intervals.get(fetched)
+        name = self.fetched.get(fetched)
         if name is None:
             positions, types = self.const(index.positions), self.const(index.types)
             found = f"{positions}.get({key}, -1) if {key}.__class__ in {types} else -1"
             if not key.isidentifier():  # a constant: no variable to keep it for
                 return f"({found})"
-            name = self.intervals[fetched] = self.fresh("q")
+            name = self.fetched[fetched] = self.fresh("q")
             self.emit(self.indent, f"{name} = {found}")
         return name
 
@@ -362,7 +362,7 @@ class PlanWriter(SourceWriter):
         self.indent += 1
         self.loops += 1
         self.names[free[0]] = value
-        self.intervals[(value, *fetched)] = position
+        self.fetched[(value, *fetched)] = position
 
     def paired(self, step: Step, free: list[Term]) -> tuple[str, tuple[Any, ...]] | None:
         """For a look-up of one key that binds one new variable which a later goal reads:
@@ -424,10 +424,10 @@ class PlanWriter(SourceWriter):
         self.comment(step)
         self.emit(self.indent, f"{rows} = []")
         names, indent, loops = dict(self.names), self.indent, self.loops
-        opened, intervals, later = list(self.open), dict(self.intervals), self.later
+        opened, fetched, later = list(self.open), dict(self.fetched), self.later
         passed, self.passed = self.passed, None  # a branch's rows go to its list
         for clause in plan.clauses:  # its head: the disjunction's own variables, bound here
-            self.names, self.open, self.intervals = dict(names), list(opened), dict(intervals)
+            self.names, self.open, self.fetched = dict(names), list(opened), dict(fetched)
             self.emit(indent, "for _ in ONE:")
             self.indent, self.loops = indent + 1, loops + 1
             after = read_after(clause.steps, outputs)
@@ -437,7 +437,7 @@ class PlanWriter(SourceWriter):
             values = "".join(f"{self.expr(a)}, " for a in outputs)
             self.emit(self.indent, f"{rows}.append(({values}))")
         self.names, self.indent, self.loops = names, indent, loops
-        self.open, self.intervals, self.later, self.passed = opened, intervals, later, passed
+        self.open, self.fetched, self.later, self.passed = opened, fetched, later, passed
         self.loop(rows, outputs)
 
     def step_gen(self, step: Step) -> None:
@@ -594,7 +594,7 @@ class PlanWriter(SourceWriter):
         self.uses_interval = True
         ends: list[str] = []
         for event in step.args:
-            known = self.intervals.get(event) if type(event) is Var else None
+            known = self.fetched.get(event) if type(event) is Var else None
             if known is not None:
                 ends += known
                 continue
@@ -624,7 +624,7 @@ class PlanWriter(SourceWriter):
                 self.emit(self.indent, f"if {name} is None: continue")
                 pair = [f"{name}[0]", f"{name}[1]"]
             if type(event) is Var:
-                self.intervals[event] = pair
+                self.fetched[event] = pair
             ends += pair
         inline = ALLEN_EXPRESSIONS.get(step.goal[0])
         check = inline.format(*ends) if inline else f"{self.const(test)}({', '.join(ends)})"
