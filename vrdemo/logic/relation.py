@@ -73,12 +73,13 @@ directly instead of calling the prober."""
 class DenseIndex(NamedTuple):
     """A ready table by position: a key of ``types`` has the entry
     ``table[positions.get(key, -1)]``, a key of another type the entry of none, which is
-    ``table[-1]`` (:data:`NOTHING` in a table of answers, 0 in one of counts, None in one of
-    intervals). A store gives its terms one set of positions, in the order it holds them, for
-    all its tables: the entries a join reads lie in the order it reads them, and a key's
-    position is found once, in one dict, for every table it is probed in, where a dict per
-    table would be probed at a random place in each (docs/performance.md, "The query's
-    growth")."""
+    ``table[-1]`` (:data:`NOTHING` in a table of answers, 0 in one of counts or of
+    membership flags; a store's intervals by position are
+    :class:`~vrdemo.logic.temporal.DenseIntervals`). A store gives its terms one set of
+    positions, in the order it holds them, for all its tables: the entries a join reads lie
+    in the order it reads them, and a key's position is found once, in one dict, for every
+    table it is probed in, where a dict per table would be probed at a random place in each
+    (docs/performance.md, "The store's tables by position")."""
 
     positions: Mapping[Any, int]
     table: Sequence[Any]
@@ -189,7 +190,7 @@ class Relation:
         index with each answer ``(value,)`` as ``(value, position)``, the value's own entry
         in the index's positions (-1 for none), or None. A join that looks the value up
         next in tables of the same positions reads its position here instead of finding
-        it in their dict (docs/performance.md, "The query's growth")."""
+        it in their dict (docs/performance.md, "Answer rows carry their values' positions")."""
         return None
 
     def unsupported(self, pattern: Pattern) -> PrologError:
