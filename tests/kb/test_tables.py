@@ -172,18 +172,20 @@ def test_a_join_reads_the_positions_its_loops_carry(kb: KnowledgeBase) -> None:
 
 
 def test_paired_tables_give_each_object_its_position(kb: KnowledgeBase) -> None:
-    """paired_table(p): subject_table(p)'s answers in the same order, each object beside
-    the position positions() gives it (-1 for a literal: a string spelling an IRI, a
-    number)."""
+    """subject_table(p, paired=True): subject_table(p)'s answers in the same order, each
+    object beside the position positions() gives it (-1 for a literal: a string spelling an
+    IRI, a number)."""
     store = kb.store
     positions = store.positions()
     for p in store.predicates():
-        plain, paired = store.subject_table(p), store.paired_table(p)
+        plain, paired = store.subject_table(p), store.subject_table(p, paired=True)
         assert len(paired) == len(plain) and paired[-1] == ()
         for answers, pairs in zip(plain, paired, strict=True):
             expected = [(o, positions.get(o, -1) if type(o) is IRI else -1) for (o,) in answers]
             assert list(pairs) == expected
-    sub = store.paired_table(IRI("http://x.org/#sub"))[positions[IRI("http://x.org/#ep2")]]
+    sub = store.subject_table(IRI("http://x.org/#sub"), paired=True)[
+        positions[IRI("http://x.org/#ep2")]
+    ]
     assert [at for _, at in sub] == [positions[IRI("http://x.org/#e4")], -1, -1]
 
 
@@ -248,7 +250,7 @@ def test_an_atom_subject_leaves_the_entry_of_no_position_empty() -> None:
     rows = [[0, 1, 2], [0, 3, 5], [0, 4, 6], [7, 1, 2]]
     store = RdfStore.of(terms, np.array(rows, dtype=np.int32), aliases=False)
     p, o = IRI(x + "p"), IRI(x + "o")
-    assert store.subject_table(p)[-1] == () and store.paired_table(p)[-1] == ()
+    assert store.subject_table(p)[-1] == () and store.subject_table(p, paired=True)[-1] == ()
     assert store.count_table(p)[-1] == 0 and store.member_flags(p, o)[-1] == 0
     assert store.members_table(p, o)[-1] == ()
     index = store.interval_index()

@@ -153,10 +153,10 @@ class RdfHas(StoreRelation):
 
     def paired(self, pattern: Pattern, fixed: Mapping[int, Term]) -> DenseIndex | None:
         """By a subject's position, its objects under the given predicate, each beside its
-        own position (:meth:`TripleStore.paired_table`)."""
+        own position (:meth:`TripleStore.subject_table`, paired)."""
         if pattern == (True, True, False) and 1 in fixed and 0 not in fixed:
             p = fixed[1]
-            table = self.kept(("paired", p), lambda: self.store.paired_table(p))
+            table = self.kept(("paired", p), lambda: self.store.subject_table(p, paired=True))
             return DenseIndex(self.store.positions(), table, SUBJECT_TYPES)
         return None
 

@@ -390,7 +390,7 @@ class TripleStore:
         """The triples of ``p`` grouped by subject (or by object): the keys' term ids
         (ascending) and each key's group, its values (objects, or subjects) in load order,
         as 1-tuples with ``rows`` (``(value, position)`` pairs with ``paired`` too: see
-        :meth:`paired_table`) (an object array); None when the store has no ``p``.
+        :meth:`subject_table`) (an object array); None when the store has no ``p``.
 
         The rows come in key order from :class:`Columns`. A key with one value, most keys of
         most predicates, gets the group of that value that every index shares
@@ -440,22 +440,18 @@ class TripleStore:
                 )
         return self._positions
 
-    def subject_table(self, p: Term) -> list[Answers]:
+    def subject_table(self, p: Term, *, paired: bool = False) -> list[Answers]:
         """By position (:meth:`positions`) of a subject: its objects under ``p`` as 1-tuples,
         in load order (a relation's answers; built in one pass, not kept); the last entry,
-        and every position without ``p``, is the empty answer."""
-        grouped = self._groups(p, by_object=False, rows=True)
-        key_ids, groups = grouped if grouped is not None else (np.zeros(0, np.int32), None)
-        return self._table(key_ids, groups)
+        and every position without ``p``, is the empty answer.
 
-    def paired_table(self, p: Term) -> list[Answers]:
-        """:meth:`subject_table` with each object beside its own position, ``(o, position)``
-        (-1 for an object that has none: a literal, as :meth:`positions` answers it), in
-        the same order. A join that goes on to look the object up in other tables reads its
-        position here, where the loop is, instead of probing :meth:`positions` for it: a
-        random probe in a dict of every IRI, which outgrows the processor's caches (at
-        50,000 episodes, 900,000 IRIs: half the time of a loop over the events' types)."""
-        grouped = self._groups(p, by_object=False, rows=True, paired=True)
+        With ``paired``, each object beside its own position, ``(o, position)`` (-1 for an
+        object that has none: a literal, as :meth:`positions` answers it), in the same order.
+        A join that goes on to look the object up in other tables reads its position here,
+        where the loop is, instead of probing :meth:`positions` for it: a random probe in a
+        dict of every IRI, which outgrows the processor's caches (at 50,000 episodes, 900,000
+        IRIs: half the time of a loop over the events' types)."""
+        grouped = self._groups(p, by_object=False, rows=True, paired=paired)
         key_ids, groups = grouped if grouped is not None else (np.zeros(0, np.int32), None)
         return self._table(key_ids, groups)
 
@@ -524,7 +520,7 @@ class TripleStore:
     def _wrapped(self, ids: np.ndarray, depth: int, paired: bool = False) -> np.ndarray:
         """By term id: ``(term,)`` (depth 1) or ``((term,),)`` (depth 2), made for ``ids``
         where not made yet, once per store; with ``paired``, ``(term, position)`` and
-        ``((term, position),)`` (:meth:`paired_table`).
+        ``((term, position),)`` (:meth:`subject_table` paired).
 
         Every index shares them: a term's answer row ``(term,)`` and the group of a key whose
         one value it is are the same object in every predicate's indexes. Fewer objects to
@@ -555,8 +551,9 @@ class TripleStore:
         """The position of each term of ``ids`` as ``positions().get(term, -1)`` of a name
         gives it (an atom finds the IRI of its text), -1 for any other term."""
         positions = self.positions()
-        found = self._position_of[ids].tolist()
-        for k in np.flatnonzero(self._position_of[ids] < 0).tolist():
+        at = self._position_of[ids]
+        found = at.tolist()
+        for k in np.flatnonzero(at < 0).tolist():
             term = self._terms[ids[k]]
             if type(term) in NAME_TYPES:
                 found[k] = positions.get(term, -1)
